@@ -1,0 +1,1 @@
+//! Bodies: filaments/membranes, tethers, target-point walls.

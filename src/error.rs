@@ -1,0 +1,51 @@
+//! Error types shared across the crate: bad configuration (refused before a run) and
+//! instability (stops a run with the step, time, dt and quantity at fault).
+
+use thiserror::Error;
+
+/// A parameter that cannot be accepted. `field` names the parameter as the user wrote it.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("invalid `{field}`: {message}")]
+pub struct ConfigError {
+    pub field: String,
+    pub message: String,
+}
+
+impl ConfigError {
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ConfigError { field: field.into(), message: message.into() }
+    }
+}
+
+/// Why a run was stopped as unstable.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Instability {
+    #[error("non-finite {quantity} at step {step}, t = {time:.6}, dt = {dt:e}")]
+    NonFinite { quantity: String, step: u64, time: f64, dt: f64 },
+    #[error("CFL number {cfl:.3} exceeds bound {bound} at step {step}, t = {time:.6}, dt = {dt:e}")]
+    Cfl { cfl: f64, bound: f64, step: u64, time: f64, dt: f64 },
+    #[error(
+        "length error {value:.3e} of body `{body}` exceeds bound {bound} at step {step}, t = {time:.6}, dt = {dt:e}"
+    )]
+    LengthError { body: String, value: f64, bound: f64, step: u64, time: f64, dt: f64 },
+}
+
+impl Instability {
+    /// Short machine-readable name of the quantity that failed ("cfl", "length_error", …).
+    pub fn quantity(&self) -> String {
+        match self {
+            Instability::NonFinite { quantity, .. } => format!("non_finite:{quantity}"),
+            Instability::Cfl { .. } => "cfl".into(),
+            Instability::LengthError { .. } => "length_error".into(),
+        }
+    }
+
+    /// Simulation time at which the instability was detected.
+    pub fn time(&self) -> f64 {
+        match self {
+            Instability::NonFinite { time, .. }
+            | Instability::Cfl { time, .. }
+            | Instability::LengthError { time, .. } => *time,
+        }
+    }
+}

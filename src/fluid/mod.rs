@@ -1,0 +1,242 @@
+//! The incompressible Navier–Stokes solver on the MAC grid.
+//!
+//! A *stage* advances the velocity from `uⁿ` by `τ` with
+//!
+//! ```text
+//! (u* − uⁿ)/τ = −N(w) − G p_old + ν[θ L u* + (1−θ) L uⁿ] + f + g(t) e_x      (Helmholtz)
+//! L φ = D u*/τ,   u = u* − τ G φ,   p = p_old + φ − θ ν τ L φ                 (projection)
+//! ```
+//!
+//! (incremental pressure correction, Brown–Cortez–Minion pressure update). `θ = 1` is a
+//! backward-Euler stage and `θ = ½` Crank–Nicolson. The thesis's two-stage step is a
+//! half stage (θ = 1, advection at n) followed by a full CN stage with advection and forcing
+//! at n+½; [`FluidSolver::step`] is that step without bodies, and the IB steppers call
+//! [`FluidSolver::stage`] directly. Both linear solves are direct FFT × tridiagonal.
+
+pub mod exact;
+pub mod operators;
+pub mod spectral;
+
+use crate::error::Instability;
+use crate::grid::{Grid, MacVector};
+use operators::{advection, divergence, gradient, laplacian_p, laplacian_u, laplacian_v};
+use spectral::SpectralSolver;
+
+/// The driving pressure gradient g(t) (= −dp/dx of the mean flow).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Driving {
+    /// g = value (Poiseuille with mean velocity 1 in a unit channel: 12/Re).
+    Constant(f64),
+    /// g = amplitude·sin(omega·t + phase).
+    Oscillatory { amplitude: f64, omega: f64, phase: f64 },
+}
+
+impl Driving {
+    pub fn at(&self, t: f64) -> f64 {
+        match *self {
+            Driving::Constant(g) => g,
+            Driving::Oscillatory { amplitude, omega, phase } => amplitude * (omega * t + phase).sin(),
+        }
+    }
+}
+
+/// Physical parameters of the flow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowParams {
+    pub re: f64,
+    pub driving: Driving,
+    /// x-velocity of the bottom and top walls (±U_wall for shear flow).
+    pub wall_bottom: f64,
+    pub wall_top: f64,
+    /// Include the convective term (it may be dropped for Stokes-limit scenes).
+    pub advection: bool,
+}
+
+impl FlowParams {
+    pub fn nu(&self) -> f64 {
+        1.0 / self.re
+    }
+}
+
+/// Velocity, pressure and time of the fluid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluidState {
+    pub vel: MacVector,
+    pub p: Vec<f64>,
+    pub time: f64,
+}
+
+impl FluidState {
+    pub fn at_rest(grid: &Grid) -> Self {
+        FluidState { vel: MacVector::zeros(grid), p: vec![0.0; grid.cells()], time: 0.0 }
+    }
+}
+
+struct HelmholtzPair {
+    tau: f64,
+    theta: f64,
+    u: SpectralSolver,
+    v: SpectralSolver,
+}
+
+/// Owns the factorised solvers and work arrays for one grid and flow.
+pub struct FluidSolver {
+    pub grid: Grid,
+    pub flow: FlowParams,
+    poisson: SpectralSolver,
+    helmholtz: Vec<HelmholtzPair>,
+    // work arrays, reused every stage
+    rhs: MacVector,
+    tmp: MacVector,
+    lap: MacVector,
+    phi: Vec<f64>,
+    lap_phi: Vec<f64>,
+}
+
+impl FluidSolver {
+    pub fn new(grid: Grid, flow: FlowParams) -> Self {
+        let poisson = SpectralSolver::new(grid.nx, grid.hx, &operators::ly_p(&grid), 0.0, -1.0, true);
+        FluidSolver {
+            grid,
+            flow,
+            poisson,
+            helmholtz: Vec::new(),
+            rhs: MacVector::zeros(&grid),
+            tmp: MacVector::zeros(&grid),
+            lap: MacVector::zeros(&grid),
+            phi: vec![0.0; grid.cells()],
+            lap_phi: vec![0.0; grid.cells()],
+        }
+    }
+
+    /// Solve `L φ = rhs` (Neumann walls, zero-mean answer) in place.
+    pub fn solve_poisson(&mut self, data: &mut [f64]) {
+        self.poisson.solve(data);
+    }
+
+    fn helmholtz_index(&mut self, tau: f64, theta: f64) -> usize {
+        if let Some(k) = self.helmholtz.iter().position(|h| h.tau == tau && h.theta == theta) {
+            return k;
+        }
+        // A changed dt invalidates old factorisations; keep the cache small.
+        if self.helmholtz.len() >= 4 {
+            self.helmholtz.remove(0);
+        }
+        let c = tau * theta * self.flow.nu();
+        let g = &self.grid;
+        self.helmholtz.push(HelmholtzPair {
+            tau,
+            theta,
+            u: SpectralSolver::new(g.nx, g.hx, &operators::ly_u(g), 1.0, c, false),
+            v: SpectralSolver::new(g.nx, g.hx, &operators::ly_v(g), 1.0, c, false),
+        });
+        self.helmholtz.len() - 1
+    }
+
+    /// Solve `(I − c L) x = rhs` for the u component in place, with `c = τθν`; wall terms
+    /// must already be in `rhs`. Exposed for verification.
+    pub fn solve_helmholtz_u(&mut self, tau: f64, theta: f64, data: &mut [f64]) {
+        let k = self.helmholtz_index(tau, theta);
+        self.helmholtz[k].u.solve(data);
+    }
+
+    /// As [`Self::solve_helmholtz_u`] for the interior rows of v (`(ny−1)·nx` values).
+    pub fn solve_helmholtz_v(&mut self, tau: f64, theta: f64, data: &mut [f64]) {
+        let k = self.helmholtz_index(tau, theta);
+        self.helmholtz[k].v.solve(data);
+    }
+
+    /// One stage (see the module docs): from velocity `vel_n` at time `t_n`, advection
+    /// evaluated on `advect`, body force `force`, old pressure `p_old`; writes `out`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn stage(
+        &mut self,
+        vel_n: &MacVector,
+        p_old: &[f64],
+        t_n: f64,
+        advect: &MacVector,
+        force: &MacVector,
+        tau: f64,
+        theta: f64,
+        out: &mut FluidState,
+    ) {
+        let grid = self.grid;
+        let (nx, ny) = (grid.nx, grid.ny);
+        let nu = self.flow.nu();
+        let g = self.flow.driving.at(t_n + theta * tau);
+        let (ub, ut) = (self.flow.wall_bottom, self.flow.wall_top);
+
+        if self.flow.advection {
+            advection(&grid, advect, &mut self.tmp);
+        } else {
+            self.tmp.fill_zero();
+        }
+        laplacian_u(&grid, &vel_n.u, ub, ut, &mut self.lap.u);
+        laplacian_v(&grid, &vel_n.v, &mut self.lap.v);
+        gradient(&grid, p_old, &mut self.rhs); // rhs temporarily holds G p_old
+        let expl = nu * (1.0 - theta);
+        for k in 0..grid.cells() {
+            self.rhs.u[k] = vel_n.u[k]
+                + tau * (-self.tmp.u[k] - self.rhs.u[k] + expl * self.lap.u[k] + force.u[k] + g);
+        }
+        for k in nx..ny * nx {
+            self.rhs.v[k] = vel_n.v[k]
+                + tau * (-self.tmp.v[k] - self.rhs.v[k] + expl * self.lap.v[k] + force.v[k]);
+        }
+        // Implicit part's wall terms move to the right-hand side.
+        let (wb, wt) = operators::ly_u_wall_terms(&grid, ub, ut);
+        let c = tau * theta * nu;
+        for i in 0..nx {
+            self.rhs.u[i] += c * wb;
+            self.rhs.u[(ny - 1) * nx + i] += c * wt;
+        }
+        let hk = self.helmholtz_index(tau, theta);
+        let pair = &mut self.helmholtz[hk];
+        pair.u.solve(&mut self.rhs.u);
+        pair.v.solve(&mut self.rhs.v[nx..ny * nx]);
+        self.rhs.v[..nx].iter_mut().for_each(|x| *x = 0.0);
+        self.rhs.v[ny * nx..].iter_mut().for_each(|x| *x = 0.0);
+
+        // Projection.
+        divergence(&grid, &self.rhs, &mut self.phi);
+        let inv_tau = 1.0 / tau;
+        self.phi.iter_mut().for_each(|x| *x *= inv_tau);
+        self.poisson.solve(&mut self.phi);
+        gradient(&grid, &self.phi, &mut self.tmp);
+        for k in 0..grid.cells() {
+            out.vel.u[k] = self.rhs.u[k] - tau * self.tmp.u[k];
+        }
+        for k in 0..grid.v_len() {
+            out.vel.v[k] = self.rhs.v[k] - tau * self.tmp.v[k];
+        }
+        laplacian_p(&grid, &self.phi, &mut self.lap_phi);
+        let pc = theta * nu * tau;
+        for k in 0..grid.cells() {
+            out.p[k] = p_old[k] + self.phi[k] - pc * self.lap_phi[k];
+        }
+        out.time = t_n + tau;
+    }
+
+    /// One full two-stage step of the fluid alone with a fixed body force `force`
+    /// (half backward-Euler stage for the mid-step advection, then Crank–Nicolson).
+    pub fn step(&mut self, state: &mut FluidState, force: &MacVector, dt: f64, half: &mut FluidState) {
+        let t = state.time;
+        self.stage(&state.vel, &state.p, t, &state.vel, force, 0.5 * dt, 1.0, half);
+        let p_half = std::mem::take(&mut half.p);
+        let vel_n = state.vel.clone();
+        self.stage(&vel_n, &p_half, t, &half.vel, force, dt, 0.5, state);
+        half.p = p_half;
+    }
+}
+
+/// Blow-up guard for the fluid: non-finite velocity or a CFL number past `cfl_max`.
+pub fn check_fluid(grid: &Grid, state: &FluidState, dt: f64, step: u64, cfl_max: f64) -> Result<f64, Instability> {
+    let c = operators::cfl(grid, &state.vel, dt);
+    if !c.is_finite() {
+        return Err(Instability::NonFinite { quantity: "velocity".into(), step, time: state.time, dt });
+    }
+    if c > cfl_max {
+        return Err(Instability::Cfl { cfl: c, bound: cfl_max, step, time: state.time, dt });
+    }
+    Ok(c)
+}

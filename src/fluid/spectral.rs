@@ -1,0 +1,167 @@
+//! Direct O(N log N) solver for `(σ − c·(Lx + Ly)) φ = r` on one staggered component.
+//!
+//! `Lx` is the periodic second difference in x (diagonalised by a real FFT, eigenvalue
+//! `λ_k = −4/hx²·sin²(πk/nx)`), `Ly` any tridiagonal operator in y that is the same in every
+//! column (wall boundary rows included). Each wavenumber is then a real tridiagonal system,
+//! factorised once (Thomas) and reused every step. When the operator is singular for k = 0
+//! (pure Neumann Poisson), the k = 0 mode is pinned and its mean removed, which is the
+//! minimum-norm answer for a compatible right-hand side.
+
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex64;
+use std::sync::Arc;
+
+/// A tridiagonal operator in y: row j reads `lower[j]·x[j−1] + diag[j]·x[j] + upper[j]·x[j+1]`.
+#[derive(Clone, Debug)]
+pub struct Tridiag {
+    pub lower: Vec<f64>,
+    pub diag: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+
+impl Tridiag {
+    pub fn len(&self) -> usize {
+        self.diag.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.diag.is_empty()
+    }
+}
+
+/// Factorised FFT × tridiagonal solver for an `nx × m` block of rows.
+pub struct SpectralSolver {
+    nx: usize,
+    m: usize,
+    nk: usize,
+    fwd: Arc<dyn RealToComplex<f64>>,
+    inv: Arc<dyn ComplexToReal<f64>>,
+    /// Sub-diagonal of the system (k-independent), per row.
+    lower: Vec<f64>,
+    /// Thomas factors, laid out `j·nk + k`.
+    cprime: Vec<f64>,
+    inv_denom: Vec<f64>,
+    pin_k0: bool,
+    spec: Vec<Complex64>,
+    row: Vec<f64>,
+    scratch_fwd: Vec<Complex64>,
+    scratch_inv: Vec<Complex64>,
+}
+
+impl SpectralSolver {
+    /// Factorise `(σ − c·(Lx + Ly))` for `nx` periodic points of spacing `hx`.
+    /// `singular_k0` says the k = 0 system is singular (Neumann Poisson) and must be pinned.
+    pub fn new(nx: usize, hx: f64, ly: &Tridiag, sigma: f64, c: f64, singular_k0: bool) -> Self {
+        let m = ly.len();
+        let nk = nx / 2 + 1;
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fwd = planner.plan_fft_forward(nx);
+        let inv = planner.plan_fft_inverse(nx);
+        let lower: Vec<f64> = ly.lower.iter().map(|a| -c * a).collect();
+        let upper: Vec<f64> = ly.upper.iter().map(|a| -c * a).collect();
+        let mut cprime = vec![0.0; m * nk];
+        let mut inv_denom = vec![0.0; m * nk];
+        for k in 0..nk {
+            let s = (std::f64::consts::PI * k as f64 / nx as f64).sin();
+            let lambda = -4.0 / (hx * hx) * s * s;
+            let mut prev_c = 0.0;
+            for j in 0..m {
+                let mut b = sigma - c * (lambda + ly.diag[j]);
+                let mut up = upper[j];
+                let a = if j == 0 { 0.0 } else { lower[j] };
+                if singular_k0 && k == 0 && j == 0 {
+                    b = 1.0;
+                    up = 0.0;
+                }
+                let denom = b - a * prev_c;
+                let id = 1.0 / denom;
+                let cp = if j + 1 < m { up * id } else { 0.0 };
+                cprime[j * nk + k] = cp;
+                inv_denom[j * nk + k] = id;
+                prev_c = cp;
+            }
+        }
+        let scratch_fwd = fwd.make_scratch_vec();
+        let scratch_inv = inv.make_scratch_vec();
+        SpectralSolver {
+            nx,
+            m,
+            nk,
+            fwd,
+            inv,
+            lower,
+            cprime,
+            inv_denom,
+            pin_k0: singular_k0,
+            spec: vec![Complex64::new(0.0, 0.0); m * nk],
+            row: vec![0.0; nx],
+            scratch_fwd,
+            scratch_inv,
+        }
+    }
+
+    /// Solve in place: `data` holds `m` rows of `nx` values (the right-hand side on entry,
+    /// the solution on exit).
+    pub fn solve(&mut self, data: &mut [f64]) {
+        let (nx, m, nk) = (self.nx, self.m, self.nk);
+        assert_eq!(data.len(), nx * m, "spectral solve: wrong field size");
+        for j in 0..m {
+            self.row.copy_from_slice(&data[j * nx..(j + 1) * nx]);
+            self.fwd
+                .process_with_scratch(
+                    &mut self.row,
+                    &mut self.spec[j * nk..(j + 1) * nk],
+                    &mut self.scratch_fwd,
+                )
+                .expect("forward FFT size mismatch");
+        }
+        if self.pin_k0 {
+            self.spec[0] = Complex64::new(0.0, 0.0);
+        }
+        // Forward elimination, all wavenumbers at once (inner loop contiguous in k).
+        for k in 0..nk {
+            self.spec[k] *= self.inv_denom[k];
+        }
+        for j in 1..m {
+            let a = self.lower[j];
+            let (prev, cur) = self.spec.split_at_mut(j * nk);
+            let prev = &prev[(j - 1) * nk..];
+            let cur = &mut cur[..nk];
+            let id = &self.inv_denom[j * nk..(j + 1) * nk];
+            for k in 0..nk {
+                cur[k] = (cur[k] - prev[k] * a) * id[k];
+            }
+        }
+        // Back substitution.
+        for j in (0..m.saturating_sub(1)).rev() {
+            let (cur, next) = self.spec.split_at_mut((j + 1) * nk);
+            let cur = &mut cur[j * nk..];
+            let next = &next[..nk];
+            let cp = &self.cprime[j * nk..(j + 1) * nk];
+            for k in 0..nk {
+                cur[k] -= next[k] * cp[k];
+            }
+        }
+        if self.pin_k0 {
+            let mean = (0..m).map(|j| self.spec[j * nk].re).sum::<f64>() / m as f64;
+            for j in 0..m {
+                self.spec[j * nk].re -= mean;
+            }
+        }
+        let scale = 1.0 / nx as f64;
+        for j in 0..m {
+            let s = &mut self.spec[j * nk..(j + 1) * nk];
+            // The inverse real FFT needs exactly real k = 0 and Nyquist coefficients.
+            s[0].im = 0.0;
+            if nx % 2 == 0 {
+                s[nk - 1].im = 0.0;
+            }
+            self.inv
+                .process_with_scratch(s, &mut self.row, &mut self.scratch_inv)
+                .expect("inverse FFT size mismatch");
+            for (d, r) in data[j * nx..(j + 1) * nx].iter_mut().zip(self.row.iter()) {
+                *d = r * scale;
+            }
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Immersed-boundary delta kernels, spreading and interpolation.

@@ -1,0 +1,1 @@
+//! Observables of SPEC §4.

@@ -1,0 +1,1 @@
+//! Tables: Parquet (and CSV) writing and reading of columnar results.

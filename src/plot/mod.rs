@@ -1,0 +1,1 @@
+//! Figures as PNG (plotters, with an embedded font).
