@@ -13,7 +13,10 @@ pub struct ConfigError {
 
 impl ConfigError {
     pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
-        ConfigError { field: field.into(), message: message.into() }
+        ConfigError {
+            field: field.into(),
+            message: message.into(),
+        }
     }
 }
 
@@ -21,13 +24,31 @@ impl ConfigError {
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Instability {
     #[error("non-finite {quantity} at step {step}, t = {time:.6}, dt = {dt:e}")]
-    NonFinite { quantity: String, step: u64, time: f64, dt: f64 },
+    NonFinite {
+        quantity: String,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
     #[error("CFL number {cfl:.3} exceeds bound {bound} at step {step}, t = {time:.6}, dt = {dt:e}")]
-    Cfl { cfl: f64, bound: f64, step: u64, time: f64, dt: f64 },
+    Cfl {
+        cfl: f64,
+        bound: f64,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
     #[error(
         "length error {value:.3e} of body `{body}` exceeds bound {bound} at step {step}, t = {time:.6}, dt = {dt:e}"
     )]
-    LengthError { body: String, value: f64, bound: f64, step: u64, time: f64, dt: f64 },
+    LengthError {
+        body: String,
+        value: f64,
+        bound: f64,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
 }
 
 impl Instability {

@@ -13,7 +13,9 @@
 //! | [`stepper`] | fluid–structure time-stepping schemes and the stability guard |
 //! | [`verify`] | the verification suite behind `ibsweep verify` |
 
+pub mod bench;
 pub mod body;
+pub mod cli;
 pub mod error;
 pub mod fluid;
 pub mod grid;

@@ -19,7 +19,16 @@ pub fn poiseuille(y: f64, h: f64, g: f64, nu: f64) -> f64 {
 /// Sine series in y, each mode an exact linear ODE solution. The slowly converging
 /// quasi-steady part `Σ c_n/λ_n sin` is summed in closed form (a parabola), so the remaining
 /// series decays like n⁻⁵ and `terms` ≈ 2000 gives round-off accuracy.
-pub fn oscillatory_channel(y: f64, t: f64, h: f64, nu: f64, a: f64, omega: f64, phase: f64, terms: usize) -> f64 {
+pub fn oscillatory_channel(
+    y: f64,
+    t: f64,
+    h: f64,
+    nu: f64,
+    a: f64,
+    omega: f64,
+    phase: f64,
+    terms: usize,
+) -> f64 {
     let s = (omega * t + phase).sin();
     let c = (omega * t + phase).cos();
     let (s0, c0) = (phase.sin(), phase.cos());
@@ -30,7 +39,9 @@ pub fn oscillatory_channel(y: f64, t: f64, h: f64, nu: f64, a: f64, omega: f64, 
         let lambda = nu * k * k;
         let cn = 4.0 / (n * PI);
         let d = lambda * lambda + omega * omega;
-        let b = -s * omega * omega / (lambda * d) - omega * c / d - (-lambda * t).exp() * (lambda * s0 - omega * c0) / d;
+        let b = -s * omega * omega / (lambda * d)
+            - omega * c / d
+            - (-lambda * t).exp() * (lambda * s0 - omega * c0) / d;
         u += a * cn * b * (k * y).sin();
     }
     u

@@ -28,14 +28,22 @@ pub enum Driving {
     /// g = value (Poiseuille with mean velocity 1 in a unit channel: 12/Re).
     Constant(f64),
     /// g = amplitude·sin(omega·t + phase).
-    Oscillatory { amplitude: f64, omega: f64, phase: f64 },
+    Oscillatory {
+        amplitude: f64,
+        omega: f64,
+        phase: f64,
+    },
 }
 
 impl Driving {
     pub fn at(&self, t: f64) -> f64 {
         match *self {
             Driving::Constant(g) => g,
-            Driving::Oscillatory { amplitude, omega, phase } => amplitude * (omega * t + phase).sin(),
+            Driving::Oscillatory {
+                amplitude,
+                omega,
+                phase,
+            } => amplitude * (omega * t + phase).sin(),
         }
     }
 }
@@ -68,7 +76,11 @@ pub struct FluidState {
 
 impl FluidState {
     pub fn at_rest(grid: &Grid) -> Self {
-        FluidState { vel: MacVector::zeros(grid), p: vec![0.0; grid.cells()], time: 0.0 }
+        FluidState {
+            vel: MacVector::zeros(grid),
+            p: vec![0.0; grid.cells()],
+            time: 0.0,
+        }
     }
 }
 
@@ -95,7 +107,8 @@ pub struct FluidSolver {
 
 impl FluidSolver {
     pub fn new(grid: Grid, flow: FlowParams) -> Self {
-        let poisson = SpectralSolver::new(grid.nx, grid.hx, &operators::ly_p(&grid), 0.0, -1.0, true);
+        let poisson =
+            SpectralSolver::new(grid.nx, grid.hx, &operators::ly_p(&grid), 0.0, -1.0, true);
         FluidSolver {
             grid,
             flow,
@@ -115,7 +128,11 @@ impl FluidSolver {
     }
 
     fn helmholtz_index(&mut self, tau: f64, theta: f64) -> usize {
-        if let Some(k) = self.helmholtz.iter().position(|h| h.tau == tau && h.theta == theta) {
+        if let Some(k) = self
+            .helmholtz
+            .iter()
+            .position(|h| h.tau == tau && h.theta == theta)
+        {
             return k;
         }
         // A changed dt invalidates old factorisations; keep the cache small.
@@ -219,9 +236,24 @@ impl FluidSolver {
 
     /// One full two-stage step of the fluid alone with a fixed body force `force`
     /// (half backward-Euler stage for the mid-step advection, then Crank–Nicolson).
-    pub fn step(&mut self, state: &mut FluidState, force: &MacVector, dt: f64, half: &mut FluidState) {
+    pub fn step(
+        &mut self,
+        state: &mut FluidState,
+        force: &MacVector,
+        dt: f64,
+        half: &mut FluidState,
+    ) {
         let t = state.time;
-        self.stage(&state.vel, &state.p, t, &state.vel, force, 0.5 * dt, 1.0, half);
+        self.stage(
+            &state.vel,
+            &state.p,
+            t,
+            &state.vel,
+            force,
+            0.5 * dt,
+            1.0,
+            half,
+        );
         let p_half = std::mem::take(&mut half.p);
         let vel_n = state.vel.clone();
         self.stage(&vel_n, &p_half, t, &half.vel, force, dt, 0.5, state);
@@ -230,13 +262,30 @@ impl FluidSolver {
 }
 
 /// Blow-up guard for the fluid: non-finite velocity or a CFL number past `cfl_max`.
-pub fn check_fluid(grid: &Grid, state: &FluidState, dt: f64, step: u64, cfl_max: f64) -> Result<f64, Instability> {
+pub fn check_fluid(
+    grid: &Grid,
+    state: &FluidState,
+    dt: f64,
+    step: u64,
+    cfl_max: f64,
+) -> Result<f64, Instability> {
     let c = operators::cfl(grid, &state.vel, dt);
     if !c.is_finite() {
-        return Err(Instability::NonFinite { quantity: "velocity".into(), step, time: state.time, dt });
+        return Err(Instability::NonFinite {
+            quantity: "velocity".into(),
+            step,
+            time: state.time,
+            dt,
+        });
     }
     if c > cfl_max {
-        return Err(Instability::Cfl { cfl: c, bound: cfl_max, step, time: state.time, dt });
+        return Err(Instability::Cfl {
+            cfl: c,
+            bound: cfl_max,
+            step,
+            time: state.time,
+            dt,
+        });
     }
     Ok(c)
 }

@@ -23,7 +23,11 @@ fn wrap_next(i: usize, n: usize) -> usize {
 pub fn ly_u(grid: &Grid) -> Tridiag {
     let ny = grid.ny;
     let r = 1.0 / (grid.hy * grid.hy);
-    let mut t = Tridiag { lower: vec![r; ny], diag: vec![-2.0 * r; ny], upper: vec![r; ny] };
+    let mut t = Tridiag {
+        lower: vec![r; ny],
+        diag: vec![-2.0 * r; ny],
+        upper: vec![r; ny],
+    };
     t.diag[0] = -4.0 * r;
     t.upper[0] = 4.0 / 3.0 * r;
     t.diag[ny - 1] = -4.0 * r;
@@ -41,14 +45,22 @@ pub fn ly_u_wall_terms(grid: &Grid, u_bottom: f64, u_top: f64) -> (f64, f64) {
 pub fn ly_v(grid: &Grid) -> Tridiag {
     let m = grid.ny - 1;
     let r = 1.0 / (grid.hy * grid.hy);
-    Tridiag { lower: vec![r; m], diag: vec![-2.0 * r; m], upper: vec![r; m] }
+    Tridiag {
+        lower: vec![r; m],
+        diag: vec![-2.0 * r; m],
+        upper: vec![r; m],
+    }
 }
 
 /// `Ly` for pressure: `D G` in y, homogeneous Neumann at the walls.
 pub fn ly_p(grid: &Grid) -> Tridiag {
     let ny = grid.ny;
     let r = 1.0 / (grid.hy * grid.hy);
-    let mut t = Tridiag { lower: vec![r; ny], diag: vec![-2.0 * r; ny], upper: vec![r; ny] };
+    let mut t = Tridiag {
+        lower: vec![r; ny],
+        diag: vec![-2.0 * r; ny],
+        upper: vec![r; ny],
+    };
     t.diag[0] = -r;
     t.diag[ny - 1] = -r;
     t

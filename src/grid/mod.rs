@@ -39,7 +39,14 @@ impl Grid {
                 format!("domain {lx}×{ly} must have positive finite sides"),
             ));
         }
-        Ok(Grid { nx, ny, lx, ly, hx: lx / nx as f64, hy: ly / ny as f64 })
+        Ok(Grid {
+            nx,
+            ny,
+            lx,
+            ly,
+            hx: lx / nx as f64,
+            hy: ly / ny as f64,
+        })
     }
 
     /// Number of pressure cells (also the number of `u` faces).
@@ -79,7 +86,10 @@ pub struct MacVector {
 
 impl MacVector {
     pub fn zeros(grid: &Grid) -> Self {
-        MacVector { u: vec![0.0; grid.cells()], v: vec![0.0; grid.v_len()] }
+        MacVector {
+            u: vec![0.0; grid.cells()],
+            v: vec![0.0; grid.v_len()],
+        }
     }
 
     pub fn fill_zero(&mut self) {

@@ -1,0 +1,83 @@
+//! Benchmarks of the solver (not timed tests): steps per second and cells·steps per second,
+//! each reported as a ratio against a baseline measured in the same run (a single Poisson
+//! solve on the same grid), since wall-clock numbers on shared machines are noisy.
+
+use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
+use crate::grid::{Grid, MacVector};
+use crate::verify::fluid::perturbed_poiseuille;
+use std::time::Instant;
+
+/// Timing of one grid.
+#[derive(Clone, Debug)]
+pub struct FluidBench {
+    pub nx: usize,
+    pub ny: usize,
+    pub seconds_per_step: f64,
+    pub seconds_per_poisson: f64,
+}
+
+impl FluidBench {
+    pub fn steps_per_second(&self) -> f64 {
+        1.0 / self.seconds_per_step
+    }
+
+    pub fn cell_steps_per_second(&self) -> f64 {
+        (self.nx * self.ny) as f64 / self.seconds_per_step
+    }
+}
+
+/// Repeat `f` until at least `min_seconds` have passed (after one warm-up call); seconds per call.
+pub fn time_per_call(min_seconds: f64, mut f: impl FnMut()) -> f64 {
+    f();
+    let start = Instant::now();
+    let mut n = 0u64;
+    loop {
+        f();
+        n += 1;
+        let el = start.elapsed().as_secs_f64();
+        if el >= min_seconds && n >= 3 {
+            return el / n as f64;
+        }
+    }
+}
+
+/// Time one full two-stage fluid step (advection on, Re = 1, Poiseuille plus a perturbation)
+/// and one Poisson solve on an `nx × ny` grid of a 4 × 1 channel.
+pub fn fluid_step(nx: usize, ny: usize, min_seconds: f64) -> FluidBench {
+    let grid = Grid::new(nx, ny, 4.0, 1.0).expect("benchmark grid");
+    let flow = FlowParams {
+        re: 1.0,
+        driving: Driving::Constant(12.0),
+        wall_bottom: 0.0,
+        wall_top: 0.0,
+        advection: true,
+    };
+    let mut solver = FluidSolver::new(grid, flow);
+    let mut state = FluidState {
+        vel: perturbed_poiseuille(&grid, 0.05),
+        p: vec![0.0; grid.cells()],
+        time: 0.0,
+    };
+    let mut half = state.clone();
+    let force = MacVector::zeros(&grid);
+    let dt = 1e-4;
+    let seconds_per_step = time_per_call(min_seconds, || {
+        solver.step(&mut state, &force, dt, &mut half)
+    });
+    let mut rhs: Vec<f64> = (0..grid.cells())
+        .map(|k| ((k * 7919) % 101) as f64 - 50.0)
+        .collect();
+    let mean = rhs.iter().sum::<f64>() / rhs.len() as f64;
+    rhs.iter_mut().for_each(|x| *x -= mean);
+    let mut work = rhs.clone();
+    let seconds_per_poisson = time_per_call(min_seconds, || {
+        work.copy_from_slice(&rhs);
+        solver.solve_poisson(&mut work);
+    });
+    FluidBench {
+        nx,
+        ny,
+        seconds_per_step,
+        seconds_per_poisson,
+    }
+}
