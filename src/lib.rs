@@ -15,6 +15,8 @@
 
 pub mod bench;
 pub mod body;
+pub mod campaign;
+pub mod case;
 pub mod cli;
 pub mod error;
 pub mod fluid;
@@ -24,5 +26,7 @@ pub mod observe;
 pub mod output;
 pub mod plot;
 pub mod rng;
+pub mod scene;
+pub mod sim;
 pub mod stepper;
 pub mod verify;

@@ -1,1 +1,196 @@
-//! Bodies: filaments/membranes, tethers, target-point walls.
+//! Immersed bodies: elastic filaments/membranes with their end tethers, and rigid target-point
+//! walls, behind one [`Body`] type so the time stepper can loop over them; plus the
+//! validation checks shared by all bodies.
+//!
+//! Every body gives an energy `E(X)` and the forces `−∂E/∂X_k` on its points — forces on
+//! points (not densities), ready for [`crate::ib::spread`].
+
+mod filament;
+mod wall;
+
+pub use filament::{End, EndCondition, Filament};
+pub use wall::{TargetWall, WALL_STIFFNESS, WavyConfig};
+
+use crate::error::ConfigError;
+use crate::grid::Grid;
+
+/// Smallest and largest accepted ratio of Lagrangian spacing to grid spacing. Below, points
+/// crowd and the force operator gets needlessly stiff; above, fluid leaks between points.
+pub const MIN_SPACING_RATIO: f64 = 0.25;
+pub const MAX_SPACING_RATIO: f64 = 2.0;
+
+/// What a body is made of.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BodyKind {
+    Filament(Filament),
+    Wall(TargetWall),
+}
+
+/// A named body and its current Lagrangian points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub name: String,
+    pub kind: BodyKind,
+    pub points: Vec<[f64; 2]>,
+}
+
+impl Body {
+    /// A filament body at `points`.
+    pub fn filament(
+        name: impl Into<String>,
+        filament: Filament,
+        points: Vec<[f64; 2]>,
+    ) -> Result<Self, ConfigError> {
+        let name = name.into();
+        if points.len() != filament.n_points {
+            return Err(ConfigError::invalid(
+                format!("{name}.N"),
+                format!(
+                    "{} points given for a filament of {}",
+                    points.len(),
+                    filament.n_points
+                ),
+            ));
+        }
+        Ok(Body {
+            name,
+            kind: BodyKind::Filament(filament),
+            points,
+        })
+    }
+
+    /// A wall body, starting with every point on its target.
+    pub fn wall(name: impl Into<String>, wall: TargetWall) -> Self {
+        let points = wall.targets.clone();
+        Body {
+            name: name.into(),
+            kind: BodyKind::Wall(wall),
+            points,
+        }
+    }
+
+    pub fn n_points(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn as_filament(&self) -> Option<&Filament> {
+        match &self.kind {
+            BodyKind::Filament(f) => Some(f),
+            BodyKind::Wall(_) => None,
+        }
+    }
+
+    pub fn is_wall(&self) -> bool {
+        matches!(self.kind, BodyKind::Wall(_))
+    }
+
+    /// Lagrangian spacing: the filament's rest `ds`, or the wall's largest target gap.
+    pub fn spacing(&self) -> f64 {
+        match &self.kind {
+            BodyKind::Filament(f) => f.ds,
+            BodyKind::Wall(w) => w.spacing(),
+        }
+    }
+
+    /// Elastic (or penalty) energy of the body at `points`.
+    pub fn energy(&self, points: &[[f64; 2]]) -> f64 {
+        match &self.kind {
+            BodyKind::Filament(f) => f.energy(points),
+            BodyKind::Wall(w) => w.energy(points),
+        }
+    }
+
+    /// Forces `−∂E/∂X_k` at `points`, written into `out` (overwritten).
+    pub fn forces(&self, points: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        match &self.kind {
+            BodyKind::Filament(f) => f.forces(points, out),
+            BodyKind::Wall(w) => w.forces(points, out),
+        }
+    }
+
+    /// Energy at the body's current points.
+    pub fn current_energy(&self) -> f64 {
+        self.energy(&self.points)
+    }
+
+    /// Forces at the body's current points (allocates).
+    pub fn current_forces(&self) -> Vec<[f64; 2]> {
+        let mut out = vec![[0.0; 2]; self.points.len()];
+        self.forces(&self.points, &mut out);
+        out
+    }
+
+    /// All configuration checks for this body on `grid`; error fields start with its name.
+    pub fn validate(&self, grid: &Grid) -> Result<(), ConfigError> {
+        match &self.kind {
+            BodyKind::Filament(f) => f.validate(&self.name, grid, &self.points),
+            BodyKind::Wall(w) => w.validate(&self.name, grid, &self.points),
+        }
+    }
+}
+
+/// A stiffness must be finite and non-negative.
+pub fn check_stiffness(field: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            format!("stiffness {value} must be finite and ≥ 0"),
+        ))
+    }
+}
+
+/// A body needs at least 3 points (bending needs a second difference).
+pub fn check_point_count(field: &str, n_points: usize) -> Result<(), ConfigError> {
+    if n_points >= 3 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            field,
+            format!("{n_points} points; need at least 3"),
+        ))
+    }
+}
+
+/// Every point must be finite and inside the channel, `0 ≤ y ≤ ly` (x is periodic, any value).
+pub fn check_points_in_channel(
+    field: &str,
+    points: &[[f64; 2]],
+    grid: &Grid,
+) -> Result<(), ConfigError> {
+    for (k, p) in points.iter().enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite() && p[1] >= 0.0 && p[1] <= grid.ly) {
+            return Err(ConfigError::invalid(
+                field,
+                format!(
+                    "point {k} at ({}, {}) is outside the channel 0 ≤ y ≤ {}",
+                    p[0], p[1], grid.ly
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Lagrangian spacing `ds` must be comparable with the grid: `ds/max(hx,hy) ≥ 0.25` and
+/// `ds/min(hx,hy) ≤ 2`. Returns `ds/min(hx,hy)`.
+pub fn check_spacing(field: &str, ds: f64, grid: &Grid) -> Result<f64, ConfigError> {
+    let (h_min, h_max) = (grid.hx.min(grid.hy), grid.hx.max(grid.hy));
+    let (low, high) = (ds / h_max, ds / h_min);
+    if !(ds.is_finite() && low >= MIN_SPACING_RATIO && high <= MAX_SPACING_RATIO) {
+        return Err(ConfigError::invalid(
+            field,
+            format!(
+                "Lagrangian spacing {ds:.4e} is {low:.3}·max(hx,hy) and {high:.3}·min(hx,hy) \
+                 (hx = {:.4e}, hy = {:.4e}); need ≥ {MIN_SPACING_RATIO}·max(hx,hy) and \
+                 ≤ {MAX_SPACING_RATIO}·min(hx,hy)",
+                grid.hx, grid.hy
+            ),
+        ));
+    }
+    Ok(high)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,6 +1,8 @@
 //! Command-line interface: argument parsing and one file per subcommand, thin over the library.
 
 mod bench;
+mod case;
+mod scenes;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +26,10 @@ struct Cli {
 enum Command {
     /// Run the verification suite: one line per check, non-zero exit if any fails.
     Verify(verify::Args),
+    /// List the scenes, or show one scene's parameters and defaults.
+    Scenes(scenes::Args),
+    /// Run one case of a scene into a folder (time series, summary, evolution figure).
+    Case(case::Args),
     /// Time the fluid step on a ladder of grids (single thread).
     Bench(bench::Args),
 }
@@ -33,6 +39,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Verify(a) => verify::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Scenes(a) => scenes::run(a),
+        Command::Case(a) => case::run(a),
     };
     match result {
         Ok(code) => code,

@@ -1,1 +1,166 @@
-//! Immersed-boundary delta kernels, spreading and interpolation.
+//! Immersed-boundary coupling: delta kernels, spreading of Lagrangian forces to the MAC grid
+//! and interpolation of MAC velocities to Lagrangian points.
+//!
+//! With `δ_h(x, y) = φ(x/hx)·φ(y/hy)/(hx·hy)`:
+//!
+//! * spreading adds `f(x) = Σ_k F_k δ_h(x − X_k)` — `F_k` is the force *on point k* (force
+//!   density × Δs already multiplied in, as [`crate::body`] returns it);
+//! * interpolation returns `U_k = Σ_x u(x) δ_h(x − X_k) hx hy`.
+//!
+//! Each velocity component uses its own staggered node positions (`u` at `(i·hx, (j+½)hy)`,
+//! `v` at `((i+½)hx, j·hy)`), x wraps periodically, and only unknown nodes take part (`u`
+//! rows `0..ny`, `v` rows `1..ny`; the `v` wall rows and anything beyond the walls are
+//! skipped). Both operations visit exactly the same nodes with the same weights, so they are
+//! adjoint: `Σ_x f·u hx hy = Σ_k F_k·U_k` to round-off. Near a wall part of the kernel is cut
+//! off, so there a spread force is not fully conserved (the wall absorbs the rest).
+
+mod kernel;
+
+pub use kernel::{Kernel, SUPPORT_HALF_WIDTH};
+
+use crate::grid::{Grid, MacVector};
+
+/// The 4×4 tensor-product stencil of one point for one velocity component.
+struct Stencil {
+    /// Wrapped column indices of the four nodes.
+    cols: [usize; 4],
+    /// Row index of the first node (may be outside the grid).
+    row0: i64,
+    wx: [f64; 4],
+    wy: [f64; 4],
+}
+
+impl Stencil {
+    /// Stencil of the point `(x, y)` for nodes at `((i + ox)·hx, (j + oy)·hy)`.
+    #[inline]
+    fn new(grid: &Grid, kernel: Kernel, x: f64, y: f64, ox: f64, oy: f64) -> Self {
+        let (col0, wx) = axis_weights(kernel, x / grid.hx - ox);
+        let (row0, wy) = axis_weights(kernel, y / grid.hy - oy);
+        let nx = grid.nx as i64;
+        let first = col0.rem_euclid(nx) as usize;
+        let mut cols = [0usize; 4];
+        for (k, c) in cols.iter_mut().enumerate() {
+            let i = first + k;
+            // nx ≥ 4 (Grid::new), so one wrap is enough.
+            *c = if i >= grid.nx { i - grid.nx } else { i };
+        }
+        Stencil { cols, row0, wx, wy }
+    }
+
+    /// Calls `visit(index, weight)` for each node whose row lies in `rows_lo..rows_hi`.
+    #[inline]
+    fn for_each(&self, nx: usize, rows_lo: i64, rows_hi: i64, mut visit: impl FnMut(usize, f64)) {
+        for (b, &wy) in self.wy.iter().enumerate() {
+            let j = self.row0 + b as i64;
+            if j < rows_lo || j >= rows_hi || wy == 0.0 {
+                continue;
+            }
+            let row_start = j as usize * nx;
+            for (a, &wx) in self.wx.iter().enumerate() {
+                visit(row_start + self.cols[a], wx * wy);
+            }
+        }
+    }
+}
+
+/// First node index and the four weights along one axis for a position `r` in grid units
+/// (relative to node 0 of that staggered family).
+#[inline]
+fn axis_weights(kernel: Kernel, r: f64) -> (i64, [f64; 4]) {
+    let base = r.floor();
+    let f = r - base;
+    (base as i64 - 1, kernel.weights(f))
+}
+
+/// Rows of `u` and `v` that hold unknowns (half-open ranges).
+fn u_rows(grid: &Grid) -> (i64, i64) {
+    (0, grid.ny as i64)
+}
+fn v_rows(grid: &Grid) -> (i64, i64) {
+    (1, grid.ny as i64)
+}
+
+/// Adds to `out` the Eulerian force density of point forces `forces` at `points`.
+///
+/// `forces[k]` is the force on point k (not a density). `out` is not cleared first.
+pub fn spread(
+    grid: &Grid,
+    kernel: Kernel,
+    points: &[[f64; 2]],
+    forces: &[[f64; 2]],
+    out: &mut MacVector,
+) {
+    assert_eq!(points.len(), forces.len(), "spread: one force per point");
+    assert_eq!(
+        out.u.len(),
+        grid.cells(),
+        "spread: u has the wrong length for the grid"
+    );
+    assert_eq!(
+        out.v.len(),
+        grid.v_len(),
+        "spread: v has the wrong length for the grid"
+    );
+    let inv_area = 1.0 / (grid.hx * grid.hy);
+    let (u_lo, u_hi) = u_rows(grid);
+    let (v_lo, v_hi) = v_rows(grid);
+    for (p, force) in points.iter().zip(forces) {
+        let fu = force[0] * inv_area;
+        if fu != 0.0 {
+            let s = Stencil::new(grid, kernel, p[0], p[1], 0.0, 0.5);
+            s.for_each(grid.nx, u_lo, u_hi, |idx, w| out.u[idx] += fu * w);
+        }
+        let fv = force[1] * inv_area;
+        if fv != 0.0 {
+            let s = Stencil::new(grid, kernel, p[0], p[1], 0.5, 0.0);
+            s.for_each(grid.nx, v_lo, v_hi, |idx, w| out.v[idx] += fv * w);
+        }
+    }
+}
+
+/// Velocities interpolated from `vel` to `points` (allocates the result).
+pub fn interpolate(
+    grid: &Grid,
+    kernel: Kernel,
+    vel: &MacVector,
+    points: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
+    let mut out = vec![[0.0; 2]; points.len()];
+    interpolate_into(grid, kernel, vel, points, &mut out);
+    out
+}
+
+/// Velocities interpolated from `vel` to `points`, written into `out` (overwritten).
+pub fn interpolate_into(
+    grid: &Grid,
+    kernel: Kernel,
+    vel: &MacVector,
+    points: &[[f64; 2]],
+    out: &mut [[f64; 2]],
+) {
+    assert_eq!(points.len(), out.len(), "interpolate: one output per point");
+    assert_eq!(
+        vel.u.len(),
+        grid.cells(),
+        "interpolate: u has the wrong length for the grid"
+    );
+    assert_eq!(
+        vel.v.len(),
+        grid.v_len(),
+        "interpolate: v has the wrong length for the grid"
+    );
+    let (u_lo, u_hi) = u_rows(grid);
+    let (v_lo, v_hi) = v_rows(grid);
+    for (p, o) in points.iter().zip(out.iter_mut()) {
+        let mut uk = 0.0;
+        Stencil::new(grid, kernel, p[0], p[1], 0.0, 0.5)
+            .for_each(grid.nx, u_lo, u_hi, |idx, w| uk += vel.u[idx] * w);
+        let mut vk = 0.0;
+        Stencil::new(grid, kernel, p[0], p[1], 0.5, 0.0)
+            .for_each(grid.nx, v_lo, v_hi, |idx, w| vk += vel.v[idx] * w);
+        *o = [uk, vk];
+    }
+}
+
+#[cfg(test)]
+mod tests;

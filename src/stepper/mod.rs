@@ -1,1 +1,112 @@
-//! placeholder
+//! Fluid–structure time stepping. A scheme advances a [`Simulation`] by one `dt`.
+//!
+//! `Explicit` is the thesis's Lai–Peskin two-stage step (eqs. 4.10–4.21) with explicit
+//! elastic forces:
+//!
+//! 1. `Fⁿ = −∂E/∂X(Xⁿ)`, spread at `Xⁿ`; half stage (backward Euler, advection at n) → `u^{n+½}`;
+//! 2. `X^{n+½} = Xⁿ + ½dt·U(u^{n+½}; Xⁿ)` (eq. 4.16);
+//! 3. `F^{n+½}` spread at `X^{n+½}`; full Crank–Nicolson stage, advection at n+½ → `u^{n+1}`;
+//! 4. `X^{n+1} = Xⁿ + dt·U(½(uⁿ + u^{n+1}); X^{n+½})`.
+//!
+//! Step 4 interpolates the time-centred velocity (Lai & Peskin 2000) where the thesis's
+//! eq. 4.21 writes `u^{n+1}`; the difference is O(dt) per unit time and makes the update
+//! formally second order. The viscous terms are implicit (the thesis solves them implicitly
+//! with SIMPLE too).
+
+use crate::error::ConfigError;
+use crate::sim::Simulation;
+use std::fmt;
+use std::str::FromStr;
+
+/// Which time-stepping scheme advances the elastic forces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scheme {
+    /// Thesis scheme: explicit forces, Lai–Peskin two-stage.
+    Explicit,
+}
+
+impl Scheme {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Explicit => "explicit",
+        }
+    }
+}
+
+impl fmt::Display for Scheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Scheme {
+    type Err = ConfigError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "explicit" => Ok(Scheme::Explicit),
+            other => Err(ConfigError::invalid(
+                "scheme",
+                format!("`{other}` is not a scheme; known: explicit"),
+            )),
+        }
+    }
+}
+
+/// Advance `sim` by one step with its scheme (no stability check; see [`Simulation::step`]).
+pub fn advance(sim: &mut Simulation) {
+    match sim.scheme {
+        Scheme::Explicit => explicit_step(sim),
+    }
+}
+
+fn explicit_step(sim: &mut Simulation) {
+    let dt = sim.dt;
+    let t = sim.fluid_state.time;
+    // Stage 1: forces at Xⁿ, half step of the fluid.
+    sim.spread_forces_at_current();
+    sim.fluid.stage(
+        &sim.fluid_state.vel,
+        &sim.fluid_state.p,
+        t,
+        &sim.fluid_state.vel,
+        &sim.work.force_field,
+        0.5 * dt,
+        1.0,
+        &mut sim.work.half,
+    );
+    // X^{n+½} = Xⁿ + ½dt U(u^{n+½}; Xⁿ)
+    sim.move_points_into_mid(0.5 * dt);
+    // Stage 2: forces at X^{n+½}, full CN step with advection at n+½.
+    sim.spread_forces_at_mid();
+    sim.work.saved_vel.u.copy_from_slice(&sim.fluid_state.vel.u);
+    sim.work.saved_vel.v.copy_from_slice(&sim.fluid_state.vel.v);
+    let p_half = std::mem::take(&mut sim.work.half.p);
+    sim.fluid.stage(
+        &sim.work.saved_vel,
+        &p_half,
+        t,
+        &sim.work.half.vel,
+        &sim.work.force_field,
+        dt,
+        0.5,
+        &mut sim.fluid_state,
+    );
+    sim.work.half.p = p_half;
+    // X^{n+1} = Xⁿ + dt U(½(uⁿ + u^{n+1}); X^{n+½})
+    let avg = &mut sim.work.half.vel; // u^{n+½} no longer needed: reuse its storage
+    for (a, (b, c)) in avg
+        .u
+        .iter_mut()
+        .zip(sim.work.saved_vel.u.iter().zip(&sim.fluid_state.vel.u))
+    {
+        *a = 0.5 * (b + c);
+    }
+    for (a, (b, c)) in avg
+        .v
+        .iter_mut()
+        .zip(sim.work.saved_vel.v.iter().zip(&sim.fluid_state.vel.v))
+    {
+        *a = 0.5 * (b + c);
+    }
+    sim.move_points_from_mid_with_half_velocity(dt);
+}

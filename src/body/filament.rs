@@ -1,0 +1,382 @@
+//! Elastic filaments and membranes: the discrete Zhu–Peskin energy (thesis eq. 4.8), its exact
+//! gradient, and the end conditions (free, pinned, clamped) as tether springs.
+//!
+//! For points `X_0 … X_{N−1}` with reference spacing `ds`:
+//!
+//! ```text
+//! E = ½Ks Σ_{k=0}^{N−2} (|X_{k+1}−X_k|/ds − 1)² ds              stretching
+//!   + ½Kb Σ_{k=1}^{N−2} |X_{k+1} − 2X_k + X_{k−1}|² / ds⁴ · ds   bending
+//!   + ½S |X_end − anchor|² per tethered point                   end conditions
+//! ```
+//!
+//! [`Filament::forces`] returns `−∂E/∂X_k`, the force on point k — exactly the `F_k` that
+//! [`crate::ib::spread`] expects (the thesis's force density × Δs).
+
+use crate::error::ConfigError;
+use crate::grid::Grid;
+
+use super::{check_point_count, check_points_in_channel, check_spacing, check_stiffness};
+
+/// Which end of a filament: point 0 or point N−1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    First,
+    Last,
+}
+
+/// How one end of a filament is held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EndCondition {
+    /// Nothing holds the end.
+    Free,
+    /// The end point is tied to `anchor` by a spring: force `S·(anchor − X_end)`,
+    /// energy `½S|X_end − anchor|²`. Fixes position, leaves the angle free.
+    Pinned { anchor: [f64; 2], stiffness: f64 },
+    /// The end point and its neighbour are each tied to an anchor (`anchors[0]` for the end
+    /// point, `anchors[1]` for its neighbour) by springs of the same stiffness. Fixes position
+    /// and tangent.
+    Clamped {
+        anchors: [[f64; 2]; 2],
+        stiffness: f64,
+    },
+}
+
+impl EndCondition {
+    fn stiffness(&self) -> Option<f64> {
+        match *self {
+            EndCondition::Free => None,
+            EndCondition::Pinned { stiffness, .. } | EndCondition::Clamped { stiffness, .. } => {
+                Some(stiffness)
+            }
+        }
+    }
+
+    fn anchors(&self) -> Vec<[f64; 2]> {
+        match *self {
+            EndCondition::Free => vec![],
+            EndCondition::Pinned { anchor, .. } => vec![anchor],
+            EndCondition::Clamped { anchors, .. } => anchors.to_vec(),
+        }
+    }
+}
+
+/// An elastic filament (or membrane) of `n_points` Lagrangian points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Filament {
+    pub n_points: usize,
+    /// Reference (rest) spacing between neighbouring points.
+    pub ds: f64,
+    /// Stretching stiffness Ks.
+    pub ks: f64,
+    /// Bending stiffness Kb.
+    pub kb: f64,
+    /// Condition at point 0.
+    pub first_end: EndCondition,
+    /// Condition at point N−1.
+    pub last_end: EndCondition,
+}
+
+impl Filament {
+    /// A filament with free ends. Fails on fewer than 3 points, a bad `ds` or bad stiffness.
+    pub fn new(n_points: usize, ds: f64, ks: f64, kb: f64) -> Result<Self, ConfigError> {
+        check_point_count("N", n_points)?;
+        if !(ds.is_finite() && ds > 0.0) {
+            return Err(ConfigError::invalid(
+                "ds",
+                format!("spacing {ds} must be positive"),
+            ));
+        }
+        check_stiffness("Ks", ks)?;
+        check_stiffness("Kb", kb)?;
+        Ok(Filament {
+            n_points,
+            ds,
+            ks,
+            kb,
+            first_end: EndCondition::Free,
+            last_end: EndCondition::Free,
+        })
+    }
+
+    /// A straight, unstretched filament of length `length` and `n_points` points, starting at
+    /// `start` and pointing at `angle` radians from the +x axis; ends free. Returns the
+    /// filament and its points.
+    pub fn straight(
+        start: [f64; 2],
+        angle: f64,
+        length: f64,
+        n_points: usize,
+        ks: f64,
+        kb: f64,
+    ) -> Result<(Self, Vec<[f64; 2]>), ConfigError> {
+        if !(length.is_finite() && length > 0.0) {
+            return Err(ConfigError::invalid(
+                "L",
+                format!("length {length} must be positive"),
+            ));
+        }
+        check_point_count("N", n_points)?;
+        let ds = length / (n_points - 1) as f64;
+        let filament = Filament::new(n_points, ds, ks, kb)?;
+        let (sin, cos) = angle.sin_cos();
+        let points = (0..n_points).map(|k| {
+            [
+                start[0] + k as f64 * ds * cos,
+                start[1] + k as f64 * ds * sin,
+            ]
+        });
+        Ok((filament, points.collect()))
+    }
+
+    /// Default tether stiffness `Ks/ds + Kb/ds³`: one stretching link plus one bending "link".
+    ///
+    /// Why: the largest eigenvalue of a free filament's force Jacobian is about
+    /// `4Ks/ds + 16Kb/ds³`, which already sets the explicit time-step limit, so a tether this
+    /// stiff raises it by at most ~25 % and never makes the anchor the stability bottleneck;
+    /// and the end then drifts from its anchor by `load·ds/Ks`, about one link's stretch under
+    /// the same load — no worse than the length error the filament already tolerates. For the
+    /// thesis's filaments (Ks = 10³–2.5·10⁴, ds ≈ h = 1/128) this is 10⁵–10⁶; a spring of the
+    /// walls' S = 10⁴ would be 10–100× softer than the links and let the end drift as much
+    /// more.
+    pub fn default_tether_stiffness(&self) -> f64 {
+        self.ks / self.ds + self.kb / self.ds.powi(3)
+    }
+
+    /// Sets the condition at one end.
+    pub fn with_end(mut self, end: End, condition: EndCondition) -> Self {
+        match end {
+            End::First => self.first_end = condition,
+            End::Last => self.last_end = condition,
+        }
+        self
+    }
+
+    /// Pins one end where it is now in `points`, with the default tether stiffness.
+    pub fn pinned_at(self, end: End, points: &[[f64; 2]]) -> Self {
+        let anchor = points[self.end_index(end, 0)];
+        let stiffness = self.default_tether_stiffness();
+        self.with_end(end, EndCondition::Pinned { anchor, stiffness })
+    }
+
+    /// Clamps one end where it is now in `points` (end point and its neighbour), with the
+    /// default tether stiffness.
+    pub fn clamped_at(self, end: End, points: &[[f64; 2]]) -> Self {
+        let anchors = [
+            points[self.end_index(end, 0)],
+            points[self.end_index(end, 1)],
+        ];
+        let stiffness = self.default_tether_stiffness();
+        self.with_end(end, EndCondition::Clamped { anchors, stiffness })
+    }
+
+    /// Index of the point `offset` steps in from `end`.
+    fn end_index(&self, end: End, offset: usize) -> usize {
+        match end {
+            End::First => offset,
+            End::Last => self.n_points - 1 - offset,
+        }
+    }
+
+    /// Rest length `(N−1)·ds`.
+    pub fn reference_length(&self) -> f64 {
+        (self.n_points - 1) as f64 * self.ds
+    }
+
+    /// Stretching part of the energy.
+    pub fn stretching_energy(&self, points: &[[f64; 2]]) -> f64 {
+        self.check_len(points);
+        let sum: f64 = points
+            .windows(2)
+            .map(|w| {
+                let strain = dist(w[0], w[1]) / self.ds - 1.0;
+                strain * strain
+            })
+            .sum();
+        0.5 * self.ks * sum * self.ds
+    }
+
+    /// Bending part of the energy.
+    pub fn bending_energy(&self, points: &[[f64; 2]]) -> f64 {
+        self.check_len(points);
+        let sum: f64 = points
+            .windows(3)
+            .map(|w| {
+                let c = second_difference(w[0], w[1], w[2]);
+                c[0] * c[0] + c[1] * c[1]
+            })
+            .sum();
+        0.5 * self.kb * sum / self.ds.powi(3)
+    }
+
+    /// Energy stored in the tether springs of both ends.
+    pub fn tether_energy(&self, points: &[[f64; 2]]) -> f64 {
+        self.check_len(points);
+        let mut e = 0.0;
+        self.for_each_tether(|index, anchor, stiffness| {
+            let d = sub(points[index], anchor);
+            e += 0.5 * stiffness * (d[0] * d[0] + d[1] * d[1]);
+        });
+        e
+    }
+
+    /// Total energy: stretching + bending + tethers.
+    pub fn energy(&self, points: &[[f64; 2]]) -> f64 {
+        self.stretching_energy(points) + self.bending_energy(points) + self.tether_energy(points)
+    }
+
+    /// Writes `−∂E/∂X_k` (the force on each point) into `out`, overwriting it.
+    ///
+    /// A link of zero length has no defined direction; it contributes no stretching force.
+    pub fn forces(&self, points: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        self.check_len(points);
+        assert_eq!(
+            out.len(),
+            points.len(),
+            "filament forces: one output per point"
+        );
+        out.iter_mut().for_each(|f| *f = [0.0; 2]);
+        let n = points.len();
+
+        if self.ks != 0.0 {
+            // ∂/∂X_{k+1} of ½Ks(|D|/ds − 1)² ds is Ks(|D|/ds − 1)·D/|D| = T·t.
+            for k in 0..n - 1 {
+                let d = sub(points[k + 1], points[k]);
+                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if len > 0.0 {
+                    let scale = self.ks * (len / self.ds - 1.0) / len;
+                    let f = [scale * d[0], scale * d[1]];
+                    out[k][0] += f[0];
+                    out[k][1] += f[1];
+                    out[k + 1][0] -= f[0];
+                    out[k + 1][1] -= f[1];
+                }
+            }
+        }
+
+        if self.kb != 0.0 {
+            // E_b = (c/2)Σ|C_k|², C_k = X_{k+1} − 2X_k + X_{k−1}, c = Kb/ds³, so C_k pushes its
+            // three points with −c·(1, −2, 1)·C_k.
+            let c = self.kb / self.ds.powi(3);
+            for k in 1..n - 1 {
+                let cv = second_difference(points[k - 1], points[k], points[k + 1]);
+                let f = [c * cv[0], c * cv[1]];
+                out[k - 1][0] -= f[0];
+                out[k - 1][1] -= f[1];
+                out[k][0] += 2.0 * f[0];
+                out[k][1] += 2.0 * f[1];
+                out[k + 1][0] -= f[0];
+                out[k + 1][1] -= f[1];
+            }
+        }
+
+        self.for_each_tether(|index, anchor, stiffness| {
+            out[index][0] += stiffness * (anchor[0] - points[index][0]);
+            out[index][1] += stiffness * (anchor[1] - points[index][1]);
+        });
+    }
+
+    /// Tension `Ks·(|X_{k+1}−X_k|/ds − 1)` of each of the N−1 links.
+    pub fn tensions(&self, points: &[[f64; 2]]) -> Vec<f64> {
+        self.check_len(points);
+        points
+            .windows(2)
+            .map(|w| self.ks * (dist(w[0], w[1]) / self.ds - 1.0))
+            .collect()
+    }
+
+    /// Length error `max_k | |X_{k+1}−X_k|²/ds² − 1 |` (thesis eq. 4.23), as a fraction.
+    pub fn length_error(&self, points: &[[f64; 2]]) -> f64 {
+        self.check_len(points);
+        let ds2 = self.ds * self.ds;
+        points
+            .windows(2)
+            .map(|w| {
+                let d = sub(w[1], w[0]);
+                ((d[0] * d[0] + d[1] * d[1]) / ds2 - 1.0).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Checks stiffnesses, point count, that `points` and anchors lie in the channel, and that
+    /// `ds` suits the grid. `prefix` names the body in error fields (`"<prefix>.Ks"`).
+    pub fn validate(
+        &self,
+        prefix: &str,
+        grid: &Grid,
+        points: &[[f64; 2]],
+    ) -> Result<(), ConfigError> {
+        check_point_count(&format!("{prefix}.N"), self.n_points)?;
+        if points.len() != self.n_points {
+            return Err(ConfigError::invalid(
+                format!("{prefix}.N"),
+                format!(
+                    "{} points given for a filament of {}",
+                    points.len(),
+                    self.n_points
+                ),
+            ));
+        }
+        check_stiffness(&format!("{prefix}.Ks"), self.ks)?;
+        check_stiffness(&format!("{prefix}.Kb"), self.kb)?;
+        for (label, end) in [("first_end", &self.first_end), ("last_end", &self.last_end)] {
+            if let Some(s) = end.stiffness() {
+                let field = format!("{prefix}.{label}.stiffness");
+                check_stiffness(&field, s)?;
+                if s == 0.0 {
+                    return Err(ConfigError::invalid(
+                        field,
+                        "a tether needs a positive stiffness",
+                    ));
+                }
+            }
+            check_points_in_channel(&format!("{prefix}.{label}.anchor"), &end.anchors(), grid)?;
+        }
+        check_points_in_channel(&format!("{prefix}.points"), points, grid)?;
+        check_spacing(&format!("{prefix}.ds"), self.ds, grid)?;
+        Ok(())
+    }
+
+    /// Calls `visit(point index, anchor, stiffness)` for every tethered point.
+    fn for_each_tether(&self, mut visit: impl FnMut(usize, [f64; 2], f64)) {
+        for (end, condition) in [(End::First, &self.first_end), (End::Last, &self.last_end)] {
+            match *condition {
+                EndCondition::Free => {}
+                EndCondition::Pinned { anchor, stiffness } => {
+                    visit(self.end_index(end, 0), anchor, stiffness)
+                }
+                EndCondition::Clamped { anchors, stiffness } => {
+                    visit(self.end_index(end, 0), anchors[0], stiffness);
+                    visit(self.end_index(end, 1), anchors[1], stiffness);
+                }
+            }
+        }
+    }
+
+    fn check_len(&self, points: &[[f64; 2]]) {
+        assert_eq!(
+            points.len(),
+            self.n_points,
+            "filament has {} points",
+            self.n_points
+        );
+    }
+}
+
+#[inline]
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+#[inline]
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = sub(b, a);
+    (d[0] * d[0] + d[1] * d[1]).sqrt()
+}
+
+#[inline]
+fn second_difference(prev: [f64; 2], mid: [f64; 2], next: [f64; 2]) -> [f64; 2] {
+    [
+        next[0] - 2.0 * mid[0] + prev[0],
+        next[1] - 2.0 * mid[1] + prev[1],
+    ]
+}

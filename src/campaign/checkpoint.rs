@@ -1,0 +1,177 @@
+//! Checkpoints inside a case: a JSON header and raw f64 arrays with a CRC-32 trailer, written
+//! atomically (temp file, fsync, rename, fsync of the folder). The two newest are kept; a
+//! truncated or corrupted file fails its checksum and the previous one is used.
+
+use anyhow::{Context, Result, bail};
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8; 8] = b"IBSWCKP1";
+
+/// Write `bytes` to `path` atomically (see [`crate::output::atomic_write`]).
+pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
+    crate::output::atomic_write(path, |w| {
+        w.write_all(bytes)
+            .map_err(|e| crate::output::OutputError::Io {
+                path: path.into(),
+                source: e,
+            })
+    })
+    .with_context(|| format!("writing checkpoint {}", path.display()))
+}
+
+/// Encode a checkpoint.
+pub fn encode(header: &serde_json::Value, arrays: &[&[f64]]) -> Vec<u8> {
+    let head = serde_json::to_vec(header).expect("checkpoint header serialises");
+    let total: usize = arrays.iter().map(|a| a.len()).sum();
+    let mut out = Vec::with_capacity(8 + 4 + head.len() + 4 * arrays.len() + 8 * total + 4);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&(head.len() as u32).to_le_bytes());
+    out.extend_from_slice(&head);
+    out.extend_from_slice(&(arrays.len() as u32).to_le_bytes());
+    for a in arrays {
+        out.extend_from_slice(&(a.len() as u64).to_le_bytes());
+        for x in a.iter() {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
+/// Decode a checkpoint, verifying magic, lengths and checksum.
+pub fn decode(bytes: &[u8]) -> Result<(serde_json::Value, Vec<Vec<f64>>)> {
+    if bytes.len() < 8 + 4 + 4 + 4 || &bytes[..8] != MAGIC {
+        bail!("not an ibsweep checkpoint (bad magic or too short)");
+    }
+    let (body, tail) = bytes.split_at(bytes.len() - 4);
+    let crc = u32::from_le_bytes(tail.try_into().unwrap());
+    if crc32fast::hash(body) != crc {
+        bail!("checksum mismatch (truncated or corrupted)");
+    }
+    let mut pos = 8;
+    let take = |pos: &mut usize, n: usize| -> Result<&[u8]> {
+        let s = body
+            .get(*pos..*pos + n)
+            .context("checkpoint shorter than its header says")?;
+        *pos += n;
+        Ok(s)
+    };
+    let hlen = u32::from_le_bytes(take(&mut pos, 4)?.try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(take(&mut pos, hlen)?)?;
+    let n = u32::from_le_bytes(take(&mut pos, 4)?.try_into().unwrap()) as usize;
+    let mut arrays = Vec::with_capacity(n);
+    for _ in 0..n {
+        let len = u64::from_le_bytes(take(&mut pos, 8)?.try_into().unwrap()) as usize;
+        let raw = take(&mut pos, 8 * len)?;
+        arrays.push(
+            raw.chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+        );
+    }
+    Ok((header, arrays))
+}
+
+fn checkpoint_files(dir: &Path) -> Vec<(u64, PathBuf)> {
+    let mut v: Vec<(u64, PathBuf)> = fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().into_string().ok()?;
+            let step = name
+                .strip_prefix("ckpt-")?
+                .strip_suffix(".bin")?
+                .parse()
+                .ok()?;
+            Some((step, e.path()))
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Save a checkpoint for `step` into `dir` and prune all but the two newest.
+pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]) -> Result<()> {
+    fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    atomic_write(
+        &dir.join(format!("ckpt-{step:012}.bin")),
+        &encode(header, arrays),
+    )?;
+    let files = checkpoint_files(dir);
+    if files.len() > 2 {
+        for (_, p) in &files[..files.len() - 2] {
+            let _ = fs::remove_file(p);
+        }
+    }
+    Ok(())
+}
+
+/// The newest checkpoint in `dir` that passes its checksum, with the reasons any newer one
+/// was rejected.
+pub fn load_latest(dir: &Path) -> (Option<(serde_json::Value, Vec<Vec<f64>>)>, Vec<String>) {
+    let mut rejected = Vec::new();
+    for (_, path) in checkpoint_files(dir).into_iter().rev() {
+        match fs::read(&path)
+            .map_err(anyhow::Error::from)
+            .and_then(|b| decode(&b))
+        {
+            Ok(c) => return (Some(c), rejected),
+            Err(e) => rejected.push(format!("{}: {e}", path.display())),
+        }
+    }
+    (None, rejected)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_corruption_is_detected() {
+        let h = serde_json::json!({"step": 3, "t": 0.5});
+        let a = [1.0, -2.5, f64::MIN_POSITIVE];
+        let b: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
+        let bytes = encode(&h, &[&a, &b]);
+        let (h2, arr) = decode(&bytes).unwrap();
+        assert_eq!(h2, h);
+        assert_eq!(arr[0], a.to_vec());
+        assert_eq!(arr[1], b);
+        let mut bad = bytes.clone();
+        bad[20] ^= 1;
+        assert!(decode(&bad).is_err());
+        assert!(decode(&bytes[..bytes.len() - 9]).is_err());
+    }
+
+    #[test]
+    fn falls_back_to_the_previous_checkpoint_when_the_newest_is_truncated() {
+        let dir = std::env::temp_dir().join(format!("ibsweep-ckpt-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        for step in [10u64, 20, 30] {
+            save(
+                &dir,
+                step,
+                &serde_json::json!({ "step": step }),
+                &[&[step as f64]],
+            )
+            .unwrap();
+        }
+        assert_eq!(
+            checkpoint_files(&dir).len(),
+            2,
+            "only the two newest are kept"
+        );
+        let newest = dir.join("ckpt-000000000030.bin");
+        let bytes = fs::read(&newest).unwrap();
+        fs::write(&newest, &bytes[..bytes.len() / 2]).unwrap();
+        let (c, rejected) = load_latest(&dir);
+        let (h, arr) = c.unwrap();
+        assert_eq!(h["step"], 20);
+        assert_eq!(arr[0], vec![20.0]);
+        assert_eq!(rejected.len(), 1);
+        let _ = fs::remove_dir_all(&dir);
+    }
+}

@@ -1,0 +1,5 @@
+//! Campaigns: case identity, checkpoints inside a case, and (to come) sweep expansion,
+//! the scheduler and the store.
+
+pub mod checkpoint;
+pub mod id;

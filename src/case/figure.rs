@@ -1,0 +1,19 @@
+//! The case's "evolution" figure: body shapes at a few times drawn on the channel.
+
+use super::CaseSpec;
+use super::recorder::Recorder;
+use crate::scene::Built;
+use std::path::Path;
+
+pub fn evolution(
+    path: &Path,
+    spec: &CaseSpec,
+    built: &Built,
+    rec: &Recorder,
+) -> anyhow::Result<()> {
+    let g = &built.sim.grid;
+    let title = format!("{} — {}", spec.scene, spec.id());
+    // PLOT-PENDING: wired to crate::plot::shapes_on_channel once it lands.
+    let _ = (path, title, g, rec);
+    Ok(())
+}

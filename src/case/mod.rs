@@ -1,0 +1,292 @@
+//! One case: a scene plus resolved parameters plus an id. [`run_case`] builds the simulation,
+//! resumes from the newest valid checkpoint, steps to `t_end` while the recorder samples and
+//! the checkpointer saves every few wall-clock seconds, and writes the time series, the
+//! one-row summary and the evolution figure. `summary.parquet` is written last: its presence
+//! means the case is done.
+
+pub mod figure;
+pub mod recorder;
+
+use crate::campaign::checkpoint;
+use crate::campaign::id::{RESULT_VERSION, case_id};
+use crate::error::{ConfigError, Instability};
+use crate::output::{Row, Table, write_parquet};
+use crate::scene::{Built, Params, build};
+use anyhow::{Context, Result, bail};
+use recorder::Recorder;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// A scene and its fully resolved parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseSpec {
+    pub scene: String,
+    pub params: Params,
+}
+
+impl CaseSpec {
+    pub fn id(&self) -> String {
+        case_id(&self.scene, &self.params)
+    }
+
+    /// Build (and so validate) the case without running it.
+    pub fn build(&self) -> Result<Built, ConfigError> {
+        build(&self.scene, &self.params)
+    }
+
+    /// Number of steps to `t_end` at the case's dt (the last step lands on `t_end` to
+    /// within one step; dt is not changed).
+    pub fn total_steps(&self) -> Result<u64, ConfigError> {
+        let dt = self.params.positive("dt")?;
+        let t_end = self.params.positive("t_end")?;
+        Ok(((t_end / dt) - 1e-9).ceil().max(1.0) as u64)
+    }
+
+    /// Rough cost in cell-steps (for scheduling longest first and estimates).
+    pub fn cost_cell_steps(&self) -> f64 {
+        let cells = self.params.usize("nx").unwrap_or(0) * self.params.usize("ny").unwrap_or(0);
+        cells as f64 * self.total_steps().unwrap_or(0) as f64
+    }
+}
+
+/// Knobs of the runner that do not change results.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Wall-clock seconds between checkpoints.
+    pub checkpoint_every: Duration,
+    /// Write the evolution PNG.
+    pub figures: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            checkpoint_every: Duration::from_secs(10),
+            figures: true,
+        }
+    }
+}
+
+/// How a case ended.
+#[derive(Debug)]
+pub enum Outcome {
+    /// Reached `t_end`; the summary row.
+    Finished(Row),
+    /// Stopped as unstable (the error and the summary row written for it).
+    Unstable(Instability, Row),
+    /// Stopped on request (Ctrl-C); a checkpoint was written.
+    Interrupted,
+}
+
+/// Cost and provenance figures of a finished run.
+#[derive(Clone, Debug, Default)]
+pub struct CostInfo {
+    pub wall_seconds: f64,
+    pub steps: u64,
+    pub resumed_from_step: u64,
+    pub checkpoints_written: u64,
+    pub checkpoint_seconds: f64,
+}
+
+fn ckpt_dir(dir: &Path) -> PathBuf {
+    dir.join("checkpoints")
+}
+
+fn save_checkpoint(dir: &Path, id: &str, built: &Built, rec: &Recorder) -> Result<()> {
+    let sim = &built.sim;
+    let header = serde_json::json!({
+        "case_id": id,
+        "result_version": RESULT_VERSION,
+        "steps": sim.steps,
+        "time": sim.fluid_state.time,
+        "bodies": sim.bodies.len(),
+        "filaments": rec.shapes.len(),
+    });
+    let mut arrays: Vec<Vec<f64>> = vec![
+        sim.fluid_state.vel.u.clone(),
+        sim.fluid_state.vel.v.clone(),
+        sim.fluid_state.p.clone(),
+    ];
+    for b in &sim.bodies {
+        arrays.push(b.points.iter().flat_map(|p| [p[0], p[1]]).collect());
+    }
+    arrays.extend(rec.to_arrays());
+    let refs: Vec<&[f64]> = arrays.iter().map(|a| a.as_slice()).collect();
+    checkpoint::save(&ckpt_dir(dir), sim.steps, &header, &refs)
+}
+
+/// Restore from the newest valid checkpoint of this case, if any. Returns the step resumed
+/// from (0 when starting fresh) and any rejected files.
+fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64, Vec<String>) {
+    let (found, mut rejected) = checkpoint::load_latest(&ckpt_dir(dir));
+    let Some((header, arrays)) = found else {
+        return (0, rejected);
+    };
+    let sim = &mut built.sim;
+    let nb = sim.bodies.len();
+    let ok = header["case_id"] == id && arrays.len() == 3 + nb + 5 && {
+        arrays[0].len() == sim.fluid_state.vel.u.len()
+            && arrays[1].len() == sim.fluid_state.vel.v.len()
+            && arrays[2].len() == sim.fluid_state.p.len()
+            && (0..nb).all(|k| arrays[3 + k].len() == 2 * sim.bodies[k].points.len())
+    };
+    let restored = if ok {
+        Recorder::from_arrays(rec.shapes.len(), &arrays[3 + nb..])
+    } else {
+        None
+    };
+    let Some(r) = restored else {
+        rejected.push("checkpoint does not match this case; starting afresh".into());
+        return (0, rejected);
+    };
+    sim.fluid_state.vel.u.copy_from_slice(&arrays[0]);
+    sim.fluid_state.vel.v.copy_from_slice(&arrays[1]);
+    sim.fluid_state.p.copy_from_slice(&arrays[2]);
+    for (k, b) in sim.bodies.iter_mut().enumerate() {
+        for (p, c) in b.points.iter_mut().zip(arrays[3 + k].chunks_exact(2)) {
+            *p = [c[0], c[1]];
+        }
+    }
+    sim.steps = header["steps"].as_u64().unwrap_or(0);
+    sim.fluid_state.time = header["time"].as_f64().unwrap_or(0.0);
+    *rec = r;
+    (sim.steps, rejected)
+}
+
+/// Run (or resume) one case into `dir`. `progress(step, total)` is called now and then;
+/// `stop` requests a clean interruption (a checkpoint is written first).
+pub fn run_case(
+    spec: &CaseSpec,
+    dir: &Path,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    mut progress: impl FnMut(u64, u64),
+) -> Result<(Outcome, CostInfo)> {
+    let id = spec.id();
+    let mut built = spec.build().map_err(|e| anyhow::anyhow!("{e}"))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let total = spec.total_steps()?;
+    let dt = built.sim.dt;
+    let layout = built.layout.clone();
+    let sample_every = ((layout.sample_dt / dt).round() as u64).max(1);
+    let frame_every = if layout.frames >= 2 {
+        (total / (layout.frames as u64 - 1)).max(1)
+    } else {
+        u64::MAX
+    };
+    let mut rec = Recorder::new(layout.filaments.len());
+    let (resumed_from, rejected) = restore(dir, &id, &mut built, &mut rec);
+    for r in &rejected {
+        eprintln!("note: {r}");
+    }
+    if resumed_from == 0 {
+        if let Err(e) = built.sim.check() {
+            bail!("case {id} is unstable before the first step: {e}");
+        }
+        rec.sample(&built.sim, &layout);
+        rec.frame(&built.sim);
+    }
+    let started = Instant::now();
+    let mut cost = CostInfo {
+        resumed_from_step: resumed_from,
+        ..Default::default()
+    };
+    let mut last_ckpt = Instant::now();
+    let mut failure = None;
+    while built.sim.steps < total {
+        if stop.load(Ordering::Relaxed) {
+            let t0 = Instant::now();
+            save_checkpoint(dir, &id, &built, &rec)?;
+            cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
+            return Ok((Outcome::Interrupted, cost));
+        }
+        if let Err(e) = built.sim.step() {
+            failure = Some(e);
+            break;
+        }
+        let s = built.sim.steps;
+        if s % sample_every == 0 || s == total {
+            rec.sample(&built.sim, &layout);
+        }
+        if s % frame_every == 0 || s == total {
+            rec.frame(&built.sim);
+        }
+        if s % 64 == 0 {
+            progress(s, total);
+            if last_ckpt.elapsed() >= opts.checkpoint_every {
+                let t0 = Instant::now();
+                save_checkpoint(dir, &id, &built, &rec)?;
+                cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
+                cost.checkpoints_written += 1;
+                last_ckpt = Instant::now();
+            }
+        }
+    }
+    progress(built.sim.steps, total);
+    cost.wall_seconds = started.elapsed().as_secs_f64();
+    cost.steps = built.sim.steps;
+
+    // Outputs: time series, figure, then the summary (the "done" marker) last.
+    let series = rec.table(&layout)?;
+    write_parquet(&series, &dir.join("timeseries.parquet"))?;
+    if opts.figures {
+        if let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, &built, &rec) {
+            eprintln!("warning: evolution figure for case {id} not written: {e:#}");
+        }
+    }
+    let mut row = Row::new();
+    row.set("case_id", id.as_str());
+    row.set("scene", spec.scene.as_str());
+    for (k, v) in &spec.params.0 {
+        row.set(k, param_value(v));
+    }
+    rec.summary(&built.sim, &layout, &mut row);
+    let status = if failure.is_some() {
+        "unstable"
+    } else {
+        "done"
+    };
+    row.set("status", status);
+    row.set("failure", failure.as_ref().map(|e| e.to_string()));
+    row.set("failure_quantity", failure.as_ref().map(|e| e.quantity()));
+    row.set("failure_time", failure.as_ref().map(|e| e.time()));
+    row.set("t_reached", built.sim.time());
+    row.set("steps", built.sim.steps);
+    let cells = (built.sim.grid.nx * built.sim.grid.ny) as f64;
+    let stepped = (built.sim.steps - resumed_from) as f64;
+    row.set("wall_seconds", cost.wall_seconds);
+    row.set(
+        "cell_steps_per_second",
+        if cost.wall_seconds > 0.0 {
+            cells * stepped / cost.wall_seconds
+        } else {
+            f64::NAN
+        },
+    );
+    row.set("resumed_from_step", resumed_from);
+    row.set("result_version", RESULT_VERSION as i64);
+    row.set("ibsweep_version", env!("CARGO_PKG_VERSION"));
+    let table = Table::from_rows(std::slice::from_ref(&row))?;
+    write_parquet(&table, &dir.join("summary.parquet"))?;
+    let _ = std::fs::remove_dir_all(ckpt_dir(dir));
+    Ok((
+        match failure {
+            Some(e) => Outcome::Unstable(e, row),
+            None => Outcome::Finished(row),
+        },
+        cost,
+    ))
+}
+
+/// A scene parameter as a table value.
+pub fn param_value(v: &crate::scene::Value) -> crate::output::Value {
+    use crate::output::Value as O;
+    use crate::scene::Value as S;
+    match v {
+        S::Bool(b) => O::Bool(*b),
+        S::Int(i) => O::I64(*i),
+        S::Float(x) => O::F64(*x),
+        S::Str(s) => O::Str(s.clone()),
+    }
+}

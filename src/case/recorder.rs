@@ -1,0 +1,386 @@
+//! The observer of one case: samples every observable of SPEC §4 that applies to the scene
+//! into time series, keeps the body shapes for the evolution figure, and reduces the series
+//! to the one-row summary.
+
+use crate::body::BodyKind;
+use crate::observe::flow::{flow_rate_split, u_profile_at_x};
+use crate::observe::series::{OscillationCriteria, mean_over_last_fraction, oscillation_report};
+use crate::observe::shape::percent_length_change;
+use crate::observe::summary::{ShapeObservations, summarize};
+use crate::observe::{flow, series, shape};
+use crate::output::{Row, Table};
+use crate::scene::SceneLayout;
+use crate::sim::Simulation;
+
+/// Per-instant flow diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct FlowSample {
+    pub cfl: f64,
+    pub max_u: f64,
+    /// Membrane scene: flow below / above the membrane at its mid-section, and its height there.
+    pub q_bottom: f64,
+    pub q_top: f64,
+    pub membrane_y: f64,
+}
+
+/// Time series of one case (parallel vectors), and shape frames.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recorder {
+    pub times: Vec<f64>,
+    pub steps: Vec<u64>,
+    /// One series per observed filament (the layout's `filaments`).
+    pub shapes: Vec<Vec<ShapeObservations>>,
+    pub flow: Vec<FlowSample>,
+    /// (time, points of every body) for the evolution figure.
+    pub frames: Vec<(f64, Vec<Vec<[f64; 2]>>)>,
+}
+
+const SHAPE_FIELDS: usize = 10;
+const FLOW_FIELDS: usize = 5;
+
+impl Recorder {
+    pub fn new(n_filaments: usize) -> Self {
+        Recorder {
+            shapes: vec![Vec::new(); n_filaments],
+            ..Default::default()
+        }
+    }
+
+    /// Record one sample of `sim`.
+    pub fn sample(&mut self, sim: &Simulation, layout: &SceneLayout) {
+        let t = sim.time();
+        self.times.push(t);
+        self.steps.push(sim.steps);
+        for (series, &b) in self.shapes.iter_mut().zip(&layout.filaments) {
+            let body = &sim.bodies[b];
+            series.push(ShapeObservations::from_points(
+                t,
+                &body.points,
+                body.spacing(),
+            ));
+        }
+        let grid = &sim.grid;
+        let mut f = FlowSample {
+            cfl: crate::fluid::operators::cfl(grid, &sim.fluid_state.vel, sim.dt),
+            max_u: sim
+                .fluid_state
+                .vel
+                .u
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs())),
+            ..Default::default()
+        };
+        if let (Some(x), Some(&b)) = (layout.membrane_section_x, layout.filaments.first()) {
+            let pts = &sim.bodies[b].points;
+            let y = membrane_height_at(pts, x);
+            let (ys, u) = u_profile_at_x(grid, &sim.fluid_state.vel.u, x);
+            let (qb, qt) = flow_rate_split(&ys, &u, y, 0.0, grid.ly);
+            f.q_bottom = qb;
+            f.q_top = qt;
+            f.membrane_y = y;
+        }
+        self.flow.push(f);
+    }
+
+    /// Keep the current shapes of all bodies as a frame of the evolution figure.
+    pub fn frame(&mut self, sim: &Simulation) {
+        self.frames.push((
+            sim.time(),
+            sim.bodies.iter().map(|b| b.points.clone()).collect(),
+        ));
+    }
+
+    /// Flatten into f64 arrays for a checkpoint (exact, NaN-safe).
+    pub fn to_arrays(&self) -> Vec<Vec<f64>> {
+        let mut shapes = Vec::new();
+        for s in &self.shapes {
+            for o in s {
+                shapes.extend_from_slice(&[
+                    o.t,
+                    o.length_error,
+                    o.d_ee,
+                    o.theta,
+                    o.beta_deg,
+                    o.centroid_x,
+                    o.centroid_y,
+                    o.tip_x,
+                    o.tip_y,
+                    if o.curvature_sign_change { 1.0 } else { 0.0 },
+                ]);
+            }
+        }
+        let mut flow = Vec::new();
+        for f in &self.flow {
+            flow.extend_from_slice(&[f.cfl, f.max_u, f.q_bottom, f.q_top, f.membrane_y]);
+        }
+        let mut frames = Vec::new();
+        for (t, bodies) in &self.frames {
+            frames.push(*t);
+            frames.push(bodies.len() as f64);
+            for pts in bodies {
+                frames.push(pts.len() as f64);
+                for p in pts {
+                    frames.extend_from_slice(p);
+                }
+            }
+        }
+        vec![
+            self.times.clone(),
+            self.steps.iter().map(|&s| s as f64).collect(),
+            shapes,
+            flow,
+            frames,
+        ]
+    }
+
+    /// Inverse of [`Self::to_arrays`].
+    pub fn from_arrays(n_filaments: usize, a: &[Vec<f64>]) -> Option<Self> {
+        let [times, steps, shapes, flow, frames] = a else {
+            return None;
+        };
+        let n = times.len();
+        if steps.len() != n
+            || shapes.len() != n * n_filaments * SHAPE_FIELDS
+            || flow.len() != n * FLOW_FIELDS
+        {
+            return None;
+        }
+        let mut r = Recorder::new(n_filaments);
+        r.times = times.clone();
+        r.steps = steps.iter().map(|&s| s as u64).collect();
+        for (k, series) in r.shapes.iter_mut().enumerate() {
+            for c in
+                shapes[k * n * SHAPE_FIELDS..(k + 1) * n * SHAPE_FIELDS].chunks_exact(SHAPE_FIELDS)
+            {
+                series.push(ShapeObservations {
+                    t: c[0],
+                    length_error: c[1],
+                    d_ee: c[2],
+                    theta: c[3],
+                    beta_deg: c[4],
+                    centroid_x: c[5],
+                    centroid_y: c[6],
+                    tip_x: c[7],
+                    tip_y: c[8],
+                    curvature_sign_change: c[9] != 0.0,
+                });
+            }
+        }
+        r.flow = flow
+            .chunks_exact(FLOW_FIELDS)
+            .map(|c| FlowSample {
+                cfl: c[0],
+                max_u: c[1],
+                q_bottom: c[2],
+                q_top: c[3],
+                membrane_y: c[4],
+            })
+            .collect();
+        let mut pos = 0;
+        let mut next = || -> Option<f64> {
+            let v = *frames.get(pos)?;
+            pos += 1;
+            Some(v)
+        };
+        while let Some(t) = next() {
+            let nb = next()? as usize;
+            let mut bodies = Vec::with_capacity(nb);
+            for _ in 0..nb {
+                let np = next()? as usize;
+                let mut pts = Vec::with_capacity(np);
+                for _ in 0..np {
+                    pts.push([next()?, next()?]);
+                }
+                bodies.push(pts);
+            }
+            r.frames.push((t, bodies));
+        }
+        Some(r)
+    }
+
+    /// Column prefix of filament `k` of `n`: "" for a single filament, "f1_", "f2_" otherwise.
+    pub fn prefix(k: usize, n: usize) -> String {
+        if n == 1 {
+            String::new()
+        } else {
+            format!("f{}_", k + 1)
+        }
+    }
+
+    /// The time-series table.
+    pub fn table(&self, layout: &SceneLayout) -> anyhow::Result<Table> {
+        let mut t = Table::new();
+        t.add_column("t", self.times.clone())?;
+        t.add_column(
+            "step",
+            self.steps.iter().map(|&s| s as i64).collect::<Vec<i64>>(),
+        )?;
+        let n = self.shapes.len();
+        for (k, s) in self.shapes.iter().enumerate() {
+            let p = Self::prefix(k, n);
+            let theta_unwrapped =
+                series::unwrap_angles(&s.iter().map(|o| o.theta).collect::<Vec<_>>());
+            let col = |f: &dyn Fn(&ShapeObservations) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+            t.add_column(&format!("{p}length_error"), col(&|o| o.length_error))?;
+            t.add_column(&format!("{p}d_ee"), col(&|o| o.d_ee))?;
+            t.add_column(
+                &format!("{p}theta_deg"),
+                theta_unwrapped
+                    .iter()
+                    .map(|x| x.to_degrees())
+                    .collect::<Vec<_>>(),
+            )?;
+            t.add_column(
+                &format!("{p}alpha_deg"),
+                theta_unwrapped
+                    .iter()
+                    .map(|x| 90.0 - x.to_degrees())
+                    .collect::<Vec<_>>(),
+            )?;
+            t.add_column(&format!("{p}beta_deg"), col(&|o| o.beta_deg))?;
+            t.add_column(&format!("{p}centroid_x"), col(&|o| o.centroid_x))?;
+            t.add_column(&format!("{p}centroid_y"), col(&|o| o.centroid_y))?;
+            t.add_column(&format!("{p}tip_x"), col(&|o| o.tip_x))?;
+            t.add_column(&format!("{p}tip_y"), col(&|o| o.tip_y))?;
+        }
+        if n == 2 {
+            let sep: Vec<f64> = self.shapes[0]
+                .iter()
+                .zip(&self.shapes[1])
+                .map(|(a, b)| {
+                    ((a.centroid_x - b.centroid_x).powi(2) + (a.centroid_y - b.centroid_y).powi(2))
+                        .sqrt()
+                })
+                .collect();
+            t.add_column("separation", sep)?;
+        }
+        t.add_column("cfl", self.flow.iter().map(|f| f.cfl).collect::<Vec<_>>())?;
+        t.add_column(
+            "max_u",
+            self.flow.iter().map(|f| f.max_u).collect::<Vec<_>>(),
+        )?;
+        if layout.membrane_section_x.is_some() {
+            t.add_column(
+                "q_bottom",
+                self.flow.iter().map(|f| f.q_bottom).collect::<Vec<_>>(),
+            )?;
+            t.add_column(
+                "q_top",
+                self.flow.iter().map(|f| f.q_top).collect::<Vec<_>>(),
+            )?;
+            t.add_column(
+                "membrane_y_mid",
+                self.flow.iter().map(|f| f.membrane_y).collect::<Vec<_>>(),
+            )?;
+        }
+        Ok(t)
+    }
+
+    /// Scalar observables for the summary row.
+    pub fn summary(&self, sim: &Simulation, layout: &SceneLayout, row: &mut Row) {
+        let n = self.shapes.len();
+        for (k, s) in self.shapes.iter().enumerate() {
+            let p = Self::prefix(k, n);
+            let body = &sim.bodies[layout.filaments[k]];
+            let length = match &body.kind {
+                BodyKind::Filament(f) => f.reference_length(),
+                BodyKind::Wall(_) => f64::NAN,
+            };
+            let fs = summarize(s, length);
+            row.set(&format!("{p}min_beta_deg"), fs.min_beta_deg);
+            row.set(&format!("{p}orbit_class"), fs.orbit_class.clone());
+            row.set(&format!("{p}contraction"), fs.fractional_contraction);
+            row.set(&format!("{p}min_d_ee"), fs.min_d_ee);
+            row.set(&format!("{p}tumbling_half_turns"), fs.half_turns);
+            row.set(&format!("{p}full_rotations"), fs.full_rotations);
+            row.set(&format!("{p}complete_rotations"), fs.complete_rotations);
+            row.set(&format!("{p}t_sb"), fs.t_sb);
+            row.set(&format!("{p}t_p"), fs.t_p);
+            row.set(&format!("{p}t_d"), fs.t_d);
+            row.set(&format!("{p}t_r"), fs.t_r);
+            row.set(
+                &format!("{p}max_length_error_pct"),
+                100.0 * fs.max_length_error,
+            );
+            row.set(
+                &format!("{p}final_length_error_pct"),
+                100.0 * s.last().map_or(f64::NAN, |o| o.length_error),
+            );
+            row.set(&format!("{p}x_displacement"), fs.x_displacement);
+            row.set(&format!("{p}y_displacement"), fs.y_displacement);
+            row.set(&format!("{p}final_theta_deg"), fs.final_theta_deg);
+            row.set(&format!("{p}final_alpha_deg"), fs.final_alpha_deg);
+            row.set(
+                &format!("{p}length_change_pct"),
+                percent_length_change(&body.points, length),
+            );
+            // tethered filaments: angle statistics of the end-to-end vector
+            let theta: Vec<f64> =
+                series::unwrap_angles(&s.iter().map(|o| o.theta).collect::<Vec<_>>())
+                    .iter()
+                    .map(|x| x.to_degrees())
+                    .collect();
+            row.set(&format!("{p}min_theta_deg"), series::min_angle(&theta));
+            row.set(
+                &format!("{p}mean_theta_deg"),
+                series::mean_angle(&self.times, &theta),
+            );
+            let d_ee: Vec<f64> = s.iter().map(|o| o.d_ee).collect();
+            row.set(
+                &format!("{p}mean_d_ee"),
+                series::time_weighted_mean(&self.times, &d_ee),
+            );
+        }
+        if n == 2 {
+            let a = &sim.bodies[layout.filaments[0]].points;
+            let b = &sim.bodies[layout.filaments[1]].points;
+            row.set("final_separation", shape::separation(a, b));
+        }
+        if layout.membrane_section_x.is_some() {
+            let qb: Vec<f64> = self.flow.iter().map(|f| f.q_bottom).collect();
+            let qt: Vec<f64> = self.flow.iter().map(|f| f.q_top).collect();
+            let mb = mean_over_last_fraction(&self.times, &qb, 0.25);
+            let mt = mean_over_last_fraction(&self.times, &qt, 0.25);
+            row.set("q_bottom", mb);
+            row.set("q_top", mt);
+            row.set("flow_rate_ratio", mb / mt);
+            let y: Vec<f64> = self.flow.iter().map(|f| f.membrane_y).collect();
+            let rep = oscillation_report(&self.times, &y, &OscillationCriteria::default());
+            row.set("self_excited", rep.oscillating);
+            row.set("oscillation_rel_amplitude", rep.relative_amplitude);
+        }
+        if !layout.profile_stations.is_empty() {
+            for (name, x) in &layout.profile_stations {
+                let (_, u) = u_profile_at_x(&sim.grid, &sim.fluid_state.vel.u, *x);
+                row.set(&format!("max_u_{name}"), flow::max_velocity(&u));
+            }
+        }
+        row.set("max_u", self.flow.last().map_or(f64::NAN, |f| f.max_u));
+        row.set(
+            "max_cfl",
+            self.flow.iter().fold(0.0f64, |m, f| m.max(f.cfl)),
+        );
+    }
+}
+
+/// Height of a membrane polyline at abscissa `x` (linear between the points that bracket
+/// it; the nearest end's height outside).
+pub fn membrane_height_at(points: &[[f64; 2]], x: f64) -> f64 {
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (lo, hi) = if a[0] <= b[0] { (a, b) } else { (b, a) };
+        if x >= lo[0] && x <= hi[0] {
+            let s = if hi[0] > lo[0] {
+                (x - lo[0]) / (hi[0] - lo[0])
+            } else {
+                0.5
+            };
+            return lo[1] + s * (hi[1] - lo[1]);
+        }
+    }
+    let nearest = points
+        .iter()
+        .min_by(|a, b| (a[0] - x).abs().total_cmp(&(b[0] - x).abs()))
+        .expect("membrane has points");
+    nearest[1]
+}

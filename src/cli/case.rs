@@ -1,0 +1,101 @@
+//! `ibsweep case`: run one case of a scene (or a case file) into a folder.
+
+use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
+use crate::scene::{case_file, scene};
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A scene name (see `ibsweep scenes`) or a case file (`scene = "…"` and a [params] table).
+    pub scene: String,
+    /// Override a parameter, e.g. --set Kb=0.01 --set nx=256 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Output folder (time series, summary, evolution figure, checkpoints while running).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Wall-clock seconds between checkpoints.
+    #[arg(long, default_value_t = 10.0)]
+    pub checkpoint_seconds: f64,
+}
+
+/// Resolve a scene name or case file plus `--set` overrides into a validated case.
+pub fn resolve(scene_or_file: &str, sets: &[String]) -> anyhow::Result<CaseSpec> {
+    let (name, mut params) =
+        if scene_or_file.ends_with(".toml") || std::path::Path::new(scene_or_file).is_file() {
+            let text = std::fs::read_to_string(scene_or_file)
+                .with_context(|| format!("reading {scene_or_file}"))?;
+            let (def, p) = case_file(&text, scene_or_file)?;
+            (def.name, p)
+        } else {
+            let def = scene(scene_or_file)?;
+            (def.name.clone(), def.defaults)
+        };
+    params.apply_text(sets)?;
+    let spec = CaseSpec {
+        scene: name,
+        params,
+    };
+    spec.build()?; // every check that can be made before the run
+    Ok(spec)
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let spec = resolve(&args.scene, &args.sets)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let total = spec.total_steps()?;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} steps  {per_sec}  eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("{} {}", spec.scene, spec.id()));
+    let opts = RunOptions {
+        checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
+        figures: true,
+    };
+    let (outcome, cost) = run_case(&spec, &args.out, &opts, &stop, |s, _| bar.set_position(s))?;
+    bar.finish_and_clear();
+    match outcome {
+        Outcome::Finished(_) => {
+            println!(
+                "done: {} steps in {:.1} s → {}/summary.parquet, timeseries.parquet, evolution.png",
+                cost.steps,
+                cost.wall_seconds,
+                args.out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Outcome::Unstable(e, _) => {
+            println!(
+                "unstable: {e}\n(summary and time series up to the failure are in {})",
+                args.out.display()
+            );
+            Ok(ExitCode::from(3))
+        }
+        Outcome::Interrupted => {
+            println!(
+                "interrupted: checkpoint written; run the same command again to resume:\n  ibsweep case {} {} --out {}",
+                args.scene,
+                args.sets
+                    .iter()
+                    .map(|s| format!("--set {s}"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                args.out.display()
+            );
+            Ok(ExitCode::from(130))
+        }
+    }
+}

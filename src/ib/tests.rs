@@ -1,0 +1,315 @@
+//! Tests of the delta kernels (moment conditions) and of spreading / interpolation
+//! (force conservation, adjointness, exactness on linear fields).
+
+use super::*;
+use crate::rng::SplitMix64;
+
+const KERNELS: [Kernel; 2] = [Kernel::Cosine4, Kernel::Peskin4];
+
+/// Σ_j g(r − j) φ(r − j) over every integer j that can be in the support.
+fn kernel_sum(kernel: Kernel, r: f64, g: impl Fn(f64) -> f64) -> f64 {
+    let j0 = r.floor() as i64;
+    (j0 - 3..=j0 + 3)
+        .map(|j| {
+            let d = r - j as f64;
+            g(d) * kernel.phi(d)
+        })
+        .sum()
+}
+
+fn shifts() -> impl Iterator<Item = f64> {
+    // Many shifts over several unit intervals, including the nodes themselves.
+    (0..=2000).map(|k| -3.0 + 6.0 * k as f64 / 2000.0)
+}
+
+#[test]
+fn phi_is_even_and_vanishes_outside_support() {
+    for kernel in KERNELS {
+        for r in shifts() {
+            assert!((kernel.phi(r) - kernel.phi(-r)).abs() < 1e-15);
+            assert!(kernel.phi(r) >= 0.0);
+        }
+        assert_eq!(kernel.phi(2.0), 0.0);
+        assert_eq!(kernel.phi(-2.5), 0.0);
+        assert!(kernel.phi(1.999_999).abs() < 1e-5);
+    }
+    assert!((Kernel::Cosine4.phi(0.0) - 0.5).abs() < 1e-15);
+    assert!((Kernel::Peskin4.phi(0.0) - 0.5).abs() < 1e-15);
+    assert!((Kernel::Peskin4.phi(1.0) - 0.25).abs() < 1e-15);
+}
+
+#[test]
+fn weights_match_phi_at_the_four_distances() {
+    for kernel in KERNELS {
+        for k in 0..=1000 {
+            let f = k as f64 / 1000.0;
+            let w = kernel.weights(f);
+            let expect = [
+                kernel.phi(1.0 + f),
+                kernel.phi(f),
+                kernel.phi(f - 1.0),
+                kernel.phi(f - 2.0),
+            ];
+            for a in 0..4 {
+                assert!((w[a] - expect[a]).abs() < 1e-14, "{kernel} f={f} a={a}");
+            }
+        }
+    }
+}
+
+#[test]
+fn zeroth_moment_is_one_for_both_kernels() {
+    for kernel in KERNELS {
+        for r in shifts() {
+            let s = kernel_sum(kernel, r, |_| 1.0);
+            assert!((s - 1.0).abs() < 1e-14, "{kernel} r={r}: Σφ = {s}");
+        }
+    }
+}
+
+#[test]
+fn even_and_odd_sums_are_one_half_for_both_kernels() {
+    for kernel in KERNELS {
+        for k in 0..=500 {
+            let w = kernel.weights(k as f64 / 500.0);
+            assert!((w[0] + w[2] - 0.5).abs() < 1e-15);
+            assert!((w[1] + w[3] - 0.5).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn sum_of_squares_is_three_eighths_for_both_kernels() {
+    // Peskin's kernel is built to satisfy Σφ² = 3/8; the cosine kernel happens to satisfy it too
+    // (its weights are ¼(1∓sin), ¼(1±cos), so Σφ² = (4 + 2sin² + 2cos²)/16).
+    for kernel in KERNELS {
+        for r in shifts() {
+            let s2 = kernel_sum(kernel, r, |d| kernel.phi(d));
+            assert!((s2 - 0.375).abs() < 1e-14, "{kernel} r={r}: Σφ² = {s2}");
+        }
+    }
+}
+
+#[test]
+fn first_moment_is_zero_for_peskin() {
+    for r in shifts() {
+        let m1 = kernel_sum(Kernel::Peskin4, r, |d| d);
+        assert!(m1.abs() < 1e-14, "r={r}: Σ(r−j)φ = {m1}");
+    }
+}
+
+#[test]
+fn first_moment_of_cosine_kernel_is_small_but_not_zero() {
+    // Σ(r−j)φ = f − ½ + (cos(πf/2) − sin(πf/2))/2: zero only at f = 0, ½, 1.
+    let mut worst = 0.0f64;
+    for r in shifts() {
+        let m1 = kernel_sum(Kernel::Cosine4, r, |d| d);
+        let f = r - r.floor();
+        let closed = f - 0.5
+            + 0.5
+                * ((std::f64::consts::FRAC_PI_2 * f).cos()
+                    - (std::f64::consts::FRAC_PI_2 * f).sin());
+        assert!((m1 - closed).abs() < 1e-14, "r={r}: {m1} vs {closed}");
+        worst = worst.max(m1.abs());
+    }
+    assert!(worst > 0.0210 && worst < 0.0212, "max |Σ(r−j)φ| = {worst}");
+    assert!(kernel_sum(Kernel::Cosine4, 0.5, |d| d).abs() < 1e-15);
+}
+
+#[test]
+fn kernel_parses_from_names() {
+    assert_eq!("cosine".parse::<Kernel>().unwrap(), Kernel::Cosine4);
+    assert_eq!("Peskin".parse::<Kernel>().unwrap(), Kernel::Peskin4);
+    assert_eq!("peskin4".parse::<Kernel>().unwrap(), Kernel::Peskin4);
+    let err = "gaussian".parse::<Kernel>().unwrap_err();
+    assert_eq!(err.field, "kernel");
+    for kernel in KERNELS {
+        assert_eq!(kernel.to_string().parse::<Kernel>().unwrap(), kernel);
+    }
+}
+
+fn test_grid() -> Grid {
+    // Non-square cells (hx = 0.0625, hy = 0.035) so an hx/hy mix-up would show.
+    Grid::new(32, 20, 2.0, 0.7).unwrap()
+}
+
+fn random_points(rng: &mut SplitMix64, n: usize, x: (f64, f64), y: (f64, f64)) -> Vec<[f64; 2]> {
+    (0..n)
+        .map(|_| [rng.range(x.0, x.1), rng.range(y.0, y.1)])
+        .collect()
+}
+
+#[test]
+fn spreading_conserves_total_force_away_from_walls() {
+    let grid = test_grid();
+    let mut rng = SplitMix64::new(7);
+    // x beyond [0, lx) on purpose: spreading must wrap periodically.
+    let margin = 2.5 * grid.hy;
+    let points = random_points(&mut rng, 40, (-0.5, 2.5), (margin, grid.ly - margin));
+    let forces: Vec<[f64; 2]> = (0..40).map(|_| [rng.normal(), rng.normal()]).collect();
+    for kernel in KERNELS {
+        let mut f = MacVector::zeros(&grid);
+        spread(&grid, kernel, &points, &forces, &mut f);
+        let total_u: f64 = f.u.iter().sum::<f64>() * grid.hx * grid.hy;
+        let total_v: f64 = f.v.iter().sum::<f64>() * grid.hx * grid.hy;
+        let fx: f64 = forces.iter().map(|q| q[0]).sum();
+        let fy: f64 = forces.iter().map(|q| q[1]).sum();
+        assert!(
+            (total_u - fx).abs() < 1e-12 * (1.0 + fx.abs()),
+            "{kernel}: {total_u} vs {fx}"
+        );
+        assert!(
+            (total_v - fy).abs() < 1e-12 * (1.0 + fy.abs()),
+            "{kernel}: {total_v} vs {fy}"
+        );
+    }
+}
+
+#[test]
+fn spreading_never_touches_wall_rows() {
+    let grid = test_grid();
+    let points = vec![
+        [0.3, 0.1 * grid.hy],
+        [1.7, grid.ly - 0.2 * grid.hy],
+        [1.0, 0.0],
+    ];
+    let forces = vec![[1.0, 1.0]; 3];
+    for kernel in KERNELS {
+        let mut f = MacVector::zeros(&grid);
+        spread(&grid, kernel, &points, &forces, &mut f);
+        let nx = grid.nx;
+        assert!(f.v[..nx].iter().all(|&x| x == 0.0));
+        assert!(f.v[grid.ny * nx..].iter().all(|&x| x == 0.0));
+        assert!(f.u.iter().any(|&x| x != 0.0));
+    }
+}
+
+#[test]
+fn spreading_is_additive_into_out() {
+    let grid = test_grid();
+    let points = vec![[0.5, 0.3]];
+    let forces = vec![[2.0, -1.0]];
+    let mut once = MacVector::zeros(&grid);
+    spread(&grid, Kernel::Peskin4, &points, &forces, &mut once);
+    let mut twice = MacVector::zeros(&grid);
+    spread(&grid, Kernel::Peskin4, &points, &forces, &mut twice);
+    spread(&grid, Kernel::Peskin4, &points, &forces, &mut twice);
+    for (a, b) in once.u.iter().zip(&twice.u) {
+        assert!((2.0 * a - b).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn spreading_and_interpolation_are_adjoint() {
+    let grid = test_grid();
+    let mut rng = SplitMix64::new(42);
+    // Points everywhere, including next to and on the walls and outside [0, lx).
+    let points = random_points(&mut rng, 60, (-1.0, 3.0), (0.0, grid.ly));
+    let forces: Vec<[f64; 2]> = (0..60).map(|_| [rng.normal(), rng.normal()]).collect();
+    let mut vel = MacVector::zeros(&grid);
+    vel.u.iter_mut().for_each(|x| *x = rng.normal());
+    // Wall rows of v stay zero, as in a real velocity field.
+    for j in 1..grid.ny {
+        for i in 0..grid.nx {
+            vel.v[j * grid.nx + i] = rng.normal();
+        }
+    }
+    for kernel in KERNELS {
+        let mut f = MacVector::zeros(&grid);
+        spread(&grid, kernel, &points, &forces, &mut f);
+        let eulerian: f64 = (f.u.iter().zip(&vel.u).map(|(a, b)| a * b).sum::<f64>()
+            + f.v.iter().zip(&vel.v).map(|(a, b)| a * b).sum::<f64>())
+            * grid.hx
+            * grid.hy;
+        let velocities = interpolate(&grid, kernel, &vel, &points);
+        let lagrangian: f64 = forces
+            .iter()
+            .zip(&velocities)
+            .map(|(q, w)| q[0] * w[0] + q[1] * w[1])
+            .sum();
+        let scale = forces
+            .iter()
+            .zip(&velocities)
+            .map(|(q, w)| q[0].abs() * w[0].abs() + q[1].abs() * w[1].abs())
+            .sum::<f64>();
+        assert!(
+            (eulerian - lagrangian).abs() <= 1e-12 * scale,
+            "{kernel}: {eulerian} vs {lagrangian}"
+        );
+    }
+}
+
+/// A velocity field linear in x and y on the nodes (not periodic; used away from the seam).
+fn linear_field(grid: &Grid, a: [f64; 3], b: [f64; 3]) -> MacVector {
+    let mut vel = MacVector::zeros(grid);
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            let (x, y) = grid.u_pos(i, j);
+            vel.u[j * grid.nx + i] = a[0] + a[1] * x + a[2] * y;
+        }
+    }
+    for j in 1..grid.ny {
+        for i in 0..grid.nx {
+            let (x, y) = grid.v_pos(i, j);
+            vel.v[j * grid.nx + i] = b[0] + b[1] * x + b[2] * y;
+        }
+    }
+    vel
+}
+
+#[test]
+fn peskin_interpolates_linear_fields_exactly_away_from_walls() {
+    let grid = test_grid();
+    let (a, b) = ([0.3, -1.2, 2.5], [-0.7, 0.9, 1.6]);
+    let vel = linear_field(&grid, a, b);
+    let mut rng = SplitMix64::new(3);
+    let points = random_points(
+        &mut rng,
+        50,
+        (3.0 * grid.hx, grid.lx - 3.0 * grid.hx),
+        (0.15, 0.55),
+    );
+    let got = interpolate(&grid, Kernel::Peskin4, &vel, &points);
+    for (p, w) in points.iter().zip(&got) {
+        let eu = a[0] + a[1] * p[0] + a[2] * p[1];
+        let ev = b[0] + b[1] * p[0] + b[2] * p[1];
+        assert!((w[0] - eu).abs() < 1e-12, "u at {p:?}: {} vs {eu}", w[0]);
+        assert!((w[1] - ev).abs() < 1e-12, "v at {p:?}: {} vs {ev}", w[1]);
+    }
+}
+
+#[test]
+fn cosine_interpolates_constants_exactly_and_linear_fields_to_its_first_moment() {
+    let grid = test_grid();
+    let mut rng = SplitMix64::new(5);
+    let points = random_points(
+        &mut rng,
+        50,
+        (3.0 * grid.hx, grid.lx - 3.0 * grid.hx),
+        (0.15, 0.55),
+    );
+    let constant = linear_field(&grid, [1.5, 0.0, 0.0], [-2.0, 0.0, 0.0]);
+    for w in interpolate(&grid, Kernel::Cosine4, &constant, &points) {
+        assert!((w[0] - 1.5).abs() < 1e-13 && (w[1] + 2.0).abs() < 1e-13);
+    }
+    let (a, b) = ([0.0, 1.0, 1.0], [0.0, 1.0, 1.0]);
+    let vel = linear_field(&grid, a, b);
+    let bound = 0.0212 * (grid.hx + grid.hy);
+    for (p, w) in points
+        .iter()
+        .zip(interpolate(&grid, Kernel::Cosine4, &vel, &points))
+    {
+        let e = p[0] + p[1];
+        assert!((w[0] - e).abs() <= bound && (w[1] - e).abs() <= bound);
+    }
+}
+
+#[test]
+fn interpolate_into_matches_interpolate() {
+    let grid = test_grid();
+    let vel = linear_field(&grid, [0.1, 0.2, 0.3], [0.4, 0.5, 0.6]);
+    let points = vec![[0.01, 0.02], [1.99, 0.69], [-0.3, 0.35]];
+    let mut out = vec![[f64::NAN; 2]; 3];
+    interpolate_into(&grid, Kernel::Cosine4, &vel, &points, &mut out);
+    assert_eq!(out, interpolate(&grid, Kernel::Cosine4, &vel, &points));
+}

@@ -1,0 +1,293 @@
+//! Scene parameters: typed values with defaults from the scene's TOML, overrides from the
+//! command line (`--set key=value`) or a sweep, and errors that name the field at fault.
+
+use crate::error::ConfigError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// One parameter value. The type of a parameter is fixed by its default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    Bool(bool),
+    Int(i64),
+    Float(f64),
+    Str(String),
+}
+
+impl Value {
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Value::Bool(_) => "boolean",
+            Value::Int(_) => "integer",
+            Value::Float(_) => "number",
+            Value::Str(_) => "string",
+        }
+    }
+
+    /// Convert a TOML value, refusing tables and arrays.
+    pub fn from_toml(key: &str, v: &toml::Value) -> Result<Self, ConfigError> {
+        Ok(match v {
+            toml::Value::Boolean(b) => Value::Bool(*b),
+            toml::Value::Integer(i) => Value::Int(*i),
+            toml::Value::Float(f) => Value::Float(*f),
+            toml::Value::String(s) => Value::Str(s.clone()),
+            other => {
+                return Err(ConfigError::invalid(
+                    key,
+                    format!(
+                        "expected a number, integer, boolean or string, found {}",
+                        other.type_str()
+                    ),
+                ));
+            }
+        })
+    }
+
+    /// Coerce `self` to the type of `default` (an integer is accepted for a number).
+    pub fn coerce_like(self, key: &str, default: &Value) -> Result<Value, ConfigError> {
+        match (default, self) {
+            (Value::Float(_), Value::Int(i)) => Ok(Value::Float(i as f64)),
+            (Value::Float(_), v @ Value::Float(_)) => Ok(v),
+            (Value::Int(_), v @ Value::Int(_)) => Ok(v),
+            (Value::Int(_), Value::Float(f)) if f.fract() == 0.0 && f.abs() < 9e15 => {
+                Ok(Value::Int(f as i64))
+            }
+            (Value::Bool(_), v @ Value::Bool(_)) => Ok(v),
+            (Value::Str(_), v @ Value::Str(_)) => Ok(v),
+            (d, v) => Err(ConfigError::invalid(
+                key,
+                format!(
+                    "expected a {}, got {} `{}`",
+                    d.type_name(),
+                    v.type_name(),
+                    v
+                ),
+            )),
+        }
+    }
+
+    /// Parse command-line text as the type of `default`.
+    pub fn parse_like(key: &str, text: &str, default: &Value) -> Result<Value, ConfigError> {
+        let t = text.trim();
+        let parsed = match default {
+            Value::Float(_) => t
+                .parse::<f64>()
+                .ok()
+                .filter(|f| f.is_finite())
+                .map(Value::Float),
+            Value::Int(_) => t
+                .parse::<i64>()
+                .ok()
+                .or_else(|| {
+                    t.parse::<f64>()
+                        .ok()
+                        .filter(|f| f.fract() == 0.0)
+                        .map(|f| f as i64)
+                })
+                .map(Value::Int),
+            Value::Bool(_) => match t {
+                "true" | "yes" | "1" => Some(Value::Bool(true)),
+                "false" | "no" | "0" => Some(Value::Bool(false)),
+                _ => None,
+            },
+            Value::Str(_) => Some(Value::Str(t.to_string())),
+        };
+        parsed.ok_or_else(|| {
+            ConfigError::invalid(
+                key,
+                format!("expected a {}, got `{t}`", default.type_name()),
+            )
+        })
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Int(i) => write!(f, "{i}"),
+            Value::Float(x) => write!(f, "{x}"),
+            Value::Str(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+/// A full set of resolved parameters (every key of the scene, defaults filled in).
+/// Ordered, so hashing and printing are stable.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Params(pub BTreeMap<String, Value>);
+
+impl Params {
+    fn get(&self, key: &str) -> Result<&Value, ConfigError> {
+        self.0
+            .get(key)
+            .ok_or_else(|| ConfigError::invalid(key, "missing parameter (scene bug)"))
+    }
+
+    pub fn f64(&self, key: &str) -> Result<f64, ConfigError> {
+        match self.get(key)? {
+            Value::Float(x) => Ok(*x),
+            Value::Int(i) => Ok(*i as f64),
+            v => Err(ConfigError::invalid(
+                key,
+                format!("expected a number, found {}", v.type_name()),
+            )),
+        }
+    }
+
+    pub fn usize(&self, key: &str) -> Result<usize, ConfigError> {
+        match self.get(key)? {
+            Value::Int(i) if *i >= 0 => Ok(*i as usize),
+            v => Err(ConfigError::invalid(
+                key,
+                format!("expected a non-negative integer, found `{v}`"),
+            )),
+        }
+    }
+
+    pub fn bool(&self, key: &str) -> Result<bool, ConfigError> {
+        match self.get(key)? {
+            Value::Bool(b) => Ok(*b),
+            v => Err(ConfigError::invalid(
+                key,
+                format!("expected true or false, found `{v}`"),
+            )),
+        }
+    }
+
+    pub fn str(&self, key: &str) -> Result<&str, ConfigError> {
+        match self.get(key)? {
+            Value::Str(s) => Ok(s),
+            v => Err(ConfigError::invalid(
+                key,
+                format!("expected a string, found `{v}`"),
+            )),
+        }
+    }
+
+    /// A number that must be > 0.
+    pub fn positive(&self, key: &str) -> Result<f64, ConfigError> {
+        let x = self.f64(key)?;
+        if x > 0.0 && x.is_finite() {
+            Ok(x)
+        } else {
+            Err(ConfigError::invalid(
+                key,
+                format!("must be positive, got {x}"),
+            ))
+        }
+    }
+
+    /// A number that must be ≥ 0.
+    pub fn non_negative(&self, key: &str) -> Result<f64, ConfigError> {
+        let x = self.f64(key)?;
+        if x >= 0.0 && x.is_finite() {
+            Ok(x)
+        } else {
+            Err(ConfigError::invalid(
+                key,
+                format!("must be zero or positive, got {x}"),
+            ))
+        }
+    }
+
+    /// One of the allowed strings.
+    pub fn choice<'a>(&'a self, key: &str, allowed: &[&str]) -> Result<&'a str, ConfigError> {
+        let s = self.str(key)?;
+        if allowed.contains(&s) {
+            Ok(s)
+        } else {
+            Err(ConfigError::invalid(
+                key,
+                format!("`{s}` is not one of {}", allowed.join(", ")),
+            ))
+        }
+    }
+
+    /// Apply `key=value` overrides; unknown keys are refused with the list of known ones.
+    pub fn apply_text(&mut self, sets: &[String]) -> Result<(), ConfigError> {
+        for s in sets {
+            let (k, v) = s.split_once('=').ok_or_else(|| {
+                ConfigError::invalid(s.as_str(), "expected key=value (e.g. --set Kb=0.01)")
+            })?;
+            let k = k.trim();
+            let default = self.known(k)?.clone();
+            let value = Value::parse_like(k, v, &default)?;
+            self.0.insert(k.to_string(), value);
+        }
+        Ok(())
+    }
+
+    /// Apply typed overrides (from a case or sweep file).
+    pub fn apply_values(&mut self, values: &BTreeMap<String, Value>) -> Result<(), ConfigError> {
+        for (k, v) in values {
+            let default = self.known(k)?.clone();
+            let value = v.clone().coerce_like(k, &default)?;
+            self.0.insert(k.clone(), value);
+        }
+        Ok(())
+    }
+
+    fn known(&self, k: &str) -> Result<&Value, ConfigError> {
+        self.0.get(k).ok_or_else(|| {
+            let keys: Vec<&str> = self.0.keys().map(|s| s.as_str()).collect();
+            ConfigError::invalid(
+                k,
+                format!("unknown parameter; this scene has: {}", keys.join(", ")),
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Params {
+        let mut m = BTreeMap::new();
+        m.insert("Kb".to_string(), Value::Float(1.0));
+        m.insert("nx".to_string(), Value::Int(512));
+        m.insert("scheme".to_string(), Value::Str("explicit".into()));
+        m.insert("advection".to_string(), Value::Bool(true));
+        Params(m)
+    }
+
+    #[test]
+    fn overrides_follow_the_default_type() {
+        let mut p = sample();
+        p.apply_text(&["Kb=0.01".into(), "nx=256".into(), "advection=false".into()])
+            .unwrap();
+        assert_eq!(p.f64("Kb").unwrap(), 0.01);
+        assert_eq!(p.usize("nx").unwrap(), 256);
+        assert!(!p.bool("advection").unwrap());
+    }
+
+    #[test]
+    fn unknown_key_and_wrong_type_name_the_field() {
+        let mut p = sample();
+        let e = p.apply_text(&["Kbb=1".into()]).unwrap_err();
+        assert_eq!(e.field, "Kbb");
+        assert!(e.message.contains("Kb"), "{e}");
+        let e = p.apply_text(&["nx=abc".into()]).unwrap_err();
+        assert_eq!(e.field, "nx");
+        assert!(e.message.contains("integer"), "{e}");
+        let e = p.apply_text(&["Kb".into()]).unwrap_err();
+        assert!(e.message.contains("key=value"), "{e}");
+        // nothing changed by the failed overrides
+        assert_eq!(p, sample());
+    }
+
+    #[test]
+    fn typed_overrides_coerce_integers_to_numbers_only() {
+        let mut p = sample();
+        let mut m = BTreeMap::new();
+        m.insert("Kb".to_string(), Value::Int(2));
+        p.apply_values(&m).unwrap();
+        assert_eq!(p.f64("Kb").unwrap(), 2.0);
+        let mut m = BTreeMap::new();
+        m.insert("scheme".to_string(), Value::Float(1.5));
+        assert!(p.apply_values(&m).is_err());
+    }
+}

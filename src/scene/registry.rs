@@ -1,0 +1,180 @@
+//! The named scenes: their TOML files (shipped in `scenes/`, compiled in), defaults, and
+//! the per-parameter descriptions taken from the files' trailing comments.
+
+use super::params::{Params, Value};
+use crate::error::ConfigError;
+use std::collections::BTreeMap;
+
+/// One scene as described by its TOML file (merged over `common.toml`).
+#[derive(Clone, Debug)]
+pub struct SceneDef {
+    pub name: String,
+    pub summary: String,
+    pub thesis: String,
+    pub defaults: Params,
+    /// Description of each parameter (from the `# …` comment on its line).
+    pub docs: BTreeMap<String, String>,
+}
+
+const COMMON: &str = include_str!("../../scenes/common.toml");
+const SCENE_FILES: [(&str, &str); 7] = [
+    (
+        "wavy_channel",
+        include_str!("../../scenes/wavy_channel.toml"),
+    ),
+    (
+        "tethered_filament",
+        include_str!("../../scenes/tethered_filament.toml"),
+    ),
+    (
+        "free_filament_shear",
+        include_str!("../../scenes/free_filament_shear.toml"),
+    ),
+    (
+        "diatom_shear",
+        include_str!("../../scenes/diatom_shear.toml"),
+    ),
+    (
+        "oscillatory_tethered",
+        include_str!("../../scenes/oscillatory_tethered.toml"),
+    ),
+    ("membrane", include_str!("../../scenes/membrane.toml")),
+    (
+        "two_filaments_shear",
+        include_str!("../../scenes/two_filaments_shear.toml"),
+    ),
+];
+
+/// Names of all scenes, in the thesis's chapter order.
+pub fn scene_names() -> Vec<&'static str> {
+    SCENE_FILES.iter().map(|(n, _)| *n).collect()
+}
+
+/// Keys every scene has (from `common.toml`) — `Lx`, `Ly` and `Re` are per scene.
+pub fn common_keys() -> Vec<String> {
+    params_table(COMMON, "scenes/common.toml")
+        .map(|(_, m)| m.into_keys().collect())
+        .unwrap_or_default()
+}
+
+/// Whether `key` comes from `common.toml`.
+pub fn is_common(key: &str) -> bool {
+    common_keys().iter().any(|k| k == key)
+}
+
+/// `key = value  # description` comments of a TOML text.
+fn comment_docs(text: &str) -> BTreeMap<String, String> {
+    let mut docs = BTreeMap::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with('#') || line.starts_with('[') {
+            continue;
+        }
+        if let (Some((key, _)), Some((_, comment))) = (line.split_once('='), line.split_once('#')) {
+            docs.insert(key.trim().to_string(), comment.trim().to_string());
+        }
+    }
+    docs
+}
+
+fn params_table(
+    text: &str,
+    origin: &str,
+) -> Result<(toml::Table, BTreeMap<String, Value>), ConfigError> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::invalid(origin, e.to_string()))?;
+    let mut out = BTreeMap::new();
+    if let Some(p) = table.get("params") {
+        let p = p
+            .as_table()
+            .ok_or_else(|| ConfigError::invalid(format!("{origin}: params"), "must be a table"))?;
+        for (k, v) in p {
+            out.insert(k.clone(), Value::from_toml(k, v)?);
+        }
+    }
+    Ok((table, out))
+}
+
+/// Load a scene by name.
+pub fn scene(name: &str) -> Result<SceneDef, ConfigError> {
+    let text = SCENE_FILES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| {
+            ConfigError::invalid(
+                "scene",
+                format!(
+                    "unknown scene `{name}`; known: {}",
+                    scene_names().join(", ")
+                ),
+            )
+        })?;
+    let (_, common) = params_table(COMMON, "scenes/common.toml")?;
+    let (table, own) = params_table(text, &format!("scenes/{name}.toml"))?;
+    let mut values = common;
+    // A scene may change common defaults, including their type (e.g. a scene-wide string).
+    values.extend(own);
+    let mut docs = comment_docs(COMMON);
+    docs.extend(comment_docs(text));
+    let get = |k: &str| {
+        table
+            .get(k)
+            .and_then(|v| v.as_str())
+            .unwrap_or("")
+            .to_string()
+    };
+    Ok(SceneDef {
+        name: name.to_string(),
+        summary: get("summary"),
+        thesis: get("thesis"),
+        defaults: Params(values),
+        docs,
+    })
+}
+
+/// A case file: `scene = "…"` plus a `[params]` table of overrides.
+pub fn case_file(text: &str, origin: &str) -> Result<(SceneDef, Params), ConfigError> {
+    let (table, overrides) = params_table(text, origin)?;
+    let name = table.get("scene").and_then(|v| v.as_str()).ok_or_else(|| {
+        ConfigError::invalid(format!("{origin}: scene"), "missing `scene = \"<name>\"`")
+    })?;
+    let def = scene(name)?;
+    let mut p = def.defaults.clone();
+    p.apply_values(&overrides)?;
+    Ok((def, p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scene_loads_with_common_and_own_defaults() {
+        for name in scene_names() {
+            let s = scene(name).unwrap();
+            assert!(!s.summary.is_empty(), "{name} has no summary");
+            for k in ["nx", "ny", "dt", "t_end", "scheme", "Re", "Lx", "Ly"] {
+                assert!(s.defaults.0.contains_key(k), "{name} lacks {k}");
+                assert!(s.docs.contains_key(k), "{name}: {k} undocumented");
+            }
+        }
+        let d = scene("diatom_shear").unwrap();
+        assert_eq!(d.defaults.usize("nx").unwrap(), 1024);
+        assert_eq!(d.defaults.f64("Re").unwrap(), 1.75);
+    }
+
+    #[test]
+    fn case_file_applies_overrides_and_rejects_unknown_scene() {
+        let (_, p) = case_file(
+            "scene = \"membrane\"\n[params]\nKb = 2\nHy = 0.25\n",
+            "x.toml",
+        )
+        .unwrap();
+        assert_eq!(p.f64("Kb").unwrap(), 2.0);
+        assert_eq!(p.f64("Hy").unwrap(), 0.25);
+        let e = case_file("scene = \"nope\"\n", "x.toml").unwrap_err();
+        assert!(e.message.contains("tethered_filament"));
+    }
+}

@@ -1,0 +1,192 @@
+//! A [`Simulation`]: grid, fluid solver and state, bodies and a time-stepping scheme, advanced
+//! one step at a time with a stability guard. The run loop with observers and checkpoints
+//! lives in [`run`]; schemes live in [`crate::stepper`].
+
+pub mod run;
+
+use crate::body::{Body, BodyKind};
+use crate::error::Instability;
+use crate::fluid::{FlowParams, FluidSolver, FluidState, check_fluid};
+use crate::grid::{Grid, MacVector};
+use crate::ib::{Kernel, interpolate_into, spread};
+use crate::stepper::{self, Scheme};
+
+/// Bounds past which a run is stopped as unstable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Guard {
+    pub cfl_max: f64,
+    /// Largest accepted filament length error ε (eq. 4.23, as a fraction).
+    pub length_error_max: f64,
+}
+
+/// Work arrays reused every step.
+pub struct Work {
+    pub force_field: MacVector,
+    pub half: FluidState,
+    pub saved_vel: MacVector,
+    /// Per body: points at n+½, forces, interpolated velocities.
+    pub mid_points: Vec<Vec<[f64; 2]>>,
+    pub forces: Vec<Vec<[f64; 2]>>,
+    pub velocities: Vec<Vec<[f64; 2]>>,
+}
+
+/// Everything that evolves in one case.
+pub struct Simulation {
+    pub grid: Grid,
+    pub fluid: FluidSolver,
+    pub fluid_state: FluidState,
+    pub bodies: Vec<Body>,
+    pub kernel: Kernel,
+    pub scheme: Scheme,
+    pub dt: f64,
+    pub steps: u64,
+    pub guard: Guard,
+    pub work: Work,
+}
+
+impl Simulation {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        grid: Grid,
+        flow: FlowParams,
+        initial: FluidState,
+        bodies: Vec<Body>,
+        kernel: Kernel,
+        scheme: Scheme,
+        dt: f64,
+        guard: Guard,
+    ) -> Self {
+        let per_body = |b: &Body| vec![[0.0; 2]; b.n_points()];
+        let work = Work {
+            force_field: MacVector::zeros(&grid),
+            half: FluidState::at_rest(&grid),
+            saved_vel: MacVector::zeros(&grid),
+            mid_points: bodies.iter().map(per_body).collect(),
+            forces: bodies.iter().map(per_body).collect(),
+            velocities: bodies.iter().map(per_body).collect(),
+        };
+        Simulation {
+            grid,
+            fluid: FluidSolver::new(grid, flow),
+            fluid_state: initial,
+            bodies,
+            kernel,
+            scheme,
+            dt,
+            steps: 0,
+            guard,
+            work,
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.fluid_state.time
+    }
+
+    /// One step of the scheme, then the stability guard.
+    pub fn step(&mut self) -> Result<(), Instability> {
+        stepper::advance(self);
+        self.steps += 1;
+        self.check()
+    }
+
+    /// Non-finite values, CFL and length error, with the step, time and dt in the error.
+    pub fn check(&self) -> Result<(), Instability> {
+        let (step, time, dt) = (self.steps, self.time(), self.dt);
+        check_fluid(&self.grid, &self.fluid_state, dt, step, self.guard.cfl_max)?;
+        for b in &self.bodies {
+            if b.points
+                .iter()
+                .any(|p| !(p[0].is_finite() && p[1].is_finite()))
+            {
+                return Err(Instability::NonFinite {
+                    quantity: format!("position of {}", b.name),
+                    step,
+                    time,
+                    dt,
+                });
+            }
+            if let BodyKind::Filament(f) = &b.kind {
+                let e = f.length_error(&b.points);
+                if e > self.guard.length_error_max {
+                    return Err(Instability::LengthError {
+                        body: b.name.clone(),
+                        value: e,
+                        bound: self.guard.length_error_max,
+                        step,
+                        time,
+                        dt,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn spread_all(&mut self, use_mid: bool) {
+        self.work.force_field.fill_zero();
+        for (k, b) in self.bodies.iter().enumerate() {
+            let pts = if use_mid {
+                &self.work.mid_points[k]
+            } else {
+                &b.points
+            };
+            b.forces(pts, &mut self.work.forces[k]);
+            spread(
+                &self.grid,
+                self.kernel,
+                pts,
+                &self.work.forces[k],
+                &mut self.work.force_field,
+            );
+        }
+    }
+
+    /// Force field of the bodies at their current points (into `work.force_field`).
+    pub fn spread_forces_at_current(&mut self) {
+        self.spread_all(false);
+    }
+
+    /// Force field of the bodies at their mid-step points.
+    pub fn spread_forces_at_mid(&mut self) {
+        self.spread_all(true);
+    }
+
+    /// `mid = X + tau·U(work.half.vel; X)`.
+    pub fn move_points_into_mid(&mut self, tau: f64) {
+        for (k, b) in self.bodies.iter().enumerate() {
+            interpolate_into(
+                &self.grid,
+                self.kernel,
+                &self.work.half.vel,
+                &b.points,
+                &mut self.work.velocities[k],
+            );
+            for ((m, p), u) in self.work.mid_points[k]
+                .iter_mut()
+                .zip(&b.points)
+                .zip(&self.work.velocities[k])
+            {
+                m[0] = p[0] + tau * u[0];
+                m[1] = p[1] + tau * u[1];
+            }
+        }
+    }
+
+    /// `X ← X + dt·U(work.half.vel; mid)`.
+    pub fn move_points_from_mid_with_half_velocity(&mut self, dt: f64) {
+        for (k, b) in self.bodies.iter_mut().enumerate() {
+            interpolate_into(
+                &self.grid,
+                self.kernel,
+                &self.work.half.vel,
+                &self.work.mid_points[k],
+                &mut self.work.velocities[k],
+            );
+            for (p, u) in b.points.iter_mut().zip(&self.work.velocities[k]) {
+                p[0] += dt * u[0];
+                p[1] += dt * u[1];
+            }
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The run loop (placeholder, filled in next).
