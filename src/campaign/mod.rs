@@ -3,3 +3,4 @@
 
 pub mod checkpoint;
 pub mod id;
+pub mod sweep;

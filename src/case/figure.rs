@@ -13,7 +13,6 @@ pub fn evolution(
 ) -> anyhow::Result<()> {
     let g = &built.sim.grid;
     let title = format!("{} — {}", spec.scene, spec.id());
-    // PLOT-PENDING: wired to crate::plot::shapes_on_channel once it lands.
-    let _ = (path, title, g, rec);
+    crate::plot::shapes_on_channel(path, &title, g.lx, g.ly, &rec.frames)?;
     Ok(())
 }

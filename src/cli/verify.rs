@@ -6,15 +6,15 @@ use std::process::ExitCode;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Which checks: `fluid` (solver core) or `all`.
-    #[arg(long, default_value = "all", value_parser = ["fluid", "all"])]
+    #[arg(long, default_value = "all", value_parser = ["fluid", "ib", "all"])]
     pub suite: String,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let suite = if args.suite == "fluid" {
-        Suite::Fluid
-    } else {
-        Suite::All
+    let suite = match args.suite.as_str() {
+        "fluid" => Suite::Fluid,
+        "ib" => Suite::Ib,
+        _ => Suite::All,
     };
     println!(
         "{:4}  {:<34} {:<20} {:<18} detail",

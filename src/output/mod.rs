@@ -308,8 +308,6 @@ struct Entry {
     /// `Some(mask)` with `mask[i] == false` where entry `i` is null (never for F64).
     valid: Option<Vec<bool>>,
     meta: ColumnMeta,
-    /// Only nulls so far (held as F64 NaN): takes the type of the first typed value.
-    untyped: bool,
 }
 
 impl Entry {
@@ -319,17 +317,21 @@ impl Entry {
             data: Column::empty(ty),
             valid: None,
             meta,
-            untyped: false,
         }
     }
 
-    /// Give an all-null column the type `ty`, keeping its length.
+    /// Give an all-missing column the type `ty`, keeping its length.
     fn retype(&mut self, ty: ColumnType) {
         let n = self.data.len();
         self.data = Column::empty(ty);
         self.valid = None;
-        self.untyped = false;
         self.push_missing(n);
+    }
+
+    /// Whether every entry is missing. Such a column (e.g. a summary field that was `None`
+    /// in every row so far) takes the type of the first real value that meets it.
+    fn all_missing(&self) -> bool {
+        (0..self.data.len()).all(|i| self.is_null(i))
     }
 
     fn is_null(&self, row: usize) -> bool {
@@ -355,8 +357,10 @@ impl Entry {
     /// Append one value; an I64 value goes into an F64 column as f64, an F64 value turns
     /// an I64 column into an F64 column (nulls becoming NaN).
     fn push_value(&mut self, value: &Value) -> Result<()> {
-        if let (true, Some(ty)) = (self.untyped, value.column_type()) {
-            self.retype(ty);
+        if let Some(ty) = value.column_type() {
+            if ty != self.data.column_type() && self.all_missing() {
+                self.retype(ty);
+            }
         }
         if let Value::Null = value {
             self.push_missing(1);
@@ -511,17 +515,17 @@ impl Table {
                 format!("has {} rows, the table has {}", data.len(), self.rows),
             ));
         }
-        if let Some(mask) = &valid {
-            if mask.len() != data.len() {
-                return Err(OutputError::column(
-                    name,
-                    format!(
-                        "validity mask has {} entries for {} rows",
-                        mask.len(),
-                        data.len()
-                    ),
-                ));
-            }
+        if let Some(mask) = &valid
+            && mask.len() != data.len()
+        {
+            return Err(OutputError::column(
+                name,
+                format!(
+                    "validity mask has {} entries for {} rows",
+                    mask.len(),
+                    data.len()
+                ),
+            ));
         }
         let valid = match (&mut data, valid) {
             (Column::F64(v), Some(mask)) => {
@@ -542,7 +546,6 @@ impl Table {
             data,
             valid,
             meta,
-            untyped: false,
         });
         Ok(())
     }
@@ -552,23 +555,23 @@ impl Table {
     pub fn push_row(&mut self, row: &Row) -> Result<()> {
         // Check types first so that a failed push leaves the table unchanged.
         for (name, value) in &row.entries {
-            if let (Some(e), Some(ty)) = (self.entry(name), value.column_type()) {
-                if !e.untyped && !compatible(e.data.column_type(), ty) {
-                    return Err(OutputError::column(
-                        name,
-                        format!(
-                            "cannot put a {ty} value into a {} column",
-                            e.data.column_type()
-                        ),
-                    ));
-                }
+            if let (Some(e), Some(ty)) = (self.entry(name), value.column_type())
+                && !compatible(e.data.column_type(), ty)
+                && !e.all_missing()
+            {
+                return Err(OutputError::column(
+                    name,
+                    format!(
+                        "cannot put a {ty} value into a {} column",
+                        e.data.column_type()
+                    ),
+                ));
             }
         }
         let rows = self.rows;
         for (name, _) in &row.entries {
             if self.entry(name).is_none() {
                 let mut e = Entry::new(name, ColumnType::F64, ColumnMeta::default());
-                e.untyped = true;
                 e.push_missing(rows);
                 self.entries.push(e);
             }
@@ -723,7 +726,7 @@ impl Table {
         for e in &other.entries {
             if let Some(mine) = self.entry(&e.name) {
                 let (a, b) = (mine.data.column_type(), e.data.column_type());
-                if !mine.untyped && !e.untyped && !compatible(a, b) {
+                if !compatible(a, b) && !mine.all_missing() && !e.all_missing() {
                     return Err(OutputError::column(
                         &e.name,
                         format!("cannot concatenate a {b} column onto a {a} column"),
@@ -741,7 +744,6 @@ impl Table {
                 }
                 None => {
                     let mut new = Entry::new(&e.name, e.data.column_type(), e.meta.clone());
-                    new.untyped = e.untyped;
                     new.push_missing(rows);
                     self.entries.push(new);
                 }
@@ -770,12 +772,14 @@ fn compatible(a: ColumnType, b: ColumnType) -> bool {
 /// Append `src`'s values to `dst` (types already checked compatible).
 fn append_entry(dst: &mut Entry, src: &Entry) {
     let n = src.data.len();
-    if src.untyped {
-        dst.push_missing(n);
-        return;
-    }
-    if dst.untyped {
-        dst.retype(src.data.column_type());
+    if dst.data.column_type() != src.data.column_type() {
+        if src.all_missing() {
+            dst.push_missing(n);
+            return;
+        }
+        if dst.all_missing() {
+            dst.retype(src.data.column_type());
+        }
     }
     if let (Column::I64(_), Column::F64(_)) = (&dst.data, &src.data) {
         dst.promote_to_f64();

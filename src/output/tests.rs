@@ -379,3 +379,39 @@ fn to_f64_vec_converts_ints_and_bools() {
     assert!(t.to_f64_vec("label").is_err());
     assert_eq!(t.row(0).unwrap().get("count"), Some(&Value::I64(3)));
 }
+
+#[test]
+fn all_missing_columns_take_the_type_they_meet() {
+    // A summary whose `failure` was None everywhere is stored as an all-NaN f64 column;
+    // concatenating with one that has failure messages gives a Str column with nulls.
+    let dir = test_dir("all_missing");
+    let ok = Table::from_rows(&[Row::new()
+        .with("id", "a")
+        .with("failure", Option::<String>::None)])
+    .unwrap();
+    let path = dir.join("ok.parquet");
+    write_parquet(&ok, &path).unwrap();
+    let ok = read_parquet(&path).unwrap();
+    assert_eq!(ok.column("failure").unwrap().column_type(), ColumnType::F64);
+    let bad =
+        Table::from_rows(&[Row::new().with("id", "b").with("failure", "CFL 1.3 > 1")]).unwrap();
+    let all = concat(&[ok.clone(), bad.clone()]).unwrap();
+    assert_eq!(
+        all.column("failure").unwrap().column_type(),
+        ColumnType::Str
+    );
+    assert_eq!(all.value("failure", 0).unwrap(), Value::Null);
+    assert_eq!(
+        all.value("failure", 1).unwrap(),
+        Value::Str("CFL 1.3 > 1".into())
+    );
+    let other_way = concat(&[bad, ok]).unwrap();
+    assert_eq!(other_way.value("failure", 1).unwrap(), Value::Null);
+
+    // Pushing rows: an all-missing column adopts the first typed value's type.
+    let mut t = Table::from_rows(&[Row::new().with("steps", f64::NAN)]).unwrap();
+    t.push_row(&Row::new().with("steps", 12i64)).unwrap();
+    assert_eq!(t.column("steps").unwrap().column_type(), ColumnType::I64);
+    assert_eq!(t.value("steps", 0).unwrap(), Value::Null);
+    assert_eq!(t.value("steps", 1).unwrap(), Value::I64(12));
+}

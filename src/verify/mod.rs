@@ -3,6 +3,7 @@
 //! Tests call the same functions and assert `pass`, so the CLI and CI check one thing.
 
 pub mod fluid;
+pub mod ib;
 
 use std::fmt;
 
@@ -98,6 +99,7 @@ pub fn observed_order(steps: &[f64], errors: &[f64]) -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Suite {
     Fluid,
+    Ib,
     All,
 }
 
@@ -108,9 +110,13 @@ pub fn run(suite: Suite, mut report: impl FnMut(&Check)) -> Vec<Check> {
         report(&c);
         out.push(c);
     };
-    let groups: Vec<(&str, fn() -> Check)> = match suite {
-        Suite::Fluid | Suite::All => fluid::checks(),
-    };
+    let mut groups: Vec<(&str, fn() -> Check)> = Vec::new();
+    if matches!(suite, Suite::Fluid | Suite::All) {
+        groups.extend(fluid::checks());
+    }
+    if matches!(suite, Suite::Ib | Suite::All) {
+        groups.extend(ib::checks());
+    }
     for (_, f) in groups {
         push(f());
     }

@@ -1,0 +1,418 @@
+//! Sweep files: a base scene, fixed parameter overrides, and axes that expand into cases.
+//!
+//! ```toml
+//! scene = "two_filaments_shear"
+//! description = "…"
+//! [params]                      # fixed overrides of the scene's defaults
+//! nx = 256
+//! [axes]                        # combined as a product
+//! L  = [0.1, 0.2, 0.3]
+//! Kb = { logspace = [-4, 0, 9] }    # 10^-4 … 10^0, 9 values
+//! Re = { linspace = [0.1, 0.5, 5] } # 0.1 … 0.5, 5 values
+//! [zip.wave]                    # a named group: its axes vary together
+//! A  = [0.06, 0.1, 0.14]
+//! WL = [1.0, 1.0, 1.0]
+//! ```
+//!
+//! Errors name the file, line and column and what was expected.
+
+use crate::case::CaseSpec;
+use crate::error::ConfigError;
+use crate::scene::{Params, Value, scene};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A parsed sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub name: String,
+    pub description: String,
+    pub scene: String,
+    pub fixed: BTreeMap<String, Value>,
+    /// Axes in product order; each is one or more parameters with values of equal length.
+    pub axes: Vec<Axis>,
+}
+
+/// One axis of the product: a single parameter, or a zip group of several.
+#[derive(Clone, Debug)]
+pub struct Axis {
+    pub name: String,
+    pub columns: Vec<(String, Vec<Value>)>,
+}
+
+impl Axis {
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, |c| c.1.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// 1-based line and column of byte offset `pos` in `text`.
+fn line_col(text: &str, pos: usize) -> (usize, usize) {
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, col)
+}
+
+/// Where `key` is first assigned (`key =` at the start of a line) after `section` header.
+fn locate(text: &str, section: &str, key: &str) -> String {
+    let start = text.find(&format!("[{section}")).unwrap_or(0);
+    let mut pos = start;
+    for line in text[start..].split_inclusive('\n') {
+        let t = line.trim_start();
+        if t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+            let (l, c) = line_col(text, pos + (line.len() - t.len()));
+            return format!("line {l}, column {c}");
+        }
+        pos += line.len();
+    }
+    "(position unknown)".into()
+}
+
+fn err(origin: &str, at: String, field: &str, msg: impl Into<String>) -> ConfigError {
+    ConfigError::invalid(format!("{origin}:{at}: {field}"), msg)
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// Values of one axis entry: a list, or `{ linspace = [a, b, n] }` / `{ logspace = [e0, e1, n] }`.
+fn axis_values(
+    origin: &str,
+    text: &str,
+    section: &str,
+    key: &str,
+    v: &toml::Value,
+) -> Result<Vec<Value>, ConfigError> {
+    let at = || locate(text, section, key);
+    match v {
+        toml::Value::Array(items) => {
+            if items.is_empty() {
+                return Err(err(origin, at(), key, "an axis needs at least one value"));
+            }
+            items
+                .iter()
+                .map(|x| Value::from_toml(key, x).map_err(|e| err(origin, at(), key, e.message)))
+                .collect()
+        }
+        toml::Value::Table(t) => {
+            let (kind, spec) = t
+                .iter()
+                .next()
+                .ok_or_else(|| err(origin, at(), key, "empty table"))?;
+            let nums: Vec<f64> = spec
+                .as_array()
+                .map(|a| a.iter().filter_map(number).collect())
+                .filter(|a: &Vec<f64>| a.len() == 3)
+                .ok_or_else(|| {
+                    err(
+                        origin,
+                        at(),
+                        key,
+                        format!("`{kind}` needs [start, end, count]"),
+                    )
+                })?;
+            let n = nums[2];
+            if n < 1.0 || n.fract() != 0.0 {
+                return Err(err(
+                    origin,
+                    at(),
+                    key,
+                    format!("count must be a positive integer, got {n}"),
+                ));
+            }
+            let n = n as usize;
+            let lin = |a: f64, b: f64| -> Vec<f64> {
+                if n == 1 {
+                    vec![a]
+                } else {
+                    (0..n)
+                        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+                        .collect()
+                }
+            };
+            let xs = match kind.as_str() {
+                "linspace" => lin(nums[0], nums[1]),
+                "logspace" => lin(nums[0], nums[1])
+                    .into_iter()
+                    .map(|e| 10f64.powf(e))
+                    .collect(),
+                other => {
+                    return Err(err(
+                        origin,
+                        at(),
+                        key,
+                        format!("unknown generator `{other}`; use a list, linspace or logspace"),
+                    ));
+                }
+            };
+            Ok(xs.into_iter().map(Value::Float).collect())
+        }
+        _ => Err(err(
+            origin,
+            at(),
+            key,
+            "expected a list of values or { linspace | logspace = [start, end, count] }",
+        )),
+    }
+}
+
+impl Sweep {
+    /// Parse sweep text; `origin` names the file in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Sweep, ConfigError> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let at = e.span().map(|s| {
+                let (l, c) = line_col(text, s.start);
+                format!("line {l}, column {c}")
+            });
+            ConfigError::invalid(
+                format!("{origin}:{}", at.unwrap_or_default()),
+                e.message().to_string(),
+            )
+        })?;
+        let scene_name = table
+            .get("scene")
+            .and_then(|v| v.as_str())
+            .ok_or_else(|| {
+                ConfigError::invalid(format!("{origin}: scene"), "missing `scene = \"<name>\"`")
+            })?
+            .to_string();
+        let def = scene(&scene_name)
+            .map_err(|e| ConfigError::invalid(format!("{origin}: scene"), e.message))?;
+        let known = |section: &str, k: &str| -> Result<(), ConfigError> {
+            if def.defaults.0.contains_key(k) {
+                Ok(())
+            } else {
+                Err(err(
+                    origin,
+                    locate(text, section, k),
+                    k,
+                    format!(
+                        "`{scene_name}` has no parameter `{k}`; it has: {}",
+                        def.defaults
+                            .0
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ))
+            }
+        };
+        for k in table.keys() {
+            if !["scene", "description", "params", "axes", "zip"].contains(&k.as_str()) {
+                return Err(err(
+                    origin,
+                    locate(text, "", k),
+                    k,
+                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>]",
+                ));
+            }
+        }
+        let mut fixed = BTreeMap::new();
+        if let Some(p) = table.get("params").and_then(|v| v.as_table()) {
+            for (k, v) in p {
+                known("params", k)?;
+                let val = Value::from_toml(k, v)
+                    .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
+                let val = val
+                    .coerce_like(k, &def.defaults.0[k])
+                    .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
+                fixed.insert(k.clone(), val);
+            }
+        }
+        let mut axes = Vec::new();
+        if let Some(a) = table.get("axes").and_then(|v| v.as_table()) {
+            for (k, v) in a {
+                known("axes", k)?;
+                let vals = axis_values(origin, text, "axes", k, v)?;
+                axes.push(Axis {
+                    name: k.clone(),
+                    columns: vec![(k.clone(), vals)],
+                });
+            }
+        }
+        if let Some(z) = table.get("zip").and_then(|v| v.as_table()) {
+            for (group, cols) in z {
+                let cols = cols.as_table().ok_or_else(|| {
+                    err(
+                        origin,
+                        locate(text, "zip", group),
+                        group,
+                        "a zip group is a table of equal-length lists",
+                    )
+                })?;
+                let section = format!("zip.{group}");
+                let mut columns = Vec::new();
+                for (k, v) in cols {
+                    known(&section, k)?;
+                    columns.push((k.clone(), axis_values(origin, text, &section, k, v)?));
+                }
+                let n = columns.first().map_or(0, |c| c.1.len());
+                if let Some((k, c)) = columns.iter().find(|c| c.1.len() != n) {
+                    return Err(err(
+                        origin,
+                        locate(text, &section, k),
+                        k,
+                        format!(
+                            "zip group `{group}`: {} values where the group's first axis has {n}",
+                            c.len()
+                        ),
+                    ));
+                }
+                axes.push(Axis {
+                    name: group.clone(),
+                    columns,
+                });
+            }
+        }
+        let name = Path::new(origin)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or(origin)
+            .to_string();
+        let description = table
+            .get("description")
+            .and_then(|v| v.as_str())
+            .unwrap_or("")
+            .to_string();
+        Ok(Sweep {
+            name,
+            description,
+            scene: scene_name,
+            fixed,
+            axes,
+        })
+    }
+
+    /// Read and parse a sweep file.
+    pub fn load(path: &Path) -> anyhow::Result<Sweep> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("reading sweep {}: {e}", path.display()))?;
+        Ok(Sweep::parse(&text, &path.display().to_string())?)
+    }
+
+    /// Number of cases (product of axis lengths).
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|a| a.len()).product()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Names of the varying parameters, in axis order.
+    pub fn varying(&self) -> Vec<String> {
+        self.axes
+            .iter()
+            .flat_map(|a| a.columns.iter().map(|c| c.0.clone()))
+            .collect()
+    }
+
+    /// Every case, fully resolved (scene defaults, then fixed overrides, then axis values),
+    /// validated by building it. Errors name the case's varying values.
+    pub fn expand(&self) -> Result<Vec<CaseSpec>, ConfigError> {
+        let def = scene(&self.scene)?;
+        let mut base: Params = def.defaults.clone();
+        base.apply_values(&self.fixed)?;
+        let mut cases = Vec::with_capacity(self.len());
+        let n = self.len();
+        for index in 0..n {
+            let mut p = base.clone();
+            let mut rest = index;
+            // last axis varies fastest
+            let mut picks = vec![0; self.axes.len()];
+            for (k, a) in self.axes.iter().enumerate().rev() {
+                picks[k] = rest % a.len();
+                rest /= a.len();
+            }
+            let mut overrides = BTreeMap::new();
+            for (a, &i) in self.axes.iter().zip(&picks) {
+                for (k, vals) in &a.columns {
+                    overrides.insert(k.clone(), vals[i].clone());
+                }
+            }
+            p.apply_values(&overrides)?;
+            let spec = CaseSpec {
+                scene: self.scene.clone(),
+                params: p,
+            };
+            spec.build().map_err(|e| {
+                let at: Vec<String> = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                ConfigError::invalid(
+                    format!("case {} ({})", index + 1, at.join(", ")),
+                    e.to_string(),
+                )
+            })?;
+            cases.push(spec);
+        }
+        Ok(cases)
+    }
+}
+
+/// Viscous Flow Forcing value VFF = K·L³/(Re·Kb) (thesis eq. 4.22 made dimensionless), for
+/// scenes that have all four parameters.
+pub fn vff(p: &Params) -> Option<f64> {
+    Some(p.f64("K").ok()? * p.f64("L").ok()?.powi(3) / (p.f64("Re").ok()? * p.f64("Kb").ok()?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 20\n[axes]\nL = [0.1, 0.2]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
+
+    #[test]
+    fn axes_multiply_and_zip_groups_vary_together() {
+        let s = Sweep::parse(TEXT, "t.toml").unwrap();
+        assert_eq!(s.len(), 2 * 3 * 2);
+        let cases = s.expand().unwrap();
+        assert_eq!(cases.len(), 12);
+        for c in &cases {
+            let (k, re) = (c.params.f64("K").unwrap(), c.params.f64("Re").unwrap());
+            assert!(
+                (k == 10.0 && re == 0.1) || (k == 16.0 && re == 0.2),
+                "zip broken: K={k} Re={re}"
+            );
+            assert_eq!(c.params.usize("nx").unwrap(), 64);
+        }
+        let kbs: Vec<f64> = cases.iter().map(|c| c.params.f64("Kb").unwrap()).collect();
+        assert!(
+            (kbs[2] - 0.001).abs() < 1e-15 && (kbs[6] - 0.01).abs() < 1e-12,
+            "{kbs:?}"
+        );
+        let ids: std::collections::BTreeSet<String> = cases.iter().map(|c| c.id()).collect();
+        assert_eq!(ids.len(), 12, "case ids are distinct");
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let bad = TEXT.replace("Kb = {", "Kbx = {");
+        let e = Sweep::parse(&bad, "t.toml").unwrap_err();
+        assert!(e.field.contains("line 8, column 1"), "{e}");
+        assert!(e.message.contains("Kb"), "{e}");
+        let e = Sweep::parse("scene = \"membrane\"\n[axes]\nL = [0.75, \n", "m.toml").unwrap_err();
+        assert!(e.field.contains("line"), "{e}");
+        let bad = TEXT.replace("Re = [0.1, 0.2]", "Re = [0.1]");
+        let e = Sweep::parse(&bad, "t.toml").unwrap_err();
+        assert!(e.message.contains("zip group `flow`"), "{e}");
+    }
+
+    #[test]
+    fn vff_matches_the_thesis_check_value() {
+        let mut p = scene("free_filament_shear").unwrap().defaults;
+        p.apply_text(&[
+            "L=0.25".into(),
+            "K=1".into(),
+            "Kb=1e-4".into(),
+            "Re=1.75".into(),
+        ])
+        .unwrap();
+        assert!((vff(&p).unwrap() - 89.2857).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,440 @@
+//! Tests of the figures: files exist, have the expected pixel size, are not blank, and
+//! degenerate input gives a clear error or is skipped.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use super::charts::{r_squared, render_category_map, render_line_plot, render_scatter_parity};
+use super::fields::{render_field_heatmap, render_shapes_on_channel};
+use super::*;
+
+fn out_dir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ibsweep-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Width and height from the PNG header (IHDR at bytes 16..24).
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(
+        &bytes[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    (w, h)
+}
+
+/// The saved file is a PNG of the image's size, a few KB at least, and no temp is left.
+fn check_saved(path: &Path, image: &Image) {
+    assert_eq!(png_size(path), (image.width, image.height));
+    let len = std::fs::metadata(path).unwrap().len();
+    assert!(len > 8_000, "{} is only {len} bytes", path.display());
+    let tmp = format!("{}.tmp-{}.png", path.display(), std::process::id());
+    assert!(!Path::new(&tmp).exists());
+}
+
+fn count_pixels(image: &Image, pred: impl Fn(u8, u8, u8) -> bool) -> usize {
+    image
+        .rgb
+        .chunks(3)
+        .filter(|p| pred(p[0], p[1], p[2]))
+        .count()
+}
+
+fn convergence_series() -> Vec<Series> {
+    let cost: Vec<f64> = (0..6).map(|k| 10f64.powi(k) * 3.0).collect();
+    let first: Vec<f64> = cost.iter().map(|c| 0.5 / c).collect();
+    let second: Vec<f64> = cost.iter().map(|c| 2.0 / (c * c)).collect();
+    vec![
+        Series::line_points("scheme A (1st order)", cost.clone(), first),
+        Series::line_points("scheme B (2nd order)", cost.clone(), second),
+        Series::line(
+            "reference",
+            cost.clone(),
+            cost.iter().map(|c| 1.0 / c).collect(),
+        ),
+    ]
+}
+
+#[test]
+fn line_plot_writes_png_of_expected_size() {
+    let path = out_dir().join("line.png");
+    let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.05).collect();
+    let mut y2: Vec<f64> = t
+        .iter()
+        .map(|t| (0.7 * t).cos() * (-0.05 * t).exp())
+        .collect();
+    y2[100] = f64::NAN; // breaks the line
+    let series = vec![
+        Series::line(
+            "tip displacement",
+            t.clone(),
+            t.iter().map(|t| (t).sin() * 0.8).collect(),
+        ),
+        Series::line("damped", t.clone(), y2),
+        Series::points(
+            "samples",
+            t.iter().step_by(20).copied().collect(),
+            t.iter().step_by(20).map(|t| 0.1 * t - 1.0).collect(),
+        ),
+    ];
+    let img = render_line_plot(
+        &path,
+        "Tip displacement over time",
+        "time t",
+        "y / L",
+        &series,
+        false,
+        false,
+    )
+    .unwrap();
+    line_plot(
+        &path,
+        "Tip displacement over time",
+        "time t",
+        "y / L",
+        &series,
+        false,
+        false,
+    )
+    .unwrap();
+    check_saved(&path, &img);
+    assert_eq!((img.width, img.height), (1200, 800));
+    assert!(img.ink_fraction() > 0.03, "ink {}", img.ink_fraction());
+    // The first series colour is present.
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (31, 119, 180)) > 500);
+}
+
+#[test]
+fn line_plot_log_axes_skip_non_positive_values() {
+    let path = out_dir().join("loglog.png");
+    let mut series = convergence_series();
+    series[0].ys[2] = 0.0; // cannot be drawn on a log axis: skipped
+    series[1].xs[0] = -1.0;
+    let img = render_line_plot(
+        &path,
+        "Error against cost",
+        "cost (CPU s)",
+        "error",
+        &series,
+        true,
+        true,
+    )
+    .unwrap();
+    line_plot(
+        &path,
+        "Error against cost",
+        "cost (CPU s)",
+        "error",
+        &series,
+        true,
+        true,
+    )
+    .unwrap();
+    check_saved(&path, &img);
+    assert!(img.ink_fraction() > 0.03);
+
+    let semilog = out_dir().join("semilog.png");
+    let s = Series::line("VFF", vec![0.1, 0.2, 0.4, 0.8], vec![1e-3, 5e-3, 2e-2, 0.3]);
+    line_plot(
+        &semilog,
+        "VFF",
+        "amplitude",
+        "volume flux fraction",
+        &[s],
+        false,
+        true,
+    )
+    .unwrap();
+    assert_eq!(png_size(&semilog), (1200, 800));
+}
+
+#[test]
+fn line_plot_degenerate_input() {
+    let path = out_dir().join("degenerate.png");
+    let err = line_plot(&path, "t", "x", "y", &[], false, false).unwrap_err();
+    assert!(matches!(err, PlotError::NoData { .. }), "{err}");
+    let nan = Series::line("nan", vec![f64::NAN; 3], vec![1.0; 3]);
+    let err = line_plot(&path, "t", "x", "y", &[nan], false, false).unwrap_err();
+    assert!(err.to_string().contains("degenerate.png"), "{err}");
+    let neg = Series::line("neg", vec![1.0, 2.0], vec![-1.0, -2.0]);
+    assert!(matches!(
+        line_plot(&path, "t", "x", "y", &[neg], false, true),
+        Err(PlotError::NoData { .. })
+    ));
+    let bad = Series::line("short", vec![1.0, 2.0], vec![1.0]);
+    let err = line_plot(&path, "t", "x", "y", &[bad], false, false)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("short"), "{err}");
+    assert!(!path.exists());
+
+    // All-equal values and a single point still make a figure.
+    let flat = Series::line("flat", vec![2.0, 2.0, 2.0], vec![5.0, 5.0, 5.0]);
+    let one = Series::points("one", vec![0.0], vec![0.0]);
+    let img = render_line_plot(
+        &path,
+        "flat",
+        "x",
+        "y",
+        &[flat, one, Series::line("empty", vec![], vec![])],
+        false,
+        false,
+    )
+    .unwrap();
+    assert!(img.ink_fraction() > 0.01);
+    let flat_log = Series::line("flat", vec![3.0, 3.0], vec![7.0, 7.0]);
+    render_line_plot(&path, "flat", "x", "y", &[flat_log], true, true).unwrap();
+}
+
+#[test]
+fn scatter_parity_writes_square_png_with_r2() {
+    let path = out_dir().join("parity.png");
+    let targets: Vec<f64> = (0..120)
+        .map(|i| (i as f64 * 0.37).sin() * 2.0 + 0.01 * i as f64)
+        .collect();
+    let preds: Vec<f64> = targets
+        .iter()
+        .enumerate()
+        .map(|(i, t)| t + 0.15 * ((i * 7 % 11) as f64 - 5.0) / 5.0)
+        .collect();
+    let img =
+        render_scatter_parity(&path, "Surrogate: drag coefficient", &targets, &preds).unwrap();
+    scatter_parity(&path, "Surrogate: drag coefficient", &targets, &preds).unwrap();
+    check_saved(&path, &img);
+    assert!(img.ink_fraction() > 0.02);
+
+    let r2 = r_squared(&targets, &preds).unwrap();
+    assert!(r2 > 0.9 && r2 < 1.0, "{r2}");
+    assert_eq!(r_squared(&[1.0, 2.0, 3.0], &[1.0, 2.0, 3.0]), Some(1.0));
+    assert_eq!(r_squared(&[1.0, 1.0], &[1.0, 2.0]), None);
+
+    // Constant targets, NaNs, mismatch, nothing.
+    let flat = out_dir().join("parity_flat.png");
+    scatter_parity(&flat, "flat", &[1.0, 1.0, f64::NAN], &[1.0, 1.1, 2.0]).unwrap();
+    assert!(scatter_parity(&flat, "x", &[1.0], &[]).is_err());
+    assert!(matches!(
+        scatter_parity(&flat, "x", &[], &[]),
+        Err(PlotError::NoData { .. })
+    ));
+}
+
+#[test]
+fn category_map_one_marker_per_class() {
+    let path = out_dir().join("stability.png");
+    let mut points = Vec::new();
+    for i in 0..12 {
+        for j in 0..8 {
+            let re = 10f64.powf(0.25 * i as f64);
+            let k = 10f64.powf(-3.0 + 0.5 * j as f64);
+            let class = if re * k > 5.0 { "unstable" } else { "stable" };
+            points.push((re, k, class.to_string()));
+        }
+    }
+    points.push((f64::NAN, 1.0, "broken".into())); // skipped
+    points.push((1.0, 1.0, "tumbling".into()));
+    let img = render_category_map(
+        &path,
+        "Stability map",
+        "Reynolds number Re",
+        "bending stiffness κ",
+        &points,
+        true,
+        true,
+    )
+    .unwrap();
+    category_map(
+        &path,
+        "Stability map",
+        "Reynolds number Re",
+        "bending stiffness κ",
+        &points,
+        true,
+        true,
+    )
+    .unwrap();
+    check_saved(&path, &img);
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (31, 119, 180)) > 200);
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (255, 127, 14)) > 200);
+
+    let lin = out_dir().join("orbits.png");
+    let orbits = vec![
+        (0.1, 0.2, "periodic".to_string()),
+        (0.3, 0.1, "chaotic".to_string()),
+        (0.3, 0.1, String::new()),
+    ];
+    category_map(&lin, "Orbit classes", "a", "b", &orbits, false, false).unwrap();
+    assert!(matches!(
+        category_map(&lin, "x", "a", "b", &[], false, false),
+        Err(PlotError::NoData { .. })
+    ));
+}
+
+/// A bending filament attached at (0.5, 0.5) at a few times.
+fn filament_frames(n: usize) -> Vec<(f64, Vec<Vec<[f64; 2]>>)> {
+    (0..n)
+        .map(|k| {
+            let t = k as f64 * 0.5;
+            let amp = 0.25 * (t * 0.8).sin();
+            let fil: Vec<[f64; 2]> = (0..=40)
+                .map(|i| {
+                    let s = i as f64 / 40.0;
+                    [0.5 + 0.6 * s, 0.5 + amp * s * s]
+                })
+                .collect();
+            let membrane: Vec<[f64; 2]> = (0..=60)
+                .map(|i| {
+                    let a = 2.0 * PI * i as f64 / 60.0;
+                    [2.5 + 0.2 * t + 0.15 * a.cos(), 0.5 + 0.12 * a.sin()]
+                })
+                .collect();
+            (t, vec![fil, membrane])
+        })
+        .collect()
+}
+
+#[test]
+fn shapes_on_channel_equal_aspect_with_legend_or_colorbar() {
+    let path = out_dir().join("evolution.png");
+    let frames = filament_frames(5);
+    let img = render_shapes_on_channel(&path, "Filament and membrane evolution", 4.0, 1.0, &frames)
+        .unwrap();
+    shapes_on_channel(&path, "Filament and membrane evolution", 4.0, 1.0, &frames).unwrap();
+    check_saved(&path, &img);
+    assert_eq!(img.width, 1200);
+    assert!(
+        img.height > 300 && img.height < 700,
+        "height {}",
+        img.height
+    );
+    // Early frame colour (dark viridis) and wall grey are present.
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (215, 215, 215)) > 1000);
+    assert!(count_pixels(&img, |r, g, b| r < 90 && g < 40 && b > 60 && b < 110) > 50);
+
+    let many = out_dir().join("evolution_many.png");
+    let mut frames = filament_frames(20);
+    frames[3].1[0][5] = [f64::NAN, 0.0];
+    let img = render_shapes_on_channel(&many, "20 frames", 4.0, 1.0, &frames).unwrap();
+    shapes_on_channel(&many, "20 frames", 4.0, 1.0, &frames).unwrap();
+    check_saved(&many, &img);
+
+    let tall = out_dir().join("evolution_tall.png");
+    let img = render_shapes_on_channel(&tall, "tall", 1.0, 3.0, &filament_frames(2)).unwrap();
+    assert!(
+        img.height <= 1200 && img.width < 1200,
+        "{} × {}",
+        img.width,
+        img.height
+    );
+
+    let empty = out_dir().join("channel_only.png");
+    shapes_on_channel(&empty, "empty channel", 2.0, 1.0, &[]).unwrap();
+    shapes_on_channel(
+        &empty,
+        "one frame, no bodies",
+        2.0,
+        1.0,
+        &[(0.0, vec![vec![]])],
+    )
+    .unwrap();
+    assert!(matches!(
+        shapes_on_channel(&empty, "bad", 0.0, 1.0, &[]),
+        Err(PlotError::Input { .. })
+    ));
+    assert!(shapes_on_channel(&empty, "bad", f64::NAN, 1.0, &[]).is_err());
+}
+
+#[test]
+fn field_heatmap_diverging_with_colorbar() {
+    let path = out_dir().join("vorticity.png");
+    let (nx, ny, lx, ly) = (256, 64, 4.0, 1.0);
+    let mut values = vec![0.0; nx * ny];
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = (
+                (i as f64 + 0.5) * lx / nx as f64,
+                (j as f64 + 0.5) * ly / ny as f64,
+            );
+            values[j * nx + i] = (2.0 * PI * x / lx * 2.0).sin() * (PI * y / ly).sin() * 3.0
+                + 8.0 * (-((x - 1.0).powi(2) + (y - 0.5).powi(2)) / 0.01).exp();
+        }
+    }
+    values[10] = f64::NAN;
+    let overlay = vec![filament_frames(2)[1].1[0].clone()];
+    let img = render_field_heatmap(
+        &path,
+        "Vorticity ω at t = 2.0",
+        nx,
+        ny,
+        lx,
+        ly,
+        &values,
+        &overlay,
+    )
+    .unwrap();
+    field_heatmap(
+        &path,
+        "Vorticity ω at t = 2.0",
+        nx,
+        ny,
+        lx,
+        ly,
+        &values,
+        &overlay,
+    )
+    .unwrap();
+    check_saved(&path, &img);
+    assert_eq!(img.width, 1200);
+    let reds = count_pixels(&img, |r, g, b| r > 150 && g < 120 && b < 120);
+    let blues = count_pixels(&img, |r, _g, b| b > 150 && r < 120);
+    assert!(reds > 5000 && blues > 5000, "reds {reds} blues {blues}");
+
+    let bad = out_dir().join("bad_field.png");
+    let err = field_heatmap(&bad, "x", 4, 4, 1.0, 1.0, &[0.0; 15], &[])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("15 values"), "{err}");
+    assert!(field_heatmap(&bad, "x", 0, 4, 1.0, 1.0, &[], &[]).is_err());
+    assert!(matches!(
+        field_heatmap(&bad, "x", 2, 2, 1.0, 1.0, &[f64::NAN; 4], &[]),
+        Err(PlotError::NoData { .. })
+    ));
+    let zero = out_dir().join("zero_field.png");
+    field_heatmap(&zero, "zero", 8, 8, 1.0, 1.0, &[0.0; 64], &[]).unwrap();
+    assert_eq!(png_size(&zero).0, png_size(&zero).0.min(1200));
+}
+
+#[test]
+fn layout_matches_the_chart_plotting_area() {
+    let path = out_dir().join("layout.png");
+    let y = axis::Axis::new(0.0, 1.0, false, 5);
+    let layout = Layout::new(Some("sub"), &y, 120);
+    let size = layout.size_for_plot(500, 300);
+    render(&path, size, |root| {
+        let chart = build_chart(
+            root,
+            &path,
+            &layout,
+            axis::Axis::new(0.0, 2.0, false, 5),
+            y.clone(),
+            "x",
+            "y",
+            true,
+        )?;
+        assert_eq!(chart.plotting_area().dim_in_pixel(), (500, 300));
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        assert_eq!(
+            (xr.start, yr.start),
+            (
+                (layout.left + layout.y_area) as i32,
+                (layout.title + layout.top) as i32
+            )
+        );
+        Ok(())
+    })
+    .unwrap();
+}

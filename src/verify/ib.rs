@@ -1,0 +1,258 @@
+//! Immersed-boundary physics checks: three-gap Poiseuille between straight IB walls
+//! (thesis fig. 3.2), a rigid filament's Jeffery orbit in shear, and the tethered filament
+//! of §4.3.1 aligning with the flow.
+
+use super::{Check, observed_order};
+use crate::fluid::exact;
+use crate::observe::series::unwrap_angles;
+use crate::observe::shape::orientation;
+use crate::scene::{Built, build, scene};
+
+/// Build a scene from its defaults plus `key=value` overrides (panics on bad input: the
+/// overrides here are fixed by the checks).
+pub fn scene_with(name: &str, sets: &[&str]) -> Built {
+    let mut p = scene(name).expect("scene exists").defaults;
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    p.apply_text(&sets).expect("valid overrides");
+    match build(name, &p) {
+        Ok(b) => b,
+        Err(e) => panic!("{name} {sets:?}: {e}"),
+    }
+}
+
+/// Relative max error of the u profile (column 0) against three parabolas between the walls
+/// at 0.25 and 0.75, after running to steady state on an `ny`-cell grid.
+pub fn three_gap_error(ny: usize) -> f64 {
+    let nx = ny / 2; // Lx = 0.5: the straight walls make the flow independent of x
+    let h = 1.0 / ny as f64;
+    let dt = 0.02 * h;
+    let mut b = scene_with(
+        "wavy_channel",
+        &[
+            "geometry=straight",
+            "Lx=0.5",
+            &format!("nx={nx}"),
+            &format!("ny={ny}"),
+            &format!("wall_points={}", 2 * nx),
+            &format!("dt={dt}"),
+            "t_end=0.3",
+        ],
+    );
+    let steps = (0.3 / dt).round() as u64;
+    for _ in 0..steps {
+        b.sim.step().expect("three-gap Poiseuille stays stable");
+    }
+    let g = 12.0; // Re = 1
+    let nu = 1.0;
+    let grid = b.sim.grid;
+    let exact_u = |y: f64| {
+        let (a, c) = if y < 0.25 {
+            (0.0, 0.25)
+        } else if y < 0.75 {
+            (0.25, 0.75)
+        } else {
+            (0.75, 1.0)
+        };
+        exact::poiseuille(y - a, c - a, g, nu)
+    };
+    let umax = exact::poiseuille(0.25, 0.5, g, nu);
+    let mut err = 0.0f64;
+    for j in 0..grid.ny {
+        let y = (j as f64 + 0.5) * grid.hy;
+        err = err.max((b.sim.fluid_state.vel.u[j * grid.nx] - exact_u(y)).abs());
+    }
+    err / umax
+}
+
+/// Three-gap Poiseuille: error against the exact parabolas falls under refinement.
+pub fn three_gap_poiseuille() -> Check {
+    let nys = [32usize, 64, 128];
+    let errs: Vec<f64> = nys.iter().map(|&n| three_gap_error(n)).collect();
+    let hs: Vec<f64> = nys.iter().map(|&n| 1.0 / n as f64).collect();
+    let p = observed_order(&hs, &errs);
+    Check::order(
+        "ib_three_gap_poiseuille_order",
+        p,
+        0.8,
+        2.5,
+        format!(
+            "straight IB walls at 0.25/0.75, Re = 1, ny {nys:?}: max error / u_max {}",
+            errs.iter()
+                .map(|e| format!("{e:.2e}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        ),
+    )
+}
+
+/// Jeffery's orbit for an ellipse of aspect ratio r in shear `K` (u = K(y − y_c)):
+/// dθ/dt = −K (r² sin²θ + cos²θ)/(r² + 1); θ(t) by RK4 from θ0 at the sample times.
+pub fn jeffery_angles(theta0: f64, k: f64, r: f64, times: &[f64]) -> Vec<f64> {
+    let f = |th: f64| -k * (r * r * th.sin().powi(2) + th.cos().powi(2)) / (r * r + 1.0);
+    let mut out = Vec::with_capacity(times.len());
+    let mut th = theta0;
+    let mut t = times.first().copied().unwrap_or(0.0);
+    for &target in times {
+        let n = (((target - t) / 1e-3).ceil() as usize).max(1);
+        let h = (target - t) / n as f64;
+        for _ in 0..n {
+            let k1 = f(th);
+            let k2 = f(th + 0.5 * h * k1);
+            let k3 = f(th + 0.5 * h * k2);
+            let k4 = f(th + h * k3);
+            th += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        t = target;
+        out.push(th);
+    }
+    out
+}
+
+/// Least-squares effective aspect ratio of a measured θ(t) (golden-section search in log r).
+pub fn fit_aspect_ratio(times: &[f64], theta: &[f64], k: f64) -> f64 {
+    let cost = |lr: f64| {
+        let m = jeffery_angles(theta[0], k, lr.exp(), times);
+        m.iter()
+            .zip(theta)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+    };
+    let (mut a, mut b) = (0.0f64, 6.0f64); // r in [1, 400]
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - gr * (b - a);
+    let mut d = a + gr * (b - a);
+    for _ in 0..80 {
+        if cost(c) < cost(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+        c = b - gr * (b - a);
+        d = a + gr * (b - a);
+    }
+    (0.5 * (a + b)).exp()
+}
+
+/// Run a rigid filament (Kb = 1, L = 0.1, started at 45°) in shear K = 32 on an `ny`-cell
+/// grid and fit r to its rotation through the vertical. (Started near the horizontal, as in
+/// the thesis, the rod barely turns in the run time and r is not identifiable; L = 0.3 in
+/// the 0.5-high channel is confined enough to stall near a small angle.)
+pub fn jeffery_fit(ny: usize, t_end: f64, kernel: &str) -> (f64, f64) {
+    let nx = 4 * ny; // 2 × 0.5 channel
+    let h = 0.5 / ny as f64;
+    let n_points = (0.1 / (0.5 * h)).round() as usize + 1;
+    let dt = 6.4e-3 * h;
+    let mut b = scene_with(
+        "free_filament_shear",
+        &[
+            "L=0.1",
+            "angle=45",
+            "Kb=1.0",
+            "K=32",
+            &format!("nx={nx}"),
+            &format!("ny={ny}"),
+            &format!("N={n_points}"),
+            &format!("dt={dt}"),
+            &format!("t_end={t_end}"),
+            &format!("kernel={kernel}"),
+        ],
+    );
+    let every = ((0.01 / dt).round() as u64).max(1);
+    let mut times = vec![0.0];
+    let mut theta = vec![orientation(&b.sim.bodies[0].points)];
+    let steps = (t_end / dt).round() as u64;
+    for s in 1..=steps {
+        b.sim.step().expect("rigid filament in shear stays stable");
+        if s % every == 0 {
+            times.push(b.sim.time());
+            theta.push(orientation(&b.sim.bodies[0].points));
+        }
+    }
+    let theta = unwrap_angles(&theta);
+    let r = fit_aspect_ratio(&times, &theta, 32.0);
+    let rotated = (theta[0] - theta[theta.len() - 1]).to_degrees();
+    (r, rotated)
+}
+
+/// Jeffery-like rotation of a rigid filament: the fitted effective aspect ratio on two grids
+/// with Peskin's kernel (the one that conserves torque; see the docs on the cosine kernel).
+pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
+    let fits: Vec<(usize, f64, f64)> = grids
+        .iter()
+        .map(|&ny| {
+            let (r, rot) = jeffery_fit(ny, 0.8, "peskin");
+            (ny, r, rot)
+        })
+        .collect();
+    let r_fine = fits.last().map(|f| f.1).unwrap_or(f64::NAN);
+    Check::value(
+        "ib_jeffery_effective_aspect_ratio",
+        r_fine,
+        1.2,
+        100.0,
+        format!(
+            "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8; fitted r (rotation) per ny: {}",
+            fits.iter()
+                .map(|(n, r, rot)| format!("{n}: {r:.1} ({rot:.0}°)"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    )
+}
+
+/// The IB checks, in the order `ibsweep verify` prints them.
+pub fn checks() -> Vec<(&'static str, fn() -> Check)> {
+    vec![
+        ("ib_three_gap_poiseuille_order", three_gap_poiseuille),
+        ("ib_jeffery_effective_aspect_ratio", || {
+            jeffery_rigid_filament(&[32, 64])
+        }),
+        ("ib_tethered_angle_at_t0.6_deg", tethered_aligns),
+    ]
+}
+
+/// Tethered filament (§4.3.1) on a coarse grid: θ of the end-to-end vector at t = 0.6 and
+/// the largest length error on the way.
+pub fn tethered_alignment(nx: usize, ny: usize, dt: f64, ks: f64, kernel: &str) -> (f64, f64) {
+    let mut b = scene_with(
+        "tethered_filament",
+        &[
+            &format!("nx={nx}"),
+            &format!("ny={ny}"),
+            &format!("dt={dt}"),
+            &format!("Ks={ks}"),
+            &format!("kernel={kernel}"),
+            &format!(
+                "N={}",
+                (0.43 / (0.5 * 4.0 / nx as f64)).round() as usize + 1
+            ),
+            "t_end=0.6",
+        ],
+    );
+    let steps = (0.6 / dt).round() as u64;
+    let mut max_err = 0.0f64;
+    for _ in 0..steps {
+        b.sim.step().expect("tethered filament stays stable");
+        if let Some(f) = b.sim.bodies[0].as_filament() {
+            max_err = max_err.max(f.length_error(&b.sim.bodies[0].points));
+        }
+    }
+    (
+        orientation(&b.sim.bodies[0].points).to_degrees(),
+        100.0 * max_err,
+    )
+}
+
+/// The tethered filament aligns with the flow by t ≈ 0.6 (thesis Fig. 4.3).
+pub fn tethered_aligns() -> Check {
+    let (theta, err) = tethered_alignment(128, 32, 1e-4, 5000.0, "peskin");
+    Check::value(
+        "ib_tethered_angle_at_t0.6_deg",
+        theta,
+        0.0,
+        15.0,
+        format!(
+            "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin: θ(0.6) from 45°; max length error {err:.2} % (thesis 1.86 % at 512×128)"
+        ),
+    )
+}
