@@ -25,6 +25,7 @@ pub mod ib;
 pub mod observe;
 pub mod output;
 pub mod plot;
+pub mod provenance;
 pub mod rng;
 pub mod scene;
 pub mod sim;

@@ -21,6 +21,9 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
     .with_context(|| format!("writing checkpoint {}", path.display()))
 }
 
+/// A decoded checkpoint: its header and arrays.
+pub type Decoded = (serde_json::Value, Vec<Vec<f64>>);
+
 /// Encode a checkpoint.
 pub fn encode(header: &serde_json::Value, arrays: &[&[f64]]) -> Vec<u8> {
     let head = serde_json::to_vec(header).expect("checkpoint header serialises");
@@ -112,7 +115,7 @@ pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]
 
 /// The newest checkpoint in `dir` that passes its checksum, with the reasons any newer one
 /// was rejected.
-pub fn load_latest(dir: &Path) -> (Option<(serde_json::Value, Vec<Vec<f64>>)>, Vec<String>) {
+pub fn load_latest(dir: &Path) -> (Option<Decoded>, Vec<String>) {
     let mut rejected = Vec::new();
     for (_, path) in checkpoint_files(dir).into_iter().rev() {
         match fs::read(&path)

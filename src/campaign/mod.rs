@@ -3,4 +3,6 @@
 
 pub mod checkpoint;
 pub mod id;
+pub mod runner;
+pub mod store;
 pub mod sweep;

@@ -365,7 +365,7 @@ pub fn vff(p: &Params) -> Option<f64> {
 mod tests {
     use super::*;
 
-    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 20\n[axes]\nL = [0.1, 0.2]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
+    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[axes]\nL = [0.2, 0.3]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
 
     #[test]
     fn axes_multiply_and_zip_groups_vary_together() {

@@ -57,6 +57,8 @@ pub struct RunOptions {
     pub checkpoint_every: Duration,
     /// Write the evolution PNG.
     pub figures: bool,
+    /// Extra columns for the summary row (retries, provenance …).
+    pub extra_columns: Vec<(String, crate::output::Value)>,
 }
 
 impl Default for RunOptions {
@@ -64,6 +66,7 @@ impl Default for RunOptions {
         RunOptions {
             checkpoint_every: Duration::from_secs(10),
             figures: true,
+            extra_columns: Vec::new(),
         }
     }
 }
@@ -103,10 +106,12 @@ fn save_checkpoint(dir: &Path, id: &str, built: &Built, rec: &Recorder) -> Resul
         "bodies": sim.bodies.len(),
         "filaments": rec.shapes.len(),
     });
+    // time and step count travel as raw f64 (JSON numbers need not round-trip exactly)
     let mut arrays: Vec<Vec<f64>> = vec![
         sim.fluid_state.vel.u.clone(),
         sim.fluid_state.vel.v.clone(),
         sim.fluid_state.p.clone(),
+        vec![sim.fluid_state.time, sim.steps as f64],
     ];
     for b in &sim.bodies {
         arrays.push(b.points.iter().flat_map(|p| [p[0], p[1]]).collect());
@@ -125,14 +130,15 @@ fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64,
     };
     let sim = &mut built.sim;
     let nb = sim.bodies.len();
-    let ok = header["case_id"] == id && arrays.len() == 3 + nb + 5 && {
+    let ok = header["case_id"] == id && arrays.len() == 4 + nb + 5 && {
         arrays[0].len() == sim.fluid_state.vel.u.len()
             && arrays[1].len() == sim.fluid_state.vel.v.len()
             && arrays[2].len() == sim.fluid_state.p.len()
-            && (0..nb).all(|k| arrays[3 + k].len() == 2 * sim.bodies[k].points.len())
+            && arrays[3].len() == 2
+            && (0..nb).all(|k| arrays[4 + k].len() == 2 * sim.bodies[k].points.len())
     };
     let restored = if ok {
-        Recorder::from_arrays(rec.shapes.len(), &arrays[3 + nb..])
+        Recorder::from_arrays(rec.shapes.len(), &arrays[4 + nb..])
     } else {
         None
     };
@@ -144,26 +150,28 @@ fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64,
     sim.fluid_state.vel.v.copy_from_slice(&arrays[1]);
     sim.fluid_state.p.copy_from_slice(&arrays[2]);
     for (k, b) in sim.bodies.iter_mut().enumerate() {
-        for (p, c) in b.points.iter_mut().zip(arrays[3 + k].chunks_exact(2)) {
+        for (p, c) in b.points.iter_mut().zip(arrays[4 + k].chunks_exact(2)) {
             *p = [c[0], c[1]];
         }
     }
-    sim.steps = header["steps"].as_u64().unwrap_or(0);
-    sim.fluid_state.time = header["time"].as_f64().unwrap_or(0.0);
+    sim.fluid_state.time = arrays[3][0];
+    sim.steps = arrays[3][1] as u64;
     *rec = r;
     (sim.steps, rejected)
 }
 
-/// Run (or resume) one case into `dir`. `progress(step, total)` is called now and then;
-/// `stop` requests a clean interruption (a checkpoint is written first).
+/// Run (or resume) one case into `dir` under the case id `id` (the spec's own id, or the
+/// original id of a case retried with a smaller dt). `progress(step, total)` is called now
+/// and then; `stop` requests a clean interruption (a checkpoint is written first).
 pub fn run_case(
     spec: &CaseSpec,
+    id: &str,
     dir: &Path,
     opts: &RunOptions,
     stop: &AtomicBool,
     mut progress: impl FnMut(u64, u64),
 ) -> Result<(Outcome, CostInfo)> {
-    let id = spec.id();
+    let id = id.to_string();
     let mut built = spec.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let total = spec.total_steps()?;
@@ -230,16 +238,19 @@ pub fn run_case(
     // Outputs: time series, figure, then the summary (the "done" marker) last.
     let series = rec.table(&layout)?;
     write_parquet(&series, &dir.join("timeseries.parquet"))?;
-    if opts.figures {
-        if let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, &built, &rec) {
-            eprintln!("warning: evolution figure for case {id} not written: {e:#}");
-        }
+    if opts.figures
+        && let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, &built, &rec)
+    {
+        eprintln!("warning: evolution figure for case {id} not written: {e:#}");
     }
     let mut row = Row::new();
     row.set("case_id", id.as_str());
     row.set("scene", spec.scene.as_str());
     for (k, v) in &spec.params.0 {
         row.set(k, param_value(v));
+    }
+    if let Some(v) = crate::campaign::sweep::vff(&spec.params) {
+        row.set("VFF", v);
     }
     rec.summary(&built.sim, &layout, &mut row);
     let status = if failure.is_some() {
@@ -267,6 +278,12 @@ pub fn run_case(
     row.set("resumed_from_step", resumed_from);
     row.set("result_version", RESULT_VERSION as i64);
     row.set("ibsweep_version", env!("CARGO_PKG_VERSION"));
+    row.set("git_commit", crate::provenance::git_commit());
+    row.set("host", crate::provenance::host());
+    row.set("finished_unix", crate::provenance::unix_now());
+    for (k, v) in &opts.extra_columns {
+        row.set(k, v.clone());
+    }
     let table = Table::from_rows(std::slice::from_ref(&row))?;
     write_parquet(&table, &dir.join("summary.parquet"))?;
     let _ = std::fs::remove_dir_all(ckpt_dir(dir));

@@ -63,9 +63,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     bar.set_prefix(format!("{} {}", spec.scene, spec.id()));
     let opts = RunOptions {
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
-        figures: true,
+        ..Default::default()
     };
-    let (outcome, cost) = run_case(&spec, &args.out, &opts, &stop, |s, _| bar.set_position(s))?;
+    let id = spec.id();
+    let (outcome, cost) = run_case(&spec, &id, &args.out, &opts, &stop, |s, _| {
+        bar.set_position(s)
+    })?;
     bar.finish_and_clear();
     match outcome {
         Outcome::Finished(_) => {

@@ -2,7 +2,11 @@
 
 mod bench;
 mod case;
+mod export;
+mod plan;
+mod run;
 mod scenes;
+mod status;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +34,14 @@ enum Command {
     Scenes(scenes::Args),
     /// Run one case of a scene into a folder (time series, summary, evolution figure).
     Case(case::Args),
+    /// Run (or resume) a campaign from a sweep file.
+    Run(run::Args),
+    /// Show what a sweep expands to, which cases are done, and a cost estimate.
+    Plan(plan::Args),
+    /// Counts by state, failures with reasons, and time estimates of a campaign folder.
+    Status(status::Args),
+    /// Write a campaign's merged summary as Parquet or CSV.
+    Export(export::Args),
     /// Time the fluid step on a ladder of grids (single thread).
     Bench(bench::Args),
 }
@@ -41,6 +53,10 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Scenes(a) => scenes::run(a),
         Command::Case(a) => case::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Status(a) => status::run(a),
+        Command::Export(a) => export::run(a),
     };
     match result {
         Ok(code) => code,

@@ -19,6 +19,7 @@ pub fn poiseuille(y: f64, h: f64, g: f64, nu: f64) -> f64 {
 /// Sine series in y, each mode an exact linear ODE solution. The slowly converging
 /// quasi-steady part `Σ c_n/λ_n sin` is summed in closed form (a parabola), so the remaining
 /// series decays like n⁻⁵ and `terms` ≈ 2000 gives round-off accuracy.
+#[allow(clippy::too_many_arguments)]
 pub fn oscillatory_channel(
     y: f64,
     t: f64,

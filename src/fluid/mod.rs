@@ -228,8 +228,14 @@ impl FluidSolver {
         }
         laplacian_p(&grid, &self.phi, &mut self.lap_phi);
         let pc = theta * nu * tau;
-        for k in 0..grid.cells() {
-            out.p[k] = p_old[k] + self.phi[k] - pc * self.lap_phi[k];
+        for (((o, &po), &ph), &lp) in out
+            .p
+            .iter_mut()
+            .zip(p_old)
+            .zip(&self.phi)
+            .zip(&self.lap_phi)
+        {
+            *o = po + ph - pc * lp;
         }
         out.time = t_n + tau;
     }

@@ -357,10 +357,11 @@ impl Entry {
     /// Append one value; an I64 value goes into an F64 column as f64, an F64 value turns
     /// an I64 column into an F64 column (nulls becoming NaN).
     fn push_value(&mut self, value: &Value) -> Result<()> {
-        if let Some(ty) = value.column_type() {
-            if ty != self.data.column_type() && self.all_missing() {
-                self.retype(ty);
-            }
+        if let Some(ty) = value.column_type()
+            && ty != self.data.column_type()
+            && self.all_missing()
+        {
+            self.retype(ty);
         }
         if let Value::Null = value {
             self.push_missing(1);

@@ -5,12 +5,27 @@ use std::path::PathBuf;
 
 use super::*;
 
-/// A fresh directory for one test, under the system temp dir.
-fn test_dir(name: &str) -> PathBuf {
+/// A fresh directory for one test under the system temp dir, removed when dropped.
+struct TestDir(PathBuf);
+
+impl std::ops::Deref for TestDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+fn test_dir(name: &str) -> TestDir {
     let dir = std::env::temp_dir().join(format!("ibsweep-output-{}-{name}", std::process::id()));
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
-    dir
+    TestDir(dir)
 }
 
 fn sample() -> Table {
@@ -93,7 +108,7 @@ fn parquet_round_trip_all_types_with_nan_and_nulls() {
     );
     assert_eq!(back.meta("x").unwrap().unit.as_deref(), Some("m"));
     // No temporary file is left behind.
-    let names: Vec<_> = fs::read_dir(&dir)
+    let names: Vec<_> = fs::read_dir(&*dir)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();

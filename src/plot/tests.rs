@@ -8,8 +8,9 @@ use super::charts::{r_squared, render_category_map, render_line_plot, render_sca
 use super::fields::{render_field_heatmap, render_shapes_on_channel};
 use super::*;
 
+/// Where the test figures go (kept, and overwritten by the next run, for a look).
 fn out_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ibsweep-plot-{}", std::process::id()));
+    let dir = std::env::temp_dir().join("ibsweep-plot-tests");
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

@@ -9,7 +9,7 @@ use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// The fluid checks, in the order `ibsweep verify` prints them.
-pub fn checks() -> Vec<(&'static str, fn() -> Check)> {
+pub fn checks() -> Vec<super::NamedCheck> {
     vec![
         ("poisson_inverse", poisson_inverse),
         ("helmholtz_inverse", helmholtz_inverse),

@@ -201,7 +201,7 @@ pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
 }
 
 /// The IB checks, in the order `ibsweep verify` prints them.
-pub fn checks() -> Vec<(&'static str, fn() -> Check)> {
+pub fn checks() -> Vec<super::NamedCheck> {
     vec![
         ("ib_three_gap_poiseuille_order", three_gap_poiseuille),
         ("ib_jeffery_effective_aspect_ratio", || {

@@ -95,6 +95,9 @@ pub fn observed_order(steps: &[f64], errors: &[f64]) -> f64 {
     sxy / sxx
 }
 
+/// A named check, as listed by a suite.
+pub type NamedCheck = (&'static str, fn() -> Check);
+
 /// Which group of checks to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Suite {
@@ -110,7 +113,7 @@ pub fn run(suite: Suite, mut report: impl FnMut(&Check)) -> Vec<Check> {
         report(&c);
         out.push(c);
     };
-    let mut groups: Vec<(&str, fn() -> Check)> = Vec::new();
+    let mut groups: Vec<NamedCheck> = Vec::new();
     if matches!(suite, Suite::Fluid | Suite::All) {
         groups.extend(fluid::checks());
     }

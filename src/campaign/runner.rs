@@ -1,0 +1,315 @@
+//! The campaign runner: expands a sweep, skips finished cases, and runs the rest on a rayon
+//! pool, longest expected first, each case in its own folder under its own lock. An unstable
+//! case is retried with half the dt (up to a limit); a case that errors is recorded in
+//! `failed.json` and the campaign goes on. Ctrl-C asks running cases to checkpoint and stop.
+
+use super::store::{self, CaseState, case_dir};
+use super::sweep::Sweep;
+use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
+use crate::output::Value as Cell;
+use crate::scene::Value;
+use anyhow::{Context, Result};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// How to run a campaign (none of it changes results).
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub jobs: usize,
+    pub checkpoint_every: Duration,
+    pub max_retries: u32,
+    /// Run only shard `i` of `n` (cases taken by sorted id, `index % n == i`).
+    pub shard: Option<(usize, usize)>,
+    pub figures: bool,
+}
+
+/// What a campaign run did.
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub total: usize,
+    pub already_done: usize,
+    pub finished: usize,
+    pub unstable: usize,
+    pub failed: usize,
+    pub skipped_locked: usize,
+    pub interrupted: bool,
+    pub stale: Vec<String>,
+    pub wall_seconds: f64,
+}
+
+/// The cases of `sweep` that belong to `shard`, with their ids, sorted by id.
+pub fn shard_cases(cases: Vec<CaseSpec>, shard: Option<(usize, usize)>) -> Vec<(String, CaseSpec)> {
+    let mut with_ids: Vec<(String, CaseSpec)> = cases.into_iter().map(|c| (c.id(), c)).collect();
+    with_ids.sort_by(|a, b| a.0.cmp(&b.0));
+    match shard {
+        Some((i, n)) => with_ids
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| k % n == i)
+            .map(|(_, c)| c)
+            .collect(),
+        None => with_ids,
+    }
+}
+
+fn write_manifest(
+    out: &Path,
+    sweep: &Sweep,
+    cases: &[(String, CaseSpec)],
+    started: f64,
+) -> Result<()> {
+    let varying = sweep.varying();
+    let list: Vec<serde_json::Value> = cases
+        .iter()
+        .map(|(id, c)| {
+            let vals: serde_json::Map<String, serde_json::Value> = varying
+                .iter()
+                .filter_map(|k| {
+                    c.params
+                        .0
+                        .get(k)
+                        .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
+                })
+                .collect();
+            serde_json::json!({ "case_id": id, "varying": vals })
+        })
+        .collect();
+    let m = serde_json::json!({
+        "sweep": sweep.name,
+        "description": sweep.description,
+        "scene": sweep.scene,
+        "fixed": sweep.fixed,
+        "varying": varying,
+        "cases": list,
+        "ibsweep_version": env!("CARGO_PKG_VERSION"),
+        "result_version": crate::campaign::id::RESULT_VERSION,
+        "git_commit": crate::provenance::git_commit(),
+        "host": crate::provenance::host(),
+        "started_unix": started,
+    });
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    crate::campaign::checkpoint::atomic_write(
+        &out.join("manifest.json"),
+        serde_json::to_string_pretty(&m)?.as_bytes(),
+    )
+}
+
+fn label(spec: &CaseSpec, varying: &[String]) -> String {
+    varying
+        .iter()
+        .filter_map(|k| spec.params.0.get(k).map(|v| format!("{k}={v}")))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Run one case with retries. Returns its final state.
+fn run_one(
+    id: &str,
+    spec: &CaseSpec,
+    out: &Path,
+    cfg: &RunConfig,
+    stop: &AtomicBool,
+    bar: &ProgressBar,
+) -> Result<CaseState> {
+    let dir = case_dir(out, id);
+    store::write_case_json(&dir, id, spec)?;
+    let _ = std::fs::remove_file(dir.join("failed.json"));
+    let dt0 = spec.params.f64("dt")?;
+    let mut attempt = spec.clone();
+    let mut retries = 0u32;
+    loop {
+        let opts = RunOptions {
+            checkpoint_every: cfg.checkpoint_every,
+            figures: cfg.figures,
+            extra_columns: vec![
+                ("retries".into(), Cell::I64(retries as i64)),
+                ("dt_requested".into(), Cell::F64(dt0)),
+                ("dt_used".into(), Cell::F64(attempt.params.f64("dt")?)),
+            ],
+        };
+        // a retry's checkpoints belong to its own dt
+        let key = if retries == 0 {
+            id.to_string()
+        } else {
+            format!("{id}-retry{retries}")
+        };
+        let total = attempt.total_steps()?;
+        bar.set_length(total);
+        let (outcome, _) = run_case(&attempt, &key, &dir, &opts, stop, |s, _| {
+            bar.set_position(s)
+        })?;
+        match outcome {
+            Outcome::Finished(_) => return Ok(CaseState::Done),
+            Outcome::Interrupted => return Ok(CaseState::Partial),
+            Outcome::Unstable(e, _) => {
+                if retries >= cfg.max_retries {
+                    return Ok(CaseState::Unstable);
+                }
+                retries += 1;
+                let dt = attempt.params.f64("dt")? * 0.5;
+                bar.println(format!("case {id}: {e}; retrying with dt = {dt:e}"));
+                attempt.params.0.insert("dt".into(), Value::Float(dt));
+                let _ = std::fs::remove_file(dir.join("summary.parquet"));
+                let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
+            }
+        }
+    }
+}
+
+/// Run (or resume) a campaign into `out`.
+pub fn run_campaign(
+    sweep: &Sweep,
+    out: &Path,
+    cfg: &RunConfig,
+    stop: &AtomicBool,
+) -> Result<Report> {
+    let started = Instant::now();
+    let all = sweep.expand()?;
+    let all_ids: Vec<String> = all.iter().map(|c| c.id()).collect();
+    let cases = shard_cases(all, cfg.shard);
+    write_manifest(
+        out,
+        sweep,
+        &shard_cases(sweep.expand()?, None),
+        crate::provenance::unix_now(),
+    )?;
+    let mut report = Report {
+        total: cases.len(),
+        ..Default::default()
+    };
+    report.stale = store::case_ids_on_disk(out)
+        .into_iter()
+        .filter(|id| !all_ids.contains(id))
+        .collect();
+    let mut pending: Vec<&(String, CaseSpec)> = Vec::new();
+    for c in &cases {
+        match store::case_state(&case_dir(out, &c.0)) {
+            CaseState::Done | CaseState::Unstable => report.already_done += 1,
+            _ => pending.push(c),
+        }
+    }
+    // longest expected first
+    pending.sort_by(|a, b| b.1.cost_cell_steps().total_cmp(&a.1.cost_cell_steps()));
+    let varying = sweep.varying();
+    let multi = MultiProgress::new();
+    if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let overall = multi.add(ProgressBar::new(pending.len() as u64));
+    overall.set_style(
+        ProgressStyle::with_template("cases [{bar:30}] {pos}/{len} {msg} eta {eta}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let counts = Mutex::new((0usize, 0usize, 0usize, 0usize)); // finished, unstable, failed, locked
+    let next = AtomicUsize::new(0);
+    let running = AtomicUsize::new(0);
+    let jobs = cfg.jobs.max(1).min(pending.len().max(1));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("starting the worker pool")?;
+    pool.scope(|s| {
+        for _ in 0..jobs {
+            s.spawn(|_| loop {
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                let Some((id, spec)) = pending.get(k).map(|c| (&c.0, &c.1)) else { break };
+                let dir = case_dir(out, id);
+                let lock = match store::try_lock(&dir) {
+                    Ok(Some(l)) => l,
+                    Ok(None) => {
+                        counts.lock().unwrap().3 += 1;
+                        overall.inc(1);
+                        continue;
+                    }
+                    Err(e) => {
+                        eprintln!("case {id}: {e:#}");
+                        counts.lock().unwrap().2 += 1;
+                        continue;
+                    }
+                };
+                // another process may have finished it between the scan and the lock
+                if matches!(store::case_state_locked(&dir), CaseState::Done | CaseState::Unstable) {
+                    drop(lock);
+                    overall.inc(1);
+                    continue;
+                }
+                running.fetch_add(1, Ordering::SeqCst);
+                let bar = multi.insert_before(&overall, ProgressBar::new(1));
+                bar.set_style(
+                    ProgressStyle::with_template("  {prefix:.dim} [{bar:25}] {percent:>3}% {msg}")
+                        .expect("template")
+                        .progress_chars("=> "),
+                );
+                bar.set_prefix(id.clone());
+                bar.set_message(label(spec, &varying));
+                let t0 = Instant::now();
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(id, spec, out, cfg, stop, &bar)));
+                bar.finish_and_clear();
+                running.fetch_sub(1, Ordering::SeqCst);
+                let state = match result {
+                    Ok(Ok(s)) => s,
+                    Ok(Err(e)) => CaseState::Failed(format!("{e:#}")),
+                    Err(p) => CaseState::Failed(format!(
+                        "panic: {}",
+                        p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default()
+                    )),
+                };
+                if let CaseState::Failed(reason) = &state {
+                    let j = serde_json::json!({ "case_id": id, "reason": reason, "unix": crate::provenance::unix_now() });
+                    let _ = crate::campaign::checkpoint::atomic_write(&dir.join("failed.json"), j.to_string().as_bytes());
+                }
+                drop(lock);
+                let mut c = counts.lock().unwrap();
+                match &state {
+                    CaseState::Done => c.0 += 1,
+                    CaseState::Unstable => c.1 += 1,
+                    CaseState::Failed(_) => c.2 += 1,
+                    _ => {}
+                }
+                if !matches!(state, CaseState::Partial) {
+                    overall.inc(1);
+                    let line = format!(
+                        "{:>8} {id} {} ({:.1} s){}",
+                        state.name(),
+                        label(spec, &varying),
+                        t0.elapsed().as_secs_f64(),
+                        if let CaseState::Failed(r) = &state { format!(": {r}") } else { String::new() }
+                    );
+                    if multi.is_hidden() {
+                        eprintln!("{line}");
+                    } else {
+                        overall.println(line);
+                    }
+                }
+                overall.set_message(format!(
+                    "running {}  done {}  unstable {}  failed {}",
+                    running.load(Ordering::SeqCst),
+                    c.0,
+                    c.1,
+                    c.2
+                ));
+            });
+        }
+    });
+    overall.finish_and_clear();
+    let c = *counts.lock().unwrap();
+    report.finished = c.0;
+    report.unstable = c.1;
+    report.failed = c.2;
+    report.skipped_locked = c.3;
+    report.interrupted = stop.load(Ordering::Relaxed);
+    let ids: Vec<String> = shard_cases(sweep.expand()?, None)
+        .into_iter()
+        .map(|c| c.0)
+        .collect();
+    store::write_merged_summary(out, &ids)?;
+    report.wall_seconds = started.elapsed().as_secs_f64();
+    Ok(report)
+}

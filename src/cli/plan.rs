@@ -1,0 +1,106 @@
+//! `ibsweep plan`: what a sweep expands to, what is done, and what it will cost.
+
+use crate::campaign::runner::shard_cases;
+use crate::campaign::store::{self, case_dir};
+use crate::campaign::sweep::Sweep;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Sweep file.
+    pub sweep: PathBuf,
+    /// Campaign folder to compare against (which cases are done).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, default_value = "text", value_parser = ["text", "json"])]
+    pub format: String,
+    /// Throughput assumed for the estimate, cell·steps per second per job.
+    #[arg(long, default_value_t = 1.2e7)]
+    pub rate: f64,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::load(&args.sweep)?;
+    let cases = shard_cases(sweep.expand()?, None);
+    let varying = sweep.varying();
+    let mut rows = Vec::new();
+    let mut cost = 0.0;
+    let mut done = 0;
+    for (id, c) in &cases {
+        let state = args
+            .out
+            .as_ref()
+            .map(|o| store::case_state(&case_dir(o, id)).name())
+            .unwrap_or("pending");
+        if state == "done" || state == "unstable" {
+            done += 1;
+        } else {
+            cost += c.cost_cell_steps();
+        }
+        let vals: serde_json::Map<String, serde_json::Value> = varying
+            .iter()
+            .filter_map(|k| {
+                c.params
+                    .0
+                    .get(k)
+                    .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
+            })
+            .collect();
+        rows.push((id.clone(), state, vals, c.cost_cell_steps()));
+    }
+    let seconds = cost / args.rate;
+    if args.format == "json" {
+        let v = serde_json::json!({
+            "sweep": sweep.name,
+            "scene": sweep.scene,
+            "cases": cases.len(),
+            "done": done,
+            "varying": varying,
+            "cost_cell_steps_left": cost,
+            "cpu_seconds_left_estimate": seconds,
+            "table": rows.iter().map(|(id, st, vals, c)| serde_json::json!({"case_id": id, "state": st, "params": vals, "cell_steps": c})).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "sweep `{}` on scene `{}`: {} cases ({} done)",
+        sweep.name,
+        sweep.scene,
+        cases.len(),
+        done
+    );
+    if !sweep.description.is_empty() {
+        println!("  {}", sweep.description);
+    }
+    print!("{:<17} {:<9}", "case_id", "state");
+    for k in &varying {
+        print!(" {k:>10}");
+    }
+    println!(" {:>12}", "cell·steps");
+    for (id, st, vals, c) in &rows {
+        print!("{id:<17} {st:<9}");
+        for k in &varying {
+            print!(
+                " {:>10}",
+                vals.get(k).map(|v| v.to_string()).unwrap_or_default()
+            );
+        }
+        println!(" {c:>12.3e}");
+    }
+    println!(
+        "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({:.0} s wall on {} cores)",
+        seconds,
+        args.rate,
+        seconds
+            / std::thread::available_parallelism()
+                .map(|n| n.get() as f64)
+                .unwrap_or(1.0),
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    );
+    Ok(ExitCode::SUCCESS)
+}

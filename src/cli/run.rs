@@ -1,0 +1,110 @@
+//! `ibsweep run`: run or resume a campaign from a sweep file.
+
+use crate::campaign::runner::{RunConfig, run_campaign};
+use crate::campaign::sweep::Sweep;
+use anyhow::bail;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Sweep file (e.g. sweeps/quick.toml).
+    pub sweep: PathBuf,
+    /// Campaign folder (created; an existing one is resumed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Cases run at once (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only shard I of N (I in 0..N), e.g. --shard 0/4, for cluster job arrays.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Wall-clock seconds between checkpoints inside each case.
+    #[arg(long, default_value_t = 10.0)]
+    pub checkpoint_seconds: f64,
+    /// Retries of an unstable case, each with half the previous dt.
+    #[arg(long, default_value_t = 2)]
+    pub max_retries: u32,
+    /// Skip the per-case evolution PNGs.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let parsed = s.split_once('/').and_then(|(i, n)| {
+        Some((
+            i.trim().parse::<usize>().ok()?,
+            n.trim().parse::<usize>().ok()?,
+        ))
+    });
+    match parsed {
+        Some((i, n)) if n > 0 && i < n => Ok((i, n)),
+        _ => bail!("--shard `{s}`: expected I/N with 0 ≤ I < N, e.g. --shard 0/4"),
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::load(&args.sweep)?;
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!(
+                "\nstopping: running cases write a checkpoint first (Ctrl-C again to quit at once)"
+            );
+        });
+    }
+    let cfg = RunConfig {
+        jobs,
+        checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
+        max_retries: args.max_retries,
+        shard,
+        figures: !args.no_figures,
+    };
+    eprintln!(
+        "campaign `{}` ({} cases{}) → {} with {jobs} jobs",
+        sweep.name,
+        sweep.len(),
+        shard
+            .map(|(i, n)| format!(", shard {i}/{n}"))
+            .unwrap_or_default(),
+        args.out.display()
+    );
+    let r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
+    for id in &r.stale {
+        eprintln!("note: stale case folder {id} is not part of this sweep (kept, not merged)");
+    }
+    eprintln!(
+        "{} cases: {} already done, {} finished now, {} unstable, {} failed, {} running elsewhere — {:.1} s",
+        r.total, r.already_done, r.finished, r.unstable, r.failed, r.skipped_locked, r.wall_seconds
+    );
+    eprintln!("summary: {}", args.out.join("summary.parquet").display());
+    if r.interrupted {
+        eprintln!(
+            "interrupted; resume with the same command:\n  ibsweep run {} --out {}{}",
+            args.sweep.display(),
+            args.out.display(),
+            args.shard
+                .map(|s| format!(" --shard {s}"))
+                .unwrap_or_default()
+        );
+        return Ok(ExitCode::from(130));
+    }
+    Ok(if r.failed > 0 {
+        ExitCode::from(4)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

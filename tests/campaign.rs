@@ -1,0 +1,265 @@
+//! Campaign behaviour through the installed binary: a campaign killed with SIGKILL and
+//! resumed gives results identical to an uninterrupted one, a re-run recomputes nothing,
+//! and two runners on one folder never run a case twice.
+
+use ibsweep::output::{Table, read_parquet};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_ibsweep");
+
+const SWEEP: &str = r#"
+scene = "two_filaments_shear"
+[params]
+nx = 64
+ny = 16
+N = 10
+dt = 2.0e-4
+t_end = 1.6
+sample_dt = 0.02
+[axes]
+L = [0.2]
+Kb = [0.1, 1.0]
+"#;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ibsweep-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(sweep: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new(BIN)
+        .args([
+            "run",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--no-figures",
+        ])
+        .args(extra)
+        .output()
+        .expect("ibsweep runs")
+}
+
+/// Columns that legitimately differ between runs (timing and provenance).
+fn volatile(name: &str) -> bool {
+    [
+        "wall_seconds",
+        "cell_steps_per_second",
+        "resumed_from_step",
+        "finished_unix",
+        "host",
+        "git_commit",
+    ]
+    .contains(&name)
+}
+
+fn assert_same_results(a: &Table, b: &Table, what: &str) {
+    assert_eq!(a.num_rows(), b.num_rows(), "{what}: row counts");
+    for name in a.column_names() {
+        if volatile(name) {
+            continue;
+        }
+        for r in 0..a.num_rows() {
+            let (x, y) = (a.value(name, r).unwrap(), b.value(name, r).unwrap());
+            let same = match (&x, &y) {
+                (ibsweep::output::Value::F64(p), ibsweep::output::Value::F64(q)) => {
+                    p.to_bits() == q.to_bits()
+                }
+                _ => x == y,
+            };
+            assert!(same, "{what}: column {name} row {r}: {x:?} vs {y:?}");
+        }
+    }
+}
+
+fn sorted_summary(out: &Path) -> Table {
+    let t = read_parquet(&out.join("summary.parquet")).unwrap();
+    let ids = t.get_str("case_id").unwrap().to_vec();
+    let mut order: Vec<usize> = (0..ids.len()).collect();
+    order.sort_by_key(|&i| ids[i].clone());
+    let rows: Vec<_> = order.iter().map(|&i| t.row(i).unwrap()).collect();
+    Table::from_rows(&rows).unwrap()
+}
+
+#[test]
+fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
+    let dir = tmp("resume");
+    let sweep = dir.join("tiny.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let out = run(&sweep, &a, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // Kill the second campaign part-way through, possibly several times, then finish it.
+    let mut resumed = 0i64;
+    for delay_ms in [900u64, 700, 1100] {
+        let mut child = Command::new(BIN)
+            .args([
+                "run",
+                sweep.to_str().unwrap(),
+                "--out",
+                b.to_str().unwrap(),
+                "--jobs",
+                "1",
+                "--no-figures",
+            ])
+            .args(["--checkpoint-seconds", "0.05"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL
+        let _ = child.wait();
+    }
+    let out = run(&sweep, &b, &["--checkpoint-seconds", "0.05"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (ta, tb) = (sorted_summary(&a), sorted_summary(&b));
+    assert_eq!(ta.num_rows(), 2, "no case lost");
+    for r in 0..tb.num_rows() {
+        if let Ok(ibsweep::output::Value::I64(s)) = tb.value("resumed_from_step", r) {
+            resumed = resumed.max(s);
+        }
+    }
+    assert!(
+        resumed > 0,
+        "the kill landed between cases every time; no mid-case resume was exercised"
+    );
+    assert_same_results(&ta, &tb, "summary");
+    for id in ta.get_str("case_id").unwrap() {
+        let sa = read_parquet(&a.join("cases").join(id).join("timeseries.parquet")).unwrap();
+        let sb = read_parquet(&b.join("cases").join(id).join("timeseries.parquet")).unwrap();
+        assert_same_results(&sa, &sb, &format!("time series of {id}"));
+        assert!(
+            !b.join("cases").join(id).join("checkpoints").exists(),
+            "checkpoints removed when done"
+        );
+    }
+
+    // A re-run recomputes nothing.
+    let before = std::fs::metadata(
+        a.join("cases")
+            .join(ta.get_str("case_id").unwrap()[0].clone())
+            .join("summary.parquet"),
+    )
+    .unwrap()
+    .modified()
+    .unwrap();
+    let out = run(&sweep, &a, &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("2 already done, 0 finished now"), "{err}");
+    let after = std::fs::metadata(
+        a.join("cases")
+            .join(ta.get_str("case_id").unwrap()[0].clone())
+            .join("summary.parquet"),
+    )
+    .unwrap()
+    .modified()
+    .unwrap();
+    assert_eq!(before, after);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_runners_on_one_folder_never_run_a_case_twice() {
+    let dir = tmp("lock");
+    let sweep = dir.join("tiny.toml");
+    std::fs::write(
+        &sweep,
+        SWEEP
+            .replace("t_end = 1.6", "t_end = 0.6")
+            .replace("[0.1, 1.0]", "[0.05, 0.1, 0.5, 1.0]"),
+    )
+    .unwrap();
+    let out = dir.join("c");
+    let spawn = || {
+        Command::new(BIN)
+            .args([
+                "run",
+                sweep.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--jobs",
+                "1",
+                "--no-figures",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (p1, p2) = (spawn(), spawn());
+    let (o1, o2) = (
+        p1.wait_with_output().unwrap(),
+        p2.wait_with_output().unwrap(),
+    );
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o1.stderr),
+        String::from_utf8_lossy(&o2.stderr)
+    );
+    let finished = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("done "))
+        .count();
+    assert_eq!(
+        finished, 4,
+        "each case finished exactly once across both runners:\n{text}"
+    );
+    assert_eq!(
+        read_parquet(&out.join("summary.parquet"))
+            .unwrap()
+            .num_rows(),
+        4
+    );
+    let status = Command::new(BIN)
+        .args(["status", out.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    assert_eq!(v["cases"], 4);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn plan_counts_the_thesis_campaigns() {
+    for (file, n) in [
+        ("two_filaments.toml", 144),
+        ("membrane.toml", 81),
+        ("orbit_classes.toml", 42),
+        ("diatoms.toml", 10),
+        ("oscillatory.toml", 30),
+        ("wavy_channel.toml", 50),
+        ("jeffery.toml", 3),
+        ("quick.toml", 6),
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("sweeps")
+            .join(file);
+        let o = Command::new(BIN)
+            .args(["plan", path.to_str().unwrap(), "--format", "json"])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["cases"], n, "{file}");
+    }
+}
