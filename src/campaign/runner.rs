@@ -176,6 +176,13 @@ pub fn run_campaign(
         &shard_cases(sweep.expand()?, None),
         crate::provenance::unix_now(),
     )?;
+    // every case folder says what it computes from the start (status estimates use it)
+    for (id, spec) in &cases {
+        let dir = case_dir(out, id);
+        if !dir.join("case.json").exists() {
+            store::write_case_json(&dir, id, spec)?;
+        }
+    }
     let mut report = Report {
         total: cases.len(),
         ..Default::default()

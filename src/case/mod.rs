@@ -276,6 +276,8 @@ pub fn run_case(
         },
     );
     row.set("resumed_from_step", resumed_from);
+    row.set("checkpoints_written", cost.checkpoints_written);
+    row.set("checkpoint_seconds", cost.checkpoint_seconds);
     row.set("result_version", RESULT_VERSION as i64);
     row.set("ibsweep_version", env!("CARGO_PKG_VERSION"));
     row.set("git_commit", crate::provenance::git_commit());
