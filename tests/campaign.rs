@@ -52,6 +52,8 @@ fn volatile(name: &str) -> bool {
         "wall_seconds",
         "cell_steps_per_second",
         "resumed_from_step",
+        "checkpoints_written",
+        "checkpoint_seconds",
         "finished_unix",
         "host",
         "git_commit",

@@ -238,6 +238,12 @@ pub fn run_case(
     // Outputs: time series, figure, then the summary (the "done" marker) last.
     let series = rec.table(&layout)?;
     write_parquet(&series, &dir.join("timeseries.parquet"))?;
+    if let Some(t) = rec.angle_distribution()? {
+        write_parquet(&t, &dir.join("angle_distribution.parquet"))?;
+    }
+    if let Some(t) = recorder::profiles(&built.sim, &layout)? {
+        write_parquet(&t, &dir.join("profiles.parquet"))?;
+    }
     if opts.figures
         && let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, &built, &rec)
     {

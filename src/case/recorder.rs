@@ -384,3 +384,59 @@ pub fn membrane_height_at(points: &[[f64; 2]], x: f64) -> f64 {
         .expect("membrane has points");
     nearest[1]
 }
+
+impl Recorder {
+    /// Time-at-angle distribution φ(θ) of every filament's unwrapped orientation, in 5° bins
+    /// spanning the range all filaments visited (fraction of the run's time per bin).
+    pub fn angle_distribution(&self) -> anyhow::Result<Option<Table>> {
+        if self.shapes.is_empty() || self.times.len() < 2 {
+            return Ok(None);
+        }
+        let thetas: Vec<Vec<f64>> = self
+            .shapes
+            .iter()
+            .map(|s| {
+                series::unwrap_angles(&s.iter().map(|o| o.theta).collect::<Vec<_>>())
+                    .iter()
+                    .map(|x| x.to_degrees())
+                    .collect()
+            })
+            .collect();
+        let all = thetas.iter().flatten().copied().filter(|x| x.is_finite());
+        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Ok(None);
+        }
+        let width = 5.0;
+        let start = (lo / width).floor() * width;
+        let bins = (((hi - start) / width).floor() as usize + 1).max(1);
+        let edges: Vec<f64> = (0..=bins).map(|k| start + k as f64 * width).collect();
+        let mut t = Table::new();
+        t.add_column("theta_lo_deg", edges[..bins].to_vec())?;
+        t.add_column("theta_hi_deg", edges[1..].to_vec())?;
+        let n = thetas.len();
+        for (k, th) in thetas.iter().enumerate() {
+            let frac = series::time_at_angle_distribution(&self.times, th, &edges);
+            t.add_column(&format!("{}fraction", Self::prefix(k, n)), frac)?;
+        }
+        Ok(Some(t))
+    }
+}
+
+/// Velocity profiles u(y) at the layout's stations (wavy channel), at the current time.
+pub fn profiles(sim: &Simulation, layout: &SceneLayout) -> anyhow::Result<Option<Table>> {
+    if layout.profile_stations.is_empty() {
+        return Ok(None);
+    }
+    let mut t = Table::new();
+    let mut ys_written = false;
+    for (name, x) in &layout.profile_stations {
+        let (ys, u) = u_profile_at_x(&sim.grid, &sim.fluid_state.vel.u, *x);
+        if !ys_written {
+            t.add_column("y", ys)?;
+            ys_written = true;
+        }
+        t.add_column(&format!("u_{name}"), u)?;
+    }
+    Ok(Some(t))
+}
