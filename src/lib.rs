@@ -29,5 +29,7 @@ pub mod provenance;
 pub mod rng;
 pub mod scene;
 pub mod sim;
+pub mod stability;
 pub mod stepper;
+pub mod surrogate;
 pub mod verify;

@@ -4,5 +4,6 @@
 pub mod checkpoint;
 pub mod id;
 pub mod runner;
+pub mod slurm;
 pub mod store;
 pub mod sweep;

@@ -403,7 +403,9 @@ impl Recorder {
             })
             .collect();
         let all = thetas.iter().flatten().copied().filter(|x| x.is_finite());
-        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
         if !(lo.is_finite() && hi.is_finite()) {
             return Ok(None);
         }

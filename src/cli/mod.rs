@@ -3,9 +3,13 @@
 mod bench;
 mod case;
 mod export;
+mod fit;
 mod plan;
+mod predict;
 mod run;
 mod scenes;
+mod slurm;
+mod stability;
 mod status;
 mod verify;
 
@@ -42,8 +46,18 @@ enum Command {
     Status(status::Args),
     /// Write a campaign's merged summary as Parquet or CSV.
     Export(export::Args),
+    /// Map stable/unstable over dt × Ks (× Kb, scheme) for a scene.
+    Stability(stability::Args),
     /// Time the fluid step on a ladder of grids (single thread).
     Bench(bench::Args),
+    /// Train and cross-validate a surrogate network (and baselines) on columns of a table.
+    Fit(fit::Args),
+    /// Evaluate a saved surrogate model at given inputs or for every row of a table.
+    Predict(predict::Args),
+    /// Write (and with --submit, submit) SLURM job-array scripts that run a campaign in shards.
+    Slurm(slurm::Args),
+    /// Merge every shard's finished cases into DIR/summary.parquet (the SLURM aggregation job).
+    Merge(slurm::MergeArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -51,12 +65,17 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Verify(a) => verify::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Stability(a) => stability::run(a),
         Command::Scenes(a) => scenes::run(a),
         Command::Case(a) => case::run(a),
         Command::Run(a) => run::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Status(a) => status::run(a),
         Command::Export(a) => export::run(a),
+        Command::Fit(a) => fit::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Slurm(a) => slurm::run(a),
+        Command::Merge(a) => slurm::merge(a),
     };
     match result {
         Ok(code) => code,

@@ -35,11 +35,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .unwrap_or_default();
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut failures = Vec::new();
+    let mut states = Vec::with_capacity(ids.len());
     let (mut wall_done, mut cost_done, mut cost_left) = (0.0f64, 0.0f64, 0.0f64);
     for id in &ids {
         let dir = case_dir(&args.dir, id);
         let st = store::case_state(&dir);
         *counts.entry(st.name()).or_default() += 1;
+        states.push(st.name());
         let cost = std::fs::read_to_string(dir.join("case.json"))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -80,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "counts": counts,
             "failures": failures.iter().map(|(i, r)| serde_json::json!({"case_id": i, "reason": r})).collect::<Vec<_>>(),
             "stale": stale,
+            "slurm": crate::campaign::slurm::status_json(&args.dir, &ids, &states),
             "cpu_seconds_done": wall_done,
             "cpu_seconds_left_estimate": if left_s.is_finite() { serde_json::json!(left_s) } else { serde_json::Value::Null },
         });
@@ -92,6 +95,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         for (k, n) in &counts {
             println!("  {k:<9} {n}");
+        }
+        for line in crate::campaign::slurm::status_lines(&args.dir, &ids, &states) {
+            println!("  {line}");
         }
         for (id, r) in &failures {
             println!("  failed {id}: {r}");

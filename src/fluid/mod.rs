@@ -14,12 +14,13 @@
 //! [`FluidSolver::stage`] directly. Both linear solves are direct FFT × tridiagonal.
 
 pub mod exact;
+pub mod fused;
 pub mod operators;
 pub mod spectral;
 
 use crate::error::Instability;
 use crate::grid::{Grid, MacVector};
-use operators::{advection, divergence, gradient, laplacian_p, laplacian_u, laplacian_v};
+
 use spectral::SpectralSolver;
 
 /// The driving pressure gradient g(t) (= −dp/dx of the mean flow).
@@ -100,9 +101,8 @@ pub struct FluidSolver {
     // work arrays, reused every stage
     rhs: MacVector,
     tmp: MacVector,
-    lap: MacVector,
     phi: Vec<f64>,
-    lap_phi: Vec<f64>,
+    saved: MacVector,
 }
 
 impl FluidSolver {
@@ -116,9 +116,8 @@ impl FluidSolver {
             helmholtz: Vec::new(),
             rhs: MacVector::zeros(&grid),
             tmp: MacVector::zeros(&grid),
-            lap: MacVector::zeros(&grid),
             phi: vec![0.0; grid.cells()],
-            lap_phi: vec![0.0; grid.cells()],
+            saved: MacVector::zeros(&grid),
         }
     }
 
@@ -184,59 +183,44 @@ impl FluidSolver {
         let (ub, ut) = (self.flow.wall_bottom, self.flow.wall_top);
 
         if self.flow.advection {
-            advection(&grid, advect, &mut self.tmp);
+            fused::advection(&grid, advect, &mut self.tmp);
         } else {
             self.tmp.fill_zero();
         }
-        laplacian_u(&grid, &vel_n.u, ub, ut, &mut self.lap.u);
-        laplacian_v(&grid, &vel_n.v, &mut self.lap.v);
-        gradient(&grid, p_old, &mut self.rhs); // rhs temporarily holds G p_old
         let expl = nu * (1.0 - theta);
-        for k in 0..grid.cells() {
-            self.rhs.u[k] = vel_n.u[k]
-                + tau * (-self.tmp.u[k] - self.rhs.u[k] + expl * self.lap.u[k] + force.u[k] + g);
-        }
-        for k in nx..ny * nx {
-            self.rhs.v[k] = vel_n.v[k]
-                + tau * (-self.tmp.v[k] - self.rhs.v[k] + expl * self.lap.v[k] + force.v[k]);
-        }
-        // Implicit part's wall terms move to the right-hand side.
-        let (wb, wt) = operators::ly_u_wall_terms(&grid, ub, ut);
         let c = tau * theta * nu;
-        for i in 0..nx {
-            self.rhs.u[i] += c * wb;
-            self.rhs.u[(ny - 1) * nx + i] += c * wt;
-        }
+        fused::assemble_rhs(
+            &grid,
+            vel_n,
+            p_old,
+            &self.tmp,
+            force,
+            tau,
+            expl,
+            c,
+            g,
+            (ub, ut),
+            &mut self.rhs,
+        );
         let hk = self.helmholtz_index(tau, theta);
         let pair = &mut self.helmholtz[hk];
         pair.u.solve(&mut self.rhs.u);
         pair.v.solve(&mut self.rhs.v[nx..ny * nx]);
-        self.rhs.v[..nx].iter_mut().for_each(|x| *x = 0.0);
-        self.rhs.v[ny * nx..].iter_mut().for_each(|x| *x = 0.0);
 
         // Projection.
-        divergence(&grid, &self.rhs, &mut self.phi);
-        let inv_tau = 1.0 / tau;
-        self.phi.iter_mut().for_each(|x| *x *= inv_tau);
+        fused::divergence_over_tau(&grid, &self.rhs, tau, &mut self.phi);
         self.poisson.solve(&mut self.phi);
-        gradient(&grid, &self.phi, &mut self.tmp);
-        for k in 0..grid.cells() {
-            out.vel.u[k] = self.rhs.u[k] - tau * self.tmp.u[k];
-        }
-        for k in 0..grid.v_len() {
-            out.vel.v[k] = self.rhs.v[k] - tau * self.tmp.v[k];
-        }
-        laplacian_p(&grid, &self.phi, &mut self.lap_phi);
         let pc = theta * nu * tau;
-        for (((o, &po), &ph), &lp) in out
-            .p
-            .iter_mut()
-            .zip(p_old)
-            .zip(&self.phi)
-            .zip(&self.lap_phi)
-        {
-            *o = po + ph - pc * lp;
-        }
+        fused::correct(
+            &grid,
+            &self.rhs,
+            &self.phi,
+            p_old,
+            tau,
+            pc,
+            &mut out.vel,
+            &mut out.p,
+        );
         out.time = t_n + tau;
     }
 
@@ -261,8 +245,17 @@ impl FluidSolver {
             half,
         );
         let p_half = std::mem::take(&mut half.p);
-        let vel_n = state.vel.clone();
+        let mut vel_n = std::mem::replace(
+            &mut self.saved,
+            MacVector {
+                u: Vec::new(),
+                v: Vec::new(),
+            },
+        );
+        vel_n.u.copy_from_slice(&state.vel.u);
+        vel_n.v.copy_from_slice(&state.vel.v);
         self.stage(&vel_n, &p_half, t, &half.vel, force, dt, 0.5, state);
+        self.saved = vel_n;
         half.p = p_half;
     }
 }

@@ -201,19 +201,14 @@ pub fn advection(grid: &Grid, vel: &MacVector, out: &mut MacVector) {
 
 /// CFL number `max|u|·dt/hx + max|v|·dt/hy` (NaN if the field is not finite).
 pub fn cfl(grid: &Grid, vel: &MacVector, dt: f64) -> f64 {
-    let mut mu = 0.0f64;
-    for &x in &vel.u {
-        if !x.is_finite() {
-            return f64::NAN;
+    // One vectorisable pass each: the sum carries any NaN/∞ to the end.
+    let scan = |xs: &[f64]| {
+        let (mut m, mut s) = (0.0f64, 0.0f64);
+        for &x in xs {
+            m = m.max(x.abs());
+            s += x;
         }
-        mu = mu.max(x.abs());
-    }
-    let mut mv = 0.0f64;
-    for &x in &vel.v {
-        if !x.is_finite() {
-            return f64::NAN;
-        }
-        mv = mv.max(x.abs());
-    }
-    dt * (mu / grid.hx + mv / grid.hy)
+        if s.is_finite() { m } else { f64::NAN }
+    };
+    dt * (scan(&vel.u) / grid.hx + scan(&vel.v) / grid.hy)
 }

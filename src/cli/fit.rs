@@ -1,0 +1,332 @@
+//! `ibsweep fit`: train a surrogate network on columns of a table, cross-validate it and the
+//! smartcore baselines on the same folds, print the CV table, write the model file and a
+//! parity plot of the network's out-of-fold predictions.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+
+use crate::output::{Table, Value, read_parquet};
+use crate::surrogate::pipeline::{architecture_label, default_candidates};
+use crate::surrogate::report::cv_table;
+use crate::surrogate::{
+    ALL_BASELINES, Activation, ArchitectureChoice, Dataset, FitOptions, InputSpec, Optimizer,
+    ScalingKind, TrainConfig, fit_and_cross_validate,
+};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Table to learn from (Parquet), e.g. a campaign's summary.parquet.
+    #[arg(long)]
+    pub table: PathBuf,
+    /// Input columns, comma-separated, e.g. L,K,Kb.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub inputs: Vec<String>,
+    /// Target column(s), comma-separated; several targets train one multi-output network.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub target: Vec<String>,
+    /// Hidden-layer widths, e.g. 10 or 9,9,9. Without it the widths are chosen by nested
+    /// cross-validation among --candidates.
+    #[arg(long, value_delimiter = ',')]
+    pub arch: Option<Vec<usize>>,
+    /// Candidate architectures for the nested choice, `;`-separated, e.g. "5;10;9,9,9".
+    #[arg(long)]
+    pub candidates: Option<String>,
+    /// Inputs used through their natural logarithm (comma-separated), e.g. Kb.
+    #[arg(long, value_delimiter = ',')]
+    pub log_inputs: Vec<String>,
+    /// Cross-validation folds.
+    #[arg(long, default_value_t = 5)]
+    pub folds: usize,
+    /// Repeats of the k-fold partition (repeated k-fold).
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
+    /// Hidden activation: sigmoid (the thesis's eq. 6.2), tanh or relu.
+    #[arg(long, default_value = "tanh")]
+    pub activation: Activation,
+    /// Scaling of inputs and targets: minmax ([0, 1], eq. 6.5) or standard.
+    #[arg(long, default_value = "minmax")]
+    pub scaling: ScalingKind,
+    /// Optimiser: lm (Levenberg–Marquardt), adam, or auto (LM for small nets).
+    #[arg(long, default_value = "auto")]
+    pub optimizer: Optimizer,
+    /// Random initialisations per training; the best on the validation rows is kept.
+    #[arg(long, default_value_t = 3)]
+    pub restarts: usize,
+    /// Seed of folds, validation splits and initial weights.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Leave out rows whose target is missing (failed cases) instead of refusing.
+    #[arg(long)]
+    pub drop_missing: bool,
+    /// Keep only rows where COLUMN equals VALUE, e.g. --filter status=done (repeatable).
+    #[arg(long = "filter", value_name = "COLUMN=VALUE")]
+    pub filters: Vec<String>,
+    /// Skip the smartcore baselines.
+    #[arg(long)]
+    pub no_baselines: bool,
+    /// Model file to write (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Parity plot (PNG) of out-of-fold predictions; default: next to --out. With several
+    /// targets, one file per target with the target's name appended.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+fn parse_candidates(text: &str) -> anyhow::Result<Vec<Vec<usize>>> {
+    text.split(';')
+        .map(|arch| {
+            arch.split(',')
+                .map(|w| {
+                    w.trim()
+                        .parse::<usize>()
+                        .ok()
+                        .filter(|&w| w > 0)
+                        .with_context(|| format!("--candidates: `{w}` is not a positive width"))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `model.json` → `model.parity.png`, or `model.<target>.parity.png` with several targets.
+fn plot_path(args: &Args, target: &str) -> PathBuf {
+    let several = args.target.len() > 1;
+    match &args.plot {
+        Some(p) if !several => p.clone(),
+        Some(p) => {
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_default();
+            p.with_file_name(format!("{stem}.{target}.png"))
+        }
+        None => {
+            let stem = args
+                .out
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_else(|| "model".into());
+            let name = if several {
+                format!("{stem}.{target}.parity.png")
+            } else {
+                format!("{stem}.parity.png")
+            };
+            args.out.with_file_name(name)
+        }
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    for name in &args.log_inputs {
+        if !args.inputs.contains(name) {
+            anyhow::bail!(
+                "--log-inputs: `{name}` is not one of --inputs ({})",
+                args.inputs.join(",")
+            );
+        }
+    }
+    if let Some(arch) = &args.arch
+        && (arch.is_empty() || arch.contains(&0))
+    {
+        anyhow::bail!("--arch: widths must be positive, e.g. --arch 10 or --arch 9,9,9");
+    }
+    let mut source = args.table.display().to_string();
+    let mut table = read_parquet(&args.table)?;
+    if !args.filters.is_empty() {
+        let before = table.num_rows();
+        table = filter_rows(&table, &source, &args.filters)?;
+        eprintln!(
+            "--filter {}: kept {} of {before} rows",
+            args.filters.join(" --filter "),
+            table.num_rows()
+        );
+        source = format!("{source} [{}]", args.filters.join(", "));
+    }
+    let inputs: Vec<InputSpec> = args
+        .inputs
+        .iter()
+        .map(|name| InputSpec {
+            name: name.clone(),
+            log: args.log_inputs.contains(name),
+        })
+        .collect();
+    let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?;
+    if !ds.dropped_rows.is_empty() {
+        eprintln!(
+            "left out {} rows with a missing target (rows {:?})",
+            ds.dropped_rows.len(),
+            ds.dropped_rows
+        );
+    }
+    let architecture = match (&args.arch, &args.candidates) {
+        (Some(arch), _) => ArchitectureChoice::Fixed(arch.clone()),
+        (None, Some(text)) => ArchitectureChoice::Select(parse_candidates(text)?),
+        (None, None) => ArchitectureChoice::Select(default_candidates()),
+    };
+    let opts = FitOptions {
+        train: TrainConfig {
+            activation: args.activation,
+            optimizer: args.optimizer,
+            restarts: args.restarts,
+            ..TrainConfig::default()
+        },
+        architecture,
+        scaling: args.scaling,
+        folds: args.folds,
+        repeats: args.repeats,
+        seed: args.seed,
+        baselines: if args.no_baselines {
+            Vec::new()
+        } else {
+            ALL_BASELINES.to_vec()
+        },
+        ..FitOptions::default()
+    };
+    let started = std::time::Instant::now();
+    let outcome = fit_and_cross_validate(&ds, &opts)?;
+    let seconds = started.elapsed().as_secs_f64();
+
+    let model = &outcome.model;
+    let report = &model.training.report;
+    println!(
+        "{} rows of {} · inputs {} · {}-fold CV × {} repeat(s), seed {} · {:.1} s",
+        ds.rows(),
+        source,
+        inputs
+            .iter()
+            .map(|s| if s.log {
+                format!("ln({})", s.name)
+            } else {
+                s.name.clone()
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+        args.folds,
+        args.repeats,
+        args.seed,
+        seconds
+    );
+    println!();
+    print!("{}", cv_table(&outcome));
+    println!();
+    if !outcome.chosen_per_split.is_empty() {
+        let labels: Vec<String> = outcome
+            .chosen_per_split
+            .iter()
+            .map(|h| architecture_label(h))
+            .collect();
+        println!(
+            "architecture chosen by the inner CV of each outer fold: {}",
+            labels.join(", ")
+        );
+    }
+    if let Some(sel) = &model.training.architecture_selection {
+        let scores: Vec<String> = sel
+            .candidates
+            .iter()
+            .map(|(h, s)| format!("{} {:.4}", architecture_label(h), s))
+            .collect();
+        println!(
+            "final model's architecture by {}-fold CV on all rows (MSE/variance): {} → {}",
+            sel.folds,
+            scores.join(", "),
+            architecture_label(&sel.chosen)
+        );
+    }
+    println!(
+        "final model: {} {} ({} parameters), {} on {} rows + {} validation rows, {} epochs (kept {}), stop: {}",
+        architecture_label(&model.architecture.hidden),
+        model.architecture.hidden_activation.name(),
+        report.parameters,
+        report.optimizer.name(),
+        report.train_rows,
+        report.validation_rows,
+        report.epochs,
+        report.best_epoch,
+        report.stop_reason
+    );
+    for (t, m) in model.targets.iter().zip(&model.training.in_sample) {
+        println!(
+            "  in-sample (its own training rows, not a test score) {t}: R² {} · thesis R² {} · MSE {:.4e}",
+            m.r2.map_or("n/a".into(), |v| format!("{v:.4}")),
+            m.r2_thesis.map_or("n/a".into(), |v| format!("{v:.4}")),
+            m.mse
+        );
+    }
+    model.save(&args.out)?;
+    println!("model → {}", args.out.display());
+    for (j, target) in ds.targets.iter().enumerate() {
+        let path = plot_path(&args, target);
+        let targets: Vec<f64> = ds.y.column(j).iter().copied().collect();
+        let predictions: Vec<f64> = outcome
+            .network_cv
+            .oof_first_repeat
+            .column(j)
+            .iter()
+            .copied()
+            .collect();
+        // Short enough to fit above the square plot; the subtitle gives R², RMSE and n.
+        let title = format!("{target}: {}, out-of-fold", outcome.network_cv.model);
+        write_parity(&path, &title, &targets, &predictions)?;
+        println!("parity plot → {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The rows of `table` where every `COLUMN=VALUE` holds (text compared as is, numbers
+/// numerically, booleans as true/false).
+fn filter_rows(table: &Table, source: &str, filters: &[String]) -> anyhow::Result<Table> {
+    let mut conditions = Vec::with_capacity(filters.len());
+    for f in filters {
+        let (column, value) = f
+            .split_once('=')
+            .with_context(|| format!("--filter {f}: expected COLUMN=VALUE"))?;
+        if !table.has_column(column) {
+            bail!(
+                "{source}: --filter: no column `{column}` (columns: {})",
+                table.column_names().join(", ")
+            );
+        }
+        conditions.push((column.to_string(), value.to_string()));
+    }
+    let mut rows = Vec::new();
+    for i in 0..table.num_rows() {
+        let mut keep = true;
+        for (column, want) in &conditions {
+            keep &= match table.value(column, i)? {
+                Value::Str(s) => &s == want,
+                Value::F64(x) => want.parse::<f64>().is_ok_and(|w| w == x),
+                Value::I64(x) => want.parse::<i64>().is_ok_and(|w| w == x),
+                Value::Bool(b) => want.parse::<bool>().is_ok_and(|w| w == b),
+                Value::Null => false,
+            };
+        }
+        if keep {
+            rows.push(table.row(i)?);
+        }
+    }
+    if rows.is_empty() {
+        bail!(
+            "{source}: no row passes --filter {}",
+            filters.join(" --filter ")
+        );
+    }
+    Ok(Table::from_rows(&rows)?)
+}
+
+fn write_parity(
+    path: &Path,
+    title: &str,
+    targets: &[f64],
+    predictions: &[f64],
+) -> anyhow::Result<()> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    crate::plot::scatter_parity(path, title, targets, predictions)?;
+    Ok(())
+}

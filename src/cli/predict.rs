@@ -1,0 +1,94 @@
+//! `ibsweep predict`: evaluate a saved surrogate model at one point (`--set NAME=VALUE` for
+//! every input) or for every row of a table (`--table IN --out OUT`, the input table with a
+//! `<target>_pred` column appended per target).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+
+use crate::output::{read_parquet, write_csv, write_parquet};
+use crate::surrogate::SurrogateModel;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Model file written by `ibsweep fit`.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// An input value, e.g. --set L=0.2 --set K=16 --set Kb=0.01 (one per input).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub sets: Vec<String>,
+    /// Table of inputs (Parquet) to predict row by row.
+    #[arg(long, conflicts_with = "sets", requires = "out")]
+    pub table: Option<PathBuf>,
+    /// Output table (.parquet or .csv): the input table plus `<target>_pred` columns.
+    #[arg(long, requires = "table")]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let model = SurrogateModel::load(&args.model)?;
+    match (&args.table, &args.out) {
+        (Some(input), Some(output)) => {
+            let mut table = read_parquet(input)?;
+            let pred = model.predict_table(&table, &input.display().to_string())?;
+            for (j, target) in model.targets.iter().enumerate() {
+                let name = format!("{target}_pred");
+                if table.has_column(&name) {
+                    bail!("{}: already has a column `{name}`", input.display());
+                }
+                table.add_column(&name, pred.column(j).iter().copied().collect::<Vec<f64>>())?;
+            }
+            match output.extension().and_then(|e| e.to_str()) {
+                Some("parquet") => write_parquet(&table, output)?,
+                Some("csv") => write_csv(&table, output)?,
+                _ => bail!(
+                    "--out {}: use a .parquet or .csv file name",
+                    output.display()
+                ),
+            }
+            println!(
+                "{} rows → {} ({})",
+                table.num_rows(),
+                output.display(),
+                model
+                    .targets
+                    .iter()
+                    .map(|t| format!("{t}_pred"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        _ => {
+            if args.sets.is_empty() {
+                bail!(
+                    "give every input with --set NAME=VALUE ({}), or --table IN --out OUT",
+                    model.input_names().join(", ")
+                );
+            }
+            let mut values = BTreeMap::new();
+            for s in &args.sets {
+                let (name, value) = s
+                    .split_once('=')
+                    .with_context(|| format!("--set {s}: expected NAME=VALUE"))?;
+                let value: f64 = value
+                    .trim()
+                    .parse()
+                    .with_context(|| format!("--set {s}: `{value}` is not a number"))?;
+                if values.insert(name.trim().to_string(), value).is_some() {
+                    bail!("--set: `{name}` given twice");
+                }
+            }
+            let out = model.predict_named(&values)?;
+            let raw: Vec<f64> = model.input_names().iter().map(|n| values[*n]).collect();
+            for warning in model.extrapolations(&raw) {
+                eprintln!("warning: extrapolating: {warning}");
+            }
+            for (target, value) in model.targets.iter().zip(out) {
+                println!("{target} = {value}");
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

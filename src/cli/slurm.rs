@@ -1,0 +1,227 @@
+//! `ibsweep slurm` (write, and with `--submit` submit, the job-array and aggregation scripts
+//! of a campaign) and `ibsweep merge` (merge every shard's finished cases into
+//! `DIR/summary.parquet`; what the aggregation job runs). Thin over `campaign::slurm`.
+
+use crate::campaign::runner::shard_cases;
+use crate::campaign::slurm::{self, SlurmJob};
+use crate::campaign::sweep::Sweep;
+use anyhow::{Context, bail};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Sweep file (e.g. sweeps/two_filaments.toml).
+    pub sweep: PathBuf,
+    /// Campaign folder, on a file system every node sees (created; scripts and logs go to
+    /// DIR/slurm/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Number of shards = array tasks; task I runs `ibsweep run --shard I/N`.
+    #[arg(long)]
+    pub shards: usize,
+    /// CPUs per task; each task runs this many cases at once (`ibsweep run --jobs`).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Time limit of each task (SLURM syntax, e.g. 4:00:00 or 1-00:00:00). At the limit
+    /// SLURM sends SIGTERM: running cases checkpoint, and resubmitting resumes them.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Time limit of the aggregation (merge) job.
+    #[arg(long, default_value = "00:15:00")]
+    pub merge_time: String,
+    /// Partition for both jobs.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Run at most M tasks at once (`--array=0-(N-1)%M`).
+    #[arg(long, value_name = "M")]
+    pub max_parallel: Option<usize>,
+    /// Another `#SBATCH` option for both scripts, e.g. --sbatch-option=--account=proj1
+    /// (repeatable).
+    #[arg(long = "sbatch-option", value_name = "OPT", allow_hyphen_values = true)]
+    pub sbatch_options: Vec<String>,
+    /// Submit both jobs with sbatch and print their ids.
+    #[arg(long)]
+    pub submit: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !args.sweep.is_file() {
+        bail!("sweep file {} not found", args.sweep.display());
+    }
+    let sweep = Sweep::load(&args.sweep)?;
+    let sweep_path = args
+        .sweep
+        .canonicalize()
+        .with_context(|| format!("resolving {}", args.sweep.display()))?;
+    let exe = std::env::current_exe().context("finding the ibsweep binary")?;
+    if !exe.is_file() {
+        bail!(
+            "the running ibsweep binary {} no longer exists (rebuilt?); run the new one",
+            exe.display()
+        );
+    }
+    let mut job = SlurmJob {
+        exe,
+        sweep: sweep_path,
+        out: PathBuf::new(),
+        name: sweep.name.clone(),
+        shards: args.shards,
+        cpus_per_task: args.cpus_per_task,
+        time: args.time.clone(),
+        merge_time: Some(args.merge_time.clone()),
+        partition: args.partition.clone(),
+        max_parallel: args.max_parallel,
+        extra: args.sbatch_options.clone(),
+    };
+    // check the options before creating anything
+    job.out = std::path::absolute(&args.out)
+        .with_context(|| format!("resolving {}", args.out.display()))?;
+    job.validate()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    job.out = args
+        .out
+        .canonicalize()
+        .with_context(|| format!("resolving {}", args.out.display()))?;
+    let sbatch = if args.submit {
+        Some(slurm::find_on_path("sbatch").with_context(|| {
+            "--submit: `sbatch` is not on PATH (run on a machine with SLURM's client \
+             commands, or leave out --submit and submit the scripts yourself)"
+        })?)
+    } else {
+        None
+    };
+    job.write()?;
+
+    // what each task will do (the runner's own shard map), and a rough duration
+    let cases = sweep.expand()?;
+    let total = cases.len();
+    let rate = 1.2e7; // cell·steps per second per CPU, as `ibsweep plan` assumes
+    let mut longest = (0usize, 0.0f64);
+    let mut empty = 0usize;
+    for i in 0..job.shards {
+        let mine = shard_cases(cases.clone(), Some((i, job.shards)));
+        if mine.is_empty() {
+            empty += 1;
+        }
+        let costs: Vec<f64> = mine.iter().map(|c| c.1.cost_cell_steps()).collect();
+        let sum: f64 = costs.iter().sum();
+        let max = costs.iter().copied().fold(0.0, f64::max);
+        let wall = (sum / job.cpus_per_task as f64).max(max) / rate;
+        if wall > longest.1 {
+            longest = (mine.len(), wall);
+        }
+    }
+    eprintln!(
+        "campaign `{}`: {total} cases in {} shard{} (about {} per shard), {} CPU{} per task",
+        sweep.name,
+        job.shards,
+        if job.shards == 1 { "" } else { "s" },
+        total.div_ceil(job.shards),
+        job.cpus_per_task,
+        if job.cpus_per_task == 1 { "" } else { "s" }
+    );
+    if empty > 0 {
+        eprintln!(
+            "warning: {empty} of the {} shards have no case (more shards than cases)",
+            job.shards
+        );
+    }
+    eprintln!(
+        "longest shard: {} cases, about {} at {rate:.1e} cell·steps/s per CPU{}",
+        longest.0,
+        duration(longest.1),
+        job.time
+            .as_ref()
+            .map(|t| format!(" (--time {t})"))
+            .unwrap_or_default()
+    );
+    eprintln!(
+        "wrote {}\n      {}\n      {}",
+        job.array_script_path().display(),
+        job.merge_script_path().display(),
+        job.submit_script_path().display()
+    );
+    eprintln!("logs go to {}/", job.slurm_dir().display());
+    match sbatch {
+        None => {
+            eprintln!(
+                "submit with:\n  {}\nthen follow with:\n  ibsweep status {}",
+                job.submit_script_path().display(),
+                job.out.display()
+            );
+        }
+        Some(sbatch) => {
+            let (array, merge) = job.submit(&sbatch)?;
+            eprintln!(
+                "submitted array job {array} (tasks {}) and merge job {merge} ({})",
+                slurm::array_spec(job.shards, job.max_parallel),
+                slurm::dependency_arg(&array)
+            );
+            eprintln!(
+                "follow with:  squeue -j {array},{merge}   ibsweep status {}",
+                job.out.display()
+            );
+            println!("array_job_id={array}");
+            println!("merge_job_id={merge}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Campaign folder (shared by all shards).
+    pub dir: PathBuf,
+}
+
+/// Exit 0 when every case is done (or unstable), 4 when the summary was written without
+/// some cases (failed, interrupted or never run).
+pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let r = slurm::merge(&args.dir)?;
+    let summary = args.dir.join("summary.parquet");
+    println!(
+        "merged {} of {} cases → {}",
+        r.merged,
+        r.cases,
+        summary.display()
+    );
+    for (k, n) in &r.counts {
+        println!("  {k:<9} {n}");
+    }
+    for (id, reason) in &r.failures {
+        println!("  failed {id}: {reason}");
+    }
+    for p in &r.shards {
+        println!("  {}", p.describe());
+    }
+    let unfinished = r.unfinished_shards();
+    if !unfinished.is_empty() {
+        let list: Vec<String> = unfinished.iter().map(|i| i.to_string()).collect();
+        let script = args.dir.join(slurm::SLURM_DIR).join(slurm::ARRAY_SCRIPT);
+        println!(
+            "shards with cases left: {}; resubmit them (finished cases are skipped) with\n  \
+             sbatch --array={} {}\nand merge again with `ibsweep merge {}`",
+            list.join(", "),
+            list.join(","),
+            slurm::shell_quote(&script.display().to_string()),
+            args.dir.display()
+        );
+    }
+    Ok(if r.complete() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(4)
+    })
+}

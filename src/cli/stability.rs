@@ -1,0 +1,155 @@
+//! `ibsweep stability`: map stable/unstable over dt × Ks (× Kb, scheme) for a scene, with the
+//! failure mode of each unstable point; Parquet + one PNG map per Kb and scheme.
+
+use crate::output::{Table, write_parquet};
+use crate::scene::scene;
+use crate::stability::{boundary, run_map};
+use anyhow::Context;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scene name.
+    pub scene: String,
+    /// Time steps to try.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub dt: Vec<f64>,
+    /// Stretching stiffnesses to try.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub ks: Vec<f64>,
+    /// Bending stiffnesses to try (default: the scene's Kb).
+    #[arg(long, value_delimiter = ',')]
+    pub kb: Vec<f64>,
+    /// Schemes to compare.
+    #[arg(long, value_delimiter = ',', default_value = "explicit")]
+    pub scheme: Vec<String>,
+    /// Steps run at each point (the horizon; instabilities usually show within a few hundred).
+    #[arg(long, default_value_t = 400)]
+    pub steps: u64,
+    /// Parameter overrides for every point, e.g. --set nx=256 --set ny=64 --set N=50.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Points run at once.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output folder (stability.parquet, stability_<scheme>_Kb<kb>.png).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let def = scene(&args.scene)?;
+    let mut base = def.defaults.clone();
+    base.apply_text(&args.sets)?;
+    let kbs = if args.kb.is_empty() {
+        vec![base.f64("Kb")?]
+    } else {
+        args.kb.clone()
+    };
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    eprintln!(
+        "{}: {} points × {} steps on {jobs} threads",
+        args.scene,
+        args.dt.len() * args.ks.len() * kbs.len() * args.scheme.len(),
+        args.steps
+    );
+    let pts = run_map(
+        &base,
+        &args.scene,
+        &args.scheme,
+        &args.dt,
+        &args.ks,
+        &kbs,
+        args.steps,
+        jobs,
+    );
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let mut t = Table::new();
+    t.add_column(
+        "scheme",
+        pts.iter().map(|p| p.scheme.clone()).collect::<Vec<_>>(),
+    )?;
+    t.add_column("dt", pts.iter().map(|p| p.dt).collect::<Vec<_>>())?;
+    t.add_column("Ks", pts.iter().map(|p| p.ks).collect::<Vec<_>>())?;
+    t.add_column("Kb", pts.iter().map(|p| p.kb).collect::<Vec<_>>())?;
+    t.add_column("stable", pts.iter().map(|p| p.stable).collect::<Vec<_>>())?;
+    t.add_column(
+        "mode",
+        pts.iter().map(|p| p.mode.clone()).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "fail_time",
+        pts.iter().map(|p| p.fail_time).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "fail_step",
+        pts.iter().map(|p| p.fail_step as i64).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "steps",
+        pts.iter().map(|p| p.steps as i64).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "max_length_error",
+        pts.iter().map(|p| p.max_length_error).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "wall_seconds",
+        pts.iter().map(|p| p.wall_seconds).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "dt_estimate_c1",
+        pts.iter().map(|p| p.dt_estimate_c1).collect::<Vec<_>>(),
+    )?;
+    write_parquet(&t, &args.out.join("stability.parquet"))?;
+    for s in &args.scheme {
+        for &kb in &kbs {
+            let cat: Vec<(f64, f64, String)> = pts
+                .iter()
+                .filter(|p| &p.scheme == s && p.kb == kb)
+                .map(|p| {
+                    (
+                        p.dt,
+                        p.ks,
+                        if p.stable {
+                            "stable".to_string()
+                        } else {
+                            format!("unstable: {}", p.mode)
+                        },
+                    )
+                })
+                .collect();
+            let path = args.out.join(format!("stability_{s}_Kb{kb}.png"));
+            crate::plot::category_map(
+                &path,
+                &format!("{} — {s} scheme, Kb = {kb}", args.scene),
+                "dt",
+                "Ks",
+                &cat,
+                true,
+                true,
+            )?;
+        }
+    }
+    println!(
+        "{:<10} {:>10} {:>10} {:>14} {:>14} {:>8}",
+        "scheme", "Ks", "Kb", "largest dt", "μ/(4Ks/ds+16Kb/ds³)", "C"
+    );
+    for (s, ks, kb, best, est) in boundary(&pts) {
+        let c = best.map(|b| b / est);
+        println!(
+            "{s:<10} {ks:>10} {kb:>10} {:>14} {est:>14.3e} {:>8}",
+            best.map(|b| format!("{b:e}"))
+                .unwrap_or_else(|| "none".into()),
+            c.map(|c| format!("{c:.0}")).unwrap_or_default()
+        );
+    }
+    println!("→ {}", args.out.join("stability.parquet").display());
+    Ok(ExitCode::SUCCESS)
+}

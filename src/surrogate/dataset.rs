@@ -1,0 +1,211 @@
+//! Training data taken from a table: the chosen input and target columns as numbers, with
+//! every check that names the file and column at fault (missing, non-numeric, NaN or
+//! infinite, non-positive under a log transform, too few rows, constant target).
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::SurrogateError;
+use crate::output::{ColumnType, Table};
+
+/// One model input: a table column, optionally used through its natural logarithm (for
+/// parameters swept over decades, such as the bending rigidity Kb).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct InputSpec {
+    pub name: String,
+    pub log: bool,
+}
+
+impl InputSpec {
+    /// The feature value the network sees for a raw value; `Err` names why it is unusable.
+    pub fn feature(&self, raw: f64) -> Result<f64, String> {
+        if !raw.is_finite() {
+            return Err(format!("value {raw} is not finite"));
+        }
+        if self.log {
+            if raw <= 0.0 {
+                return Err(format!(
+                    "value {raw} is not positive, so it has no logarithm"
+                ));
+            }
+            Ok(raw.ln())
+        } else {
+            Ok(raw)
+        }
+    }
+}
+
+/// Rows × features and rows × targets, ready to split.
+#[derive(Debug, Clone)]
+pub struct Dataset {
+    /// Where the rows came from (file name in error messages and model metadata).
+    pub source: String,
+    pub inputs: Vec<InputSpec>,
+    pub targets: Vec<String>,
+    /// `rows × inputs`, log-transformed where the spec says so.
+    pub x: DMatrix<f64>,
+    /// `rows × targets`.
+    pub y: DMatrix<f64>,
+    /// Row numbers in the source table (after dropping rows with a missing target).
+    pub source_rows: Vec<usize>,
+    /// Rows of the table dropped because a target was missing (only with `drop_missing`).
+    pub dropped_rows: Vec<usize>,
+}
+
+/// Column `name` of `table` as numbers, or the error that names file and column.
+pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>, SurrogateError> {
+    let Some(column) = table.column(name) else {
+        return Err(SurrogateError::MissingColumn {
+            file: source.to_string(),
+            column: name.to_string(),
+            available: table.column_names().join(", "),
+        });
+    };
+    if column.column_type() == ColumnType::Str {
+        return Err(SurrogateError::NonNumeric {
+            file: source.to_string(),
+            column: name.to_string(),
+            found: "text (str)".into(),
+        });
+    }
+    table
+        .to_f64_vec(name)
+        .map_err(|e| SurrogateError::NonNumeric {
+            file: source.to_string(),
+            column: name.to_string(),
+            found: e.to_string(),
+        })
+}
+
+impl Dataset {
+    /// Take `inputs` and `targets` from `table`. A missing (NaN/null) or infinite target is
+    /// an error unless `drop_missing` is set, in which case that row is left out and listed
+    /// in `dropped_rows`; a bad input value is always an error.
+    pub fn from_table(
+        table: &Table,
+        source: &str,
+        inputs: &[InputSpec],
+        targets: &[String],
+        drop_missing: bool,
+    ) -> Result<Dataset, SurrogateError> {
+        if inputs.is_empty() {
+            return Err(SurrogateError::Config("no input columns given".into()));
+        }
+        if targets.is_empty() {
+            return Err(SurrogateError::Config("no target column given".into()));
+        }
+        for t in targets {
+            if inputs.iter().any(|i| &i.name == t) {
+                return Err(SurrogateError::Config(format!(
+                    "column `{t}` is both an input and a target"
+                )));
+            }
+        }
+        let input_cols = inputs
+            .iter()
+            .map(|s| numeric_column(table, source, &s.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let target_cols = targets
+            .iter()
+            .map(|t| numeric_column(table, source, t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let rows = table.num_rows();
+        let mut keep = Vec::with_capacity(rows);
+        let mut dropped = Vec::new();
+        for row in 0..rows {
+            let bad_target = targets
+                .iter()
+                .zip(&target_cols)
+                .find(|(_, col)| !col[row].is_finite());
+            match bad_target {
+                Some((name, col)) if !drop_missing => {
+                    return Err(SurrogateError::BadValue {
+                        file: source.to_string(),
+                        column: name.clone(),
+                        row,
+                        message: format!(
+                            "target is {} (a failed or unfinished case?); pass --drop-missing to leave such rows out",
+                            if col[row].is_nan() {
+                                "missing (NaN/null)".to_string()
+                            } else {
+                                col[row].to_string()
+                            }
+                        ),
+                    });
+                }
+                Some(_) => dropped.push(row),
+                None => keep.push(row),
+            }
+        }
+        let mut x = DMatrix::zeros(keep.len(), inputs.len());
+        for (j, (spec, col)) in inputs.iter().zip(&input_cols).enumerate() {
+            for (i, &row) in keep.iter().enumerate() {
+                x[(i, j)] = spec
+                    .feature(col[row])
+                    .map_err(|message| SurrogateError::BadValue {
+                        file: source.to_string(),
+                        column: spec.name.clone(),
+                        row,
+                        message,
+                    })?;
+            }
+        }
+        let mut y = DMatrix::zeros(keep.len(), targets.len());
+        for (j, col) in target_cols.iter().enumerate() {
+            for (i, &row) in keep.iter().enumerate() {
+                y[(i, j)] = col[row];
+            }
+        }
+        for (j, name) in targets.iter().enumerate() {
+            let col = y.column(j);
+            if let Some(&first) = col.iter().next()
+                && col.iter().all(|&v| v == first)
+            {
+                return Err(SurrogateError::ConstantTarget {
+                    file: source.to_string(),
+                    column: name.clone(),
+                    value: first,
+                    rows: keep.len(),
+                });
+            }
+        }
+        Ok(Dataset {
+            source: source.to_string(),
+            inputs: inputs.to_vec(),
+            targets: targets.to_vec(),
+            x,
+            y,
+            source_rows: keep,
+            dropped_rows: dropped,
+        })
+    }
+
+    pub fn rows(&self) -> usize {
+        self.x.nrows()
+    }
+
+    /// The rows `idx` of features and targets.
+    pub fn subset(&self, idx: &[usize]) -> (DMatrix<f64>, DMatrix<f64>) {
+        (self.x.select_rows(idx), self.y.select_rows(idx))
+    }
+
+    /// Refuse when `folds`-fold cross-validation (and the early-stopping split inside each
+    /// training fold) would have too few rows: at least 3 rows per fold and 10 in all.
+    pub fn check_folds(&self, folds: usize) -> Result<(), SurrogateError> {
+        if folds < 2 {
+            return Err(SurrogateError::Config(format!(
+                "--folds {folds}: cross-validation needs at least 2 folds"
+            )));
+        }
+        let needed = (3 * folds).max(10);
+        if self.rows() < needed {
+            return Err(SurrogateError::TooFewRows {
+                file: self.source.clone(),
+                rows: self.rows(),
+                folds,
+                needed,
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,49 @@
+//! The cross-validation table `ibsweep fit` prints (Markdown, so it pastes into a report):
+//! one row per model and target with pooled out-of-fold standard R², the per-fold R² mean
+//! and spread, the thesis's R² (eq. 6.4), MSE and MAE.
+
+use super::metrics::Metrics;
+use super::pipeline::{FitOutcome, ModelCv};
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("n/a".into(), |x| format!("{x:.4}"))
+}
+
+fn sci(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+fn row(model: &ModelCv, out: &mut String) {
+    for t in &model.targets {
+        let m: &Metrics = &t.overall;
+        let folds = t
+            .fold_r2_mean_sd()
+            .map_or("n/a".into(), |(mean, sd)| format!("{mean:.4} ± {sd:.4}"));
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            model.model,
+            t.target,
+            opt(m.r2),
+            folds,
+            opt(m.r2_thesis),
+            sci(m.mse),
+            sci(m.mae),
+        ));
+    }
+}
+
+/// The Markdown table of every model's CV metrics, network first.
+pub fn cv_table(outcome: &FitOutcome) -> String {
+    let mut out = String::from(
+        "| model | target | R² (out-of-fold) | R² per fold (mean ± sd) | thesis R² (eq. 6.4) | MSE | MAE |\n|---|---|---|---|---|---|---|\n",
+    );
+    row(&outcome.network_cv, &mut out);
+    for b in &outcome.baselines_cv {
+        row(b, &mut out);
+    }
+    out
+}
