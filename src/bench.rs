@@ -14,6 +14,8 @@ pub struct FluidBench {
     pub ny: usize,
     pub seconds_per_step: f64,
     pub seconds_per_poisson: f64,
+    /// The step's six direct solves alone: 2 Poisson + 2 × (Helmholtz u + Helmholtz v).
+    pub seconds_per_step_solves: f64,
 }
 
 impl FluidBench {
@@ -74,10 +76,21 @@ pub fn fluid_step(nx: usize, ny: usize, min_seconds: f64) -> FluidBench {
         work.copy_from_slice(&rhs);
         solver.solve_poisson(&mut work);
     });
+    let mut wu = rhs.clone();
+    let mut wv = vec![0.0; grid.nx * (grid.ny - 1)];
+    let seconds_helmholtz = time_per_call(min_seconds, || {
+        for (tau, theta) in [(0.5 * dt, 1.0), (dt, 0.5)] {
+            wu.copy_from_slice(&rhs);
+            solver.solve_helmholtz_u(tau, theta, &mut wu);
+            wv.copy_from_slice(&rhs[..grid.nx * (grid.ny - 1)]);
+            solver.solve_helmholtz_v(tau, theta, &mut wv);
+        }
+    });
     FluidBench {
         nx,
         ny,
         seconds_per_step,
         seconds_per_poisson,
+        seconds_per_step_solves: 2.0 * seconds_per_poisson + seconds_helmholtz,
     }
 }

@@ -17,15 +17,17 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
-    println!("fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread");
+    println!(
+        "fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread; \"6 solves\" times those direct solves alone"
+    );
     println!(
         "{:>10} {:>10} {:>12} {:>14} {:>12} {:>12} {:>14}",
         "grid",
         "ms/step",
         "steps/s",
         "cells·steps/s",
-        "ms/Poisson",
-        "step/Poisson",
+        "ms/6 solves",
+        "step/solves",
         "growth vs 1st"
     );
     let mut first: Option<(f64, f64)> = None;
@@ -43,8 +45,8 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
             b.seconds_per_step * 1e3,
             b.steps_per_second(),
             b.cell_steps_per_second(),
-            b.seconds_per_poisson * 1e3,
-            b.seconds_per_step / b.seconds_per_poisson,
+            b.seconds_per_step_solves * 1e3,
+            b.seconds_per_step / b.seconds_per_step_solves,
             b.seconds_per_step / t0,
             cells / c0
         );
