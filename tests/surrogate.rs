@@ -629,12 +629,16 @@ fn bad_input_errors_name_the_file_and_column() {
 #[test]
 fn fit_and_predict_commands() {
     let dir = tmp("cli");
-    let table = grid_table(
+    let mut table = grid_table(
         &[0.75, 1.0, 1.25],
         &[0.25, 0.5, 0.75],
         &logspace(-1.0, 1.0, 5),
         false,
     );
+    // One failed case, as in a campaign summary; `--filter status=done` leaves it out.
+    let mut status = vec!["done"; 45];
+    status[0] = "unstable";
+    table.add_column("status", status).unwrap();
     let table_path = dir.join("summary.parquet");
     write_parquet(&table, &table_path).unwrap();
     let model = dir.join("model.json");
@@ -656,7 +660,7 @@ fn fit_and_predict_commands() {
             "--log-inputs",
             "c",
         ])
-        .args(["--out", model.to_str().unwrap()])
+        .args(["--filter", "status=done", "--out", model.to_str().unwrap()])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -665,6 +669,7 @@ fn fit_and_predict_commands() {
         "{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    assert!(stdout.starts_with("44 rows of"), "{stdout}");
     for name in [
         "mlp 6",
         "linear",

@@ -228,7 +228,7 @@ pub fn run_campaign(
                 let k = next.fetch_add(1, Ordering::SeqCst);
                 let Some((id, spec)) = pending.get(k).map(|c| (&c.0, &c.1)) else { break };
                 let dir = case_dir(out, id);
-                let lock = match store::try_lock(&dir) {
+                let lock = match store::try_lock_patiently(&dir) {
                     Ok(Some(l)) => l,
                     Ok(None) => {
                         counts.lock().unwrap().3 += 1;

@@ -63,6 +63,18 @@ pub fn try_lock(dir: &Path) -> Result<Option<CaseLock>> {
     })
 }
 
+/// [`try_lock`], retried for a moment: `status`, `merge` and other runners' scans probe a
+/// case by taking its lock for an instant, which must not make a runner skip the case.
+pub fn try_lock_patiently(dir: &Path) -> Result<Option<CaseLock>> {
+    for _ in 0..10 {
+        if let Some(l) = try_lock(dir)? {
+            return Ok(Some(l));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    Ok(None)
+}
+
 /// Read the done-marker summary of a case, if present.
 pub fn case_summary(dir: &Path) -> Option<Table> {
     let p = dir.join("summary.parquet");

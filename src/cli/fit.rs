@@ -39,6 +39,9 @@ pub struct Args {
     /// Cross-validation folds.
     #[arg(long, default_value_t = 5)]
     pub folds: usize,
+    /// Folds of the inner CV that chooses the architecture inside each outer training fold.
+    #[arg(long, default_value_t = 4)]
+    pub inner_folds: usize,
     /// Repeats of the k-fold partition (repeated k-fold).
     #[arg(long, default_value_t = 1)]
     pub repeats: usize,
@@ -177,13 +180,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         scaling: args.scaling,
         folds: args.folds,
         repeats: args.repeats,
+        inner_folds: args.inner_folds,
         seed: args.seed,
         baselines: if args.no_baselines {
             Vec::new()
         } else {
             ALL_BASELINES.to_vec()
         },
-        ..FitOptions::default()
     };
     let started = std::time::Instant::now();
     let outcome = fit_and_cross_validate(&ds, &opts)?;

@@ -148,8 +148,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => {
             eprintln!(
                 "submit with:\n  {}\nthen follow with:\n  ibsweep status {}",
-                job.submit_script_path().display(),
-                job.out.display()
+                quoted(&job.submit_script_path()),
+                quoted(&job.out)
             );
         }
         Some(sbatch) => {
@@ -161,13 +161,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
             eprintln!(
                 "follow with:  squeue -j {array},{merge}   ibsweep status {}",
-                job.out.display()
+                quoted(&job.out)
             );
             println!("array_job_id={array}");
             println!("merge_job_id={merge}");
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A path as one shell word (for the commands we print).
+fn quoted(p: &std::path::Path) -> String {
+    let s = p.display().to_string();
+    if s.bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b"/._-+,:=@".contains(&b))
+    {
+        s
+    } else {
+        slurm::shell_quote(&s)
+    }
 }
 
 fn duration(s: f64) -> String {
@@ -215,8 +227,8 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
              sbatch --array={} {}\nand merge again with `ibsweep merge {}`",
             list.join(", "),
             list.join(","),
-            slurm::shell_quote(&script.display().to_string()),
-            args.dir.display()
+            quoted(&script),
+            quoted(&args.dir)
         );
     }
     Ok(if r.complete() {

@@ -1,4 +1,4 @@
-//! Atomic file replacement: write `path.tmp-<pid>`, fsync it, rename it over `path`,
+//! Atomic file replacement: write `path.tmp-<host>-<pid>`, fsync it, rename it over `path`,
 //! fsync the parent directory. A crash leaves either the old file or the new one, plus at
 //! worst a stale temporary file.
 
@@ -9,10 +9,15 @@ use std::path::{Path, PathBuf};
 
 use super::{OutputError, Result};
 
-/// The temporary file written before it is renamed over `path`: `path.tmp-<pid>`.
+/// The temporary file written before it is renamed over `path`: `path.tmp-<host>-<pid>`.
 pub fn temp_path(path: &Path) -> PathBuf {
     let mut name = OsString::from(path.as_os_str());
-    name.push(format!(".tmp-{}", std::process::id()));
+    // host and pid: shards on different cluster nodes can share a pid and a folder
+    name.push(format!(
+        ".tmp-{}-{}",
+        crate::provenance::host(),
+        std::process::id()
+    ));
     PathBuf::from(name)
 }
 
