@@ -289,13 +289,16 @@ echo "test_slurm: each task computed the 3 cases of its shard"
 
 # ---- an interrupted task (SIGTERM from scancel, as at a time limit) resumes on resubmission
 IOUT="$W/runs/quick interrupted"
+# checkpoint every second (inherited by the job) so the cancel lands mid-case on a fast machine
+export IBSWEEP_CHECKPOINT_SECONDS=1
 submit "$IOUT" "$ROOT/sweeps/quick.toml" --shards 1 --cpus-per-task "$CPUS" --partition test
 deadline=$(($(date +%s) + TIMEOUT))
 until [ -n "$(find "$IOUT/cases" -path '*/checkpoints/*' -type f 2>/dev/null | head -n1)" ]; do
   [ "$(date +%s)" -lt "$deadline" ] || { echo "test_slurm: no checkpoint after $TIMEOUT s"; exit 1; }
   sleep 1
 done
-sleep 2
+unset IBSWEEP_CHECKPOINT_SECONDS
+sleep 1
 echo "test_slurm: a checkpoint exists; scancel $ARRAY_ID"
 scancel "$ARRAY_ID"
 wait_jobs "$ARRAY_ID,$MERGE_ID" "$IOUT"

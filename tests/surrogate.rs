@@ -661,6 +661,7 @@ fn fit_and_predict_commands() {
             "c",
         ])
         .args(["--filter", "status=done", "--out", model.to_str().unwrap()])
+        .args(["--oof-out", dir.join("oof.csv").to_str().unwrap()])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -684,6 +685,17 @@ fn fit_and_predict_commands() {
     assert!(model.is_file());
     let png = std::fs::read(dir.join("model.parity.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    let oof = std::fs::read_to_string(dir.join("oof.csv")).unwrap();
+    let header = oof.lines().next().unwrap();
+    assert!(
+        header.starts_with("source_row,a,b,c,y,y_oof,y_oof_linear"),
+        "{header}"
+    );
+    assert_eq!(
+        oof.lines().count(),
+        1 + 44,
+        "header + the 44 rows that passed the filter"
+    );
 
     let out = Command::new(BIN)
         .args(["predict", "--model", model.to_str().unwrap()])
@@ -739,5 +751,72 @@ fn fit_and_predict_commands() {
     assert!(
         stderr.contains("summary.parquet") && stderr.contains("no column `K`"),
         "{stderr}"
+    );
+}
+
+/// `--log-targets`: the network is fitted to ln(target), but CV metrics, out-of-fold values
+/// and predictions are in the target's units; a non-positive target is refused by row.
+#[test]
+fn log_target_is_fitted_in_log_space_and_reported_in_units() {
+    let mut table = grid_table(
+        &[0.75, 1.0, 1.25],
+        &[0.25, 0.5, 0.75],
+        &logspace(-1.0, 1.0, 5),
+        false,
+    );
+    let y = table.get_f64("y").unwrap().to_vec();
+    let wide: Vec<f64> = y.iter().map(|v| (3.0 * v).exp()).collect();
+    table.add_column("wide", wide.clone()).unwrap();
+    let ds = Dataset::from_table(&table, "t", &inputs(true), &["wide".into()], false)
+        .unwrap()
+        .with_log_targets(&["wide".into()])
+        .unwrap();
+    assert!((ds.y[(4, 0)] - wide[4].ln()).abs() < 1e-12);
+    let opts = FitOptions {
+        folds: 3,
+        ..fixed_opts(&[6], vec![Baseline::Knn])
+    };
+    let outcome = fit_and_cross_validate(&ds, &opts).unwrap();
+    for cv in [&outcome.network_cv, &outcome.baselines_cv[0]] {
+        let oof: Vec<f64> = cv.oof_first_repeat.column(0).iter().copied().collect();
+        assert!(
+            oof.iter().all(|&p| p > 0.0),
+            "{}: exp of a log fit is positive",
+            cv.model
+        );
+        // The same metrics as recomputed in units (up to summation order: folds vs rows).
+        let (got, want) = (cv.targets[0].overall, Metrics::compute(&wide, &oof));
+        assert!(
+            (got.mse / want.mse - 1.0).abs() < 1e-12,
+            "{}: {got:?} vs {want:?}",
+            cv.model
+        );
+        assert!((got.r2.unwrap() - want.r2.unwrap()).abs() < 1e-12);
+    }
+    assert_eq!(outcome.model.log_targets, vec![true]);
+    let row = [1.0, 0.5, 1.0];
+    let named: BTreeMap<String, f64> = ["a", "b", "c"]
+        .iter()
+        .zip(row)
+        .map(|(n, v)| (n.to_string(), v))
+        .collect();
+    let predicted = outcome.model.predict_named(&named).unwrap()[0];
+    let truth = (3.0 * response(0.5, 0.5, 0.5)).exp();
+    assert!(
+        (predicted / truth - 1.0).abs() < 0.1,
+        "{predicted} vs {truth}"
+    );
+
+    let mut bad = wide;
+    bad[9] = -1.0;
+    table.add_column("bad", bad).unwrap();
+    let err = Dataset::from_table(&table, "t.parquet", &inputs(true), &["bad".into()], false)
+        .unwrap()
+        .with_log_targets(&["bad".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("t.parquet: column `bad`, row 9") && err.contains("not positive"),
+        "{err}"
     );
 }

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
-use crate::output::{Table, Value, read_parquet};
+use crate::output::{Table, Value, read_parquet, write_csv, write_parquet};
 use crate::surrogate::pipeline::{architecture_label, default_candidates};
 use crate::surrogate::report::cv_table;
 use crate::surrogate::{
@@ -39,6 +39,10 @@ pub struct Args {
     /// Cross-validation folds.
     #[arg(long, default_value_t = 5)]
     pub folds: usize,
+    /// Targets fitted through their natural logarithm (positive targets spanning decades);
+    /// predictions and metrics stay in the target's units.
+    #[arg(long, value_delimiter = ',')]
+    pub log_targets: Vec<String>,
     /// Folds of the inner CV that chooses the architecture inside each outer training fold.
     #[arg(long, default_value_t = 4)]
     pub inner_folds: usize,
@@ -76,6 +80,11 @@ pub struct Args {
     /// targets, one file per target with the target's name appended.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Also write the out-of-fold predictions (.parquet or .csv): the source row, the raw
+    /// inputs, each target and `<target>_oof` from the network and every baseline (first
+    /// repeat), e.g. to judge the fit within one level of an input.
+    #[arg(long)]
+    pub oof_out: Option<PathBuf>,
 }
 
 fn parse_candidates(text: &str) -> anyhow::Result<Vec<Vec<usize>>> {
@@ -156,7 +165,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             log: args.log_inputs.contains(name),
         })
         .collect();
-    let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?;
+    let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?
+        .with_log_targets(&args.log_targets)?;
     if !ds.dropped_rows.is_empty() {
         eprintln!(
             "left out {} rows with a missing target (rows {:?})",
@@ -212,6 +222,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.seed,
         seconds
     );
+    let fitted_as: Vec<&str> = ds
+        .targets
+        .iter()
+        .zip(&ds.log_targets)
+        .filter(|(_, log)| **log)
+        .map(|(t, _)| t.as_str())
+        .collect();
+    if !fitted_as.is_empty() {
+        println!(
+            "fitted to ln({}); metrics below are in the target's own units",
+            fitted_as.join("), ln(")
+        );
+    }
     println!();
     print!("{}", cv_table(&outcome));
     println!();
@@ -230,7 +253,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let scores: Vec<String> = sel
             .candidates
             .iter()
-            .map(|(h, s)| format!("{} {:.4}", architecture_label(h), s))
+            .map(|(h, s)| format!("{} {:.3e}", architecture_label(h), s))
             .collect();
         println!(
             "final model's architecture by {}-fold CV on all rows (MSE/variance): {} → {}",
@@ -263,7 +286,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("model → {}", args.out.display());
     for (j, target) in ds.targets.iter().enumerate() {
         let path = plot_path(&args, target);
-        let targets: Vec<f64> = ds.y.column(j).iter().copied().collect();
+        let targets: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
         let predictions: Vec<f64> = outcome
             .network_cv
             .oof_first_repeat
@@ -272,11 +295,63 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .copied()
             .collect();
         // Short enough to fit above the square plot; the subtitle gives R², RMSE and n.
-        let title = format!("{target}: {}, out-of-fold", outcome.network_cv.model);
+        let fitted = if ds.log_targets[j] { " on ln" } else { "" };
+        let title = format!(
+            "{target}: {}{fitted}, out-of-fold",
+            outcome.network_cv.model
+        );
         write_parity(&path, &title, &targets, &predictions)?;
         println!("parity plot → {}", path.display());
     }
+    if let Some(path) = &args.oof_out {
+        write_oof(path, &table, &ds, &outcome)?;
+        println!("out-of-fold predictions → {}", path.display());
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The out-of-fold table: one row per data row, raw inputs from the (filtered) table.
+fn write_oof(
+    path: &Path,
+    table: &Table,
+    ds: &Dataset,
+    outcome: &crate::surrogate::FitOutcome,
+) -> anyhow::Result<()> {
+    let rows = &ds.source_rows;
+    let mut out = Table::new();
+    out.add_column(
+        "source_row",
+        rows.iter().map(|&r| r as i64).collect::<Vec<i64>>(),
+    )?;
+    for spec in &ds.inputs {
+        let col = table.to_f64_vec(&spec.name)?;
+        out.add_column(
+            &spec.name,
+            rows.iter().map(|&r| col[r]).collect::<Vec<f64>>(),
+        )?;
+    }
+    for (j, target) in ds.targets.iter().enumerate() {
+        let values: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
+        out.add_column(target, values)?;
+        for model in std::iter::once(&outcome.network_cv).chain(&outcome.baselines_cv) {
+            let name = if std::ptr::eq(model, &outcome.network_cv) {
+                format!("{target}_oof")
+            } else {
+                format!("{target}_oof_{}", model.model)
+            };
+            let values: Vec<f64> = model.oof_first_repeat.column(j).iter().copied().collect();
+            out.add_column(&name, values)?;
+        }
+    }
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("parquet") => write_parquet(&out, path)?,
+        Some("csv") => write_csv(&out, path)?,
+        _ => bail!(
+            "--oof-out {}: use a .parquet or .csv file name",
+            path.display()
+        ),
+    }
+    Ok(())
 }
 
 /// The rows of `table` where every `COLUMN=VALUE` holds (text compared as is, numbers

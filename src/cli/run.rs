@@ -22,9 +22,10 @@ pub struct Args {
     /// Run only shard I of N (I in 0..N), e.g. --shard 0/4, for cluster job arrays.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Wall-clock seconds between checkpoints inside each case.
-    #[arg(long, default_value_t = 10.0)]
-    pub checkpoint_seconds: f64,
+    /// Wall-clock seconds between checkpoints inside each case (default 10, or the
+    /// IBSWEEP_CHECKPOINT_SECONDS environment variable, which job scripts inherit).
+    #[arg(long)]
+    pub checkpoint_seconds: Option<f64>,
     /// Retries of an unstable case, each with half the previous dt.
     #[arg(long, default_value_t = 2)]
     pub max_retries: u32,
@@ -66,9 +67,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         });
     }
+    let checkpoint_seconds = match args.checkpoint_seconds {
+        Some(s) => s,
+        None => match std::env::var("IBSWEEP_CHECKPOINT_SECONDS") {
+            Ok(v) => v.parse::<f64>().ok().filter(|s| *s > 0.0).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "IBSWEEP_CHECKPOINT_SECONDS=`{v}`: expected a positive number of seconds"
+                )
+            })?,
+            Err(_) => 10.0,
+        },
+    };
+    if !(checkpoint_seconds > 0.0 && checkpoint_seconds.is_finite()) {
+        bail!("--checkpoint-seconds {checkpoint_seconds}: expected a positive number of seconds");
+    }
     let cfg = RunConfig {
         jobs,
-        checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
+        checkpoint_every: Duration::from_secs_f64(checkpoint_seconds),
         max_retries: args.max_retries,
         shard,
         figures: !args.no_figures,

@@ -42,10 +42,16 @@ pub struct Dataset {
     pub source: String,
     pub inputs: Vec<InputSpec>,
     pub targets: Vec<String>,
+    /// Targets fitted through their natural logarithm (see [`Dataset::with_log_targets`]).
+    pub log_targets: Vec<bool>,
+    /// Min and max of each raw input over the kept rows (before any log transform).
+    pub input_ranges: Vec<(f64, f64)>,
     /// `rows × inputs`, log-transformed where the spec says so.
     pub x: DMatrix<f64>,
-    /// `rows × targets`.
+    /// `rows × targets` in the space the models are fitted in (ln of a log target).
     pub y: DMatrix<f64>,
+    /// `rows × targets` as in the table: metrics, plots and out-of-fold tables use these.
+    pub y_original: DMatrix<f64>,
     /// Row numbers in the source table (after dropping rows with a missing target).
     pub source_rows: Vec<usize>,
     /// Rows of the table dropped because a target was missing (only with `drop_missing`).
@@ -169,15 +175,67 @@ impl Dataset {
                 });
             }
         }
+        let input_ranges = input_cols
+            .iter()
+            .map(|col| {
+                keep.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &r| {
+                        (lo.min(col[r]), hi.max(col[r]))
+                    })
+            })
+            .collect();
         Ok(Dataset {
             source: source.to_string(),
+            input_ranges,
             inputs: inputs.to_vec(),
             targets: targets.to_vec(),
+            log_targets: vec![false; targets.len()],
             x,
+            y_original: y.clone(),
             y,
             source_rows: keep,
             dropped_rows: dropped,
         })
+    }
+
+    /// Fit the targets `names` through their natural logarithm (for a positive target that
+    /// spans decades, such as a flow-rate ratio from 0.03 to 30, whose squared error would
+    /// otherwise be all about its largest values). Predictions and metrics stay in the
+    /// target's own units.
+    pub fn with_log_targets(mut self, names: &[String]) -> Result<Dataset, SurrogateError> {
+        for name in names {
+            let Some(j) = self.targets.iter().position(|t| t == name) else {
+                return Err(SurrogateError::Config(format!(
+                    "log target `{name}` is not one of the targets ({})",
+                    self.targets.join(", ")
+                )));
+            };
+            let spec = InputSpec {
+                name: name.clone(),
+                log: true,
+            };
+            for i in 0..self.rows() {
+                self.y[(i, j)] = spec.feature(self.y_original[(i, j)]).map_err(|message| {
+                    SurrogateError::BadValue {
+                        file: self.source.clone(),
+                        column: name.clone(),
+                        row: self.source_rows[i],
+                        message,
+                    }
+                })?;
+            }
+            self.log_targets[j] = true;
+        }
+        Ok(self)
+    }
+
+    /// A value of target `j` from the fitting space back in the target's units.
+    pub fn to_original(&self, j: usize, fitted: f64) -> f64 {
+        if self.log_targets[j] {
+            fitted.exp()
+        } else {
+            fitted
+        }
     }
 
     pub fn rows(&self) -> usize {

@@ -142,6 +142,8 @@ pub struct SurrogateModel {
     pub format_version: u32,
     pub inputs: Vec<InputSpec>,
     pub targets: Vec<String>,
+    /// Targets the network predicts the natural logarithm of (exponentiated on output).
+    pub log_targets: Vec<bool>,
     /// Min and max of each raw input over the training rows (predictions outside these are
     /// extrapolations).
     pub input_ranges: Vec<(f64, f64)>,
@@ -159,6 +161,7 @@ impl SurrogateModel {
     pub fn new(
         inputs: Vec<InputSpec>,
         targets: Vec<String>,
+        log_targets: Vec<bool>,
         input_ranges: Vec<(f64, f64)>,
         fitted: ScaledNetwork,
         training: TrainingMetadata,
@@ -188,6 +191,7 @@ impl SurrogateModel {
             },
             inputs,
             targets,
+            log_targets,
             input_ranges,
             input_scaling: fitted.input_scaler,
             target_scaling: fitted.target_scaler,
@@ -257,7 +261,10 @@ impl SurrogateModel {
         {
             return Err("input names, ranges or scaling do not match the input count".into());
         }
-        if self.targets.len() != arch.outputs || self.target_scaling.columns() != arch.outputs {
+        if self.targets.len() != arch.outputs
+            || self.log_targets.len() != arch.outputs
+            || self.target_scaling.columns() != arch.outputs
+        {
             return Err("target names or scaling do not match the output count".into());
         }
         let mut layers = Vec::with_capacity(self.layers.len());
@@ -317,7 +324,13 @@ impl SurrogateModel {
                         })?;
             }
         }
-        Ok(self.scaled_network().predict(&features))
+        let mut out = self.scaled_network().predict(&features);
+        for (j, &log) in self.log_targets.iter().enumerate() {
+            if log {
+                out.column_mut(j).apply(|v| *v = v.exp());
+            }
+        }
+        Ok(out)
     }
 
     /// One prediction from named raw inputs; every input must be given and no other name.

@@ -111,7 +111,8 @@ pub struct FitOutcome {
     pub chosen_per_split: Vec<Vec<usize>>,
 }
 
-/// Predictions for every split's test rows, `test rows × targets` each.
+/// Metrics from every split's test-row predictions (`test rows × targets` each, in the
+/// fitting space).
 fn collect_cv(
     name: String,
     ds: &Dataset,
@@ -125,8 +126,13 @@ fn collect_cv(
         let mut folds = Vec::with_capacity(splits.len());
         let (mut all_t, mut all_p) = (Vec::new(), Vec::new());
         for (split, pred) in splits.iter().zip(predictions) {
-            let t: Vec<f64> = split.test.iter().map(|&i| ds.y[(i, j)]).collect();
-            let p: Vec<f64> = pred.column(j).iter().copied().collect();
+            // Metrics in the target's own units, whatever space the model was fitted in.
+            let t: Vec<f64> = split.test.iter().map(|&i| ds.y_original[(i, j)]).collect();
+            let p: Vec<f64> = pred
+                .column(j)
+                .iter()
+                .map(|&v| ds.to_original(j, v))
+                .collect();
             if split.repeat == 0 {
                 for (k, &i) in split.test.iter().enumerate() {
                     oof[(i, j)] = p[k];
@@ -179,8 +185,8 @@ fn network_fit_predict(
 }
 
 /// Choose hidden layers among `candidates` by k-fold CV on `rows` only: the lowest mean
-/// over targets of pooled out-of-fold MSE divided by the target's variance (ties → the
-/// earlier, usually smaller, candidate).
+/// over targets of pooled out-of-fold MSE divided by the target's variance, both in the
+/// fitting space (ties → the earlier, usually smaller, candidate).
 fn select_architecture(
     ds: &Dataset,
     rows: &[usize],
@@ -317,8 +323,12 @@ pub fn fit_and_cross_validate(
     let in_sample_pred = fitted.predict(&ds.x);
     let in_sample = (0..ds.targets.len())
         .map(|j| {
-            let t: Vec<f64> = ds.y.column(j).iter().copied().collect();
-            let p: Vec<f64> = in_sample_pred.column(j).iter().copied().collect();
+            let t: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
+            let p: Vec<f64> = in_sample_pred
+                .column(j)
+                .iter()
+                .map(|&v| ds.to_original(j, v))
+                .collect();
             Metrics::compute(&t, &p)
         })
         .collect();
@@ -337,21 +347,7 @@ pub fn fit_and_cross_validate(
             })
         })
         .collect();
-    let input_ranges = ds
-        .inputs
-        .iter()
-        .enumerate()
-        .map(|(j, spec)| {
-            let col = ds.x.column(j);
-            let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            if spec.log {
-                (lo.exp(), hi.exp())
-            } else {
-                (lo, hi)
-            }
-        })
-        .collect();
+    let input_ranges = ds.input_ranges.clone();
     let training = TrainingMetadata {
         source: ds.source.clone(),
         rows: ds.rows(),
@@ -371,6 +367,7 @@ pub fn fit_and_cross_validate(
     let model = SurrogateModel::new(
         ds.inputs.clone(),
         ds.targets.clone(),
+        ds.log_targets.clone(),
         input_ranges,
         fitted,
         training,

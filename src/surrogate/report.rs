@@ -5,8 +5,15 @@
 use super::metrics::Metrics;
 use super::pipeline::{FitOutcome, ModelCv};
 
+/// R² to 4 decimals, or 6 when it is that close to 1 (so 0.99996 does not print as 1).
 fn opt(v: Option<f64>) -> String {
-    v.map_or("n/a".into(), |x| format!("{x:.4}"))
+    v.map_or("n/a".into(), |x| {
+        if x > 0.9999 && x < 1.0 {
+            format!("{x:.6}")
+        } else {
+            format!("{x:.4}")
+        }
+    })
 }
 
 fn sci(v: f64) -> String {
