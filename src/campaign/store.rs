@@ -85,19 +85,25 @@ pub fn case_summary(dir: &Path) -> Option<Table> {
     }
 }
 
+/// Done or unstable, from the case's summary (the "finished" marker), if it has one.
+fn finished_state(dir: &Path) -> Option<CaseState> {
+    let t = case_summary(dir)?;
+    let status = t
+        .get_str("status")
+        .ok()
+        .and_then(|s| s.first().cloned())
+        .unwrap_or_default();
+    Some(if status == "unstable" {
+        CaseState::Unstable
+    } else {
+        CaseState::Done
+    })
+}
+
 /// The state of case folder `dir`.
 pub fn case_state(dir: &Path) -> CaseState {
-    if let Some(t) = case_summary(dir) {
-        let status = t
-            .get_str("status")
-            .ok()
-            .and_then(|s| s.first().cloned())
-            .unwrap_or_default();
-        return if status == "unstable" {
-            CaseState::Unstable
-        } else {
-            CaseState::Done
-        };
+    if let Some(s) = finished_state(dir) {
+        return s;
     }
     if dir.exists() && matches!(try_lock(dir), Ok(None)) {
         return CaseState::Running;
@@ -118,19 +124,7 @@ pub fn case_state(dir: &Path) -> CaseState {
 
 /// The state of a case whose lock this process holds (so "running" means us).
 pub fn case_state_locked(dir: &Path) -> CaseState {
-    if let Some(t) = case_summary(dir) {
-        let status = t
-            .get_str("status")
-            .ok()
-            .and_then(|s| s.first().cloned())
-            .unwrap_or_default();
-        return if status == "unstable" {
-            CaseState::Unstable
-        } else {
-            CaseState::Done
-        };
-    }
-    CaseState::Pending
+    finished_state(dir).unwrap_or(CaseState::Pending)
 }
 
 /// Write `case.json`: what this folder computes (scene and every parameter).
