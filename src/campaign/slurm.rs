@@ -551,23 +551,9 @@ pub fn status_json(out: &Path, ids: &[String], states: &[&str]) -> serde_json::V
 
 /// The case ids of a campaign folder's `manifest.json`.
 pub fn manifest_case_ids(out: &Path) -> Result<Vec<String>> {
-    let path = out.join("manifest.json");
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "{} is not a campaign folder (no manifest.json: has no shard started yet?)",
-            out.display()
-        )
-    })?;
-    let manifest: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    Ok(manifest["cases"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|c| c["case_id"].as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default())
+    Ok(super::store::manifest_ids(&super::store::read_manifest(
+        out,
+    )?))
 }
 
 /// What `ibsweep merge` did.

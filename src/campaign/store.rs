@@ -150,6 +150,30 @@ pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
     Ok(t.num_rows())
 }
 
+/// The campaign's `manifest.json`, parsed.
+pub fn read_manifest(out: &Path) -> Result<serde_json::Value> {
+    let path = out.join("manifest.json");
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{} is not a campaign folder (no manifest.json; for a SLURM campaign: no shard has started yet)",
+            out.display()
+        )
+    })?;
+    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+/// The case ids a manifest lists.
+pub fn manifest_ids(manifest: &serde_json::Value) -> Vec<String> {
+    manifest["cases"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|c| c["case_id"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 /// Case ids found in `out/cases` (including stale ones not in the current sweep).
 pub fn case_ids_on_disk(out: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(out.join("cases"))

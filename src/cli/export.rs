@@ -1,7 +1,7 @@
 //! `ibsweep export`: the merged summary of a finished or partial campaign as Parquet or CSV.
 
 use crate::campaign::store;
-use anyhow::{Context, bail};
+use anyhow::bail;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -15,21 +15,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let text = std::fs::read_to_string(args.dir.join("manifest.json")).with_context(|| {
-        format!(
-            "{} is not a campaign folder (no manifest.json)",
-            args.dir.display()
-        )
-    })?;
-    let manifest: serde_json::Value = serde_json::from_str(&text)?;
-    let ids: Vec<String> = manifest["cases"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|c| c["case_id"].as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default();
+    let ids = store::manifest_ids(&store::read_manifest(&args.dir)?);
     let table = store::merged_summary(&args.dir, &ids)?;
     match args.out.extension().and_then(|e| e.to_str()) {
         Some("parquet") => crate::output::write_parquet(&table, &args.out)?,

@@ -1,7 +1,6 @@
 //! `ibsweep status`: counts by state, failures with reasons, time estimates.
 
 use crate::campaign::store::{self, CaseState, case_dir};
-use anyhow::Context;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,23 +15,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let manifest_path = args.dir.join("manifest.json");
-    let text = std::fs::read_to_string(&manifest_path).with_context(|| {
-        format!(
-            "{} is not a campaign folder (no manifest.json)",
-            args.dir.display()
-        )
-    })?;
-    let manifest: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("parsing {}", manifest_path.display()))?;
-    let ids: Vec<String> = manifest["cases"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|c| c["case_id"].as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default();
+    let manifest = store::read_manifest(&args.dir)?;
+    let ids = store::manifest_ids(&manifest);
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut failures = Vec::new();
     let mut states = Vec::with_capacity(ids.len());
