@@ -80,6 +80,25 @@ fn assert_same_results(a: &Table, b: &Table, what: &str) {
     }
 }
 
+/// Checkpoint files present in a campaign folder.
+fn checkpoint_files(out: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    for case in std::fs::read_dir(out.join("cases"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        for f in std::fs::read_dir(case.path().join("checkpoints"))
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            v.push(f.path());
+        }
+    }
+    v
+}
+
 fn sorted_summary(out: &Path) -> Table {
     let t = read_parquet(&out.join("summary.parquet")).unwrap();
     let ids = t.get_str("case_id").unwrap().to_vec();
@@ -102,9 +121,11 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
         String::from_utf8_lossy(&out.stderr)
     );
 
-    // Kill the second campaign part-way through, possibly several times, then finish it.
+    // Kill the second campaign part-way through a case (as soon as a new checkpoint exists,
+    // so the kill lands mid-case however fast the machine is), twice, then finish it.
     let mut resumed = 0i64;
-    for delay_ms in [900u64, 700, 1100] {
+    for round in 0..2 {
+        let seen = checkpoint_files(&b);
         let mut child = Command::new(BIN)
             .args([
                 "run",
@@ -120,7 +141,17 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
+        let deadline = std::time::Instant::now() + Duration::from_secs(60);
+        while checkpoint_files(&b).iter().all(|f| seen.contains(f)) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "round {round}: no checkpoint appeared"
+            );
+            if child.try_wait().unwrap().is_some() {
+                break; // finished before a new checkpoint: nothing to kill
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
         let _ = child.kill(); // SIGKILL
         let _ = child.wait();
     }
