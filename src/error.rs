@@ -49,6 +49,16 @@ pub enum Instability {
         time: f64,
         dt: f64,
     },
+    #[error(
+        "implicit force solve did not converge: residual {residual:.3e} after {iterations} GMRES iterations at step {step}, t = {time:.6}, dt = {dt:e}"
+    )]
+    LinearSolve {
+        iterations: usize,
+        residual: f64,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
 }
 
 impl Instability {
@@ -58,6 +68,7 @@ impl Instability {
             Instability::NonFinite { quantity, .. } => format!("non_finite:{quantity}"),
             Instability::Cfl { .. } => "cfl".into(),
             Instability::LengthError { .. } => "length_error".into(),
+            Instability::LinearSolve { .. } => "linear_solve".into(),
         }
     }
 
@@ -66,7 +77,8 @@ impl Instability {
         match self {
             Instability::NonFinite { time, .. }
             | Instability::Cfl { time, .. }
-            | Instability::LengthError { time, .. } => *time,
+            | Instability::LengthError { time, .. }
+            | Instability::LinearSolve { time, .. } => *time,
         }
     }
 }

@@ -13,6 +13,7 @@
 //! | [`stepper`] | fluid–structure time-stepping schemes and the stability guard |
 //! | [`verify`] | the verification suite behind `ibsweep verify` |
 
+pub mod accuracy;
 pub mod bench;
 pub mod body;
 pub mod campaign;

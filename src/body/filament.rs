@@ -275,6 +275,58 @@ impl Filament {
         });
     }
 
+    /// Writes `K v` into `out`, where `K = ∂F/∂X` is the force Jacobian at `points` (the
+    /// negative Hessian of the energy), exactly; the implicit steppers' linearisation.
+    ///
+    /// A link `D` of length `ℓ` and direction `t` has `∂(T t)/∂D = (Ks/ds) t tᵀ + (T/ℓ)(I − t tᵀ)`
+    /// with `T = Ks(ℓ/ds − 1)`; bending and tethers are linear, so their Jacobian is the
+    /// force of `v` without anchors.
+    pub fn force_jacobian_times(&self, points: &[[f64; 2]], v: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        self.check_len(points);
+        assert!(v.len() == points.len() && out.len() == points.len());
+        out.iter_mut().for_each(|f| *f = [0.0; 2]);
+        let n = points.len();
+        if self.ks != 0.0 {
+            for k in 0..n - 1 {
+                let d = sub(points[k + 1], points[k]);
+                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if len > 0.0 {
+                    let t = [d[0] / len, d[1] / len];
+                    let dd = sub(v[k + 1], v[k]);
+                    let along = t[0] * dd[0] + t[1] * dd[1];
+                    let axial = self.ks / self.ds;
+                    let lateral = self.ks * (len / self.ds - 1.0) / len;
+                    // (axial t tᵀ + lateral (I − t tᵀ)) dd
+                    let g = [
+                        lateral * dd[0] + (axial - lateral) * along * t[0],
+                        lateral * dd[1] + (axial - lateral) * along * t[1],
+                    ];
+                    out[k][0] += g[0];
+                    out[k][1] += g[1];
+                    out[k + 1][0] -= g[0];
+                    out[k + 1][1] -= g[1];
+                }
+            }
+        }
+        if self.kb != 0.0 {
+            let c = self.kb / self.ds.powi(3);
+            for k in 1..n - 1 {
+                let cv = second_difference(v[k - 1], v[k], v[k + 1]);
+                let f = [c * cv[0], c * cv[1]];
+                out[k - 1][0] -= f[0];
+                out[k - 1][1] -= f[1];
+                out[k][0] += 2.0 * f[0];
+                out[k][1] += 2.0 * f[1];
+                out[k + 1][0] -= f[0];
+                out[k + 1][1] -= f[1];
+            }
+        }
+        self.for_each_tether(|index, _anchor, stiffness| {
+            out[index][0] -= stiffness * v[index][0];
+            out[index][1] -= stiffness * v[index][1];
+        });
+    }
+
     /// Tension `Ks·(|X_{k+1}−X_k|/ds − 1)` of each of the N−1 links.
     pub fn tensions(&self, points: &[[f64; 2]]) -> Vec<f64> {
         self.check_len(points);

@@ -108,6 +108,20 @@ impl Body {
         }
     }
 
+    /// `K v` with `K = ∂F/∂X` at `points` (see [`Filament::force_jacobian_times`]); walls are
+    /// linear springs to their targets, `K = −S·Δs_k·I`.
+    pub fn force_jacobian_times(&self, points: &[[f64; 2]], v: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        match &self.kind {
+            BodyKind::Filament(f) => f.force_jacobian_times(points, v, out),
+            BodyKind::Wall(w) => {
+                for ((o, a), wk) in out.iter_mut().zip(v).zip(&w.weights) {
+                    let k = w.stiffness * wk;
+                    *o = [-k * a[0], -k * a[1]];
+                }
+            }
+        }
+    }
+
     /// Energy at the body's current points.
     pub fn current_energy(&self) -> f64 {
         self.energy(&self.points)

@@ -482,3 +482,58 @@ fn thesis_scenes_pass_validation() {
         .validate(&grid)
         .unwrap();
 }
+
+/// `K v` matches the central difference `(F(X + εv) − F(X − εv))/2ε` on a stretched,
+/// compressed and curved filament with both ends held, and a wall's `K = −S·Δs_k`.
+#[test]
+fn force_jacobian_times_matches_finite_differences_of_the_force() {
+    let mut rng = SplitMix64::new(11);
+    let points = wobbly_shape(&mut rng, 20, 0.01);
+    let f = Filament::new(20, 0.01, 5e3, 1e-2)
+        .unwrap()
+        .pinned_at(End::First, &points)
+        .clamped_at(End::Last, &points);
+    let body = Body::filament("f", f, points.clone()).unwrap();
+    let v: Vec<[f64; 2]> = (0..20).map(|_| [rng.normal(), rng.normal()]).collect();
+    let mut kv = vec![[0.0; 2]; 20];
+    body.force_jacobian_times(&points, &v, &mut kv);
+    let eps = 1e-7;
+    let shifted = |sign: f64| -> Vec<[f64; 2]> {
+        let p: Vec<[f64; 2]> = points
+            .iter()
+            .zip(&v)
+            .map(|(p, d)| [p[0] + sign * eps * d[0], p[1] + sign * eps * d[1]])
+            .collect();
+        let mut out = vec![[0.0; 2]; 20];
+        body.forces(&p, &mut out);
+        out
+    };
+    let (fp, fm) = (shifted(1.0), shifted(-1.0));
+    let scale = kv.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    for k in 0..20 {
+        for c in 0..2 {
+            let fd = (fp[k][c] - fm[k][c]) / (2.0 * eps);
+            assert!(
+                (fd - kv[k][c]).abs() < 1e-5 * scale,
+                "point {k} component {c}: K v = {} vs finite difference {fd}",
+                kv[k][c]
+            );
+        }
+    }
+
+    let grid = Grid::new(64, 16, 4.0, 1.0).unwrap();
+    let wall = Body::wall("w", TargetWall::straight(0.0, 4.0, 64, 1e4).unwrap());
+    let n = wall.n_points();
+    let v: Vec<[f64; 2]> = (0..n).map(|_| [rng.normal(), rng.normal()]).collect();
+    let mut kv = vec![[0.0; 2]; n];
+    wall.force_jacobian_times(&wall.points, &v, &mut kv);
+    let BodyKind::Wall(w) = &wall.kind else {
+        unreachable!()
+    };
+    for k in 0..n {
+        let s = w.stiffness * w.weights[k];
+        assert!((kv[k][0] + s * v[k][0]).abs() < 1e-9 * s);
+        assert!((kv[k][1] + s * v[k][1]).abs() < 1e-9 * s);
+    }
+    let _ = grid;
+}

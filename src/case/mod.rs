@@ -116,6 +116,7 @@ fn save_checkpoint(dir: &Path, id: &str, built: &Built, rec: &Recorder) -> Resul
     for b in &sim.bodies {
         arrays.push(b.points.iter().flat_map(|p| [p[0], p[1]]).collect());
     }
+    arrays.push(crate::stepper::implicit::state_array(sim));
     arrays.extend(rec.to_arrays());
     let refs: Vec<&[f64]> = arrays.iter().map(|a| a.as_slice()).collect();
     checkpoint::save(&ckpt_dir(dir), sim.steps, &header, &refs)
@@ -130,15 +131,16 @@ fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64,
     };
     let sim = &mut built.sim;
     let nb = sim.bodies.len();
-    let ok = header["case_id"] == id && arrays.len() == 4 + nb + 5 && {
+    let ok = header["case_id"] == id && arrays.len() == 4 + nb + 1 + 5 && {
         arrays[0].len() == sim.fluid_state.vel.u.len()
             && arrays[1].len() == sim.fluid_state.vel.v.len()
             && arrays[2].len() == sim.fluid_state.p.len()
             && arrays[3].len() == 2
             && (0..nb).all(|k| arrays[4 + k].len() == 2 * sim.bodies[k].points.len())
+            && crate::stepper::implicit::state_fits(sim, &arrays[4 + nb])
     };
     let restored = if ok {
-        Recorder::from_arrays(rec.shapes.len(), &arrays[4 + nb..])
+        Recorder::from_arrays(rec.shapes.len(), &arrays[4 + nb + 1..])
     } else {
         None
     };
@@ -156,6 +158,9 @@ fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64,
     }
     sim.fluid_state.time = arrays[3][0];
     sim.steps = arrays[3][1] as u64;
+    // The implicit schemes' preconditioner, rebuilt where it was built, so the resumed run
+    // takes the same GMRES path as an uninterrupted one.
+    crate::stepper::implicit::restore_state(sim, &arrays[4 + nb]);
     *rec = r;
     (sim.steps, rejected)
 }
@@ -281,6 +286,18 @@ pub fn run_case(
             f64::NAN
         },
     );
+    let st = built.sim.implicit_stats;
+    row.set("implicit_solves", st.solves);
+    row.set(
+        "gmres_iterations_mean",
+        if st.solves > 0 {
+            st.iterations as f64 / st.solves as f64
+        } else {
+            f64::NAN
+        },
+    );
+    row.set("gmres_iterations_max", st.max_iterations as u64);
+    row.set("preconditioner_builds", st.builds);
     row.set("resumed_from_step", resumed_from);
     row.set("checkpoints_written", cost.checkpoints_written);
     row.set("checkpoint_seconds", cost.checkpoint_seconds);

@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and one file per subcommand, thin over the library.
 
+mod accuracy;
 mod bench;
 mod case;
 mod export;
@@ -48,6 +49,8 @@ enum Command {
     Export(export::Args),
     /// Map stable/unstable over dt × Ks (× Kb, scheme) for a scene.
     Stability(stability::Args),
+    /// Error against CPU seconds over grids × dt × schemes, against a refined reference.
+    Accuracy(accuracy::Args),
     /// Time the fluid step on a ladder of grids (single thread).
     Bench(bench::Args),
     /// Train and cross-validate a surrogate network (and baselines) on columns of a table.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Verify(a) => verify::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Stability(a) => stability::run(a),
+        Command::Accuracy(a) => accuracy::run(a),
         Command::Scenes(a) => scenes::run(a),
         Command::Case(a) => case::run(a),
         Command::Run(a) => run::run(a),

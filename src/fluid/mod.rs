@@ -103,6 +103,7 @@ pub struct FluidSolver {
     tmp: MacVector,
     phi: Vec<f64>,
     saved: MacVector,
+    zero_p: Vec<f64>,
 }
 
 impl FluidSolver {
@@ -118,6 +119,7 @@ impl FluidSolver {
             tmp: MacVector::zeros(&grid),
             phi: vec![0.0; grid.cells()],
             saved: MacVector::zeros(&grid),
+            zero_p: vec![0.0; grid.cells()],
         }
     }
 
@@ -222,6 +224,43 @@ impl FluidSolver {
             &mut out.p,
         );
         out.time = t_n + tau;
+    }
+
+    /// The part of a stage that is linear in the body force: the stage of [`Self::stage`]
+    /// from a fluid at rest, with zero pressure, no advection, no driving and still walls.
+    /// A stage is affine in its force, so `stage(f) = stage(0) + response(f)` to round-off
+    /// (velocity and pressure); the implicit-force steppers use this as their mobility
+    /// operator. Costs the stage's three direct solves.
+    pub fn response(&mut self, force: &MacVector, tau: f64, theta: f64, out: &mut FluidState) {
+        let grid = self.grid;
+        let (nx, ny) = (grid.nx, grid.ny);
+        for (r, f) in self.rhs.u.iter_mut().zip(&force.u) {
+            *r = tau * f;
+        }
+        for (r, f) in self.rhs.v.iter_mut().zip(&force.v) {
+            *r = tau * f;
+        }
+        // v wall rows stay zero (no-penetration), as in `assemble_rhs`.
+        self.rhs.v[..nx].fill(0.0);
+        self.rhs.v[ny * nx..].fill(0.0);
+        let hk = self.helmholtz_index(tau, theta);
+        let pair = &mut self.helmholtz[hk];
+        pair.u.solve(&mut self.rhs.u);
+        pair.v.solve(&mut self.rhs.v[nx..ny * nx]);
+        fused::divergence_over_tau(&grid, &self.rhs, tau, &mut self.phi);
+        self.poisson.solve(&mut self.phi);
+        let pc = theta * self.flow.nu() * tau;
+        fused::correct(
+            &grid,
+            &self.rhs,
+            &self.phi,
+            &self.zero_p,
+            tau,
+            pc,
+            &mut out.vel,
+            &mut out.p,
+        );
+        out.time = 0.0;
     }
 
     /// One full two-stage step of the fluid alone with a fixed body force `force`

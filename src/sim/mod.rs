@@ -9,6 +9,7 @@ use crate::error::Instability;
 use crate::fluid::{FlowParams, FluidSolver, FluidState, check_fluid};
 use crate::grid::{Grid, MacVector};
 use crate::ib::{Kernel, interpolate_into, spread};
+use crate::stepper::implicit::{ImplicitCache, ImplicitStats};
 use crate::stepper::{self, Scheme};
 
 /// Bounds past which a run is stopped as unstable.
@@ -28,6 +29,8 @@ pub struct Work {
     pub mid_points: Vec<Vec<[f64; 2]>>,
     pub forces: Vec<Vec<[f64; 2]>>,
     pub velocities: Vec<Vec<[f64; 2]>>,
+    /// The implicit schemes' factorised preconditioner, once built.
+    pub implicit: Option<ImplicitCache>,
 }
 
 /// Everything that evolves in one case.
@@ -42,6 +45,8 @@ pub struct Simulation {
     pub steps: u64,
     pub guard: Guard,
     pub work: Work,
+    /// Counters of the implicit force solves (zero for the explicit scheme).
+    pub implicit_stats: ImplicitStats,
 }
 
 impl Simulation {
@@ -64,6 +69,7 @@ impl Simulation {
             mid_points: bodies.iter().map(per_body).collect(),
             forces: bodies.iter().map(per_body).collect(),
             velocities: bodies.iter().map(per_body).collect(),
+            implicit: None,
         };
         Simulation {
             grid,
@@ -76,6 +82,7 @@ impl Simulation {
             steps: 0,
             guard,
             work,
+            implicit_stats: ImplicitStats::default(),
         }
     }
 
@@ -85,7 +92,7 @@ impl Simulation {
 
     /// One step of the scheme, then the stability guard.
     pub fn step(&mut self) -> Result<(), Instability> {
-        stepper::advance(self);
+        stepper::advance(self)?;
         self.steps += 1;
         self.check()
     }

@@ -12,8 +12,14 @@
 //! eq. 4.21 writes `u^{n+1}`; the difference is O(dt) per unit time and makes the update
 //! formally second order. The viscous terms are implicit (the thesis solves them implicitly
 //! with SIMPLE too).
+//!
+//! `Implicit` and `ImplicitCn` take the filaments' elastic force at the end or the middle of
+//! the step ([`implicit`]); their stable dt is set by the flow (CFL), not by the stiffness.
 
-use crate::error::ConfigError;
+pub mod gmres;
+pub mod implicit;
+
+use crate::error::{ConfigError, Instability};
 use crate::sim::Simulation;
 use std::fmt;
 use std::str::FromStr;
@@ -23,12 +29,18 @@ use std::str::FromStr;
 pub enum Scheme {
     /// Thesis scheme: explicit forces, Lai–Peskin two-stage.
     Explicit,
+    /// Filament forces at `X^{n+1}` (linearised backward Euler, θ = 1): damps stiff modes.
+    Implicit,
+    /// Filament forces at `X^{n+½}` (linearised Crank–Nicolson, θ = ½).
+    ImplicitCn,
 }
 
 impl Scheme {
     pub fn name(self) -> &'static str {
         match self {
             Scheme::Explicit => "explicit",
+            Scheme::Implicit => "implicit",
+            Scheme::ImplicitCn => "implicit_cn",
         }
     }
 }
@@ -44,18 +56,26 @@ impl FromStr for Scheme {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "explicit" => Ok(Scheme::Explicit),
+            "implicit" => Ok(Scheme::Implicit),
+            "implicit_cn" => Ok(Scheme::ImplicitCn),
             other => Err(ConfigError::invalid(
                 "scheme",
-                format!("`{other}` is not a scheme; known: explicit"),
+                format!("`{other}` is not a scheme; known: explicit, implicit, implicit_cn"),
             )),
         }
     }
 }
 
-/// Advance `sim` by one step with its scheme (no stability check; see [`Simulation::step`]).
-pub fn advance(sim: &mut Simulation) {
+/// Advance `sim` by one step with its scheme (only the implicit schemes' linear solve is
+/// checked here; the stability guard is [`Simulation::step`]'s).
+pub fn advance(sim: &mut Simulation) -> Result<(), Instability> {
     match sim.scheme {
-        Scheme::Explicit => explicit_step(sim),
+        Scheme::Explicit => {
+            explicit_step(sim);
+            Ok(())
+        }
+        Scheme::Implicit => implicit::step(sim, 1.0),
+        Scheme::ImplicitCn => implicit::step(sim, 0.5),
     }
 }
 

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Stability of the implicit schemes at the thesis's grids and stiffest settings (issue 6):
+# dt from 10× to 200× the explicit limit, 400 steps per point.
+# Writes results/stability_implicit/<scene>/{stability.parquet, *.png, boundary.txt}.
+set -euo pipefail
+bin=${1:-target/release/ibsweep}
+run() { local scene=$1; shift; mkdir -p "results/stability_implicit/$scene"; "$bin" stability "$scene" "$@" --scheme implicit,implicit_cn --steps 400 --out "results/stability_implicit/$scene" | tee "results/stability_implicit/$scene/boundary.txt"; }
+run two_filaments_shear --dt 5e-5,1e-4,2e-4,5e-4,1e-3 --ks 5000,25000 --kb 1
+run tethered_filament --dt 1e-4,2e-4,5e-4,1e-3,2e-3 --ks 5000,25000 --kb 1
+run membrane --dt 5e-5,1e-4,2e-4,5e-4,1e-3 --ks 25000 --kb 10

@@ -1,0 +1,322 @@
+//! Accuracy against cost: run a scene at several settings (grid × dt × scheme × advection)
+//! and a refined reference, and measure each setting's error and CPU seconds.
+//!
+//! The error is the *shape error*: at every sample time, each filament's points at 21
+//! equally spaced arc-length fractions are compared with the reference's, and the largest
+//! distance over fractions, filaments and samples is divided by the filament's rest length.
+//! It is one number that every filament scene has, it is what the thesis's figures show
+//! (shapes and trajectories), and orientation, tumbling and deflection errors all show up in
+//! it. Positions between steps are interpolated linearly to the sample time, so settings
+//! whose dt does not divide the sample interval are compared fairly.
+//!
+//! CPU seconds are the running thread's own CPU clock, so points run side by side on a
+//! loaded machine still compare. The number of Lagrangian points follows the grid (`N − 1`
+//! scales with `ny`), keeping `ds/h` as in the scene file.
+
+use crate::case::CaseSpec;
+use crate::observe::shape::point_at_arc_fraction;
+use crate::scene::{Params, Value};
+use rayon::prelude::*;
+
+/// Arc-length fractions compared between shapes.
+pub const FRACTIONS: usize = 21;
+
+/// One setting to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setting {
+    pub nx: usize,
+    pub ny: usize,
+    pub dt: f64,
+    pub scheme: String,
+    pub advection: bool,
+}
+
+impl Setting {
+    pub fn label(&self) -> String {
+        format!(
+            "{}×{} dt={:e} {}{}",
+            self.nx,
+            self.ny,
+            self.dt,
+            self.scheme,
+            if self.advection { "" } else { " no-advection" }
+        )
+    }
+}
+
+/// What one run produced.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub setting: Setting,
+    pub n_points: usize,
+    /// "done", or the failure ("unstable: …", "config: …").
+    pub status: String,
+    pub cpu_seconds: f64,
+    pub steps: u64,
+    /// Per sample time, per filament: points at [`FRACTIONS`] arc-length fractions.
+    pub samples: Vec<Vec<Vec<[f64; 2]>>>,
+    /// Rest length of each filament.
+    pub lengths: Vec<f64>,
+    pub max_length_error: f64,
+    pub mean_gmres_iterations: f64,
+}
+
+impl RunResult {
+    pub fn ok(&self) -> bool {
+        self.status == "done"
+    }
+}
+
+/// CPU seconds used by the calling thread so far.
+pub fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// `N` for a grid of `ny` rows when the scene has `n_base` points at `ny_base` rows.
+pub fn scaled_points(n_base: i64, ny_base: i64, ny: usize) -> i64 {
+    let segs = ((n_base - 1) as f64 * ny as f64 / ny_base as f64).round() as i64;
+    segs.max(2) + 1
+}
+
+/// Run one setting to `t_end`, sampling shapes at `samples` (increasing times ≤ t_end).
+pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> RunResult {
+    let mut p = base.clone();
+    let (n_base, ny_base) = (
+        p.usize("N").map_or(0, |n| n as i64),
+        p.usize("ny").map_or(1, |n| n as i64),
+    );
+    p.0.insert("nx".into(), Value::Int(s.nx as i64));
+    p.0.insert("ny".into(), Value::Int(s.ny as i64));
+    p.0.insert("dt".into(), Value::Float(s.dt));
+    p.0.insert("scheme".into(), Value::Str(s.scheme.clone()));
+    p.0.insert("advection".into(), Value::Bool(s.advection));
+    let n_points = if n_base > 0 {
+        let n = scaled_points(n_base, ny_base, s.ny);
+        p.0.insert("N".into(), Value::Int(n));
+        n as usize
+    } else {
+        0
+    };
+    let mut out = RunResult {
+        setting: s.clone(),
+        n_points,
+        status: String::new(),
+        cpu_seconds: 0.0,
+        steps: 0,
+        samples: Vec::new(),
+        lengths: Vec::new(),
+        max_length_error: 0.0,
+        mean_gmres_iterations: f64::NAN,
+    };
+    let spec = CaseSpec {
+        scene: scene.into(),
+        params: p,
+    };
+    let mut built = match spec.build() {
+        Ok(b) => b,
+        Err(e) => {
+            out.status = format!("config: {e}");
+            return out;
+        }
+    };
+    let t_end = samples.last().copied().unwrap_or(0.0);
+    let filaments: Vec<usize> = (0..built.sim.bodies.len())
+        .filter(|&k| built.sim.bodies[k].as_filament().is_some())
+        .collect();
+    out.lengths = filaments
+        .iter()
+        .map(|&k| {
+            built.sim.bodies[k]
+                .as_filament()
+                .unwrap()
+                .reference_length()
+        })
+        .collect();
+    let shape = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        (0..FRACTIONS)
+            .map(|i| point_at_arc_fraction(pts, i as f64 / (FRACTIONS - 1) as f64))
+            .collect()
+    };
+    let snapshot = |sim: &crate::sim::Simulation| -> Vec<Vec<[f64; 2]>> {
+        filaments
+            .iter()
+            .map(|&k| shape(&sim.bodies[k].points))
+            .collect()
+    };
+    let cpu0 = thread_cpu_seconds();
+    let mut next = 0;
+    let mut prev = (built.sim.time(), snapshot(&built.sim));
+    while next < samples.len() && samples[next] <= prev.0 + 1e-12 {
+        out.samples.push(prev.1.clone());
+        next += 1;
+    }
+    out.status = "done".into();
+    while next < samples.len() && built.sim.time() < t_end - 1e-12 {
+        if let Err(e) = built.sim.step() {
+            out.status = format!("unstable: {e}");
+            break;
+        }
+        for &k in &filaments {
+            let b = &built.sim.bodies[k];
+            let f = b.as_filament().unwrap();
+            out.max_length_error = out.max_length_error.max(f.length_error(&b.points));
+        }
+        let now = (built.sim.time(), snapshot(&built.sim));
+        while next < samples.len() && samples[next] <= now.0 + 1e-12 {
+            let w = ((samples[next] - prev.0) / (now.0 - prev.0)).clamp(0.0, 1.0);
+            let mixed = prev
+                .1
+                .iter()
+                .zip(&now.1)
+                .map(|(a, b)| {
+                    a.iter()
+                        .zip(b)
+                        .map(|(p, q)| [p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])])
+                        .collect()
+                })
+                .collect();
+            out.samples.push(mixed);
+            next += 1;
+        }
+        prev = now;
+    }
+    out.cpu_seconds = thread_cpu_seconds() - cpu0;
+    out.steps = built.sim.steps;
+    let st = built.sim.implicit_stats;
+    if st.solves > 0 {
+        out.mean_gmres_iterations = st.iterations as f64 / st.solves as f64;
+    }
+    out
+}
+
+/// Shape error of `run` against `reference` (see the module docs); NaN if either failed.
+///
+/// x is periodic, so x-differences are taken to the nearest image of the channel length `lx`.
+pub fn shape_error(run: &RunResult, reference: &RunResult, lx: f64) -> f64 {
+    if !run.ok() || !reference.ok() || run.samples.len() != reference.samples.len() {
+        return f64::NAN;
+    }
+    let mut worst = 0.0f64;
+    for (a, b) in run.samples.iter().zip(&reference.samples) {
+        for ((fa, fb), len) in a.iter().zip(b).zip(&reference.lengths) {
+            for (p, q) in fa.iter().zip(fb) {
+                let mut dx = p[0] - q[0];
+                dx -= lx * (dx / lx).round();
+                let d = dx.hypot(p[1] - q[1]);
+                worst = worst.max(d / len);
+            }
+        }
+    }
+    worst
+}
+
+/// Run every setting (in parallel on `jobs` threads), largest grids first.
+pub fn run_all(
+    base: &Params,
+    scene: &str,
+    settings: &[Setting],
+    samples: &[f64],
+    jobs: usize,
+    progress: impl Fn(&RunResult) + Sync,
+) -> Vec<RunResult> {
+    let mut order: Vec<usize> = (0..settings.len()).collect();
+    // Longest first (cells / dt), so the pool does not end on one long run.
+    let cost = |s: &Setting| (s.nx * s.ny) as f64 / s.dt;
+    order.sort_by(|&a, &b| cost(&settings[b]).total_cmp(&cost(&settings[a])));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .expect("thread pool");
+    let mut results: Vec<(usize, RunResult)> = pool.install(|| {
+        order
+            .par_iter()
+            .map(|&i| {
+                let r = run_setting(base, scene, &settings[i], samples);
+                progress(&r);
+                (i, r)
+            })
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Indices of the Pareto front: finite points no other finite point beats in both cost
+/// and error.
+pub fn pareto_front(cost: &[f64], error: &[f64]) -> Vec<usize> {
+    let ok = |i: usize| cost[i].is_finite() && error[i].is_finite();
+    (0..cost.len())
+        .filter(|&i| ok(i))
+        .filter(|&i| {
+            !(0..cost.len()).any(|j| {
+                j != i
+                    && ok(j)
+                    && cost[j] <= cost[i]
+                    && error[j] <= error[i]
+                    && (cost[j] < cost[i] || error[j] < error[i])
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pareto_front_keeps_only_undominated_points() {
+        let cost = [1.0, 2.0, 3.0, 2.5, f64::NAN];
+        let err = [0.5, 0.1, 0.05, 0.2, 0.0];
+        // (2.5, 0.2) is beaten by (2, 0.1); NaN cost is ignored.
+        assert_eq!(pareto_front(&cost, &err), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn scaled_points_keep_the_spacing_ratio() {
+        assert_eq!(scaled_points(100, 128, 128), 100);
+        assert_eq!(scaled_points(100, 128, 64), 51);
+        assert_eq!(scaled_points(200, 128, 32), 51);
+        assert_eq!(scaled_points(100, 128, 256), 199);
+    }
+
+    /// The same setting run twice has zero shape error against itself, and a coarser dt
+    /// of the explicit scheme a small but non-zero one.
+    #[test]
+    fn shape_error_is_zero_against_itself_and_small_for_a_nearby_setting() {
+        let mut p = crate::scene::scene("tethered_filament").unwrap().defaults;
+        p.apply_text(&["t_end=0.02".into()]).unwrap();
+        let s = Setting {
+            nx: 64,
+            ny: 16,
+            dt: 2e-4,
+            scheme: "implicit".into(),
+            advection: true,
+        };
+        let samples = [0.0, 0.01, 0.02];
+        let a = run_setting(&p, "tethered_filament", &s, &samples);
+        assert!(a.ok(), "{}", a.status);
+        assert_eq!(a.samples.len(), 3);
+        assert_eq!(a.n_points, 13);
+        assert_eq!(shape_error(&a, &a, 4.0), 0.0);
+        let b = run_setting(
+            &p,
+            "tethered_filament",
+            &Setting {
+                dt: 1e-4,
+                ..s.clone()
+            },
+            &samples,
+        );
+        let e = shape_error(&b, &a, 4.0);
+        assert!(e > 0.0 && e < 0.01, "shape error {e}");
+    }
+}

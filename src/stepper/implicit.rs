@@ -1,0 +1,476 @@
+//! Implicit elastic forces (schemes `implicit` and `implicit_cn`): the Lai–Peskin step of
+//! [`super`] with the filaments' force taken at the end (θ = 1) or the middle (θ = ½) of the
+//! step instead of at its start, linearised about `Xⁿ` (Newren, Fogelson, Guy & Kirby 2007
+//! in spirit: spreading and interpolation stay at the predicted `X^{n+½}`).
+//!
+//! A stage is affine in its force, `u^{n+1} = u₁ + R S F`, where `u₁` is the stage with the
+//! explicit force `F(Xⁿ)` and `R` the fluid's linear response ([`FluidSolver::response`]).
+//! With `F = F(Xⁿ) + θ K ΔX` (`K = ∂F/∂X` at `Xⁿ`) and `ΔX = dt·J·½(uⁿ + u^{n+1})`:
+//!
+//! ```text
+//! (I − ½θ dt · W K) ΔX = dt·J·½(uⁿ + u₁),        W = J R S  (Lagrangian mobility)
+//! ```
+//!
+//! solved by GMRES; each product costs one response (three direct solves). The preconditioner
+//! is the same matrix assembled densely — `W` column by column, `K` exactly —
+//! and LU-factorised; it is rebuilt only when GMRES needs more than [`REBUILD_AFTER`]
+//! iterations, since the bodies move little per step. The fluid is then advanced with the
+//! solved force and the points are moved by the interpolated velocity exactly as in the
+//! explicit scheme, so `X` always follows the fluid.
+//!
+//! Only filaments are implicit; target walls keep their explicit penalty force. For
+//! bitwise-identical resumes the points the preconditioner was built at are part of the
+//! checkpoint ([`state_array`], [`restore_state`]).
+//!
+//! [`FluidSolver::response`]: crate::fluid::FluidSolver::response
+
+use super::gmres;
+use crate::error::Instability;
+use crate::fluid::FluidState;
+use crate::ib::{interpolate_into, spread};
+use crate::sim::Simulation;
+use nalgebra::{DMatrix, DVector, Dyn, LU};
+
+/// GMRES iterations past which the preconditioner is rebuilt before the next step.
+pub const REBUILD_AFTER: usize = 6;
+/// Relative residual of the force solve. Its error is a force perturbation `θK·r` for one
+/// step; on the tethered filament 1e-6 moves θ(t) by < 1e-7° against 1e-10.
+pub const TOLERANCE: f64 = 1e-6;
+const RESTART: usize = 40;
+const MAX_ITER: usize = 200;
+
+/// Counters of the implicit solves, for cost reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImplicitStats {
+    pub solves: u64,
+    pub iterations: u64,
+    pub max_iterations: usize,
+    pub builds: u64,
+}
+
+/// The factorised preconditioner and where it was built.
+pub struct ImplicitCache {
+    dt: f64,
+    theta: f64,
+    /// Linearisation and spreading points it was built at (all filaments, flattened).
+    xn: Vec<f64>,
+    mid: Vec<f64>,
+    lu: LU<f64, Dyn, Dyn>,
+    /// Rebuild before the next step (the last solve was slow).
+    stale: bool,
+    response: FluidState,
+}
+
+/// Indices of the implicit bodies (the filaments).
+fn implicit_bodies(sim: &Simulation) -> Vec<usize> {
+    (0..sim.bodies.len())
+        .filter(|&k| !sim.bodies[k].is_wall())
+        .collect()
+}
+
+fn flatten<'a>(parts: impl Iterator<Item = &'a [[f64; 2]]>) -> Vec<f64> {
+    parts
+        .flat_map(|p| p.iter().flat_map(|q| [q[0], q[1]]))
+        .collect()
+}
+
+fn as_points(flat: &[f64]) -> Vec<[f64; 2]> {
+    flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+/// `K v` for every implicit body at `x` (flattened), exactly ([`crate::body::Body::force_jacobian_times`]).
+fn jacobian_times(sim: &Simulation, ids: &[usize], x: &[f64], v: &[f64], out: &mut [f64]) {
+    let mut off = 0;
+    for &k in ids {
+        let body = &sim.bodies[k];
+        let n2 = 2 * body.n_points();
+        let mut kv = vec![[0.0; 2]; body.n_points()];
+        body.force_jacobian_times(
+            &as_points(&x[off..off + n2]),
+            &as_points(&v[off..off + n2]),
+            &mut kv,
+        );
+        out[off..off + n2].copy_from_slice(&flatten(std::iter::once(kv.as_slice())));
+        off += n2;
+    }
+}
+
+/// `W F`: spread point forces `f` at `mid`, the fluid's response over `dt`, interpolated back.
+fn mobility_times(
+    sim: &mut Simulation,
+    ids: &[usize],
+    mid: &[[f64; 2]],
+    f: &[f64],
+    response: &mut FluidState,
+    out: &mut [f64],
+) {
+    let field = &mut sim.work.force_field;
+    field.fill_zero();
+    let mut off = 0;
+    for &k in ids {
+        let n = sim.bodies[k].n_points();
+        spread(
+            &sim.grid,
+            sim.kernel,
+            &mid[off..off + n],
+            &as_points(&f[2 * off..2 * (off + n)]),
+            field,
+        );
+        off += n;
+    }
+    sim.fluid
+        .response(&sim.work.force_field, sim.dt, 0.5, response);
+    let mut vel = vec![[0.0; 2]; mid.len()];
+    interpolate_into(&sim.grid, sim.kernel, &response.vel, mid, &mut vel);
+    for (o, v) in out.chunks_exact_mut(2).zip(&vel) {
+        o[0] = v[0];
+        o[1] = v[1];
+    }
+}
+
+/// Dense `I − ½θ dt·W K` at (`xn`, `mid`), LU-factorised.
+fn build(
+    sim: &mut Simulation,
+    ids: &[usize],
+    theta: f64,
+    xn: &[f64],
+    mid: &[f64],
+) -> ImplicitCache {
+    let n2 = xn.len();
+    let mid_pts = as_points(mid);
+    let mut response = FluidState::at_rest(&sim.grid);
+    // W column by column.
+    let mut w = DMatrix::<f64>::zeros(n2, n2);
+    let mut e = vec![0.0; n2];
+    let mut col = vec![0.0; n2];
+    for c in 0..n2 {
+        e[c] = 1.0;
+        mobility_times(sim, ids, &mid_pts, &e, &mut response, &mut col);
+        e[c] = 0.0;
+        w.column_mut(c).copy_from_slice(&col);
+    }
+    // K column by column (block diagonal per body).
+    let mut kmat = DMatrix::<f64>::zeros(n2, n2);
+    for c in 0..n2 {
+        e[c] = 1.0;
+        jacobian_times(sim, ids, xn, &e, &mut col);
+        e[c] = 0.0;
+        kmat.column_mut(c).copy_from_slice(&col);
+    }
+    let mut a = w * kmat;
+    a *= -0.5 * theta * sim.dt;
+    for i in 0..n2 {
+        a[(i, i)] += 1.0;
+    }
+    ImplicitCache {
+        dt: sim.dt,
+        theta,
+        xn: xn.to_vec(),
+        mid: mid.to_vec(),
+        lu: a.lu(),
+        stale: false,
+        response,
+    }
+}
+
+const STATE_HEADER: usize = 7;
+
+/// The preconditioner's build points and the solve counters as one checkpoint array (empty
+/// before the first implicit step).
+pub fn state_array(sim: &Simulation) -> Vec<f64> {
+    match &sim.work.implicit {
+        None => vec![],
+        Some(c) => {
+            let st = sim.implicit_stats;
+            let mut out = vec![
+                c.dt,
+                c.theta,
+                if c.stale { 1.0 } else { 0.0 },
+                st.solves as f64,
+                st.iterations as f64,
+                st.max_iterations as f64,
+                st.builds as f64,
+            ];
+            out.extend_from_slice(&c.xn);
+            out.extend_from_slice(&c.mid);
+            out
+        }
+    }
+}
+
+/// Whether a [`state_array`] fits `sim` (same dt and number of filament points).
+pub fn state_fits(sim: &Simulation, state: &[f64]) -> bool {
+    if state.is_empty() {
+        return true;
+    }
+    let n2: usize = implicit_bodies(sim)
+        .iter()
+        .map(|&k| 2 * sim.bodies[k].n_points())
+        .sum();
+    state.len() == STATE_HEADER + 2 * n2 && state[0] == sim.dt
+}
+
+/// Rebuild the preconditioner from a [`state_array`] that [`state_fits`].
+pub fn restore_state(sim: &mut Simulation, state: &[f64]) {
+    sim.work.implicit = None;
+    if state.is_empty() {
+        return;
+    }
+    assert!(state_fits(sim, state), "restore_state: state does not fit");
+    let ids = implicit_bodies(sim);
+    let (theta, stale) = (state[1], state[2] != 0.0);
+    sim.implicit_stats = ImplicitStats {
+        solves: state[3] as u64,
+        iterations: state[4] as u64,
+        max_iterations: state[5] as usize,
+        builds: state[6] as u64,
+    };
+    let (xn, mid) = state[STATE_HEADER..].split_at((state.len() - STATE_HEADER) / 2);
+    let mut cache = build(sim, &ids, theta, xn, mid);
+    cache.stale = stale;
+    sim.work.implicit = Some(cache);
+}
+
+/// One step with implicit filament forces at level `theta` (1 or ½).
+pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
+    let dt = sim.dt;
+    let t = sim.fluid_state.time;
+    let ids = implicit_bodies(sim);
+    // Predictor, as in the explicit scheme: forces at Xⁿ, half stage → u^{n+½}, X^{n+½}.
+    sim.spread_forces_at_current();
+    sim.fluid.stage(
+        &sim.fluid_state.vel,
+        &sim.fluid_state.p,
+        t,
+        &sim.fluid_state.vel,
+        &sim.work.force_field,
+        0.5 * dt,
+        1.0,
+        &mut sim.work.half,
+    );
+    sim.move_points_into_mid(0.5 * dt);
+
+    // Stage with F(Xⁿ) on the filaments (walls: their force at X^{n+½}), spread at X^{n+½}.
+    sim.work.force_field.fill_zero();
+    for k in 0..sim.bodies.len() {
+        let b = &sim.bodies[k];
+        if b.is_wall() {
+            b.forces(&sim.work.mid_points[k], &mut sim.work.forces[k]);
+        }
+        spread(
+            &sim.grid,
+            sim.kernel,
+            &sim.work.mid_points[k],
+            &sim.work.forces[k],
+            &mut sim.work.force_field,
+        );
+    }
+    sim.work.saved_vel.u.copy_from_slice(&sim.fluid_state.vel.u);
+    sim.work.saved_vel.v.copy_from_slice(&sim.fluid_state.vel.v);
+    let p_half = std::mem::take(&mut sim.work.half.p);
+    sim.fluid.stage(
+        &sim.work.saved_vel,
+        &p_half,
+        t,
+        &sim.work.half.vel,
+        &sim.work.force_field,
+        dt,
+        0.5,
+        &mut sim.fluid_state,
+    );
+    sim.work.half.p = p_half;
+    if ids.is_empty() {
+        average_and_move(sim);
+        return Ok(());
+    }
+
+    // Right-hand side: the explicit displacement dt·J·½(uⁿ + u₁) of the filament points.
+    average_velocity(sim);
+    let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
+    let mid_pts: Vec<[f64; 2]> = ids
+        .iter()
+        .flat_map(|&k| sim.work.mid_points[k].iter().copied())
+        .collect();
+    let mid = flatten(std::iter::once(mid_pts.as_slice()));
+    let mut vel = vec![[0.0; 2]; mid_pts.len()];
+    interpolate_into(
+        &sim.grid,
+        sim.kernel,
+        &sim.work.half.vel,
+        &mid_pts,
+        &mut vel,
+    );
+    let b: Vec<f64> = vel.iter().flat_map(|v| [dt * v[0], dt * v[1]]).collect();
+
+    let mut cache = match sim.work.implicit.take() {
+        Some(c) if !c.stale && c.dt == dt && c.theta == theta && c.xn.len() == xn.len() => c,
+        _ => {
+            sim.implicit_stats.builds += 1;
+            build(sim, &ids, theta, &xn, &mid)
+        }
+    };
+    let mut dx = b.clone();
+    let mut outcome = solve(sim, &ids, theta, &xn, &mid_pts, &b, &mut dx, &mut cache);
+    if !outcome.converged {
+        // The preconditioner may be too old: rebuild here and try once more.
+        sim.implicit_stats.builds += 1;
+        cache = build(sim, &ids, theta, &xn, &mid);
+        dx.copy_from_slice(&b);
+        outcome = solve(sim, &ids, theta, &xn, &mid_pts, &b, &mut dx, &mut cache);
+        if !outcome.converged {
+            return Err(Instability::LinearSolve {
+                iterations: outcome.iterations,
+                residual: outcome.relative_residual,
+                step: sim.steps + 1,
+                time: t + dt,
+                dt,
+            });
+        }
+    }
+    let stats = &mut sim.implicit_stats;
+    stats.solves += 1;
+    stats.iterations += outcome.iterations as u64;
+    stats.max_iterations = stats.max_iterations.max(outcome.iterations);
+    cache.stale = outcome.iterations > REBUILD_AFTER;
+
+    // Advance the fluid by the response to the implicit part of the force, θ K ΔX.
+    let mut kdx = vec![0.0; dx.len()];
+    jacobian_times(sim, &ids, &xn, &dx, &mut kdx);
+    for v in kdx.iter_mut() {
+        *v *= theta;
+    }
+    let mut scratch = vec![0.0; dx.len()];
+    mobility_times(sim, &ids, &mid_pts, &kdx, &mut cache.response, &mut scratch);
+    let r = &cache.response;
+    for (a, d) in sim.fluid_state.vel.u.iter_mut().zip(&r.vel.u) {
+        *a += d;
+    }
+    for (a, d) in sim.fluid_state.vel.v.iter_mut().zip(&r.vel.v) {
+        *a += d;
+    }
+    for (a, d) in sim.fluid_state.p.iter_mut().zip(&r.p) {
+        *a += d;
+    }
+    sim.work.implicit = Some(cache);
+    average_and_move(sim);
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve(
+    sim: &mut Simulation,
+    ids: &[usize],
+    theta: f64,
+    xn: &[f64],
+    mid_pts: &[[f64; 2]],
+    b: &[f64],
+    dx: &mut [f64],
+    cache: &mut ImplicitCache,
+) -> gmres::GmresOutcome {
+    let scale = -0.5 * theta * sim.dt;
+    let n2 = b.len();
+    let mut kv = vec![0.0; n2];
+    let mut wkv = vec![0.0; n2];
+    let lu = &cache.lu;
+    let response = &mut cache.response;
+    gmres::solve(
+        |v, out| {
+            jacobian_times(sim, ids, xn, v, &mut kv);
+            mobility_times(sim, ids, mid_pts, &kv, response, &mut wkv);
+            for i in 0..n2 {
+                out[i] = v[i] + scale * wkv[i];
+            }
+        },
+        |v, out| match lu.solve(&DVector::from_column_slice(v)) {
+            Some(s) => out.copy_from_slice(s.as_slice()),
+            None => out.copy_from_slice(v),
+        },
+        b,
+        dx,
+        TOLERANCE,
+        RESTART,
+        MAX_ITER,
+    )
+}
+
+/// `work.half.vel = ½(uⁿ + u^{n+1})` (uⁿ in `work.saved_vel`).
+fn average_velocity(sim: &mut Simulation) {
+    let avg = &mut sim.work.half.vel;
+    for (a, (b, c)) in avg
+        .u
+        .iter_mut()
+        .zip(sim.work.saved_vel.u.iter().zip(&sim.fluid_state.vel.u))
+    {
+        *a = 0.5 * (b + c);
+    }
+    for (a, (b, c)) in avg
+        .v
+        .iter_mut()
+        .zip(sim.work.saved_vel.v.iter().zip(&sim.fluid_state.vel.v))
+    {
+        *a = 0.5 * (b + c);
+    }
+}
+
+fn average_and_move(sim: &mut Simulation) {
+    average_velocity(sim);
+    let dt = sim.dt;
+    sim.move_points_from_mid_with_half_velocity(dt);
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
+    use crate::grid::{Grid, MacVector};
+    use crate::rng::SplitMix64;
+
+    /// A stage is affine in the force: `stage(f) − stage(0) = response(f)` for velocity and
+    /// pressure, to round-off, with advection, driving and moving walls all switched on.
+    #[test]
+    fn response_is_the_force_linear_part_of_a_stage() {
+        let grid = Grid::new(32, 16, 2.0, 1.0).unwrap();
+        let flow = FlowParams {
+            re: 2.0,
+            driving: Driving::Constant(6.0),
+            wall_bottom: -1.0,
+            wall_top: 1.5,
+            advection: true,
+        };
+        let mut solver = FluidSolver::new(grid, flow);
+        let mut rng = SplitMix64::new(3);
+        let mut random = |n: usize| (0..n).map(|_| rng.normal()).collect::<Vec<f64>>();
+        let mut vel = MacVector::zeros(&grid);
+        vel.u = random(vel.u.len());
+        vel.v = random(vel.v.len());
+        let (nx, ny) = (grid.nx, grid.ny);
+        vel.v[..nx].fill(0.0);
+        vel.v[ny * nx..].fill(0.0);
+        let p = random(grid.cells());
+        let mut force = MacVector::zeros(&grid);
+        force.u = random(force.u.len());
+        force.v = random(force.v.len());
+        let zero = MacVector::zeros(&grid);
+        let (tau, theta) = (1e-3, 0.5);
+        let mut with = FluidState::at_rest(&grid);
+        let mut without = FluidState::at_rest(&grid);
+        let mut resp = FluidState::at_rest(&grid);
+        solver.stage(&vel, &p, 0.0, &vel, &force, tau, theta, &mut with);
+        solver.stage(&vel, &p, 0.0, &vel, &zero, tau, theta, &mut without);
+        solver.response(&force, tau, theta, &mut resp);
+        let scale = resp.vel.max_abs();
+        assert!(scale > 1e-6);
+        let mut err = 0.0f64;
+        for i in 0..with.vel.u.len() {
+            err = err.max((with.vel.u[i] - without.vel.u[i] - resp.vel.u[i]).abs());
+        }
+        for i in 0..with.vel.v.len() {
+            err = err.max((with.vel.v[i] - without.vel.v[i] - resp.vel.v[i]).abs());
+        }
+        assert!(err < 1e-10 * scale.max(1.0), "velocity mismatch {err:e}");
+        let perr = (0..grid.cells())
+            .map(|i| (with.p[i] - without.p[i] - resp.p[i]).abs())
+            .fold(0.0, f64::max);
+        let pscale = resp.p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(perr < 1e-9 * pscale.max(1.0), "pressure mismatch {perr:e}");
+    }
+}

@@ -1,0 +1,161 @@
+//! The implicit-force schemes: stable far past the explicit limit, converging at their
+//! design order in dt, and resumable bit for bit.
+
+use ibsweep::accuracy::{Setting, run_setting, shape_error};
+use ibsweep::case::{CaseSpec, RunOptions, run_case};
+use ibsweep::scene::{Params, scene};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A stiff tethered filament on a coarse grid: 128×32, N = 51 (ds/h = 0.28), Kb = 10.
+/// Its explicit limit is 4e-5 (8e-5 fails; `ibsweep stability` and the first test).
+fn stiff_tethered(t_end: f64) -> Params {
+    let mut p = scene("tethered_filament").unwrap().defaults;
+    p.apply_text(&["N=51".into(), "Kb=10".into(), format!("t_end={t_end}")])
+        .unwrap();
+    p
+}
+
+fn setting(dt: f64, scheme: &str) -> Setting {
+    Setting {
+        nx: 128,
+        ny: 32,
+        dt,
+        scheme: scheme.into(),
+        advection: true,
+    }
+}
+
+/// `run_setting` scales N with ny from the scene's 128 rows; keep N = 51 at ny = 32 by
+/// giving the base the thesis's row count.
+fn base(t_end: f64) -> Params {
+    let mut p = stiff_tethered(t_end);
+    p.apply_text(&["N=201".into(), "ny=128".into()]).unwrap();
+    p
+}
+
+#[test]
+fn implicit_schemes_are_stable_at_twenty_times_the_explicit_limit_and_agree_with_explicit() {
+    let t_end = 0.32; // 400 steps at dt = 8e-4
+    let p = base(t_end);
+    let samples: Vec<f64> = (1..=4).map(|i| t_end * i as f64 / 4.0).collect();
+    let reference = run_setting(
+        &p,
+        "tethered_filament",
+        &setting(1e-5, "explicit"),
+        &samples,
+    );
+    assert!(reference.ok(), "explicit at 1e-5: {}", reference.status);
+    assert_eq!(reference.n_points, 51);
+    let too_big = run_setting(
+        &p,
+        "tethered_filament",
+        &setting(8e-5, "explicit"),
+        &samples,
+    );
+    assert!(
+        !too_big.ok(),
+        "explicit at 8e-5 should be past its limit (the test's premise)"
+    );
+    for scheme in ["implicit", "implicit_cn"] {
+        let r = run_setting(&p, "tethered_filament", &setting(8e-4, scheme), &samples);
+        assert!(r.ok(), "{scheme} at dt = 8e-4: {}", r.status);
+        let e = shape_error(&r, &reference, 4.0);
+        // Shapes within 1 % of the length of the explicit run at a 80× smaller dt.
+        assert!(e < 0.01, "{scheme}: shape error {e}");
+        assert!(
+            r.max_length_error < 0.05,
+            "{scheme}: ε {}",
+            r.max_length_error
+        );
+    }
+}
+
+/// Error against dt on the same grid (reference: explicit at dt = 2e-6): backward Euler in
+/// the force is first order, Crank–Nicolson second.
+#[test]
+fn implicit_is_first_order_and_implicit_cn_second_order_in_time() {
+    let mut p = scene("tethered_filament").unwrap().defaults;
+    p.apply_text(&["t_end=0.05".into()]).unwrap();
+    let s = |dt, scheme: &str| Setting {
+        nx: 128,
+        ny: 32,
+        dt,
+        scheme: scheme.into(),
+        advection: true,
+    };
+    let samples = [0.025, 0.05];
+    let reference = run_setting(&p, "tethered_filament", &s(2e-6, "explicit"), &samples);
+    assert!(reference.ok());
+    for (scheme, lo, hi) in [("implicit", 0.85, 1.2), ("implicit_cn", 1.7, 2.4)] {
+        let e: Vec<f64> = [1e-4, 2e-4, 4e-4]
+            .iter()
+            .map(|&dt| {
+                let r = run_setting(&p, "tethered_filament", &s(dt, scheme), &samples);
+                shape_error(&r, &reference, 4.0)
+            })
+            .collect();
+        let order = (e[2] / e[0]).log2() / 2.0;
+        assert!(
+            order > lo && order < hi,
+            "{scheme}: errors {e:?}, order {order:.2} not in ({lo}, {hi})"
+        );
+    }
+}
+
+/// Interrupt an implicit run mid-way (checkpoint written on stop), resume it, and compare
+/// its outputs with an uninterrupted run bit for bit: the preconditioner is rebuilt where
+/// it was built, so GMRES takes the same path.
+#[test]
+fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
+    let mut p = stiff_tethered(0.1);
+    p.apply_text(&[
+        "nx=128".into(),
+        "ny=32".into(),
+        "dt=4e-4".into(),
+        "scheme=implicit_cn".into(),
+        "sample_dt=0.004".into(),
+    ])
+    .unwrap();
+    let spec = CaseSpec {
+        scene: "tethered_filament".into(),
+        params: p,
+    };
+    let root = std::env::temp_dir().join(format!("ibsweep-implicit-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let opts = RunOptions {
+        figures: false,
+        ..RunOptions::default()
+    };
+    let never = AtomicBool::new(false);
+    let whole = root.join("whole");
+    run_case(&spec, "x", &whole, &opts, &never, |_, _| {}).unwrap();
+
+    let split = root.join("split");
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = run_case(&spec, "x", &split, &opts, &stop, |s, _| {
+        if s >= 128 {
+            stop.store(true, Ordering::Relaxed);
+        }
+    })
+    .unwrap();
+    assert!(
+        matches!(outcome, ibsweep::case::Outcome::Interrupted),
+        "first half should stop on request"
+    );
+    let (outcome, cost) = run_case(&spec, "x", &split, &opts, &never, |_, _| {}).unwrap();
+    assert!(matches!(outcome, ibsweep::case::Outcome::Finished(_)));
+    assert!(
+        cost.resumed_from_step >= 128,
+        "resumed from {}",
+        cost.resumed_from_step
+    );
+    for file in ["timeseries.parquet"] {
+        let a = std::fs::read(whole.join(file)).unwrap();
+        let b = std::fs::read(split.join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the whole and the resumed run"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
