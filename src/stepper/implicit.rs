@@ -13,8 +13,10 @@
 //!
 //! solved by GMRES; each product costs one response (three direct solves). The preconditioner
 //! is the same matrix assembled densely — `W` column by column, `K` exactly —
-//! and LU-factorised; it is rebuilt only when GMRES needs more than [`REBUILD_AFTER`]
-//! iterations, since the bodies move little per step. The fluid is then advanced with the
+//! and LU-factorised. It ages as the bodies move, and is rebuilt when the GMRES iterations
+//! of a step exceed the average cost per step since the last build (build cost = `2N`
+//! responses, plus the iterations so far) — the rule that minimises the long-run average.
+//! The previous step's `ΔX` is GMRES's first guess. The fluid is then advanced with the
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
@@ -31,8 +33,6 @@ use crate::ib::{interpolate_into, spread};
 use crate::sim::Simulation;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
-/// GMRES iterations past which the preconditioner is rebuilt before the next step.
-pub const REBUILD_AFTER: usize = 6;
 /// Relative residual of the force solve. Its error is a force perturbation `θK·r` for one
 /// step; on the tethered filament 1e-6 moves θ(t) by < 1e-7° against 1e-10.
 pub const TOLERANCE: f64 = 1e-6;
@@ -58,6 +58,11 @@ pub struct ImplicitCache {
     lu: LU<f64, Dyn, Dyn>,
     /// Rebuild before the next step (the last solve was slow).
     stale: bool,
+    /// Solves and GMRES iterations since the build.
+    age: u64,
+    iterations_since_build: u64,
+    /// The last step's ΔX (first guess of the next solve; empty before the first).
+    last_dx: Vec<f64>,
     response: FluidState,
 }
 
@@ -169,14 +174,17 @@ fn build(
         mid: mid.to_vec(),
         lu: a.lu(),
         stale: false,
+        age: 0,
+        iterations_since_build: 0,
+        last_dx: Vec::new(),
         response,
     }
 }
 
-const STATE_HEADER: usize = 7;
+const STATE_HEADER: usize = 10;
 
-/// The preconditioner's build points and the solve counters as one checkpoint array (empty
-/// before the first implicit step).
+/// The preconditioner's build points, its age, the last ΔX and the solve counters as one
+/// checkpoint array (empty before the first implicit step).
 pub fn state_array(sim: &Simulation) -> Vec<f64> {
     match &sim.work.implicit {
         None => vec![],
@@ -190,9 +198,13 @@ pub fn state_array(sim: &Simulation) -> Vec<f64> {
                 st.iterations as f64,
                 st.max_iterations as f64,
                 st.builds as f64,
+                c.age as f64,
+                c.iterations_since_build as f64,
+                if c.last_dx.is_empty() { 0.0 } else { 1.0 },
             ];
             out.extend_from_slice(&c.xn);
             out.extend_from_slice(&c.mid);
+            out.extend_from_slice(&c.last_dx);
             out
         }
     }
@@ -207,7 +219,9 @@ pub fn state_fits(sim: &Simulation, state: &[f64]) -> bool {
         .iter()
         .map(|&k| 2 * sim.bodies[k].n_points())
         .sum();
-    state.len() == STATE_HEADER + 2 * n2 && state[0] == sim.dt
+    state.len() >= STATE_HEADER
+        && state[0] == sim.dt
+        && state.len() == STATE_HEADER + 2 * n2 + if state[9] != 0.0 { n2 } else { 0 }
 }
 
 /// Rebuild the preconditioner from a [`state_array`] that [`state_fits`].
@@ -218,16 +232,20 @@ pub fn restore_state(sim: &mut Simulation, state: &[f64]) {
     }
     assert!(state_fits(sim, state), "restore_state: state does not fit");
     let ids = implicit_bodies(sim);
-    let (theta, stale) = (state[1], state[2] != 0.0);
+    let n2: usize = ids.iter().map(|&k| 2 * sim.bodies[k].n_points()).sum();
     sim.implicit_stats = ImplicitStats {
         solves: state[3] as u64,
         iterations: state[4] as u64,
         max_iterations: state[5] as usize,
         builds: state[6] as u64,
     };
-    let (xn, mid) = state[STATE_HEADER..].split_at((state.len() - STATE_HEADER) / 2);
-    let mut cache = build(sim, &ids, theta, xn, mid);
-    cache.stale = stale;
+    let arrays = &state[STATE_HEADER..];
+    let (xn, mid) = (&arrays[..n2], &arrays[n2..2 * n2]);
+    let mut cache = build(sim, &ids, state[1], xn, mid);
+    cache.stale = state[2] != 0.0;
+    cache.age = state[7] as u64;
+    cache.iterations_since_build = state[8] as u64;
+    cache.last_dx = arrays[2 * n2..].to_vec();
     sim.work.implicit = Some(cache);
 }
 
@@ -302,14 +320,21 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     );
     let b: Vec<f64> = vel.iter().flat_map(|v| [dt * v[0], dt * v[1]]).collect();
 
-    let mut cache = match sim.work.implicit.take() {
+    let old = sim.work.implicit.take();
+    let mut cache = match old {
         Some(c) if !c.stale && c.dt == dt && c.theta == theta && c.xn.len() == xn.len() => c,
-        _ => {
+        other => {
             sim.implicit_stats.builds += 1;
-            build(sim, &ids, theta, &xn, &mid)
+            let mut c = build(sim, &ids, theta, &xn, &mid);
+            c.last_dx = other.map(|o| o.last_dx).unwrap_or_default();
+            c
         }
     };
-    let mut dx = b.clone();
+    let mut dx = if cache.last_dx.len() == b.len() {
+        cache.last_dx.clone()
+    } else {
+        b.clone()
+    };
     let mut outcome = solve(sim, &ids, theta, &xn, &mid_pts, &b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
@@ -331,7 +356,12 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     stats.solves += 1;
     stats.iterations += outcome.iterations as u64;
     stats.max_iterations = stats.max_iterations.max(outcome.iterations);
-    cache.stale = outcome.iterations > REBUILD_AFTER;
+    cache.age += 1;
+    cache.iterations_since_build += outcome.iterations as u64;
+    let build_cost = dx.len() as f64;
+    cache.stale = (outcome.iterations as f64) * (cache.age as f64)
+        > build_cost + cache.iterations_since_build as f64;
+    cache.last_dx.clone_from(&dx);
 
     // Advance the fluid by the response to the implicit part of the force, θ K ΔX.
     let mut kdx = vec![0.0; dx.len()];
