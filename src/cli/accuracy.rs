@@ -39,6 +39,10 @@ pub struct Args {
     /// The scene's accuracy target: largest accepted shape error (fraction of the length).
     #[arg(long, default_value_t = 0.02)]
     pub target: f64,
+    /// A setting "matches the thesis's accuracy" when its error is at most this many times
+    /// the thesis setting's (errors this close are within the reference's own uncertainty).
+    #[arg(long, default_value_t = 1.1)]
+    pub match_factor: f64,
     /// End time of every run (shapes are compared at `samples` equal intervals up to it).
     #[arg(long)]
     pub t_end: f64,
@@ -353,9 +357,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 errors[ti],
                 cpu[ti]
             ));
-            if let Some(i) = cheapest(errors[ti]) {
+            if let Some(i) = cheapest(errors[ti] * args.match_factor) {
                 md.push_str(&format!(
-                    "Time to the thesis's accuracy: {} in {:.2} CPU s, **{:.1}×** faster.\n",
+                    "Time to the thesis's accuracy (error ≤ {}× the thesis setting's): {} in \
+                     {:.2} CPU s, **{:.1}×** faster.\n",
+                    args.match_factor,
                     results[i].setting.label(),
                     cpu[i],
                     cpu[ti] / cpu[i]
