@@ -7,6 +7,7 @@
 //! | [`shape`] | per-instant quantities of one set of Lagrangian points (ε, d_ee, θ, β, curvature, centroid) |
 //! | [`series`] | reductions over time (unwrapping, tumbling counts, t_sb/t_p/t_d/t_r, time averages, oscillation test, time-at-angle) |
 //! | [`flow`] | flow rates through a channel cross-section and velocity profiles |
+//! | [`fields`] | vorticity, stream function and cell-centre velocity of a MAC field (for pictures) |
 //! | [`classify`] | the orbit class (rigid / springy / C / S / complex) from the minimum exterior angle |
 //! | [`summary`] | the per-instant record [`ShapeObservations`] and its reduction [`FilamentSummary`] |
 //!
@@ -16,6 +17,7 @@
 //! in degrees. Reductions (min/max) propagate NaN so a corrupted sample stays visible.
 
 pub mod classify;
+pub mod fields;
 pub mod flow;
 pub mod series;
 pub mod shape;
