@@ -7,6 +7,7 @@
 mod atomic;
 mod csv_io;
 mod parquet_io;
+pub mod vtk;
 
 use std::collections::BTreeMap;
 use std::fmt;
