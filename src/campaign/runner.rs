@@ -129,6 +129,7 @@ fn run_one(
                 ("dt_requested".into(), Cell::F64(dt0)),
                 ("dt_used".into(), Cell::F64(attempt.params.f64("dt")?)),
             ],
+            fields: None,
         };
         // a retry's checkpoints belong to its own dt
         let key = if retries == 0 {

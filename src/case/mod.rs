@@ -6,6 +6,7 @@
 
 pub mod figure;
 pub mod recorder;
+pub mod snapshots;
 
 use crate::campaign::checkpoint;
 use crate::campaign::id::{RESULT_VERSION, case_id};
@@ -59,6 +60,8 @@ pub struct RunOptions {
     pub figures: bool,
     /// Extra columns for the summary row (retries, provenance …).
     pub extra_columns: Vec<(String, crate::output::Value)>,
+    /// Field snapshots (vorticity PNG, VTK) into `<dir>/fields/`; `None`: none.
+    pub fields: Option<snapshots::FieldOptions>,
 }
 
 impl Default for RunOptions {
@@ -67,6 +70,7 @@ impl Default for RunOptions {
             checkpoint_every: Duration::from_secs(10),
             figures: true,
             extra_columns: Vec::new(),
+            fields: None,
         }
     }
 }
@@ -184,6 +188,17 @@ pub fn run_case(
         u64::MAX
     };
     let mut rec = Recorder::new(layout.filaments.len());
+    let snapshots = opts.fields.as_ref().map(|f| {
+        let title = format!("{} {id}", spec.scene);
+        snapshots::FieldWriter::new(dir, f, dt, total, layout.frames, &title)
+    });
+    let write_fields = |sim: &crate::sim::Simulation| -> Result<()> {
+        if let Some(w) = &snapshots {
+            w.write(sim)
+                .with_context(|| format!("field snapshot at t = {}", sim.time()))?;
+        }
+        Ok(())
+    };
     let (resumed_from, rejected) = restore(dir, &id, &mut built, &mut rec);
     for r in &rejected {
         eprintln!("note: {r}");
@@ -194,6 +209,7 @@ pub fn run_case(
         }
         rec.sample(&built.sim, &layout);
         rec.frame(&built.sim);
+        write_fields(&built.sim)?;
     }
     let started = Instant::now();
     let mut cost = CostInfo {
@@ -219,6 +235,9 @@ pub fn run_case(
         }
         if s % frame_every == 0 || s == total {
             rec.frame(&built.sim);
+        }
+        if snapshots.as_ref().is_some_and(|w| w.due(s, total)) {
+            write_fields(&built.sim)?;
         }
         if s % 64 == 0 {
             progress(s, total);

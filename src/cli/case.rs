@@ -1,5 +1,6 @@
 //! `ibsweep case`: run one case of a scene (or a case file) into a folder.
 
+use crate::case::snapshots::FieldOptions;
 use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
 use crate::scene::{case_file, scene};
 use anyhow::Context;
@@ -23,6 +24,16 @@ pub struct Args {
     /// Wall-clock seconds between checkpoints.
     #[arg(long, default_value_t = 10.0)]
     pub checkpoint_seconds: f64,
+    /// Write field snapshots into OUT/fields/: `png` (vorticity heatmap with 15
+    /// stream-function lines and the bodies), `vtk` (ParaView: flow_t<time>.vtr with
+    /// velocity, pressure, vorticity and stream function, bodies_t<time>.vtp, and the
+    /// series fields.pvd), or `png,vtk`.
+    #[arg(long, value_name = "FORMATS")]
+    pub fields: Option<String>,
+    /// Time between field snapshots (in the scene's time unit). Default: the times of the
+    /// evolution figure's frames (t = 0, t_end/6, …, t_end for the default 7 frames).
+    #[arg(long, value_name = "TIME", requires = "fields")]
+    pub field_interval: Option<f64>,
 }
 
 /// Resolve a scene name or case file plus `--set` overrides into a validated case.
@@ -47,6 +58,11 @@ pub fn resolve(scene_or_file: &str, sets: &[String]) -> anyhow::Result<CaseSpec>
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let fields = args
+        .fields
+        .as_deref()
+        .map(|f| FieldOptions::parse(f, args.field_interval))
+        .transpose()?;
     let spec = resolve(&args.scene, &args.sets)?;
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -63,6 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     bar.set_prefix(format!("{} {}", spec.scene, spec.id()));
     let opts = RunOptions {
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
+        fields,
         ..Default::default()
     };
     let id = spec.id();
@@ -78,6 +95,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 cost.wall_seconds,
                 args.out.display()
             );
+            if args.fields.is_some() {
+                println!("field snapshots → {}", args.out.join("fields").display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Outcome::Unstable(e, _) => {
@@ -89,14 +109,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Outcome::Interrupted => {
             println!(
-                "interrupted: checkpoint written; run the same command again to resume:\n  ibsweep case {} {} --out {}",
+                "interrupted: checkpoint written; run the same command again to resume:\n  ibsweep case {} {} --out {}{}",
                 args.scene,
                 args.sets
                     .iter()
                     .map(|s| format!("--set {s}"))
                     .collect::<Vec<_>>()
                     .join(" "),
-                args.out.display()
+                args.out.display(),
+                match (&args.fields, args.field_interval) {
+                    (Some(f), Some(t)) => format!(" --fields {f} --field-interval {t}"),
+                    (Some(f), None) => format!(" --fields {f}"),
+                    _ => String::new(),
+                }
             );
             Ok(ExitCode::from(130))
         }

@@ -156,12 +156,16 @@ impl FlowFields {
 
     /// Node x coordinates `i·hx`, `i = 0 … nx`.
     pub fn node_x(&self) -> Vec<f64> {
-        (0..=self.grid.nx).map(|i| i as f64 * self.grid.hx).collect()
+        (0..=self.grid.nx)
+            .map(|i| i as f64 * self.grid.hx)
+            .collect()
     }
 
     /// Node y coordinates `j·hy`, `j = 0 … ny`.
     pub fn node_y(&self) -> Vec<f64> {
-        (0..=self.grid.ny).map(|j| j as f64 * self.grid.hy).collect()
+        (0..=self.grid.ny)
+            .map(|j| j as f64 * self.grid.hy)
+            .collect()
     }
 }
 
@@ -187,7 +191,9 @@ mod tests {
     }
 
     fn max_err(a: &[f64], b: &[f64]) -> f64 {
-        a.iter().zip(b).fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
+        a.iter()
+            .zip(b)
+            .fold(0.0, |m, (x, y)| f64::max(m, (x - y).abs()))
     }
 
     #[test]
@@ -207,7 +213,10 @@ mod tests {
             let exact = ub * y + (ut - ub) * y * y / (2.0 * g.ly);
             for i in 0..=g.nx {
                 let got = psi[node_index(g.nx, i, j)];
-                assert!((got - exact).abs() < 1e-14, "ψ({i},{j}) = {got}, exact {exact}");
+                assert!(
+                    (got - exact).abs() < 1e-14,
+                    "ψ({i},{j}) = {got}, exact {exact}"
+                );
             }
         }
     }
@@ -224,7 +233,10 @@ mod tests {
             let exact = -gp * (g.ly - 2.0 * y) / (2.0 * nu);
             for i in 0..=g.nx {
                 let got = w[node_index(g.nx, i, j)];
-                assert!((got - exact).abs() < 1e-11, "ω({i},{j}) = {got}, exact {exact}");
+                assert!(
+                    (got - exact).abs() < 1e-11,
+                    "ω({i},{j}) = {got}, exact {exact}"
+                );
             }
         }
         let psi = stream_function_nodes(&g, &vel.u);
@@ -282,10 +294,13 @@ mod tests {
                 let im = if i == 0 { nx - 1 } else { i - 1 };
                 let lap = (big_psi(i + 1, j) - 2.0 * big_psi(i, j) + big_psi(im, j))
                     / (g.hx * g.hx)
-                    + (big_psi(i, j + 1) - 2.0 * big_psi(i, j) + big_psi(i, j - 1))
-                        / (g.hy * g.hy);
+                    + (big_psi(i, j + 1) - 2.0 * big_psi(i, j) + big_psi(i, j - 1)) / (g.hy * g.hy);
                 let got = w[node_index(nx, i, j)];
-                assert!((got + lap).abs() < 1e-10, "ω({i},{j}) = {got}, −Δψ = {}", -lap);
+                assert!(
+                    (got + lap).abs() < 1e-10,
+                    "ω({i},{j}) = {got}, −Δψ = {}",
+                    -lap
+                );
             }
         }
     }

@@ -84,10 +84,7 @@ fn push_array(s: &mut String, array: &VtkArray<'_>) {
                 "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\" format=\"ascii\">",
                 xml_escape(name)
             );
-            push_values(
-                s,
-                a.iter().zip(b.iter()).flat_map(|(&x, &y)| [x, y, 0.0]),
-            );
+            push_values(s, a.iter().zip(b.iter()).flat_map(|(&x, &y)| [x, y, 0.0]));
         }
     }
     s.push_str("</DataArray>\n");
@@ -153,9 +150,7 @@ pub fn write_vtr(path: &Path, grid: &RectilinearGrid<'_>) -> Result<()> {
     let extent = format!("0 {nx} 0 {ny} 0 0");
     let mut s = String::new();
     s.push_str("<?xml version=\"1.0\"?>\n");
-    s.push_str(
-        "<VTKFile type=\"RectilinearGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n",
-    );
+    s.push_str("<VTKFile type=\"RectilinearGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
     let _ = writeln!(s, "  <RectilinearGrid WholeExtent=\"{extent}\">");
     push_time(&mut s, grid.time);
     let _ = writeln!(s, "    <Piece Extent=\"{extent}\">");
@@ -185,9 +180,7 @@ pub fn write_polylines_vtp(path: &Path, time: f64, lines: &[Vec<[f64; 2]>]) -> R
         lines.len()
     );
     s.push_str("      <Points>\n");
-    s.push_str(
-        "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">",
-    );
+    s.push_str("        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">");
     push_values(
         &mut s,
         lines.iter().flatten().flat_map(|p| [p[0], p[1], 0.0]),
@@ -284,7 +277,11 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("WholeExtent=\"0 2 0 1 0 0\""));
         assert!(text.contains("<CellData Scalars=\"pressure\" Vectors=\"velocity\">"));
-        assert_eq!(array(&text, "y"), y.to_vec(), "coordinates round-trip exactly");
+        assert_eq!(
+            array(&text, "y"),
+            y.to_vec(),
+            "coordinates round-trip exactly"
+        );
         assert_eq!(array(&text, "pressure"), p.to_vec());
         assert_eq!(array(&text, "velocity"), vec![1.0, 3.0, 0.0, 2.0, 4.0, 0.0]);
         assert_eq!(array(&text, "TimeValue"), vec![0.25]);
@@ -301,7 +298,10 @@ mod tests {
     fn vtp_and_pvd() {
         let dir = std::env::temp_dir().join(format!("ibsweep-vtp-{}", std::process::id()));
         let path = dir.join("b.vtp");
-        let lines = vec![vec![[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]], vec![[3.0, 1.0], [4.0, 1.0]]];
+        let lines = vec![
+            vec![[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]],
+            vec![[3.0, 1.0], [4.0, 1.0]],
+        ];
         write_polylines_vtp(&path, 1.5, &lines).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("NumberOfPoints=\"5\""));
@@ -314,8 +314,15 @@ mod tests {
             part,
             file: file.into(),
         };
-        write_pvd(&pvd, &[e(1.0, 1, "b1.vtp"), e(0.5, 0, "f0.vtr"), e(1.0, 0, "f1.vtr")])
-            .unwrap();
+        write_pvd(
+            &pvd,
+            &[
+                e(1.0, 1, "b1.vtp"),
+                e(0.5, 0, "f0.vtr"),
+                e(1.0, 0, "f1.vtr"),
+            ],
+        )
+        .unwrap();
         let text = std::fs::read_to_string(&pvd).unwrap();
         let files: Vec<&str> = text
             .lines()

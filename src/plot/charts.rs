@@ -77,6 +77,61 @@ pub(super) fn render_line_plot(
     log_x: bool,
     log_y: bool,
 ) -> Result<Image> {
+    render_line_plot_sized(
+        path, CHART_SIZE, title, x_label, y_label, series, log_x, log_y,
+    )
+}
+
+/// Line charts stacked vertically, one panel per `(y_label, series)` (title on the top
+/// panel, x label on every panel), each 1200 × 560 pixels; e.g. a time series and a
+/// second quantity of different units below it. Errors as for [`line_plot`], per panel.
+pub fn line_plot_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(String, Vec<Series>)],
+    log_x: bool,
+) -> Result<()> {
+    render_line_plot_panels(path, title, x_label, panels, log_x)?.save_png(path)
+}
+
+pub(super) fn render_line_plot_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(String, Vec<Series>)],
+    log_x: bool,
+) -> Result<Image> {
+    if panels.is_empty() {
+        return Err(no_data(path, "no panel"));
+    }
+    let size = (CHART_SIZE.0, 560);
+    let mut rgb = Vec::new();
+    let mut height = 0;
+    for (k, (y_label, series)) in panels.iter().enumerate() {
+        let t = if k == 0 { title } else { "" };
+        let img = render_line_plot_sized(path, size, t, x_label, y_label, series, log_x, false)?;
+        height += img.height;
+        rgb.extend_from_slice(&img.rgb);
+    }
+    Ok(Image {
+        width: size.0,
+        height,
+        rgb,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn render_line_plot_sized(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<Image> {
     for s in series {
         if s.xs.len() != s.ys.len() {
             return Err(input_err(
@@ -91,7 +146,7 @@ pub(super) fn render_line_plot(
         }
     }
     let pairs = series.iter().flat_map(|s| s.xs.iter().zip(&s.ys));
-    let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), 0).plot_for_size(CHART_SIZE);
+    let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), 0).plot_for_size(size);
     let (x, y) = fitted_axes(pairs, log_x, log_y, guess).ok_or_else(|| {
         let what = if log_x || log_y {
             "no finite positive points for the log axes"
@@ -151,15 +206,15 @@ pub(super) fn render_line_plot(
         .collect();
     let legend_px = legend_size(&legend);
     let inside = Layout::new(None, &y, 0);
-    let corner = free_corner(inside.plot_for_size(CHART_SIZE), legend_px, &samples);
+    let corner = free_corner(inside.plot_for_size(size), legend_px, &samples);
     let layout = match (legend.is_empty(), corner) {
         (false, None) => Layout::new(None, &y, (legend_px.0 + 12) as u32),
         _ => inside,
     };
-    let plot_px = layout.plot_for_size(CHART_SIZE);
+    let plot_px = layout.plot_for_size(size);
     let x = Axis::new(x.lo, x.hi, x.log, tick_count(plot_px.0, 130));
 
-    render(path, CHART_SIZE, |root| {
+    render(path, size, |root| {
         draw_title(root, path, title, None)?;
         let chart = build_chart(
             root,

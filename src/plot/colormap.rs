@@ -63,6 +63,11 @@ pub(super) fn time_ramp(t: f64) -> RGBColor {
     interpolate(&VIRIDIS, 0.9 * t)
 }
 
+/// Full viridis over t in [0, 1] (dark purple → yellow), for magnitudes.
+pub(super) fn sequential(t: f64) -> RGBColor {
+    interpolate(&VIRIDIS, t)
+}
+
 /// Diverging RdBu over t in [0, 1]: 0 deep blue, 0.5 white-grey, 1 deep red.
 pub(super) fn diverging(t: f64) -> RGBColor {
     interpolate(&RDBU, t)

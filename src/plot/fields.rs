@@ -1,5 +1,6 @@
 //! Figures in the physical plane at equal aspect ratio: body shapes in the channel over
-//! time ("evolution" figure) and heatmaps of grid fields with a colour bar.
+//! time ("evolution" figure) and heatmaps of grid fields with a colour bar, optionally
+//! with contour lines of a node field (vorticity with stream-function lines).
 
 use std::path::Path;
 
@@ -8,6 +9,7 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, extent, format_value};
 use super::colormap::{MISSING, diverging, time_ramp};
+use super::contour::{NodeField, contour_segments};
 use super::{
     Image, LEGEND_SIZE, Layout, Result, Root, TICK_SIZE, build_chart, draw_err, draw_text,
     draw_title, input_err, no_data, render,
@@ -262,7 +264,7 @@ fn draw_time_legend(
 /// (value `lo`), with ticks, a title above it, optional tick marks at `marks` on its left
 /// side and an optional note below it.
 #[allow(clippy::too_many_arguments)]
-fn draw_colorbar(
+pub(super) fn draw_colorbar(
     root: &Root<'_>,
     path: &Path,
     x0: i32,
@@ -407,6 +409,61 @@ pub(super) fn render_field_heatmap(
     values: &[f64],
     overlays: &[Vec<[f64; 2]>],
 ) -> Result<Image> {
+    let picture = FieldPicture {
+        title,
+        nx,
+        ny,
+        lx,
+        ly,
+        values,
+        label: "",
+        contours: None,
+        levels: &[],
+        overlays,
+    };
+    render_field_picture(path, &picture)
+}
+
+/// A cell field as a heatmap with optional contour lines of a node field and body
+/// polylines on top (see [`field_picture`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FieldPicture<'a> {
+    pub title: &'a str,
+    /// Cells across and up; `values[j * nx + i]` fills cell `[i·dx, (i+1)·dx] × [j·dy, (j+1)·dy]`.
+    pub nx: usize,
+    pub ny: usize,
+    pub lx: f64,
+    pub ly: f64,
+    pub values: &'a [f64],
+    /// Title of the colour bar.
+    pub label: &'a str,
+    /// Field whose contour lines are drawn (thin dark grey), at `levels`.
+    pub contours: Option<NodeField<'a>>,
+    pub levels: &'a [f64],
+    /// Polylines drawn in black on top (bodies).
+    pub overlays: &'a [Vec<[f64; 2]>],
+}
+
+/// [`field_heatmap`] with contour lines: e.g. vorticity coloured (diverging, symmetric
+/// limits) with stream-function lines and the bodies. Contours are clipped to nothing:
+/// the node field should lie inside `[0, lx] × [0, ly]`.
+pub fn field_picture(path: &Path, picture: &FieldPicture<'_>) -> Result<()> {
+    render_field_picture(path, picture)?.save_png(path)
+}
+
+pub(super) fn render_field_picture(path: &Path, picture: &FieldPicture<'_>) -> Result<Image> {
+    let FieldPicture {
+        title,
+        nx,
+        ny,
+        lx,
+        ly,
+        values,
+        label,
+        contours,
+        levels,
+        overlays,
+    } = *picture;
     if nx == 0 || ny == 0 {
         return Err(input_err(
             path,
@@ -466,6 +523,19 @@ pub(super) fn render_field_heatmap(
                 BLACK.stroke_width(1),
             ))
             .map_err(de)?;
+        if let Some(field) = contours {
+            let line = RGBColor(40, 40, 40).mix(0.75).stroke_width(1);
+            for &level in levels {
+                let segments = contour_segments(&field, level);
+                chart
+                    .draw_series(
+                        segments
+                            .into_iter()
+                            .map(|s| PathElement::new(vec![s[0], s[1]], line)),
+                    )
+                    .map_err(de)?;
+            }
+        }
         let style = BLACK.stroke_width(2);
         for body in overlays {
             for run in finite_runs(body) {
@@ -488,7 +558,7 @@ pub(super) fn render_field_heatmap(
             (rect.1, rect.3),
             (-lim, lim),
             &|v| diverging(0.5 + 0.5 * v / lim),
-            "",
+            label,
             &[],
             note.as_deref(),
         )

@@ -9,7 +9,9 @@
 mod axis;
 mod charts;
 mod colormap;
+pub mod contour;
 mod fields;
+mod surface;
 mod text;
 
 use std::path::{Path, PathBuf};
@@ -20,8 +22,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use thiserror::Error;
 
-pub use charts::{category_map, line_plot, scatter_parity};
-pub use fields::{field_heatmap, shapes_on_channel};
+pub use charts::{category_map, line_plot, line_plot_panels, scatter_parity};
+pub use fields::{FieldPicture, field_heatmap, field_picture, shapes_on_channel};
+pub use surface::response_surface;
 use text::{draw_text, text_width};
 
 /// The font family name under which the embedded DejaVu Sans is registered.
