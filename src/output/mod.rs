@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use atomic::{atomic_write, temp_path};
-pub use csv_io::write_csv;
+pub use csv_io::{read_csv, read_table, write_csv};
 pub use parquet_io::{read_parquet, write_parquet};
 
 /// Why a table operation or a table file failed. File errors name the path, column

@@ -430,3 +430,28 @@ fn all_missing_columns_take_the_type_they_meet() {
     assert_eq!(t.value("steps", 0).unwrap(), Value::Null);
     assert_eq!(t.value("steps", 1).unwrap(), Value::I64(12));
 }
+
+#[test]
+fn csv_reads_back_what_it_wrote() {
+    let dir = test_dir("csv-read");
+    let path = dir.join("t.csv");
+    let mut t = sample();
+    t.add_column("multi", vec!["line\nbreak", " pad ", "", "b"])
+        .unwrap();
+    write_csv(&t, &path).unwrap();
+    let back = read_table(&path).unwrap();
+    assert_eq!(back.schema(), t.schema());
+    for name in t.column_names() {
+        for i in 0..t.num_rows() {
+            let (a, b) = (t.value(name, i).unwrap(), back.value(name, i).unwrap());
+            let same = match (&a, &b) {
+                (Value::F64(x), Value::F64(y)) => x == y || (x.is_nan() && y.is_nan()),
+                _ => a == b,
+            };
+            assert!(same, "{name}[{i}]: wrote {a:?}, read {b:?}");
+        }
+    }
+    fs::write(&path, "a,b\n1,2\n3\n").unwrap();
+    let e = read_csv(&path).unwrap_err().to_string();
+    assert!(e.contains("line 3 has 1 fields"), "{e}");
+}
