@@ -5,6 +5,7 @@ mod case;
 mod export;
 mod fit;
 mod plan;
+mod plot;
 mod predict;
 mod run;
 mod scenes;
@@ -46,6 +47,8 @@ enum Command {
     Status(status::Args),
     /// Write a campaign's merged summary as Parquet or CSV.
     Export(export::Args),
+    /// Figures from a summary table (regime map, response surface) or a case's time series.
+    Plot(plot::Args),
     /// Map stable/unstable over dt × Ks (× Kb, scheme) for a scene.
     Stability(stability::Args),
     /// Time the fluid step on a ladder of grids (single thread).
@@ -72,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Plan(a) => plan::run(a),
         Command::Status(a) => status::run(a),
         Command::Export(a) => export::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Fit(a) => fit::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Slurm(a) => slurm::run(a),

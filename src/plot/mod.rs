@@ -12,6 +12,7 @@ mod colormap;
 pub mod contour;
 mod fields;
 mod surface;
+pub mod tables;
 mod text;
 
 use std::path::{Path, PathBuf};

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::axis::{Axis, extent, format_value, padded};
+use super::axis::{Axis, extent, padded};
 use super::colormap::{MISSING, sequential};
 use super::fields::draw_colorbar;
 use super::{Image, Layout, Result, build_chart, draw_err, draw_title, no_data, render};
@@ -185,7 +185,6 @@ pub(super) fn render_response_surface(
             BLACK.stroke_width(1),
         ))
         .map_err(de)?;
-        let note = format!("{} … {}", format_value(z0), format_value(z1));
         draw_colorbar(
             root,
             path,
@@ -195,7 +194,7 @@ pub(super) fn render_response_surface(
             &|v| sequential((v - z0) / (z1 - z0)),
             z_label,
             &[],
-            Some(&note),
+            None,
         )
     })
 }

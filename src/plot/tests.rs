@@ -439,3 +439,104 @@ fn layout_matches_the_chart_plotting_area() {
     })
     .unwrap();
 }
+
+#[test]
+fn field_picture_draws_contour_lines_of_the_node_field() {
+    let (nx, ny, lx, ly) = (64, 16, 4.0, 1.0);
+    let values = vec![0.0; nx * ny];
+    let xs: Vec<f64> = (0..=nx).map(|i| i as f64 * lx / nx as f64).collect();
+    let ys: Vec<f64> = (0..=ny).map(|j| j as f64 * ly / ny as f64).collect();
+    let psi: Vec<f64> = ys.iter().flat_map(|&y| xs.iter().map(move |_| y)).collect();
+    let levels = contour::even_levels(&psi, 15);
+    assert_eq!(levels.len(), 15);
+    let mut picture = FieldPicture {
+        title: "ψ = y",
+        nx,
+        ny,
+        lx,
+        ly,
+        values: &values,
+        label: "ω",
+        contours: None,
+        levels: &levels,
+        overlays: &[],
+    };
+    let path = out_dir().join("contours.png");
+    let plain = fields::render_field_picture(&path, &picture).unwrap();
+    picture.contours = Some(contour::NodeField {
+        xs: &xs,
+        ys: &ys,
+        values: &psi,
+    });
+    let lined = fields::render_field_picture(&path, &picture).unwrap();
+    field_picture(&path, &picture).unwrap();
+    check_saved(&path, &lined);
+    assert_eq!((plain.width, plain.height), (lined.width, lined.height));
+    assert_eq!(lined.width, 1200);
+    let dark = |img: &Image| count_pixels(img, |r, g, b| r < 150 && g < 150 && b < 150);
+    // 15 horizontal lines across a plot about 1000 pixels wide
+    let extra = dark(&lined) - dark(&plain);
+    assert!(
+        extra > 10_000,
+        "contour lines added only {extra} dark pixels"
+    );
+}
+
+#[test]
+fn response_surface_tiles_a_lattice_with_a_colour_bar() {
+    let mut points = Vec::new();
+    for (i, kb) in [0.01, 0.1, 1.0].iter().enumerate() {
+        for (j, k) in [1.0, 2.0, 3.0, 4.0].iter().enumerate() {
+            points.push((*kb, *k, (i + j) as f64));
+        }
+    }
+    points.push((0.1, 2.0, f64::NAN)); // repeated (x, y) with a missing z: mean of the rest
+    let path = out_dir().join("surface.png");
+    let img =
+        surface::render_response_surface(&path, "z", "Kb", "K", "z", &points, true, false).unwrap();
+    response_surface(&path, "z", "Kb", "K", "z", &points, true, false).unwrap();
+    check_saved(&path, &img);
+    assert_eq!((img.width, img.height), (1200, 860));
+    let (lo, hi) = (colormap::sequential(0.0), colormap::sequential(1.0));
+    let at = |c: RGBColor| count_pixels(&img, |r, g, b| (r, g, b) == (c.0, c.1, c.2));
+    // the lowest and highest tiles are each about a twelfth of the plot
+    assert!(at(lo) > 10_000 && at(hi) > 10_000, "{} {}", at(lo), at(hi));
+    // scattered points: discs, no tiles
+    let scattered: Vec<(f64, f64, f64)> = (0..7)
+        .map(|k| (k as f64 * 1.3, (k * k) as f64 * 0.7, k as f64))
+        .collect();
+    let img = surface::render_response_surface(&path, "z", "x", "y", "z", &scattered, false, false)
+        .unwrap();
+    let at = |c: RGBColor| count_pixels(&img, |r, g, b| (r, g, b) == (c.0, c.1, c.2));
+    assert!(at(hi) > 100 && at(hi) < 2_000, "{}", at(hi));
+    assert!(matches!(
+        response_surface(
+            &path,
+            "z",
+            "x",
+            "y",
+            "z",
+            &[(f64::NAN, 1.0, 1.0)],
+            false,
+            false
+        ),
+        Err(PlotError::NoData { .. })
+    ));
+}
+
+#[test]
+fn line_plot_panels_stack_vertically() {
+    let t: Vec<f64> = (0..50).map(|k| k as f64 * 0.1).collect();
+    let a = Series::line("theta", t.clone(), t.iter().map(|x| x.sin()).collect());
+    let b = Series::line("d_ee", t.clone(), t.iter().map(|x| x.cos()).collect());
+    let path = out_dir().join("panels.png");
+    let panels = vec![
+        ("theta".to_string(), vec![a]),
+        ("d_ee".to_string(), vec![b]),
+    ];
+    let img = charts::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
+    line_plot_panels(&path, "series", "t", &panels, false).unwrap();
+    check_saved(&path, &img);
+    assert_eq!((img.width, img.height), (1200, 1120));
+    assert!(line_plot_panels(&path, "series", "t", &[], false).is_err());
+}

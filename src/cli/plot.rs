@@ -1,0 +1,143 @@
+//! `ibsweep plot`: figures from a campaign's summary table (regime map, response surface)
+//! or from one case's time series.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::output::read_table;
+use crate::plot::tables::{RegimeSpec, SurfaceSpec, case_series, regime_map, surface};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    pub kind: Kind,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum Kind {
+    /// Regime map: a categorical column (colour and marker) over a numeric column, one
+    /// row of points per value of --by.
+    ///
+    /// Example: ibsweep plot regime runs/tf/summary.parquet --x VFF --class f1_orbit_class --by L --logx -o regime.png
+    Regime(RegimeArgs),
+    /// Response surface: a numeric column coloured over two others (tiles for a sweep's
+    /// lattice of values, discs for scattered points), with a colour bar.
+    ///
+    /// Example: ibsweep plot surface runs/tf/summary.parquet --x Kb --y K --z f1_tumbling_half_turns --logx -o surface.png
+    Surface(SurfaceArgs),
+    /// Time series of one case (CASE_DIR/timeseries.parquet, or a time-series file).
+    ///
+    /// Example: ibsweep plot series runs/quick/cases/<id> --y theta --y2 d_ee -o series.png
+    Series(SeriesArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RegimeArgs {
+    /// Summary table (Parquet, or CSV if the name ends in .csv).
+    pub table: PathBuf,
+    /// Numeric column along x, e.g. VFF.
+    #[arg(long)]
+    pub x: String,
+    /// Categorical column, e.g. orbit_class (or f1_orbit_class for two filaments).
+    #[arg(long)]
+    pub class: String,
+    /// Group column: one row of points per value (numeric values at their value on the
+    /// y axis), e.g. L.
+    #[arg(long)]
+    pub by: Option<String>,
+    /// Log10 x axis.
+    #[arg(long)]
+    pub logx: bool,
+    /// Log10 y axis (with --by).
+    #[arg(long)]
+    pub logy: bool,
+    /// Figure title (default: "<class> over <x> [by <by>]").
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SurfaceArgs {
+    /// Summary table (Parquet, or CSV if the name ends in .csv).
+    pub table: PathBuf,
+    /// Column along x, e.g. Kb.
+    #[arg(long)]
+    pub x: String,
+    /// Column along y, e.g. K.
+    #[arg(long)]
+    pub y: String,
+    /// Column shown in colour, e.g. tumbling_half_turns.
+    #[arg(long)]
+    pub z: String,
+    /// Log10 x axis.
+    #[arg(long)]
+    pub logx: bool,
+    /// Log10 y axis.
+    #[arg(long)]
+    pub logy: bool,
+    /// Figure title (default: "<z> over <x> × <y>").
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SeriesArgs {
+    /// A case folder (with timeseries.parquet), or a time-series file.
+    pub case_dir: PathBuf,
+    /// Columns to draw against t (comma-separated or repeated). A name without its
+    /// `_deg` suffix or filament prefix selects every match: `theta` draws theta_deg, or
+    /// f1_theta_deg and f2_theta_deg.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub y: Vec<String>,
+    /// Columns for a second panel below the first (e.g. of other units).
+    #[arg(long, value_delimiter = ',')]
+    pub y2: Vec<String>,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub out: PathBuf,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let out = match args.kind {
+        Kind::Regime(a) => {
+            let source = a.table.display().to_string();
+            let table = read_table(&a.table)?;
+            let spec = RegimeSpec {
+                x: a.x,
+                class: a.class,
+                by: a.by,
+                log_x: a.logx,
+                log_y: a.logy,
+                title: a.title,
+            };
+            regime_map(&table, &source, &spec, &a.out)?;
+            a.out
+        }
+        Kind::Surface(a) => {
+            let source = a.table.display().to_string();
+            let table = read_table(&a.table)?;
+            let spec = SurfaceSpec {
+                x: a.x,
+                y: a.y,
+                z: a.z,
+                log_x: a.logx,
+                log_y: a.logy,
+                title: a.title,
+            };
+            surface(&table, &source, &spec, &a.out)?;
+            a.out
+        }
+        Kind::Series(a) => {
+            case_series(&a.case_dir, &a.y, &a.y2, &a.out)?;
+            a.out
+        }
+    };
+    println!("figure → {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,253 @@
+//! Figures straight from tables (the library side of `ibsweep plot`): a regime map of a
+//! categorical column over a numeric one, a response surface of one column over two
+//! others, and the time series of one case. A column that is not in the table is an
+//! error naming it and listing the columns that are.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+use crate::output::{Table, Value, read_table};
+
+use super::{Series, category_map, line_plot_panels, response_surface};
+
+/// Column `name` as numbers (integers and booleans converted, missing → NaN), or an
+/// error naming `source`, the column and the columns there are.
+pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>> {
+    missing_column(table, source, name)?;
+    table
+        .to_f64_vec(name)
+        .map_err(|e| anyhow::anyhow!("{source}: {e}"))
+}
+
+/// The error for a column `name` that `table` lacks: it names the column, suggests the
+/// columns that end in `_<name>` (e.g. `f1_orbit_class` for `orbit_class`) and lists
+/// every column.
+fn missing_column(table: &Table, source: &str, name: &str) -> Result<()> {
+    if table.has_column(name) {
+        return Ok(());
+    }
+    let suffix = format!("_{name}");
+    let near: Vec<&str> = table
+        .column_names()
+        .into_iter()
+        .filter(|c| c.ends_with(&suffix))
+        .collect();
+    let hint = if near.is_empty() {
+        String::new()
+    } else {
+        format!("; did you mean {}?", near.join(" or "))
+    };
+    bail!(
+        "{source}: no column `{name}`{hint} (columns: {})",
+        table.column_names().join(", ")
+    )
+}
+
+/// Column `name` as text labels (numbers formatted, missing → `(missing)`).
+pub fn label_column(table: &Table, source: &str, name: &str) -> Result<Vec<String>> {
+    missing_column(table, source, name)?;
+    (0..table.num_rows())
+        .map(|i| {
+            Ok(match table.value(name, i)? {
+                Value::Str(s) => s,
+                Value::Bool(b) => b.to_string(),
+                Value::I64(v) => v.to_string(),
+                Value::F64(v) if v.is_nan() => "(missing)".into(),
+                Value::F64(v) => v.to_string(),
+                Value::Null => "(missing)".into(),
+            })
+        })
+        .collect()
+}
+
+/// What a regime map shows.
+#[derive(Clone, Debug, Default)]
+pub struct RegimeSpec {
+    /// Numeric column along x.
+    pub x: String,
+    /// Categorical column (colour and marker).
+    pub class: String,
+    /// Optional grouping column: one row of points per group value (numeric groups at
+    /// their value on the y axis, text groups at their index in first-seen order).
+    pub by: Option<String>,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub title: Option<String>,
+}
+
+/// Regime map of `table` into `out` (PNG).
+pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) -> Result<()> {
+    let xs = numeric_column(table, source, &spec.x)?;
+    let classes = label_column(table, source, &spec.class)?;
+    let (ys, y_label) = match &spec.by {
+        None => (vec![0.0; xs.len()], String::new()),
+        Some(by) => match table.to_f64_vec(by) {
+            Ok(v) => (v, by.clone()),
+            Err(_) => {
+                let labels = label_column(table, source, by)?;
+                let mut seen: Vec<&str> = Vec::new();
+                let ys = labels
+                    .iter()
+                    .map(|l| match seen.iter().position(|s| s == l) {
+                        Some(k) => k as f64,
+                        None => {
+                            seen.push(l);
+                            (seen.len() - 1) as f64
+                        }
+                    })
+                    .collect();
+                let key: Vec<String> = seen
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| format!("{k} = {s}"))
+                    .collect();
+                (ys, format!("{by} ({})", key.join(", ")))
+            }
+        },
+    };
+    let points: Vec<(f64, f64, String)> = xs
+        .iter()
+        .zip(&ys)
+        .zip(classes)
+        .map(|((&x, &y), c)| (x, y, c))
+        .collect();
+    let title = spec.title.clone().unwrap_or_else(|| match &spec.by {
+        Some(by) => format!("{} over {} by {by}", spec.class, spec.x),
+        None => format!("{} over {}", spec.class, spec.x),
+    });
+    let log_y = spec.log_y && spec.by.is_some();
+    category_map(out, &title, &spec.x, &y_label, &points, spec.log_x, log_y)?;
+    Ok(())
+}
+
+/// What a response surface shows.
+#[derive(Clone, Debug, Default)]
+pub struct SurfaceSpec {
+    pub x: String,
+    pub y: String,
+    pub z: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub title: Option<String>,
+}
+
+/// Response surface of `table` into `out` (PNG).
+pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> Result<()> {
+    let xs = numeric_column(table, source, &spec.x)?;
+    let ys = numeric_column(table, source, &spec.y)?;
+    let zs = numeric_column(table, source, &spec.z)?;
+    let points: Vec<(f64, f64, f64)> = xs
+        .iter()
+        .zip(&ys)
+        .zip(&zs)
+        .map(|((&x, &y), &z)| (x, y, z))
+        .collect();
+    let title = spec
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{} over {} × {}", spec.z, spec.x, spec.y));
+    response_surface(
+        out, &title, &spec.x, &spec.y, &spec.z, &points, spec.log_x, spec.log_y,
+    )?;
+    Ok(())
+}
+
+/// The columns that `name` selects in a time-series table: the column itself, or else
+/// every column that is `name` or `name_deg` after an optional filament prefix `fK_`
+/// (so `theta` selects `theta_deg`, or `f1_theta_deg` and `f2_theta_deg`).
+pub fn resolve_series_column(table: &Table, source: &str, name: &str) -> Result<Vec<String>> {
+    if table.has_column(name) {
+        return Ok(vec![name.to_string()]);
+    }
+    let deg = format!("{name}_deg");
+    let matches: Vec<String> = table
+        .column_names()
+        .into_iter()
+        .filter(|c| {
+            let base = match c.split_once('_') {
+                Some((p, rest))
+                    if p.len() > 1
+                        && p.starts_with('f')
+                        && p[1..].chars().all(|d| d.is_ascii_digit()) =>
+                {
+                    rest
+                }
+                _ => c,
+            };
+            base == name || base == deg
+        })
+        .map(String::from)
+        .collect();
+    if matches.is_empty() {
+        bail!(
+            "{source}: no column `{name}` (columns: {})",
+            table.column_names().join(", ")
+        );
+    }
+    Ok(matches)
+}
+
+/// The time-series table of a case: `CASE_DIR/timeseries.parquet`, or the file itself if
+/// `case` is a file (Parquet or CSV). Returns the table and the name of its source.
+pub fn read_case_series(case: &Path) -> Result<(Table, String)> {
+    let file = if case.is_dir() {
+        case.join("timeseries.parquet")
+    } else {
+        case.to_path_buf()
+    };
+    if !file.exists() {
+        bail!(
+            "{}: no time series here (expected {}; is this a finished case folder?)",
+            case.display(),
+            file.display()
+        );
+    }
+    let table = read_table(&file).with_context(|| format!("reading {}", file.display()))?;
+    Ok((table, file.display().to_string()))
+}
+
+/// Time series of one case into `out` (PNG): the `y` columns against `t` in one panel,
+/// and the `y2` columns (if any) in a second panel below it.
+pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Result<()> {
+    let (table, source) = read_case_series(case)?;
+    if y.is_empty() {
+        bail!(
+            "{source}: name at least one column with --y (columns: {})",
+            table.column_names().join(", ")
+        );
+    }
+    let t = numeric_column(&table, &source, "t")?;
+    let mut panels = Vec::new();
+    for names in [y, y2] {
+        if names.is_empty() {
+            continue;
+        }
+        let mut series = Vec::new();
+        let mut labels = Vec::new();
+        for name in names {
+            for col in resolve_series_column(&table, &source, name)? {
+                let values = numeric_column(&table, &source, &col)?;
+                series.push(Series::line(&col, t.clone(), values));
+                labels.push(col);
+            }
+        }
+        panels.push((labels.join(", "), series));
+    }
+    let case_name = case
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let scene = case
+        .is_dir()
+        .then(|| read_table(&case.join("summary.parquet")).ok())
+        .flatten()
+        .and_then(|s| label_column(&s, "", "scene").ok())
+        .and_then(|v| v.into_iter().next());
+    let title = match scene {
+        Some(s) => format!("{s} {case_name}: time series"),
+        None => format!("{case_name}: time series"),
+    };
+    line_plot_panels(out, &title, "t", &panels, false)?;
+    Ok(())
+}
