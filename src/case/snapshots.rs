@@ -130,7 +130,7 @@ impl FieldWriter {
     /// Whether a snapshot is due after step `step` of `total`.
     pub fn due(&self, step: u64, total: u64) -> bool {
         match self.cadence {
-            Cadence::Every(every) => step % every == 0 || step == total,
+            Cadence::Every(every) => step.is_multiple_of(every) || step == total,
             Cadence::Spread { n, total } => {
                 let at = |k: u64| (k as f64 * total as f64 / n as f64).round() as u64;
                 let k = (step as f64 * n as f64 / total as f64).round() as u64;

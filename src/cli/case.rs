@@ -30,8 +30,9 @@ pub struct Args {
     /// series fields.pvd), or `png,vtk`.
     #[arg(long, value_name = "FORMATS")]
     pub fields: Option<String>,
-    /// Time between field snapshots (in the scene's time unit). Default: the times of the
-    /// evolution figure's frames (t = 0, t_end/6, …, t_end for the default 7 frames).
+    /// Time between field snapshots (in the scene's time unit; rounded to whole steps;
+    /// t = 0 and t_end are always included). Default: `frames` snapshots evenly spread
+    /// over the run, like the evolution figure (t = 0, t_end/6, …, t_end for 7 frames).
     #[arg(long, value_name = "TIME", requires = "fields")]
     pub field_interval: Option<f64>,
 }

@@ -72,7 +72,7 @@ pub fn even_levels(values: &[f64], n: usize) -> Vec<f64> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    if !(hi > lo) {
+    if hi <= lo || !hi.is_finite() {
         return Vec::new();
     }
     (1..=n)

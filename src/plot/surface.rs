@@ -6,13 +6,18 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, extent, padded};
 use super::colormap::{MISSING, sequential};
 use super::fields::draw_colorbar;
-use super::{Image, Layout, Result, build_chart, draw_err, draw_title, no_data, render};
+use super::text::{draw_text, text_width};
+use super::{
+    Image, LEGEND_SIZE, Layout, Result, build_chart, draw_err, draw_title, no_data, render,
+};
 
 const SIZE: (u32, u32) = (1200, 860);
+/// Smallest width of the colour-bar panel.
 const SIDE: u32 = 190;
 
 /// Sorted distinct values (exact equality).
@@ -141,7 +146,9 @@ pub(super) fn render_response_surface(
         subtitle.push_str(&format!("; {missing} without {z_label} (grey)"));
     }
     let probe_y = Axis::new(y0, y1, log_y, 8);
-    let layout = Layout::new(Some(&subtitle), &probe_y, SIDE);
+    // wide enough for the colour bar's title
+    let side = SIDE.max(text_width(z_label, LEGEND_SIZE) + 24);
+    let layout = Layout::new(Some(&subtitle), &probe_y, side);
     let plot_px = layout.plot_for_size(SIZE);
     let x = Axis::new(x0, x1, log_x, (plot_px.0 / 130).clamp(3, 10) as usize);
     let y = Axis::new(y0, y1, log_y, (plot_px.1 / 80).clamp(2, 8) as usize);
@@ -180,6 +187,16 @@ pub(super) fn render_response_surface(
             }
         }
         let (xr, yr) = chart.plotting_area().get_pixel_range();
+        draw_text(
+            root,
+            path,
+            z_label,
+            (SIZE.0 as i32 - 12, yr.start + 18),
+            LEGEND_SIZE,
+            BLACK,
+            (HPos::Right, VPos::Bottom),
+            true,
+        )?;
         root.draw(&Rectangle::new(
             [(xr.start, yr.start), (xr.end - 1, yr.end - 1)],
             BLACK.stroke_width(1),
@@ -188,11 +205,11 @@ pub(super) fn render_response_surface(
         draw_colorbar(
             root,
             path,
-            SIZE.0 as i32 - SIDE as i32 + 12,
+            SIZE.0 as i32 - side as i32 + 12,
             (yr.start + 30, yr.end - 30),
             (z0, z1),
             &|v| sequential((v - z0) / (z1 - z0)),
-            z_label,
+            "",
             &[],
             None,
         )
