@@ -165,7 +165,8 @@ impl FieldWriter {
     }
 }
 
-/// The vorticity picture of `fields` with stream-function lines and `bodies`.
+/// The vorticity picture of `fields` with stream-function lines and `bodies` (wrapped
+/// into the periodic box, see [`wrap_periodic`]).
 pub fn write_png(
     path: &Path,
     title: &str,
@@ -179,6 +180,7 @@ pub fn write_png(
         "{title}: vorticity ω, {PSI_LEVELS} lines of ψ, t = {}",
         short_time(fields.time)
     );
+    let wrapped: Vec<Vec<[f64; 2]>> = bodies.iter().flat_map(|b| wrap_periodic(b, g.lx)).collect();
     let picture = FieldPicture {
         title: &title,
         nx: g.nx,
@@ -193,10 +195,30 @@ pub fn write_png(
             values: &fields.psi_nodes,
         }),
         levels: &levels,
-        overlays: bodies,
+        overlays: &wrapped,
     };
     field_picture(path, &picture)?;
     Ok(())
+}
+
+/// A body polyline with x wrapped into `[0, lx)` (x is periodic), split where it crosses
+/// the periodic boundary, so that a body that has drifted out of the box is drawn where
+/// the fluid sees it.
+pub fn wrap_periodic(points: &[[f64; 2]], lx: f64) -> Vec<Vec<[f64; 2]>> {
+    let mut runs: Vec<Vec<[f64; 2]>> = vec![Vec::new()];
+    for p in points {
+        let q = [p[0].rem_euclid(lx), p[1]];
+        let last = runs.last_mut().expect("non-empty");
+        if let Some(prev) = last.last()
+            && (q[0] - prev[0]).abs() > 0.5 * lx
+        {
+            runs.push(vec![q]);
+        } else {
+            last.push(q);
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 fn short_time(t: f64) -> String {
@@ -271,6 +293,16 @@ mod tests {
         assert_eq!(time_tag(12.25), "t012.250000");
         assert_eq!(short_time(0.5), "0.5");
         assert_eq!(short_time(2.0), "2");
+    }
+
+    #[test]
+    fn bodies_wrap_into_the_periodic_box() {
+        let body = [[1.8, 0.1], [1.95, 0.2], [2.1, 0.3], [2.2, 0.4]];
+        let runs = wrap_periodic(&body, 2.0);
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[0], vec![[1.8, 0.1], [1.95, 0.2]]);
+        assert!((runs[1][0][0] - 0.1).abs() < 1e-12 && runs[1].len() == 2);
+        assert_eq!(wrap_periodic(&[[0.5, 0.5]], 2.0), vec![vec![[0.5, 0.5]]]);
     }
 
     #[test]

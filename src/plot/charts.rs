@@ -77,9 +77,9 @@ pub(super) fn render_line_plot(
     log_x: bool,
     log_y: bool,
 ) -> Result<Image> {
-    render_line_plot_sized(
-        path, CHART_SIZE, title, x_label, y_label, series, log_x, log_y,
-    )
+    let area = (CHART_SIZE, 0);
+    render_line_plot_sized(path, area, title, x_label, y_label, series, log_x, log_y)
+        .map(|(image, _)| image)
 }
 
 /// Line charts stacked vertically, one panel per `(y_label, series)` (title on the top
@@ -106,11 +106,27 @@ pub(super) fn render_line_plot_panels(
         return Err(no_data(path, "no panel"));
     }
     let size = (CHART_SIZE.0, 560);
+    // Draw once to learn each panel's tick-label width, then again with the widest, so
+    // that the plotting areas (and x axes) line up.
+    let draw = |min_y_area: u32| -> Result<Vec<(Image, u32)>> {
+        panels
+            .iter()
+            .enumerate()
+            .map(|(k, (y_label, series))| {
+                let t = if k == 0 { title } else { "" };
+                let area = (size, min_y_area);
+                render_line_plot_sized(path, area, t, x_label, y_label, series, log_x, false)
+            })
+            .collect()
+    };
+    let mut images = draw(0)?;
+    let widest = images.iter().map(|i| i.1).max().unwrap_or(0);
+    if images.iter().any(|i| i.1 != widest) {
+        images = draw(widest)?;
+    }
     let mut rgb = Vec::new();
     let mut height = 0;
-    for (k, (y_label, series)) in panels.iter().enumerate() {
-        let t = if k == 0 { title } else { "" };
-        let img = render_line_plot_sized(path, size, t, x_label, y_label, series, log_x, false)?;
+    for (img, _) in images {
         height += img.height;
         rgb.extend_from_slice(&img.rgb);
     }
@@ -121,17 +137,19 @@ pub(super) fn render_line_plot_panels(
     })
 }
 
+/// [`render_line_plot`] at `size` with the y tick-label area at least `min_y_area`
+/// pixels wide; also returns the y tick-label area used.
 #[allow(clippy::too_many_arguments)]
 fn render_line_plot_sized(
     path: &Path,
-    size: (u32, u32),
+    (size, min_y_area): ((u32, u32), u32),
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[Series],
     log_x: bool,
     log_y: bool,
-) -> Result<Image> {
+) -> Result<(Image, u32)> {
     for s in series {
         if s.xs.len() != s.ys.len() {
             return Err(input_err(
@@ -205,10 +223,14 @@ fn render_line_plot_sized(
         .filter(|e| !e.label.is_empty())
         .collect();
     let legend_px = legend_size(&legend);
-    let inside = Layout::new(None, &y, 0);
+    let widened = |mut l: Layout| {
+        l.y_area = l.y_area.max(min_y_area);
+        l
+    };
+    let inside = widened(Layout::new(None, &y, 0));
     let corner = free_corner(inside.plot_for_size(size), legend_px, &samples);
     let layout = match (legend.is_empty(), corner) {
-        (false, None) => Layout::new(None, &y, (legend_px.0 + 12) as u32),
+        (false, None) => widened(Layout::new(None, &y, (legend_px.0 + 12) as u32)),
         _ => inside,
     };
     let plot_px = layout.plot_for_size(size);
@@ -251,6 +273,7 @@ fn render_line_plot_sized(
         };
         draw_legend(root, path, origin, &legend)
     })
+    .map(|image| (image, layout.y_area))
 }
 
 /// Coefficient of determination of `predictions` against `targets` over the finite

@@ -539,4 +539,27 @@ fn line_plot_panels_stack_vertically() {
     check_saved(&path, &img);
     assert_eq!((img.width, img.height), (1200, 1120));
     assert!(line_plot_panels(&path, "series", "t", &[], false).is_err());
+
+    // Tick labels of very different widths: the plot frames still line up.
+    let wide = Series::line(
+        "big",
+        t.clone(),
+        t.iter().map(|x| 1.0e6 * (1.0 + x)).collect(),
+    );
+    let narrow = Series::line("small", t.clone(), t.iter().map(|x| x * 0.5).collect());
+    let panels = vec![
+        ("big".to_string(), vec![wide]),
+        ("small".to_string(), vec![narrow]),
+    ];
+    let img = charts::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
+    let frame_left = |row: u32| {
+        (0..600u32)
+            .rev()
+            .find(|&x| {
+                let k = 3 * (row * img.width + x) as usize;
+                img.rgb[k..k + 3] == [0, 0, 0]
+            })
+            .unwrap()
+    };
+    assert_eq!(frame_left(300), frame_left(560 + 300));
 }
