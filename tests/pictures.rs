@@ -322,3 +322,42 @@ fn plot_figures_from_tables_and_missing_columns() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn interrupted_and_resumed_case_writes_the_same_snapshots() {
+    let spec = small_case();
+    let root = temp_dir("resume");
+    let fields = || Some(FieldOptions::parse("vtk", Some(0.025)).unwrap());
+    let (whole, parts) = (root.join("whole"), root.join("parts"));
+    run(&spec, &whole, fields());
+    let opts = RunOptions {
+        figures: false,
+        fields: fields(),
+        ..Default::default()
+    };
+    let stop = AtomicBool::new(false);
+    let (outcome, _) = run_case(&spec, &spec.id(), &parts, &opts, &stop, |s, _| {
+        if s >= 320 {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    })
+    .unwrap();
+    assert!(matches!(outcome, Outcome::Interrupted), "{outcome:?}");
+    assert!(!parts.join("fields/flow_t000.050000.vtr").exists());
+    run(&spec, &parts, fields());
+    let listing = |d: &Path| {
+        let mut names: Vec<String> = std::fs::read_dir(d.join("fields"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(listing(&whole), listing(&parts));
+    for name in listing(&whole) {
+        let a = std::fs::read_to_string(whole.join("fields").join(&name)).unwrap();
+        let b = std::fs::read_to_string(parts.join("fields").join(&name)).unwrap();
+        assert!(a == b, "{name} differs after the resume");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
