@@ -2,7 +2,8 @@
 //! resumes from the newest valid checkpoint, steps to `t_end` while the recorder samples and
 //! the checkpointer saves every few wall-clock seconds, and writes the time series, the
 //! one-row summary and the evolution figure. `summary.parquet` is written last: its presence
-//! means the case is done.
+//! means the case is done. With [`RunOptions::fields`] the loop also hands the simulation to
+//! a [`snapshots::FieldWriter`] at its snapshot steps (vorticity PNG, VTK), read-only.
 
 pub mod figure;
 pub mod recorder;
