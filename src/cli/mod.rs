@@ -6,6 +6,7 @@ mod case;
 mod export;
 mod fit;
 mod plan;
+mod plot;
 mod predict;
 mod run;
 mod scenes;
@@ -47,6 +48,8 @@ enum Command {
     Status(status::Args),
     /// Write a campaign's merged summary as Parquet or CSV.
     Export(export::Args),
+    /// Figures from a summary table (regime map, response surface) or a case's time series.
+    Plot(plot::Args),
     /// Map stable/unstable over dt × Ks (× Kb, scheme) for a scene.
     Stability(stability::Args),
     /// Error against CPU seconds over grids × dt × schemes, against a refined reference.
@@ -76,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Plan(a) => plan::run(a),
         Command::Status(a) => status::run(a),
         Command::Export(a) => export::run(a),
+        Command::Plot(a) => plot::run(a),
         Command::Fit(a) => fit::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Slurm(a) => slurm::run(a),

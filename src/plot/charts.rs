@@ -77,6 +77,79 @@ pub(super) fn render_line_plot(
     log_x: bool,
     log_y: bool,
 ) -> Result<Image> {
+    let area = (CHART_SIZE, 0);
+    render_line_plot_sized(path, area, title, x_label, y_label, series, log_x, log_y)
+        .map(|(image, _)| image)
+}
+
+/// Line charts stacked vertically, one panel per `(y_label, series)` (title on the top
+/// panel, x label on every panel), each 1200 × 560 pixels; e.g. a time series and a
+/// second quantity of different units below it. Errors as for [`line_plot`], per panel.
+pub fn line_plot_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(String, Vec<Series>)],
+    log_x: bool,
+) -> Result<()> {
+    render_line_plot_panels(path, title, x_label, panels, log_x)?.save_png(path)
+}
+
+pub(super) fn render_line_plot_panels(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(String, Vec<Series>)],
+    log_x: bool,
+) -> Result<Image> {
+    if panels.is_empty() {
+        return Err(no_data(path, "no panel"));
+    }
+    let size = (CHART_SIZE.0, 560);
+    // Draw once to learn each panel's tick-label width, then again with the widest, so
+    // that the plotting areas (and x axes) line up.
+    let draw = |min_y_area: u32| -> Result<Vec<(Image, u32)>> {
+        panels
+            .iter()
+            .enumerate()
+            .map(|(k, (y_label, series))| {
+                let t = if k == 0 { title } else { "" };
+                let area = (size, min_y_area);
+                render_line_plot_sized(path, area, t, x_label, y_label, series, log_x, false)
+            })
+            .collect()
+    };
+    let mut images = draw(0)?;
+    let widest = images.iter().map(|i| i.1).max().unwrap_or(0);
+    if images.iter().any(|i| i.1 != widest) {
+        images = draw(widest)?;
+    }
+    let mut rgb = Vec::new();
+    let mut height = 0;
+    for (img, _) in images {
+        height += img.height;
+        rgb.extend_from_slice(&img.rgb);
+    }
+    Ok(Image {
+        width: size.0,
+        height,
+        rgb,
+    })
+}
+
+/// [`render_line_plot`] at `size` with the y tick-label area at least `min_y_area`
+/// pixels wide; also returns the y tick-label area used.
+#[allow(clippy::too_many_arguments)]
+fn render_line_plot_sized(
+    path: &Path,
+    (size, min_y_area): ((u32, u32), u32),
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<(Image, u32)> {
     for s in series {
         if s.xs.len() != s.ys.len() {
             return Err(input_err(
@@ -91,7 +164,7 @@ pub(super) fn render_line_plot(
         }
     }
     let pairs = series.iter().flat_map(|s| s.xs.iter().zip(&s.ys));
-    let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), 0).plot_for_size(CHART_SIZE);
+    let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), 0).plot_for_size(size);
     let (x, y) = fitted_axes(pairs, log_x, log_y, guess).ok_or_else(|| {
         let what = if log_x || log_y {
             "no finite positive points for the log axes"
@@ -150,16 +223,20 @@ pub(super) fn render_line_plot(
         .filter(|e| !e.label.is_empty())
         .collect();
     let legend_px = legend_size(&legend);
-    let inside = Layout::new(None, &y, 0);
-    let corner = free_corner(inside.plot_for_size(CHART_SIZE), legend_px, &samples);
+    let widened = |mut l: Layout| {
+        l.y_area = l.y_area.max(min_y_area);
+        l
+    };
+    let inside = widened(Layout::new(None, &y, 0));
+    let corner = free_corner(inside.plot_for_size(size), legend_px, &samples);
     let layout = match (legend.is_empty(), corner) {
-        (false, None) => Layout::new(None, &y, (legend_px.0 + 12) as u32),
+        (false, None) => widened(Layout::new(None, &y, (legend_px.0 + 12) as u32)),
         _ => inside,
     };
-    let plot_px = layout.plot_for_size(CHART_SIZE);
+    let plot_px = layout.plot_for_size(size);
     let x = Axis::new(x.lo, x.hi, x.log, tick_count(plot_px.0, 130));
 
-    render(path, CHART_SIZE, |root| {
+    render(path, size, |root| {
         draw_title(root, path, title, None)?;
         let chart = build_chart(
             root,
@@ -196,6 +273,7 @@ pub(super) fn render_line_plot(
         };
         draw_legend(root, path, origin, &legend)
     })
+    .map(|image| (image, layout.y_area))
 }
 
 /// Coefficient of determination of `predictions` against `targets` over the finite
