@@ -149,12 +149,26 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
         "resumed from {}",
         cost.resumed_from_step
     );
-    for file in ["timeseries.parquet"] {
-        let a = std::fs::read(whole.join(file)).unwrap();
-        let b = std::fs::read(split.join(file)).unwrap();
-        assert!(
-            a == b,
-            "{file} differs between the whole and the resumed run"
+    let a = std::fs::read(whole.join("timeseries.parquet")).unwrap();
+    let b = std::fs::read(split.join("timeseries.parquet")).unwrap();
+    assert!(
+        a == b,
+        "the time series differs between the whole and the resumed run"
+    );
+    // The solver counters travel in the checkpoint too.
+    let (sa, sb) = (
+        ibsweep::output::read_parquet(&whole.join("summary.parquet")).unwrap(),
+        ibsweep::output::read_parquet(&split.join("summary.parquet")).unwrap(),
+    );
+    for col in [
+        "implicit_solves",
+        "gmres_iterations_mean",
+        "preconditioner_builds",
+    ] {
+        assert_eq!(
+            sa.value(col, 0).unwrap(),
+            sb.value(col, 0).unwrap(),
+            "{col}"
         );
     }
     let _ = std::fs::remove_dir_all(&root);

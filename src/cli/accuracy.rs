@@ -128,7 +128,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     settings.retain(|s| s != &reference);
     settings.insert(0, reference.clone());
-    if args.samples == 0 || !(args.t_end > 0.0) {
+    if args.samples == 0 || args.t_end.is_nan() || args.t_end <= 0.0 {
         bail!("--t-end must be positive and --samples at least 1");
     }
     let samples: Vec<f64> = (1..=args.samples)
