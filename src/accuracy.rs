@@ -22,30 +22,49 @@ use rayon::prelude::*;
 pub const FRACTIONS: usize = 21;
 
 /// One setting to run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Setting {
     pub nx: usize,
     pub ny: usize,
     pub dt: f64,
     pub scheme: String,
     pub advection: bool,
+    /// Lagrangian points relative to the scene's `ds/h`: 1 keeps it, 0.5 halves the points.
+    pub n_factor: f64,
 }
 
 impl Setting {
+    /// A setting on `nx×ny` with the scene's `ds/h` and advection on.
+    pub fn new(nx: usize, ny: usize, dt: f64, scheme: &str) -> Self {
+        Setting {
+            nx,
+            ny,
+            dt,
+            scheme: scheme.into(),
+            advection: true,
+            n_factor: 1.0,
+        }
+    }
+
     pub fn label(&self) -> String {
         format!(
-            "{}×{} dt={:e} {}{}",
+            "{}×{} dt={:e} {}{}{}",
             self.nx,
             self.ny,
             self.dt,
             self.scheme,
-            if self.advection { "" } else { " no-advection" }
+            if self.advection { "" } else { " no-advection" },
+            if self.n_factor != 1.0 {
+                format!(" N×{}", self.n_factor)
+            } else {
+                String::new()
+            }
         )
     }
 }
 
 /// What one run produced.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunResult {
     pub setting: Setting,
     pub n_points: usize,
@@ -58,7 +77,26 @@ pub struct RunResult {
     /// Rest length of each filament.
     pub lengths: Vec<f64>,
     pub max_length_error: f64,
+    /// NaN for the explicit scheme (stored as `null` in JSON).
+    #[serde(with = "nan_as_null")]
     pub mean_gmres_iterations: f64,
+}
+
+/// JSON has no NaN: write it as `null` and read `null` back as NaN.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
 }
 
 impl RunResult {
@@ -81,9 +119,10 @@ pub fn thread_cpu_seconds() -> f64 {
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
-/// `N` for a grid of `ny` rows when the scene has `n_base` points at `ny_base` rows.
-pub fn scaled_points(n_base: i64, ny_base: i64, ny: usize) -> i64 {
-    let segs = ((n_base - 1) as f64 * ny as f64 / ny_base as f64).round() as i64;
+/// `N` for a grid of `ny` rows when the scene has `n_base` points at `ny_base` rows, times
+/// `factor` (in segments).
+pub fn scaled_points(n_base: i64, ny_base: i64, ny: usize, factor: f64) -> i64 {
+    let segs = ((n_base - 1) as f64 * factor * ny as f64 / ny_base as f64).round() as i64;
     segs.max(2) + 1
 }
 
@@ -100,7 +139,7 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     p.0.insert("scheme".into(), Value::Str(s.scheme.clone()));
     p.0.insert("advection".into(), Value::Bool(s.advection));
     let n_points = if n_base > 0 {
-        let n = scaled_points(n_base, ny_base, s.ny);
+        let n = scaled_points(n_base, ny_base, s.ny, s.n_factor);
         p.0.insert("N".into(), Value::Int(n));
         n as usize
     } else {
@@ -282,10 +321,11 @@ mod tests {
 
     #[test]
     fn scaled_points_keep_the_spacing_ratio() {
-        assert_eq!(scaled_points(100, 128, 128), 100);
-        assert_eq!(scaled_points(100, 128, 64), 51);
-        assert_eq!(scaled_points(200, 128, 32), 51);
-        assert_eq!(scaled_points(100, 128, 256), 199);
+        assert_eq!(scaled_points(100, 128, 128, 1.0), 100);
+        assert_eq!(scaled_points(100, 128, 64, 1.0), 51);
+        assert_eq!(scaled_points(200, 128, 32, 1.0), 51);
+        assert_eq!(scaled_points(100, 128, 256, 1.0), 199);
+        assert_eq!(scaled_points(100, 128, 128, 0.5), 51);
     }
 
     /// The same setting run twice has zero shape error against itself, and a coarser dt
@@ -294,13 +334,7 @@ mod tests {
     fn shape_error_is_zero_against_itself_and_small_for_a_nearby_setting() {
         let mut p = crate::scene::scene("tethered_filament").unwrap().defaults;
         p.apply_text(&["t_end=0.02".into()]).unwrap();
-        let s = Setting {
-            nx: 64,
-            ny: 16,
-            dt: 2e-4,
-            scheme: "implicit".into(),
-            advection: true,
-        };
+        let s = Setting::new(64, 16, 2e-4, "implicit");
         let samples = [0.0, 0.01, 0.02];
         let a = run_setting(&p, "tethered_filament", &s, &samples);
         assert!(a.ok(), "{}", a.status);

@@ -16,13 +16,7 @@ fn stiff_tethered(t_end: f64) -> Params {
 }
 
 fn setting(dt: f64, scheme: &str) -> Setting {
-    Setting {
-        nx: 128,
-        ny: 32,
-        dt,
-        scheme: scheme.into(),
-        advection: true,
-    }
+    Setting::new(128, 32, dt, scheme)
 }
 
 /// `run_setting` scales N with ny from the scene's 128 rows; keep N = 51 at ny = 32 by
@@ -76,13 +70,7 @@ fn implicit_schemes_are_stable_at_twenty_times_the_explicit_limit_and_agree_with
 fn implicit_is_first_order_and_implicit_cn_second_order_in_time() {
     let mut p = scene("tethered_filament").unwrap().defaults;
     p.apply_text(&["t_end=0.05".into()]).unwrap();
-    let s = |dt, scheme: &str| Setting {
-        nx: 128,
-        ny: 32,
-        dt,
-        scheme: scheme.into(),
-        advection: true,
-    };
+    let s = |dt, scheme: &str| Setting::new(128, 32, dt, scheme);
     let samples = [0.025, 0.05];
     let reference = run_setting(&p, "tethered_filament", &s(2e-6, "explicit"), &samples);
     assert!(reference.ok());

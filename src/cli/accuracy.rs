@@ -24,10 +24,15 @@ pub struct Args {
     /// Schemes of the cross product (explicit, implicit, implicit_cn).
     #[arg(long, value_delimiter = ',', default_value = "implicit")]
     pub scheme: Vec<String>,
+    /// Lagrangian point factors of the cross product (1 = the scene's ds/h, 0.5 = half the
+    /// points).
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub n_factor: Vec<f64>,
     /// Also run every cross-product setting without the advection term.
     #[arg(long)]
     pub also_no_advection: bool,
-    /// Extra single settings, NXxNY:dt:scheme[:noadv] (e.g. 512x128:1e-5:explicit).
+    /// Extra single settings, NXxNY:dt:scheme[:noadv][:nF] (e.g. 512x128:1e-5:explicit,
+    /// 512x128:1e-3:implicit:n0.5).
     #[arg(long = "add", value_delimiter = ',')]
     pub extra: Vec<String>,
     /// The refined reference, NXxNY:dt:scheme.
@@ -59,11 +64,16 @@ pub struct Args {
     pub out: PathBuf,
 }
 
-/// Parse `NXxNY:dt:scheme[:noadv]`.
+/// Parse `NXxNY:dt:scheme[:noadv][:nF]`.
 fn parse_setting(text: &str) -> anyhow::Result<Setting> {
     let parts: Vec<&str> = text.split(':').collect();
-    if parts.len() < 3 || parts.len() > 4 || (parts.len() == 4 && parts[3] != "noadv") {
-        bail!("setting `{text}`: expected NXxNY:dt:scheme or NXxNY:dt:scheme:noadv");
+    let usage = || {
+        format!(
+            "setting `{text}`: expected NXxNY:dt:scheme[:noadv][:nF], e.g. 256x64:1e-4:implicit:n0.5"
+        )
+    };
+    if parts.len() < 3 {
+        bail!(usage());
     }
     let (nx, ny) = parse_grid(parts[0])?;
     let dt: f64 = parts[1]
@@ -72,13 +82,17 @@ fn parse_setting(text: &str) -> anyhow::Result<Setting> {
     parts[2]
         .parse::<crate::stepper::Scheme>()
         .with_context(|| format!("setting `{text}`"))?;
-    Ok(Setting {
-        nx,
-        ny,
-        dt,
-        scheme: parts[2].into(),
-        advection: parts.len() == 3,
-    })
+    let mut s = Setting::new(nx, ny, dt, parts[2]);
+    for extra in &parts[3..] {
+        if *extra == "noadv" {
+            s.advection = false;
+        } else if let Some(f) = extra.strip_prefix('n').and_then(|f| f.parse::<f64>().ok()) {
+            s.n_factor = f;
+        } else {
+            bail!(usage());
+        }
+    }
+    Ok(s)
 }
 
 fn parse_grid(text: &str) -> anyhow::Result<(usize, usize)> {
@@ -104,15 +118,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         for &dt in &args.dt {
             for s in &args.scheme {
                 s.parse::<crate::stepper::Scheme>()?;
-                for adv in [true, false] {
-                    if adv || args.also_no_advection {
-                        settings.push(Setting {
-                            nx,
-                            ny,
-                            dt,
-                            scheme: s.clone(),
-                            advection: adv,
-                        });
+                for &nf in &args.n_factor {
+                    for adv in [true, false] {
+                        if adv || args.also_no_advection {
+                            let mut st = Setting::new(nx, ny, dt, s);
+                            st.advection = adv;
+                            st.n_factor = nf;
+                            settings.push(st);
+                        }
                     }
                 }
             }
@@ -153,10 +166,39 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs {elapsed} {msg}")
             .expect("template"),
     );
-    let results = run_all(&base, &args.scene, &settings, &samples, jobs, |r| {
+    // The reference is the costliest run: reuse it when the same one was run before here.
+    let cache_path = args.out.join("reference.json");
+    let cache_key = serde_json::json!({
+        "scene": args.scene, "reference": reference.label(), "t_end": args.t_end,
+        "samples": args.samples, "sets": args.sets, "result_version": crate::campaign::id::RESULT_VERSION,
+    });
+    let cached: Option<crate::accuracy::RunResult> = std::fs::read(&cache_path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .filter(|v| v["key"] == cache_key)
+        .and_then(|v| serde_json::from_value(v["result"].clone()).ok());
+    if cached.is_some() {
+        eprintln!("reusing the reference from {}", cache_path.display());
+        settings.remove(0);
+        bar.set_length(settings.len() as u64);
+    }
+    let mut results = run_all(&base, &args.scene, &settings, &samples, jobs, |r| {
         bar.set_message(format!("{} {:.1}s", r.setting.label(), r.cpu_seconds));
         bar.inc(1);
     });
+    match cached {
+        Some(r) => results.insert(0, r),
+        None if results[0].ok() => {
+            let doc = serde_json::json!({"key": cache_key, "result": &results[0]});
+            crate::output::atomic_write(&cache_path, |w| {
+                serde_json::to_writer(w, &doc).map_err(|e| crate::output::OutputError::Io {
+                    path: cache_path.clone(),
+                    source: e.into(),
+                })
+            })?;
+        }
+        None => {}
+    }
     bar.finish_and_clear();
     let refr = &results[0];
     if !refr.ok() {
@@ -232,26 +274,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     // Chart: one series per scheme (+ no-advection), the front as a line.
     let mut series = Vec::new();
-    let mut kinds: Vec<(String, bool)> = results
-        .iter()
-        .skip(1)
-        .map(|r| (r.setting.scheme.clone(), r.setting.advection))
-        .collect();
+    let kind = |r: &crate::accuracy::RunResult| {
+        let mut name = r.setting.scheme.clone();
+        if !r.setting.advection {
+            name.push_str(", no advection");
+        }
+        if r.setting.n_factor != 1.0 {
+            name.push_str(&format!(", N×{}", r.setting.n_factor));
+        }
+        name
+    };
+    let mut kinds: Vec<String> = results.iter().skip(1).map(kind).collect();
     kinds.sort();
     kinds.dedup();
-    for (scheme, adv) in &kinds {
+    for name in &kinds {
         let idx: Vec<usize> = (1..results.len())
-            .filter(|&i| {
-                &results[i].setting.scheme == scheme && results[i].setting.advection == *adv
-            })
+            .filter(|&i| &kind(&results[i]) == name)
             .collect();
-        let name = if *adv {
-            scheme.clone()
-        } else {
-            format!("{scheme}, no advection")
-        };
         series.push(Series::points(
-            &name,
+            name,
             idx.iter().map(|&i| cpu[i]).collect(),
             idx.iter().map(|&i| errors[i]).collect(),
         ));
@@ -403,5 +444,12 @@ mod tests {
         assert!(format!("{e:#}").contains("magic"), "{e:#}");
         let e = parse_setting("256:1e-4:implicit").unwrap_err();
         assert!(format!("{e:#}").contains("NXxNY"), "{e:#}");
+        assert_eq!(
+            parse_setting("512x128:1e-3:implicit:n0.5")
+                .unwrap()
+                .n_factor,
+            0.5
+        );
+        assert!(parse_setting("512x128:1e-3:implicit:bogus").is_err());
     }
 }
