@@ -10,7 +10,8 @@ rows=()
 for spec in "1000 1e-4 7.35 peskin" "5000 1e-5 1.86 peskin" "7500 1e-5 2.64 peskin" "10000 1e-5 2.95 peskin" "5000 1e-5 1.86 cosine"; do
   set -- $spec
   dir="$out/Ks$1_dt$2_$4"
-  "$bin" case tethered_filament --set Ks="$1" --set dt="$2" --set kernel="$4" --out "$dir" >/dev/null || true
+  "$bin" case tethered_filament --set nx=512 --set ny=128 --set N=100 --set scheme=explicit \
+    --set Ks="$1" --set dt="$2" --set kernel="$4" --out "$dir" >/dev/null || true
   rows+=("$(python3 - "$dir" "$1" "$2" "$3" "$4" <<'PY'
 import sys, pyarrow.parquet as pq
 d, ks, dt, thesis, kernel = sys.argv[1:]

@@ -333,7 +333,9 @@ mod tests {
     #[test]
     fn shape_error_is_zero_against_itself_and_small_for_a_nearby_setting() {
         let mut p = crate::scene::scene("tethered_filament").unwrap().defaults;
-        p.apply_text(&["t_end=0.02".into()]).unwrap();
+        // N = 49 at 64 rows scales to N = 13 at 16.
+        p.apply_text(&["t_end=0.02".into(), "N=49".into(), "ny=64".into()])
+            .unwrap();
         let s = Setting::new(64, 16, 2e-4, "implicit");
         let samples = [0.0, 0.01, 0.02];
         let a = run_setting(&p, "tethered_filament", &s, &samples);

@@ -275,7 +275,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                     format!("membrane from x = {x0} of length {l} leaves the channel (Lx = {lx})"),
                 ));
             }
-            let (f, pts) = Filament::straight(
+            let (f, mut pts) = Filament::straight(
                 [x0, hy],
                 0.0,
                 l,
@@ -283,6 +283,12 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                 p.non_negative("Ks")?,
                 p.non_negative("Kb")?,
             )?;
+            // An optional half-sine bump breaks the up–down symmetry of Hy = 0.5 (ends stay put).
+            let bump = p.f64("bump")? * l;
+            let n = pts.len();
+            for (k, q) in pts.iter_mut().enumerate() {
+                q[1] += bump * (std::f64::consts::PI * k as f64 / (n - 1) as f64).sin();
+            }
             let s = tether(p, &f)?;
             let last = *pts.last().expect("N ≥ 3");
             let f = f

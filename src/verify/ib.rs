@@ -217,6 +217,7 @@ pub fn tethered_alignment(nx: usize, ny: usize, dt: f64, ks: f64, kernel: &str) 
     let mut b = scene_with(
         "tethered_filament",
         &[
+            "scheme=explicit",
             &format!("nx={nx}"),
             &format!("ny={ny}"),
             &format!("dt={dt}"),
