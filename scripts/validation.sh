@@ -3,7 +3,7 @@
 # that already exist. Plotting and table extraction only: it runs no simulation.
 #
 # Usage: scripts/validation.sh [path/to/ibsweep]
-#   TF=runs/two_filaments_coarse  MB=runs/membrane_coarse  (campaign folders, overridable)
+#   TF=runs/two_filaments_coarse  MB=runs/membrane_coarse  OUT=results/validation (overridable)
 # Writes results/validation/{*.png,*.md,data/*.csv}.
 #
 # The "not yet run" items of VALIDATION.md are filled in by running their sweeps first
@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 bin=${1:-target/release/ibsweep}
 tf=${TF:-runs/two_filaments_coarse}
 mb=${MB:-runs/membrane_coarse}
-out=results/validation
+out=${OUT:-results/validation}
 mkdir -p "$out/data"
 
 for f in "$tf/summary.parquet" "$mb/summary.parquet"; do

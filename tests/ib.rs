@@ -44,7 +44,7 @@ fn bad_scene_input_is_refused_naming_the_field() {
     assert!(e.field.ends_with("Ks"), "{e}");
     let e = refused("membrane", &["Hy=1.5"]);
     assert!(e.field.starts_with("membrane"), "{e}");
-    let e = refused("tethered_filament", &["nx=64", "ny=16"]);
+    let e = refused("tethered_filament", &["nx=32", "ny=8"]);
     assert!(e.field.ends_with("ds"), "Δs far from the grid spacing: {e}");
     let e = refused("free_filament_shear", &["nx=512", "ny=16"]);
     assert_eq!(
@@ -53,6 +53,6 @@ fn bad_scene_input_is_refused_naming_the_field() {
     );
     let e = refused("two_filaments_shear", &["D=0.1"]);
     assert_eq!(e.field, "D", "{e}");
-    let e = refused("tethered_filament", &["scheme=implicit"]);
+    let e = refused("tethered_filament", &["scheme=semi_magic"]);
     assert_eq!(e.field, "scheme", "{e}");
 }

@@ -145,6 +145,7 @@ pub fn jeffery_fit(ny: usize, t_end: f64, kernel: &str) -> (f64, f64) {
     let mut b = scene_with(
         "free_filament_shear",
         &[
+            "scheme=explicit",
             "L=0.1",
             "angle=45",
             "Kb=1.0",
