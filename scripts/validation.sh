@@ -292,29 +292,37 @@ PY
 # 2. Figures.
 # ---------------------------------------------------------------------------------------
 echo "figures:"
+# Resolution labels for the titles, read from the summaries (e.g. "256×64, t=3").
+label() {
+  python3 -c 'import sys, pyarrow.parquet as pq
+r = pq.read_table(sys.argv[1], columns=["nx", "ny", "t_end"]).to_pylist()[0]
+print("%d×%d, t=%g" % (r["nx"], r["ny"], r["t_end"]))' "$1"
+}
+tfres=$(label "$tf/summary.parquet")
+mbres=$(label "$mb/summary.parquet")
 "$bin" plot regime "$tf/summary.parquet" --x VFF --class f1_orbit_class --by L --logx \
-  --title "Two filaments (128×32, t=3): orbit class of filament 1 over VFF, by L" -o "$out/tf_orbit_class_by_L.png" >/dev/null
+  --title "Two filaments ($tfres): orbit class of filament 1 over VFF, by L" -o "$out/tf_orbit_class_by_L.png" >/dev/null
 for L in 0.1 0.2 0.3; do
   d="$out/data/tf_L$L.csv"
   "$bin" plot regime "$d" --x VFF --class f1_orbit_class --by Kb --logx --logy \
-    --title "L=$L: orbit class (f1) over VFF and Kb (128×32)" -o "$out/tf_L${L}_orbit_class.png" >/dev/null
+    --title "L=$L: orbit class (f1) over VFF and Kb ($tfres)" -o "$out/tf_L${L}_orbit_class.png" >/dev/null
   "$bin" plot regime "$d" --x VFF --class f1_orbit_class --by f1_contraction --logx \
-    --title "L=$L: fractional contraction (f1) over VFF (128×32)" -o "$out/tf_L${L}_contraction.png" >/dev/null
+    --title "L=$L: fractional contraction (f1) over VFF ($tfres)" -o "$out/tf_L${L}_contraction.png" >/dev/null
   "$bin" plot surface "$d" --x Kb --y K --z f1_tumbling_half_turns --logx \
-    --title "L=$L: tumbling half-turns (f1), t=3 (128×32)" -o "$out/tf_L${L}_tumbling.png" >/dev/null
+    --title "L=$L: tumbling half-turns (f1) ($tfres)" -o "$out/tf_L${L}_tumbling.png" >/dev/null
   "$bin" plot surface "$d" --x Kb --y K --z f1_x_displacement --logx \
-    --title "L=$L: x-displacement of filament 1 (128×32)" -o "$out/tf_L${L}_x_displacement.png" >/dev/null
+    --title "L=$L: x-displacement of filament 1 ($tfres)" -o "$out/tf_L${L}_x_displacement.png" >/dev/null
   "$bin" plot surface "$d" --x Kb --y K --z final_separation --logx \
-    --title "L=$L: final centroid separation (128×32)" -o "$out/tf_L${L}_separation.png" >/dev/null
+    --title "L=$L: final centroid separation ($tfres)" -o "$out/tf_L${L}_separation.png" >/dev/null
   "$bin" plot surface "$d" --x Kb --y K --z f1_max_length_error_pct --logx \
-    --title "L=$L: max length error % (f1) (128×32)" -o "$out/tf_L${L}_length_error.png" >/dev/null
+    --title "L=$L: max length error % (f1) ($tfres)" -o "$out/tf_L${L}_length_error.png" >/dev/null
 done
 for L in 0.75 1.0 1.25; do
   d="$out/data/mb_L$L.csv"
   "$bin" plot surface "$d" --x Kb --y Hy --z log10_flow_rate_ratio --logx \
-    --title "Membrane L=$L: log10 Q_bottom/Q_top (128×32, t=1)" -o "$out/mb_L${L}_flow_rate_ratio.png" >/dev/null
+    --title "Membrane L=$L: log10 Q_bottom/Q_top ($mbres)" -o "$out/mb_L${L}_flow_rate_ratio.png" >/dev/null
   "$bin" plot surface "$d" --x Kb --y Hy --z length_change_pct --logx \
-    --title "Membrane L=$L: % change in length at t=1 (128×32)" -o "$out/mb_L${L}_length_change.png" >/dev/null
+    --title "Membrane L=$L: % change in length at t_end ($mbres)" -o "$out/mb_L${L}_length_change.png" >/dev/null
 done
 while read -r name id; do
   case $name in
