@@ -4,7 +4,14 @@
 #
 # Usage: scripts/validation.sh [path/to/ibsweep]
 #   TF=runs/two_filaments_coarse  MB=runs/membrane_coarse  OUT=results/validation (overridable)
-# Writes results/validation/{*.png,*.md,data/*.csv}.
+#   Single-resolution extras (section 3), each skipped if its folder is missing or set empty:
+#   JF=runs/jeffery  OC=runs/orbit_classes  OCC=runs/orbit_classes_cosine  MO=runs/membrane_osc
+# Writes $OUT/{*.png,*.svg,*.md,data/*.csv}.
+#
+# The two report folders are made by
+#   JF= OC= OCC= MO= scripts/validation.sh                      # coarse 128×32 → results/validation
+#   TF=runs/two_filaments MB=runs/membrane OUT=results/validation_defaults scripts/validation.sh
+#                                                                 # 256×64 defaults + extras
 #
 # The "not yet run" items of VALIDATION.md are filled in by running their sweeps first
 # (commands in VALIDATION.md); this script then needs only new blocks like the ones below.
@@ -14,6 +21,10 @@ bin=${1:-target/release/ibsweep}
 tf=${TF:-runs/two_filaments_coarse}
 mb=${MB:-runs/membrane_coarse}
 out=${OUT:-results/validation}
+jf=${JF-runs/jeffery}
+oc=${OC-runs/orbit_classes}
+occ=${OCC-runs/orbit_classes_cosine}
+mo=${MO-runs/membrane_osc}
 mkdir -p "$out/data"
 
 for f in "$tf/summary.parquet" "$mb/summary.parquet"; do
@@ -172,6 +183,9 @@ for L in Ls:
         at_s = ", ".join(f"{x:g}" for x in at) if len(at) <= 4 else f"{len(at)} values"
         lines.append(f"| {L} | {K:g} | {m} ({at_s}) | {fr:.2f} | {n}/16 | {thesis_max[L] if K == 32 else ''} |")
 t_end = tf[0]["t_end"]
+lines += ["", "Total half-turns over the 48 cases of each L: " + ", ".join(
+    f"L = {L}: {sum(r['f1_tumbling_half_turns'] for r in tf if r['L'] == L)} "
+    f"({sum(r['f1_tumbling_half_turns'] > 0 for r in tf if r['L'] == L)} cases tumbling)" for L in Ls) + "."]
 lines += ["", f"For scale: a fluid element in simple shear turns at K/2 rad per unit time, i.e. over t = {t_end:g} it turns "
           + ", ".join(f"{K*t_end/2/(2*math.pi):.1f} times ({K*t_end/2/math.pi:.1f} half-turns) at K = {K:g}" for K in Ks)
           + ". A rigid rod turns more slowly than that on average (Jeffery)."]
@@ -331,4 +345,293 @@ while read -r name id; do
   esac
   "$bin" plot series "$dir" --y "$y" --y2 "$y2" -o "$out/series_$name.png" >/dev/null
 done < "$out/data/series_cases.txt"
-ls "$out"/*.png | sed 's/^/  /'
+
+# ---------------------------------------------------------------------------------------
+# 3. Single-resolution extras: Jeffery φ(α) (Fig. 4.8), the 42-case orbit-class map with
+#    both kernels (Fig. 4.10) and the membrane bump experiment (§6.3.2). Each block runs only
+#    if its campaign folder exists.
+# ---------------------------------------------------------------------------------------
+have() { [[ -n $1 && -f $1/summary.parquet ]]; }
+if have "$jf"; then
+python3 - "$jf" "$out" <<'PY'
+# Jeffery time-at-angle. Angles: θ from the flow direction (ibsweep's theta_deg), α = 90° − θ
+# from the vertical (the thesis's axis, its eq. 4.24). Jeffery (1922) for an ellipse of aspect
+# ratio r in simple shear u = K·y (2-D, same in-plane law as a spheroid):
+#     dθ/dt = −K (r² sin²θ + cos²θ)/(r² + 1)
+# whose solution is tan θ = r⁻¹ tan ψ, ψ = ψ₀ − ω t, ω = K r/(r² + 1), tan ψ₀ = r tan θ₀.
+# Time spent per unit angle ∝ 1/|dθ/dt|, so over whole orbits (period 2π(r + 1/r)/K)
+#     φ(θ) = r / (π (r² sin²θ + cos²θ))   per radian, θ ∈ [0, π), i.e.
+#     φ(α) = r / (π (r² cos²α + sin²α)),  bin fraction [atan2(sin α, r cos α)/π] between edges.
+# Over a finite window [0, t_end] the distribution is 1/(t_end |dθ/dt|) restricted to the
+# angles actually swept; that is what a t = 3 simulation (and the thesis's Fig. 4.8) measures.
+import math, os, sys
+import pyarrow.parquet as pq
+jf, out = sys.argv[1:]
+rows = sorted(pq.read_table(f"{jf}/summary.parquet").to_pylist(), key=lambda r: r["K"])
+
+def jeff_theta(t, th0, K, r):
+    """θ(t) in degrees (unwrapped) from θ₀; r = None is the infinitely thin rod."""
+    if r is None:
+        return math.degrees(math.atan2(1.0, 1.0 / math.tan(math.radians(th0)) + K * t))
+    psi0 = math.atan(r * math.tan(math.radians(th0)))
+    psi = psi0 - K * r / (r * r + 1) * t
+    # continuous branch of atan(tan ψ / r)
+    return math.degrees(math.atan(math.tan(psi) / r) + math.pi * math.floor((psi + math.pi / 2) / math.pi))
+def thesis_alpha(t, K, r):
+    """Thesis eq. 4.24, α = atan(r tan(K r t/(r²+1))) on its continuous branch (starts vertical)."""
+    psi = K * r * t / (r * r + 1)
+    return math.degrees(math.atan(r * math.tan(psi)) + math.pi * math.floor((psi + math.pi / 2) / math.pi))
+def hist(alphas, lo, hi, w):
+    n = round((hi - lo) / w); c = [0] * n
+    for a in alphas:
+        a = a % 180.0
+        k = int((a - lo) // w)
+        if 0 <= k < n: c[k] += 1
+    tot = len(alphas)
+    return [x / tot for x in c]
+def full_orbit_bins(r, lo, hi, w):
+    F = lambda a: math.atan2(math.sin(math.radians(a)), r * math.cos(math.radians(a))) / math.pi
+    n = round((hi - lo) / w)
+    return [F(lo + (k + 1) * w) - F(lo + k * w) for k in range(n)]
+def interp(ts, ys, t):
+    import bisect
+    i = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
+    f = (t - ts[i]) / (ts[i + 1] - ts[i])
+    return ys[i] + f * (ys[i + 1] - ys[i])
+
+DT = 1e-4  # time grid for all histograms (simulation interpolated linearly)
+res = {}
+for r0 in rows:
+    K = r0["K"]; cid = r0["case_id"]; T = r0["t_end"]; th0 = r0["angle"]
+    ts = pq.read_table(f"{jf}/cases/{cid}/timeseries.parquet").to_pydict()
+    tg = [k * DT for k in range(int(round(T / DT)) + 1)]
+    a_sim = [90.0 - interp(ts["t"], ts["theta_deg"], t) for t in tg]
+    models = {"thin rod (r = ∞)": None, "r = 60": 60.0, "r = 10": 10.0}
+    a_mod = {k: [90.0 - jeff_theta(t, th0, K, r) for t in tg] for k, r in models.items()}
+    a_th = [thesis_alpha(t, K, 60.0) for t in tg]
+    # best-fit r over θ(t) at the samples (grid in log r; r = 1e4 stands for "no finite r")
+    best = min((sum((a - jeff_theta(t, th0, K, 10 ** (i / 100))) ** 2 for t, a in zip(ts["t"], ts["theta_deg"])), 10 ** (i / 100))
+               for i in range(0, 401))
+    th_end = ts["theta_deg"][-1]
+    keff = (1 / math.tan(math.radians(th_end)) - 1 / math.tan(math.radians(th0))) / ts["t"][-1]
+    t_l = ts["t"][-1] - 0.5; th_l = interp(ts["t"], ts["theta_deg"], t_l)
+    keff_late = (1 / math.tan(math.radians(th_end)) - 1 / math.tan(math.radians(th_l))) / 0.5
+    ad = pq.read_table(f"{jf}/cases/{cid}/angle_distribution.parquet").to_pylist()
+    rms_thin = math.sqrt(sum((a - jeff_theta(t, th0, K, None)) ** 2 for t, a in zip(ts["t"], ts["theta_deg"])) / len(ts["t"]))
+    res[K] = dict(row=r0, a_sim=a_sim, a_mod=a_mod, a_th=a_th, rms_best=math.sqrt(best[0] / len(ts["t"])), r_best=best[1],
+                  rms_thin=rms_thin, th_end=th_end, keff=keff, keff_late=keff_late, ad=ad)
+
+# --- table -------------------------------------------------------------------------------
+r0 = rows[0]
+lines = ["# Jeffery orbits (thesis Fig. 4.8): time-at-angle φ(α) of a stiff filament", "",
+         f"Source: `{jf}/summary.parquet`, each case's `timeseries.parquet` and `angle_distribution.parquet`. "
+         f"Settings: L = {r0['L']}, Kb = {r0['Kb']:g}, {r0['nx']}×{r0['ny']} (Ly = {r0['Ly']:g}, h = {r0['Ly']/r0['ny']:.4g}), N = {r0['N']}, "
+         f"{r0['scheme']}, dt = {r0['dt_used']:g}, {r0['kernel']} kernel, t = {r0['t_end']:g}, from θ₀ = {r0['angle']:g}° (α₀ = {90-r0['angle']:g}°).", "",
+         "Angles: θ from the flow direction, α = 90° − θ from the vertical (the thesis's axis). Jeffery for an ellipse of "
+         "aspect ratio r: dθ/dt = −K(r² sin²θ + cos²θ)/(r² + 1), so the time spent per unit angle over whole orbits is "
+         "**φ(α) = r / (π (r² cos²α + sin²α))** per radian (peak r/π at α = 90°, aligned with the flow; minimum 1/(π r) "
+         "at α = 0). Over a finite run the density is 1/(t_end·|dθ/dt|) on the angles actually swept.", "",
+         "| K | ibsweep θ(t_end) ° | thin rod θ(t_end) ° | Jeffery r = 60 θ(t_end) ° | Jeffery r = 10 θ(t_end) ° | "
+         "best-fit r (θ(t) least squares) | rms misfit ° (best r / thin rod) | K_eff/K: whole run / last 0.5 | "
+         "ibsweep half-turns | max length error % |", "|---|---|---|---|---|---|---|---|---|---|"]
+for K, d in res.items():
+    r = d["row"]; T = r["t_end"]; th0 = r["angle"]
+    rbest = d["r_best"]
+    lines.append(f"| {K:g} | {d['th_end']:.3f} | {jeff_theta(T, th0, K, None):.3f} | {jeff_theta(T, th0, K, 60.0):.3f} | "
+                 f"{jeff_theta(T, th0, K, 10.0):.1f} | {'≥ 1e4 (no finite r)' if rbest > 9000 else f'{rbest:.0f}'} | "
+                 f"{d['rms_best']:.3f} / {d['rms_thin']:.3f} | "
+                 f"{d['keff']/K:.3f} / {d['keff_late']/K:.3f} | {r['tumbling_half_turns']} | {r['max_length_error_pct']:.2f} |")
+lines += ["", "K_eff is defined by cot θ(t_end) − cot θ₀ = K_eff·t_end (the thin-rod law with K replaced; 'last 0.5' uses θ(t_end − 0.5) in place of θ₀). "
+          "A finite-r ellipse always turns *faster* than the thin rod at θ < 45° (the difference in dθ/dt is "
+          "K cos 2θ/(r² + 1) > 0), so K_eff/K < 1 cannot be fitted by any r.", "",
+          "Time-at-angle in the thesis's 5° bins of α (fraction of the run in each bin; only non-empty bins listed):", "",
+          "| K | ibsweep (`angle_distribution.parquet`) | Jeffery r = 60 from the same α₀ over the run | thesis eq. 4.24, r_e = 60, from α = 0 (vertical) over the run |",
+          "|---|---|---|---|"]
+def fmt(bins, lo=0.0, w=5.0, cut=0.005):
+    parts = [f"{lo + k*w:g}–{lo + (k+1)*w:g}°: {100*f:.1f} %" for k, f in enumerate(bins) if f >= cut]
+    rest = 1 - sum(f for f in bins if f >= cut)
+    return "; ".join(parts) + (f"; other bins {100*rest:.1f} %" if rest > 0.0005 else "")
+for K, d in res.items():
+    # ibsweep file is in θ bins; α = 90 − θ, folded into [0, 180)
+    sim_bins = [0.0] * 36
+    for b in d["ad"]:
+        a_lo = (90.0 - b["theta_hi_deg"]) % 180.0
+        sim_bins[int(round(a_lo / 5.0)) % 36] += b["fraction"]
+    lines.append(f"| {K:g} | {fmt(sim_bins)} | {fmt(hist(d['a_mod']['r = 60'], 0, 180, 5))} | {fmt(hist(d['a_th'], 0, 180, 5))} |")
+lines += ["", "Whole Jeffery orbits (independent of K and of the start), bins ≥ 2 %: r = 60: " + fmt(full_orbit_bins(60.0, 0, 180, 5), cut=0.02)
+          + ". r = 10: " + fmt(full_orbit_bins(10.0, 0, 180, 5), cut=0.02) + "."]
+with open(f"{out}/jeffery_phi.md", "w") as fh:
+    fh.write("\n".join(lines) + "\n")
+
+# --- figure (SVG, no plotting library needed): φ(α) in 0.1° bins near alignment ---------
+W, H, M = 330, 260, 48
+lo, hi, w = 84.0, 91.0, 0.1
+colours = {"ibsweep": "#000000", "thin rod (r = ∞)": "#1f77b4", "r = 60": "#d62728", "r = 10": "#2ca02c",
+           "thesis eq. 4.24 (r = 60, from α = 0)": "#ff7f0e"}
+svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{3*W+20}" height="{H+80}" font-family="sans-serif" font-size="11">',
+       '<rect width="100%" height="100%" fill="white"/>',
+       f'<text x="{(3*W+20)/2}" y="16" text-anchor="middle" font-size="13">Time at angle φ(α), rigid filament L = {r0["L"]}, Kb = {r0["Kb"]:g} '
+       f'({r0["nx"]}×{r0["ny"]}, t = {r0["t_end"]:g}); 0.1° bins, % of the run per degree</text>']
+for p, (K, d) in enumerate(res.items()):
+    ox = 10 + p * W; oy = 30
+    curves = {"ibsweep": hist(d["a_sim"], lo, hi, w)}
+    for k in ("thin rod (r = ∞)", "r = 60", "r = 10"):
+        curves[k] = hist(d["a_mod"][k], lo, hi, w)
+    curves["thesis eq. 4.24 (r = 60, from α = 0)"] = hist(d["a_th"], lo, hi, w)
+    ymax = max(max(c) for c in curves.values()) / w * 100 * 1.08
+    X = lambda a: ox + M + (a - lo) / (hi - lo) * (W - M - 10)
+    Y = lambda v: oy + H - 30 - v / ymax * (H - 60)
+    svg.append(f'<rect x="{X(lo)}" y="{Y(ymax)}" width="{X(hi)-X(lo)}" height="{Y(0)-Y(ymax)}" fill="none" stroke="#444"/>')
+    svg.append(f'<text x="{(X(lo)+X(hi))/2}" y="{oy+8}" text-anchor="middle" font-size="12">K = {K:g}</text>')
+    for a in range(int(lo), int(hi) + 1):
+        svg.append(f'<line x1="{X(a)}" y1="{Y(0)}" x2="{X(a)}" y2="{Y(0)+4}" stroke="#444"/><text x="{X(a)}" y="{Y(0)+15}" text-anchor="middle">{a}</text>')
+    step = 10 ** math.floor(math.log10(ymax / 4)); step *= 5 if ymax / step > 20 else (2 if ymax / step > 8 else 1)
+    v = 0.0
+    while v <= ymax:
+        svg.append(f'<line x1="{X(lo)-4}" y1="{Y(v)}" x2="{X(lo)}" y2="{Y(v)}" stroke="#444"/><text x="{X(lo)-6}" y="{Y(v)+4}" text-anchor="end">{v:g}</text>')
+        v += step
+    svg.append(f'<text x="{(X(lo)+X(hi))/2}" y="{Y(0)+28}" text-anchor="middle">α (° from vertical)</text>')
+    for name, c in curves.items():
+        pts = []
+        for k, f in enumerate(c):
+            y = Y(f / w * 100)
+            pts += [f"{X(lo + k*w):.1f},{y:.1f}", f"{X(lo + (k+1)*w):.1f},{y:.1f}"]
+        dash = ' stroke-dasharray="4,3"' if name != "ibsweep" else ""
+        wdt = 2.2 if name == "ibsweep" else 1.3
+        svg.append(f'<polyline points="{" ".join(pts)}" fill="none" stroke="{colours[name]}" stroke-width="{wdt}"{dash}/>')
+x = 20
+for name, col in colours.items():
+    y = H + 62
+    dash = ' stroke-dasharray="4,3"' if name != "ibsweep" else ""
+    label = name if name in ("ibsweep", "thin rod (r = ∞)") or name.startswith("thesis") else f"Jeffery {name}"
+    svg.append(f'<line x1="{x}" y1="{y-4}" x2="{x+24}" y2="{y-4}" stroke="{col}" stroke-width="2"{dash}/><text x="{x+28}" y="{y}">{label}</text>')
+    x += 28 + 6.2 * len(label) + 22
+svg.append(f'<text x="20" y="{H+76}" font-size="10">Models start at the simulation\'s α₀ = {90-r0["angle"]:g}° except the thesis curve (eq. 4.24 starts vertical; only its part in this window shows). '
+           'Mass outside 84–91° is not drawn.</text>')
+svg.append("</svg>")
+with open(f"{out}/jeffery_phi.svg", "w") as fh:
+    fh.write("\n".join(svg) + "\n")
+print("jeffery_phi.{md,svg} written")
+PY
+fi
+
+if have "$oc"; then
+rm -f "$out"/data/orbit_classes_42_*.csv
+python3 - "$oc" "$occ" "$out" <<'PY'
+# Orbit classes of one free filament, L = 0.1, 42 cases (thesis Fig. 4.10), Peskin vs cosine.
+import csv, math, os, sys
+from collections import Counter
+import pyarrow.parquet as pq
+oc, occ, out = sys.argv[1:]
+sets = {"peskin": pq.read_table(f"{oc}/summary.parquet").to_pylist()}
+if occ and os.path.isfile(f"{occ}/summary.parquet"):
+    sets["cosine"] = pq.read_table(f"{occ}/summary.parquet").to_pylist()
+BOUNDS = (0.16, 1.31, 10.67)  # thesis §4.3.2: rigid | springy | C | complex
+def thesis_class(v):
+    return "rigid" if v < BOUNDS[0] else "springy" if v < BOUNDS[1] else "C" if v < BOUNDS[2] else "complex"
+def contraction_band(c):  # thesis §7.3.1 contraction levels (ch. 7): rigid ≈ 0, springy ≈ 0.3, C ≈ 0.7 (> 0.5), complex > 0.8
+    return "< 0.1" if c < 0.1 else "0.1–0.5" if c < 0.5 else "0.5–0.8" if c < 0.8 else "> 0.8"
+ORDER = ["rigid", "springy", "C", "S", "complex"]
+key = lambda r: (r["K"], -r["Kb"])
+for s in sets.values():
+    s.sort(key=key)
+r0 = sets["peskin"][0]
+lines = ["# Orbit classes of a single free filament vs VFF (thesis Fig. 4.10): Peskin and cosine kernels", "",
+         "Sources: " + ", ".join(f"`{p}/summary.parquet` ({k}, {len(sets[k])} cases)" for k, p in (("peskin", oc), ("cosine", occ)) if k in sets) + ". "
+         f"Settings: L = {r0['L']}, {r0['nx']}×{r0['ny']} (h = {r0['Ly']/r0['ny']:.4g}), N = {r0['N']} (ds/h = {r0['L']/(r0['N']-1)/(r0['Ly']/r0['ny']):.2f}), "
+         f"{r0['scheme']}, dt = {r0['dt_used']:g}, t = {r0['t_end']:g}, Re = {r0['Re']:g}, Ks = {r0['Ks']:g}, θ₀ = {r0['angle']:g}°.", "",
+         f"Thesis boundaries (§4.3.2): rigid | springy | C | complex at VFF = {', '.join(map(str, BOUNDS))}. "
+         "'Thesis class' below is what those boundaries give at each case's VFF = K·L³/(Re·Kb).", "",
+         "| class | thesis boundaries at these 42 VFF | " + " | ".join(f"ibsweep {k}" for k in sets) + " |",
+         "|---|---|" + "---|" * len(sets)]
+tc = Counter(thesis_class(r["VFF"]) for r in sets["peskin"])
+cc = {k: Counter(r["orbit_class"] for r in s) for k, s in sets.items()}
+for c in ORDER:
+    lines.append(f"| {c} | {tc.get(c, 0)} | " + " | ".join(str(cc[k].get(c, 0)) for k in sets) + " |")
+lines += ["", "Fractional contraction 1 − min d_ee/L in the thesis's ch. 7 bands (rigid ≈ 0, springy ≈ 0.3, C > 0.5, complex > 0.8):", "",
+          "| contraction | " + " | ".join(sets) + " |", "|---|" + "---|" * len(sets)]
+for b in ("< 0.1", "0.1–0.5", "0.5–0.8", "> 0.8"):
+    lines.append(f"| {b} | " + " | ".join(str(sum(contraction_band(r["contraction"]) == b for r in s)) for s in sets.values()) + " |")
+lines += ["", "Other measures over the 42 cases:", "", "| measure | " + " | ".join(sets) + " |", "|---|" + "---|" * len(sets)]
+def agg(f):
+    return " | ".join(f(s) for s in sets.values())
+lines.append("| cases with ≥ 1 half-turn | " + agg(lambda s: str(sum(r["tumbling_half_turns"] > 0 for r in s))) + " |")
+lines.append("| max half-turns | " + agg(lambda s: str(max(r["tumbling_half_turns"] for r in s))) + " |")
+lines.append("| min over cases of min β ° | " + agg(lambda s: f"{min(r['min_beta_deg'] for r in s):.1f}") + " |")
+lines.append("| median / largest max length error % | " + agg(lambda s: f"{sorted(r['max_length_error_pct'] for r in s)[len(s)//2]:.1f} / {max(r['max_length_error_pct'] for r in s):.1f}") + " |")
+lines.append("| status | " + agg(lambda s: ", ".join(f"{k} {v}" for k, v in Counter(r["status"] for r in s).items())) + " |")
+lines += ["", "Per case (class, min β °, contraction, half-turns, final θ °):", "",
+          "| K | Kb | VFF | thesis class | " + " | ".join(sets) + " |", "|---|---|---|---|" + "---|" * len(sets)]
+byk = {k: {(r["K"], r["Kb"]): r for r in s} for k, s in sets.items()}
+for r in sets["peskin"]:
+    cells = []
+    for k in sets:
+        q = byk[k].get((r["K"], r["Kb"]))
+        cells.append("—" if q is None else f"{q['orbit_class']}, {q['min_beta_deg']:.1f}, {q['contraction']:.3f}, {q['tumbling_half_turns']}, {q['final_theta_deg']:.1f}")
+    lines.append(f"| {r['K']:g} | {r['Kb']:g} | {r['VFF']:.3g} | {thesis_class(r['VFF'])} | " + " | ".join(cells) + " |")
+with open(f"{out}/orbit_classes_42.md", "w") as fh:
+    fh.write("\n".join(lines) + "\n")
+# CSVs for the regime plots, one per kernel, plus the thesis's boundaries applied to the same cases.
+cols = ("K", "Kb", "VFF", "orbit_class", "contraction", "min_beta_deg", "tumbling_half_turns", "full_rotations", "max_length_error_pct")
+for k, s in list(sets.items()) + [("thesis", [dict(r, orbit_class=thesis_class(r["VFF"])) for r in sets["peskin"]])]:
+    with open(f"{out}/data/orbit_classes_42_{k}.csv", "w", newline="") as fk:
+        wk = csv.writer(fk)
+        wk.writerow(cols)
+        for r in s:
+            wk.writerow([r[c] for c in cols])
+print("orbit_classes_42.md written")
+PY
+res=$(python3 -c 'import sys, pyarrow.parquet as pq
+r = pq.read_table(sys.argv[1], columns=["nx", "ny"]).to_pylist()[0]
+print("%d×%d" % (r["nx"], r["ny"]))' "$oc/summary.parquet")
+for k in peskin cosine thesis; do
+  [[ -f $out/data/orbit_classes_42_$k.csv ]] || continue
+  if [[ $k == thesis ]]; then t="thesis boundaries (VFF 0.16 / 1.31 / 10.67) at the same 42 cases"
+  else t="L=0.1, one filament, $k kernel ($res, t=3): orbit class over VFF and Kb"; fi
+  "$bin" plot regime "$out/data/orbit_classes_42_$k.csv" --x VFF --class orbit_class --by Kb --logx --logy \
+    --title "$t" -o "$out/orbit_classes_42_$k.png" >/dev/null
+  [[ $k == thesis ]] && continue
+  "$bin" plot regime "$out/data/orbit_classes_42_$k.csv" --x VFF --class orbit_class --by contraction --logx \
+    --title "L=0.1, one filament, $k kernel ($res): fractional contraction over VFF" -o "$out/orbit_classes_42_${k}_contraction.png" >/dev/null
+done
+fi
+
+if [[ -n $mo ]] && have "$mo/L1.0"; then
+python3 - "$mo" "$out" <<'PY'
+# Membrane bump experiment: Hy = 0.5, Kb = 0.1, initial half-sine bump of 1 % of L.
+import csv, sys
+import pyarrow.parquet as pq
+mo, out = sys.argv[1:]
+Ls = [0.75, 1.0, 1.25]
+ts = {L: pq.read_table(f"{mo}/L{L}/timeseries.parquet").to_pydict() for L in Ls}
+sm = {L: pq.read_table(f"{mo}/L{L}/summary.parquet").to_pylist()[0] for L in Ls}
+n = min(len(ts[L]["t"]) for L in Ls)
+with open(f"{out}/data/membrane_bump.csv", "w", newline="") as fh:
+    w = csv.writer(fh)
+    w.writerow(["t"] + [f"bump_rel_L{L}" for L in Ls] + [f"q_ratio_L{L}" for L in Ls])
+    for i in range(n):
+        w.writerow([ts[Ls[0]]["t"][i]] + [(ts[L]["membrane_y_mid"][i] - 0.5) / (sm[L]["bump"] * L) for L in Ls]
+                   + [ts[L]["q_bottom"][i] / ts[L]["q_top"][i] for L in Ls])
+r0 = sm[1.0]
+lines = ["# Membrane bump experiment (§6.3.2 self-excited oscillation): Hy = 0.5, Kb = 0.1", "",
+         f"Sources: `{mo}/L<L>/summary.parquet` and `timeseries.parquet`. Settings: {r0['nx']}×{r0['ny']}, N = {r0['N']}, {r0['scheme']}, "
+         f"dt = {r0['dt']:g}, t = {r0['t_end']:g}, Ks = {r0['Ks']:g}, initial half-sine bump of amplitude {r0['bump']:g}·L (mid-point at 0.5 + {r0['bump']:g}·L).", "",
+         "Deflection d = y_mid − 0.5 relative to its initial value d₀ = bump·L:", "",
+         "| L | d/d₀ at t = 0.5 | t = 1 | t = 2 | t = 3 | t = 4 | min d/d₀ (at t) | sign changes of d | self_excited | rel. amplitude | thesis |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+thesis = {0.75: "settles in a permanently deformed state", 1.0: "self-excited oscillation", 1.25: "self-excited oscillation"}
+for L in Ls:
+    t = ts[L]["t"]; d = [(y - 0.5) / (sm[L]["bump"] * L) for y in ts[L]["membrane_y_mid"]]
+    at = lambda tt: d[min(range(len(t)), key=lambda k: abs(t[k] - tt))]
+    kmin = min(range(len(d)), key=lambda k: d[k])
+    sc = sum((a > 0) != (b > 0) for a, b in zip(d, d[1:]))
+    lines.append(f"| {L} | " + " | ".join(f"{at(x):+.3f}" for x in (0.5, 1, 2, 3, 4)) +
+                 f" | {d[kmin]:+.3f} ({t[kmin]:.2f}) | {sc} | {sm[L]['self_excited']} | {sm[L]['oscillation_rel_amplitude']:.2g} | {thesis[L]} |")
+with open(f"{out}/membrane_bump.md", "w") as fh:
+    fh.write("\n".join(lines) + "\n")
+print("membrane_bump.md written")
+PY
+"$bin" plot series "$out/data/membrane_bump.csv" --y bump_rel_L0.75,bump_rel_L1.0,bump_rel_L1.25 \
+  --y2 q_ratio_L0.75,q_ratio_L1.0,q_ratio_L1.25 -o "$out/membrane_bump.png" >/dev/null
+fi
+find "$out" -maxdepth 1 \( -name '*.png' -o -name '*.svg' \) | sort | sed 's/^/  /'
