@@ -254,19 +254,7 @@ impl Filament {
         }
 
         if self.kb != 0.0 {
-            // E_b = (c/2)Σ|C_k|², C_k = X_{k+1} − 2X_k + X_{k−1}, c = Kb/ds³, so C_k pushes its
-            // three points with −c·(1, −2, 1)·C_k.
-            let c = self.kb / self.ds.powi(3);
-            for k in 1..n - 1 {
-                let cv = second_difference(points[k - 1], points[k], points[k + 1]);
-                let f = [c * cv[0], c * cv[1]];
-                out[k - 1][0] -= f[0];
-                out[k - 1][1] -= f[1];
-                out[k][0] += 2.0 * f[0];
-                out[k][1] += 2.0 * f[1];
-                out[k + 1][0] -= f[0];
-                out[k + 1][1] -= f[1];
-            }
+            self.add_bending(points, out);
         }
 
         self.for_each_tether(|index, anchor, stiffness| {
@@ -309,22 +297,29 @@ impl Filament {
             }
         }
         if self.kb != 0.0 {
-            let c = self.kb / self.ds.powi(3);
-            for k in 1..n - 1 {
-                let cv = second_difference(v[k - 1], v[k], v[k + 1]);
-                let f = [c * cv[0], c * cv[1]];
-                out[k - 1][0] -= f[0];
-                out[k - 1][1] -= f[1];
-                out[k][0] += 2.0 * f[0];
-                out[k][1] += 2.0 * f[1];
-                out[k + 1][0] -= f[0];
-                out[k + 1][1] -= f[1];
-            }
+            self.add_bending(v, out);
         }
         self.for_each_tether(|index, _anchor, stiffness| {
             out[index][0] -= stiffness * v[index][0];
             out[index][1] -= stiffness * v[index][1];
         });
+    }
+
+    /// Adds the bending force of `x` to `out`. E_b = (c/2)Σ|C_k|² with C_k = x_{k+1} − 2x_k +
+    /// x_{k−1} and c = Kb/ds³, so C_k pushes its three points with −c·(1, −2, 1)·C_k. It is
+    /// linear in `x`: the same call gives the bending part of the Jacobian applied to a vector.
+    fn add_bending(&self, x: &[[f64; 2]], out: &mut [[f64; 2]]) {
+        let c = self.kb / self.ds.powi(3);
+        for k in 1..x.len() - 1 {
+            let cv = second_difference(x[k - 1], x[k], x[k + 1]);
+            let f = [c * cv[0], c * cv[1]];
+            out[k - 1][0] -= f[0];
+            out[k - 1][1] -= f[1];
+            out[k][0] += 2.0 * f[0];
+            out[k][1] += 2.0 * f[1];
+            out[k + 1][0] -= f[0];
+            out[k + 1][1] -= f[1];
+        }
     }
 
     /// Tension `Ks·(|X_{k+1}−X_k|/ds − 1)` of each of the N−1 links.

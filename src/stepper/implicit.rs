@@ -255,18 +255,7 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     let t = sim.fluid_state.time;
     let ids = implicit_bodies(sim);
     // Predictor, as in the explicit scheme: forces at Xⁿ, half stage → u^{n+½}, X^{n+½}.
-    sim.spread_forces_at_current();
-    sim.fluid.stage(
-        &sim.fluid_state.vel,
-        &sim.fluid_state.p,
-        t,
-        &sim.fluid_state.vel,
-        &sim.work.force_field,
-        0.5 * dt,
-        1.0,
-        &mut sim.work.half,
-    );
-    sim.move_points_into_mid(0.5 * dt);
+    super::predictor(sim);
 
     // Stage with F(Xⁿ) on the filaments (walls: their force at X^{n+½}), spread at X^{n+½}.
     sim.work.force_field.fill_zero();
@@ -283,27 +272,14 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
             &mut sim.work.force_field,
         );
     }
-    sim.work.saved_vel.u.copy_from_slice(&sim.fluid_state.vel.u);
-    sim.work.saved_vel.v.copy_from_slice(&sim.fluid_state.vel.v);
-    let p_half = std::mem::take(&mut sim.work.half.p);
-    sim.fluid.stage(
-        &sim.work.saved_vel,
-        &p_half,
-        t,
-        &sim.work.half.vel,
-        &sim.work.force_field,
-        dt,
-        0.5,
-        &mut sim.fluid_state,
-    );
-    sim.work.half.p = p_half;
+    super::full_stage(sim);
     if ids.is_empty() {
-        average_and_move(sim);
+        super::finish(sim);
         return Ok(());
     }
 
     // Right-hand side: the explicit displacement dt·J·½(uⁿ + u₁) of the filament points.
-    average_velocity(sim);
+    super::average_velocity(sim);
     let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
     let mid_pts: Vec<[f64; 2]> = ids
         .iter()
@@ -382,7 +358,7 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
         *a += d;
     }
     sim.work.implicit = Some(cache);
-    average_and_move(sim);
+    super::finish(sim);
     Ok(())
 }
 
@@ -421,31 +397,6 @@ fn solve(
         RESTART,
         MAX_ITER,
     )
-}
-
-/// `work.half.vel = ½(uⁿ + u^{n+1})` (uⁿ in `work.saved_vel`).
-fn average_velocity(sim: &mut Simulation) {
-    let avg = &mut sim.work.half.vel;
-    for (a, (b, c)) in avg
-        .u
-        .iter_mut()
-        .zip(sim.work.saved_vel.u.iter().zip(&sim.fluid_state.vel.u))
-    {
-        *a = 0.5 * (b + c);
-    }
-    for (a, (b, c)) in avg
-        .v
-        .iter_mut()
-        .zip(sim.work.saved_vel.v.iter().zip(&sim.fluid_state.vel.v))
-    {
-        *a = 0.5 * (b + c);
-    }
-}
-
-fn average_and_move(sim: &mut Simulation) {
-    average_velocity(sim);
-    let dt = sim.dt;
-    sim.move_points_from_mid_with_half_velocity(dt);
 }
 
 #[cfg(test)]

@@ -80,40 +80,54 @@ pub fn advance(sim: &mut Simulation) -> Result<(), Instability> {
 }
 
 fn explicit_step(sim: &mut Simulation) {
+    predictor(sim);
+    // Stage 2: forces at X^{n+½}, full CN step with advection at n+½.
+    sim.spread_forces_at_mid();
+    full_stage(sim);
+    finish(sim);
+}
+
+/// Steps 1–2 of every scheme: forces at Xⁿ, the half stage (backward Euler, advection at n)
+/// → `work.half` = u^{n+½}, and `X^{n+½} = Xⁿ + ½dt·U(u^{n+½}; Xⁿ)` → `work.mid_points`.
+pub(crate) fn predictor(sim: &mut Simulation) {
     let dt = sim.dt;
-    let t = sim.fluid_state.time;
-    // Stage 1: forces at Xⁿ, half step of the fluid.
     sim.spread_forces_at_current();
     sim.fluid.stage(
         &sim.fluid_state.vel,
         &sim.fluid_state.p,
-        t,
+        sim.fluid_state.time,
         &sim.fluid_state.vel,
         &sim.work.force_field,
         0.5 * dt,
         1.0,
         &mut sim.work.half,
     );
-    // X^{n+½} = Xⁿ + ½dt U(u^{n+½}; Xⁿ)
     sim.move_points_into_mid(0.5 * dt);
-    // Stage 2: forces at X^{n+½}, full CN step with advection at n+½.
-    sim.spread_forces_at_mid();
+}
+
+/// Step 3 with the force already in `work.force_field`: uⁿ saved in `work.saved_vel`, the
+/// full Crank–Nicolson stage with advection at n+½ → `fluid_state` = u^{n+1}.
+pub(crate) fn full_stage(sim: &mut Simulation) {
     sim.work.saved_vel.u.copy_from_slice(&sim.fluid_state.vel.u);
     sim.work.saved_vel.v.copy_from_slice(&sim.fluid_state.vel.v);
     let p_half = std::mem::take(&mut sim.work.half.p);
+    let t = sim.fluid_state.time;
     sim.fluid.stage(
         &sim.work.saved_vel,
         &p_half,
         t,
         &sim.work.half.vel,
         &sim.work.force_field,
-        dt,
+        sim.dt,
         0.5,
         &mut sim.fluid_state,
     );
     sim.work.half.p = p_half;
-    // X^{n+1} = Xⁿ + dt U(½(uⁿ + u^{n+1}); X^{n+½})
-    let avg = &mut sim.work.half.vel; // u^{n+½} no longer needed: reuse its storage
+}
+
+/// `work.half.vel = ½(uⁿ + u^{n+1})` (u^{n+½} is no longer needed: its storage is reused).
+pub(crate) fn average_velocity(sim: &mut Simulation) {
+    let avg = &mut sim.work.half.vel;
     for (a, (b, c)) in avg
         .u
         .iter_mut()
@@ -128,5 +142,11 @@ fn explicit_step(sim: &mut Simulation) {
     {
         *a = 0.5 * (b + c);
     }
+}
+
+/// Step 4: `X^{n+1} = Xⁿ + dt·U(½(uⁿ + u^{n+1}); X^{n+½})`.
+pub(crate) fn finish(sim: &mut Simulation) {
+    average_velocity(sim);
+    let dt = sim.dt;
     sim.move_points_from_mid_with_half_velocity(dt);
 }
