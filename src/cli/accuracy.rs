@@ -147,11 +147,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let samples: Vec<f64> = (1..=args.samples)
         .map(|i| args.t_end * i as f64 / args.samples as f64)
         .collect();
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let jobs = args.jobs.unwrap_or_else(super::cores);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     eprintln!(

@@ -66,6 +66,13 @@ enum Command {
     Merge(slurm::MergeArgs),
 }
 
+/// Cores on this machine (1 if unknown): the default of every `--jobs`.
+fn cores() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {

@@ -94,13 +94,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({:.0} s wall on {} cores)",
         seconds,
         args.rate,
-        seconds
-            / std::thread::available_parallelism()
-                .map(|n| n.get() as f64)
-                .unwrap_or(1.0),
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
+        seconds / super::cores() as f64,
+        super::cores()
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -50,11 +50,7 @@ pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let jobs = args.jobs.unwrap_or_else(super::cores);
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();

@@ -47,11 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         args.kb.clone()
     };
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    let jobs = args.jobs.unwrap_or_else(super::cores);
     eprintln!(
         "{}: {} points × {} steps on {jobs} threads",
         args.scene,
