@@ -80,7 +80,7 @@ fn assert_same_results(a: &Table, b: &Table, what: &str) {
     }
 }
 
-/// Checkpoint files present in a campaign folder.
+/// Completed checkpoint files present in a campaign folder.
 fn checkpoint_files(out: &Path) -> Vec<PathBuf> {
     let mut v = Vec::new();
     for case in std::fs::read_dir(out.join("cases"))
@@ -93,7 +93,11 @@ fn checkpoint_files(out: &Path) -> Vec<PathBuf> {
             .flatten()
             .flatten()
         {
-            v.push(f.path());
+            // Only completed checkpoints: a kill while a temporary file is still being
+            // written would leave nothing to resume from.
+            if f.path().extension().is_some_and(|e| e == "bin") {
+                v.push(f.path());
+            }
         }
     }
     v
