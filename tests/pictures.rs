@@ -5,7 +5,9 @@
 use ibsweep::case::snapshots::FieldOptions;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
 use ibsweep::output::{Table, read_parquet, write_csv, write_parquet};
-use ibsweep::plot::tables::{RegimeSpec, SurfaceSpec, case_series, regime_map, surface};
+use ibsweep::plot::tables::{
+    ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
+};
 use ibsweep::scene::scene;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -320,6 +322,57 @@ fn plot_figures_from_tables_and_missing_columns() {
         err.contains("no column `beta`") && err.contains("f1_theta_deg, f2_theta_deg"),
         "{err}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn profile_plot_draws_columns_against_y_and_names_a_missing_column() {
+    let dir = temp_dir("profile");
+    let ys: Vec<f64> = (0..50).map(|k| (k as f64 + 0.5) / 50.0).collect();
+    let mut files = Vec::new();
+    for (k, name) in ["cc", "ct"].iter().enumerate() {
+        let peak = 0.3 + 0.1 * k as f64;
+        let u = |c: f64| {
+            ys.iter()
+                .map(|y| peak * 4.0 * y * (1.0 - y) * c)
+                .collect::<Vec<_>>()
+        };
+        let t = Table::new()
+            .with_column("y", ys.clone())
+            .unwrap()
+            .with_column("u_crest", u(1.0))
+            .unwrap()
+            .with_column("u_trough", u(0.5))
+            .unwrap();
+        let file = dir.join(name).join("profiles.parquet");
+        write_parquet(&t, &file).unwrap();
+        files.push(file);
+    }
+    let spec = ProfileSpec {
+        x: "y".into(),
+        y: vec!["u_crest".into(), "u_trough".into()],
+        labels: vec!["CC".into(), "CT".into()],
+        points: true,
+        ..Default::default()
+    };
+    let out = dir.join("profile.png");
+    profile_plot(&files, &spec, &out).unwrap();
+    assert_eq!(png_size(&out), (1200, 800));
+
+    let bad = ProfileSpec {
+        y: vec!["u_crest".into(), "u_inlet".into()],
+        ..spec
+    };
+    let missing = dir.join("missing.png");
+    let err = profile_plot(&files, &bad, &missing)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("no column `u_inlet`") && err.contains("y, u_crest, u_trough"),
+        "{err}"
+    );
+    assert!(err.contains("profiles.parquet"), "{err}");
+    assert!(!missing.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

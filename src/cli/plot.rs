@@ -1,11 +1,13 @@
-//! `ibsweep plot`: figures from a campaign's summary table (regime map, response surface)
-//! or from one case's time series.
+//! `ibsweep plot`: figures from a campaign's summary table (regime map, response surface),
+//! from one case's time series, or x–y profiles from several tables.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::output::read_table;
-use crate::plot::tables::{RegimeSpec, SurfaceSpec, case_series, regime_map, surface};
+use crate::plot::tables::{
+    ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
+};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -29,6 +31,12 @@ pub enum Kind {
     ///
     /// Example: ibsweep plot series runs/quick/cases/<id> --y theta --y2 d_ee -o series.png
     Series(SeriesArgs),
+    /// x–y profile: columns against another column (not t) from one or more tables, one
+    /// legend label per file; e.g. velocity profiles u(y) of wavy-channel cases.
+    ///
+    /// Example: ibsweep plot profile runs/w/cases/<id>/profiles.parquet --x y --y u_crest,u_trough --label CC -o profile.png
+    #[command(alias = "xy")]
+    Profile(ProfileArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -103,6 +111,38 @@ pub struct SeriesArgs {
     pub out: PathBuf,
 }
 
+#[derive(clap::Args, Debug)]
+pub struct ProfileArgs {
+    /// Tables (Parquet, or CSV if the name ends in .csv), e.g. CASE_DIR/profiles.parquet.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Column along x, e.g. y (for u(y)) or Re.
+    #[arg(long)]
+    pub x: String,
+    /// Columns drawn against it (comma-separated or repeated), e.g. u_crest,u_trough.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub y: Vec<String>,
+    /// Legend label, one per file in order (default: each file name without its extension,
+    /// with its folder if two files share a name).
+    #[arg(long)]
+    pub label: Vec<String>,
+    /// Mark the data points too.
+    #[arg(long)]
+    pub points: bool,
+    /// Figure title (default: "<y> against <x>").
+    #[arg(long)]
+    pub title: Option<String>,
+    /// x axis label (default: the x column).
+    #[arg(long)]
+    pub xlabel: Option<String>,
+    /// y axis label (default: the y columns).
+    #[arg(long)]
+    pub ylabel: Option<String>,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub out: PathBuf,
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = match args.kind {
         Kind::Regime(a) => {
@@ -135,6 +175,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Kind::Series(a) => {
             case_series(&a.case_dir, &a.y, &a.y2, &a.out)?;
+            a.out
+        }
+        Kind::Profile(a) => {
+            let spec = ProfileSpec {
+                x: a.x,
+                y: a.y,
+                labels: a.label,
+                points: a.points,
+                title: a.title,
+                x_label: a.xlabel,
+                y_label: a.ylabel,
+            };
+            profile_plot(&a.files, &spec, &a.out)?;
             a.out
         }
     };

@@ -1,7 +1,8 @@
 //! Figures straight from tables (the library side of `ibsweep plot`): a regime map of a
 //! categorical column over a numeric one, a response surface of one column over two
-//! others, and the time series of one case. A column that is not in the table is an
-//! error naming it and listing the columns that are.
+//! others, the time series of one case, and x–y profiles (columns against any column, from
+//! several tables). A column that is not in the table is an error naming it and listing the
+//! columns that are.
 
 use std::path::Path;
 
@@ -9,7 +10,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::output::{Table, Value, read_table};
 
-use super::{Series, category_map, line_plot_panels, response_surface};
+use super::{Series, category_map, line_plot, line_plot_panels, response_surface};
 
 /// Column `name` as numbers (integers and booleans converted, missing → NaN), or an
 /// error naming `source`, the column and the columns there are.
@@ -249,5 +250,83 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         None => format!("{case_name}: time series"),
     };
     line_plot_panels(out, &title, "t", &panels, false)?;
+    Ok(())
+}
+
+/// What an x–y profile chart shows: the `y` columns against the `x` column of each file.
+#[derive(Clone, Debug, Default)]
+pub struct ProfileSpec {
+    /// Column along x, e.g. `y` for a velocity profile u(y), or `Re`.
+    pub x: String,
+    /// Columns drawn against it, e.g. `u_crest` and `u_trough`.
+    pub y: Vec<String>,
+    /// One legend label per file; empty: each file's stem (with its folder if two share one).
+    pub labels: Vec<String>,
+    /// Mark the data points as well as joining them.
+    pub points: bool,
+    pub title: Option<String>,
+    /// Axis labels (defaults: the x column, and the y columns joined by commas).
+    pub x_label: Option<String>,
+    pub y_label: Option<String>,
+}
+
+/// Line chart into `out` (PNG) of the `spec.y` columns against `spec.x` from each table in
+/// `files` (Parquet, or CSV if the name ends in .csv), rows in file order. A legend entry per
+/// file and column: `label: column`, or just the label when there is one column. A column
+/// missing from a file is an error naming the file and the column and listing the columns.
+pub fn profile_plot(files: &[std::path::PathBuf], spec: &ProfileSpec, out: &Path) -> Result<()> {
+    if files.is_empty() || spec.y.is_empty() {
+        bail!("name at least one table and one column to draw (--y)");
+    }
+    if !spec.labels.is_empty() && spec.labels.len() != files.len() {
+        bail!(
+            "{} labels for {} files: give one --label per file, or none",
+            spec.labels.len(),
+            files.len()
+        );
+    }
+    let name = |f: &Path, with_dir: bool| {
+        let stem = f.file_stem().map(|s| s.to_string_lossy().to_string());
+        let dir = f.parent().and_then(|d| d.file_name());
+        match (with_dir, dir) {
+            (true, Some(d)) => format!("{}/{}", d.to_string_lossy(), stem.unwrap_or_default()),
+            _ => stem.unwrap_or_default(),
+        }
+    };
+    let stems: Vec<String> = files.iter().map(|f| name(f, false)).collect();
+    let unique = stems
+        .iter()
+        .all(|s| stems.iter().filter(|t| *t == s).count() == 1);
+    let mut series = Vec::new();
+    for (k, file) in files.iter().enumerate() {
+        let source = file.display().to_string();
+        let table = read_table(file).with_context(|| format!("reading {source}"))?;
+        let label = match spec.labels.get(k) {
+            Some(l) => l.clone(),
+            None if unique => stems[k].clone(),
+            None => name(file, true),
+        };
+        let xs = numeric_column(&table, &source, &spec.x)?;
+        for col in &spec.y {
+            let ys = numeric_column(&table, &source, col)?;
+            let entry = if spec.y.len() == 1 {
+                label.clone()
+            } else {
+                format!("{label}: {col}")
+            };
+            series.push(if spec.points {
+                Series::line_points(&entry, xs.clone(), ys)
+            } else {
+                Series::line(&entry, xs.clone(), ys)
+            });
+        }
+    }
+    let y_label = spec.y_label.clone().unwrap_or_else(|| spec.y.join(", "));
+    let x_label = spec.x_label.clone().unwrap_or_else(|| spec.x.clone());
+    let title = spec
+        .title
+        .clone()
+        .unwrap_or_else(|| format!("{} against {}", spec.y.join(", "), spec.x));
+    line_plot(out, &title, &x_label, &y_label, &series, false, false)?;
     Ok(())
 }
