@@ -279,7 +279,7 @@ fn plan_counts_the_thesis_campaigns() {
         ("membrane.toml", 81),
         ("orbit_classes.toml", 42),
         ("diatoms.toml", 10),
-        ("oscillatory.toml", 30),
+        ("oscillatory.toml", 34),
         ("wavy_channel.toml", 50),
         ("jeffery.toml", 3),
         ("quick.toml", 6),
