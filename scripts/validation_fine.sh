@@ -6,20 +6,25 @@
 # Usage: scripts/validation_fine.sh
 #   MBF=runs/membrane_fine MB=runs/membrane MBC=runs/membrane_coarse
 #   TFF=runs/two_filaments_fine TF=runs/two_filaments TFC=runs/two_filaments_coarse
+#   OCF=runs/orbit_classes_fine OC=runs/orbit_classes JFF=runs/jeffery_fine JF=runs/jeffery
 #   OUT=results/validation_defaults
 # The subsets are made by
 #   ibsweep run sweeps/membrane_fine.toml --out runs/membrane_fine
 #   ibsweep run sweeps/two_filaments_fine.toml --out runs/two_filaments_fine
+#   ibsweep run sweeps/orbit_classes_fine.toml --out runs/orbit_classes_fine
+#   ibsweep run sweeps/jeffery_fine.toml --out runs/jeffery_fine
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${OUT:-results/validation_defaults}
 mkdir -p "$out"
 python3 - "${MBF:-runs/membrane_fine}" "${MB:-runs/membrane}" "${MBC:-runs/membrane_coarse}" \
-  "${TFF:-runs/two_filaments_fine}" "${TF:-runs/two_filaments}" "${TFC:-runs/two_filaments_coarse}" "$out" <<'PY'
+  "${TFF:-runs/two_filaments_fine}" "${TF:-runs/two_filaments}" "${TFC:-runs/two_filaments_coarse}" \
+  "${OCF:-runs/orbit_classes_fine}" "${OC:-runs/orbit_classes}" "${JFF:-runs/jeffery_fine}" "${JF:-runs/jeffery}" \
+  "$out" <<'PY'
 import math, os, sys
 import pyarrow.parquet as pq
 
-mbf, mb, mbc, tff, tf, tfc, out = sys.argv[1:]
+mbf, mb, mbc, tff, tf, tfc, ocf, oc, jff, jf, out = sys.argv[1:]
 
 def load(d):
     p = f"{d}/summary.parquet"
@@ -81,4 +86,31 @@ if load(tff):
     with open(f"{out}/tf_three_resolutions.md", "w") as fh:
         fh.write("\n".join(lines) + "\n")
     print("tf_three_resolutions.md written")
+
+if load(ocf):
+    fine, mid = load(ocf), load(oc)
+    lines = ["# Single filament in shear: orbit-class subset and Jeffery rods at two resolutions", "",
+             f"Sources: `{ocf}` ({res(fine)}, N = {fine[0]['N']}, dt = {fine[0]['dt']:g}) against `{oc}` "
+             f"({res(mid)}, N = {mid[0]['N']}, dt = {mid[0]['dt']:g}); {fine[0]['scheme']}, t = {fine[0]['t_end']:g}, "
+             f"{fine[0]['kernel']} kernel. Each cell is 256×64 / 512×128.", "",
+             "| K | Kb | VFF | class | min β (°) | contraction | half-turns | final θ (°) | max ε % |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(fine, key=lambda r: r["VFF"]):
+        xs = [match(mid, r, ["L", "K", "Kb"]), r]
+        f = lambda key, fmt: " / ".join("—" if x is None else fmt(x[key]) for x in xs)
+        lines.append(f"| {r['K']:g} | {r['Kb']:g} | {r['VFF']:.3g} | {f('orbit_class', str)} | {f('min_beta_deg', lambda v: f'{v:.1f}')} | "
+                     f"{f('contraction', lambda v: f'{v:.2f}')} | {f('tumbling_half_turns', str)} | {f('final_theta_deg', lambda v: f'{v:.1f}')} | "
+                     f"{f('max_length_error_pct', lambda v: f'{v:.1f}')} |")
+    if load(jff):
+        jfine, jmid = load(jff), load(jf)
+        lines += ["", f"Jeffery rods (L = {jfine[0]['L']:g}, Kb = {jfine[0]['Kb']:g}, from θ₀ = 5°): `{jf}` / `{jff}`", "",
+                  "| K | θ(t_end) (°) 256×64 / 512×128 | max ε % |", "|---|---|---|"]
+        for r in sorted(jfine, key=lambda r: r["K"]):
+            m = match(jmid, r, ["K"])
+            lines.append(f"| {r['K']:g} | {m['final_theta_deg']:.3f} / {r['final_theta_deg']:.3f} | "
+                         f"{m['max_length_error_pct']:.2f} / {r['max_length_error_pct']:.2f} |")
+    lines += ["", "Wall seconds at 512×128: " + ", ".join(f"{r['wall_seconds']:.0f}" for r in sorted(fine, key=lambda r: r['VFF'])) + "."]
+    with open(f"{out}/single_filament_two_resolutions.md", "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    print("single_filament_two_resolutions.md written")
 PY

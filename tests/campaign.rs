@@ -300,3 +300,57 @@ fn plan_counts_the_thesis_campaigns() {
         assert_eq!(v["cases"], n, "{file}");
     }
 }
+
+#[test]
+fn plan_estimates_the_rest_at_the_throughput_measured_on_finished_cases() {
+    let dir = tmp("plan-rate");
+    let small = SWEEP.replace("t_end = 1.6", "t_end = 0.2");
+    let two = dir.join("two.toml");
+    std::fs::write(&two, &small).unwrap();
+    let three = dir.join("three.toml");
+    std::fs::write(&three, small.replace("[0.1, 1.0]", "[0.1, 1.0, 0.5]")).unwrap();
+    let out = dir.join("out");
+    let plan = |extra: &[&str]| -> serde_json::Value {
+        let o = Command::new(BIN)
+            .args(["plan", three.to_str().unwrap(), "--format", "json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    // Nothing measured yet: the assumed throughput, and it says so.
+    let before = plan(&[]);
+    assert_eq!(before["rate_cell_steps_per_second"], 1.2e7);
+    assert!(
+        before["rate_source"]
+            .as_str()
+            .unwrap()
+            .starts_with("assumed")
+    );
+
+    assert!(run(&two, &out, &[]).status.success());
+    let after = plan(&["--out", out.to_str().unwrap()]);
+    assert_eq!(after["done"], 2);
+    assert_eq!(after["rate_source"], "measured on the finished cases");
+    // The rate is the finished cases' cell·steps over their wall seconds.
+    let s = sorted_summary(&out);
+    let cells = 64.0 * 16.0;
+    let steps: f64 = s.get_i64("steps").unwrap().iter().map(|&n| n as f64).sum();
+    let wall: f64 = s.get_f64("wall_seconds").unwrap().iter().sum();
+    let rate = after["rate_cell_steps_per_second"].as_f64().unwrap();
+    assert!(
+        (rate - cells * steps / wall).abs() <= 1e-9 * rate,
+        "{rate} vs {}",
+        cells * steps / wall
+    );
+    // One case left, costing one case's cell·steps at that rate.
+    let left = after["cpu_seconds_left_estimate"].as_f64().unwrap();
+    let one_case = cells * steps / 2.0;
+    assert!((left - one_case / rate).abs() <= 1e-9 * left, "{left}");
+    // A given --rate wins.
+    let given = plan(&["--out", out.to_str().unwrap(), "--rate", "1e6"]);
+    assert_eq!(given["rate_source"], "given");
+    assert!((given["cpu_seconds_left_estimate"].as_f64().unwrap() - one_case / 1e6).abs() < 1e-6);
+    let _ = std::fs::remove_dir_all(&dir);
+}

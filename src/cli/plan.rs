@@ -16,10 +16,15 @@ pub struct Args {
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
     pub format: String,
-    /// Throughput assumed for the estimate, cell·steps per second per job.
-    #[arg(long, default_value_t = 1.2e7)]
-    pub rate: f64,
+    /// Throughput for the estimate, cell·steps per second per job. Default: measured from the
+    /// finished cases in `--out` if there are any, else an assumed 1.2e7 (explicit scheme at
+    /// 512×128; implicit cases measured 2e6–9e6, see the README).
+    #[arg(long)]
+    pub rate: Option<f64>,
 }
+
+/// Throughput assumed when nothing has been measured yet (explicit step, 512×128, one core).
+pub const ASSUMED_RATE: f64 = 1.2e7;
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
@@ -28,6 +33,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut rows = Vec::new();
     let mut cost = 0.0;
     let mut done = 0;
+    // Finished cases' own cost and wall time give the measured throughput.
+    let (mut cost_done, mut wall_done) = (0.0, 0.0);
     for (id, c) in &cases {
         let state = args
             .out
@@ -36,6 +43,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .unwrap_or("pending");
         if state == "done" || state == "unstable" {
             done += 1;
+            let wall = args
+                .out
+                .as_ref()
+                .and_then(|o| store::case_summary(&case_dir(o, id)))
+                .and_then(|t| t.get_f64("wall_seconds").ok()?.first().copied())
+                .filter(|w| *w > 0.0);
+            if let Some(w) = wall {
+                wall_done += w;
+                cost_done += c.cost_cell_steps();
+            }
         } else {
             cost += c.cost_cell_steps();
         }
@@ -50,7 +67,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .collect();
         rows.push((id.clone(), state, vals, c.cost_cell_steps()));
     }
-    let seconds = cost / args.rate;
+    let (rate, rate_source) = match args.rate {
+        Some(r) => (r, "given".to_string()),
+        None if wall_done > 0.0 => (
+            cost_done / wall_done,
+            "measured on the finished cases".to_string(),
+        ),
+        None => (
+            ASSUMED_RATE,
+            "assumed; --out with finished cases measures it".into(),
+        ),
+    };
+    let seconds = cost / rate;
     if args.format == "json" {
         let v = serde_json::json!({
             "sweep": sweep.name,
@@ -60,6 +88,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "varying": varying,
             "cost_cell_steps_left": cost,
             "cpu_seconds_left_estimate": seconds,
+            "rate_cell_steps_per_second": rate,
+            "rate_source": rate_source,
             "table": rows.iter().map(|(id, st, vals, c)| serde_json::json!({"case_id": id, "state": st, "params": vals, "cell_steps": c})).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -91,9 +121,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!(" {c:>12.3e}");
     }
     println!(
-        "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({:.0} s wall on {} cores)",
+        "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({rate_source}; {:.0} s wall on {} cores)",
         seconds,
-        args.rate,
+        rate,
         seconds / super::cores() as f64,
         super::cores()
     );

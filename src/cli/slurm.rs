@@ -97,7 +97,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // what each task will do (the runner's own shard map), and a rough duration
     let cases = sweep.expand()?;
     let total = cases.len();
-    let rate = 1.2e7; // cell·steps per second per CPU, as `ibsweep plan` assumes
+    let rate = super::plan::ASSUMED_RATE; // per CPU, as `ibsweep plan` assumes before measuring
     let mut longest = (0usize, 0.0f64);
     let mut empty = 0usize;
     for i in 0..job.shards {
