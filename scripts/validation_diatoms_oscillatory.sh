@@ -67,6 +67,12 @@ def recuperative(r, ts):
 def recuperative_b(r, ts):
     return ts["d_ee"][-1] / r["L"] >= 0.95
 
+def straight_after_fold(r, ts):
+    # fraction of the run after the first fold (d_ee < 0.9 L) spent straight (d_ee ≥ 0.95 L)
+    x = [d / r["L"] for d in ts["d_ee"]]
+    i0 = next((i for i, v in enumerate(x) if v < 0.9), None)
+    return None if i0 is None else sum(v >= 0.95 for v in x[i0:]) / len(x[i0:])
+
 def min_last(r, ts, frac=0.1):
     t_end = ts["t"][-1]
     return min(d for t, d in zip(ts["t"], ts["d_ee"]) if t >= (1 - frac) * t_end) / r["L"]
@@ -78,15 +84,16 @@ lines = ["# Diatom chains in shear flow (thesis §4.3.3, Tables 4.5–4.6)", "",
          f"{r0['nx']}×{r0['ny']} (h = 1/{r0['ny'] / r0['Ly']:g}), {r0['scheme']}, dt = {r0['dt']:g}, t = {r0['t_end']:g}, "
          f"Re = {r0['Re']:g}, Ks = {r0['Ks']:g}, {r0['angle']:g}° tilt, {r0['kernel']} kernel.", "",
          "Recuperative, reading A: min β ≥ 90° (class rigid or springy) and d_ee(t_end) ≥ 0.95 L. "
-         "Reading B (chosen after seeing A's result): d_ee(t_end) ≥ 0.95 L.", "",
-         "| case | L | K | Kb | VFF thesis / ibsweep | thesis | ibsweep A (class, min β, contraction, d_ee(t_end)/L, half-turns) | B | min d_ee/L over the last 10 % | t_sb thesis / ibsweep | t_p | t_d | t_r | max ε % |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "Reading B (chosen after seeing A's result): d_ee(t_end) ≥ 0.95 L. "
+         "\"Straight after the first fold\": the fraction of the run after d_ee first falls below 0.9 L that has d_ee ≥ 0.95 L.", "",
+         "| case | L | K | Kb | VFF thesis / ibsweep | thesis | ibsweep A (class, min β, contraction, d_ee(t_end)/L, half-turns) | B | min d_ee/L over the last 10 % | straight after the first fold | t_sb thesis / ibsweep | t_p | t_d | t_r | max ε % |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 agree = agree_b = 0
 curves = []
 for case, (L, K, Kb, vff, cls, tsb, tp, td, tr) in THESIS.items():
     r = find(rows, L, K, Kb)
     if r is None:
-        lines.append(f"| {case} | {L} | {K} | {Kb:g} | {vff} | {cls} | not run | | | | | | | |")
+        lines.append(f"| {case} | {L} | {K} | {Kb:g} | {vff} | {cls} | not run | | | | | | | | |")
         continue
     ts = series(di, r)
     rec, end = recuperative(r, ts)
@@ -97,7 +104,7 @@ for case, (L, K, Kb, vff, cls, tsb, tp, td, tr) in THESIS.items():
     curves.append((case, r, ts))
     lines.append(
         f"| {case} | {L} | {K} | {Kb:g} | {vff} / {r['VFF']:.1f} | {cls} | **{mine}** ({r['orbit_class']}, {r['min_beta_deg']:.1f}°, "
-        f"{r['contraction']:.2f}, {end:.3f}, {r['tumbling_half_turns']}) | {mine_b} | {min_last(r, ts):.3f} | {g(tsb)} / {g(r['t_sb'])} | {g(tp)} / {g(r['t_p'])} | "
+        f"{r['contraction']:.2f}, {end:.3f}, {r['tumbling_half_turns']}) | {mine_b} | {min_last(r, ts):.3f} | {g(straight_after_fold(r, ts), 2)} | {g(tsb)} / {g(r['t_sb'])} | {g(tp)} / {g(r['t_p'])} | "
         f"{g(td)} / {g(r['t_d'])} | {g(tr)} / {g(r['t_r'])} | {r['max_length_error_pct']:.2f} |")
 lines += ["", f"Recuperative or not agrees with the thesis in {agree} (reading A) and {agree_b} (reading B) of {len(curves)} cases.", "",
           "t_p is the time of the minimum of d_ee over the whole run; for a chain that never buckles it is "
