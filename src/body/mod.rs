@@ -6,6 +6,7 @@
 //! points (not densities), ready for [`crate::ib::spread`].
 
 mod filament;
+pub mod spacing;
 mod wall;
 
 pub use filament::{End, EndCondition, Filament};
@@ -77,6 +78,17 @@ impl Body {
         match &self.kind {
             BodyKind::Filament(f) => Some(f),
             BodyKind::Wall(_) => None,
+        }
+    }
+
+    /// Evens out the point spacing of a filament (see [`spacing`]): link-length modes shorter
+    /// than `cutoff` are removed, ends and clamped points stay. Walls are left alone.
+    pub fn filter_spacing(&mut self, cutoff: f64) {
+        if let BodyKind::Filament(f) = &self.kind {
+            let n = self.points.len();
+            let first = usize::from(matches!(f.first_end, EndCondition::Clamped { .. }));
+            let last = n - 1 - usize::from(matches!(f.last_end, EndCondition::Clamped { .. }));
+            spacing::filter_spacing(&mut self.points, first, last, cutoff);
         }
     }
 

@@ -35,7 +35,7 @@ pub struct Recorder {
     pub frames: Vec<(f64, Vec<Vec<[f64; 2]>>)>,
 }
 
-const SHAPE_FIELDS: usize = 10;
+const SHAPE_FIELDS: usize = 12;
 const FLOW_FIELDS: usize = 5;
 
 impl Recorder {
@@ -101,6 +101,8 @@ impl Recorder {
                     o.d_ee,
                     o.theta,
                     o.beta_deg,
+                    o.beta_mid_deg,
+                    o.beta_at,
                     o.centroid_x,
                     o.centroid_y,
                     o.tip_x,
@@ -158,11 +160,13 @@ impl Recorder {
                     d_ee: c[2],
                     theta: c[3],
                     beta_deg: c[4],
-                    centroid_x: c[5],
-                    centroid_y: c[6],
-                    tip_x: c[7],
-                    tip_y: c[8],
-                    curvature_sign_change: c[9] != 0.0,
+                    beta_mid_deg: c[5],
+                    beta_at: c[6],
+                    centroid_x: c[7],
+                    centroid_y: c[8],
+                    tip_x: c[9],
+                    tip_y: c[10],
+                    curvature_sign_change: c[11] != 0.0,
                 });
             }
         }
@@ -238,6 +242,8 @@ impl Recorder {
                     .collect::<Vec<_>>(),
             )?;
             t.add_column(&format!("{p}beta_deg"), col(&|o| o.beta_deg))?;
+            t.add_column(&format!("{p}beta_mid_deg"), col(&|o| o.beta_mid_deg))?;
+            t.add_column(&format!("{p}beta_at"), col(&|o| o.beta_at))?;
             t.add_column(&format!("{p}centroid_x"), col(&|o| o.centroid_x))?;
             t.add_column(&format!("{p}centroid_y"), col(&|o| o.centroid_y))?;
             t.add_column(&format!("{p}tip_x"), col(&|o| o.tip_x))?;
@@ -288,6 +294,8 @@ impl Recorder {
             };
             let fs = summarize(s, length);
             row.set(&format!("{p}min_beta_deg"), fs.min_beta_deg);
+            row.set(&format!("{p}min_beta_mid_deg"), fs.min_beta_mid_deg);
+            row.set(&format!("{p}min_beta_at"), fs.min_beta_at);
             row.set(&format!("{p}orbit_class"), fs.orbit_class.clone());
             row.set(&format!("{p}contraction"), fs.fractional_contraction);
             row.set(&format!("{p}min_d_ee"), fs.min_d_ee);

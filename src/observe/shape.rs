@@ -151,6 +151,45 @@ pub fn exterior_angle_mid(points: &[[f64; 2]]) -> f64 {
     cross(to_a, to_b).abs().atan2(dot(to_a, to_b)).to_degrees()
 }
 
+/// Interior points closer than this arc-length fraction to either end are not asked for β
+/// by [`exterior_angle_min`]: next to an end the chord to that end is a link or two, so a
+/// one-link flick would read as a fold.
+pub const BETA_END_MARGIN: f64 = 0.1;
+
+/// The smallest exterior angle along the filament, degrees, and the arc-length fraction where
+/// it occurs: β_k is the angle at vertex k between the chords to the two ends (the
+/// [`exterior_angle_mid`] construction at every vertex with arc fraction in
+/// [[`BETA_END_MARGIN`], 1 − [`BETA_END_MARGIN`]]). Unlike the mid-point β it sees an S shape
+/// (bent about its quarter points) and a fold away from the middle. With no vertex in range
+/// (very few points) it falls back to the mid-point value at fraction ½.
+pub fn exterior_angle_min(points: &[[f64; 2]]) -> (f64, f64) {
+    let n = points.len();
+    if n < 3 {
+        return (exterior_angle_mid(points), 0.5);
+    }
+    let total = arc_length(points);
+    let (a, b) = (points[0], points[n - 1]);
+    let mut s = 0.0;
+    let mut best: Option<(f64, f64)> = None;
+    for k in 1..n - 1 {
+        s += norm(sub(points[k], points[k - 1]));
+        let frac = if total > 0.0 { s / total } else { 0.5 };
+        if !(BETA_END_MARGIN..=1.0 - BETA_END_MARGIN).contains(&frac) {
+            continue;
+        }
+        let (to_a, to_b) = (sub(a, points[k]), sub(b, points[k]));
+        let beta = if norm(to_a) == 0.0 || norm(to_b) == 0.0 {
+            0.0
+        } else {
+            cross(to_a, to_b).abs().atan2(dot(to_a, to_b)).to_degrees()
+        };
+        if best.is_none_or(|(bb, _)| beta < bb) {
+            best = Some((beta, frac));
+        }
+    }
+    best.unwrap_or_else(|| (exterior_angle_mid(points), 0.5))
+}
+
 /// Turning angle φ_k (radians, signed, counter-clockwise positive) at each interior vertex
 /// k = 1 … N−2: the angle from segment X_k − X_{k−1} to segment X_{k+1} − X_k.
 pub fn turning_angles(points: &[[f64; 2]]) -> Vec<f64> {
@@ -310,6 +349,42 @@ mod tests {
         let beta_even = exterior_angle_mid(&even);
         assert!(beta_even > 90.0 && beta_even < 90.05, "β = {beta_even}");
         assert!((end_to_end(&even) - 2.0 * r).abs() < 1e-12);
+    }
+
+    #[test]
+    fn beta_along_the_filament_sees_an_s_shape_and_an_off_centre_fold() {
+        // A sine S shape: the mid-point β is 180° by symmetry, the minimum along it is not.
+        let n = 41;
+        let s_shape: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let x = k as f64 / (n - 1) as f64;
+                [x, 0.1 * (2.0 * std::f64::consts::PI * x).sin()]
+            })
+            .collect();
+        assert!((exterior_angle_mid(&s_shape) - 180.0).abs() < 1e-9);
+        let (beta, at) = exterior_angle_min(&s_shape);
+        assert!(beta < 150.0, "β = {beta}");
+        assert!(
+            (BETA_END_MARGIN..=1.0 - BETA_END_MARGIN).contains(&at),
+            "at {at}"
+        );
+        // A right-angle fold at 30 % of the length: found there, while β_mid stays large.
+        let mut fold = vec![];
+        for k in 0..=30 {
+            fold.push([0.0, 0.3 - 0.01 * k as f64]);
+        }
+        for k in 1..=70 {
+            fold.push([0.01 * k as f64, 0.0]);
+        }
+        let (beta, at) = exterior_angle_min(&fold);
+        assert!(
+            beta < 100.0 && (at - 0.3).abs() < 0.02,
+            "β = {beta} at {at}"
+        );
+        assert!(exterior_angle_mid(&fold) > beta + 20.0);
+        // Straight: 180° everywhere.
+        let straight = line(21, 1.0, [0.0, 0.0], 0.3);
+        assert!((exterior_angle_min(&straight).0 - 180.0).abs() < 1e-9);
     }
 
     #[test]

@@ -9,7 +9,8 @@ use super::series::{
     symmetry_break_time, tumbling_half_turns, turning_point_time,
 };
 use super::shape::{
-    centroid, curvature_sign_change, end_to_end, exterior_angle_mid, length_error, orientation, tip,
+    centroid, curvature_sign_change, end_to_end, exterior_angle_mid, exterior_angle_min,
+    length_error, orientation, tip,
 };
 use super::{nan_max, nan_min};
 
@@ -26,9 +27,13 @@ pub struct ShapeObservations {
     /// Orientation θ of the end-to-end vector (last − first point) to +x, radians in
     /// (−π, π], wrapped; [`summarize`] unwraps the series.
     pub theta: f64,
-    /// Exterior angle β at the arc-length midpoint, degrees in [0, 180]
-    /// ([`exterior_angle_mid`]).
+    /// Smallest exterior angle β along the filament, degrees in [0, 180]
+    /// ([`exterior_angle_min`]); what the orbit class and t_sb use.
     pub beta_deg: f64,
+    /// Exterior angle β at the arc-length midpoint ([`exterior_angle_mid`]), the thesis's β.
+    pub beta_mid_deg: f64,
+    /// Arc-length fraction (0 … 1 from the first point) where `beta_deg` occurs.
+    pub beta_at: f64,
     /// Centroid x (length).
     pub centroid_x: f64,
     /// Centroid y (length).
@@ -48,12 +53,15 @@ impl ShapeObservations {
     pub fn from_points(t: f64, points: &[[f64; 2]], ds: f64) -> Self {
         let c = centroid(points);
         let tip_point = tip(points);
+        let (beta_deg, beta_at) = exterior_angle_min(points);
         ShapeObservations {
             t,
             length_error: length_error(points, ds),
             d_ee: end_to_end(points),
             theta: orientation(points),
-            beta_deg: exterior_angle_mid(points),
+            beta_deg,
+            beta_mid_deg: exterior_angle_mid(points),
+            beta_at,
             centroid_x: c[0],
             centroid_y: c[1],
             tip_x: tip_point[0],
@@ -67,8 +75,12 @@ impl ShapeObservations {
 /// scene's length unit, times in its time unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FilamentSummary {
-    /// Minimum exterior angle β over all records, degrees.
+    /// Minimum over all records of the smallest exterior angle along the filament, degrees.
     pub min_beta_deg: f64,
+    /// Minimum over all records of the mid-point exterior angle (the thesis's β), degrees.
+    pub min_beta_mid_deg: f64,
+    /// Arc-length fraction where `min_beta_deg` occurred (NaN with no records).
+    pub min_beta_at: f64,
     /// [`OrbitClass`] name from `min_beta_deg` and the curvature sign change of the record
     /// at that minimum: "rigid", "springy", "C", "S" or "complex" ("" with no records).
     pub orbit_class: String,
@@ -140,6 +152,8 @@ pub fn summarize(records: &[ShapeObservations], length: f64) -> FilamentSummary 
 
     FilamentSummary {
         min_beta_deg,
+        min_beta_mid_deg: nan_min(records.iter().map(|r| r.beta_mid_deg)),
+        min_beta_at: most_bent.map_or(f64::NAN, |r| r.beta_at),
         orbit_class,
         fractional_contraction: fractional_contraction(&d_ee, length),
         min_d_ee: nan_min(d_ee.iter().copied()),
@@ -280,6 +294,53 @@ mod tests {
         assert!((s.t_d.unwrap() - (3.0 - t_sb)).abs() < 0.011);
         assert!((s.t_r.unwrap() - 4.0).abs() < 0.011);
         assert_eq!(s.half_turns, 0);
+    }
+
+    /// Points of an S shape of arc length `l` (tangent angle `a·cos(2πs/l)`, point-symmetric
+    /// about its middle, so its mid-point β is 180° however much it bends).
+    fn s_shape(n: usize, l: f64, a: f64) -> Vec<[f64; 2]> {
+        let ds = l / (n - 1) as f64;
+        let mut p = vec![[0.0, 0.0]];
+        for k in 1..n {
+            let phi = a * (2.0 * PI * (k as f64 - 0.5) / (n - 1) as f64).cos();
+            let q = p[k - 1];
+            p.push([q[0] + ds * phi.cos(), q[1] + ds * phi.sin()]);
+        }
+        p
+    }
+
+    /// The class must see what the contraction sees: a filament that contracts by more than
+    /// 5 % is never `rigid`. An S shape bending to 1 rad contracts by 1 − J₀(1) ≈ 23 % with a
+    /// mid-point β of 180° (the old, mid-point class called it rigid).
+    #[test]
+    fn no_rigid_class_with_contraction_above_five_percent() {
+        let (l, n) = (0.1, 41);
+        let ds = l / (n - 1) as f64;
+        for a_max in [0.2, 0.5, 1.0, 1.5] {
+            let records: Vec<ShapeObservations> = (0..=50)
+                .map(|i| {
+                    let t = i as f64 / 50.0;
+                    let a = a_max * (PI * t).sin();
+                    ShapeObservations::from_points(t, &s_shape(n, l, a), ds)
+                })
+                .collect();
+            let s = summarize(&records, l);
+            assert!(
+                (s.min_beta_mid_deg - 180.0).abs() < 1e-6,
+                "mid β {}",
+                s.min_beta_mid_deg
+            );
+            if s.fractional_contraction > 0.05 {
+                assert_ne!(
+                    s.orbit_class, "rigid",
+                    "a = {a_max}: contraction {}",
+                    s.fractional_contraction
+                );
+            }
+            if a_max >= 1.0 {
+                assert!(s.fractional_contraction > 0.2);
+            }
+        }
     }
 
     #[test]

@@ -72,23 +72,72 @@ fn tether(p: &Params, f: &Filament) -> Result<f64, ConfigError> {
     })
 }
 
-/// A straight filament centred at `centre`, tilted `angle_deg` to the +x axis.
+/// A filament centred at `centre` (moved by `offset_x`, `offset_y`), tilted `angle_deg` to the
+/// +x axis: straight, plus the seed shape `w(ξ) = L·(seed_c·cos πξ + seed_s·sin 2πξ)` normal
+/// to its chord, ξ = s/L − ½ ∈ [−½, ½].
+///
+/// Why a seed: a straight filament centred in the channel is point-symmetric, and so is the
+/// shear flow, so without one only shapes of that symmetry (the S mode) can grow, and the C
+/// mode, which buckles at a lower load, appears only through round-off or the grid. `seed_c`
+/// (even, C) and `seed_s` (odd, S) make the perturbation stated. The shape is built from its
+/// tangent angle so every link keeps exactly the rest spacing.
 fn centred_filament(
     p: &Params,
     centre: [f64; 2],
     angle_deg: f64,
 ) -> Result<(Filament, Vec<[f64; 2]>), ConfigError> {
     let l = p.positive("L")?;
+    let n = p.usize("N")?;
     let a = angle_deg.to_radians();
-    let start = [centre[0] - 0.5 * l * a.cos(), centre[1] - 0.5 * l * a.sin()];
-    Filament::straight(
-        start,
-        a,
+    let (seed_c, seed_s) = (p.f64("seed_c")?, p.f64("seed_s")?);
+    for (key, v) in [("seed_c", seed_c), ("seed_s", seed_s)] {
+        if !(v.is_finite() && v.abs() <= 0.25) {
+            return Err(ConfigError::invalid(
+                key,
+                format!("seed amplitude {v} must be finite and within ±0.25 (a fraction of L)"),
+            ));
+        }
+    }
+    let centre = [
+        centre[0] + p.f64("offset_x")?,
+        centre[1] + p.f64("offset_y")?,
+    ];
+    let (f, mut pts) = Filament::straight(
+        [0.0, 0.0],
+        0.0,
         l,
-        p.usize("N")?,
+        n,
         p.non_negative("Ks")?,
         p.non_negative("Kb")?,
-    )
+    )?;
+    if seed_c != 0.0 || seed_s != 0.0 {
+        // dw/ds at each link's middle gives its angle to the chord.
+        let slope =
+            |xi: f64| -PI * seed_c * (PI * xi).sin() + 2.0 * PI * seed_s * (2.0 * PI * xi).cos();
+        let mut q = [0.0, 0.0];
+        for k in 1..n {
+            let xi = (k as f64 - 0.5) / (n - 1) as f64 - 0.5;
+            let phi = slope(xi).atan();
+            q = [q[0] + f.ds * phi.cos(), q[1] + f.ds * phi.sin()];
+            pts[k] = q;
+        }
+    }
+    // Put the chord's middle at `centre` and turn the chord to `angle_deg`.
+    let (first, last) = (pts[0], pts[n - 1]);
+    let chord = (last[1] - first[1]).atan2(last[0] - first[0]);
+    let mid = [0.5 * (first[0] + last[0]), 0.5 * (first[1] + last[1])];
+    let (sin, cos) = (a - chord).sin_cos();
+    let placed = pts
+        .iter()
+        .map(|q| {
+            let d = [q[0] - mid[0], q[1] - mid[1]];
+            [
+                centre[0] + cos * d[0] - sin * d[1],
+                centre[1] + sin * d[0] + cos * d[1],
+            ]
+        })
+        .collect();
+    Ok((f, placed))
 }
 
 fn shear_flow(p: &Params, ly: f64) -> Result<(FlowParams, f64), ConfigError> {
@@ -359,6 +408,8 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         .map(|(k, _)| k)
         .collect();
     let initial = initial_state(p, &grid, &flow)?;
-    let sim = Simulation::new(grid, flow, initial, bodies, kernel, scheme, dt, guard);
+    let mut sim = Simulation::new(grid, flow, initial, bodies, kernel, scheme, dt, guard);
+    let cells = p.non_negative("spacing_filter")?;
+    sim.spacing_cutoff = (cells > 0.0).then(|| cells * grid.hx.max(grid.hy));
     Ok(Built { sim, layout })
 }

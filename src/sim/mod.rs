@@ -47,6 +47,9 @@ pub struct Simulation {
     pub work: Work,
     /// Counters of the implicit force solves (zero for the explicit scheme).
     pub implicit_stats: ImplicitStats,
+    /// Link-length modes shorter than this (length units) are removed from every filament after
+    /// each step ([`crate::body::spacing`]); `None` keeps the points material (the thesis).
+    pub spacing_cutoff: Option<f64>,
 }
 
 impl Simulation {
@@ -83,6 +86,7 @@ impl Simulation {
             guard,
             work,
             implicit_stats: ImplicitStats::default(),
+            spacing_cutoff: None,
         }
     }
 
@@ -93,6 +97,11 @@ impl Simulation {
     /// One step of the scheme, then the stability guard.
     pub fn step(&mut self) -> Result<(), Instability> {
         stepper::advance(self)?;
+        if let Some(cutoff) = self.spacing_cutoff {
+            self.bodies
+                .iter_mut()
+                .for_each(|b| b.filter_spacing(cutoff));
+        }
         self.steps += 1;
         self.check()
     }

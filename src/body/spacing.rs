@@ -1,0 +1,187 @@
+//! Keeping a filament's Lagrangian points evenly spread without touching its physics.
+//!
+//! Why: with points closer than the kernel can resolve (Δs ≈ h/2), link-length patterns of
+//! wavelength below ≈ 3h spread to almost no force on the grid, so the fluid never pushes them
+//! back, while the grid-position dependence of interpolation keeps feeding them. They grow
+//! without bound in an unstressed filament (measured: 1 % → 5–10 % over t = 3 at the orbit
+//! map's defaults, all of it in the short modes), inflating `contraction` and softening the
+//! bending term, which uses the rest spacing.
+//!
+//! The fix is kinematic: after each step the link lengths are split into a cosine series along
+//! the filament, the modes shorter than `cutoff` are removed, and each point slides along its
+//! tangent to the arc length the filtered lengths give it. The long modes, where the physical
+//! stretch lives (a free filament's tension profile spans its whole length), are kept exactly;
+//! the removed modes each sum to zero over the links, so the total length is unchanged, and the
+//! held points (ends, tethers) do not move. A slide along the tangent changes the shape only at
+//! second order in the slide, which is a small fraction of Δs per step.
+
+use std::f64::consts::PI;
+
+/// Removes link-length modes of wavelength below `cutoff` (in length units) from the points
+/// `first..=last` of `points`, keeping `points[first]` and `points[last]` where they are.
+/// Does nothing with fewer than three links in the range.
+pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: f64) {
+    if last <= first + 2 || !(cutoff > 0.0) {
+        return;
+    }
+    let pts = &mut points[first..=last];
+    let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
+    let m = links.len();
+    let length: f64 = links.iter().sum();
+    if !(length > 0.0) {
+        return;
+    }
+    // Cosine mode j (DCT-II) has wavelength 2·length/j; keep j ≤ 2·length/cutoff.
+    let keep = ((2.0 * length / cutoff).floor() as usize).min(m - 1);
+    if keep == m - 1 {
+        return;
+    }
+    let basis = |j: usize, i: usize| (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos();
+    // Removed part of each link: the modes above `keep` (orthogonal, so project directly).
+    let mut removed = vec![0.0; m];
+    for j in keep + 1..m {
+        let coeff: f64 = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| l * basis(j, i))
+            .sum::<f64>()
+            * 2.0
+            / m as f64;
+        for (i, r) in removed.iter_mut().enumerate() {
+            *r += coeff * basis(j, i);
+        }
+    }
+    // Arc-length shift of each interior point: the cumulative removed length before it.
+    let tangents: Vec<[f64; 2]> = (1..m)
+        .map(|k| {
+            let d = sub(pts[k + 1], pts[k - 1]);
+            let n = norm(d);
+            if n > 0.0 {
+                [d[0] / n, d[1] / n]
+            } else {
+                [0.0; 2]
+            }
+        })
+        .collect();
+    let mut shift = 0.0;
+    for k in 1..m {
+        shift -= removed[k - 1];
+        let t = tangents[k - 1];
+        pts[k][0] += shift * t[0];
+        pts[k][1] += shift * t[1];
+    }
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn norm(a: [f64; 2]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    norm(sub(b, a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn links(p: &[[f64; 2]]) -> Vec<f64> {
+        p.windows(2).map(|w| dist(w[0], w[1])).collect()
+    }
+
+    /// Points on the x axis with link lengths `ds·(1 + a·cos(π·j·(i+½)/m))`.
+    fn line_with_mode(m: usize, ds: f64, j: usize, a: f64) -> Vec<[f64; 2]> {
+        let mut x = 0.0;
+        let mut p = vec![[0.0, 0.0]];
+        for i in 0..m {
+            x += ds * (1.0 + a * (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos());
+            p.push([x, 0.0]);
+        }
+        p
+    }
+
+    #[test]
+    fn removes_short_modes_keeps_long_ones_ends_and_length() {
+        let (m, ds) = (25, 0.004);
+        let length = m as f64 * ds;
+        let cutoff = 4.0 * 0.0078125; // 4h at h = 1/128: keeps modes j ≤ 6
+        // A long mode (j = 2, wavelength L) is the physical stretch profile: untouched.
+        let mut long = line_with_mode(m, ds, 2, 0.01);
+        let before = long.clone();
+        filter_spacing(&mut long, 0, m, cutoff);
+        for (a, b) in long.iter().zip(&before) {
+            assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15);
+        }
+        // A short mode (j = 16, wavelength ≈ 1.6h) is removed: every link back to the mean.
+        let mut short = line_with_mode(m, ds, 16, 0.2);
+        let end = short[m];
+        filter_spacing(&mut short, 0, m, cutoff);
+        assert_eq!(short[0], [0.0, 0.0]);
+        assert_eq!(short[m], end, "the last point must not move");
+        let l = links(&short);
+        let mean = l.iter().sum::<f64>() / m as f64;
+        assert!(
+            (mean * m as f64 - length).abs() < 1e-14,
+            "total length kept"
+        );
+        let worst = l.iter().map(|x| (x / mean - 1.0).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-12, "short mode left: {worst}");
+    }
+
+    #[test]
+    fn a_mixed_pattern_keeps_exactly_its_long_part() {
+        let (m, ds) = (30, 0.01);
+        let cutoff = 0.05; // keeps j ≤ 12
+        let long_only = line_with_mode(m, ds, 3, 0.02);
+        let mut mixed = long_only.clone();
+        // Add a short mode to the link lengths, then rebuild positions.
+        let mut x = 0.0;
+        for i in 0..m {
+            let l_long = long_only[i + 1][0] - long_only[i][0];
+            x += l_long + ds * 0.1 * (PI * 20.0 * (i as f64 + 0.5) / m as f64).cos();
+            mixed[i + 1] = [x, 0.0];
+        }
+        filter_spacing(&mut mixed, 0, m, cutoff);
+        for (a, b) in mixed.iter().zip(&long_only) {
+            assert!((a[0] - b[0]).abs() < 1e-13, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
+    fn points_slide_along_a_curve_without_leaving_it() {
+        // Uneven points on a circle of radius r (slides up to ≈ 0.15 Δs): after filtering they
+        // are still on it to second order in the slide (≈ δ²/r), and the held end points stay.
+        let (m, r) = (24, 0.05);
+        let mut p: Vec<[f64; 2]> = (0..=m)
+            .map(|i| {
+                let s = i as f64 / m as f64;
+                let a = 1.5 * (s + 0.004 * (PI * 18.0 * s).sin());
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect();
+        let spread_before = {
+            let l = links(&p);
+            l.iter().cloned().fold(0.0, f64::max) / l.iter().cloned().fold(1.0, f64::min)
+        };
+        let (a0, an) = (p[0], p[m]);
+        filter_spacing(&mut p, 0, m, 0.02);
+        assert_eq!((p[0], p[m]), (a0, an));
+        let off = p.iter().map(|q| (norm(*q) - r).abs()).fold(0.0, f64::max);
+        assert!(off < 1e-4 * r, "left the circle by {off}");
+        let l = links(&p);
+        let spread_after =
+            l.iter().cloned().fold(0.0, f64::max) / l.iter().cloned().fold(1.0, f64::min);
+        assert!(spread_after < 1.0 + 0.2 * (spread_before - 1.0));
+    }
+
+    #[test]
+    fn sub_range_leaves_the_held_points_alone() {
+        let mut p = line_with_mode(20, 0.01, 15, 0.2);
+        let held = [p[0], p[1], p[2]];
+        filter_spacing(&mut p, 2, 20, 0.03);
+        assert_eq!([p[0], p[1], p[2]], held);
+    }
+}

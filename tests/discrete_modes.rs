@@ -1,0 +1,122 @@
+//! Discrete modes that no physics asked for: the point-spacing drift of free filaments, and the
+//! exact point symmetry of the centred scenes that hides the C mode unless a seed is stated.
+
+use ibsweep::body::BodyKind;
+use ibsweep::scene::{Built, build, scene};
+
+fn built(name: &str, sets: &[&str]) -> Built {
+    let mut p = scene(name).unwrap().defaults;
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    p.apply_text(&sets).unwrap();
+    build(name, &p).unwrap()
+}
+
+/// Runs to `t_end` and returns the largest length error ε of body 0 seen at every 20th step.
+fn max_length_error(b: &mut Built, t_end: f64) -> f64 {
+    let steps = (t_end / b.sim.dt).round() as u64;
+    let mut worst: f64 = 0.0;
+    for s in 1..=steps {
+        b.sim.step().unwrap();
+        if s % 20 == 0 {
+            let body = &b.sim.bodies[0];
+            if let BodyKind::Filament(f) = &body.kind {
+                worst = worst.max(f.length_error(&body.points));
+            }
+        }
+    }
+    worst
+}
+
+/// A stiff filament tilted 5° into the extensional quadrant turns slowly towards the flow and
+/// lies aligned, nearly unstressed: its physical strain is below 0.1 %. Without the spacing
+/// filter its length error still grows to ε = 2.5 % by t = 3 (links bunch in modes shorter than
+/// 2h that the kernel cannot see); with it ε stays at 0.14 %. The bound is 0.5 %.
+#[test]
+fn aligned_unstressed_filament_keeps_its_point_spacing_over_t_3() {
+    let mut b = built(
+        "free_filament_shear",
+        &["K=16", "Kb=1.0", "angle=5", "t_end=3"],
+    );
+    let eps = max_length_error(&mut b, 3.0);
+    assert!(eps < 5e-3, "length error reached {:.3} %", 100.0 * eps);
+}
+
+/// max_k |X_k + X_{N−1−k} − 2c|, c the channel centre: zero for a shape point-symmetric about c.
+fn symmetry_residual(b: &Built) -> f64 {
+    let pts = &b.sim.bodies[0].points;
+    let c = [0.5 * b.sim.grid.lx, 0.5 * b.sim.grid.ly];
+    let n = pts.len();
+    (0..n)
+        .map(|k| {
+            let d = [
+                pts[k][0] + pts[n - 1 - k][0] - 2.0 * c[0],
+                pts[k][1] + pts[n - 1 - k][1] - 2.0 * c[1],
+            ];
+            (d[0] * d[0] + d[1] * d[1]).sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Both runs start in the compressional quadrant of a soft filament (VFF = 640), where the C
+/// mode buckles. Without a seed the discrete problem is exactly point-symmetric and stays so
+/// (the C mode cannot grow); with a C seed of 0.5 % of L the symmetric part grows tenfold.
+#[test]
+fn point_symmetry_holds_without_a_seed_and_a_c_seed_grows() {
+    let base = ["K=32", "Kb=5e-4", "angle=-5", "t_end=0.4"];
+    let mut plain = built("free_filament_shear", &base);
+    let l: f64 = 0.1;
+    assert!(symmetry_residual(&plain) < 1e-14 * l.max(1.0));
+    for _ in 0..800 {
+        plain.sim.step().unwrap();
+    }
+    let r_plain = symmetry_residual(&plain);
+    assert!(
+        r_plain < 1e-10,
+        "point symmetry broke by {r_plain:e} without a seed"
+    );
+
+    let mut seeded = built(
+        "free_filament_shear",
+        &[&base[..], &["seed_c=0.005"]].concat(),
+    );
+    let r0 = symmetry_residual(&seeded);
+    assert!(
+        (r0 / (2.0 * 0.005 * l) - 1.0).abs() < 0.01,
+        "seed residual {r0}"
+    );
+    for _ in 0..800 {
+        seeded.sim.step().unwrap();
+    }
+    let r1 = symmetry_residual(&seeded);
+    eprintln!("C-mode residual: {r0:.3e} → {r1:.3e} (×{:.1})", r1 / r0);
+    assert!(r1 > 10.0 * r0, "C seed grew only ×{:.2}", r1 / r0);
+}
+
+/// The seeded shape is built from its tangent angle, so every link keeps the rest spacing; the
+/// offset moves the chord's middle.
+#[test]
+fn seeded_and_offset_filament_keeps_its_rest_spacing() {
+    let b = built(
+        "two_filaments_shear",
+        &[
+            "seed_c=0.02",
+            "seed_s=-0.01",
+            "offset_y=0.01",
+            "offset_x=-0.02",
+        ],
+    );
+    for body in &b.sim.bodies {
+        let BodyKind::Filament(f) = &body.kind else {
+            panic!("not a filament")
+        };
+        assert!(f.length_error(&body.points) < 1e-12);
+        let n = body.points.len();
+        let mid_y = 0.5 * (body.points[0][1] + body.points[n - 1][1]);
+        assert!(
+            (mid_y - (0.25 + 0.01)).abs() < 1e-12,
+            "chord middle at y = {mid_y}"
+        );
+    }
+    let x1 = 0.5 * (b.sim.bodies[0].points[0][0] + b.sim.bodies[0].points[25][0]);
+    assert!((x1 - (1.0 - 0.15 - 0.02)).abs() < 1e-12, "x = {x1}");
+}
