@@ -72,6 +72,27 @@ impl Instability {
         }
     }
 
+    /// What to try instead, for messages: every kind of blow-up here is cured by a smaller
+    /// dt; stiff elastic forces also by an implicit scheme.
+    pub fn remedy(&self) -> String {
+        let dt = match self {
+            Instability::NonFinite { dt, .. }
+            | Instability::Cfl { dt, .. }
+            | Instability::LengthError { dt, .. }
+            | Instability::LinearSolve { dt, .. } => *dt,
+        };
+        match self {
+            Instability::Cfl { .. } | Instability::LinearSolve { .. } => {
+                format!("try a smaller time step, e.g. --set dt={:e}", dt / 2.0)
+            }
+            _ => format!(
+                "try a smaller time step (e.g. --set dt={:e}) or implicit elastic forces \
+                 (--set scheme=implicit), which remove the stiffness limit on dt",
+                dt / 2.0
+            ),
+        }
+    }
+
     /// Simulation time at which the instability was detected.
     pub fn time(&self) -> f64 {
         match self {

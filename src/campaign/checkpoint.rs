@@ -15,10 +15,10 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
         w.write_all(bytes)
             .map_err(|e| crate::output::OutputError::Io {
                 path: path.into(),
-                source: e,
+                error: e,
             })
     })
-    .with_context(|| format!("writing checkpoint {}", path.display()))
+    .with_context(|| format!("writing {}", path.display()))
 }
 
 /// A decoded checkpoint: its header and arrays.
@@ -103,7 +103,8 @@ pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]
     atomic_write(
         &dir.join(format!("ckpt-{step:012}.bin")),
         &encode(header, arrays),
-    )?;
+    )
+    .context("saving a checkpoint")?;
     let files = checkpoint_files(dir);
     if files.len() > 2 {
         for (_, p) in &files[..files.len() - 2] {
@@ -116,13 +117,26 @@ pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]
 /// The newest checkpoint in `dir` that passes its checksum, with the reasons any newer one
 /// was rejected.
 pub fn load_latest(dir: &Path) -> (Option<Decoded>, Vec<String>) {
+    load_latest_accepted(dir, |_| Ok(()))
+}
+
+/// The newest checkpoint in `dir` that passes its checksum and `accept` (e.g. "belongs to
+/// this case"), with the reasons newer ones were skipped: a valid checkpoint of another case
+/// must not hide this case's own older one.
+pub fn load_latest_accepted(
+    dir: &Path,
+    accept: impl Fn(&Decoded) -> std::result::Result<(), String>,
+) -> (Option<Decoded>, Vec<String>) {
     let mut rejected = Vec::new();
     for (_, path) in checkpoint_files(dir).into_iter().rev() {
         match fs::read(&path)
             .map_err(anyhow::Error::from)
             .and_then(|b| decode(&b))
         {
-            Ok(c) => return (Some(c), rejected),
+            Ok(c) => match accept(&c) {
+                Ok(()) => return (Some(c), rejected),
+                Err(why) => rejected.push(format!("{}: skipped, {why}", path.display())),
+            },
             Err(e) => rejected.push(format!("{}: {e}", path.display())),
         }
     }

@@ -105,7 +105,44 @@ fn label(spec: &CaseSpec, varying: &[String]) -> String {
         .join(" ")
 }
 
-/// Run one case with retries. Returns its final state.
+/// A case's retry state, `retry.json` in its folder: written before each retry starts, so a
+/// campaign killed during a retry resumes that retry (from its own checkpoints) instead of
+/// starting the case over at the original dt, and kept afterwards as the record of why the
+/// dt was reduced.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct RetryState {
+    pub retries: u32,
+    /// The dt of the current attempt.
+    pub dt: f64,
+    /// One line per failed attempt: its dt and the instability that ended it.
+    pub history: Vec<RetryRecord>,
+}
+
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct RetryRecord {
+    pub dt: f64,
+    pub failure: String,
+}
+
+pub const RETRY_FILE: &str = "retry.json";
+
+/// The retry state of case folder `dir`, if a retry was started.
+pub fn read_retry(dir: &Path) -> Result<Option<RetryState>> {
+    let path = dir.join(RETRY_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => Ok(Some(serde_json::from_str(&text).with_context(|| {
+            format!(
+                "parsing {}; delete it to run the case again from its first attempt",
+                path.display()
+            )
+        })?)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("reading {}", path.display())),
+    }
+}
+
+/// Run one case with retries. Returns its final state. `plain`: the progress bars are
+/// hidden (stderr is not a terminal), so messages go to stderr as lines.
 fn run_one(
     id: &str,
     spec: &CaseSpec,
@@ -113,48 +150,97 @@ fn run_one(
     cfg: &RunConfig,
     stop: &AtomicBool,
     bar: &ProgressBar,
+    plain: bool,
 ) -> Result<CaseState> {
     let dir = case_dir(out, id);
     store::write_case_json(&dir, id, spec)?;
     let _ = std::fs::remove_file(dir.join("failed.json"));
+    if let CaseState::Damaged(reason) = store::case_state_locked(&dir) {
+        let line = format!("case {id}: damaged ({reason}); recomputing it");
+        if plain {
+            eprintln!("{line}");
+        } else {
+            bar.println(line);
+        }
+        store::clear_outputs(&dir);
+    }
     let dt0 = spec.params.f64("dt")?;
     let mut attempt = spec.clone();
-    let mut retries = 0u32;
+    let mut state = read_retry(&dir)?.unwrap_or(RetryState {
+        retries: 0,
+        dt: dt0,
+        history: Vec::new(),
+    });
+    if state.retries > 0 {
+        attempt.params.0.insert("dt".into(), Value::Float(state.dt));
+        let line = format!(
+            "case {id}: resuming retry {} at dt = {:e}",
+            state.retries, state.dt
+        );
+        if plain {
+            eprintln!("{line}");
+        } else {
+            bar.println(line);
+        }
+    }
     loop {
         let opts = RunOptions {
             checkpoint_every: cfg.checkpoint_every,
             figures: cfg.figures,
             extra_columns: vec![
-                ("retries".into(), Cell::I64(retries as i64)),
+                ("retries".into(), Cell::I64(state.retries as i64)),
                 ("dt_requested".into(), Cell::F64(dt0)),
                 ("dt_used".into(), Cell::F64(attempt.params.f64("dt")?)),
             ],
             fields: None,
-        };
-        // a retry's checkpoints belong to its own dt
-        let key = if retries == 0 {
-            id.to_string()
-        } else {
-            format!("{id}-retry{retries}")
+            // a retry's checkpoints belong to its own dt: tag them so that one attempt never
+            // resumes from another's state
+            checkpoint_tag: (state.retries > 0).then(|| format!("retry{}", state.retries)),
         };
         let total = attempt.total_steps()?;
         bar.set_length(total);
-        let (outcome, _) = run_case(&attempt, &key, &dir, &opts, stop, |s, _| {
+        let (outcome, _) = run_case(&attempt, id, &dir, &opts, stop, |s, _| {
             bar.set_position(s)
         })?;
         match outcome {
             Outcome::Finished(_) => return Ok(CaseState::Done),
             Outcome::Interrupted => return Ok(CaseState::Partial),
             Outcome::Unstable(e, _) => {
-                if retries >= cfg.max_retries {
+                if state.retries >= cfg.max_retries {
+                    let line = format!(
+                        "case {id}: {e}; unstable after {} retries: {}",
+                        state.retries,
+                        e.remedy()
+                    );
+                    if plain {
+                        eprintln!("{line}");
+                    } else {
+                        bar.println(line);
+                    }
                     return Ok(CaseState::Unstable);
                 }
-                retries += 1;
                 let dt = attempt.params.f64("dt")? * 0.5;
-                bar.println(format!("case {id}: {e}; retrying with dt = {dt:e}"));
+                let line = format!("case {id}: {e}; retrying with dt = {dt:e}");
+                if plain {
+                    eprintln!("{line}");
+                } else {
+                    bar.println(line);
+                }
+                state.history.push(RetryRecord {
+                    dt: state.dt,
+                    failure: e.to_string(),
+                });
+                state.retries += 1;
+                state.dt = dt;
                 attempt.params.0.insert("dt".into(), Value::Float(dt));
-                let _ = std::fs::remove_file(dir.join("summary.parquet"));
+                // Drop the failed attempt's done marker first: a kill before retry.json is
+                // written then reruns the first attempt, which fails the same way.
+                store::clear_outputs(&dir);
                 let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
+                crate::campaign::checkpoint::atomic_write(
+                    &dir.join(RETRY_FILE),
+                    serde_json::to_string_pretty(&state)?.as_bytes(),
+                )?;
             }
         }
     }
@@ -168,32 +254,41 @@ pub fn run_campaign(
     stop: &AtomicBool,
 ) -> Result<Report> {
     let started = Instant::now();
-    let all = sweep.expand()?;
-    let all_ids: Vec<String> = all.iter().map(|c| c.id()).collect();
-    let cases = shard_cases(all, cfg.shard);
-    write_manifest(
-        out,
-        sweep,
-        &shard_cases(sweep.expand()?, None),
-        crate::provenance::unix_now(),
-    )?;
-    // every case folder says what it computes from the start (status estimates use it)
-    for (id, spec) in &cases {
-        let dir = case_dir(out, id);
-        if !dir.join("case.json").exists() {
-            store::write_case_json(&dir, id, spec)?;
+    let mut report = Report::default();
+    let all = match sweep.expand_until(stop) {
+        Ok(all) => all,
+        Err(_) if stop.load(Ordering::Relaxed) => {
+            report.interrupted = true;
+            return Ok(report);
         }
-    }
-    let mut report = Report {
-        total: cases.len(),
-        ..Default::default()
+        Err(e) => return Err(e.into()),
     };
+    let sorted = shard_cases(all, None);
+    let all_ids: Vec<String> = sorted.iter().map(|c| c.0.clone()).collect();
+    let cases: Vec<&(String, CaseSpec)> = match cfg.shard {
+        Some((i, n)) => sorted
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % n == i)
+            .map(|(_, c)| c)
+            .collect(),
+        None => sorted.iter().collect(),
+    };
+    write_manifest(out, sweep, &sorted, crate::provenance::unix_now())?;
+    // Case folders are created when a case starts (`run_one`), not here: a large sweep must
+    // not make thousands of folders before running anything.
+    report.total = cases.len();
+    let known: std::collections::HashSet<&str> = all_ids.iter().map(|s| s.as_str()).collect();
     report.stale = store::case_ids_on_disk(out)
         .into_iter()
-        .filter(|id| !all_ids.contains(id))
+        .filter(|id| !known.contains(id.as_str()))
         .collect();
     let mut pending: Vec<&(String, CaseSpec)> = Vec::new();
-    for c in &cases {
+    for c in cases {
+        if stop.load(Ordering::Relaxed) {
+            report.interrupted = true;
+            return Ok(report);
+        }
         match store::case_state(&case_dir(out, &c.0)) {
             CaseState::Done | CaseState::Unstable => report.already_done += 1,
             _ => pending.push(c),
@@ -203,7 +298,8 @@ pub fn run_campaign(
     pending.sort_by(|a, b| b.1.cost_cell_steps().total_cmp(&a.1.cost_cell_steps()));
     let varying = sweep.varying();
     let multi = MultiProgress::new();
-    if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+    let plain = !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    if plain {
         multi.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let overall = multi.add(ProgressBar::new(pending.len() as u64));
@@ -258,7 +354,7 @@ pub fn run_campaign(
                 bar.set_prefix(id.clone());
                 bar.set_message(label(spec, &varying));
                 let t0 = Instant::now();
-                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(id, spec, out, cfg, stop, &bar)));
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(id, spec, out, cfg, stop, &bar, plain)));
                 bar.finish_and_clear();
                 running.fetch_sub(1, Ordering::SeqCst);
                 let state = match result {
@@ -313,11 +409,7 @@ pub fn run_campaign(
     report.failed = c.2;
     report.skipped_locked = c.3;
     report.interrupted = stop.load(Ordering::Relaxed);
-    let ids: Vec<String> = shard_cases(sweep.expand()?, None)
-        .into_iter()
-        .map(|c| c.0)
-        .collect();
-    store::write_merged_summary(out, &ids)?;
+    store::write_merged_summary(out, &all_ids)?;
     report.wall_seconds = started.elapsed().as_secs_f64();
     Ok(report)
 }

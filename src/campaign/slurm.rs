@@ -391,7 +391,7 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
         w.write_all(bytes)
             .map_err(|e| crate::output::OutputError::Io {
                 path: path.into(),
-                source: e,
+                error: e,
             })
     })
     .with_context(|| format!("writing {}", path.display()))
@@ -597,8 +597,12 @@ pub fn merge(out: &Path) -> Result<MergeReport> {
     for id in &ids {
         let st = store::case_state(&case_dir(out, id));
         *report.counts.entry(st.name().to_string()).or_default() += 1;
-        if let CaseState::Failed(r) = &st {
-            report.failures.push((id.clone(), r.clone()));
+        match &st {
+            CaseState::Failed(r) => report.failures.push((id.clone(), r.clone())),
+            CaseState::Damaged(r) => report
+                .failures
+                .push((id.clone(), format!("damaged, not merged: {r}; `ibsweep run` recomputes it"))),
+            _ => {}
         }
         states.push(st.name());
     }

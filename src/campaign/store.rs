@@ -1,5 +1,8 @@
 //! The campaign folder: `manifest.json`, `cases/<id>/` (case.json, lock, checkpoints/,
-//! timeseries.parquet, summary.parquet, failed.json), and the merged `summary.parquet`.
+//! timeseries.parquet, summary.parquet, done.json, failed.json, retry.json), and the merged
+//! `summary.parquet`. `done.json`, written last, is the done marker: it records the SHA-256
+//! of every output file, so a damaged or missing output is detected (the case is then
+//! recomputed by `run` and reported by `status` and `merge`).
 //! Also the per-case lock (flock, released by the kernel when a process dies) and the
 //! state of each case as `status` reports it.
 
@@ -23,6 +26,8 @@ pub enum CaseState {
     /// Has a checkpoint but no process is running it.
     Partial,
     Pending,
+    /// Finished once, but an output file no longer matches the digest in `done.json`.
+    Damaged(String),
 }
 
 impl CaseState {
@@ -34,6 +39,7 @@ impl CaseState {
             CaseState::Running => "running",
             CaseState::Partial => "partial",
             CaseState::Pending => "pending",
+            CaseState::Damaged(_) => "damaged",
         }
     }
 }
@@ -75,19 +81,103 @@ pub fn try_lock_patiently(dir: &Path) -> Result<Option<CaseLock>> {
     Ok(None)
 }
 
-/// Read the done-marker summary of a case, if present.
+/// The done marker: written after every output, with each output's SHA-256.
+pub const DONE_FILE: &str = "done.json";
+
+/// Output files of a finished case that the done marker covers (those present).
+const OUTPUTS: [&str; 5] = [
+    "timeseries.parquet",
+    "angle_distribution.parquet",
+    "profiles.parquet",
+    "evolution.png",
+    "summary.parquet",
+];
+
+fn sha256_file(path: &Path) -> std::io::Result<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path)?;
+    Ok(hex::encode(Sha256::digest(&bytes)))
+}
+
+/// Write `done.json` for the outputs now in `dir` (call after the last of them).
+pub fn write_done_marker(dir: &Path, id: &str) -> Result<()> {
+    let mut files = serde_json::Map::new();
+    for name in OUTPUTS {
+        let p = dir.join(name);
+        if p.exists() {
+            let d = sha256_file(&p).with_context(|| format!("reading {}", p.display()))?;
+            files.insert(name.to_string(), d.into());
+        }
+    }
+    let v = serde_json::json!({ "case_id": id, "sha256": files });
+    crate::campaign::checkpoint::atomic_write(
+        &dir.join(DONE_FILE),
+        serde_json::to_string_pretty(&v)?.as_bytes(),
+    )
+}
+
+/// Remove a case's outputs and done marker (before recomputing it).
+pub fn clear_outputs(dir: &Path) {
+    // the marker first: a kill part-way leaves an unfinished case, never a "done" one
+    let _ = std::fs::remove_file(dir.join(DONE_FILE));
+    for name in OUTPUTS.iter().rev() {
+        let _ = std::fs::remove_file(dir.join(name));
+    }
+}
+
+/// Check the outputs of `dir` against its done marker. `Ok(true)`: verified; `Ok(false)`:
+/// no marker (a case finished by an ibsweep before digests, trusted as it is);
+/// `Err(reason)`: damaged.
+pub fn verify_outputs(dir: &Path) -> std::result::Result<bool, String> {
+    let path = dir.join(DONE_FILE);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+        Err(e) => return Err(format!("{}: {e}", path.display())),
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let files = v["sha256"]
+        .as_object()
+        .ok_or_else(|| format!("{}: no `sha256` table", path.display()))?;
+    if !files.contains_key("summary.parquet") {
+        return Err(format!("{}: does not list summary.parquet", path.display()));
+    }
+    for (name, want) in files {
+        let p = dir.join(name);
+        match sha256_file(&p) {
+            Ok(d) if Some(d.as_str()) == want.as_str() => {}
+            Ok(_) => return Err(format!("{name} does not match its digest in done.json")),
+            Err(e) => return Err(format!("{name}: {e}")),
+        }
+    }
+    Ok(true)
+}
+
+/// Read the done-marker summary of a case, if present and its outputs are intact.
 pub fn case_summary(dir: &Path) -> Option<Table> {
     let p = dir.join("summary.parquet");
-    if p.exists() {
+    if p.exists() && verify_outputs(dir).is_ok() {
         read_parquet(&p).ok()
     } else {
         None
     }
 }
 
-/// Done or unstable, from the case's summary (the "finished" marker), if it has one.
+/// Done or unstable, from the case's summary (the "finished" marker), if it has one;
+/// damaged if its outputs fail their digests.
 fn finished_state(dir: &Path) -> Option<CaseState> {
-    let t = case_summary(dir)?;
+    if let Err(reason) = verify_outputs(dir) {
+        return Some(CaseState::Damaged(reason));
+    }
+    let p = dir.join("summary.parquet");
+    if !p.exists() {
+        return None;
+    }
+    let t = match read_parquet(&p) {
+        Ok(t) => t,
+        Err(e) => return Some(CaseState::Damaged(format!("summary.parquet: {e}"))),
+    };
     let status = t
         .get_str("status")
         .ok()
@@ -102,8 +192,17 @@ fn finished_state(dir: &Path) -> Option<CaseState> {
 
 /// The state of case folder `dir`.
 pub fn case_state(dir: &Path) -> CaseState {
-    if let Some(s) = finished_state(dir) {
-        return s;
+    match finished_state(dir) {
+        // a damaged case being recomputed right now is running
+        Some(CaseState::Damaged(r)) => {
+            return if dir.exists() && matches!(try_lock(dir), Ok(None)) {
+                CaseState::Running
+            } else {
+                CaseState::Damaged(r)
+            };
+        }
+        Some(s) => return s,
+        None => {}
     }
     if dir.exists() && matches!(try_lock(dir), Ok(None)) {
         return CaseState::Running;
@@ -125,6 +224,16 @@ pub fn case_state(dir: &Path) -> CaseState {
 /// The state of a case whose lock this process holds (so "running" means us).
 pub fn case_state_locked(dir: &Path) -> CaseState {
     finished_state(dir).unwrap_or(CaseState::Pending)
+}
+
+/// Cases of `ids` that are damaged, with the reason (for `merge` and `status`).
+pub fn damaged_cases(out: &Path, ids: &[String]) -> Vec<(String, String)> {
+    ids.iter()
+        .filter_map(|id| match finished_state(&case_dir(out, id)) {
+            Some(CaseState::Damaged(r)) => Some((id.clone(), r)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Write `case.json`: what this folder computes (scene and every parameter).

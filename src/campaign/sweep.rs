@@ -59,12 +59,21 @@ fn line_col(text: &str, pos: usize) -> (usize, usize) {
 }
 
 /// Where `key` is first assigned (`key =` at the start of a line) after `section` header.
+/// Top-level keys have `section` "". A zip group (no `key =` line) is found by its
+/// `[section.key]` header.
 fn locate(text: &str, section: &str, key: &str) -> String {
-    let start = text.find(&format!("[{section}")).unwrap_or(0);
+    let start = if section.is_empty() {
+        0
+    } else {
+        text.find(&format!("[{section}")).unwrap_or(0)
+    };
     let mut pos = start;
+    let header = format!("[{section}.{key}]");
     for line in text[start..].split_inclusive('\n') {
         let t = line.trim_start();
-        if t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+        if (t.starts_with(key) && t[key.len()..].trim_start().starts_with('='))
+            || t.starts_with(&header)
+        {
             let (l, c) = line_col(text, pos + (line.len() - t.len()));
             return format!("line {l}, column {c}");
         }
@@ -82,7 +91,38 @@ fn number(v: &toml::Value) -> Option<f64> {
 }
 
 /// Values of one axis entry: a list, or `{ linspace = [a, b, n] }` / `{ logspace = [e0, e1, n] }`.
+/// Values are coerced to the type of the parameter's `default`, so a wrong type is reported
+/// here with its line rather than later without one.
 fn axis_values(
+    origin: &str,
+    text: &str,
+    section: &str,
+    key: &str,
+    v: &toml::Value,
+    default: &Value,
+) -> Result<Vec<Value>, ConfigError> {
+    let at = || locate(text, section, key);
+    let vals = raw_axis_values(origin, text, section, key, v)?;
+    vals.into_iter()
+        .enumerate()
+        .map(|(i, x)| {
+            x.coerce_like(key, default).map_err(|e| {
+                err(
+                    origin,
+                    at(),
+                    key,
+                    format!("value {} of the list: {}", i + 1, e.message),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Largest count a linspace/logspace generator may ask for (far above any `--max-cases`;
+/// it keeps a typo such as 1e12 from allocating before the case count is checked).
+const MAX_GENERATED: f64 = 1e7;
+
+fn raw_axis_values(
     origin: &str,
     text: &str,
     section: &str,
@@ -118,13 +158,16 @@ fn axis_values(
                     )
                 })?;
             let n = nums[2];
-            if n < 1.0 || n.fract() != 0.0 {
+            if !(1.0..=MAX_GENERATED).contains(&n) || n.fract() != 0.0 {
                 return Err(err(
                     origin,
                     at(),
                     key,
-                    format!("count must be a positive integer, got {n}"),
+                    format!("count must be an integer from 1 to {MAX_GENERATED:e}, got {n}"),
                 ));
+            }
+            if !(nums[0].is_finite() && nums[1].is_finite()) {
+                return Err(err(origin, at(), key, "start and end must be finite numbers"));
             }
             let n = n as usize;
             let lin = |a: f64, b: f64| -> Vec<f64> {
@@ -159,6 +202,76 @@ fn axis_values(
             key,
             "expected a list of values or { linspace | logspace = [start, end, count] }",
         )),
+    }
+}
+
+/// Top-level keys and their types: a misspelt section or `params = 5` must not be ignored.
+/// `cases` (an array of tables, explicit case lists) is accepted as a name here; its
+/// contents are another module's business.
+fn check_sections(table: &toml::Table, text: &str, origin: &str) -> Result<(), ConfigError> {
+    for (k, v) in table {
+        let want = match k.as_str() {
+            "scene" | "description" => v.is_str().then_some(()).ok_or("a string"),
+            "params" | "axes" => v.is_table().then_some(()).ok_or("a table ([params] / [axes])"),
+            "zip" => v
+                .is_table()
+                .then_some(())
+                .ok_or("a table of groups ([zip.<name>])"),
+            "cases" => v
+                .as_array()
+                .filter(|a| a.iter().all(|c| c.is_table()))
+                .map(|_| ())
+                .ok_or("an array of tables ([[cases]])"),
+            _ => {
+                return Err(err(
+                    origin,
+                    locate(text, "", k),
+                    k,
+                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>], [[cases]]",
+                ));
+            }
+        };
+        if let Err(what) = want {
+            return Err(err(
+                origin,
+                locate(text, "", k),
+                k,
+                format!("`{k}` must be {what}, found {}", v.type_str()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl Axis {
+    /// A repeated value (or, in a zip group, a repeated tuple) would run one case twice and
+    /// give it two rows; refuse it with the axis's line.
+    fn refuse_repeats(&self, origin: &str, at: &str) -> Result<(), ConfigError> {
+        // Keyed by the values' text: f64 prints the shortest round-trip form, so equal text
+        // is equal value (and this stays linear for long generated axes).
+        let mut first: std::collections::HashMap<String, usize> = Default::default();
+        for i in 0..self.len() {
+            let vals: Vec<String> = self
+                .columns
+                .iter()
+                .map(|(k, v)| format!("{k}={}", v[i]))
+                .collect();
+            let key = vals.join(", ");
+            if let Some(j) = first.get(&key) {
+                return Err(err(
+                    origin,
+                    at.to_string(),
+                    &self.name,
+                    format!(
+                        "values {} and {} are the same ({key}); each case runs once: remove the repeat",
+                        j + 1,
+                        i + 1,
+                    ),
+                ));
+            }
+            first.insert(key, i);
+        }
+        Ok(())
     }
 }
 
@@ -204,20 +317,30 @@ impl Sweep {
                 ))
             }
         };
-        for k in table.keys() {
-            if !["scene", "description", "params", "axes", "zip"].contains(&k.as_str()) {
+        check_sections(&table, text, origin)?;
+        // Where each parameter was set, so a second setting is refused with both places.
+        let mut seen: BTreeMap<String, (String, String)> = BTreeMap::new();
+        let mut claim = |section: &str, k: &str| -> Result<(), ConfigError> {
+            let here = locate(text, section, k);
+            if let Some((sec0, at0)) = seen.get(k) {
                 return Err(err(
                     origin,
-                    locate(text, "", k),
+                    here,
                     k,
-                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>]",
+                    format!(
+                        "`{k}` is already set in [{sec0}] at {at0}; a parameter may be set once \
+                         (in [params], [axes] or one zip group): remove one of them"
+                    ),
                 ));
             }
-        }
+            seen.insert(k.to_string(), (section.to_string(), here));
+            Ok(())
+        };
         let mut fixed = BTreeMap::new();
         if let Some(p) = table.get("params").and_then(|v| v.as_table()) {
             for (k, v) in p {
                 known("params", k)?;
+                claim("params", k)?;
                 let val = Value::from_toml(k, v)
                     .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
                 let val = val
@@ -230,11 +353,14 @@ impl Sweep {
         if let Some(a) = table.get("axes").and_then(|v| v.as_table()) {
             for (k, v) in a {
                 known("axes", k)?;
-                let vals = axis_values(origin, text, "axes", k, v)?;
-                axes.push(Axis {
+                claim("axes", k)?;
+                let vals = axis_values(origin, text, "axes", k, v, &def.defaults.0[k])?;
+                let axis = Axis {
                     name: k.clone(),
                     columns: vec![(k.clone(), vals)],
-                });
+                };
+                axis.refuse_repeats(origin, &locate(text, "axes", k))?;
+                axes.push(axis);
             }
         }
         if let Some(z) = table.get("zip").and_then(|v| v.as_table()) {
@@ -248,10 +374,22 @@ impl Sweep {
                     )
                 })?;
                 let section = format!("zip.{group}");
+                if cols.is_empty() {
+                    return Err(err(
+                        origin,
+                        locate(text, "zip", group),
+                        group,
+                        format!("zip group `{group}` is empty: give it lists, or remove it"),
+                    ));
+                }
                 let mut columns = Vec::new();
                 for (k, v) in cols {
                     known(&section, k)?;
-                    columns.push((k.clone(), axis_values(origin, text, &section, k, v)?));
+                    claim(&section, k)?;
+                    columns.push((
+                        k.clone(),
+                        axis_values(origin, text, &section, k, v, &def.defaults.0[k])?,
+                    ));
                 }
                 let n = columns.first().map_or(0, |c| c.1.len());
                 if let Some((k, c)) = columns.iter().find(|c| c.1.len() != n) {
@@ -265,10 +403,12 @@ impl Sweep {
                         ),
                     ));
                 }
-                axes.push(Axis {
+                let axis = Axis {
                     name: group.clone(),
                     columns,
-                });
+                };
+                axis.refuse_repeats(origin, &locate(text, "zip", group))?;
+                axes.push(axis);
             }
         }
         let name = Path::new(origin)
@@ -297,9 +437,40 @@ impl Sweep {
         Ok(Sweep::parse(&text, &path.display().to_string())?)
     }
 
-    /// Number of cases (product of axis lengths).
+    /// Number of cases (product of axis lengths; `usize::MAX` if that overflows).
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.len()).product()
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.len()))
+            .unwrap_or(usize::MAX)
+    }
+
+    /// Refuse a sweep of more than `max_cases` cases unless `force`: expanding, listing and
+    /// creating folders for millions of cases by mistake costs minutes and gigabytes.
+    pub fn check_size(&self, max_cases: usize, force: bool) -> Result<(), ConfigError> {
+        let n = self.len();
+        if n > max_cases && !force {
+            let sizes: Vec<String> = self
+                .axes
+                .iter()
+                .map(|a| format!("{} ({})", a.name, a.len()))
+                .collect();
+            return Err(ConfigError::invalid(
+                "--max-cases",
+                format!(
+                    "sweep `{}` has {} cases (axes: {}), more than --max-cases {max_cases}; \
+                     shorten an axis, or pass --force (or a larger --max-cases) if you mean it",
+                    self.name,
+                    if n == usize::MAX {
+                        "more than 2^64".to_string()
+                    } else {
+                        n.to_string()
+                    },
+                    sizes.join(" × ")
+                ),
+            ));
+        }
+        Ok(())
     }
 
     pub fn is_empty(&self) -> bool {
@@ -317,12 +488,27 @@ impl Sweep {
     /// Every case, fully resolved (scene defaults, then fixed overrides, then axis values),
     /// validated by building it. Errors name the case's varying values.
     pub fn expand(&self) -> Result<Vec<CaseSpec>, ConfigError> {
+        self.expand_until(&std::sync::atomic::AtomicBool::new(false))
+    }
+
+    /// [`Sweep::expand`], giving up (with an error saying so) once `stop` is set, so one
+    /// Ctrl-C ends the setup of a large campaign.
+    pub fn expand_until(
+        &self,
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> Result<Vec<CaseSpec>, ConfigError> {
         let def = scene(&self.scene)?;
         let mut base: Params = def.defaults.clone();
         base.apply_values(&self.fixed)?;
         let mut cases = Vec::with_capacity(self.len());
         let n = self.len();
         for index in 0..n {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err(ConfigError::invalid(
+                    "sweep",
+                    format!("interrupted while expanding case {} of {n}", index + 1),
+                ));
+            }
             let mut p = base.clone();
             let mut rest = index;
             // last axis varies fastest

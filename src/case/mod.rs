@@ -63,6 +63,9 @@ pub struct RunOptions {
     pub extra_columns: Vec<(String, crate::output::Value)>,
     /// Field snapshots (vorticity PNG, VTK) into `<dir>/fields/`; `None`: none.
     pub fields: Option<snapshots::FieldOptions>,
+    /// Tag of this attempt's checkpoints (a retry at a smaller dt): checkpoints carry
+    /// `<id>-<tag>` and only those are resumed from. The results keep the case's id.
+    pub checkpoint_tag: Option<String>,
 }
 
 impl Default for RunOptions {
@@ -72,6 +75,7 @@ impl Default for RunOptions {
             figures: true,
             extra_columns: Vec::new(),
             fields: None,
+            checkpoint_tag: None,
         }
     }
 }
@@ -128,28 +132,41 @@ fn save_checkpoint(dir: &Path, id: &str, built: &Built, rec: &Recorder) -> Resul
 }
 
 /// Restore from the newest valid checkpoint of this case, if any. Returns the step resumed
-/// from (0 when starting fresh) and any rejected files.
+/// from (0 when starting fresh) and any rejected files. Checkpoints of another case (or
+/// another attempt) are skipped in favour of this case's own older ones.
 fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64, Vec<String>) {
-    let (found, mut rejected) = checkpoint::load_latest(&ckpt_dir(dir));
-    let Some((header, arrays)) = found else {
+    let nfil = rec.shapes.len();
+    let (found, mut rejected) = {
+        let sim = &built.sim;
+        checkpoint::load_latest_accepted(&ckpt_dir(dir), |(header, arrays)| {
+            if header["case_id"] != id {
+                return Err(format!(
+                    "it belongs to case {} (this is {id})",
+                    header["case_id"]
+                ));
+            }
+            let nb = sim.bodies.len();
+            let fits = arrays.len() == 4 + nb + 1 + 5
+                && arrays[0].len() == sim.fluid_state.vel.u.len()
+                && arrays[1].len() == sim.fluid_state.vel.v.len()
+                && arrays[2].len() == sim.fluid_state.p.len()
+                && arrays[3].len() == 2
+                && (0..nb).all(|k| arrays[4 + k].len() == 2 * sim.bodies[k].points.len())
+                && crate::stepper::implicit::state_fits(sim, &arrays[4 + nb])
+                && Recorder::from_arrays(nfil, &arrays[4 + nb + 1..]).is_some();
+            if fits {
+                Ok(())
+            } else {
+                Err("its arrays do not fit this case's grid and bodies".into())
+            }
+        })
+    };
+    let Some((_, arrays)) = found else {
         return (0, rejected);
     };
     let sim = &mut built.sim;
     let nb = sim.bodies.len();
-    let ok = header["case_id"] == id && arrays.len() == 4 + nb + 1 + 5 && {
-        arrays[0].len() == sim.fluid_state.vel.u.len()
-            && arrays[1].len() == sim.fluid_state.vel.v.len()
-            && arrays[2].len() == sim.fluid_state.p.len()
-            && arrays[3].len() == 2
-            && (0..nb).all(|k| arrays[4 + k].len() == 2 * sim.bodies[k].points.len())
-            && crate::stepper::implicit::state_fits(sim, &arrays[4 + nb])
-    };
-    let restored = if ok {
-        Recorder::from_arrays(rec.shapes.len(), &arrays[4 + nb + 1..])
-    } else {
-        None
-    };
-    let Some(r) = restored else {
+    let Some(r) = Recorder::from_arrays(nfil, &arrays[4 + nb + 1..]) else {
         rejected.push("checkpoint does not match this case; starting afresh".into());
         return (0, rejected);
     };
@@ -182,6 +199,11 @@ pub fn run_case(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<(Outcome, CostInfo)> {
     let id = id.to_string();
+    // the key checkpoints are written and resumed under (the id, plus a retry's tag)
+    let key = match &opts.checkpoint_tag {
+        Some(t) => format!("{id}-{t}"),
+        None => id.clone(),
+    };
     let mut built = spec.build().map_err(|e| anyhow::anyhow!("{e}"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let total = spec.total_steps()?;
@@ -205,7 +227,7 @@ pub fn run_case(
         }
         Ok(())
     };
-    let (resumed_from, rejected) = restore(dir, &id, &mut built, &mut rec);
+    let (resumed_from, rejected) = restore(dir, &key, &mut built, &mut rec);
     for r in &rejected {
         eprintln!("note: {r}");
     }
@@ -227,7 +249,7 @@ pub fn run_case(
     while built.sim.steps < total {
         if stop.load(Ordering::Relaxed) {
             let t0 = Instant::now();
-            save_checkpoint(dir, &id, &built, &rec)?;
+            save_checkpoint(dir, &key, &built, &rec)?;
             cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
             return Ok((Outcome::Interrupted, cost));
         }
@@ -249,7 +271,7 @@ pub fn run_case(
             progress(s, total);
             if last_ckpt.elapsed() >= opts.checkpoint_every {
                 let t0 = Instant::now();
-                save_checkpoint(dir, &id, &built, &rec)?;
+                save_checkpoint(dir, &key, &built, &rec)?;
                 cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
                 cost.checkpoints_written += 1;
                 last_ckpt = Instant::now();
@@ -331,6 +353,7 @@ pub fn run_case(
     }
     let table = Table::from_rows(std::slice::from_ref(&row))?;
     write_parquet(&table, &dir.join("summary.parquet"))?;
+    crate::campaign::store::write_done_marker(dir, &id)?;
     let _ = std::fs::remove_dir_all(ckpt_dir(dir));
     Ok((
         match failure {

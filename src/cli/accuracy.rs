@@ -19,14 +19,14 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub grids: Vec<String>,
     /// Time steps of the cross product.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::check::time)]
     pub dt: Vec<f64>,
     /// Schemes of the cross product (explicit, implicit, implicit_cn).
     #[arg(long, value_delimiter = ',', default_value = "implicit")]
     pub scheme: Vec<String>,
     /// Lagrangian point factors of the cross product (1 = the scene's ds/h, 0.5 = half the
     /// points).
-    #[arg(long, value_delimiter = ',', default_value = "1")]
+    #[arg(long, value_delimiter = ',', default_value = "1", value_parser = super::check::factor)]
     pub n_factor: Vec<f64>,
     /// Also run every cross-product setting without the advection term.
     #[arg(long)]
@@ -42,22 +42,23 @@ pub struct Args {
     #[arg(long, default_value = "512x128:1e-5:explicit")]
     pub thesis: String,
     /// The scene's accuracy target: largest accepted shape error (fraction of the length).
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, value_parser = super::check::factor)]
     pub target: f64,
     /// A setting "matches the thesis's accuracy" when its error is at most this many times
     /// the thesis setting's (errors this close are within the reference's own uncertainty).
-    #[arg(long, default_value_t = 1.1)]
+    #[arg(long, default_value_t = 1.1, value_parser = super::check::factor)]
     pub match_factor: f64,
     /// End time of every run (shapes are compared at `samples` equal intervals up to it).
-    #[arg(long)]
+    #[arg(long, value_parser = super::check::time)]
     pub t_end: f64,
-    #[arg(long, default_value_t = 10)]
+    /// Times the shapes are compared at.
+    #[arg(long, default_value_t = 10, value_parser = super::check::count)]
     pub samples: usize,
     /// Parameter overrides for every run, e.g. --set Kb=1.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Runs at once (each is timed on its own thread's CPU clock).
-    #[arg(long)]
+    #[arg(long, value_parser = super::check::jobs)]
     pub jobs: Option<usize>,
     /// Output folder (accuracy.parquet, accuracy.png, accuracy.md).
     #[arg(long)]
@@ -189,7 +190,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             crate::output::atomic_write(&cache_path, |w| {
                 serde_json::to_writer(w, &doc).map_err(|e| crate::output::OutputError::Io {
                     path: cache_path.clone(),
-                    source: e.into(),
+                    error: e.into(),
                 })
             })?;
         }

@@ -12,7 +12,7 @@ pub struct Args {
     )]
     pub grids: Vec<String>,
     /// Minimum seconds of timing per measurement.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = super::check::bench_seconds)]
     pub seconds: f64,
 }
 

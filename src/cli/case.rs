@@ -22,7 +22,7 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Wall-clock seconds between checkpoints.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, value_parser = super::check::seconds)]
     pub checkpoint_seconds: f64,
     /// Write field snapshots into OUT/fields/: `png` (vorticity heatmap with 15
     /// stream-function lines and the bodies), `vtk` (ParaView: flow_t<time>.vtr with
@@ -33,8 +33,10 @@ pub struct Args {
     /// Time between field snapshots (in the scene's time unit; rounded to whole steps;
     /// t = 0 and t_end are always included). Default: `frames` snapshots evenly spread
     /// over the run, like the evolution figure (t = 0, t_end/6, …, t_end for 7 frames).
-    #[arg(long, value_name = "TIME", requires = "fields")]
+    #[arg(long, value_name = "TIME", requires = "fields", value_parser = super::check::time)]
     pub field_interval: Option<f64>,
+    #[command(flatten)]
+    pub memory: super::check::Memory,
 }
 
 /// Resolve a scene name or case file plus `--set` overrides into a validated case.
@@ -64,6 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .as_deref()
         .map(|f| FieldOptions::parse(f, args.field_interval))
         .transpose()?;
+    args.memory.apply();
     let spec = resolve(&args.scene, &args.sets)?;
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -103,7 +106,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Outcome::Unstable(e, _) => {
             println!(
-                "unstable: {e}\n(summary and time series up to the failure are in {})",
+                "unstable: {e}\n{}\n(summary and time series up to the failure are in {})",
+                e.remedy(),
                 args.out.display()
             );
             Ok(ExitCode::from(3))

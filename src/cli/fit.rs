@@ -28,7 +28,7 @@ pub struct Args {
     pub target: Vec<String>,
     /// Hidden-layer widths, e.g. 10 or 9,9,9. Without it the widths are chosen by nested
     /// cross-validation among --candidates.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::check::count)]
     pub arch: Option<Vec<usize>>,
     /// Candidate architectures for the nested choice, `;`-separated, e.g. "5;10;9,9,9".
     #[arg(long)]
@@ -37,17 +37,17 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub log_inputs: Vec<String>,
     /// Cross-validation folds.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = super::check::folds)]
     pub folds: usize,
     /// Targets fitted through their natural logarithm (positive targets spanning decades);
     /// predictions and metrics stay in the target's units.
     #[arg(long, value_delimiter = ',')]
     pub log_targets: Vec<String>,
     /// Folds of the inner CV that chooses the architecture inside each outer training fold.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = super::check::folds)]
     pub inner_folds: usize,
     /// Repeats of the k-fold partition (repeated k-fold).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::check::count)]
     pub repeats: usize,
     /// Hidden activation: sigmoid (the thesis's eq. 6.2), tanh or relu.
     #[arg(long, default_value = "tanh")]
@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long, default_value = "auto")]
     pub optimizer: Optimizer,
     /// Random initialisations per training; the best on the validation rows is kept.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = super::check::count)]
     pub restarts: usize,
     /// Seed of folds, validation splits and initial weights.
     #[arg(long, default_value_t = 1)]

@@ -3,6 +3,7 @@
 mod accuracy;
 mod bench;
 mod case;
+mod check;
 mod export;
 mod fit;
 mod plan;

@@ -17,21 +17,23 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Cases run at once (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::check::jobs)]
     pub jobs: Option<usize>,
     /// Run only shard I of N (I in 0..N), e.g. --shard 0/4, for cluster job arrays.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// Wall-clock seconds between checkpoints inside each case (default 10, or the
     /// IBSWEEP_CHECKPOINT_SECONDS environment variable, which job scripts inherit).
-    #[arg(long)]
+    #[arg(long, value_parser = super::check::seconds)]
     pub checkpoint_seconds: Option<f64>,
-    /// Retries of an unstable case, each with half the previous dt.
-    #[arg(long, default_value_t = 2)]
+    /// Retries of an unstable case, each with half the previous dt (0–30).
+    #[arg(long, default_value_t = 2, value_parser = super::check::retries)]
     pub max_retries: u32,
     /// Skip the per-case evolution PNGs.
     #[arg(long)]
     pub no_figures: bool,
+    #[command(flatten)]
+    pub limits: super::check::Limits,
 }
 
 pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
@@ -49,6 +51,7 @@ pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
+    args.limits.check(&sweep)?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let jobs = args.jobs.unwrap_or_else(super::cores);
     let stop = Arc::new(AtomicBool::new(false));
@@ -65,18 +68,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let checkpoint_seconds = match args.checkpoint_seconds {
         Some(s) => s,
-        None => match std::env::var("IBSWEEP_CHECKPOINT_SECONDS") {
-            Ok(v) => v.parse::<f64>().ok().filter(|s| *s > 0.0).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "IBSWEEP_CHECKPOINT_SECONDS=`{v}`: expected a positive number of seconds"
-                )
-            })?,
-            Err(_) => 10.0,
-        },
+        None => super::check::env("IBSWEEP_CHECKPOINT_SECONDS", super::check::seconds)?
+            .unwrap_or(10.0),
     };
-    if !(checkpoint_seconds > 0.0 && checkpoint_seconds.is_finite()) {
-        bail!("--checkpoint-seconds {checkpoint_seconds}: expected a positive number of seconds");
-    }
     let cfg = RunConfig {
         jobs,
         checkpoint_every: Duration::from_secs_f64(checkpoint_seconds),

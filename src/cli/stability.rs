@@ -13,25 +13,25 @@ pub struct Args {
     /// Scene name.
     pub scene: String,
     /// Time steps to try.
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(long, value_delimiter = ',', required = true, value_parser = super::check::time)]
     pub dt: Vec<f64>,
     /// Stretching stiffnesses to try.
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(long, value_delimiter = ',', required = true, value_parser = super::check::stiffness)]
     pub ks: Vec<f64>,
     /// Bending stiffnesses to try (default: the scene's Kb).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::check::stiffness)]
     pub kb: Vec<f64>,
     /// Schemes to compare.
     #[arg(long, value_delimiter = ',', default_value = "explicit")]
     pub scheme: Vec<String>,
     /// Steps run at each point (the horizon; instabilities usually show within a few hundred).
-    #[arg(long, default_value_t = 400)]
-    pub steps: u64,
+    #[arg(long, default_value_t = 400, value_parser = super::check::count)]
+    pub steps: usize,
     /// Parameter overrides for every point, e.g. --set nx=256 --set ny=64 --set N=50.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// Points run at once.
-    #[arg(long)]
+    #[arg(long, value_parser = super::check::jobs)]
     pub jobs: Option<usize>,
     /// Output folder (stability.parquet, stability_<scheme>_Kb<kb>.png).
     #[arg(long)]
@@ -61,7 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &args.dt,
         &args.ks,
         &kbs,
-        args.steps,
+        args.steps as u64,
         jobs,
     );
     std::fs::create_dir_all(&args.out)

@@ -24,10 +24,12 @@ pub use parquet_io::{read_parquet, write_parquet};
 /// errors name the column.
 #[derive(Debug, Error)]
 pub enum OutputError {
-    #[error("{path}: {source}")]
+    // `error`, not `source`: the reason is in this message, and a source would make
+    // `{:#}` print it twice ("(os error 30): … (os error 30)").
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{path}: parquet: {message}")]
     Parquet { path: PathBuf, message: String },
@@ -54,7 +56,7 @@ impl OutputError {
     fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         OutputError::Io {
             path: path.into(),
-            source,
+            error: source,
         }
     }
 }

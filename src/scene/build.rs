@@ -40,7 +40,8 @@ fn grid_from(p: &Params) -> Result<Grid, ConfigError> {
     let ny = p.usize("ny")?;
     let lx = p.positive("Lx")?;
     let ly = p.positive("Ly")?;
-    if nx * ny > MAX_CELLS {
+    // checked: 8589934592 × 2147483648 wraps to 0 in usize
+    if nx.checked_mul(ny).is_none_or(|c| c > MAX_CELLS) {
         return Err(ConfigError::invalid(
             "nx",
             format!("{nx}×{ny} cells is more than the {MAX_CELLS} allowed"),
@@ -145,6 +146,8 @@ fn initial_state(p: &Params, grid: &Grid, flow: &FlowParams) -> Result<FluidStat
 
 /// Build the named scene from resolved parameters.
 pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
+    // before any allocation: a mistyped size must be an error, not an abort
+    super::memory::check(scene, p)?;
     let grid = grid_from(p)?;
     let dt = p.positive("dt")?;
     let t_end = p.positive("t_end")?;

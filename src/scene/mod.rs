@@ -2,6 +2,7 @@
 //! [`crate::sim::Simulation`] from resolved parameters.
 
 pub mod build;
+pub mod memory;
 pub mod params;
 pub mod registry;
 

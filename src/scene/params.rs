@@ -17,6 +17,16 @@ pub enum Value {
 }
 
 impl Value {
+    /// The type name with its article, for messages ("an integer", "a number").
+    pub fn a_type(&self) -> &'static str {
+        match self {
+            Value::Bool(_) => "a boolean",
+            Value::Int(_) => "an integer",
+            Value::Float(_) => "a number",
+            Value::Str(_) => "a string",
+        }
+    }
+
     pub fn type_name(&self) -> &'static str {
         match self {
             Value::Bool(_) => "boolean",
@@ -58,12 +68,7 @@ impl Value {
             (Value::Str(_), v @ Value::Str(_)) => Ok(v),
             (d, v) => Err(ConfigError::invalid(
                 key,
-                format!(
-                    "expected a {}, got {} `{}`",
-                    d.type_name(),
-                    v.type_name(),
-                    v
-                ),
+                format!("expected {}, got {} `{}`", d.a_type(), v.a_type(), v),
             )),
         }
     }
@@ -83,7 +88,9 @@ impl Value {
                 .or_else(|| {
                     t.parse::<f64>()
                         .ok()
-                        .filter(|f| f.fract() == 0.0)
+                        // beyond 2^53 a float is no longer a whole count (and `as`
+                        // would saturate 1e30 to i64::MAX)
+                        .filter(|f| f.fract() == 0.0 && f.abs() < 9e15)
                         .map(|f| f as i64)
                 })
                 .map(Value::Int),
@@ -95,10 +102,12 @@ impl Value {
             Value::Str(_) => Some(Value::Str(t.to_string())),
         };
         parsed.ok_or_else(|| {
-            ConfigError::invalid(
-                key,
-                format!("expected a {}, got `{t}`", default.type_name()),
-            )
+            let hint = match default {
+                Value::Int(_) => " (a whole number below 9e15)",
+                Value::Float(_) => " (a finite number)",
+                _ => "",
+            };
+            ConfigError::invalid(key, format!("expected {}{hint}, got `{t}`", default.a_type()))
         })
     }
 }
@@ -207,12 +216,21 @@ impl Params {
     }
 
     /// Apply `key=value` overrides; unknown keys are refused with the list of known ones.
+    /// A key given twice is refused (as `predict` does): silently keeping the last would hide
+    /// a typo.
     pub fn apply_text(&mut self, sets: &[String]) -> Result<(), ConfigError> {
+        let mut given: BTreeMap<&str, &str> = BTreeMap::new();
         for s in sets {
             let (k, v) = s.split_once('=').ok_or_else(|| {
                 ConfigError::invalid(s.as_str(), "expected key=value (e.g. --set Kb=0.01)")
             })?;
             let k = k.trim();
+            if let Some(first) = given.insert(k, s) {
+                return Err(ConfigError::invalid(
+                    k,
+                    format!("given twice (--set {first} and --set {s}); give it once"),
+                ));
+            }
             let default = self.known(k)?.clone();
             let value = Value::parse_like(k, v, &default)?;
             self.0.insert(k.to_string(), value);

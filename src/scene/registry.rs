@@ -137,6 +137,19 @@ pub fn scene(name: &str) -> Result<SceneDef, ConfigError> {
 /// A case file: `scene = "…"` plus a `[params]` table of overrides.
 pub fn case_file(text: &str, origin: &str) -> Result<(SceneDef, Params), ConfigError> {
     let (table, overrides) = params_table(text, origin)?;
+    // A sweep file read as a case file would run the scene's defaults, ignoring its axes.
+    if let Some(k) = ["axes", "zip", "cases"]
+        .iter()
+        .find(|k| table.contains_key(**k))
+    {
+        return Err(ConfigError::invalid(
+            origin,
+            format!(
+                "this is a sweep file (it has `{k}`), not a case file; run it with \
+                 `ibsweep run {origin} --out DIR` (`ibsweep plan {origin}` lists its cases)"
+            ),
+        ));
+    }
     let name = table.get("scene").and_then(|v| v.as_str()).ok_or_else(|| {
         ConfigError::invalid(format!("{origin}: scene"), "missing `scene = \"<name>\"`")
     })?;

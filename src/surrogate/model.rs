@@ -210,9 +210,9 @@ impl SurrogateModel {
         crate::output::atomic_write(path, |f| {
             use std::io::Write;
             f.write_all(text.as_bytes())
-                .map_err(|source| crate::output::OutputError::Io {
+                .map_err(|error| crate::output::OutputError::Io {
                     path: path.to_path_buf(),
-                    source,
+                    error,
                 })
         })?;
         Ok(())

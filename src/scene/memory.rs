@@ -1,0 +1,157 @@
+//! Peak-memory estimate of one case from its parameters alone, checked before anything is
+//! allocated: a mistyped `N = 10000000000` or `nx = 8589934592` must be a clear error, not an
+//! allocation abort. The estimate is an upper bound built from what dominates:
+//! * grid fields: ≈ 200 bytes per cell measured (peak RSS of explicit runs from 512×128 to
+//!   2048×512 grows 195–202 B/cell), counted as 256;
+//! * the implicit schemes' preconditioner: three dense (2P)×(2P) f64 matrices for P filament
+//!   points (W, K and I − ½θ·dt·W·K while it is assembled);
+//! * the Lagrangian points themselves and a fixed 32 MiB for the program.
+
+use super::Params;
+use crate::error::ConfigError;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+const BYTES_PER_CELL: u128 = 256;
+const BYTES_PER_POINT: u128 = 256;
+const BASE_BYTES: u128 = 32 << 20;
+
+/// The limit set by `--max-memory` (0: not set, use [`default_limit`]).
+static LIMIT: AtomicU64 = AtomicU64::new(0);
+
+/// Set the per-case memory limit (bytes) for this process.
+pub fn set_limit(bytes: u64) {
+    LIMIT.store(bytes, Ordering::Relaxed);
+}
+
+/// The per-case limit in force: `--max-memory`, else half the machine's RAM.
+pub fn limit() -> u64 {
+    match LIMIT.load(Ordering::Relaxed) {
+        0 => default_limit(),
+        b => b,
+    }
+}
+
+/// Half of `MemTotal` in /proc/meminfo (8 GiB if unknown): several cases run at once.
+pub fn default_limit() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|t| {
+            let line = t.lines().find(|l| l.starts_with("MemTotal:"))?;
+            let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(kb.saturating_mul(1024) / 2)
+        })
+        .unwrap_or(8 << 30)
+}
+
+/// Filaments a scene builds, each of `N` points.
+fn filaments(scene: &str) -> u128 {
+    match scene {
+        "two_filaments_shear" => 2,
+        "wavy_channel" => 0,
+        _ => 1,
+    }
+}
+
+fn count(p: &Params, key: &str) -> Result<u128, ConfigError> {
+    match p.0.get(key) {
+        None => Ok(0),
+        Some(_) => p.usize(key).map(|n| n as u128),
+    }
+}
+
+/// Estimated peak bytes of one case (u128: no product of sizes can overflow it).
+pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
+    let cells = count(p, "nx")? * count(p, "ny")?;
+    let fil_points = filaments(scene) * count(p, "N")?;
+    let points = fil_points + 2 * count(p, "wall_points")?;
+    let implicit = matches!(p.0.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit"));
+    let dense = if implicit {
+        let n2 = 2 * fil_points;
+        3 * n2 * n2 * 8
+    } else {
+        0
+    };
+    Ok(BASE_BYTES + BYTES_PER_CELL * cells + BYTES_PER_POINT * points + dense)
+}
+
+/// Human-readable bytes (binary units).
+pub fn human(bytes: u128) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut x = bytes as f64;
+    let mut u = 0;
+    while x >= 1024.0 && u + 1 < units.len() {
+        x /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} B")
+    } else {
+        format!("{x:.1} {}", units[u])
+    }
+}
+
+/// Refuse a case whose estimate exceeds the limit in force, naming what dominates it.
+pub fn check(scene: &str, p: &Params) -> Result<u128, ConfigError> {
+    let est = estimate(scene, p)?;
+    let lim = limit() as u128;
+    if est > lim {
+        let implicit_part = {
+            let mut q = p.clone();
+            q.0.insert("scheme".into(), super::Value::Str("explicit".into()));
+            est - estimate(scene, &q)?
+        };
+        let why = if implicit_part * 2 > est {
+            format!(
+                "{} of it the implicit scheme's dense matrices for N = {} points; use fewer \
+                 points or --set scheme=explicit",
+                human(implicit_part),
+                p.usize("N").unwrap_or(0)
+            )
+        } else {
+            format!(
+                "mostly the {}×{} grid and N = {} points; use a smaller grid or fewer points",
+                p.usize("nx").unwrap_or(0),
+                p.usize("ny").unwrap_or(0),
+                p.usize("N").unwrap_or(0)
+            )
+        };
+        return Err(ConfigError::invalid(
+            "memory",
+            format!(
+                "this case needs an estimated {} at its peak, more than the limit of {} \
+                 ({why}; or raise the limit with --max-memory)",
+                human(est),
+                human(lim)
+            ),
+        ));
+    }
+    Ok(est)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::scene;
+
+    #[test]
+    fn estimate_grows_with_cells_and_with_the_square_of_implicit_points() {
+        let mut p = scene("tethered_filament").unwrap().defaults;
+        p.apply_text(&["scheme=explicit".into()]).unwrap();
+        let base = estimate("tethered_filament", &p).unwrap();
+        let mut q = p.clone();
+        q.apply_text(&["nx=512".into(), "ny=128".into()]).unwrap();
+        let grid4 = estimate("tethered_filament", &q).unwrap();
+        // 4× the cells: 3 × 256 × 256·64 more bytes
+        assert_eq!(grid4 - base, 3 * 256 * 256 * 64);
+        let mut r = p.clone();
+        r.apply_text(&["scheme=implicit".into(), "N=10000".into()])
+            .unwrap();
+        let e = estimate("tethered_filament", &r).unwrap();
+        assert!(e > 3 * 20000u128 * 20000 * 8, "{e}");
+        // the thesis's two-filament scene at 512×128, N = 100, fits easily
+        let mut t = scene("two_filaments_shear").unwrap().defaults;
+        t.apply_text(&["nx=512".into(), "ny=128".into(), "N=100".into()])
+            .unwrap();
+        assert!(estimate("two_filaments_shear", &t).unwrap() < 1 << 30);
+    }
+}
