@@ -199,9 +199,7 @@ fn run_one(
         };
         let total = attempt.total_steps()?;
         bar.set_length(total);
-        let (outcome, _) = run_case(&attempt, id, &dir, &opts, stop, |s, _| {
-            bar.set_position(s)
-        })?;
+        let (outcome, _) = run_case(&attempt, id, &dir, &opts, stop, |s, _| bar.set_position(s))?;
         match outcome {
             Outcome::Finished(_) => return Ok(CaseState::Done),
             Outcome::Interrupted => return Ok(CaseState::Partial),

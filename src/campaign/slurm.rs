@@ -599,9 +599,10 @@ pub fn merge(out: &Path) -> Result<MergeReport> {
         *report.counts.entry(st.name().to_string()).or_default() += 1;
         match &st {
             CaseState::Failed(r) => report.failures.push((id.clone(), r.clone())),
-            CaseState::Damaged(r) => report
-                .failures
-                .push((id.clone(), format!("damaged, not merged: {r}; `ibsweep run` recomputes it"))),
+            CaseState::Damaged(r) => report.failures.push((
+                id.clone(),
+                format!("damaged, not merged: {r}; `ibsweep run` recomputes it"),
+            )),
             _ => {}
         }
         states.push(st.name());

@@ -68,11 +68,16 @@ fn locate(text: &str, section: &str, key: &str) -> String {
         text.find(&format!("[{section}")).unwrap_or(0)
     };
     let mut pos = start;
-    let header = format!("[{section}.{key}]");
+    let header = if section.is_empty() {
+        format!("[{key}]")
+    } else {
+        format!("[{section}.{key}]")
+    };
     for line in text[start..].split_inclusive('\n') {
         let t = line.trim_start();
         if (t.starts_with(key) && t[key.len()..].trim_start().starts_with('='))
             || t.starts_with(&header)
+            || t.starts_with(&format!("[{header}]"))
         {
             let (l, c) = line_col(text, pos + (line.len() - t.len()));
             return format!("line {l}, column {c}");
@@ -167,7 +172,12 @@ fn raw_axis_values(
                 ));
             }
             if !(nums[0].is_finite() && nums[1].is_finite()) {
-                return Err(err(origin, at(), key, "start and end must be finite numbers"));
+                return Err(err(
+                    origin,
+                    at(),
+                    key,
+                    "start and end must be finite numbers",
+                ));
             }
             let n = n as usize;
             let lin = |a: f64, b: f64| -> Vec<f64> {
@@ -212,7 +222,10 @@ fn check_sections(table: &toml::Table, text: &str, origin: &str) -> Result<(), C
     for (k, v) in table {
         let want = match k.as_str() {
             "scene" | "description" => v.is_str().then_some(()).ok_or("a string"),
-            "params" | "axes" => v.is_table().then_some(()).ok_or("a table ([params] / [axes])"),
+            "params" | "axes" => v
+                .is_table()
+                .then_some(())
+                .ok_or("a table ([params] / [axes])"),
             "zip" => v
                 .is_table()
                 .then_some(())

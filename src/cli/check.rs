@@ -25,7 +25,9 @@ fn int_in(s: &str, min: u64, max: u64) -> Result<u64, String> {
     if (min..=max).contains(&x) {
         Ok(x)
     } else {
-        Err(format!("expected a whole number from {min} to {max}, got {s}"))
+        Err(format!(
+            "expected a whole number from {min} to {max}, got {s}"
+        ))
     }
 }
 
@@ -104,7 +106,9 @@ pub fn bytes(s: &str) -> Result<u64, String> {
     if x.is_finite() && b >= 1.0 && b <= (1u64 << 60) as f64 {
         Ok(b as u64)
     } else {
-        Err(format!("expected a memory size from 1 byte to 1024P, got {s}"))
+        Err(format!(
+            "expected a memory size from 1 byte to 1024P, got {s}"
+        ))
     }
 }
 

@@ -132,6 +132,18 @@ fn plot_path(args: &Args, target: &str) -> PathBuf {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    // checked before the fit, which can take minutes
+    if let Some(path) = &args.oof_out
+        && !matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("parquet" | "csv")
+        )
+    {
+        bail!(
+            "--oof-out {}: use a .parquet or .csv file name",
+            path.display()
+        );
+    }
     for name in &args.log_inputs {
         if !args.inputs.contains(name) {
             anyhow::bail!(
@@ -167,6 +179,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .collect();
     let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?
         .with_log_targets(&args.log_targets)?;
+    // A constant input carries no information and scales to nothing: refuse it by name.
+    for (j, spec) in inputs.iter().enumerate() {
+        let (lo, hi) = ds.input_ranges[j];
+        if lo == hi {
+            bail!(
+                "--inputs: column `{}` of {source} is constant ({lo} in all {} rows), so a \
+                 model cannot learn from it; leave it out of --inputs (or --filter to rows \
+                 where it varies)",
+                spec.name,
+                ds.rows()
+            );
+        }
+    }
     if !ds.dropped_rows.is_empty() {
         eprintln!(
             "left out {} rows with a missing target (rows {:?})",

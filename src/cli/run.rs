@@ -68,8 +68,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let checkpoint_seconds = match args.checkpoint_seconds {
         Some(s) => s,
-        None => super::check::env("IBSWEEP_CHECKPOINT_SECONDS", super::check::seconds)?
-            .unwrap_or(10.0),
+        None => {
+            super::check::env("IBSWEEP_CHECKPOINT_SECONDS", super::check::seconds)?.unwrap_or(10.0)
+        }
     };
     let cfg = RunConfig {
         jobs,

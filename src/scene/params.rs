@@ -107,7 +107,10 @@ impl Value {
                 Value::Float(_) => " (a finite number)",
                 _ => "",
             };
-            ConfigError::invalid(key, format!("expected {}{hint}, got `{t}`", default.a_type()))
+            ConfigError::invalid(
+                key,
+                format!("expected {}{hint}, got `{t}`", default.a_type()),
+            )
         })
     }
 }

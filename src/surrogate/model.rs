@@ -267,6 +267,37 @@ impl SurrogateModel {
         {
             return Err("target names or scaling do not match the output count".into());
         }
+        // A hand-edited scale of 0 (or a NaN anywhere) would predict NaN and exit 0.
+        let input_names: Vec<String> = self.inputs.iter().map(|i| i.name.clone()).collect();
+        for (what, names, sc) in [
+            ("input_scaling", &input_names, &self.input_scaling),
+            ("target_scaling", &self.targets, &self.target_scaling),
+        ] {
+            for j in 0..sc.columns() {
+                let name = names.get(j).map(|n| n.as_str()).unwrap_or("?");
+                if !(sc.scale[j].is_finite() && sc.scale[j] > 0.0) {
+                    return Err(format!(
+                        "{what}.scale[{j}] (`{name}`) is {}; a scale must be a positive finite number",
+                        sc.scale[j]
+                    ));
+                }
+                if !sc.offset[j].is_finite() {
+                    return Err(format!(
+                        "{what}.offset[{j}] (`{name}`) is {}; it must be finite",
+                        sc.offset[j]
+                    ));
+                }
+            }
+        }
+        if let Some(i) = self.layers.iter().position(|l| {
+            l.weights
+                .iter()
+                .flatten()
+                .chain(&l.biases)
+                .any(|x| !x.is_finite())
+        }) {
+            return Err(format!("layer {i} has a non-finite weight or bias"));
+        }
         let mut layers = Vec::with_capacity(self.layers.len());
         for (i, (stored, w)) in self.layers.iter().zip(sizes.windows(2)).enumerate() {
             let (fan_in, fan_out) = (w[0], w[1]);
