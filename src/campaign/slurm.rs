@@ -153,6 +153,19 @@ impl SlurmJob {
         if self.max_parallel == Some(0) {
             bail!("--max-parallel 0: at least one task must be allowed to run at a time");
         }
+        // SLURM's own array limit (MaxArraySize) is far below these; a huge value is a typo
+        if self.shards > 1_000_000 {
+            bail!("--shards {}: at most 1000000 shards", self.shards);
+        }
+        if self.cpus_per_task > 4096 {
+            bail!("--cpus-per-task {}: at most 4096", self.cpus_per_task);
+        }
+        if self.max_parallel.is_some_and(|m| m > 1_000_000) {
+            bail!(
+                "--max-parallel {}: at most 1000000",
+                self.max_parallel.unwrap_or_default()
+            );
+        }
         for (what, t) in [("--time", &self.time), ("--merge-time", &self.merge_time)] {
             if let Some(t) = t
                 && !valid_time(t)

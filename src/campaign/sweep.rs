@@ -14,7 +14,9 @@
 //! WL = [1.0, 1.0, 1.0]
 //! ```
 //!
-//! Errors name the file, line and column and what was expected.
+//! Errors name the file, line and column and what was expected. A parameter set twice
+//! (`[params]` and `[axes]`, `[axes]` and a zip group, two zip groups) and a repeated axis
+//! value are refused, not de-duplicated: either would run one case twice.
 
 use crate::case::CaseSpec;
 use crate::error::ConfigError;

@@ -18,10 +18,10 @@ pub struct Args {
     #[arg(long)]
     pub out: PathBuf,
     /// Number of shards = array tasks; task I runs `ibsweep run --shard I/N`.
-    #[arg(long, value_parser = super::check::count)]
+    #[arg(long)]
     pub shards: usize,
     /// CPUs per task; each task runs this many cases at once (`ibsweep run --jobs`).
-    #[arg(long, default_value_t = 1, value_parser = super::check::jobs)]
+    #[arg(long, default_value_t = 1)]
     pub cpus_per_task: usize,
     /// Time limit of each task (SLURM syntax, e.g. 4:00:00 or 1-00:00:00). At the limit
     /// SLURM sends SIGTERM: running cases checkpoint, and resubmitting resumes them.
@@ -34,7 +34,7 @@ pub struct Args {
     #[arg(long)]
     pub partition: Option<String>,
     /// Run at most M tasks at once (`--array=0-(N-1)%M`).
-    #[arg(long, value_name = "M", value_parser = super::check::count)]
+    #[arg(long, value_name = "M")]
     pub max_parallel: Option<usize>,
     /// Another `#SBATCH` option for both scripts, e.g. --sbatch-option=--account=proj1
     /// (repeatable).

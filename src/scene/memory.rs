@@ -33,6 +33,12 @@ pub fn limit() -> u64 {
 
 /// Half of `MemTotal` in /proc/meminfo (8 GiB if unknown): several cases run at once.
 pub fn default_limit() -> u64 {
+    // read once: `expand` checks every case of a sweep
+    static RAM_HALF: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *RAM_HALF.get_or_init(read_default_limit)
+}
+
+fn read_default_limit() -> u64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|t| {
