@@ -605,6 +605,29 @@ mod tests {
     }
 
     #[test]
+    fn repeats_are_refused_and_size_is_checked_before_expanding() {
+        let e =
+            Sweep::parse(&TEXT.replace("L = [0.2, 0.3]", "L = [0.2, 0.2]"), "t.toml").unwrap_err();
+        assert!(
+            e.field.contains("line 7") && e.message.contains("same"),
+            "{e}"
+        );
+        // K is in a zip group already
+        let e = Sweep::parse(&TEXT.replace("L = [0.2, 0.3]", "K = [1, 2]"), "t.toml").unwrap_err();
+        assert!(e.message.contains("already set in [axes]"), "{e}");
+        let s = Sweep::parse(TEXT, "t.toml").unwrap();
+        assert!(s.check_size(12, false).is_ok());
+        let e = s.check_size(11, false).unwrap_err();
+        assert!(e.message.contains("12 cases"), "{e}");
+        assert!(s.check_size(11, true).is_ok());
+        let stop = std::sync::atomic::AtomicBool::new(true);
+        assert!(
+            s.expand_until(&stop).is_err(),
+            "a set stop flag ends the expansion"
+        );
+    }
+
+    #[test]
     fn vff_matches_the_thesis_check_value() {
         let mut p = scene("free_filament_shear").unwrap().defaults;
         p.apply_text(&[
