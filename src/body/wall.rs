@@ -7,9 +7,27 @@
 //! stiffness per unit wall length, independent of how many points the wall has. (Read as a
 //! per-point spring, S = 10⁴ with 501 points would be 125× stiffer, and the thesis's explicit
 //! dt = 10⁻³ at Re up to 20 would then be far past the penalty-spring stability limit.)
+//!
+//! **Zig-zag filter** ([`TargetWall::with_filter`], scene parameter `wall_filter`). The points
+//! move with the interpolated fluid velocity, and on a sloped wall consecutive points sit at
+//! different sub-grid offsets, so the interpolation error of the near-wall velocity differs
+//! from point to point. That forces displacement modes of wavelength ≲ 2h along the wall, which
+//! the 4-point kernel spreads to (almost) nothing: no restoring force reaches the fluid, so the
+//! mode integrates the error and grows for the whole run, until neighbours pass each other and
+//! the wall leaks. (A straight wall has every point at the same y offset and sees a flow
+//! uniform in x, so every point gets the same error and nothing point-to-point is forced.)
+//! The filter removes, after each step, the Fourier modes of the displacement `X − X_e` along
+//! the wall whose x-wavelength is shorter than a cut-off (in grid spacings): the points then
+//! move with only the part of the velocity the kernel resolves. The force balance lives in the
+//! long modes (the mean offset and the wall-scale pattern) and is untouched. Cost: one complex
+//! FFT pair per wall per step. `wall_filter = 0` gives the thesis's unfiltered walls.
 
+use std::cell::RefCell;
 use std::f64::consts::TAU;
 use std::str::FromStr;
+
+use rustfft::FftPlanner;
+use rustfft::num_complex::Complex64;
 
 use crate::error::ConfigError;
 use crate::grid::Grid;
@@ -60,6 +78,14 @@ pub struct TargetWall {
     pub weights: Vec<f64>,
     /// S, per unit wall length.
     pub stiffness: f64,
+    /// Highest Fourier mode (along the point index) of the displacement `X − X_e` kept by the
+    /// zig-zag filter; `None` = no filter (thesis).
+    pub filter_modes: Option<usize>,
+}
+
+thread_local! {
+    // The planner caches its plans, so each wall length is planned once per thread.
+    static PLANNER: RefCell<FftPlanner<f64>> = RefCell::new(FftPlanner::new());
 }
 
 impl TargetWall {
@@ -81,7 +107,57 @@ impl TargetWall {
             targets,
             weights,
             stiffness,
+            filter_modes: None,
         })
+    }
+
+    /// Turns on the zig-zag filter for a wall whose targets are evenly spaced in x over one
+    /// period `lx` (as [`TargetWall::wavy`] builds them): displacement modes of x-wavelength
+    /// below `cutoff` are removed after every step. `cutoff = 0` leaves the filter off.
+    pub fn with_filter(mut self, cutoff: f64, lx: f64) -> Result<Self, ConfigError> {
+        if !(cutoff.is_finite() && cutoff >= 0.0) {
+            return Err(ConfigError::invalid(
+                "wall_filter",
+                format!("cut-off wavelength {cutoff} must be finite and ≥ 0 (0 = no filter)"),
+            ));
+        }
+        if cutoff == 0.0 {
+            self.filter_modes = None;
+            return Ok(self);
+        }
+        // Mode m has x-wavelength lx/m; keep m ≤ lx/cutoff (at least the mean, m = 0).
+        let keep = (lx / cutoff).floor() as usize;
+        self.filter_modes = (2 * keep + 1 < self.targets.len()).then_some(keep);
+        Ok(self)
+    }
+
+    /// Removes the displacement modes above the filter's cut-off from `points` (no-op
+    /// without a filter). The real and imaginary parts of one complex FFT carry δx and δy;
+    /// the mask keeps ±m together, so the two stay real and separate.
+    pub fn filter_displacement(&self, points: &mut [[f64; 2]]) {
+        let Some(keep) = self.filter_modes else {
+            return;
+        };
+        self.check_len(points);
+        let n = points.len();
+        let mut buf: Vec<Complex64> = points
+            .iter()
+            .zip(&self.targets)
+            .map(|(p, t)| Complex64::new(p[0] - t[0], p[1] - t[1]))
+            .collect();
+        let (fwd, inv) = PLANNER.with(|pl| {
+            let mut pl = pl.borrow_mut();
+            (pl.plan_fft_forward(n), pl.plan_fft_inverse(n))
+        });
+        fwd.process(&mut buf);
+        for c in &mut buf[keep + 1..n - keep] {
+            *c = Complex64::new(0.0, 0.0);
+        }
+        inv.process(&mut buf);
+        let scale = 1.0 / n as f64;
+        for ((p, t), c) in points.iter_mut().zip(&self.targets).zip(&buf) {
+            *p = [t[0] + c.re * scale, t[1] + c.im * scale];
+        }
     }
 
     /// A straight wall at height `y` with `n_points` targets at `x = k·lx/n`, `k < n`

@@ -331,6 +331,12 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                     TargetWall::wavy_pair(cfg, yb, yt, a, wl, lx, n, s)?
                 }
             };
+            // Zig-zag filter cut-off, given in grid spacings hx (body::wall).
+            let cutoff = p.non_negative("wall_filter")? * grid.hx;
+            let (bottom, top) = (
+                bottom.with_filter(cutoff, lx)?,
+                top.with_filter(cutoff, lx)?,
+            );
             bodies.push(Body::wall("wall_bottom", bottom));
             bodies.push(Body::wall("wall_top", top));
             // crest of the bottom wall at x = WL/4, trough at 3WL/4 (sin phase), in the middle wave
