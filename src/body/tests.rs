@@ -537,3 +537,56 @@ fn force_jacobian_times_matches_finite_differences_of_the_force() {
     }
     let _ = grid;
 }
+
+#[test]
+fn wall_filter_removes_short_displacement_modes_and_keeps_long_ones() {
+    use std::f64::consts::TAU;
+    // 500 points on Lx = 4 (even, so the zig-zag (−1)^k is exactly periodic); cut-off
+    // 4·0.016 = 0.064 keeps modes m ≤ 62 (x-wavelength 4/m ≥ 0.0645).
+    let n = 500;
+    let wall = TargetWall::wavy(0.25, 0.1, 1.0, 4.0, n, 1e4)
+        .unwrap()
+        .with_filter(4.0 * 0.016, 4.0)
+        .unwrap();
+    assert_eq!(wall.filter_modes, Some(62));
+    let x = |k: usize| k as f64 * 4.0 / n as f64;
+    // Resolved part: a mean offset plus modes 4 and 62 (the last kept).
+    let smooth = |k: usize| {
+        [
+            4e-4 + 1e-4 * (TAU * 4.0 * x(k) / 4.0).sin(),
+            -2e-4 * (TAU * 62.0 * x(k) / 4.0).cos(),
+        ]
+    };
+    let mut points: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let (t, s) = (wall.targets[k], smooth(k));
+            // Unresolved part: the point-to-point zig-zag and mode 63 (just past the cut-off).
+            let zig = if k % 2 == 0 { 3e-3 } else { -3e-3 };
+            let m63 = 1e-3 * (TAU * 63.0 * x(k) / 4.0).sin();
+            [t[0] + s[0] + zig + m63, t[1] + s[1] - zig]
+        })
+        .collect();
+    wall.filter_displacement(&mut points);
+    let err = (0..n)
+        .map(|k| {
+            let (p, t, s) = (points[k], wall.targets[k], smooth(k));
+            (p[0] - t[0] - s[0]).abs().max((p[1] - t[1] - s[1]).abs())
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        err < 1e-12,
+        "filtered displacement is off the smooth part by {err:e}"
+    );
+    // Off (the thesis) is off: cut-off 0 leaves the points alone.
+    let off = TargetWall::straight(0.25, 4.0, 64, 1e4)
+        .unwrap()
+        .with_filter(0.0, 4.0)
+        .unwrap();
+    let mut p = off.targets.clone();
+    p[3][1] += 1e-3;
+    let before = p.clone();
+    off.filter_displacement(&mut p);
+    assert_eq!(p, before);
+    let err = off.clone().with_filter(-1.0, 4.0).unwrap_err();
+    assert_eq!(err.field, "wall_filter");
+}
