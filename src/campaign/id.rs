@@ -5,7 +5,7 @@ use crate::scene::Params;
 use sha2::{Digest, Sha256};
 
 /// Bump whenever a change alters the numbers a case produces (scheme, observables, …).
-pub const RESULT_VERSION: u32 = 2;
+pub const RESULT_VERSION: u32 = 3;
 
 /// The case id: first 16 hex digits of SHA-256 over a canonical text of scene + params +
 /// version. Parameters are a sorted map, so the text does not depend on input order.
