@@ -11,16 +11,19 @@
 //! **Zig-zag filter** ([`TargetWall::with_filter`], scene parameter `wall_filter`). The points
 //! move with the interpolated fluid velocity, and on a sloped wall consecutive points sit at
 //! different sub-grid offsets, so the interpolation error of the near-wall velocity differs
-//! from point to point. That forces displacement modes of wavelength ≲ 2h along the wall, which
-//! the 4-point kernel spreads to (almost) nothing: no restoring force reaches the fluid, so the
-//! mode integrates the error and grows for the whole run, until neighbours pass each other and
-//! the wall leaks. (A straight wall has every point at the same y offset and sees a flow
-//! uniform in x, so every point gets the same error and nothing point-to-point is forced.)
+//! from point to point. That forces displacement modes of wavelength below about 4h along the
+//! wall, which the 4-point kernel spreads to little or nothing: almost no restoring force reaches
+//! the fluid, so the modes integrate the error and grow for the whole run (max u −3 % from t = 5
+//! to 30 at 501 points), until neighbours pass each other and the wall leaks. (A straight wall
+//! has every point at the same y offset and sees a flow uniform in x, so every point gets the
+//! same error and nothing point-to-point is forced.)
 //! The filter removes, after each step, the Fourier modes of the displacement `X − X_e` along
 //! the wall whose x-wavelength is shorter than a cut-off (in grid spacings): the points then
 //! move with only the part of the velocity the kernel resolves. The force balance lives in the
-//! long modes (the mean offset and the wall-scale pattern) and is untouched. Cost: one complex
-//! FFT pair per wall per step. `wall_filter = 0` gives the thesis's unfiltered walls.
+//! long modes (the mean offset and the wall-scale pattern) and is untouched. A cut-off of 4h
+//! (the scene default) holds max u to ≤ 0.04 % over t = 5–30; 2.5h still lets the 2.5–4h band
+//! grow (results/VALIDATION.md, Steadiness). Cost: one complex FFT pair per wall per step, ≈ 4 %
+//! of a step at the defaults. `wall_filter = 0` gives the thesis's unfiltered walls.
 
 use std::cell::RefCell;
 use std::f64::consts::TAU;
