@@ -28,7 +28,7 @@ pub struct Args {
     pub target: Vec<String>,
     /// Hidden-layer widths, e.g. 10 or 9,9,9. Without it the widths are chosen by nested
     /// cross-validation among --candidates.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = super::check::count)]
     pub arch: Option<Vec<usize>>,
     /// Candidate architectures for the nested choice, `;`-separated, e.g. "5;10;9,9,9".
     #[arg(long)]
@@ -37,17 +37,17 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub log_inputs: Vec<String>,
     /// Cross-validation folds.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = super::check::folds)]
     pub folds: usize,
     /// Targets fitted through their natural logarithm (positive targets spanning decades);
     /// predictions and metrics stay in the target's units.
     #[arg(long, value_delimiter = ',')]
     pub log_targets: Vec<String>,
     /// Folds of the inner CV that chooses the architecture inside each outer training fold.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = super::check::folds)]
     pub inner_folds: usize,
     /// Repeats of the k-fold partition (repeated k-fold).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::check::count)]
     pub repeats: usize,
     /// Hidden activation: sigmoid (the thesis's eq. 6.2), tanh or relu.
     #[arg(long, default_value = "tanh")]
@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long, default_value = "auto")]
     pub optimizer: Optimizer,
     /// Random initialisations per training; the best on the validation rows is kept.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = super::check::count)]
     pub restarts: usize,
     /// Seed of folds, validation splits and initial weights.
     #[arg(long, default_value_t = 1)]
@@ -132,6 +132,18 @@ fn plot_path(args: &Args, target: &str) -> PathBuf {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    // checked before the fit, which can take minutes
+    if let Some(path) = &args.oof_out
+        && !matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("parquet" | "csv")
+        )
+    {
+        bail!(
+            "--oof-out {}: use a .parquet or .csv file name",
+            path.display()
+        );
+    }
     for name in &args.log_inputs {
         if !args.inputs.contains(name) {
             anyhow::bail!(
@@ -167,6 +179,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .collect();
     let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?
         .with_log_targets(&args.log_targets)?;
+    // A constant input carries no information and scales to nothing: refuse it by name.
+    for (j, spec) in inputs.iter().enumerate() {
+        let (lo, hi) = ds.input_ranges[j];
+        if lo == hi {
+            bail!(
+                "--inputs: column `{}` of {source} is constant ({lo} in all {} rows), so a \
+                 model cannot learn from it; leave it out of --inputs (or --filter to rows \
+                 where it varies)",
+                spec.name,
+                ds.rows()
+            );
+        }
+    }
     if !ds.dropped_rows.is_empty() {
         eprintln!(
             "left out {} rows with a missing target (rows {:?})",
