@@ -63,7 +63,7 @@ fn symmetry_residual(b: &Built) -> f64 {
 #[test]
 fn point_symmetry_holds_without_a_seed_and_a_c_seed_grows() {
     let base = ["K=32", "Kb=5e-4", "angle=-5", "t_end=0.4"];
-    let mut plain = built("free_filament_shear", &base);
+    let mut plain = built("free_filament_shear", &[&base[..], &["seed_c=0"]].concat());
     let l: f64 = 0.1;
     assert!(symmetry_residual(&plain) < 1e-14 * l.max(1.0));
     for _ in 0..800 {

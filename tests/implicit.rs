@@ -70,8 +70,16 @@ fn implicit_schemes_are_stable_at_twenty_times_the_explicit_limit_and_agree_with
 fn implicit_is_first_order_and_implicit_cn_second_order_in_time() {
     let mut p = scene("tethered_filament").unwrap().defaults;
     // N = 51 at 64 rows scales to N = 26 at the 32 rows used here (ds/h = 0.55).
-    p.apply_text(&["t_end=0.05".into(), "N=51".into(), "ny=64".into()])
-        .unwrap();
+    // The spacing filter is applied after each step (a Lie splitting), which makes any scheme
+    // first order in dt with a small constant (implicit_cn here: 4.0e-6, 8.0e-6, 1.7e-5); the
+    // schemes' own order is measured without it.
+    p.apply_text(&[
+        "t_end=0.05".into(),
+        "N=51".into(),
+        "ny=64".into(),
+        "spacing_filter=0".into(),
+    ])
+    .unwrap();
     let s = |dt, scheme: &str| Setting::new(128, 32, dt, scheme);
     let samples = [0.025, 0.05];
     let reference = run_setting(&p, "tethered_filament", &s(2e-6, "explicit"), &samples);

@@ -177,6 +177,13 @@ pub fn jeffery_fit(ny: usize, t_end: f64, kernel: &str) -> (f64, f64) {
 
 /// Jeffery-like rotation of a rigid filament: the fitted effective aspect ratio on two grids
 /// with Peskin's kernel (the one that conserves torque; see the docs on the cosine kernel).
+///
+/// With evenly spaced points (the spacing filter) the IB line turns like Jeffery's thin-rod
+/// limit: the fit runs into its upper bound r = e⁶ ≈ 403. Why: the kernel averages a linear
+/// flow over a footprint centred on each point, so a line of points feels no torque from its
+/// smeared width, and an aligned rod does not turn at all. The finite r ≈ 7–10 measured before
+/// the filter came from the bunching of the points, not from a thickness. So the check asks for
+/// a thin rod (r ≥ 100); a finite thickness has to be modelled, it does not come from h.
 pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
     let fits: Vec<(usize, f64, f64)> = grids
         .iter()
@@ -189,8 +196,8 @@ pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
     Check::value(
         "ib_jeffery_effective_aspect_ratio",
         r_fine,
-        1.2,
         100.0,
+        1e9,
         format!(
             "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8; fitted r (rotation) per ny: {}",
             fits.iter()
