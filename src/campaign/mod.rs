@@ -3,6 +3,7 @@
 
 pub mod checkpoint;
 pub mod id;
+pub mod refine;
 pub mod runner;
 pub mod slurm;
 pub mod store;

@@ -62,6 +62,8 @@ fn write_manifest(
     started: f64,
 ) -> Result<()> {
     let varying = sweep.varying();
+    // cases that `refine` added say in which round, so plots can show them apart
+    let rounds = sweep.rounds_by_id()?;
     let list: Vec<serde_json::Value> = cases
         .iter()
         .map(|(id, c)| {
@@ -74,7 +76,10 @@ fn write_manifest(
                         .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
                 })
                 .collect();
-            serde_json::json!({ "case_id": id, "varying": vals })
+            match rounds.get(id) {
+                Some(r) => serde_json::json!({ "case_id": id, "varying": vals, "round": r }),
+                None => serde_json::json!({ "case_id": id, "varying": vals }),
+            }
         })
         .collect();
     let m = serde_json::json!({

@@ -31,6 +31,16 @@ pub struct Sweep {
     pub fixed: BTreeMap<String, Value>,
     /// Axes in product order; each is one or more parameters with values of equal length.
     pub axes: Vec<Axis>,
+    /// Explicit cases (`[[cases]]`), run after the product of the axes; see [`explicit_cases`].
+    pub cases: Vec<ExplicitCase>,
+}
+
+/// One `[[cases]]` entry: parameter values on top of `[params]`, and the refinement round
+/// that proposed it (0 for a hand-written case), which is bookkeeping, not part of the id.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExplicitCase {
+    pub values: BTreeMap<String, Value>,
+    pub round: u32,
 }
 
 /// One axis of the product: a single parameter, or a zip group of several.
@@ -205,12 +215,12 @@ impl Sweep {
             }
         };
         for k in table.keys() {
-            if !["scene", "description", "params", "axes", "zip"].contains(&k.as_str()) {
+            if !["scene", "description", "params", "axes", "zip", "cases"].contains(&k.as_str()) {
                 return Err(err(
                     origin,
                     locate(text, "", k),
                     k,
-                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>]",
+                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>], [[cases]]",
                 ));
             }
         }
@@ -281,12 +291,14 @@ impl Sweep {
             .and_then(|v| v.as_str())
             .unwrap_or("")
             .to_string();
+        let cases = explicit_cases(origin, text, &table, &def.defaults)?;
         Ok(Sweep {
             name,
             description,
             scene: scene_name,
             fixed,
             axes,
+            cases,
         })
     }
 
@@ -297,9 +309,18 @@ impl Sweep {
         Ok(Sweep::parse(&text, &path.display().to_string())?)
     }
 
-    /// Number of cases (product of axis lengths).
+    /// Number of cases: the product of the axis lengths (1 without axes: the base case,
+    /// unless there are explicit cases), plus the explicit cases.
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.len()).product()
+        self.product_len() + self.cases.len()
+    }
+
+    fn product_len(&self) -> usize {
+        if self.axes.is_empty() && !self.cases.is_empty() {
+            0
+        } else {
+            self.axes.iter().map(|a| a.len()).product()
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -308,10 +329,33 @@ impl Sweep {
 
     /// Names of the varying parameters, in axis order.
     pub fn varying(&self) -> Vec<String> {
-        self.axes
+        let mut names: Vec<String> = self
+            .axes
             .iter()
             .flat_map(|a| a.columns.iter().map(|c| c.0.clone()))
-            .collect()
+            .collect();
+        for c in &self.cases {
+            for k in c.values.keys() {
+                if !names.contains(k) {
+                    names.push(k.clone());
+                }
+            }
+        }
+        names
+    }
+
+    /// The refinement round of each case id that came from `[[cases]]` with a round > 0.
+    pub fn rounds_by_id(&self) -> Result<BTreeMap<String, u32>, ConfigError> {
+        let mut out = BTreeMap::new();
+        let def = scene(&self.scene)?;
+        let mut base: Params = def.defaults.clone();
+        base.apply_values(&self.fixed)?;
+        for (spec, c) in self.explicit_specs(&base)?.iter().zip(&self.cases) {
+            if c.round > 0 {
+                out.insert(spec.id(), c.round);
+            }
+        }
+        Ok(out)
     }
 
     /// Every case, fully resolved (scene defaults, then fixed overrides, then axis values),
@@ -321,7 +365,7 @@ impl Sweep {
         let mut base: Params = def.defaults.clone();
         base.apply_values(&self.fixed)?;
         let mut cases = Vec::with_capacity(self.len());
-        let n = self.len();
+        let n = self.product_len();
         for index in 0..n {
             let mut p = base.clone();
             let mut rest = index;
@@ -351,8 +395,99 @@ impl Sweep {
             })?;
             cases.push(spec);
         }
+        // an explicit case that repeats another case is the same case: run and merge it once
+        let mut seen: std::collections::BTreeSet<String> = cases.iter().map(|c| c.id()).collect();
+        for spec in self.explicit_specs(&base)? {
+            if seen.insert(spec.id()) {
+                cases.push(spec);
+            }
+        }
         Ok(cases)
     }
+
+    /// The `[[cases]]` entries resolved on `base` (defaults + `[params]`) and built.
+    fn explicit_specs(&self, base: &Params) -> Result<Vec<CaseSpec>, ConfigError> {
+        let mut cases = Vec::with_capacity(self.cases.len());
+        for (k, c) in self.cases.iter().enumerate() {
+            let mut p = base.clone();
+            p.apply_values(&c.values)?;
+            let spec = CaseSpec {
+                scene: self.scene.clone(),
+                params: p,
+            };
+            spec.build().map_err(|e| {
+                let at: Vec<String> = c.values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                ConfigError::invalid(format!("[[cases]] entry {} ({})", k + 1, at.join(", ")), e.to_string())
+            })?;
+            cases.push(spec);
+        }
+        Ok(cases)
+    }
+}
+
+/// The `[[cases]]` array: each entry a table of parameter values (applied on top of
+/// `[params]`) and an optional `round = N` saying which refinement round proposed it.
+/// Kept apart from the axis parsing so the product and the explicit list stay independent.
+fn explicit_cases(
+    origin: &str,
+    text: &str,
+    table: &toml::Table,
+    defaults: &Params,
+) -> Result<Vec<ExplicitCase>, ConfigError> {
+    let Some(v) = table.get("cases") else {
+        return Ok(Vec::new());
+    };
+    let at = || locate(text, "", "cases");
+    let entries = v.as_array().ok_or_else(|| {
+        err(
+            origin,
+            at(),
+            "cases",
+            "expected an array of tables: one `[[cases]]` header per case",
+        )
+    })?;
+    let mut out = Vec::with_capacity(entries.len());
+    for (i, entry) in entries.iter().enumerate() {
+        let field = format!("cases[{}]", i + 1);
+        let t = entry.as_table().ok_or_else(|| {
+            err(
+                origin,
+                at(),
+                &field,
+                "each case is a table of parameter values, e.g. [[cases]] Kb = 0.01",
+            )
+        })?;
+        let mut values = BTreeMap::new();
+        let mut round = 0u32;
+        for (k, v) in t {
+            if k == "round" {
+                round = v
+                    .as_integer()
+                    .and_then(|r| u32::try_from(r).ok())
+                    .ok_or_else(|| {
+                        err(origin, at(), &field, "`round` must be a non-negative integer")
+                    })?;
+                continue;
+            }
+            let default = defaults.0.get(k).ok_or_else(|| {
+                err(
+                    origin,
+                    at(),
+                    &format!("{field}.{k}"),
+                    format!(
+                        "the scene has no parameter `{k}`; it has: {}",
+                        defaults.0.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            let val = Value::from_toml(k, v)
+                .and_then(|x| x.coerce_like(k, default))
+                .map_err(|e| err(origin, at(), &format!("{field}.{k}"), e.message))?;
+            values.insert(k.clone(), val);
+        }
+        out.push(ExplicitCase { values, round });
+    }
+    Ok(out)
 }
 
 /// Viscous Flow Forcing value VFF = K·L³/(Re·Kb) (thesis eq. 4.22 made dimensionless), for

@@ -8,6 +8,7 @@ mod fit;
 mod plan;
 mod plot;
 mod predict;
+mod refine;
 mod run;
 mod scenes;
 mod slurm;
@@ -60,6 +61,9 @@ enum Command {
     Fit(fit::Args),
     /// Evaluate a saved surrogate model at given inputs or for every row of a table.
     Predict(predict::Args),
+    /// Propose new cases where a campaign's target changes or its surrogates disagree, as a
+    /// sweep with `[[cases]]`; with --rounds, alternate proposing and running.
+    Refine(refine::Args),
     /// Write (and with --submit, submit) SLURM job-array scripts that run a campaign in shards.
     Slurm(slurm::Args),
     /// Merge every shard's finished cases into DIR/summary.parquet (the SLURM aggregation job).
@@ -89,6 +93,7 @@ pub fn main() -> ExitCode {
         Command::Plot(a) => plot::run(a),
         Command::Fit(a) => fit::run(a),
         Command::Predict(a) => predict::run(a),
+        Command::Refine(a) => refine::run(a),
         Command::Slurm(a) => slurm::run(a),
         Command::Merge(a) => slurm::merge(a),
     };

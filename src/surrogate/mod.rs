@@ -19,6 +19,7 @@
 pub mod baselines;
 pub mod cv;
 pub mod dataset;
+pub mod ensemble;
 pub mod metrics;
 pub mod mlp;
 pub mod model;
