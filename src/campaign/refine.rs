@@ -151,14 +151,19 @@ fn axes_of(points: &[Point], varying: &[String], allowed: Option<&[String]>) -> 
         if allowed.is_some_and(|a| !a.contains(name)) {
             continue;
         }
-        let vals: Vec<Option<f64>> = points.iter().map(|p| p.values.get(name).and_then(num)).collect();
+        let vals: Vec<Option<f64>> = points
+            .iter()
+            .map(|p| p.values.get(name).and_then(num))
+            .collect();
         if vals.is_empty() || vals.iter().any(|v| v.is_none()) {
             continue;
         }
         let vals: Vec<f64> = vals.into_iter().flatten().collect();
         let (lo, hi) = vals
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
         if hi <= lo {
             continue;
         }
@@ -178,7 +183,12 @@ fn axes_of(points: &[Point], varying: &[String], allowed: Option<&[String]>) -> 
 }
 
 /// Adjacent pairs along each axis among points that agree on every other swept parameter.
-fn neighbour_pairs(points: &[Point], usable: &[bool], axes: &[AxisInfo], varying: &[String]) -> Vec<Pair> {
+fn neighbour_pairs(
+    points: &[Point],
+    usable: &[bool],
+    axes: &[AxisInfo],
+    varying: &[String],
+) -> Vec<Pair> {
     let mut pairs = Vec::new();
     for (k, ax) in axes.iter().enumerate() {
         let mut lines: BTreeMap<String, Vec<usize>> = BTreeMap::new();
@@ -189,7 +199,12 @@ fn neighbour_pairs(points: &[Point], usable: &[bool], axes: &[AxisInfo], varying
             let key: Vec<String> = varying
                 .iter()
                 .filter(|n| **n != ax.name)
-                .map(|n| format!("{n}={}", p.values.get(n).map_or("-".into(), |v| format!("{v:?}"))))
+                .map(|n| {
+                    format!(
+                        "{n}={}",
+                        p.values.get(n).map_or("-".into(), |v| format!("{v:?}"))
+                    )
+                })
                 .collect();
             lines.entry(key.join(",")).or_default().push(i);
         }
@@ -241,7 +256,10 @@ pub fn propose(
     if points.len() != labels.len() {
         bail!("{} points but {} labels", points.len(), labels.len());
     }
-    let usable: Vec<bool> = labels.iter().map(|l| !matches!(l, Label::Missing)).collect();
+    let usable: Vec<bool> = labels
+        .iter()
+        .map(|l| !matches!(l, Label::Missing))
+        .collect();
     let axes = axes_of(points, varying, opts.axes.as_deref());
     if axes.is_empty() {
         bail!(
@@ -253,7 +271,9 @@ pub fn propose(
         );
     }
     let pairs = neighbour_pairs(points, &usable, &axes, varying);
-    let coord = |p: &Pair, i: usize| axes[p.axis].coord(num(&points[i].values[&axes[p.axis].name]).unwrap());
+    let coord = |p: &Pair, i: usize| {
+        axes[p.axis].coord(num(&points[i].values[&axes[p.axis].name]).unwrap())
+    };
     let width = |p: &Pair| coord(p, p.b) - coord(p, p.a);
     let numbers: Vec<f64> = labels
         .iter()
@@ -306,7 +326,10 @@ pub fn propose(
                 })
                 .map(|(k, w, _)| {
                     let p = &pairs[*k];
-                    (*k, w * width(p) / axes[p.axis].span / (interior[*k] + 1) as f64)
+                    (
+                        *k,
+                        w * width(p) / axes[p.axis].span / (interior[*k] + 1) as f64,
+                    )
                 })
                 .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
             match best {
@@ -323,7 +346,11 @@ pub fn propose(
     let mut proposals = Vec::new();
     let mut taken: std::collections::BTreeSet<String> =
         points.iter().map(|p| key_of(&p.values)).collect();
-    let emit = |k: usize, n: usize, reason: &Reason, out: &mut Vec<Proposal>, taken: &mut std::collections::BTreeSet<String>| {
+    let emit = |k: usize,
+                n: usize,
+                reason: &Reason,
+                out: &mut Vec<Proposal>,
+                taken: &mut std::collections::BTreeSet<String>| {
         let p = &pairs[k];
         let ax = &axes[p.axis];
         let (lo, hi) = (
@@ -333,7 +360,9 @@ pub fn propose(
         let (ua, ub) = (ax.coord(lo), ax.coord(hi));
         for j in 1..=n {
             let u = ua + (ub - ua) * j as f64 / (n + 1) as f64;
-            let Some(v) = tidy(ax, u, lo, hi) else { continue };
+            let Some(v) = tidy(ax, u, lo, hi) else {
+                continue;
+            };
             let mut values = points[p.a].values.clone();
             values.insert(ax.name.clone(), v);
             if taken.insert(key_of(&values)) {
@@ -352,10 +381,14 @@ pub fn propose(
     let mut ensemble_picks: Vec<(usize, f64)> = Vec::new();
     if room > 0 && ensemble_budget > 0 {
         let candidates: Vec<usize> = (0..pairs.len())
-            .filter(|&k| interior[k] == 0 && axes[pairs[k].axis].wider_than(width(&pairs[k]) / 2.0, opts.precision))
+            .filter(|&k| {
+                interior[k] == 0
+                    && axes[pairs[k].axis].wider_than(width(&pairs[k]) / 2.0, opts.precision)
+            })
             .collect();
         if !candidates.is_empty() {
-            let spreads = ensemble_spread(points, labels, &usable, &axes, &pairs, &candidates, opts)?;
+            let spreads =
+                ensemble_spread(points, labels, &usable, &axes, &pairs, &candidates, opts)?;
             let mut order: Vec<(usize, f64)> = candidates.into_iter().zip(spreads).collect();
             order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
             ensemble_picks = order.into_iter().take(room).collect();
@@ -370,7 +403,13 @@ pub fn propose(
         }
     }
     for (k, spread) in ensemble_picks {
-        emit(k, 1, &Reason::Disagreement { spread }, &mut proposals, &mut taken);
+        emit(
+            k,
+            1,
+            &Reason::Disagreement { spread },
+            &mut proposals,
+            &mut taken,
+        );
     }
     proposals.truncate(opts.budget);
     Ok(proposals)
@@ -393,7 +432,9 @@ fn ensemble_spread(
             .map(|a| a.coord(num(&values[&a.name]).unwrap_or(f64::NAN)))
             .collect()
     };
-    let x = DMatrix::from_fn(rows.len(), axes.len(), |r, c| features(&points[rows[r]].values)[c]);
+    let x = DMatrix::from_fn(rows.len(), axes.len(), |r, c| {
+        features(&points[rows[r]].values)[c]
+    });
     let classes: Vec<String> = {
         let mut c: Vec<String> = rows
             .iter()
@@ -468,7 +509,11 @@ pub fn load_campaign(dir: &Path) -> Result<Campaign> {
     }
     let varying: Vec<String> = m["varying"]
         .as_array()
-        .map(|a| a.iter().filter_map(|v| v.as_str().map(String::from)).collect())
+        .map(|a| {
+            a.iter()
+                .filter_map(|v| v.as_str().map(String::from))
+                .collect()
+        })
         .unwrap_or_default();
     let mut points = Vec::new();
     for c in m["cases"].as_array().into_iter().flatten() {
@@ -499,10 +544,19 @@ pub fn load_campaign(dir: &Path) -> Result<Campaign> {
 /// The target at each case of `campaign`, from `dir/summary.parquet` (matched by case_id).
 /// A text column is a class; with `threshold`, a numeric column becomes the class
 /// "COLUMN>=T" or "COLUMN<T". Unstable cases count as the class "unstable" for a class target.
-pub fn labels(dir: &Path, campaign: &Campaign, column: &str, threshold: Option<f64>) -> Result<Vec<Label>> {
+pub fn labels(
+    dir: &Path,
+    campaign: &Campaign,
+    column: &str,
+    threshold: Option<f64>,
+) -> Result<Vec<Label>> {
     let path = dir.join("summary.parquet");
-    let table = read_parquet(&path)
-        .with_context(|| format!("{}: no merged summary; run the campaign first", path.display()))?;
+    let table = read_parquet(&path).with_context(|| {
+        format!(
+            "{}: no merged summary; run the campaign first",
+            path.display()
+        )
+    })?;
     let Some(col) = table.column(column) else {
         bail!(
             "{}: no column `{column}` for --target (columns: {})",
@@ -561,7 +615,12 @@ fn toml_value(v: &Value) -> toml::Value {
 }
 
 /// The sweep text: the campaign's cases (with their rounds) and the proposals as round `round`.
-pub fn sweep_text(campaign: &Campaign, proposals: &[Proposal], round: u32, note: &str) -> Result<String> {
+pub fn sweep_text(
+    campaign: &Campaign,
+    proposals: &[Proposal],
+    round: u32,
+    note: &str,
+) -> Result<String> {
     let mut root = toml::Table::new();
     root.insert("scene".into(), toml::Value::String(campaign.scene.clone()));
     let desc = if campaign.description.is_empty() {
@@ -575,22 +634,28 @@ pub fn sweep_text(campaign: &Campaign, proposals: &[Proposal], round: u32, note:
         .iter()
         .map(|(k, v)| (k.clone(), toml_value(v)))
         .collect();
-    root.insert("params".into(), toml::Value::Table(params));
-    let entry = |values: &BTreeMap<String, Value>, r: u32| {
-        let mut t: toml::Table = values.iter().map(|(k, v)| (k.clone(), toml_value(v))).collect();
+    let mut body = toml::to_string(&root).context("writing the refined sweep")?;
+    body.push_str("\n[params]\n");
+    body.push_str(&toml::to_string(&params).context("writing the refined sweep")?);
+    let entry = |values: &BTreeMap<String, Value>, r: u32| -> Result<String> {
+        let mut t: toml::Table = values
+            .iter()
+            .map(|(k, v)| (k.clone(), toml_value(v)))
+            .collect();
         if r > 0 {
             t.insert("round".into(), toml::Value::Integer(r as i64));
         }
-        toml::Value::Table(t)
+        Ok(format!(
+            "\n[[cases]]\n{}",
+            toml::to_string(&t).context("writing the refined sweep")?
+        ))
     };
-    let cases: Vec<toml::Value> = campaign
-        .points
-        .iter()
-        .map(|p| entry(&p.values, p.round))
-        .chain(proposals.iter().map(|p| entry(&p.values, round)))
-        .collect();
-    root.insert("cases".into(), toml::Value::Array(cases));
-    let body = toml::to_string(&root).context("writing the refined sweep")?;
+    for p in &campaign.points {
+        body.push_str(&entry(&p.values, p.round)?);
+    }
+    for p in proposals {
+        body.push_str(&entry(&p.values, round)?);
+    }
     Ok(format!(
         "# Written by `ibsweep refine` ({note}): every case of the campaign, then round {round}'s \
          {} new cases.\n{body}",

@@ -417,7 +417,10 @@ impl Sweep {
             };
             spec.build().map_err(|e| {
                 let at: Vec<String> = c.values.iter().map(|(k, v)| format!("{k}={v}")).collect();
-                ConfigError::invalid(format!("[[cases]] entry {} ({})", k + 1, at.join(", ")), e.to_string())
+                ConfigError::invalid(
+                    format!("[[cases]] entry {} ({})", k + 1, at.join(", ")),
+                    e.to_string(),
+                )
             })?;
             cases.push(spec);
         }
@@ -465,7 +468,12 @@ fn explicit_cases(
                     .as_integer()
                     .and_then(|r| u32::try_from(r).ok())
                     .ok_or_else(|| {
-                        err(origin, at(), &field, "`round` must be a non-negative integer")
+                        err(
+                            origin,
+                            at(),
+                            &field,
+                            "`round` must be a non-negative integer",
+                        )
                     })?;
                 continue;
             }

@@ -143,11 +143,55 @@ pub struct ProfileArgs {
     pub out: PathBuf,
 }
 
+/// Cases that `ibsweep refine` added (the campaign's manifest next to the table says which)
+/// get their own class label "<class> (refined)", so the map shows them apart from the grid.
+fn mark_refined(
+    mut table: crate::output::Table,
+    path: &std::path::Path,
+    class: &str,
+) -> anyhow::Result<crate::output::Table> {
+    let manifest = path.with_file_name("manifest.json");
+    let Ok(text) = std::fs::read_to_string(&manifest) else {
+        return Ok(table);
+    };
+    let Ok(m) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Ok(table);
+    };
+    let refined: std::collections::BTreeSet<&str> = m["cases"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|c| c["round"].as_u64().is_some_and(|r| r > 0))
+        .filter_map(|c| c["case_id"].as_str())
+        .collect();
+    let Ok(ids) = table.get_str("case_id") else {
+        return Ok(table);
+    };
+    if refined.is_empty() || !table.has_column(class) {
+        return Ok(table);
+    }
+    let marked: Vec<bool> = ids.iter().map(|id| refined.contains(id.as_str())).collect();
+    let labels = crate::plot::tables::label_column(&table, &path.display().to_string(), class)?;
+    let labels: Vec<String> = labels
+        .into_iter()
+        .zip(&marked)
+        .map(|(l, &m)| if m { format!("{l} (refined)") } else { l })
+        .collect();
+    table.remove_column(class);
+    table.add_column(class, labels)?;
+    eprintln!(
+        "{} cases added by `ibsweep refine` (per {}) are drawn as \"<class> (refined)\"",
+        marked.iter().filter(|&&m| m).count(),
+        manifest.display()
+    );
+    Ok(table)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = match args.kind {
         Kind::Regime(a) => {
             let source = a.table.display().to_string();
-            let table = read_table(&a.table)?;
+            let table = mark_refined(read_table(&a.table)?, &a.table, &a.class)?;
             let spec = RegimeSpec {
                 x: a.x,
                 class: a.class,

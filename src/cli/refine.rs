@@ -58,7 +58,10 @@ pub struct Args {
 fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
     let campaign = load_campaign(&args.run_dir)?;
     let labels = labels(&args.run_dir, &campaign, &args.target, args.threshold)?;
-    let usable = labels.iter().filter(|l| !matches!(l, Label::Missing)).count();
+    let usable = labels
+        .iter()
+        .filter(|l| !matches!(l, Label::Missing))
+        .count();
     let round = campaign.points.iter().map(|p| p.round).max().unwrap_or(0) + 1;
     let opts = RefineOptions {
         budget,
@@ -101,8 +104,7 @@ fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
     // The sweep must reproduce every case already there, or `run` would orphan them.
     let origin = args.out.display().to_string();
     let sweep = Sweep::parse(&text, &origin)?;
-    let ids: std::collections::BTreeSet<String> =
-        sweep.expand()?.iter().map(|c| c.id()).collect();
+    let ids: std::collections::BTreeSet<String> = sweep.expand()?.iter().map(|c| c.id()).collect();
     if let Some(p) = campaign.points.iter().find(|p| !ids.contains(&p.id)) {
         bail!(
             "{}: the refined sweep does not reproduce case {} (its manifest entry may be from an \
@@ -112,7 +114,8 @@ fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
         );
     }
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
     }
     std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
     println!("sweep → {}", args.out.display());
@@ -121,10 +124,16 @@ fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.precision > 0.0) {
-        bail!("--precision {}: expected a positive relative width", args.precision);
+        bail!(
+            "--precision {}: expected a positive relative width",
+            args.precision
+        );
     }
     if !(0.0..=1.0).contains(&args.ensemble_share) {
-        bail!("--ensemble-share {}: expected a share between 0 and 1", args.ensemble_share);
+        bail!(
+            "--ensemble-share {}: expected a share between 0 and 1",
+            args.ensemble_share
+        );
     }
     let Some(rounds) = args.rounds else {
         let n = refine_once(&args, args.budget, args.seed)?;
@@ -164,12 +173,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let sweep = Sweep::load(&args.out)?;
         let report = run_campaign(&sweep, &args.run_dir, &cfg, &stop)?;
         println!(
-            "ran round {}: {} finished, {} unstable, {} failed ({:.1} s)",
-            r + 1,
-            report.finished,
-            report.unstable,
-            report.failed,
-            report.wall_seconds
+            "ran {n} new cases: {} finished, {} unstable, {} failed ({:.1} s)",
+            report.finished, report.unstable, report.failed, report.wall_seconds
         );
     }
     println!("{spent} cases added to {}", args.run_dir.display());
