@@ -449,9 +449,18 @@ fn explicit_cases(
             "expected an array of tables: one `[[cases]]` header per case",
         )
     })?;
+    // errors point at the entry's `[[cases]]` header
+    let headers: Vec<usize> = text.match_indices("[[cases]]").map(|(p, _)| p).collect();
     let mut out = Vec::with_capacity(entries.len());
     for (i, entry) in entries.iter().enumerate() {
         let field = format!("cases[{}]", i + 1);
+        let at = || match headers.get(i) {
+            Some(&p) => {
+                let (l, c) = line_col(text, p);
+                format!("line {l}, column {c}")
+            }
+            None => at(),
+        };
         let t = entry.as_table().ok_or_else(|| {
             err(
                 origin,
@@ -544,6 +553,45 @@ mod tests {
         let bad = TEXT.replace("Re = [0.1, 0.2]", "Re = [0.1]");
         let e = Sweep::parse(&bad, "t.toml").unwrap_err();
         assert!(e.message.contains("zip group `flow`"), "{e}");
+    }
+
+    #[test]
+    fn explicit_cases_follow_the_product_keep_rounds_and_merge_duplicates() {
+        let text = format!(
+            "{TEXT}[[cases]]\nL = 0.25\nKb = 0.002\nK = 10\nRe = 0.1\nround = 2\n\n[[cases]]\nL = 0.2\nKb = 0.001\nK = 10.0\nRe = 0.1\n"
+        );
+        let s = Sweep::parse(&text, "t.toml").unwrap();
+        let cases = s.expand().unwrap();
+        // the second entry repeats product case (L=0.2, Kb=1e-3, K=10, Re=0.1): run once
+        assert_eq!(cases.len(), 13);
+        let added = &cases[12];
+        assert_eq!(added.params.f64("L").unwrap(), 0.25);
+        assert_eq!(
+            added.params.f64("K").unwrap(),
+            10.0,
+            "integer coerced to the default's type"
+        );
+        assert_eq!(
+            added.params.usize("nx").unwrap(),
+            64,
+            "[params] apply to explicit cases"
+        );
+        let rounds = s.rounds_by_id().unwrap();
+        assert_eq!(rounds.len(), 1);
+        assert_eq!(rounds[&added.id()], 2);
+        // only explicit cases: no base case from the empty product
+        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[[cases]]\nKb = 0.5\n";
+        let s = Sweep::parse(only, "o.toml").unwrap();
+        assert_eq!(s.expand().unwrap().len(), 1);
+        assert_eq!(s.varying(), vec!["Kb".to_string()]);
+        let e = Sweep::parse(&only.replace("Kb = 0.5", "Kbx = 0.5"), "o.toml").unwrap_err();
+        assert!(
+            e.field.contains("line 6") && e.field.contains("cases[1].Kbx"),
+            "{e}"
+        );
+        let e =
+            Sweep::parse(&only.replace("Kb = 0.5", "Kb = 0.5\nround = -1"), "o.toml").unwrap_err();
+        assert!(e.message.contains("round"), "{e}");
     }
 
     #[test]
