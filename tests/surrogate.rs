@@ -704,11 +704,27 @@ fn fit_and_predict_commands() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}");
-    let value: f64 = stdout.trim().strip_prefix("y = ").unwrap().parse().unwrap();
+    let mut lines = stdout.lines();
+    let value: f64 = lines
+        .next()
+        .unwrap()
+        .strip_prefix("y = ")
+        .unwrap()
+        .parse()
+        .unwrap();
     assert!(
         (value - response(0.5, 0.5, 0.5)).abs() < 0.1,
         "predicted {value}"
     );
+    // the second line: the k-fold ensemble's mean and an interval around it
+    let interval = lines.next().unwrap_or_default();
+    let nums: Vec<f64> = interval
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert!(interval.starts_with("y: ensemble mean"), "{stdout}");
+    let (mean, lo, hi) = (nums[0], nums[2], nums[3]);
+    assert!(lo < mean && mean < hi, "{interval}");
 
     let predicted = dir.join("pred.parquet");
     let out = Command::new(BIN)

@@ -73,6 +73,10 @@ pub struct Args {
     /// Skip the smartcore baselines.
     #[arg(long)]
     pub no_baselines: bool,
+    /// Nominal coverage of the prediction interval stored with the model (the k-fold
+    /// ensemble's spread, calibrated split-conformally on the out-of-fold residuals).
+    #[arg(long, default_value_t = 0.9)]
+    pub interval: f64,
     /// Model file to write (JSON).
     #[arg(long)]
     pub out: PathBuf,
@@ -197,6 +201,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } else {
             ALL_BASELINES.to_vec()
         },
+        interval_level: args.interval,
     };
     let started = std::time::Instant::now();
     let outcome = fit_and_cross_validate(&ds, &opts)?;
@@ -238,6 +243,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!();
     print!("{}", cv_table(&outcome));
     println!();
+    print!("{}", crate::surrogate::report::count_notes(&outcome));
+    if let Some(iv) = &model.interval {
+        for (j, t) in model.targets.iter().enumerate() {
+            println!(
+                "prediction interval {t}: nominal {:.0} %, measured out-of-fold coverage {:.1} % of {} rows \
+                 ({}-fold ensemble mean ± {:.3} × (spread + {:.3e}){})",
+                100.0 * iv.level,
+                100.0 * iv.oof_coverage[j],
+                iv.rows,
+                model.ensemble.len(),
+                iv.quantile[j],
+                iv.floor[j],
+                if model.log_targets[j] { ", on ln" } else { "" }
+            );
+        }
+    }
     if !outcome.chosen_per_split.is_empty() {
         let labels: Vec<String> = outcome
             .chosen_per_split

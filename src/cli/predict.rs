@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 
 use crate::output::{read_parquet, write_csv, write_parquet};
 use crate::surrogate::SurrogateModel;
+use crate::surrogate::model::IntervalPrediction;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -32,13 +33,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match (&args.table, &args.out) {
         (Some(input), Some(output)) => {
             let mut table = read_parquet(input)?;
-            let pred = model.predict_table(&table, &input.display().to_string())?;
+            let source = input.display().to_string();
+            let pred = model.predict_table(&table, &source)?;
+            let intervals =
+                model.predict_interval_raw(&model.raw_table(&table, &source)?, &source)?;
             for (j, target) in model.targets.iter().enumerate() {
-                let name = format!("{target}_pred");
-                if table.has_column(&name) {
-                    bail!("{}: already has a column `{name}`", input.display());
+                let mut columns = vec![(
+                    format!("{target}_pred"),
+                    pred.column(j).iter().copied().collect::<Vec<f64>>(),
+                )];
+                if let Some(rows) = &intervals {
+                    let pick = |f: fn(&IntervalPrediction) -> f64| -> Vec<f64> {
+                        rows.iter().map(|r| f(&r[j])).collect()
+                    };
+                    columns.push((format!("{target}_mean"), pick(|p| p.mean)));
+                    columns.push((format!("{target}_lo"), pick(|p| p.lower)));
+                    columns.push((format!("{target}_hi"), pick(|p| p.upper)));
                 }
-                table.add_column(&name, pred.column(j).iter().copied().collect::<Vec<f64>>())?;
+                for (name, values) in columns {
+                    if table.has_column(&name) {
+                        bail!("{}: already has a column `{name}`", input.display());
+                    }
+                    table.add_column(&name, values)?;
+                }
             }
             match output.extension().and_then(|e| e.to_str()) {
                 Some("parquet") => write_parquet(&table, output)?,
@@ -85,8 +102,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             for warning in model.extrapolations(&raw) {
                 eprintln!("warning: extrapolating: {warning}");
             }
-            for (target, value) in model.targets.iter().zip(out) {
+            let intervals = model.predict_interval_raw(&model.raw_row(&values)?, "--set")?;
+            for (j, (target, value)) in model.targets.iter().zip(out).enumerate() {
                 println!("{target} = {value}");
+                match (&intervals, &model.interval) {
+                    (Some(rows), Some(iv)) => {
+                        let p = rows[0][j];
+                        println!(
+                            "{target}: ensemble mean {} · {:.0} % interval [{}, {}] (out-of-fold coverage {:.1} %)",
+                            p.mean,
+                            100.0 * iv.level,
+                            p.lower,
+                            p.upper,
+                            100.0 * iv.oof_coverage[j]
+                        );
+                    }
+                    _ => eprintln!(
+                        "note: {} has no k-fold ensemble (written before intervals); refit with `ibsweep fit` for one",
+                        args.model.display()
+                    ),
+                }
             }
         }
     }

@@ -123,7 +123,7 @@ fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(args.precision > 0.0) {
+    if args.precision.is_nan() || args.precision <= 0.0 {
         bail!(
             "--precision {}: expected a positive relative width",
             args.precision

@@ -17,6 +17,7 @@
 //! | `report.rs` | the CV table printed by `ibsweep fit` |
 
 pub mod baselines;
+pub mod counts;
 pub mod cv;
 pub mod dataset;
 pub mod ensemble;

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::SurrogateError;
 use super::dataset::{InputSpec, numeric_column};
+use super::ensemble::{IntervalCalibration, StoredNetwork};
 use super::metrics::Metrics;
 use super::mlp::{Activation, Layer, Mlp};
 use super::scaling::{Scaler, ScalingKind};
@@ -23,7 +24,7 @@ pub const MODEL_FORMAT_VERSION: u32 = 1;
 
 /// A network with the scalings of its inputs and targets, working on feature values
 /// (inputs already log-transformed where their spec says so), rows = samples.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ScaledNetwork {
     pub input_scaler: Scaler,
     pub target_scaler: Scaler,
@@ -152,8 +153,28 @@ pub struct SurrogateModel {
     pub target_scaling: Scaler,
     pub layers: Vec<StoredLayer>,
     pub training: TrainingMetadata,
+    /// The k-fold networks of the first CV repeat (each trained without its fold); empty in
+    /// files written before intervals existed, which then predict without one.
+    #[serde(default)]
+    pub ensemble: Vec<StoredNetwork>,
+    /// Split-conformal calibration of the ensemble interval (absent in older files).
+    #[serde(default)]
+    pub interval: Option<IntervalCalibration>,
     #[serde(skip)]
     network: Option<Mlp>,
+    #[serde(skip)]
+    members: Vec<ScaledNetwork>,
+}
+
+/// A prediction with its interval, in the target's units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntervalPrediction {
+    /// The final model's prediction.
+    pub value: f64,
+    /// Mean of the k-fold ensemble.
+    pub mean: f64,
+    pub lower: f64,
+    pub upper: f64,
 }
 
 impl SurrogateModel {
@@ -197,8 +218,23 @@ impl SurrogateModel {
             target_scaling: fitted.target_scaler,
             layers,
             training,
+            ensemble: Vec::new(),
+            interval: None,
             network: Some(fitted.network),
+            members: Vec::new(),
         }
+    }
+
+    /// Attach the k-fold ensemble and its interval calibration.
+    pub fn with_ensemble(
+        mut self,
+        members: Vec<ScaledNetwork>,
+        interval: IntervalCalibration,
+    ) -> SurrogateModel {
+        self.ensemble = members.iter().map(StoredNetwork::from_network).collect();
+        self.members = members;
+        self.interval = Some(interval);
+        self
     }
 
     /// Write as pretty JSON (atomically: a crash never leaves half a model).
@@ -240,6 +276,27 @@ impl SurrogateModel {
             )));
         }
         model.network = Some(model.rebuild_network().map_err(err)?);
+        model.members = model
+            .ensemble
+            .iter()
+            .map(|m| {
+                m.to_network(
+                    model.architecture.inputs,
+                    model.architecture.outputs,
+                    &model.training.report,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(err)?;
+        if let Some(iv) = &model.interval {
+            let m = model.architecture.outputs;
+            if iv.quantile.len() != m || iv.floor.len() != m || model.members.is_empty() {
+                return Err(err(
+                    "`interval` does not match the targets or has no `ensemble`; refit the model"
+                        .into(),
+                ));
+            }
+        }
         Ok(model)
     }
 
@@ -375,6 +432,92 @@ impl SurrogateModel {
             .collect::<Result<Vec<_>, _>>()?;
         let raw = DMatrix::from_fn(table.num_rows(), cols.len(), |i, j| cols[j][i]);
         self.predict_raw(&raw, source)
+    }
+
+    /// Feature rows (log-transformed where the specs say) from raw input rows.
+    fn features(&self, raw: &DMatrix<f64>, source: &str) -> Result<DMatrix<f64>, SurrogateError> {
+        let mut features = raw.clone();
+        for (j, spec) in self.inputs.iter().enumerate() {
+            for i in 0..raw.nrows() {
+                features[(i, j)] =
+                    spec.feature(raw[(i, j)])
+                        .map_err(|message| SurrogateError::BadValue {
+                            file: source.to_string(),
+                            column: spec.name.clone(),
+                            row: i,
+                            message,
+                        })?;
+            }
+        }
+        Ok(features)
+    }
+
+    /// Ensemble mean and interval (`rows × targets` each) for raw input rows, or `None` for a
+    /// model file without an ensemble. Endpoints are mapped back through a log target's exp.
+    pub fn predict_interval_raw(
+        &self,
+        raw: &DMatrix<f64>,
+        source: &str,
+    ) -> Result<Option<Vec<Vec<IntervalPrediction>>>, SurrogateError> {
+        let Some(iv) = &self.interval else {
+            return Ok(None);
+        };
+        let values = self.predict_raw(raw, source)?;
+        let (mean, sd) = super::ensemble::mean_sd(&self.members, &self.features(raw, source)?);
+        let back = |j: usize, v: f64| if self.log_targets[j] { v.exp() } else { v };
+        Ok(Some(
+            (0..raw.nrows())
+                .map(|i| {
+                    (0..self.targets.len())
+                        .map(|j| {
+                            let h = iv.half_width(j, sd[(i, j)]);
+                            IntervalPrediction {
+                                value: values[(i, j)],
+                                mean: back(j, mean[(i, j)]),
+                                lower: back(j, mean[(i, j)] - h),
+                                upper: back(j, mean[(i, j)] + h),
+                            }
+                        })
+                        .collect()
+                })
+                .collect(),
+        ))
+    }
+
+    /// Raw input rows from the named values (every input, no other name).
+    pub fn raw_row(&self, values: &BTreeMap<String, f64>) -> Result<DMatrix<f64>, SurrogateError> {
+        for name in values.keys() {
+            if !self.inputs.iter().any(|s| &s.name == name) {
+                return Err(SurrogateError::Config(format!(
+                    "`{name}` is not an input of this model (inputs: {})",
+                    self.input_names().join(", ")
+                )));
+            }
+        }
+        let mut row = Vec::with_capacity(self.inputs.len());
+        for spec in &self.inputs {
+            let v = values.get(&spec.name).ok_or_else(|| {
+                SurrogateError::Config(format!(
+                    "missing input `{}` (give every one of: {})",
+                    spec.name,
+                    self.input_names().join(", ")
+                ))
+            })?;
+            row.push(*v);
+        }
+        Ok(DMatrix::from_row_slice(1, row.len(), &row))
+    }
+
+    /// The raw input rows of a table holding the input columns.
+    pub fn raw_table(&self, table: &Table, source: &str) -> Result<DMatrix<f64>, SurrogateError> {
+        let cols = self
+            .inputs
+            .iter()
+            .map(|s| numeric_column(table, source, &s.name))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(DMatrix::from_fn(table.num_rows(), cols.len(), |i, j| {
+            cols[j][i]
+        }))
     }
 
     pub fn input_names(&self) -> Vec<&str> {

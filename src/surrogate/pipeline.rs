@@ -51,6 +51,8 @@ pub struct FitOptions {
     pub inner_folds: usize,
     pub seed: u64,
     pub baselines: Vec<Baseline>,
+    /// Nominal coverage of the prediction interval (k-fold spread, conformally calibrated).
+    pub interval_level: f64,
 }
 
 impl Default for FitOptions {
@@ -64,6 +66,7 @@ impl Default for FitOptions {
             inner_folds: 4,
             seed: 1,
             baselines: super::baselines::ALL_BASELINES.to_vec(),
+            interval_level: 0.9,
         }
     }
 }
@@ -109,6 +112,11 @@ pub struct FitOutcome {
     pub baselines_cv: Vec<ModelCv>,
     /// Hidden layers chosen in each outer split (nested CV only), in split order.
     pub chosen_per_split: Vec<Vec<usize>>,
+    /// Zero-inflated count targets: hurdle, Poisson and constant models on the same folds
+    /// (see [`super::counts`]); empty when no target is such a count.
+    pub count_cv: Vec<ModelCv>,
+    /// Classifier of zero versus non-zero for each count target (accuracy out of fold).
+    pub count_classifiers: Vec<super::counts::ClassifierScore>,
 }
 
 /// Metrics from every split's test-row predictions (`test rows × targets` each, in the
@@ -174,14 +182,23 @@ fn network_fit_predict(
     opts: &FitOptions,
     seed: u64,
 ) -> DMatrix<f64> {
+    network_fit(ds, train, hidden, opts, seed).predict(&ds.x.select_rows(test))
+}
+
+fn network_fit(
+    ds: &Dataset,
+    train: &[usize],
+    hidden: &[usize],
+    opts: &FitOptions,
+    seed: u64,
+) -> ScaledNetwork {
     let (xt, yt) = ds.subset(train);
     let config = TrainConfig {
         hidden: hidden.to_vec(),
         seed,
         ..opts.train.clone()
     };
-    let net = ScaledNetwork::fit(&xt, &yt, opts.scaling, &config);
-    net.predict(&ds.x.select_rows(test))
+    ScaledNetwork::fit(&xt, &yt, opts.scaling, &config)
 }
 
 /// Choose hidden layers among `candidates` by k-fold CV on `rows` only: the lowest mean
@@ -262,8 +279,14 @@ pub fn fit_and_cross_validate(
     }
     let splits = repeated_kfold(ds.rows(), opts.folds, opts.repeats, opts.seed);
 
+    if !(opts.interval_level > 0.0 && opts.interval_level < 1.0) {
+        return Err(SurrogateError::Config(format!(
+            "--interval {}: the nominal coverage must lie strictly between 0 and 1, e.g. 0.9",
+            opts.interval_level
+        )));
+    }
     // The network, one split per task; each split's seed depends only on its position.
-    let per_split: Vec<(DMatrix<f64>, Vec<usize>)> = splits
+    let per_split: Vec<(DMatrix<f64>, Vec<usize>, ScaledNetwork)> = splits
         .par_iter()
         .map(|s| {
             let split_seed =
@@ -274,11 +297,37 @@ pub fn fit_and_cross_validate(
                     select_architecture(ds, &s.train, c, opts.inner_folds, opts, split_seed).chosen
                 }
             };
-            let pred = network_fit_predict(ds, &s.train, &s.test, &hidden, opts, split_seed);
-            (pred, hidden)
+            let net = network_fit(ds, &s.train, &hidden, opts, split_seed);
+            (net.predict(&ds.x.select_rows(&s.test)), hidden, net)
         })
         .collect();
-    let (predictions, chosen): (Vec<_>, Vec<_>) = per_split.into_iter().unzip();
+    let mut predictions = Vec::with_capacity(splits.len());
+    let mut chosen = Vec::with_capacity(splits.len());
+    let mut members = Vec::new();
+    for ((pred, hidden, net), s) in per_split.into_iter().zip(&splits) {
+        predictions.push(pred);
+        chosen.push(hidden);
+        // the first repeat's fold models are the ensemble kept in the model file
+        if s.repeat == 0 {
+            members.push(net);
+        }
+    }
+    let interval = {
+        let mut oof = DMatrix::from_element(ds.rows(), ds.targets.len(), f64::NAN);
+        let mut fold_of = vec![0usize; ds.rows()];
+        for (s, pred) in splits
+            .iter()
+            .zip(&predictions)
+            .filter(|(s, _)| s.repeat == 0)
+        {
+            for (k, &i) in s.test.iter().enumerate() {
+                fold_of[i] = s.fold;
+                oof.row_mut(i).copy_from(&pred.row(k));
+            }
+        }
+        let (_, spread) = super::ensemble::mean_sd(&members, &ds.x);
+        super::ensemble::calibrate(&ds.y, &oof, &spread, &fold_of, opts.interval_level)
+    };
     let network_label = match &opts.architecture {
         ArchitectureChoice::Fixed(h) => architecture_label(h),
         ArchitectureChoice::Select(_) => "mlp (nested CV)".to_string(),
@@ -371,12 +420,16 @@ pub fn fit_and_cross_validate(
         input_ranges,
         fitted,
         training,
-    );
+    )
+    .with_ensemble(members, interval);
+    let (count_cv, count_classifiers) = super::counts::cross_validate_counts(ds, &splits)?;
     Ok(FitOutcome {
         model,
         network_cv,
         baselines_cv,
         chosen_per_split,
+        count_cv,
+        count_classifiers,
     })
 }
 

@@ -52,5 +52,43 @@ pub fn cv_table(outcome: &FitOutcome) -> String {
     for b in &outcome.baselines_cv {
         row(b, &mut out);
     }
+    for c in &outcome.count_cv {
+        row(c, &mut out);
+    }
+    out
+}
+
+/// For zero-inflated count targets: the zero/non-zero classifier's accuracy and which model
+/// (network, baselines, count models) has the lowest pooled out-of-fold MSE.
+pub fn count_notes(outcome: &FitOutcome) -> String {
+    let mut out = String::new();
+    for c in &outcome.count_classifiers {
+        out.push_str(&format!(
+            "{}: {:.0} % of {} rows are 0 (a zero-inflated count): classifier of zero vs non-zero \
+             {:.1} % correct out of fold (always the majority class: {:.1} %)\n",
+            c.target,
+            100.0 * c.zero_share,
+            c.rows,
+            100.0 * c.accuracy,
+            100.0 * c.majority_accuracy
+        ));
+        let best = std::iter::once(&outcome.network_cv)
+            .chain(&outcome.baselines_cv)
+            .chain(&outcome.count_cv)
+            .filter_map(|m| {
+                m.targets
+                    .iter()
+                    .find(|t| t.target == c.target)
+                    .map(|t| (m.model.as_str(), t.overall.mse))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((name, mse)) = best {
+            out.push_str(&format!(
+                "{}: lowest out-of-fold MSE: {name} ({})\n",
+                c.target,
+                sci(mse)
+            ));
+        }
+    }
     out
 }
