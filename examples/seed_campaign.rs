@@ -17,7 +17,10 @@ fn main() -> anyhow::Result<()> {
     for (i, id) in ids.iter().enumerate() {
         let dir = std::path::Path::new(out).join("cases").join(id);
         std::fs::create_dir_all(&dir)?;
-        write_parquet(&Table::from_rows(&[t.row(i)?])?, &dir.join("summary.parquet"))?;
+        write_parquet(
+            &Table::from_rows(&[t.row(i)?])?,
+            &dir.join("summary.parquet"),
+        )?;
     }
     println!("{} cases seeded into {out}", ids.len());
     Ok(())

@@ -572,6 +572,11 @@ pub fn labels(
     if text && threshold.is_some() {
         bail!("--threshold: target `{column}` is text, not a number");
     }
+    let numbers = if text {
+        Vec::new()
+    } else {
+        table.to_f64_vec(column)?
+    };
     let mut by_id: BTreeMap<&str, Label> = BTreeMap::new();
     for (r, id) in ids.iter().enumerate() {
         let unstable = status.is_some_and(|s| s[r] == "unstable");
@@ -582,7 +587,7 @@ pub fn labels(
                 _ => Label::Missing,
             }
         } else {
-            let v = table.to_f64_vec(column)?[r];
+            let v = numbers[r];
             match threshold {
                 _ if !v.is_finite() => {
                     if unstable && threshold.is_some() {
