@@ -66,6 +66,10 @@ fn proposals_gather_within_one_grid_spacing_of_the_boundary() {
             (kb.log10() - onset(k).log10()).abs() <= spacing
         })
         .count();
+    eprintln!(
+        "{near} of {} proposals within one grid spacing of the boundary",
+        proposals.len()
+    );
     assert!(
         near as f64 >= 0.8 * proposals.len() as f64,
         "{near} of {} proposals within one grid spacing of the boundary: {proposals:#?}",
