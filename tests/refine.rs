@@ -240,5 +240,25 @@ fn added_cases_run_resume_and_merge_like_any_others() {
     );
     assert!(text.contains("2 cases added"), "{text}");
     assert_eq!(ids(&camp).len(), 5);
+
+    // the regime map draws the three added cases as their own category
+    let png = dir.join("regime.png");
+    let text = ibsweep(&[
+        "plot",
+        "regime",
+        camp.join("summary.parquet").to_str().unwrap(),
+        "--x",
+        "Kb",
+        "--class",
+        "f1_orbit_class",
+        "--logx",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        text.contains("3 cases added by `ibsweep refine`") && text.contains("(refined)"),
+        "{text}"
+    );
+    assert!(png.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
