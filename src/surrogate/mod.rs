@@ -13,7 +13,9 @@
 //! | `metrics.rs` | standard R², the thesis's R² (eq. 6.4), MSE, MAE |
 //! | `baselines.rs` | smartcore linear, ridge, random forest, k-NN, SVR |
 //! | `pipeline.rs` | cross-validation (nested for the architecture), final fit |
-//! | `model.rs` | the model file (save, load, predict) |
+//! | `model.rs` | the model file (save, load, predict, prediction intervals) |
+//! | `ensemble.rs` | the k-fold networks, their spread, split-conformal calibration |
+//! | `counts.rs` | constant, Poisson and hurdle models and a zero/non-zero classifier for mostly-zero counts |
 //! | `report.rs` | the CV table printed by `ibsweep fit` |
 
 pub mod baselines;

@@ -368,19 +368,7 @@ impl SurrogateModel {
         raw: &DMatrix<f64>,
         source: &str,
     ) -> Result<DMatrix<f64>, SurrogateError> {
-        let mut features = raw.clone();
-        for (j, spec) in self.inputs.iter().enumerate() {
-            for i in 0..raw.nrows() {
-                features[(i, j)] =
-                    spec.feature(raw[(i, j)])
-                        .map_err(|message| SurrogateError::BadValue {
-                            file: source.to_string(),
-                            column: spec.name.clone(),
-                            row: i,
-                            message,
-                        })?;
-            }
-        }
+        let features = self.features(raw, source)?;
         let mut out = self.scaled_network().predict(&features);
         for (j, &log) in self.log_targets.iter().enumerate() {
             if log {
