@@ -1,7 +1,7 @@
 //! Seed a campaign folder from a merged summary table (one row per finished case), so that
 //! `ibsweep run SWEEP --out DIR` finds those cases done instead of recomputing them. Only
 //! valid when the table's case ids are those of the current result version (`run` would
-//! otherwise just run every case). Used for results/surrogates/refine/.
+//! otherwise just run every case). Used for results/surrogates/refine/ at result_version 2.
 //!
 //! cargo run --example seed_campaign -- results/campaigns/orbit_classes.parquet runs/oc
 
