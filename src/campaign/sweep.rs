@@ -33,6 +33,16 @@ pub struct Sweep {
     pub fixed: BTreeMap<String, Value>,
     /// Axes in product order; each is one or more parameters with values of equal length.
     pub axes: Vec<Axis>,
+    /// Explicit cases (`[[cases]]`), run after the product of the axes; see [`explicit_cases`].
+    pub cases: Vec<ExplicitCase>,
+}
+
+/// One `[[cases]]` entry: parameter values on top of `[params]`, and the refinement round
+/// that proposed it (0 for a hand-written case), which is bookkeeping, not part of the id.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExplicitCase {
+    pub values: BTreeMap<String, Value>,
+    pub round: u32,
 }
 
 /// One axis of the product: a single parameter, or a zip group of several.
@@ -436,12 +446,14 @@ impl Sweep {
             .and_then(|v| v.as_str())
             .unwrap_or("")
             .to_string();
+        let cases = explicit_cases(origin, text, &table, &def.defaults)?;
         Ok(Sweep {
             name,
             description,
             scene: scene_name,
             fixed,
             axes,
+            cases,
         })
     }
 
@@ -452,12 +464,22 @@ impl Sweep {
         Ok(Sweep::parse(&text, &path.display().to_string())?)
     }
 
-    /// Number of cases (product of axis lengths; `usize::MAX` if that overflows).
+    /// Number of cases: the product of the axis lengths (1 without axes: the base case,
+    /// unless there are explicit cases; `usize::MAX` if that overflows), plus the explicit
+    /// cases.
     pub fn len(&self) -> usize {
-        self.axes
-            .iter()
-            .try_fold(1usize, |n, a| n.checked_mul(a.len()))
-            .unwrap_or(usize::MAX)
+        self.product_len().saturating_add(self.cases.len())
+    }
+
+    fn product_len(&self) -> usize {
+        if self.axes.is_empty() && !self.cases.is_empty() {
+            0
+        } else {
+            self.axes
+                .iter()
+                .try_fold(1usize, |n, a| n.checked_mul(a.len()))
+                .unwrap_or(usize::MAX)
+        }
     }
 
     /// Refuse a sweep of more than `max_cases` cases unless `force`: expanding, listing and
@@ -494,10 +516,33 @@ impl Sweep {
 
     /// Names of the varying parameters, in axis order.
     pub fn varying(&self) -> Vec<String> {
-        self.axes
+        let mut names: Vec<String> = self
+            .axes
             .iter()
             .flat_map(|a| a.columns.iter().map(|c| c.0.clone()))
-            .collect()
+            .collect();
+        for c in &self.cases {
+            for k in c.values.keys() {
+                if !names.contains(k) {
+                    names.push(k.clone());
+                }
+            }
+        }
+        names
+    }
+
+    /// The refinement round of each case id that came from `[[cases]]` with a round > 0.
+    pub fn rounds_by_id(&self) -> Result<BTreeMap<String, u32>, ConfigError> {
+        let mut out = BTreeMap::new();
+        let def = scene(&self.scene)?;
+        let mut base: Params = def.defaults.clone();
+        base.apply_values(&self.fixed)?;
+        for (spec, c) in self.explicit_specs(&base)?.iter().zip(&self.cases) {
+            if c.round > 0 {
+                out.insert(spec.id(), c.round);
+            }
+        }
+        Ok(out)
     }
 
     /// Every case, fully resolved (scene defaults, then fixed overrides, then axis values),
@@ -516,7 +561,7 @@ impl Sweep {
         let mut base: Params = def.defaults.clone();
         base.apply_values(&self.fixed)?;
         let mut cases = Vec::with_capacity(self.len());
-        let n = self.len();
+        let n = self.product_len();
         for index in 0..n {
             if stop.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(ConfigError::invalid(
@@ -552,8 +597,125 @@ impl Sweep {
             })?;
             cases.push(spec);
         }
+        // like a repeated axis value, an explicit case equal to another case would run twice
+        let mut seen: std::collections::BTreeSet<String> = cases.iter().map(|c| c.id()).collect();
+        for (k, spec) in self.explicit_specs(&base)?.into_iter().enumerate() {
+            if !seen.insert(spec.id()) {
+                let at: Vec<String> = self.cases[k]
+                    .values
+                    .iter()
+                    .map(|(n, v)| format!("{n}={v}"))
+                    .collect();
+                return Err(ConfigError::invalid(
+                    format!("[[cases]] entry {} ({})", k + 1, at.join(", ")),
+                    "repeats another case of the sweep (the same parameters): remove it",
+                ));
+            }
+            cases.push(spec);
+        }
         Ok(cases)
     }
+
+    /// The `[[cases]]` entries resolved on `base` (defaults + `[params]`) and built.
+    fn explicit_specs(&self, base: &Params) -> Result<Vec<CaseSpec>, ConfigError> {
+        let mut cases = Vec::with_capacity(self.cases.len());
+        for (k, c) in self.cases.iter().enumerate() {
+            let mut p = base.clone();
+            p.apply_values(&c.values)?;
+            let spec = CaseSpec {
+                scene: self.scene.clone(),
+                params: p,
+            };
+            spec.build().map_err(|e| {
+                let at: Vec<String> = c.values.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                ConfigError::invalid(
+                    format!("[[cases]] entry {} ({})", k + 1, at.join(", ")),
+                    e.to_string(),
+                )
+            })?;
+            cases.push(spec);
+        }
+        Ok(cases)
+    }
+}
+
+/// The `[[cases]]` array: each entry a table of parameter values (applied on top of
+/// `[params]`) and an optional `round = N` saying which refinement round proposed it.
+/// Kept apart from the axis parsing so the product and the explicit list stay independent.
+fn explicit_cases(
+    origin: &str,
+    text: &str,
+    table: &toml::Table,
+    defaults: &Params,
+) -> Result<Vec<ExplicitCase>, ConfigError> {
+    let Some(v) = table.get("cases") else {
+        return Ok(Vec::new());
+    };
+    let at = || locate(text, "", "cases");
+    let entries = v.as_array().ok_or_else(|| {
+        err(
+            origin,
+            at(),
+            "cases",
+            "expected an array of tables: one `[[cases]]` header per case",
+        )
+    })?;
+    // errors point at the entry's `[[cases]]` header
+    let headers: Vec<usize> = text.match_indices("[[cases]]").map(|(p, _)| p).collect();
+    let mut out = Vec::with_capacity(entries.len());
+    for (i, entry) in entries.iter().enumerate() {
+        let field = format!("cases[{}]", i + 1);
+        let at = || match headers.get(i) {
+            Some(&p) => {
+                let (l, c) = line_col(text, p);
+                format!("line {l}, column {c}")
+            }
+            None => at(),
+        };
+        let t = entry.as_table().ok_or_else(|| {
+            err(
+                origin,
+                at(),
+                &field,
+                "each case is a table of parameter values, e.g. [[cases]] Kb = 0.01",
+            )
+        })?;
+        let mut values = BTreeMap::new();
+        let mut round = 0u32;
+        for (k, v) in t {
+            if k == "round" {
+                round = v
+                    .as_integer()
+                    .and_then(|r| u32::try_from(r).ok())
+                    .ok_or_else(|| {
+                        err(
+                            origin,
+                            at(),
+                            &field,
+                            "`round` must be a non-negative integer",
+                        )
+                    })?;
+                continue;
+            }
+            let default = defaults.0.get(k).ok_or_else(|| {
+                err(
+                    origin,
+                    at(),
+                    &format!("{field}.{k}"),
+                    format!(
+                        "the scene has no parameter `{k}`; it has: {}",
+                        defaults.0.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
+                )
+            })?;
+            let val = Value::from_toml(k, v)
+                .and_then(|x| x.coerce_like(k, default))
+                .map_err(|e| err(origin, at(), &format!("{field}.{k}"), e.message))?;
+            values.insert(k.clone(), val);
+        }
+        out.push(ExplicitCase { values, round });
+    }
+    Ok(out)
 }
 
 /// Viscous Flow Forcing value VFF = K·L³/(Re·Kb) (thesis eq. 4.22 made dimensionless), for
@@ -602,6 +764,51 @@ mod tests {
         let bad = TEXT.replace("Re = [0.1, 0.2]", "Re = [0.1]");
         let e = Sweep::parse(&bad, "t.toml").unwrap_err();
         assert!(e.message.contains("zip group `flow`"), "{e}");
+    }
+
+    #[test]
+    fn explicit_cases_follow_the_product_keep_rounds_and_refuse_repeats() {
+        let text = format!(
+            "{TEXT}[[cases]]\nL = 0.25\nKb = 0.002\nK = 10\nRe = 0.1\nround = 2\n\n[[cases]]\nL = 0.2\nKb = 0.001\nK = 10.0\nRe = 0.1\n"
+        );
+        // the second entry repeats product case (L=0.2, Kb=1e-3, K=10, Re=0.1)
+        let e = Sweep::parse(&text, "t.toml").unwrap().expand().unwrap_err();
+        assert!(
+            e.field.contains("[[cases]] entry 2") && e.message.contains("repeats"),
+            "{e}"
+        );
+        let text = text.replace("Kb = 0.001\nK = 10.0", "Kb = 0.0015\nK = 10.0");
+        let s = Sweep::parse(&text, "t.toml").unwrap();
+        let cases = s.expand().unwrap();
+        assert_eq!(cases.len(), 14);
+        let added = &cases[12];
+        assert_eq!(added.params.f64("L").unwrap(), 0.25);
+        assert_eq!(
+            added.params.f64("K").unwrap(),
+            10.0,
+            "integer coerced to the default's type"
+        );
+        assert_eq!(
+            added.params.usize("nx").unwrap(),
+            64,
+            "[params] apply to explicit cases"
+        );
+        let rounds = s.rounds_by_id().unwrap();
+        assert_eq!(rounds.len(), 1);
+        assert_eq!(rounds[&added.id()], 2);
+        // only explicit cases: no base case from the empty product
+        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[[cases]]\nKb = 0.5\n";
+        let s = Sweep::parse(only, "o.toml").unwrap();
+        assert_eq!(s.expand().unwrap().len(), 1);
+        assert_eq!(s.varying(), vec!["Kb".to_string()]);
+        let e = Sweep::parse(&only.replace("Kb = 0.5", "Kbx = 0.5"), "o.toml").unwrap_err();
+        assert!(
+            e.field.contains("line 6") && e.field.contains("cases[1].Kbx"),
+            "{e}"
+        );
+        let e =
+            Sweep::parse(&only.replace("Kb = 0.5", "Kb = 0.5\nround = -1"), "o.toml").unwrap_err();
+        assert!(e.message.contains("round"), "{e}");
     }
 
     #[test]
