@@ -188,11 +188,9 @@ pub fn run_case(
     let dt = built.sim.dt;
     let layout = built.layout.clone();
     let sample_every = ((layout.sample_dt / dt).round() as u64).max(1);
-    let frame_every = if layout.frames >= 2 {
-        (total / (layout.frames as u64 - 1)).max(1)
-    } else {
-        u64::MAX
-    };
+    // Frames at whole steps spread evenly to t_end (a fixed stride would miss t_end and
+    // then repeat it).
+    let frame_at = figure::frame_steps(total, layout.frames);
     let mut rec = Recorder::new(layout.filaments.len());
     let snapshots = opts.fields.as_ref().map(|f| {
         let title = format!("{} {id}", spec.scene);
@@ -239,7 +237,7 @@ pub fn run_case(
         if s % sample_every == 0 || s == total {
             rec.sample(&built.sim, &layout);
         }
-        if s % frame_every == 0 || s == total {
+        if frame_at.binary_search(&s).is_ok() {
             rec.frame(&built.sim);
         }
         if snapshots.as_ref().is_some_and(|w| w.due(s, total)) {

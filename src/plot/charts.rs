@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::axis::{Axis, extent, format_value, padded};
-use super::colormap::palette;
+use super::colormap::{CategoryKind, category_or_palette, infer_kind, known_names, palette};
 use super::{
     Corner, Image, Layout, LegendEntry, MARKERS, Marker, Result, Series, SeriesStyle, build_chart,
     corner_origin, draw_err, draw_legend, draw_marker, draw_title, free_corner, input_err,
@@ -140,7 +140,7 @@ pub(super) fn render_line_plot_panels(
 /// [`render_line_plot`] at `size` with the y tick-label area at least `min_y_area`
 /// pixels wide; also returns the y tick-label area used.
 #[allow(clippy::too_many_arguments)]
-fn render_line_plot_sized(
+pub(super) fn render_line_plot_sized(
     path: &Path,
     (size, min_y_area): ((u32, u32), u32),
     title: &str,
@@ -381,9 +381,11 @@ pub(super) fn render_scatter_parity(
     })
 }
 
-/// Scatter of labelled points, one colour and marker per category (first-seen order),
-/// legend with the count of each category. Points with a non-finite (or, on a log axis,
-/// non-positive) coordinate are skipped.
+/// Scatter of labelled points, one colour and marker per category, legend with the count
+/// of each category. Categories of a known kind (orbit classes, schemes, case states;
+/// recognised from the names) keep their fixed colour and marker in every figure and are
+/// listed in their fixed order; others take palette colours in first-seen order. Points
+/// with a non-finite (or, on a log axis, non-positive) coordinate are skipped.
 pub fn category_map(
     path: &Path,
     title: &str,
@@ -394,6 +396,26 @@ pub fn category_map(
     log_y: bool,
 ) -> Result<()> {
     render_category_map(path, title, x_label, y_label, points, log_x, log_y)?.save_png(path)
+}
+
+/// Colour and marker of each category of `categories` (in legend order): fixed ones for a
+/// known kind, palette ones by position otherwise.
+pub(super) fn category_styles(categories: &[&str]) -> Vec<(RGBColor, Marker)> {
+    let kind: Option<CategoryKind> = infer_kind(categories);
+    categories
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            // A known category keeps its marker too (its index in the fixed set).
+            let slot = kind
+                .and_then(|kd| known_names(kd).iter().position(|n| n == c))
+                .unwrap_or(k);
+            (
+                category_or_palette(kind, c, k),
+                MARKERS[slot % MARKERS.len()],
+            )
+        })
+        .collect()
 }
 
 pub(super) fn render_category_map(
@@ -410,6 +432,10 @@ pub(super) fn render_category_map(
         if a.is_finite() && b.is_finite() && !categories.contains(&c.as_str()) {
             categories.push(c);
         }
+    }
+    if let Some(kind) = infer_kind(&categories) {
+        let order = known_names(kind);
+        categories.sort_by_key(|c| order.iter().position(|n| n == c).unwrap_or(order.len()));
     }
     // The legend goes to the right of the plot: maps fill their whole area.
     let probe: Vec<LegendEntry> = categories
@@ -431,7 +457,15 @@ pub(super) fn render_category_map(
         .iter()
         .filter(|(a, b, _)| x.accepts(*a) && y.accepts(*b))
         .collect();
-    categories.retain(|c| accepted.iter().any(|p| p.2 == *c));
+    // Styles are fixed before unplotted categories are dropped, so that a colour does not
+    // depend on which other categories a figure happens to show.
+    let styles = category_styles(&categories);
+    let shown: Vec<(&str, (RGBColor, Marker))> = categories
+        .iter()
+        .zip(styles)
+        .filter(|(c, _)| accepted.iter().any(|p| p.2 == **c))
+        .map(|(c, s)| (*c, s))
+        .collect();
     render(path, CHART_SIZE, |root| {
         draw_title(root, path, title, None)?;
         let chart = build_chart(
@@ -446,21 +480,26 @@ pub(super) fn render_category_map(
         )?;
         let plot = chart.plotting_area().get_pixel_range();
         let mut legend = Vec::new();
-        for (k, cat) in categories.iter().enumerate() {
-            let color = palette(k);
-            let kind = MARKERS[k % MARKERS.len()];
+        for (cat, (color, kind)) in &shown {
             let mut count = 0;
             for p in accepted.iter().filter(|p| p.2 == *cat) {
-                draw_marker(root, path, chart.backend_coord(&(p.0, p.1)), kind, 6, color)?;
+                draw_marker(
+                    root,
+                    path,
+                    chart.backend_coord(&(p.0, p.1)),
+                    *kind,
+                    6,
+                    *color,
+                )?;
                 count += 1;
             }
             let name = if cat.is_empty() { "(none)" } else { cat };
             legend.push(LegendEntry {
                 label: format!("{name} ({count})"),
-                color,
+                color: *color,
                 line: None,
                 dashed: false,
-                marker: Some((kind, 6)),
+                marker: Some((*kind, 6)),
             });
         }
         draw_legend(root, path, (plot.0.end + 16, plot.1.start), &legend)

@@ -1,24 +1,136 @@
-//! Colours: the categorical palette, a sequential ramp (viridis) for time and a diverging
-//! map (ColorBrewer RdBu, blue = negative, red = positive) for signed fields.
+//! Colours: the categorical palette (Okabe–Ito, colour-blind safe), fixed colours for the
+//! categories that recur across figures (orbit class, scheme, body, case status), a
+//! sequential ramp (viridis) for magnitudes and time and a diverging map (ColorBrewer
+//! RdBu, blue = negative, red = positive) for signed fields.
 
 use plotters::style::RGBColor;
 
-/// Ten well-separated categorical colours (the "tab10" palette).
-pub(super) const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
+/// Okabe & Ito's colour-blind-safe palette, reordered so that the first colours are the
+/// most distinct on white (their yellow is replaced by a dark grey: yellow lines vanish).
+pub(super) const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),   // blue
+    RGBColor(230, 159, 0),   // orange
+    RGBColor(0, 158, 115),   // bluish green
+    RGBColor(213, 94, 0),    // vermillion
+    RGBColor(204, 121, 167), // reddish purple
+    RGBColor(86, 180, 233),  // sky blue
+    RGBColor(90, 90, 90),    // dark grey
+    RGBColor(160, 120, 20),  // ochre
 ];
 
 pub(super) fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
+}
+
+/// A category that keeps one colour in every figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CategoryKind {
+    /// Orbit classes of SPEC §4 (rigid, springy, C, S, complex).
+    OrbitClass,
+    /// Fluid–structure schemes (explicit, implicit, implicit_cn).
+    Scheme,
+    /// Bodies of a scene by index or name (f1, f2, membrane, wall …).
+    Body,
+    /// Case states of a campaign (done, unstable, failed, …).
+    Status,
+}
+
+impl CategoryKind {
+    /// The kind a column name denotes (`orbit_class`, `f1_orbit_class`, `scheme`, `status`).
+    pub fn of_column(column: &str) -> Option<CategoryKind> {
+        if column == "orbit_class" || column.ends_with("_orbit_class") {
+            Some(CategoryKind::OrbitClass)
+        } else if column == "scheme" {
+            Some(CategoryKind::Scheme)
+        } else if column == "status" || column == "state" {
+            Some(CategoryKind::Status)
+        } else {
+            None
+        }
+    }
+}
+
+/// The fixed colour of category `name` of `kind`, or `None` for a name outside the known
+/// set (it then takes a palette colour by position). Stiff → deformed orbit classes run
+/// blue → vermillion, so a map reads as a ramp even to a colour-blind reader.
+pub fn category_color(kind: CategoryKind, name: &str) -> Option<RGBColor> {
+    let i = match kind {
+        CategoryKind::OrbitClass => match name {
+            "rigid" => 0,
+            "springy" => 5,
+            "C" => 2,
+            "S" => 1,
+            "complex" => 3,
+            _ => return None,
+        },
+        CategoryKind::Scheme => match name {
+            "explicit" => 0,
+            "implicit" => 2,
+            "implicit_cn" => 4,
+            _ => return None,
+        },
+        CategoryKind::Body => body_index(name)? % PALETTE.len(),
+        CategoryKind::Status => match name {
+            "done" => 2,
+            "unstable" => 1,
+            "failed" => 3,
+            "running" => 0,
+            "partial" => 5,
+            "pending" => 6,
+            _ => return None,
+        },
+    };
+    Some(PALETTE[i])
+}
+
+/// Index of a body name: `f1` → 0, `f2` → 1, `body 3` → 2, `membrane` → 0.
+fn body_index(name: &str) -> Option<usize> {
+    let digits: String = name.chars().filter(|c| c.is_ascii_digit()).collect();
+    match digits.parse::<usize>() {
+        Ok(k) if k >= 1 => Some(k - 1),
+        _ if name.contains("membrane") || name.contains("filament") => Some(0),
+        _ => None,
+    }
+}
+
+/// The colour of category `name` (the `k`-th seen) of `kind`: its fixed colour if it has
+/// one, else a palette colour not used by the fixed set when possible.
+pub fn category_or_palette(kind: Option<CategoryKind>, name: &str, k: usize) -> RGBColor {
+    kind.and_then(|c| category_color(c, name))
+        .unwrap_or_else(|| palette(k))
+}
+
+/// The known names of `kind`, in their legend order (stiff → deformed for orbit classes).
+pub fn known_names(kind: CategoryKind) -> &'static [&'static str] {
+    match kind {
+        CategoryKind::OrbitClass => &["rigid", "springy", "C", "S", "complex"],
+        CategoryKind::Scheme => &["explicit", "implicit", "implicit_cn"],
+        CategoryKind::Body => &[],
+        CategoryKind::Status => &[
+            "done", "unstable", "failed", "running", "partial", "pending",
+        ],
+    }
+}
+
+/// The kind whose known names include every one of `names` (ignoring "(missing)"), if any:
+/// so a figure of orbit classes gets their fixed colours without being told.
+pub fn infer_kind(names: &[&str]) -> Option<CategoryKind> {
+    let named: Vec<&&str> = names.iter().filter(|n| **n != "(missing)").collect();
+    if named.is_empty() {
+        return None;
+    }
+    [
+        CategoryKind::OrbitClass,
+        CategoryKind::Scheme,
+        CategoryKind::Status,
+    ]
+    .into_iter()
+    .find(|&k| named.iter().all(|n| known_names(k).contains(n)))
+}
+
+/// The fixed colour of body `k` (0-based) of a scene.
+pub fn body_color(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
 }
 
 const VIRIDIS: [(u8, u8, u8); 9] = [
@@ -88,5 +200,28 @@ mod tests {
         assert_eq!(diverging(7.0), diverging(1.0));
         assert_eq!(time_ramp(0.0), RGBColor(68, 1, 84));
         let _ = time_ramp(f64::NAN);
+    }
+
+    #[test]
+    fn fixed_categories_have_distinct_colours() {
+        let classes = ["rigid", "springy", "C", "S", "complex"];
+        let colours: Vec<RGBColor> = classes
+            .iter()
+            .map(|c| category_color(CategoryKind::OrbitClass, c).unwrap())
+            .collect();
+        for i in 0..colours.len() {
+            for j in 0..i {
+                assert_ne!(colours[i], colours[j], "{} and {}", classes[i], classes[j]);
+            }
+        }
+        assert_ne!(
+            category_color(CategoryKind::Body, "f1"),
+            category_color(CategoryKind::Body, "f2")
+        );
+        assert_eq!(category_color(CategoryKind::OrbitClass, "tumbling"), None);
+        assert_eq!(
+            CategoryKind::of_column("f2_orbit_class"),
+            Some(CategoryKind::OrbitClass)
+        );
     }
 }

@@ -60,7 +60,7 @@ fn plot_rect(layout: &Layout, (pw, ph): (u32, u32)) -> (i32, i32, i32, i32) {
 }
 
 /// Split a body polyline into runs of finite points.
-fn finite_runs(points: &[[f64; 2]]) -> Vec<Vec<(f64, f64)>> {
+pub(super) fn finite_runs(points: &[[f64; 2]]) -> Vec<Vec<(f64, f64)>> {
     let mut runs = vec![Vec::new()];
     for p in points {
         if p[0].is_finite() && p[1].is_finite() {

@@ -10,6 +10,7 @@ mod axis;
 mod charts;
 mod colormap;
 pub mod contour;
+mod evolution;
 mod fields;
 mod surface;
 pub mod tables;
@@ -24,6 +25,8 @@ use plotters::style::text_anchor::{HPos, VPos};
 use thiserror::Error;
 
 pub use charts::{category_map, line_plot, line_plot_panels, scatter_parity};
+pub use colormap::{CategoryKind, category_color};
+pub use evolution::{EVOLUTION_WIDTH, Evolution, evolution};
 pub use fields::{FieldPicture, field_heatmap, field_picture, shapes_on_channel};
 pub use surface::response_surface;
 use text::{draw_text, text_width};
@@ -145,6 +148,15 @@ struct Image {
 }
 
 impl Image {
+    /// A white image.
+    fn blank(width: u32, height: u32) -> Image {
+        Image {
+            width,
+            height,
+            rgb: vec![255u8; width as usize * height as usize * 3],
+        }
+    }
+
     /// Fraction of pixels that are not pure white.
     #[cfg(test)]
     fn ink_fraction(&self) -> f64 {
@@ -199,6 +211,33 @@ fn render(
     Ok(Image { width, height, rgb })
 }
 
+/// Draw more onto an existing image (titles over composed panels).
+fn render_onto(
+    path: &Path,
+    image: &mut Image,
+    draw: impl FnOnce(&Root<'_>) -> Result<()>,
+) -> Result<()> {
+    ensure_fonts();
+    let root =
+        BitMapBackend::with_buffer(&mut image.rgb, (image.width, image.height)).into_drawing_area();
+    draw(&root)?;
+    root.present().map_err(|e| draw_err(path, e))
+}
+
+/// Copy `src` into `dst` with its top-left corner at `(x0, y0)` (clipped to `dst`).
+fn blit(dst: &mut Image, src: &Image, (x0, y0): (u32, u32)) {
+    for row in 0..src.height {
+        let y = y0 + row;
+        if y >= dst.height || x0 >= dst.width {
+            continue;
+        }
+        let w = src.width.min(dst.width - x0) as usize;
+        let s = (row * src.width) as usize * 3;
+        let d = (y * dst.width + x0) as usize * 3;
+        dst.rgb[d..d + 3 * w].copy_from_slice(&src.rgb[s..s + 3 * w]);
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Text and layout.
 
@@ -244,6 +283,25 @@ fn draw_title(root: &Root<'_>, path: &Path, title: &str, subtitle: Option<&str>)
         )?;
     }
     Ok(())
+}
+
+/// Height of the footer line (case id and the like) at the bottom of a figure.
+const FOOTER_HEIGHT: u32 = 30;
+
+/// A small grey footer line at the bottom left of `root` (identifiers that belong with the
+/// figure but not in its title).
+fn draw_footer(root: &Root<'_>, path: &Path, text: &str) -> Result<()> {
+    let h = root.dim_in_pixel().1 as i32;
+    draw_text(
+        root,
+        path,
+        text,
+        (12, h - 8),
+        16.0,
+        RGBColor(110, 110, 110),
+        (HPos::Left, VPos::Bottom),
+        true,
+    )
 }
 
 /// Pixel budget around a chart's plotting area.
