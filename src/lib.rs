@@ -27,6 +27,7 @@ pub mod observe;
 pub mod output;
 pub mod plot;
 pub mod provenance;
+pub mod report;
 pub mod rng;
 pub mod scene;
 pub mod sim;

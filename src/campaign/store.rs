@@ -143,6 +143,14 @@ pub fn merged_summary(out: &Path, ids: &[String]) -> Result<Table> {
     Ok(concat(&tables)?)
 }
 
+/// The campaign folder's table as `export` writes it (and `report` reads it): the manifest's
+/// case ids and the merged summary of those that have one.
+pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
+    let ids = manifest_ids(&read_manifest(out)?);
+    let table = merged_summary(out, &ids)?;
+    Ok((ids, table))
+}
+
 /// Merge and write `out/summary.parquet`.
 pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
     let t = merged_summary(out, ids)?;

@@ -15,8 +15,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let ids = store::manifest_ids(&store::read_manifest(&args.dir)?);
-    let table = store::merged_summary(&args.dir, &ids)?;
+    let (ids, table) = store::campaign_table(&args.dir)?;
     match args.out.extension().and_then(|e| e.to_str()) {
         Some("parquet") => crate::output::write_parquet(&table, &args.out)?,
         Some("csv") => crate::output::write_csv(&table, &args.out)?,

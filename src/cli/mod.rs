@@ -8,6 +8,7 @@ mod fit;
 mod plan;
 mod plot;
 mod predict;
+mod report;
 mod run;
 mod scenes;
 mod slurm;
@@ -50,6 +51,8 @@ enum Command {
     Export(export::Args),
     /// Figures from a summary table (regime map, response surface) or a case's time series.
     Plot(plot::Args),
+    /// One self-contained HTML page for a campaign (figures embedded), e.g. to mail.
+    Report(report::Args),
     /// Map stable/unstable over dt × Ks (× Kb, scheme) for a scene.
     Stability(stability::Args),
     /// Error against CPU seconds over grids × dt × schemes, against a refined reference.
@@ -87,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Status(a) => status::run(a),
         Command::Export(a) => export::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Report(a) => report::run(a),
         Command::Fit(a) => fit::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Slurm(a) => slurm::run(a),

@@ -12,6 +12,27 @@ use crate::output::{Table, Value, read_table};
 
 use super::{Series, category_map, line_plot, line_plot_panels, response_surface};
 
+/// Axis label for a table column: the name and its unit — degrees, %, seconds, counts —
+/// or "dimensionless" (the simulations are non-dimensional: lengths in channel heights).
+pub fn quantity_label(column: &str) -> String {
+    let unit = if column.ends_with("_deg") {
+        "°"
+    } else if column.ends_with("_pct") {
+        "%"
+    } else if column.ends_with("seconds") {
+        "s"
+    } else if column.ends_with("half_turns") {
+        "half-turns"
+    } else if column.ends_with("rotations") {
+        "rotations"
+    } else if column.ends_with("steps") || column.ends_with("_solves") || column == "retries" {
+        "count"
+    } else {
+        "dimensionless"
+    };
+    format!("{column} ({unit})")
+}
+
 /// Column `name` as numbers (integers and booleans converted, missing → NaN), or an
 /// error naming `source`, the column and the columns there are.
 pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>> {
@@ -84,7 +105,7 @@ pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) ->
     let (ys, y_label) = match &spec.by {
         None => (vec![0.0; xs.len()], String::new()),
         Some(by) => match table.to_f64_vec(by) {
-            Ok(v) => (v, by.clone()),
+            Ok(v) => (v, quantity_label(by)),
             Err(_) => {
                 let labels = label_column(table, source, by)?;
                 let mut seen: Vec<&str> = Vec::new();
@@ -118,7 +139,8 @@ pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) ->
         None => format!("{} over {}", spec.class, spec.x),
     });
     let log_y = spec.log_y && spec.by.is_some();
-    category_map(out, &title, &spec.x, &y_label, &points, spec.log_x, log_y)?;
+    let x_label = quantity_label(&spec.x);
+    category_map(out, &title, &x_label, &y_label, &points, spec.log_x, log_y)?;
     Ok(())
 }
 
@@ -148,9 +170,12 @@ pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> R
         .title
         .clone()
         .unwrap_or_else(|| format!("{} over {} × {}", spec.z, spec.x, spec.y));
-    response_surface(
-        out, &title, &spec.x, &spec.y, &spec.z, &points, spec.log_x, spec.log_y,
-    )?;
+    let (xl, yl, zl) = (
+        quantity_label(&spec.x),
+        quantity_label(&spec.y),
+        quantity_label(&spec.z),
+    );
+    response_surface(out, &title, &xl, &yl, &zl, &points, spec.log_x, spec.log_y)?;
     Ok(())
 }
 
@@ -208,6 +233,28 @@ pub fn read_case_series(case: &Path) -> Result<(Table, String)> {
     Ok((table, file.display().to_string()))
 }
 
+/// Whether two series are equal to within 1e-9 of their scale at every finite point.
+fn coincide(a: &[f64], b: &[f64]) -> bool {
+    let scale = a
+        .iter()
+        .chain(b)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-300);
+    a.len() == b.len()
+        && a.iter().zip(b).any(|(x, y)| x.is_finite() && y.is_finite())
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.is_nan() && y.is_nan() || (x - y).abs() <= 1e-9 * scale)
+}
+
+/// The body (0-based) a column belongs to by its `fK_` prefix, for its fixed colour.
+fn body_of_column(col: &str) -> Option<usize> {
+    let (p, _) = col.split_once('_')?;
+    let k: usize = p.strip_prefix('f')?.parse().ok()?;
+    k.checked_sub(1)
+}
+
 /// Time series of one case into `out` (PNG): the `y` columns against `t` in one panel,
 /// and the `y2` columns (if any) in a second panel below it.
 pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Result<()> {
@@ -229,8 +276,22 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         for name in names {
             for col in resolve_series_column(&table, &source, name)? {
                 let values = numeric_column(&table, &source, &col)?;
-                series.push(Series::line(&col, t.clone(), values));
-                labels.push(col);
+                // Two bodies moving alike would hide one line under the other: say so.
+                let same_as = series
+                    .iter()
+                    .find(|s: &&Series| coincide(&s.ys, &values))
+                    .map(|s| s.name.clone());
+                let legend = match same_as {
+                    Some(other) => format!("{col} (coincides with {other})"),
+                    None => col.clone(),
+                };
+                let mut line = Series::line(&legend, t.clone(), values);
+                if let Some(b) = body_of_column(&col) {
+                    let c = super::colormap::body_color(b);
+                    line = line.with_color((c.0, c.1, c.2));
+                }
+                series.push(line);
+                labels.push(quantity_label(&col));
             }
         }
         panels.push((labels.join(", "), series));
@@ -249,7 +310,7 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         Some(s) => format!("{s} {case_name}: time series"),
         None => format!("{case_name}: time series"),
     };
-    line_plot_panels(out, &title, "t", &panels, false)?;
+    line_plot_panels(out, &title, "t (dimensionless)", &panels, false)?;
     Ok(())
 }
 
@@ -321,8 +382,14 @@ pub fn profile_plot(files: &[std::path::PathBuf], spec: &ProfileSpec, out: &Path
             });
         }
     }
-    let y_label = spec.y_label.clone().unwrap_or_else(|| spec.y.join(", "));
-    let x_label = spec.x_label.clone().unwrap_or_else(|| spec.x.clone());
+    let y_label = spec.y_label.clone().unwrap_or_else(|| {
+        let names: Vec<String> = spec.y.iter().map(|c| quantity_label(c)).collect();
+        names.join(", ")
+    });
+    let x_label = spec
+        .x_label
+        .clone()
+        .unwrap_or_else(|| quantity_label(&spec.x));
     let title = spec
         .title
         .clone()
