@@ -22,6 +22,18 @@ use rayon::prelude::*;
 pub const FRACTIONS: usize = 21;
 
 /// One setting to run.
+/// The shape-error target (fraction of the length) each scene's defaults were chosen to
+/// meet, as its scene file states (`scenes/<scene>.toml`, the comment above `nx`): 0.1 %
+/// for the membrane, 1 % for the two filaments, 2 % otherwise.
+pub fn scene_target(scene: &str) -> f64 {
+    match scene {
+        "membrane" => 0.001,
+        "two_filaments_shear" => 0.01,
+        _ => 0.02,
+    }
+}
+
+/// One run setting of an accuracy study.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Setting {
     pub nx: usize,

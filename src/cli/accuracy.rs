@@ -41,9 +41,11 @@ pub struct Args {
     /// The thesis's setting, for the time-to-accuracy ratio (must be among the settings).
     #[arg(long, default_value = "512x128:1e-5:explicit")]
     pub thesis: String,
-    /// The scene's accuracy target: largest accepted shape error (fraction of the length).
-    #[arg(long, default_value_t = 0.02)]
-    pub target: f64,
+    /// The accuracy target: largest accepted shape error (fraction of the length). Default:
+    /// the scene's own (0.001 membrane, 0.01 two_filaments_shear, 0.02 otherwise; see
+    /// `accuracy::scene_target`).
+    #[arg(long)]
+    pub target: Option<f64>,
     /// A setting "matches the thesis's accuracy" when its error is at most this many times
     /// the thesis setting's (errors this close are within the reference's own uncertainty).
     #[arg(long, default_value_t = 1.1)]
@@ -135,6 +137,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         settings.push(parse_setting(e)?);
     }
     let reference = parse_setting(&args.reference)?;
+    let target = args
+        .target
+        .unwrap_or_else(|| crate::accuracy::scene_target(&args.scene));
     let thesis = parse_setting(&args.thesis)?;
     if !settings.contains(&thesis) {
         settings.push(thesis.clone());
@@ -268,7 +273,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     write_parquet(&t, &args.out.join("accuracy.parquet"))?;
 
-    // Chart: one series per scheme (+ no-advection), the front as a line.
+    // Chart: one series per scheme (+ no-advection) in the scheme's fixed colour, each point
+    // labelled with its grid, scheme and dt; the front as a line; the thesis's setting as a
+    // black-edged star; the scene's target as a dashed grey line.
     let mut series = Vec::new();
     let kind = |r: &crate::accuracy::RunResult| {
         let mut name = r.setting.scheme.clone();
@@ -280,6 +287,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         name
     };
+    let point_label = |r: &crate::accuracy::RunResult| {
+        let s = &r.setting;
+        let scheme = match s.scheme.as_str() {
+            "explicit" => "expl",
+            "implicit" => "BE",
+            "implicit_cn" => "CN",
+            other => other,
+        };
+        format!("{}×{} {scheme} dt {:.0e}", s.nx, s.ny, s.dt)
+    };
     let mut kinds: Vec<String> = results.iter().skip(1).map(kind).collect();
     kinds.sort();
     kinds.dedup();
@@ -287,11 +304,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let idx: Vec<usize> = (1..results.len())
             .filter(|&i| &kind(&results[i]) == name)
             .collect();
-        series.push(Series::points(
+        let scheme = name.split(',').next().unwrap_or(name);
+        let mut s = Series::points(
             name,
             idx.iter().map(|&i| cpu[i]).collect(),
             idx.iter().map(|&i| errors[i]).collect(),
-        ));
+        )
+        .with_labels(idx.iter().map(|&i| point_label(&results[i])).collect());
+        if let Some(c) = crate::plot::category_color(crate::plot::CategoryKind::Scheme, scheme) {
+            s = s.with_color((c.0, c.1, c.2));
+        }
+        series.push(s);
     }
     let mut fr = front.clone();
     fr.sort_by(|&a, &b| cpu[a].total_cmp(&cpu[b]));
@@ -306,12 +329,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let ti = results.iter().position(|r| r.setting == thesis);
     if let Some(i) = ti {
         series.push(
-            Series::points("thesis setting", vec![cpu[i]], vec![errors[i]]).with_color((220, 0, 0)),
+            Series::points(
+                &format!("thesis setting ({})", thesis.label()),
+                vec![cpu[i]],
+                vec![errors[i]],
+            )
+            .with_color((255, 255, 255))
+            .with_marker(crate::plot::Marker::Star, 9),
         );
     }
     series.push(
         Series::line(
-            &format!("target {}", args.target),
+            &format!("target of {}: {}", args.scene, target),
             vec![
                 cpu.iter()
                     .copied()
@@ -319,7 +348,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     .fold(f64::INFINITY, f64::min),
                 cpu.iter().copied().fold(0.0, f64::max),
             ],
-            vec![args.target, args.target],
+            vec![target, target],
         )
         .with_color((120, 120, 120)),
     );
@@ -331,8 +360,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.scene,
             reference.label()
         ),
-        "CPU seconds",
-        "shape error / L",
+        "CPU time (s)",
+        "shape error / L (dimensionless)",
         &series,
         true,
         true,
@@ -375,15 +404,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .min_by(|&a, &b| cpu[a].total_cmp(&cpu[b]))
     };
     md.push('\n');
-    match cheapest(args.target) {
+    match cheapest(target) {
         Some(i) => md.push_str(&format!(
             "Cheapest setting meeting the target {}: **{}**, error {:.2e}, {:.2} CPU s.\n",
-            args.target,
+            target,
             results[i].setting.label(),
             errors[i],
             cpu[i]
         )),
-        None => md.push_str(&format!("No setting met the target {}.\n", args.target)),
+        None => md.push_str(&format!("No setting met the target {}.\n", target)),
     }
     if let Some(ti) = ti {
         let r = &results[ti];

@@ -50,8 +50,14 @@ impl Axis {
 
     /// Tick label for `v`.
     pub fn label(&self, v: f64) -> String {
-        if self.log && is_decade(v) {
+        let plain = self.bold.iter().all(|b| (1e-3..1e5).contains(&b.abs()));
+        if self.log && plain && self.bold.iter().any(|b| !is_decade(*b)) {
+            // Decades mixed with 2× and 5× ticks: all as plain numbers (0.01, 0.02, 0.05).
+            format_value(v)
+        } else if self.log && is_decade(v) {
             decade_label(v.log10().round() as i32)
+        } else if self.log {
+            format_value(v)
         } else {
             let step = tick_step(&self.bold);
             format_tick(v, step, self.lo.abs().max(self.hi.abs()))
@@ -185,6 +191,22 @@ pub(super) fn log_ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
             .map(|&d| 10f64.powi(d))
             .collect();
         let mut light = Vec::new();
+        if stride == 1 && decades.len() <= 3 {
+            // Two or three decades give only two or three labels: add the 2× and 5× ticks.
+            let mut bold = Vec::new();
+            for d in (first - 1)..=last {
+                for k in 1..=9 {
+                    let v = f64::from(k) * 10f64.powi(d);
+                    if in_range(v) {
+                        if matches!(k, 1 | 2 | 5) {
+                            bold.push(v);
+                        }
+                        light.push(v);
+                    }
+                }
+            }
+            return (bold, light);
+        }
         if stride == 1 {
             for d in (first - 1)..=last {
                 for k in 2..=9 {
@@ -345,6 +367,12 @@ mod tests {
 
     #[test]
     fn log_ticks_use_decades() {
+        // Two decades: 1-2-5 labels, so that the axis has more than two.
+        let (bold, _) = log_ticks(4e-3, 3e-1, 6);
+        assert_eq!(bold.len(), 6, "{bold:?}");
+        let a = Axis::new(4e-3, 3e-1, true, 6);
+        assert_eq!(a.label(0.01), "0.01");
+        assert_eq!(a.label(0.05), "0.05");
         let (bold, _) = log_ticks(3e-5, 2e1, 6);
         assert_eq!(bold.len(), 6);
         assert!((bold[0] - 1e-4).abs() < 1e-18);

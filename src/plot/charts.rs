@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, extent, format_value, padded};
 use super::colormap::{CategoryKind, category_or_palette, infer_kind, known_names, palette};
@@ -16,8 +17,14 @@ use super::{
 const CHART_SIZE: (u32, u32) = (1200, 800);
 const MARGIN_FRACTION: f64 = 0.04;
 
-/// A series as drawn: runs of accepted points, its legend entry, whether lines join them.
-type Drawn = (Vec<Vec<(f64, f64)>>, LegendEntry, bool);
+/// A series as drawn: runs of accepted points, its legend entry, whether lines join them,
+/// and the labelled points.
+type Drawn = (
+    Vec<Vec<(f64, f64)>>,
+    LegendEntry,
+    bool,
+    Vec<((f64, f64), String)>,
+);
 
 /// Tick count for an axis `px` pixels long with labels about `per` pixels apart.
 fn tick_count(px: u32, per: u32) -> usize {
@@ -211,10 +218,24 @@ pub(super) fn render_line_plot_sized(
             color,
             line: draws_line.then_some(3),
             dashed: false,
-            marker: draws_points.then_some((MARKERS[k % MARKERS.len()], r)),
+            marker: draws_points.then_some(s.marker.unwrap_or((MARKERS[k % MARKERS.len()], r))),
         };
+        let labelled: Vec<((f64, f64), String)> =
+            s.xs.iter()
+                .zip(&s.ys)
+                .zip(&s.labels)
+                .filter(|((a, b), _)| x.accepts(**a) && y.accepts(**b))
+                .map(|((a, b), l)| ((*a, *b), l.clone()))
+                .collect();
+        // Keep the legend off the point labels too (text runs right of and above a point).
+        for (p, text) in &labelled {
+            let (fx, fy) = (x.fraction(p.0), y.fraction(p.1));
+            let w = f64::from(super::text_width(text, 15.0) + 10) / f64::from(guess.0);
+            let h = 22.0 / f64::from(guess.1);
+            samples.extend((0..=6).map(|k| (fx + w * f64::from(k) / 6.0, fy + h)));
+        }
         if !runs.is_empty() {
-            drawn.push((runs, entry, draws_line));
+            drawn.push((runs, entry, draws_line, labelled));
         }
     }
     let legend: Vec<LegendEntry> = drawn
@@ -249,7 +270,7 @@ pub(super) fn render_line_plot_sized(
             true,
         )?;
         let (xr, yr) = chart.plotting_area().get_pixel_range();
-        for (runs, entry, draws_line) in &drawn {
+        for (runs, entry, draws_line, _) in &drawn {
             if *draws_line {
                 let style = entry.color.stroke_width(3);
                 for run in runs {
@@ -262,6 +283,23 @@ pub(super) fn render_line_plot_sized(
                 for p in runs.iter().flatten() {
                     draw_marker(root, path, chart.backend_coord(p), kind, r, entry.color)?;
                 }
+            }
+        }
+        // Point labels last, so that no marker covers them.
+        for (_, entry, _, labelled) in &drawn {
+            let r = entry.marker.map_or(4, |m| m.1);
+            for (p, text) in labelled {
+                let (px, py) = chart.backend_coord(p);
+                super::draw_text(
+                    root,
+                    path,
+                    text,
+                    (px + r + 4, py - r - 2),
+                    15.0,
+                    RGBColor(40, 40, 40),
+                    (HPos::Left, VPos::Bottom),
+                    true,
+                )?;
             }
         }
         let origin = match corner {

@@ -26,6 +26,7 @@ use thiserror::Error;
 
 pub use charts::{category_map, line_plot, line_plot_panels, scatter_parity};
 pub use colormap::{CategoryKind, category_color};
+// `Marker` is public for `Series::with_marker`.
 pub use evolution::{EVOLUTION_WIDTH, Evolution, evolution};
 pub use fields::{FieldPicture, field_heatmap, field_picture, shapes_on_channel};
 pub use surface::response_surface;
@@ -104,6 +105,10 @@ pub struct Series {
     pub style: SeriesStyle,
     /// Fixed colour; `None` takes the next palette colour.
     pub color: Option<(u8, u8, u8)>,
+    /// A text label next to each point (empty: none), e.g. the grid of a run.
+    pub labels: Vec<String>,
+    /// Marker shape and radius in pixels; `None` takes the series' turn in the cycle.
+    pub marker: Option<(Marker, i32)>,
 }
 
 impl Series {
@@ -114,6 +119,8 @@ impl Series {
             ys,
             style,
             color: None,
+            labels: Vec::new(),
+            marker: None,
         }
     }
 
@@ -131,6 +138,18 @@ impl Series {
 
     pub fn with_color(mut self, rgb: (u8, u8, u8)) -> Series {
         self.color = Some(rgb);
+        self
+    }
+
+    /// Label each point (one label per point, in order).
+    pub fn with_labels(mut self, labels: Vec<String>) -> Series {
+        self.labels = labels;
+        self
+    }
+
+    /// Draw the points with `marker` of radius `r` pixels.
+    pub fn with_marker(mut self, marker: Marker, r: i32) -> Series {
+        self.marker = Some((marker, r));
         self
     }
 }
@@ -486,9 +505,10 @@ fn build_chart<'a, 'b>(
 // ---------------------------------------------------------------------------------------
 // Markers.
 
-/// Marker shapes, cycled through for categories.
+/// Marker shapes, cycled through for categories (`Star` is kept out of the cycle for
+/// points that must stand out, e.g. the thesis's setting).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Marker {
+pub enum Marker {
     Circle,
     Square,
     TriangleUp,
@@ -496,6 +516,7 @@ enum Marker {
     TriangleDown,
     Cross,
     Plus,
+    Star,
 }
 
 const MARKERS: [Marker; 7] = [
@@ -548,6 +569,29 @@ fn draw_marker(
         Marker::Plus => root
             .draw(&line((-r - 1, 0), (r + 1, 0)))
             .and_then(|_| root.draw(&line((0, -r - 1), (0, r + 1)))),
+        Marker::Star => {
+            // Five-pointed star, black edge so it reads on any colour.
+            let pts: Vec<(i32, i32)> = (0..10)
+                .map(|k| {
+                    let a = std::f64::consts::PI * (0.5 + 0.2 * f64::from(k));
+                    let rad = if k % 2 == 0 {
+                        f64::from(r) * 1.5
+                    } else {
+                        f64::from(r) * 0.62
+                    };
+                    (
+                        (rad * a.cos()).round() as i32,
+                        -(rad * a.sin()).round() as i32,
+                    )
+                })
+                .collect();
+            root.draw(&poly(&pts)).and_then(|_| {
+                let mut ring: Vec<(i32, i32)> =
+                    pts.iter().map(|&(dx, dy)| (x + dx, y + dy)).collect();
+                ring.push(ring[0]);
+                root.draw(&PathElement::new(ring, BLACK.stroke_width(2)))
+            })
+        }
     };
     drawn.map_err(|e| draw_err(path, e))
 }
