@@ -4,8 +4,8 @@
 # Runs a tiny 4-case sweep, writes its report.html, then loads the page three ways:
 #  1. with a small check script injected at the top of <head> (a copy of the page, the
 #     report itself has no script): it records every error event (script errors and
-#     resources that fail, captured) and console.error call, waits for every <img> to
-#     decode, and writes the results into the DOM; `--dump-dom` prints it. The test
+#     resources that fail, captured) and console.error call, checks at the load event that
+#     every <img> decoded (naturalWidth > 0), and writes the results into the DOM; `--dump-dom` prints it. The test
 #     asserts no error, every image decoded with naturalWidth > 0, and every section there;
 #  2. the original page with chromium's console logging on: no console error line;
 #  3. a screenshot of the original page: its pixel variance must be above a threshold
@@ -78,17 +78,15 @@ cat >"$W/check.js" <<'JS'
   var origError = console.error;
   console.error = function () { errors.push('console.error: ' + Array.from(arguments).join(' ')); origError.apply(console, arguments); };
   window.addEventListener('load', function () {
+    // At the load event every image has loaded or failed: naturalWidth 0 means undecodable.
     var imgs = Array.from(document.images);
-    Promise.all(imgs.map(function (i) { return i.decode().then(function () { return true; }, function () { return false; }); }))
-      .then(function (ok) {
-        var broken = imgs.filter(function (img, k) { return !ok[k] || !(img.naturalWidth > 0); }).length;
-        var sections = Array.from(document.querySelectorAll('section')).map(function (s) { return s.id; }).join(',');
-        var out = document.createElement('pre');
-        out.id = 'browser-check';
-        out.textContent = 'CHECK images=' + imgs.length + ' broken=' + broken + ' errors=' + errors.length +
-          ' sections=' + sections + (errors.length ? ' first=' + errors[0] : '');
-        document.body.appendChild(out);
-      });
+    var broken = imgs.filter(function (img) { return !(img.complete && img.naturalWidth > 0); }).length;
+    var sections = Array.from(document.querySelectorAll('section')).map(function (s) { return s.id; }).join(',');
+    var out = document.createElement('pre');
+    out.id = 'browser-check';
+    out.textContent = 'CHECK images=' + imgs.length + ' broken=' + broken + ' errors=' + errors.length +
+      ' sections=' + sections + (errors.length ? ' first=' + errors[0] : '');
+    document.body.appendChild(out);
   });
 })();
 </script>
@@ -102,7 +100,7 @@ open(sys.argv[3], "w", encoding="utf-8").write(html.replace("<head>", "<head>\n"
 PY
 "${CHROME[@]}" --virtual-time-budget=10000 --dump-dom "file://$W/checked.html" >"$W/dom.html" 2>"$W/dom.log" ||
   { tail -n 20 "$W/dom.log"; exit 1; }
-line=$(grep -o 'CHECK [^<]*' "$W/dom.html" || true)
+line=$(grep -o 'CHECK images=[0-9][^<]*' "$W/dom.html" || true)
 echo "test_report_browser: $line"
 [ -n "$line" ] || { tail -n 20 "$W/dom.log"; echo "test_report_browser: the check script did not report"; exit 1; }
 images=$(sed -n 's/.*images=\([0-9]*\).*/\1/p' <<<"$line")
@@ -115,10 +113,11 @@ for s in sweep status time regime heatmaps convergence surrogate failures cases;
   grep -q "sections=.*\b$s\b" <<<"$line" || { echo "test_report_browser: section $s missing"; exit 1; }
 done
 
-# ---- 2. the original page: no console error in chromium's own log -----------------------
+# ---- 2. the original page: no console message in chromium's own log ---------------------
 "${CHROME[@]}" --enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom \
   "file://$W/report.html" >"$W/plain.html" 2>"$W/console.log" || { tail -n 20 "$W/console.log"; exit 1; }
-if grep -E 'CONSOLE.*(ERROR|Uncaught)|:ERROR:CONSOLE|Failed to load resource' "$W/console.log"; then
+# The report has no script of its own: any console message at all is a failure.
+if grep -E ':CONSOLE|Failed to load resource' "$W/console.log"; then
   echo "test_report_browser: console errors (above)"
   exit 1
 fi

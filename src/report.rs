@@ -257,12 +257,16 @@ impl Page {
         );
     }
 
+    /// A table; a header of empty names is left out (key–value tables).
     fn table(&mut self, header: &[&str], rows: &[Vec<String>]) {
-        self.body.push_str("<table>\n<tr>");
-        for h in header {
-            let _ = write!(self.body, "<th>{}</th>", esc(h));
+        self.body.push_str("<table>\n");
+        if header.iter().any(|h| !h.is_empty()) {
+            self.body.push_str("<tr>");
+            for h in header {
+                let _ = write!(self.body, "<th>{}</th>", esc(h));
+            }
+            self.body.push_str("</tr>\n");
         }
-        self.body.push_str("</tr>\n");
         for r in rows {
             self.body.push_str("<tr>");
             for c in r {
@@ -754,7 +758,7 @@ const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1300px;
 padding:0 1em;color:#222}h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;margin-top:2em}\
 nav a{margin-right:.8em}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;\
 padding:.25em .6em;text-align:left;vertical-align:top}th{background:#f2f2f2}figure{margin:1em 0}\
-img{max-width:100%;height:auto;border:1px solid #eee}figcaption{color:#555;font-size:.9em}\
+img{max-width:min(100%,1000px);height:auto;border:1px solid #eee}figcaption{color:#555;font-size:.9em}\
 .absent{color:#8a5a00;font-style:italic}.st-done{color:#007a55}.st-unstable{color:#b06e00}\
 .st-failed{color:#c04000}footer{margin-top:3em;color:#777;font-size:.85em}";
 

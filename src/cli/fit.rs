@@ -284,6 +284,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     model.save(&args.out)?;
     println!("model → {}", args.out.display());
+    // The final model's predictions of its own rows (drawn apart from the held-out ones),
+    // and the inputs with few levels, for per-level panels.
+    let raw = nalgebra::DMatrix::from_fn(ds.rows(), inputs.len(), |i, k| {
+        table
+            .to_f64_vec(&inputs[k].name)
+            .map_or(f64::NAN, |v| v[ds.source_rows[i]])
+    });
+    let in_sample = model.predict_raw(&raw, &source)?;
+    let level_candidates: Vec<(String, Vec<String>)> = inputs
+        .iter()
+        .filter_map(|s| {
+            let v = table.to_f64_vec(&s.name).ok()?;
+            let rows: Vec<f64> = ds.source_rows.iter().map(|&i| v[i]).collect();
+            Some((s.name.clone(), crate::plot::level_names(&rows)))
+        })
+        .collect();
     for (j, target) in ds.targets.iter().enumerate() {
         let path = plot_path(&args, target);
         let targets: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
@@ -294,13 +310,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .copied()
             .collect();
-        // Short enough to fit above the square plot; the subtitle gives R², RMSE and n.
         let fitted = if ds.log_targets[j] { " on ln" } else { "" };
         let title = format!(
-            "{target}: {}{fitted}, out-of-fold",
+            "{target}: surrogate {}{fitted} against the simulations",
             outcome.network_cv.model
         );
-        write_parity(&path, &title, &targets, &predictions)?;
+        let training: Vec<f64> = in_sample.column(j).iter().copied().collect();
+        let dominant = crate::plot::dominant_level(&targets, &level_candidates);
+        let quantity = crate::plot::tables::quantity_label(target);
+        let footer = format!(
+            "{source} · inputs {} · {}-fold CV, seed {}",
+            args.inputs.join(", "),
+            args.folds,
+            args.seed
+        );
+        let figure = crate::plot::Parity {
+            title: &title,
+            quantity: &quantity,
+            targets: &targets,
+            held_out: &predictions,
+            training: Some(&training),
+            levels: dominant.map(|(n, l)| (n.as_str(), l.as_slice())),
+            footer: Some(&footer),
+        };
+        write_parity(&path, &figure)?;
         println!("parity plot → {}", path.display());
     }
     if let Some(path) = &args.oof_out {
@@ -395,16 +428,11 @@ fn filter_rows(table: &Table, source: &str, filters: &[String]) -> anyhow::Resul
     Ok(Table::from_rows(&rows)?)
 }
 
-fn write_parity(
-    path: &Path,
-    title: &str,
-    targets: &[f64],
-    predictions: &[f64],
-) -> anyhow::Result<()> {
+fn write_parity(path: &Path, figure: &crate::plot::Parity<'_>) -> anyhow::Result<()> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
-    crate::plot::scatter_parity(path, title, targets, predictions)?;
+    crate::plot::parity_figure(path, figure)?;
     Ok(())
 }

@@ -12,6 +12,7 @@ mod colormap;
 pub mod contour;
 mod evolution;
 mod fields;
+mod parity;
 mod surface;
 pub mod tables;
 mod text;
@@ -29,6 +30,7 @@ pub use colormap::{CategoryKind, category_color};
 // `Marker` is public for `Series::with_marker`.
 pub use evolution::{EVOLUTION_WIDTH, Evolution, evolution};
 pub use fields::{FieldPicture, field_heatmap, field_picture, shapes_on_channel};
+pub use parity::{Parity, dominant_level, level_names, parity_figure};
 pub use surface::response_surface;
 use text::{draw_text, text_width};
 
@@ -517,6 +519,8 @@ pub enum Marker {
     Cross,
     Plus,
     Star,
+    /// An open circle (outline only).
+    Ring,
 }
 
 const MARKERS: [Marker; 7] = [
@@ -569,6 +573,7 @@ fn draw_marker(
         Marker::Plus => root
             .draw(&line((-r - 1, 0), (r + 1, 0)))
             .and_then(|_| root.draw(&line((0, -r - 1), (0, r + 1)))),
+        Marker::Ring => root.draw(&Circle::new((x, y), r + 2, color.stroke_width(2))),
         Marker::Star => {
             // Five-pointed star, black edge so it reads on any colour.
             let pts: Vec<(i32, i32)> = (0..10)

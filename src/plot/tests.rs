@@ -106,8 +106,8 @@ fn line_plot_writes_png_of_expected_size() {
     check_saved(&path, &img);
     assert_eq!((img.width, img.height), (1200, 800));
     assert!(img.ink_fraction() > 0.03, "ink {}", img.ink_fraction());
-    // The first series colour is present.
-    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (31, 119, 180)) > 500);
+    // The first series colour (Okabe–Ito blue) is present.
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (0, 114, 178)) > 500);
 }
 
 #[test]
@@ -259,8 +259,9 @@ fn category_map_one_marker_per_class() {
     )
     .unwrap();
     check_saved(&path, &img);
-    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (31, 119, 180)) > 200);
-    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (255, 127, 14)) > 200);
+    // Classes of no known kind take the palette in first-seen order (blue, orange).
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (0, 114, 178)) > 200);
+    assert!(count_pixels(&img, |r, g, b| (r, g, b) == (230, 159, 0)) > 200);
 
     let lin = out_dir().join("orbits.png");
     let orbits = vec![
@@ -562,4 +563,103 @@ fn line_plot_panels_stack_vertically() {
             .unwrap()
     };
     assert_eq!(frame_left(300), frame_left(560 + 300));
+}
+
+fn pixels_of(image: &Image, c: RGBColor) -> usize {
+    count_pixels(image, |r, g, b| (r, g, b) == (c.0, c.1, c.2))
+}
+
+#[test]
+fn category_colours_are_equal_across_figures_that_share_a_category() {
+    use super::colormap::{CategoryKind, category_color};
+    let path = out_dir().join("classes.png");
+    let points = |classes: &[&str]| -> Vec<(f64, f64, String)> {
+        (0..30)
+            .map(|i| {
+                let c = classes[i % classes.len()];
+                (1.0 + i as f64, (i % 3) as f64, c.to_string())
+            })
+            .collect()
+    };
+    // "C" is second of two in one map and third of three in the other: a colour by
+    // position would differ.
+    let a = render_category_map(
+        &path,
+        "a",
+        "VFF",
+        "L",
+        &points(&["rigid", "C"]),
+        true,
+        false,
+    )
+    .unwrap();
+    let b = render_category_map(
+        &path,
+        "b",
+        "VFF",
+        "L",
+        &points(&["complex", "S", "C"]),
+        true,
+        false,
+    )
+    .unwrap();
+    let colour = |name| category_color(CategoryKind::OrbitClass, name).unwrap();
+    assert!(pixels_of(&a, colour("C")) > 200 && pixels_of(&b, colour("C")) > 200);
+    assert!(pixels_of(&a, colour("rigid")) > 200);
+    assert_eq!(pixels_of(&b, colour("rigid")), 0, "no rigid point in b");
+    assert_eq!(pixels_of(&a, colour("complex")), 0, "no complex point in a");
+    assert!(pixels_of(&b, colour("complex")) > 200);
+}
+
+#[test]
+fn evolution_zooms_to_the_bodies_and_colours_each_body() {
+    use super::colormap::body_color;
+    use super::evolution::{render_evolution, zoom_window};
+    // Two short filaments near the middle of a 4 × 1 channel, seven frames.
+    let frames: Vec<(f64, Vec<Vec<[f64; 2]>>)> = (0..7)
+        .map(|k| {
+            let t = k as f64 * 4.0 / 6.0;
+            let a = 0.4 * t;
+            let fil = |cx: f64| -> Vec<[f64; 2]> {
+                (0..=10)
+                    .map(|i| {
+                        let s = i as f64 / 10.0 - 0.5;
+                        [cx + 0.2 * s * a.cos(), 0.5 + 0.2 * s * a.sin()]
+                    })
+                    .collect()
+            };
+            (t, vec![fil(1.8), fil(2.2)])
+        })
+        .collect();
+    let ((x0, x1), (y0, y1)) = zoom_window(4.0, 1.0, &frames);
+    assert!(x0 > 1.0 && x1 < 3.0, "x window {x0}..{x1} is not zoomed");
+    assert!(
+        x0 < 1.7 && x1 > 2.3 && y0 < 0.4 && y1 > 0.6,
+        "window cuts the bodies"
+    );
+    let names = vec!["f1".to_string(), "f2".to_string()];
+    let path = out_dir().join("evolution_panels.png");
+    let spec = Evolution {
+        title: "two_filaments_shear: L = 0.2, Kb = 0.01 · 128×32",
+        footer: Some("case 0123456789abcdef"),
+        lx: 4.0,
+        ly: 1.0,
+        body_names: &names,
+        frames: &frames,
+        deflected: &[],
+    };
+    let img = render_evolution(&path, &spec).unwrap();
+    evolution(&path, &spec).unwrap();
+    check_saved(&path, &img);
+    // Each body in its own colour, drawn in every panel.
+    let (c1, c2) = (body_color(0), body_color(1));
+    assert_ne!(c1, c2);
+    assert!(pixels_of(&img, c1) > 7 * 40 && pixels_of(&img, c2) > 7 * 40);
+    // With a deflected body the figure grows by its deflection panel.
+    let deflected = Evolution {
+        deflected: &[0],
+        ..spec.clone()
+    };
+    let taller = render_evolution(&path, &deflected).unwrap();
+    assert!(taller.height > img.height + 300);
 }
