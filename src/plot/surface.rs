@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, extent, padded};
-use super::colormap::{MISSING, sequential};
+use super::colormap::{MISSING, diverging, sequential};
 use super::fields::draw_colorbar;
 use super::text::{draw_text, text_width};
 use super::{
@@ -117,13 +117,38 @@ pub(super) fn render_response_surface(
     } else {
         (z0 - 0.5, z1 + 0.5)
     };
+    // Signed values: a diverging map centred on 0; positive values over two decades or
+    // more: viridis over log10; otherwise viridis.
+    let signed = z0 < 0.0 && z1 > 0.0;
+    let logz = !signed && z0 > 0.0 && z1 / z0 >= 100.0;
+    let lim = z0.abs().max(z1.abs());
+    let (c0, c1) = if signed {
+        (-lim, lim)
+    } else if logz {
+        (z0.log10(), z1.log10())
+    } else {
+        (z0, z1)
+    };
+    let scale = move |v: f64| -> RGBColor {
+        if signed {
+            diverging(0.5 + 0.5 * v / lim)
+        } else {
+            sequential((v - c0) / (c1 - c0))
+        }
+    };
     let color = |z: f64| {
         if z.is_finite() {
-            sequential((z - z0) / (z1 - z0))
+            scale(if logz { z.log10() } else { z })
         } else {
             MISSING
         }
     };
+    let z_title = if logz {
+        format!("log₁₀ {z_label}")
+    } else {
+        z_label.to_string()
+    };
+    let z_label = z_title.as_str();
     let (ex, ey) = (edges(&ux, log_x), edges(&uy, log_y));
     let range = |u: &[f64], e: &[f64], log: bool| {
         if lattice {
@@ -150,8 +175,17 @@ pub(super) fn render_response_surface(
     let side = SIDE.max(text_width(z_label, LEGEND_SIZE) + 24);
     let layout = Layout::new(Some(&subtitle), &probe_y, side);
     let plot_px = layout.plot_for_size(SIZE);
-    let x = Axis::new(x0, x1, log_x, (plot_px.0 / 130).clamp(3, 10) as usize);
-    let y = Axis::new(y0, y1, log_y, (plot_px.1 / 80).clamp(2, 8) as usize);
+    let mut x = Axis::new(x0, x1, log_x, (plot_px.0 / 130).clamp(3, 10) as usize);
+    let mut y = Axis::new(y0, y1, log_y, (plot_px.1 / 80).clamp(2, 8) as usize);
+    // A lattice is labelled at its own values (tile centres), not at round numbers between.
+    if lattice {
+        for (axis, u) in [(&mut x, &ux), (&mut y, &uy)] {
+            if u.len() <= 12 {
+                axis.bold = u.clone();
+                axis.light.clear();
+            }
+        }
+    }
     let index = |u: &[f64], v: f64| u.iter().position(|&w| w == v).expect("distinct value");
 
     render(path, SIZE, |root| {
@@ -177,6 +211,31 @@ pub(super) fn render_response_surface(
                     )
                 }))
                 .map_err(de)?;
+            // The value in each tile, when there are few enough to read.
+            if cells.len() <= 64 {
+                for c in cells.iter().filter(|c| c.2.is_finite()) {
+                    let (i, j) = (index(&ux, c.0), index(&uy, c.1));
+                    let mid = chart.backend_coord(&(
+                        mid_of(ex[i], ex[i + 1], log_x),
+                        mid_of(ey[j], ey[j + 1], log_y),
+                    ));
+                    let bg = color(c.2);
+                    let light =
+                        0.299 * f64::from(bg.0) + 0.587 * f64::from(bg.1) + 0.114 * f64::from(bg.2)
+                            < 128.0;
+                    let ink = if light { WHITE } else { BLACK };
+                    draw_text(
+                        root,
+                        path,
+                        &super::axis::format_value(c.2),
+                        mid,
+                        LEGEND_SIZE - 2.0,
+                        ink,
+                        (HPos::Center, VPos::Center),
+                        true,
+                    )?;
+                }
+            }
         } else {
             for c in &cells {
                 let at = chart.backend_coord(&(c.0, c.1));
@@ -207,13 +266,18 @@ pub(super) fn render_response_surface(
             path,
             SIZE.0 as i32 - side as i32 + 12,
             (yr.start + 30, yr.end - 30),
-            (z0, z1),
-            &|v| sequential((v - z0) / (z1 - z0)),
+            (c0, c1),
+            &scale,
             "",
             &[],
             None,
         )
     })
+}
+
+/// Middle of a tile edge pair (geometric on a log axis).
+fn mid_of(a: f64, b: f64, log: bool) -> f64 {
+    if log { (a * b).sqrt() } else { 0.5 * (a + b) }
 }
 
 #[cfg(test)]

@@ -382,9 +382,21 @@ pub fn profile_plot(files: &[std::path::PathBuf], spec: &ProfileSpec, out: &Path
             });
         }
     }
-    let y_label = spec.y_label.clone().unwrap_or_else(|| {
-        let names: Vec<String> = spec.y.iter().map(|c| quantity_label(c)).collect();
-        names.join(", ")
+    // One column: its name and unit; several: the legend names them, the axis gives the
+    // shared unit (a list of column names makes an unreadable axis label).
+    let y_label = spec.y_label.clone().unwrap_or_else(|| match &spec.y[..] {
+        [one] => quantity_label(one),
+        many => {
+            let mut units: Vec<String> = Vec::new();
+            for c in many {
+                let l = quantity_label(c);
+                let u = l[c.len()..].trim().trim_matches(['(', ')']).to_string();
+                if !units.contains(&u) {
+                    units.push(u);
+                }
+            }
+            format!("value ({})", units.join(", "))
+        }
     });
     let x_label = spec
         .x_label
