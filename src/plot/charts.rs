@@ -490,6 +490,19 @@ pub(super) fn render_category_map(
     let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), side).plot_for_size(CHART_SIZE);
     let (x, y) = fitted_axes(points.iter().map(|(a, b, _)| (a, b)), log_x, log_y, guess)
         .ok_or_else(|| no_data(path, "no point with drawable coordinates"))?;
+    // Rows of a map (a few distinct y values, e.g. one per L) are labelled at their values.
+    let mut y = y;
+    let mut rows: Vec<f64> = points
+        .iter()
+        .map(|p| p.1)
+        .filter(|v| y.accepts(*v))
+        .collect();
+    rows.sort_by(f64::total_cmp);
+    rows.dedup();
+    if (2..=8).contains(&rows.len()) {
+        y.bold = rows;
+        y.light.clear();
+    }
     let layout = Layout::new(None, &y, side);
     let accepted: Vec<&(f64, f64, String)> = points
         .iter()

@@ -57,9 +57,9 @@ pub fn category_color(kind: CategoryKind, name: &str) -> Option<RGBColor> {
     let i = match kind {
         CategoryKind::OrbitClass => match name {
             "rigid" => 0,
-            "springy" => 5,
-            "C" => 2,
-            "S" => 1,
+            "springy" => 2,
+            "C" => 1,
+            "S" => 4,
             "complex" => 3,
             _ => return None,
         },

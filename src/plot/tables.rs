@@ -83,6 +83,17 @@ pub fn label_column(table: &Table, source: &str, name: &str) -> Result<Vec<Strin
         .collect()
 }
 
+/// "scene: " when every row of `table` is of one scene (titles name it), else "".
+fn scene_prefix(table: &Table) -> String {
+    let Ok(scenes) = label_column(table, "", "scene") else {
+        return String::new();
+    };
+    match scenes.first() {
+        Some(s) if scenes.iter().all(|t| t == s) => format!("{s}: "),
+        _ => String::new(),
+    }
+}
+
 /// What a regime map shows.
 #[derive(Clone, Debug, Default)]
 pub struct RegimeSpec {
@@ -134,9 +145,10 @@ pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) ->
         .zip(classes)
         .map(|((&x, &y), c)| (x, y, c))
         .collect();
+    let scene = scene_prefix(table);
     let title = spec.title.clone().unwrap_or_else(|| match &spec.by {
-        Some(by) => format!("{} over {} by {by}", spec.class, spec.x),
-        None => format!("{} over {}", spec.class, spec.x),
+        Some(by) => format!("{scene}{} over {}, a row per {by}", spec.class, spec.x),
+        None => format!("{scene}{} over {}", spec.class, spec.x),
     });
     let log_y = spec.log_y && spec.by.is_some();
     let x_label = quantity_label(&spec.x);
@@ -166,10 +178,15 @@ pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> R
         .zip(&zs)
         .map(|((&x, &y), &z)| (x, y, z))
         .collect();
-    let title = spec
-        .title
-        .clone()
-        .unwrap_or_else(|| format!("{} over {} × {}", spec.z, spec.x, spec.y));
+    let title = spec.title.clone().unwrap_or_else(|| {
+        format!(
+            "{}{} over {} × {}",
+            scene_prefix(table),
+            spec.z,
+            spec.x,
+            spec.y
+        )
+    });
     let (xl, yl, zl) = (
         quantity_label(&spec.x),
         quantity_label(&spec.y),
