@@ -279,13 +279,24 @@ fn title_height(subtitle: Option<&str>) -> u32 {
 
 /// Draw the centred title (and subtitle) at the top of `root`.
 fn draw_title(root: &Root<'_>, path: &Path, title: &str, subtitle: Option<&str>) -> Result<()> {
-    let cx = (root.dim_in_pixel().0 / 2) as i32;
+    let width = root.dim_in_pixel().0;
+    let cx = (width / 2) as i32;
+    // A title wider than the figure is set smaller rather than cut off at both edges.
+    let fit = |text: &str, size: f64| {
+        let w = f64::from(text_width(text, size));
+        let room = f64::from(width.saturating_sub(24));
+        if w > room {
+            (size * room / w).max(12.0)
+        } else {
+            size
+        }
+    };
     draw_text(
         root,
         path,
         title,
         (cx, 16),
-        TITLE_SIZE,
+        fit(title, TITLE_SIZE),
         BLACK,
         (HPos::Center, VPos::Top),
         true,
@@ -297,7 +308,7 @@ fn draw_title(root: &Root<'_>, path: &Path, title: &str, subtitle: Option<&str>)
             path,
             sub,
             (cx, 58),
-            SUBTITLE_SIZE,
+            fit(sub, SUBTITLE_SIZE),
             grey,
             (HPos::Center, VPos::Top),
             true,

@@ -311,7 +311,19 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
                 labels.push(quantity_label(&col));
             }
         }
-        panels.push((labels.join(", "), series));
+        // Columns of several bodies share one quantity: name it once (f1_theta_deg and
+        // f2_theta_deg → "theta_deg (°)"; the legend tells the bodies apart).
+        let mut names: Vec<String> = Vec::new();
+        for l in labels {
+            let base = match l.split_once('_') {
+                Some((p, rest)) if body_of_column(&format!("{p}_")).is_some() => rest.to_string(),
+                _ => l,
+            };
+            if !names.contains(&base) {
+                names.push(base);
+            }
+        }
+        panels.push((names.join(", "), series));
     }
     let case_name = case
         .file_name()
@@ -323,9 +335,29 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         .flatten()
         .and_then(|s| label_column(&s, "", "scene").ok())
         .and_then(|v| v.into_iter().next());
-    let title = match scene {
-        Some(s) => format!("{s} {case_name}: time series"),
-        None => format!("{case_name}: time series"),
+    // The scene and its parameters from case.json (a campaign's case), the id in the title
+    // only when there is nothing better.
+    let spec = case
+        .is_dir()
+        .then(|| std::fs::read_to_string(case.join("case.json")).ok())
+        .flatten()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| {
+            let params = serde_json::from_value(v["params"].clone()).ok()?;
+            Some(crate::case::CaseSpec {
+                scene: v["scene"].as_str()?.to_string(),
+                params,
+            })
+        });
+    let title = match (spec, scene) {
+        (Some(spec), _) => {
+            // The physics part of the case title (grid and step are in case.json).
+            let full = crate::case::figure::case_title(&spec);
+            let physics = full.split(" · ").next().unwrap_or(&full).to_string();
+            format!("time series of {physics}")
+        }
+        (None, Some(s)) => format!("{s} {case_name}: time series"),
+        (None, None) => format!("{case_name}: time series"),
     };
     line_plot_panels(out, &title, "t (dimensionless)", &panels, false)?;
     Ok(())
