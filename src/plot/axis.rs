@@ -307,7 +307,14 @@ pub(super) fn format_tick(v: f64, step: f64, max_abs: f64) -> String {
             format!("{}×{}", ms.replace('-', "−"), decade_label(e))
         }
     } else {
-        let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+        let first = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+        // Enough decimals to write the step itself exactly (0.25 needs two, not one).
+        let decimals = (first..=6)
+            .find(|&d| {
+                let scaled = step * 10f64.powi(d as i32);
+                (scaled - scaled.round()).abs() < 1e-6 * scaled.max(1.0)
+            })
+            .unwrap_or(6);
         format!("{v:.decimals$}").replace('-', "−")
     }
 }
@@ -385,6 +392,9 @@ mod tests {
     #[test]
     fn tick_formats() {
         assert_eq!(format_tick(0.2, 0.2, 1.0), "0.2");
+        // Ticks 0.25 apart: 0.75 is not rounded to 0.8.
+        assert_eq!(format_tick(0.75, 0.25, 1.0), "0.75");
+        assert_eq!(format_tick(0.5, 0.25, 1.0), "0.50");
         assert_eq!(format_tick(-0.5, 0.5, 1.0), "−0.5");
         assert_eq!(format_tick(200.0, 100.0, 1000.0), "200");
         assert_eq!(format_tick(2e-5, 1e-5, 5e-5), "2×10⁻⁵");

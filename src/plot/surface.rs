@@ -219,6 +219,17 @@ pub(super) fn render_response_surface(
                         mid_of(ex[i], ex[i + 1], log_x),
                         mid_of(ey[j], ey[j + 1], log_y),
                     ));
+                    let text = if c.2.abs() <= 1e-12 * z0.abs().max(z1.abs()) {
+                        "0".to_string()
+                    } else {
+                        super::axis::format_value(c.2)
+                    };
+                    // Only where the tile is wide enough for its value.
+                    let left = chart.backend_coord(&(ex[i], ey[j])).0;
+                    let right = chart.backend_coord(&(ex[i + 1], ey[j])).0;
+                    if (right - left).abs() < text_width(&text, LEGEND_SIZE - 2.0) as i32 + 8 {
+                        continue;
+                    }
                     let bg = color(c.2);
                     let light =
                         0.299 * f64::from(bg.0) + 0.587 * f64::from(bg.1) + 0.114 * f64::from(bg.2)
@@ -227,7 +238,7 @@ pub(super) fn render_response_surface(
                     draw_text(
                         root,
                         path,
-                        &super::axis::format_value(c.2),
+                        &text,
                         mid,
                         LEGEND_SIZE - 2.0,
                         ink,

@@ -308,7 +308,7 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
                     line = line.with_color((c.0, c.1, c.2));
                 }
                 series.push(line);
-                labels.push(quantity_label(&col));
+                labels.push(col);
             }
         }
         // Columns of several bodies share one quantity: name it once (f1_theta_deg and
@@ -323,7 +323,21 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
                 names.push(base);
             }
         }
-        panels.push((names.join(", "), series));
+        let label = if names.len() == 1 {
+            quantity_label(&names[0])
+        } else {
+            // Several quantities: the legend names them, the axis gives their units.
+            let mut units: Vec<String> = Vec::new();
+            for n in &names {
+                let l = quantity_label(n);
+                let u = l[n.len()..].trim().trim_matches(['(', ')']).to_string();
+                if !units.contains(&u) {
+                    units.push(u);
+                }
+            }
+            format!("value ({})", units.join(", "))
+        };
+        panels.push((label, series));
     }
     let case_name = case
         .file_name()
