@@ -4,9 +4,10 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
 
 use super::axis::{Axis, extent, format_value, padded};
-use super::colormap::palette;
+use super::colormap::{CategoryKind, category_or_palette, infer_kind, known_names, palette};
 use super::{
     Corner, Image, Layout, LegendEntry, MARKERS, Marker, Result, Series, SeriesStyle, build_chart,
     corner_origin, draw_err, draw_legend, draw_marker, draw_title, free_corner, input_err,
@@ -16,8 +17,14 @@ use super::{
 const CHART_SIZE: (u32, u32) = (1200, 800);
 const MARGIN_FRACTION: f64 = 0.04;
 
-/// A series as drawn: runs of accepted points, its legend entry, whether lines join them.
-type Drawn = (Vec<Vec<(f64, f64)>>, LegendEntry, bool);
+/// A series as drawn: runs of accepted points, its legend entry, whether lines join them,
+/// and the labelled points.
+type Drawn = (
+    Vec<Vec<(f64, f64)>>,
+    LegendEntry,
+    bool,
+    Vec<((f64, f64), String)>,
+);
 
 /// Tick count for an axis `px` pixels long with labels about `per` pixels apart.
 fn tick_count(px: u32, per: u32) -> usize {
@@ -140,7 +147,7 @@ pub(super) fn render_line_plot_panels(
 /// [`render_line_plot`] at `size` with the y tick-label area at least `min_y_area`
 /// pixels wide; also returns the y tick-label area used.
 #[allow(clippy::too_many_arguments)]
-fn render_line_plot_sized(
+pub(super) fn render_line_plot_sized(
     path: &Path,
     (size, min_y_area): ((u32, u32), u32),
     title: &str,
@@ -211,10 +218,24 @@ fn render_line_plot_sized(
             color,
             line: draws_line.then_some(3),
             dashed: false,
-            marker: draws_points.then_some((MARKERS[k % MARKERS.len()], r)),
+            marker: draws_points.then_some(s.marker.unwrap_or((MARKERS[k % MARKERS.len()], r))),
         };
+        let labelled: Vec<((f64, f64), String)> =
+            s.xs.iter()
+                .zip(&s.ys)
+                .zip(&s.labels)
+                .filter(|((a, b), _)| x.accepts(**a) && y.accepts(**b))
+                .map(|((a, b), l)| ((*a, *b), l.clone()))
+                .collect();
+        // Keep the legend off the point labels too (text runs right of and above a point).
+        for (p, text) in &labelled {
+            let (fx, fy) = (x.fraction(p.0), y.fraction(p.1));
+            let w = f64::from(super::text_width(text, 15.0) + 10) / f64::from(guess.0);
+            let h = 22.0 / f64::from(guess.1);
+            samples.extend((0..=6).map(|k| (fx + w * f64::from(k) / 6.0, fy + h)));
+        }
         if !runs.is_empty() {
-            drawn.push((runs, entry, draws_line));
+            drawn.push((runs, entry, draws_line, labelled));
         }
     }
     let legend: Vec<LegendEntry> = drawn
@@ -249,7 +270,7 @@ fn render_line_plot_sized(
             true,
         )?;
         let (xr, yr) = chart.plotting_area().get_pixel_range();
-        for (runs, entry, draws_line) in &drawn {
+        for (runs, entry, draws_line, _) in &drawn {
             if *draws_line {
                 let style = entry.color.stroke_width(3);
                 for run in runs {
@@ -262,6 +283,23 @@ fn render_line_plot_sized(
                 for p in runs.iter().flatten() {
                     draw_marker(root, path, chart.backend_coord(p), kind, r, entry.color)?;
                 }
+            }
+        }
+        // Point labels last, so that no marker covers them.
+        for (_, entry, _, labelled) in &drawn {
+            let r = entry.marker.map_or(4, |m| m.1);
+            for (p, text) in labelled {
+                let (px, py) = chart.backend_coord(p);
+                super::draw_text(
+                    root,
+                    path,
+                    text,
+                    (px + r + 4, py - r - 2),
+                    15.0,
+                    RGBColor(40, 40, 40),
+                    (HPos::Left, VPos::Bottom),
+                    true,
+                )?;
             }
         }
         let origin = match corner {
@@ -381,9 +419,11 @@ pub(super) fn render_scatter_parity(
     })
 }
 
-/// Scatter of labelled points, one colour and marker per category (first-seen order),
-/// legend with the count of each category. Points with a non-finite (or, on a log axis,
-/// non-positive) coordinate are skipped.
+/// Scatter of labelled points, one colour and marker per category, legend with the count
+/// of each category. Categories of a known kind (orbit classes, schemes, case states;
+/// recognised from the names) keep their fixed colour and marker in every figure and are
+/// listed in their fixed order; others take palette colours in first-seen order. Points
+/// with a non-finite (or, on a log axis, non-positive) coordinate are skipped.
 pub fn category_map(
     path: &Path,
     title: &str,
@@ -394,6 +434,26 @@ pub fn category_map(
     log_y: bool,
 ) -> Result<()> {
     render_category_map(path, title, x_label, y_label, points, log_x, log_y)?.save_png(path)
+}
+
+/// Colour and marker of each category of `categories` (in legend order): fixed ones for a
+/// known kind, palette ones by position otherwise.
+pub(super) fn category_styles(categories: &[&str]) -> Vec<(RGBColor, Marker)> {
+    let kind: Option<CategoryKind> = infer_kind(categories);
+    categories
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            // A known category keeps its marker too (its index in the fixed set).
+            let slot = kind
+                .and_then(|kd| known_names(kd).iter().position(|n| n == c))
+                .unwrap_or(k);
+            (
+                category_or_palette(kind, c, k),
+                MARKERS[slot % MARKERS.len()],
+            )
+        })
+        .collect()
 }
 
 pub(super) fn render_category_map(
@@ -411,6 +471,10 @@ pub(super) fn render_category_map(
             categories.push(c);
         }
     }
+    if let Some(kind) = infer_kind(&categories) {
+        let order = known_names(kind);
+        categories.sort_by_key(|c| order.iter().position(|n| n == c).unwrap_or(order.len()));
+    }
     // The legend goes to the right of the plot: maps fill their whole area.
     let probe: Vec<LegendEntry> = categories
         .iter()
@@ -426,12 +490,33 @@ pub(super) fn render_category_map(
     let guess = Layout::new(None, &Axis::new(0.0, 1.0, false, 5), side).plot_for_size(CHART_SIZE);
     let (x, y) = fitted_axes(points.iter().map(|(a, b, _)| (a, b)), log_x, log_y, guess)
         .ok_or_else(|| no_data(path, "no point with drawable coordinates"))?;
+    // Rows of a map (a few distinct y values, e.g. one per L) are labelled at their values.
+    let mut y = y;
+    let mut rows: Vec<f64> = points
+        .iter()
+        .map(|p| p.1)
+        .filter(|v| y.accepts(*v))
+        .collect();
+    rows.sort_by(f64::total_cmp);
+    rows.dedup();
+    if (2..=8).contains(&rows.len()) {
+        y.bold = rows;
+        y.light.clear();
+    }
     let layout = Layout::new(None, &y, side);
     let accepted: Vec<&(f64, f64, String)> = points
         .iter()
         .filter(|(a, b, _)| x.accepts(*a) && y.accepts(*b))
         .collect();
-    categories.retain(|c| accepted.iter().any(|p| p.2 == *c));
+    // Styles are fixed before unplotted categories are dropped, so that a colour does not
+    // depend on which other categories a figure happens to show.
+    let styles = category_styles(&categories);
+    let shown: Vec<(&str, (RGBColor, Marker))> = categories
+        .iter()
+        .zip(styles)
+        .filter(|(c, _)| accepted.iter().any(|p| p.2 == **c))
+        .map(|(c, s)| (*c, s))
+        .collect();
     render(path, CHART_SIZE, |root| {
         draw_title(root, path, title, None)?;
         let chart = build_chart(
@@ -446,21 +531,26 @@ pub(super) fn render_category_map(
         )?;
         let plot = chart.plotting_area().get_pixel_range();
         let mut legend = Vec::new();
-        for (k, cat) in categories.iter().enumerate() {
-            let color = palette(k);
-            let kind = MARKERS[k % MARKERS.len()];
+        for (cat, (color, kind)) in &shown {
             let mut count = 0;
             for p in accepted.iter().filter(|p| p.2 == *cat) {
-                draw_marker(root, path, chart.backend_coord(&(p.0, p.1)), kind, 6, color)?;
+                draw_marker(
+                    root,
+                    path,
+                    chart.backend_coord(&(p.0, p.1)),
+                    *kind,
+                    6,
+                    *color,
+                )?;
                 count += 1;
             }
             let name = if cat.is_empty() { "(none)" } else { cat };
             legend.push(LegendEntry {
                 label: format!("{name} ({count})"),
-                color,
+                color: *color,
                 line: None,
                 dashed: false,
-                marker: Some((kind, 6)),
+                marker: Some((*kind, 6)),
             });
         }
         draw_legend(root, path, (plot.0.end + 16, plot.1.start), &legend)

@@ -10,7 +10,9 @@ mod axis;
 mod charts;
 mod colormap;
 pub mod contour;
+mod evolution;
 mod fields;
+mod parity;
 mod surface;
 pub mod tables;
 mod text;
@@ -24,7 +26,11 @@ use plotters::style::text_anchor::{HPos, VPos};
 use thiserror::Error;
 
 pub use charts::{category_map, line_plot, line_plot_panels, scatter_parity};
+pub use colormap::{CategoryKind, category_color};
+// `Marker` is public for `Series::with_marker`.
+pub use evolution::{EVOLUTION_WIDTH, Evolution, evolution};
 pub use fields::{FieldPicture, field_heatmap, field_picture, shapes_on_channel};
+pub use parity::{Parity, dominant_level, level_names, parity_figure};
 pub use surface::response_surface;
 use text::{draw_text, text_width};
 
@@ -101,6 +107,10 @@ pub struct Series {
     pub style: SeriesStyle,
     /// Fixed colour; `None` takes the next palette colour.
     pub color: Option<(u8, u8, u8)>,
+    /// A text label next to each point (empty: none), e.g. the grid of a run.
+    pub labels: Vec<String>,
+    /// Marker shape and radius in pixels; `None` takes the series' turn in the cycle.
+    pub marker: Option<(Marker, i32)>,
 }
 
 impl Series {
@@ -111,6 +121,8 @@ impl Series {
             ys,
             style,
             color: None,
+            labels: Vec::new(),
+            marker: None,
         }
     }
 
@@ -130,6 +142,18 @@ impl Series {
         self.color = Some(rgb);
         self
     }
+
+    /// Label each point (one label per point, in order).
+    pub fn with_labels(mut self, labels: Vec<String>) -> Series {
+        self.labels = labels;
+        self
+    }
+
+    /// Draw the points with `marker` of radius `r` pixels.
+    pub fn with_marker(mut self, marker: Marker, r: i32) -> Series {
+        self.marker = Some((marker, r));
+        self
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -145,6 +169,15 @@ struct Image {
 }
 
 impl Image {
+    /// A white image.
+    fn blank(width: u32, height: u32) -> Image {
+        Image {
+            width,
+            height,
+            rgb: vec![255u8; width as usize * height as usize * 3],
+        }
+    }
+
     /// Fraction of pixels that are not pure white.
     #[cfg(test)]
     fn ink_fraction(&self) -> f64 {
@@ -199,6 +232,33 @@ fn render(
     Ok(Image { width, height, rgb })
 }
 
+/// Draw more onto an existing image (titles over composed panels).
+fn render_onto(
+    path: &Path,
+    image: &mut Image,
+    draw: impl FnOnce(&Root<'_>) -> Result<()>,
+) -> Result<()> {
+    ensure_fonts();
+    let root =
+        BitMapBackend::with_buffer(&mut image.rgb, (image.width, image.height)).into_drawing_area();
+    draw(&root)?;
+    root.present().map_err(|e| draw_err(path, e))
+}
+
+/// Copy `src` into `dst` with its top-left corner at `(x0, y0)` (clipped to `dst`).
+fn blit(dst: &mut Image, src: &Image, (x0, y0): (u32, u32)) {
+    for row in 0..src.height {
+        let y = y0 + row;
+        if y >= dst.height || x0 >= dst.width {
+            continue;
+        }
+        let w = src.width.min(dst.width - x0) as usize;
+        let s = (row * src.width) as usize * 3;
+        let d = (y * dst.width + x0) as usize * 3;
+        dst.rgb[d..d + 3 * w].copy_from_slice(&src.rgb[s..s + 3 * w]);
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Text and layout.
 
@@ -219,13 +279,24 @@ fn title_height(subtitle: Option<&str>) -> u32 {
 
 /// Draw the centred title (and subtitle) at the top of `root`.
 fn draw_title(root: &Root<'_>, path: &Path, title: &str, subtitle: Option<&str>) -> Result<()> {
-    let cx = (root.dim_in_pixel().0 / 2) as i32;
+    let width = root.dim_in_pixel().0;
+    let cx = (width / 2) as i32;
+    // A title wider than the figure is set smaller rather than cut off at both edges.
+    let fit = |text: &str, size: f64| {
+        let w = f64::from(text_width(text, size));
+        let room = f64::from(width.saturating_sub(24));
+        if w > room {
+            (size * room / w).max(12.0)
+        } else {
+            size
+        }
+    };
     draw_text(
         root,
         path,
         title,
         (cx, 16),
-        TITLE_SIZE,
+        fit(title, TITLE_SIZE),
         BLACK,
         (HPos::Center, VPos::Top),
         true,
@@ -237,13 +308,32 @@ fn draw_title(root: &Root<'_>, path: &Path, title: &str, subtitle: Option<&str>)
             path,
             sub,
             (cx, 58),
-            SUBTITLE_SIZE,
+            fit(sub, SUBTITLE_SIZE),
             grey,
             (HPos::Center, VPos::Top),
             true,
         )?;
     }
     Ok(())
+}
+
+/// Height of the footer line (case id and the like) at the bottom of a figure.
+const FOOTER_HEIGHT: u32 = 30;
+
+/// A small grey footer line at the bottom left of `root` (identifiers that belong with the
+/// figure but not in its title).
+fn draw_footer(root: &Root<'_>, path: &Path, text: &str) -> Result<()> {
+    let h = root.dim_in_pixel().1 as i32;
+    draw_text(
+        root,
+        path,
+        text,
+        (12, h - 8),
+        16.0,
+        RGBColor(110, 110, 110),
+        (HPos::Left, VPos::Bottom),
+        true,
+    )
 }
 
 /// Pixel budget around a chart's plotting area.
@@ -428,9 +518,10 @@ fn build_chart<'a, 'b>(
 // ---------------------------------------------------------------------------------------
 // Markers.
 
-/// Marker shapes, cycled through for categories.
+/// Marker shapes, cycled through for categories (`Star` is kept out of the cycle for
+/// points that must stand out, e.g. the thesis's setting).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Marker {
+pub enum Marker {
     Circle,
     Square,
     TriangleUp,
@@ -438,6 +529,9 @@ enum Marker {
     TriangleDown,
     Cross,
     Plus,
+    Star,
+    /// An open circle (outline only).
+    Ring,
 }
 
 const MARKERS: [Marker; 7] = [
@@ -490,6 +584,30 @@ fn draw_marker(
         Marker::Plus => root
             .draw(&line((-r - 1, 0), (r + 1, 0)))
             .and_then(|_| root.draw(&line((0, -r - 1), (0, r + 1)))),
+        Marker::Ring => root.draw(&Circle::new((x, y), r + 2, color.stroke_width(2))),
+        Marker::Star => {
+            // Five-pointed star, black edge so it reads on any colour.
+            let pts: Vec<(i32, i32)> = (0..10)
+                .map(|k| {
+                    let a = std::f64::consts::PI * (0.5 + 0.2 * f64::from(k));
+                    let rad = if k % 2 == 0 {
+                        f64::from(r) * 1.5
+                    } else {
+                        f64::from(r) * 0.62
+                    };
+                    (
+                        (rad * a.cos()).round() as i32,
+                        -(rad * a.sin()).round() as i32,
+                    )
+                })
+                .collect();
+            root.draw(&poly(&pts)).and_then(|_| {
+                let mut ring: Vec<(i32, i32)> =
+                    pts.iter().map(|&(dx, dy)| (x + dx, y + dy)).collect();
+                ring.push(ring[0]);
+                root.draw(&PathElement::new(ring, BLACK.stroke_width(2)))
+            })
+        }
     };
     drawn.map_err(|e| draw_err(path, e))
 }
