@@ -12,6 +12,27 @@ use crate::output::{Table, Value, read_table};
 
 use super::{Series, category_map, line_plot, line_plot_panels, response_surface};
 
+/// Axis label for a table column: the name and its unit — degrees, %, seconds, counts —
+/// or "dimensionless" (the simulations are non-dimensional: lengths in channel heights).
+pub fn quantity_label(column: &str) -> String {
+    let unit = if column.ends_with("_deg") {
+        "°"
+    } else if column.ends_with("_pct") {
+        "%"
+    } else if column.ends_with("seconds") {
+        "s"
+    } else if column.ends_with("half_turns") {
+        "half-turns"
+    } else if column.ends_with("rotations") {
+        "rotations"
+    } else if column.ends_with("steps") || column.ends_with("_solves") || column == "retries" {
+        "count"
+    } else {
+        "dimensionless"
+    };
+    format!("{column} ({unit})")
+}
+
 /// Column `name` as numbers (integers and booleans converted, missing → NaN), or an
 /// error naming `source`, the column and the columns there are.
 pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>> {
@@ -62,6 +83,17 @@ pub fn label_column(table: &Table, source: &str, name: &str) -> Result<Vec<Strin
         .collect()
 }
 
+/// "scene: " when every row of `table` is of one scene (titles name it), else "".
+fn scene_prefix(table: &Table) -> String {
+    let Ok(scenes) = label_column(table, "", "scene") else {
+        return String::new();
+    };
+    match scenes.first() {
+        Some(s) if scenes.iter().all(|t| t == s) => format!("{s}: "),
+        _ => String::new(),
+    }
+}
+
 /// What a regime map shows.
 #[derive(Clone, Debug, Default)]
 pub struct RegimeSpec {
@@ -84,7 +116,7 @@ pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) ->
     let (ys, y_label) = match &spec.by {
         None => (vec![0.0; xs.len()], String::new()),
         Some(by) => match table.to_f64_vec(by) {
-            Ok(v) => (v, by.clone()),
+            Ok(v) => (v, quantity_label(by)),
             Err(_) => {
                 let labels = label_column(table, source, by)?;
                 let mut seen: Vec<&str> = Vec::new();
@@ -113,12 +145,14 @@ pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) ->
         .zip(classes)
         .map(|((&x, &y), c)| (x, y, c))
         .collect();
+    let scene = scene_prefix(table);
     let title = spec.title.clone().unwrap_or_else(|| match &spec.by {
-        Some(by) => format!("{} over {} by {by}", spec.class, spec.x),
-        None => format!("{} over {}", spec.class, spec.x),
+        Some(by) => format!("{scene}{} over {}, a row per {by}", spec.class, spec.x),
+        None => format!("{scene}{} over {}", spec.class, spec.x),
     });
     let log_y = spec.log_y && spec.by.is_some();
-    category_map(out, &title, &spec.x, &y_label, &points, spec.log_x, log_y)?;
+    let x_label = quantity_label(&spec.x);
+    category_map(out, &title, &x_label, &y_label, &points, spec.log_x, log_y)?;
     Ok(())
 }
 
@@ -144,13 +178,21 @@ pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> R
         .zip(&zs)
         .map(|((&x, &y), &z)| (x, y, z))
         .collect();
-    let title = spec
-        .title
-        .clone()
-        .unwrap_or_else(|| format!("{} over {} × {}", spec.z, spec.x, spec.y));
-    response_surface(
-        out, &title, &spec.x, &spec.y, &spec.z, &points, spec.log_x, spec.log_y,
-    )?;
+    let title = spec.title.clone().unwrap_or_else(|| {
+        format!(
+            "{}{} over {} × {}",
+            scene_prefix(table),
+            spec.z,
+            spec.x,
+            spec.y
+        )
+    });
+    let (xl, yl, zl) = (
+        quantity_label(&spec.x),
+        quantity_label(&spec.y),
+        quantity_label(&spec.z),
+    );
+    response_surface(out, &title, &xl, &yl, &zl, &points, spec.log_x, spec.log_y)?;
     Ok(())
 }
 
@@ -208,6 +250,28 @@ pub fn read_case_series(case: &Path) -> Result<(Table, String)> {
     Ok((table, file.display().to_string()))
 }
 
+/// Whether two series are equal to within 1e-9 of their scale at every finite point.
+fn coincide(a: &[f64], b: &[f64]) -> bool {
+    let scale = a
+        .iter()
+        .chain(b)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-300);
+    a.len() == b.len()
+        && a.iter().zip(b).any(|(x, y)| x.is_finite() && y.is_finite())
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.is_nan() && y.is_nan() || (x - y).abs() <= 1e-9 * scale)
+}
+
+/// The body (0-based) a column belongs to by its `fK_` prefix, for its fixed colour.
+fn body_of_column(col: &str) -> Option<usize> {
+    let (p, _) = col.split_once('_')?;
+    let k: usize = p.strip_prefix('f')?.parse().ok()?;
+    k.checked_sub(1)
+}
+
 /// Time series of one case into `out` (PNG): the `y` columns against `t` in one panel,
 /// and the `y2` columns (if any) in a second panel below it.
 pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Result<()> {
@@ -229,11 +293,51 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         for name in names {
             for col in resolve_series_column(&table, &source, name)? {
                 let values = numeric_column(&table, &source, &col)?;
-                series.push(Series::line(&col, t.clone(), values));
+                // Two bodies moving alike would hide one line under the other: say so.
+                let same_as = series
+                    .iter()
+                    .find(|s: &&Series| coincide(&s.ys, &values))
+                    .map(|s| s.name.clone());
+                let legend = match same_as {
+                    Some(other) => format!("{col} (coincides with {other})"),
+                    None => col.clone(),
+                };
+                let mut line = Series::line(&legend, t.clone(), values);
+                if let Some(b) = body_of_column(&col) {
+                    let c = super::colormap::body_color(b);
+                    line = line.with_color((c.0, c.1, c.2));
+                }
+                series.push(line);
                 labels.push(col);
             }
         }
-        panels.push((labels.join(", "), series));
+        // Columns of several bodies share one quantity: name it once (f1_theta_deg and
+        // f2_theta_deg → "theta_deg (°)"; the legend tells the bodies apart).
+        let mut names: Vec<String> = Vec::new();
+        for l in labels {
+            let base = match l.split_once('_') {
+                Some((p, rest)) if body_of_column(&format!("{p}_")).is_some() => rest.to_string(),
+                _ => l,
+            };
+            if !names.contains(&base) {
+                names.push(base);
+            }
+        }
+        let label = if names.len() == 1 {
+            quantity_label(&names[0])
+        } else {
+            // Several quantities: the legend names them, the axis gives their units.
+            let mut units: Vec<String> = Vec::new();
+            for n in &names {
+                let l = quantity_label(n);
+                let u = l[n.len()..].trim().trim_matches(['(', ')']).to_string();
+                if !units.contains(&u) {
+                    units.push(u);
+                }
+            }
+            format!("value ({})", units.join(", "))
+        };
+        panels.push((label, series));
     }
     let case_name = case
         .file_name()
@@ -245,11 +349,31 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         .flatten()
         .and_then(|s| label_column(&s, "", "scene").ok())
         .and_then(|v| v.into_iter().next());
-    let title = match scene {
-        Some(s) => format!("{s} {case_name}: time series"),
-        None => format!("{case_name}: time series"),
+    // The scene and its parameters from case.json (a campaign's case), the id in the title
+    // only when there is nothing better.
+    let spec = case
+        .is_dir()
+        .then(|| std::fs::read_to_string(case.join("case.json")).ok())
+        .flatten()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| {
+            let params = serde_json::from_value(v["params"].clone()).ok()?;
+            Some(crate::case::CaseSpec {
+                scene: v["scene"].as_str()?.to_string(),
+                params,
+            })
+        });
+    let title = match (spec, scene) {
+        (Some(spec), _) => {
+            // The physics part of the case title (grid and step are in case.json).
+            let full = crate::case::figure::case_title(&spec);
+            let physics = full.split(" · ").next().unwrap_or(&full).to_string();
+            format!("time series of {physics}")
+        }
+        (None, Some(s)) => format!("{s} {case_name}: time series"),
+        (None, None) => format!("{case_name}: time series"),
     };
-    line_plot_panels(out, &title, "t", &panels, false)?;
+    line_plot_panels(out, &title, "t (dimensionless)", &panels, false)?;
     Ok(())
 }
 
@@ -321,8 +445,26 @@ pub fn profile_plot(files: &[std::path::PathBuf], spec: &ProfileSpec, out: &Path
             });
         }
     }
-    let y_label = spec.y_label.clone().unwrap_or_else(|| spec.y.join(", "));
-    let x_label = spec.x_label.clone().unwrap_or_else(|| spec.x.clone());
+    // One column: its name and unit; several: the legend names them, the axis gives the
+    // shared unit (a list of column names makes an unreadable axis label).
+    let y_label = spec.y_label.clone().unwrap_or_else(|| match &spec.y[..] {
+        [one] => quantity_label(one),
+        many => {
+            let mut units: Vec<String> = Vec::new();
+            for c in many {
+                let l = quantity_label(c);
+                let u = l[c.len()..].trim().trim_matches(['(', ')']).to_string();
+                if !units.contains(&u) {
+                    units.push(u);
+                }
+            }
+            format!("value ({})", units.join(", "))
+        }
+    });
+    let x_label = spec
+        .x_label
+        .clone()
+        .unwrap_or_else(|| quantity_label(&spec.x));
     let title = spec
         .title
         .clone()
