@@ -20,7 +20,7 @@ def load(run):
         t = pq.read_table(f).to_pylist()[0]
         if t.get("status") != "done":
             continue
-        key = (t["K"], t["Kb"], t.get("seed_c", 0.0))
+        key = (t["K"], t["Kb"])
         rows[key] = t
     return rows
 
@@ -50,6 +50,15 @@ def main():
                 f"{r['orbit_class']}, {r['min_beta_deg']:.1f}, {r['contraction']:.3f}, {r['tumbling_half_turns']}"
             )
         print("| " + " | ".join(cells) + " |")
+    print()
+    print("Agreement with the thesis's classes (C and S count as one bent class):")
+    print()
+    print("| run | as written | ×100 |")
+    print("|---|---|---|")
+    bent = lambda c: "C" if c in ("C", "S") else c
+    for label, d in data:
+        agree = [sum(bent(r["orbit_class"]) == thesis_class(r["VFF"], s) for r in d.values()) for s in (1, 100)]
+        print(f"| {label} | {agree[0]} of {len(d)} | {agree[1]} of {len(d)} |")
     print()
     print("| run | cases | rigid | springy | C | S | complex | max length error % (median / max) |")
     print("|---|---|---|---|---|---|---|---|")
