@@ -1,71 +1,66 @@
-//! Diagnostic: run a scene and print link-length statistics of body 0 over time.
+//! Diagnostic: how a filament's point spacing evolves, and in which modes.
+//!
+//! `cargo run --release --example links -- SCENE [key=value …]` runs the scene's first body
+//! and prints, every 0.1 time units: the orientation θ of the end-to-end vector (degrees), the
+//! mean and largest link strain |X_{k+1} − X_k|/Δs − 1, and the amplitude of each cosine
+//! mode j of the link strain along the filament (wavelength 2L/j). Growth confined to the
+//! high modes is the spacing drift that `spacing_filter` removes (compare with
+//! `spacing_filter=0`).
+
 use ibsweep::body::BodyKind;
 use ibsweep::scene::{build, scene};
+use std::f64::consts::PI;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let name = &args[0];
-    let def = scene(name).unwrap();
-    let mut p = def.defaults.clone();
-    p.apply_text(&args[1..].to_vec()).unwrap();
-    let mut b = build(name, &p).unwrap();
+    let Some(name) = args.first() else {
+        eprintln!("usage: links SCENE [key=value …]");
+        std::process::exit(2);
+    };
+    let mut p = scene(name).expect("known scene").defaults;
+    p.apply_text(&args[1..]).expect("valid key=value settings");
     let t_end = p.f64("t_end").unwrap();
-    let every = (0.1 / b.sim.dt).round() as u64;
-    let nsteps = (t_end / b.sim.dt).round() as u64;
-    for s in 0..=nsteps {
+    let mut b = build(name, &p).expect("scene builds");
+    let every = ((0.1 / b.sim.dt).round() as u64).max(1);
+    let steps = (t_end / b.sim.dt).round() as u64;
+    for s in 0..=steps {
         if s % every == 0 {
-            let body = &b.sim.bodies[0];
-            if let BodyKind::Filament(f) = &body.kind {
-                let pts = &body.points;
-                let l: Vec<f64> = pts
-                    .windows(2)
-                    .map(|w| {
-                        ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt() / f.ds
-                            - 1.0
-                    })
-                    .collect();
-                let n = l.len();
-                let mean = l.iter().sum::<f64>() / n as f64;
-                // alternating (pairing) mode amplitude and smooth part
-                let alt: f64 = l
-                    .iter()
-                    .enumerate()
-                    .map(|(k, v)| if k % 2 == 0 { *v } else { -*v })
-                    .sum::<f64>()
-                    / n as f64;
-                // DFT magnitude of deviations
-                let mut spec = vec![];
-                for m in 1..=n / 2 {
-                    let (mut c, mut si) = (0.0, 0.0);
-                    for (k, v) in l.iter().enumerate() {
-                        let ph = 2.0 * std::f64::consts::PI * (m as f64) * (k as f64) / (n as f64);
-                        c += (v - mean) * ph.cos();
-                        si += (v - mean) * ph.sin();
-                    }
-                    spec.push(
-                        ((c * c + si * si).sqrt() * 2.0 / n as f64 * 1000.0).round() / 1000.0,
-                    );
-                }
-                let d = [pts[n][0] - pts[0][0], pts[n][1] - pts[0][1]];
-                let th = d[1].atan2(d[0]).to_degrees();
-                let maxe = l.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let first: Vec<String> = l.iter().map(|v| format!("{:+.3}", v)).collect();
-                println!(
-                    "t={:.2} th={:7.2} mean={:+.4} max={:.4} alt={:+.4} spec={:?}",
-                    b.sim.time(),
-                    th,
-                    mean,
-                    maxe,
-                    alt,
-                    &spec[..spec.len().min(8)]
-                );
-                if args.iter().any(|a| a == "verbose=1") || s == nsteps {
-                    println!("   links {}", first.join(" "));
-                }
-            }
+            report(&b.sim.bodies[0], b.sim.time());
         }
-        if s < nsteps {
-            b.sim.step().unwrap();
+        if s < steps {
+            b.sim.step().expect("stable run");
         }
     }
+}
+
+fn report(body: &ibsweep::body::Body, t: f64) {
+    let BodyKind::Filament(f) = &body.kind else {
+        return;
+    };
+    let pts = &body.points;
+    let strain: Vec<f64> = pts
+        .windows(2)
+        .map(|w| ((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])) / f.ds - 1.0)
+        .collect();
+    let m = strain.len();
+    let mean = strain.iter().sum::<f64>() / m as f64;
+    let worst = strain.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let modes: Vec<String> = (1..m)
+        .map(|j| {
+            let c: f64 = strain
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v * (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos())
+                .sum::<f64>()
+                * 2.0
+                / m as f64;
+            format!("{:.4}", c.abs())
+        })
+        .collect();
+    let d = [pts[m][0] - pts[0][0], pts[m][1] - pts[0][1]];
+    println!(
+        "t={t:.2} theta={:7.2} mean_strain={mean:+.4} max_strain={worst:.4} modes[1..]={}",
+        d[1].atan2(d[0]).to_degrees(),
+        modes.join(" ")
+    );
 }

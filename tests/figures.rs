@@ -335,7 +335,9 @@ fn report_has_each_section_and_says_when_its_data_are_missing() {
         .unwrap()
         .path();
     std::fs::copy(case.join("evolution.png"), run.join("fit/model.parity.png")).unwrap();
+    // A failed case has neither a summary nor the done marker (done.json).
     std::fs::remove_file(case.join("summary.parquet")).unwrap();
+    let _ = std::fs::remove_file(case.join("done.json"));
     std::fs::write(
         case.join("failed.json"),
         r#"{"reason": "length error 0.7 exceeds 0.5 at t = 0.1"}"#,

@@ -21,14 +21,14 @@ use std::f64::consts::PI;
 /// `first..=last` of `points`, keeping `points[first]` and `points[last]` where they are.
 /// Does nothing with fewer than three links in the range.
 pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: f64) {
-    if last <= first + 2 || !(cutoff > 0.0) {
+    if last <= first + 2 || cutoff.is_nan() || cutoff <= 0.0 {
         return;
     }
     let pts = &mut points[first..=last];
     let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
     let m = links.len();
     let length: f64 = links.iter().sum();
-    if !(length > 0.0) {
+    if length.is_nan() || length <= 0.0 {
         return;
     }
     // Cosine mode j (DCT-II) has wavelength 2·length/j; keep j ≤ 2·length/cutoff.

@@ -116,11 +116,11 @@ fn centred_filament(
         let slope =
             |xi: f64| -PI * seed_c * (PI * xi).sin() + 2.0 * PI * seed_s * (2.0 * PI * xi).cos();
         let mut q = [0.0, 0.0];
-        for k in 1..n {
+        for (k, p) in pts.iter_mut().enumerate().skip(1) {
             let xi = (k as f64 - 0.5) / (n - 1) as f64 - 0.5;
             let phi = slope(xi).atan();
             q = [q[0] + f.ds * phi.cos(), q[1] + f.ds * phi.sin()];
-            pts[k] = q;
+            *p = q;
         }
     }
     // Put the chord's middle at `centre` and turn the chord to `angle_deg`.
