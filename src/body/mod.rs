@@ -81,14 +81,23 @@ impl Body {
         }
     }
 
-    /// Evens out the point spacing of a filament (see [`spacing`]): link-length modes shorter
-    /// than `cutoff` are removed, ends and clamped points stay. Walls are left alone.
-    pub fn filter_spacing(&mut self, cutoff: f64) {
-        if let BodyKind::Filament(f) = &self.kind {
-            let n = self.points.len();
-            let first = usize::from(matches!(f.first_end, EndCondition::Clamped { .. }));
-            let last = n - 1 - usize::from(matches!(f.last_end, EndCondition::Clamped { .. }));
-            spacing::filter_spacing(&mut self.points, first, last, cutoff);
+    /// Removes the point modes the kernel cannot see, after a step: a filament's link-length
+    /// modes shorter than `filament_cutoff` ([`spacing`]; `None` leaves filaments material, ends
+    /// and clamped points stay), a wall's short displacement modes (its own
+    /// [`TargetWall::with_filter`] setting).
+    pub fn filter_unresolved(&mut self, filament_cutoff: Option<f64>) {
+        let Body { kind, points, .. } = self;
+        match kind {
+            BodyKind::Filament(f) => {
+                if let Some(cutoff) = filament_cutoff {
+                    let n = points.len();
+                    let first = usize::from(matches!(f.first_end, EndCondition::Clamped { .. }));
+                    let last =
+                        n - 1 - usize::from(matches!(f.last_end, EndCondition::Clamped { .. }));
+                    spacing::filter_spacing(points, first, last, cutoff);
+                }
+            }
+            BodyKind::Wall(w) => w.filter_displacement(points),
         }
     }
 

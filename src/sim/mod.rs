@@ -97,11 +97,11 @@ impl Simulation {
     /// One step of the scheme, then the stability guard.
     pub fn step(&mut self) -> Result<(), Instability> {
         stepper::advance(self)?;
-        if let Some(cutoff) = self.spacing_cutoff {
-            self.bodies
-                .iter_mut()
-                .for_each(|b| b.filter_spacing(cutoff));
-        }
+        // Both filters follow the whole step, whatever the scheme (see body::filter_unresolved).
+        let cutoff = self.spacing_cutoff;
+        self.bodies
+            .iter_mut()
+            .for_each(|b| b.filter_unresolved(cutoff));
         self.steps += 1;
         self.check()
     }

@@ -149,10 +149,4 @@ pub(crate) fn finish(sim: &mut Simulation) {
     average_velocity(sim);
     let dt = sim.dt;
     sim.move_points_from_mid_with_half_velocity(dt);
-    // Walls: drop the displacement modes the kernel cannot see (body::wall, zig-zag filter).
-    for b in &mut sim.bodies {
-        if let crate::body::BodyKind::Wall(w) = &b.kind {
-            w.filter_displacement(&mut b.points);
-        }
-    }
 }

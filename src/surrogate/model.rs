@@ -414,26 +414,7 @@ impl SurrogateModel {
         &self,
         values: &BTreeMap<String, f64>,
     ) -> Result<Vec<f64>, SurrogateError> {
-        for name in values.keys() {
-            if !self.inputs.iter().any(|s| &s.name == name) {
-                return Err(SurrogateError::Config(format!(
-                    "`{name}` is not an input of this model (inputs: {})",
-                    self.input_names().join(", ")
-                )));
-            }
-        }
-        let mut row = Vec::with_capacity(self.inputs.len());
-        for spec in &self.inputs {
-            let v = values.get(&spec.name).ok_or_else(|| {
-                SurrogateError::Config(format!(
-                    "missing input `{}` (give every one of: {})",
-                    spec.name,
-                    self.input_names().join(", ")
-                ))
-            })?;
-            row.push(*v);
-        }
-        let raw = DMatrix::from_row_slice(1, row.len(), &row);
+        let raw = self.raw_row(values)?;
         let out = self.predict_raw(&raw, "--set")?;
         Ok(out.row(0).iter().copied().collect())
     }
