@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release --example links -- SCENE [key=value …]` runs the scene's first body
 //! and prints, every 0.1 time units: the orientation θ of the end-to-end vector (degrees), the
-//! mean and largest link strain |X_{k+1} − X_k|/Δs − 1, and the amplitude of each cosine
+//! mean and largest link strain (and the link where it is) |X_{k+1} − X_k|/Δs − 1, and the amplitude of each cosine
 //! mode j of the link strain along the filament (wavelength 2L/j). Growth confined to the
 //! high modes is the spacing drift that `spacing_filter` removes (compare with
 //! `spacing_filter=0`).
@@ -44,7 +44,13 @@ fn report(body: &ibsweep::body::Body, t: f64) {
         .collect();
     let m = strain.len();
     let mean = strain.iter().sum::<f64>() / m as f64;
-    let worst = strain.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let (worst_at, worst) = strain
+        .iter()
+        .enumerate()
+        .fold(
+            (0, 0.0f64),
+            |(k, a), (i, v)| if v.abs() > a { (i, v.abs()) } else { (k, a) },
+        );
     let modes: Vec<String> = (1..m)
         .map(|j| {
             let c: f64 = strain
@@ -59,7 +65,7 @@ fn report(body: &ibsweep::body::Body, t: f64) {
         .collect();
     let d = [pts[m][0] - pts[0][0], pts[m][1] - pts[0][1]];
     println!(
-        "t={t:.2} theta={:7.2} mean_strain={mean:+.4} max_strain={worst:.4} modes[1..]={}",
+        "t={t:.2} theta={:7.2} mean_strain={mean:+.4} max_strain={worst:.4} at_link={worst_at} modes[1..]={}",
         d[1].atan2(d[0]).to_degrees(),
         modes.join(" ")
     );

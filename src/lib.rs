@@ -7,11 +7,27 @@
 //! | module | owns |
 //! |---|---|
 //! | [`grid`] | MAC grid geometry and staggered field storage |
-//! | [`fluid`] | FFT × tridiagonal Poisson/Helmholtz solves and the Navier–Stokes step |
-//! | [`ib`] | delta kernels, spreading and interpolation |
-//! | [`body`] | filament/membrane energy and forces, tethers, target-point walls |
-//! | [`stepper`] | fluid–structure time-stepping schemes and the stability guard |
+//! | [`fluid`] | FFT × tridiagonal Poisson/Helmholtz solves, the Navier–Stokes stage, exact channel flows |
+//! | [`ib`] | delta kernels, spreading and interpolation (adjoint) |
+//! | [`body`] | filament/membrane energy, forces and Jacobian, tethers, target-point walls, even spacing |
+//! | [`stepper`] | fluid–structure time-stepping schemes (explicit, implicit with GMRES) |
+//! | [`sim`] | [`sim::Simulation`]: grid + fluid + bodies + scheme, one guarded step at a time |
+//! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation, construction |
+//! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
+//! | [`case`] | one case: recorder, checkpoints, summary row, evolution figure, field snapshots |
+//! | [`campaign`] | sweep files, case ids, checkpoints, scheduler, store, SLURM arrays, adaptive refinement |
+//! | [`output`] | tables (Parquet, CSV) with atomic writes, VTK files |
+//! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
+//! | [`report`] | the self-contained HTML campaign report |
+//! | [`surrogate`] | the network, smartcore baselines, cross-validation, intervals, count models |
 //! | [`verify`] | the verification suite behind `ibsweep verify` |
+//! | [`accuracy`] | error against cost over settings (`ibsweep accuracy`) |
+//! | [`stability`] | stability maps over dt × Ks × Kb (`ibsweep stability`) |
+//! | [`bench`] | solver throughput benchmarks (`ibsweep bench`) |
+//! | [`provenance`] | git commit, host and time recorded with results |
+//! | [`error`] | configuration and instability errors |
+//! | [`rng`] | a small seeded random-number generator |
+//! | [`cli`] | argument parsing and printing, one file per subcommand |
 
 pub mod accuracy;
 pub mod bench;

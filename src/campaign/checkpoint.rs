@@ -4,21 +4,14 @@
 
 use anyhow::{Context, Result, bail};
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"IBSWCKP1";
 
 /// Write `bytes` to `path` atomically (see [`crate::output::atomic_write`]).
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::output::atomic_write(path, |w| {
-        w.write_all(bytes)
-            .map_err(|e| crate::output::OutputError::Io {
-                path: path.into(),
-                error: e,
-            })
-    })
-    .with_context(|| format!("writing {}", path.display()))
+    crate::output::atomic_write_bytes(path, bytes)
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// A decoded checkpoint: its header and arrays.

@@ -1,5 +1,7 @@
-//! Campaigns: case identity, checkpoints inside a case, and (to come) sweep expansion,
-//! the scheduler and the store.
+//! Campaigns: sweep files and their expansion into cases ([`sweep`]), case identity ([`id`]),
+//! checkpoints inside a case ([`checkpoint`]), the scheduler ([`runner`]), the campaign
+//! folder and merged summary ([`store`]), SLURM job arrays ([`slurm`]) and adaptive
+//! refinement of a finished campaign ([`refine`]).
 
 pub mod checkpoint;
 pub mod id;

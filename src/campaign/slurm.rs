@@ -399,15 +399,8 @@ impl SlurmJob {
 
 /// Write a small file atomically (temp file, fsync, rename).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
-    use std::io::Write;
-    crate::output::atomic_write(path, |w| {
-        w.write_all(bytes)
-            .map_err(|e| crate::output::OutputError::Io {
-                path: path.into(),
-                error: e,
-            })
-    })
-    .with_context(|| format!("writing {}", path.display()))
+    crate::output::atomic_write_bytes(path, bytes)
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 fn run_sbatch(sbatch: &Path, extra: &[String], script: &Path) -> Result<String> {

@@ -442,7 +442,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ));
         }
     }
-    std::fs::write(args.out.join("accuracy.md"), &md)
+    crate::output::atomic_write_bytes(&args.out.join("accuracy.md"), md.as_bytes())
         .with_context(|| format!("writing {}", args.out.join("accuracy.md").display()))?;
     print!("{md}");
     println!(

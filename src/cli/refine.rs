@@ -117,7 +117,8 @@ fn refine_once(args: &Args, budget: usize, seed: u64) -> anyhow::Result<usize> {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
-    std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
+    crate::output::atomic_write_bytes(&args.out, text.as_bytes())
+        .with_context(|| format!("writing {}", args.out.display()))?;
     println!("sweep → {}", args.out.display());
     Ok(proposals.len())
 }

@@ -1,6 +1,7 @@
-//! Observables of SPEC §4: pure functions of filament shapes, time series and velocity
-//! profiles. Nothing here touches a running simulation; observers sample the state into
-//! these inputs and the campaign store keeps what they return.
+//! Observables: pure functions of filament shapes, time series and velocity
+//! profiles. Nothing here changes a simulation: the recorder samples its state into these
+//! inputs (and [`fields`] reads a simulation's velocity field for pictures) and the campaign
+//! store keeps what they return.
 //!
 //! | submodule | owns |
 //! |---|---|

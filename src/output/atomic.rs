@@ -21,6 +21,35 @@ pub fn temp_path(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// [`temp_path`] with `.ext` appended, for writers that choose the format by extension.
+pub fn temp_path_with_ext(path: &Path, ext: &str) -> PathBuf {
+    let mut name = temp_path(path).into_os_string();
+    name.push(".");
+    name.push(ext);
+    PathBuf::from(name)
+}
+
+/// Make a finished temporary file `tmp` durable and rename it over `path`: fsync `tmp`,
+/// rename, fsync the parent directory. For writers that can only write to a path of their
+/// own (the PNG encoder); everything else uses [`atomic_write`], which ends here too.
+pub fn commit_temp(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    File::open(tmp)?.sync_all()?;
+    fs::rename(tmp, path)?;
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    File::open(parent)?.sync_all()
+}
+
+/// Write `bytes` to `path` atomically (see [`atomic_write`]).
+pub fn atomic_write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    atomic_write(path, |out| {
+        out.write_all(bytes)
+            .map_err(|e| OutputError::io(temp_path(path), e))
+    })
+}
+
 /// Write `path` atomically with `write`, which gets a buffered writer on the temporary
 /// file. Missing parent directories are created. On any error the temporary file is
 /// removed and `path` is left as it was.
@@ -50,18 +79,6 @@ where
     let file = out
         .into_inner()
         .map_err(|e| OutputError::io(tmp, e.into_error()))?;
-    file.sync_all().map_err(|e| OutputError::io(tmp, e))?;
     drop(file);
-    fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
-    sync_parent(path)
-}
-
-/// fsync the directory holding `path` so that the rename itself is durable.
-fn sync_parent(path: &Path) -> Result<()> {
-    let parent = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let dir = File::open(parent).map_err(|e| OutputError::io(parent, e))?;
-    dir.sync_all().map_err(|e| OutputError::io(parent, e))
+    commit_temp(tmp, path).map_err(|e| OutputError::io(path, e))
 }

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-pub use atomic::{atomic_write, temp_path};
+pub use atomic::{atomic_write, atomic_write_bytes, commit_temp, temp_path, temp_path_with_ext};
 pub use csv_io::{read_csv, read_table, write_csv};
 pub use parquet_io::{read_parquet, write_parquet};
 

@@ -13,10 +13,8 @@
 //! which not every VTK reader accepts).
 
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::Path;
 
-use super::atomic::{atomic_write, temp_path};
 use super::{OutputError, Result};
 
 /// A named data array: one value per point (or cell), or a 2D vector as two components.
@@ -121,11 +119,7 @@ fn xml_escape(s: &str) -> String {
 }
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
-    let tmp = temp_path(path);
-    atomic_write(path, |out| {
-        out.write_all(text.as_bytes())
-            .map_err(|e| OutputError::io(&tmp, e))
-    })
+    super::atomic_write_bytes(path, text.as_bytes())
 }
 
 /// Write `grid` as a VTK XML rectilinear grid (`.vtr`).

@@ -3,7 +3,7 @@
 //! channel over time, and field heatmaps with a colour bar.
 //!
 //! Every figure is drawn into memory first and then written atomically (a temporary
-//! `*.tmp-<pid>.png` renamed over the target). Non-finite values (and non-positive values
+//! `*.tmp-<host>-<pid>.png` made durable and renamed over the target). Non-finite values (and non-positive values
 //! on a log axis) are skipped; input with nothing left to draw is a [`PlotError::NoData`].
 
 mod axis;
@@ -185,7 +185,8 @@ impl Image {
         inked as f64 / f64::from(self.width * self.height)
     }
 
-    /// Write as PNG: to `path.tmp-<pid>.png`, then renamed over `path`.
+    /// Write as PNG atomically: to a temporary `….png` beside `path`, then committed over it
+    /// by [`crate::output::commit_temp`] (fsync, rename, fsync of the folder).
     fn save_png(&self, path: &Path) -> Result<()> {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent).map_err(|e| PlotError::Io {
@@ -193,9 +194,7 @@ impl Image {
                 source: e,
             })?;
         }
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(format!(".tmp-{}.png", std::process::id()));
-        let tmp = PathBuf::from(tmp);
+        let tmp = crate::output::temp_path_with_ext(path, "png");
         let written = (|| {
             let mut backend = BitMapBackend::new(&tmp, (self.width, self.height));
             backend
@@ -203,7 +202,7 @@ impl Image {
                 .map_err(|e| draw_err(path, e))?;
             backend.present().map_err(|e| draw_err(path, e))?;
             drop(backend);
-            std::fs::rename(&tmp, path).map_err(|e| PlotError::Io {
+            crate::output::commit_temp(&tmp, path).map_err(|e| PlotError::Io {
                 path: path.to_path_buf(),
                 source: e,
             })

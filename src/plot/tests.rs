@@ -34,8 +34,7 @@ fn check_saved(path: &Path, image: &Image) {
     assert_eq!(png_size(path), (image.width, image.height));
     let len = std::fs::metadata(path).unwrap().len();
     assert!(len > 8_000, "{} is only {len} bytes", path.display());
-    let tmp = format!("{}.tmp-{}.png", path.display(), std::process::id());
-    assert!(!Path::new(&tmp).exists());
+    assert!(!crate::output::temp_path_with_ext(path, "png").exists());
 }
 
 fn count_pixels(image: &Image, pred: impl Fn(u8, u8, u8) -> bool) -> usize {

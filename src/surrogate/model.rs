@@ -243,14 +243,7 @@ impl SurrogateModel {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        crate::output::atomic_write(path, |f| {
-            use std::io::Write;
-            f.write_all(text.as_bytes())
-                .map_err(|error| crate::output::OutputError::Io {
-                    path: path.to_path_buf(),
-                    error,
-                })
-        })?;
+        crate::output::atomic_write_bytes(path, text.as_bytes())?;
         Ok(())
     }
 
