@@ -51,6 +51,15 @@ impl EndCondition {
         }
     }
 
+    /// How many points at this end a tether spring holds (0 free, 1 pinned, 2 clamped).
+    pub fn tethered_points(&self) -> usize {
+        match self {
+            EndCondition::Free => 0,
+            EndCondition::Pinned { .. } => 1,
+            EndCondition::Clamped { .. } => 2,
+        }
+    }
+
     fn anchors(&self) -> Vec<[f64; 2]> {
         match *self {
             EndCondition::Free => vec![],

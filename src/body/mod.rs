@@ -82,18 +82,22 @@ impl Body {
     }
 
     /// Removes the point modes the kernel cannot see, after a step: a filament's link-length
-    /// modes shorter than `filament_cutoff` ([`spacing`]; `None` leaves filaments material, ends
-    /// and clamped points stay), a wall's short displacement modes (its own
+    /// modes shorter than `filament_cutoff` ([`spacing`]; `None` leaves filaments material; free
+    /// ends and tethered points stay), a wall's short displacement modes (its own
     /// [`TargetWall::with_filter`] setting).
     pub fn filter_unresolved(&mut self, filament_cutoff: Option<f64>) {
         let Body { kind, points, .. } = self;
         match kind {
             BodyKind::Filament(f) => {
                 if let Some(cutoff) = filament_cutoff {
+                    // The filtered range starts and ends at the first point no tether holds,
+                    // which stays put: sliding the neighbour of a tether-held point fed a
+                    // growing stretch at the clamp of the stiff ch. 5 filament (Kb = 1,
+                    // L = 0.8: unstable by t = 0.23 with the range starting at the clamp's
+                    // second point, no growth when it starts one point further in).
                     let n = points.len();
-                    let first = usize::from(matches!(f.first_end, EndCondition::Clamped { .. }));
-                    let last =
-                        n - 1 - usize::from(matches!(f.last_end, EndCondition::Clamped { .. }));
+                    let first = f.first_end.tethered_points();
+                    let last = n - 1 - f.last_end.tethered_points();
                     spacing::filter_spacing(points, first, last, cutoff);
                 }
             }
