@@ -5,10 +5,12 @@
 //! Every body gives an energy `E(X)` and the forces `−∂E/∂X_k` on its points — forces on
 //! points (not densities), ready for [`crate::ib::spread`].
 
+pub mod contact;
 mod filament;
 pub mod spacing;
 mod wall;
 
+pub use contact::Contact;
 pub use filament::{End, EndCondition, Filament};
 pub use wall::{TargetWall, WALL_STIFFNESS, WavyConfig};
 

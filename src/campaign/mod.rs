@@ -1,7 +1,9 @@
 //! Campaigns: case identity, checkpoints inside a case, and (to come) sweep expansion,
 //! the scheduler and the store.
 
+pub mod audit;
 pub mod checkpoint;
+pub mod converge;
 pub mod id;
 pub mod refine;
 pub mod runner;

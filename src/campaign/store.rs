@@ -256,13 +256,13 @@ pub fn merged_summary(out: &Path, ids: &[String]) -> Result<Table> {
 /// case ids and the merged summary of those that have one.
 pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
     let ids = manifest_ids(&read_manifest(out)?);
-    let table = merged_summary(out, &ids)?;
+    let table = super::audit::attach(out, merged_summary(out, &ids)?)?;
     Ok((ids, table))
 }
 
 /// Merge and write `out/summary.parquet`.
 pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
-    let t = merged_summary(out, ids)?;
+    let t = super::audit::attach(out, merged_summary(out, ids)?)?;
     write_parquet(&t, &out.join("summary.parquet"))?;
     Ok(t.num_rows())
 }

@@ -146,7 +146,7 @@ fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64,
                 ));
             }
             let nb = sim.bodies.len();
-            let fits = arrays.len() == 4 + nb + 1 + 5
+            let fits = (arrays.len() == 4 + nb + 1 + 5 || arrays.len() == 4 + nb + 1 + 6)
                 && arrays[0].len() == sim.fluid_state.vel.u.len()
                 && arrays[1].len() == sim.fluid_state.vel.v.len()
                 && arrays[2].len() == sim.fluid_state.p.len()
@@ -256,6 +256,7 @@ pub fn run_case(
             break;
         }
         let s = built.sim.steps;
+        rec.track(&built.sim, &layout);
         if s % sample_every == 0 || s == total {
             rec.sample(&built.sim, &layout);
         }

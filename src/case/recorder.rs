@@ -3,6 +3,7 @@
 //! to the one-row summary.
 
 use crate::body::BodyKind;
+use crate::body::contact::{self, TOUCH_FRACTION};
 use crate::observe::flow::{flow_rate_split, u_profile_at_x};
 use crate::observe::series::{OscillationCriteria, mean_over_last_fraction, oscillation_report};
 use crate::observe::shape::percent_length_change;
@@ -33,6 +34,12 @@ pub struct Recorder {
     pub flow: Vec<FlowSample>,
     /// (time, points of every body) for the evolution figure.
     pub frames: Vec<(f64, Vec<Vec<[f64; 2]>>)>,
+    /// Per sample: the smallest filament–filament and filament–wall gaps over every step since
+    /// the previous sample (NaN where the scene has no such pair), so a crossing between two
+    /// samples is not missed.
+    pub gaps: Vec<[f64; 2]>,
+    /// The same minima over the steps since the last sample.
+    pub pending_gaps: [f64; 2],
 }
 
 const SHAPE_FIELDS: usize = 12;
@@ -42,13 +49,23 @@ impl Recorder {
     pub fn new(n_filaments: usize) -> Self {
         Recorder {
             shapes: vec![Vec::new(); n_filaments],
+            pending_gaps: [f64::NAN; 2],
             ..Default::default()
         }
+    }
+
+    /// Fold the current gaps into the minima since the last sample (call after every step).
+    pub fn track(&mut self, sim: &Simulation, layout: &SceneLayout) {
+        let g = gaps(sim, layout);
+        self.pending_gaps = [self.pending_gaps[0].min(g[0]), self.pending_gaps[1].min(g[1])];
     }
 
     /// Record one sample of `sim`.
     pub fn sample(&mut self, sim: &Simulation, layout: &SceneLayout) {
         let t = sim.time();
+        let g = gaps(sim, layout);
+        let p = std::mem::replace(&mut self.pending_gaps, [f64::NAN; 2]);
+        self.gaps.push([p[0].min(g[0]), p[1].min(g[1])]);
         self.times.push(t);
         self.steps.push(sim.steps);
         for (series, &b) in self.shapes.iter_mut().zip(&layout.filaments) {
@@ -126,21 +143,30 @@ impl Recorder {
                 }
             }
         }
+        let mut gaps: Vec<f64> = self.gaps.iter().flatten().copied().collect();
+        gaps.extend_from_slice(&self.pending_gaps);
         vec![
             self.times.clone(),
             self.steps.iter().map(|&s| s as f64).collect(),
             shapes,
             flow,
             frames,
+            gaps,
         ]
     }
 
-    /// Inverse of [`Self::to_arrays`].
+    /// Inverse of [`Self::to_arrays`]; a checkpoint written before the gaps were recorded
+    /// (five arrays) resumes with NaN gaps for its earlier samples.
     pub fn from_arrays(n_filaments: usize, a: &[Vec<f64>]) -> Option<Self> {
-        let [times, steps, shapes, flow, frames] = a else {
-            return None;
+        let (times, steps, shapes, flow, frames, gaps) = match a {
+            [t, s, sh, f, fr] => (t, s, sh, f, fr, None),
+            [t, s, sh, f, fr, g] => (t, s, sh, f, fr, Some(g)),
+            _ => return None,
         };
         let n = times.len();
+        if gaps.is_some_and(|g| g.len() != 2 * n + 2) {
+            return None;
+        }
         if steps.len() != n
             || shapes.len() != n * n_filaments * SHAPE_FIELDS
             || flow.len() != n * FLOW_FIELDS
@@ -148,6 +174,13 @@ impl Recorder {
             return None;
         }
         let mut r = Recorder::new(n_filaments);
+        match gaps {
+            Some(g) => {
+                r.gaps = g[..2 * n].chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+                r.pending_gaps = [g[2 * n], g[2 * n + 1]];
+            }
+            None => r.gaps = vec![[f64::NAN; 2]; n],
+        }
         r.times = times.clone();
         r.steps = steps.iter().map(|&s| s as u64).collect();
         for (k, series) in r.shapes.iter_mut().enumerate() {
@@ -260,6 +293,12 @@ impl Recorder {
                 .collect();
             t.add_column("separation", sep)?;
         }
+        if n >= 2 {
+            t.add_column("min_body_gap", self.gaps.iter().map(|g| g[0]).collect::<Vec<_>>())?;
+        }
+        if n >= 1 {
+            t.add_column("min_wall_gap", self.gaps.iter().map(|g| g[1]).collect::<Vec<_>>())?;
+        }
         t.add_column("cfl", self.flow.iter().map(|f| f.cfl).collect::<Vec<_>>())?;
         t.add_column(
             "max_u",
@@ -344,6 +383,17 @@ impl Recorder {
             let b = &sim.bodies[layout.filaments[1]].points;
             row.set("final_separation", shape::separation(a, b));
         }
+        if n >= 2 {
+            let g = self.gaps.iter().map(|g| g[0]).fold(f64::NAN, f64::min);
+            row.set("min_body_gap", g);
+            if let Some(r) = layout.contact_range {
+                row.set("bodies_touched", g.is_nan() || g < TOUCH_FRACTION * r);
+            }
+        }
+        if n >= 1 {
+            let g = self.gaps.iter().map(|g| g[1]).fold(f64::NAN, f64::min);
+            row.set("min_wall_gap", g);
+        }
         if layout.membrane_section_x.is_some() {
             let qb: Vec<f64> = self.flow.iter().map(|f| f.q_bottom).collect();
             let qt: Vec<f64> = self.flow.iter().map(|f| f.q_top).collect();
@@ -369,6 +419,30 @@ impl Recorder {
             self.flow.iter().fold(0.0f64, |m, f| m.max(f.cfl)),
         );
     }
+}
+
+/// The smallest filament–filament gap and filament–wall gap (channel walls and target-point
+/// walls) of `sim` now; NaN where the scene has no such pair.
+pub fn gaps(sim: &Simulation, layout: &SceneLayout) -> [f64; 2] {
+    let lx = sim.grid.lx;
+    let fil: Vec<&[[f64; 2]]> = layout
+        .filaments
+        .iter()
+        .map(|&k| sim.bodies[k].points.as_slice())
+        .collect();
+    let body = if fil.len() >= 2 {
+        contact::min_pair_gap(&fil, lx)
+    } else {
+        f64::NAN
+    };
+    let mut wall = f64::NAN;
+    for f in &fil {
+        wall = wall.min(contact::channel_wall_gap(f, sim.grid.ly));
+        for w in sim.bodies.iter().filter(|b| b.is_wall()) {
+            wall = wall.min(contact::polyline_gap(f, &w.points, lx));
+        }
+    }
+    [body, wall]
 }
 
 /// Height of a membrane polyline at abscissa `x` (linear between the points that bracket

@@ -30,5 +30,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ids.len(),
         args.out.display()
     );
+    if let Some(v) = crate::campaign::audit::verdict(&table) {
+        eprintln!("{v}");
+    }
     Ok(ExitCode::SUCCESS)
 }

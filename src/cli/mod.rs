@@ -4,6 +4,7 @@ mod accuracy;
 mod bench;
 mod case;
 mod check;
+mod converge;
 mod export;
 mod fit;
 mod plan;
@@ -70,6 +71,9 @@ enum Command {
     Refine(refine::Args),
     /// Write (and with --submit, submit) SLURM job-array scripts that run a campaign in shards.
     Slurm(slurm::Args),
+    /// Run a spanning subset of a campaign on a resolution ladder and report how every
+    /// observable changes with h (long table, notes, one chart per observable).
+    Converge(converge::Args),
     /// Merge every shard's finished cases into DIR/summary.parquet (the SLURM aggregation job).
     Merge(slurm::MergeArgs),
 }
@@ -101,6 +105,7 @@ pub fn main() -> ExitCode {
         Command::Refine(a) => refine::run(a),
         Command::Slurm(a) => slurm::run(a),
         Command::Merge(a) => slurm::merge(a),
+        Command::Converge(a) => converge::run(a),
     };
     match result {
         Ok(code) => code,

@@ -32,6 +32,10 @@ pub struct Args {
     /// Skip the per-case evolution PNGs.
     #[arg(long)]
     pub no_figures: bool,
+    /// Also run this fraction of the cases (spanning the axes) at twice nx and ny, into
+    /// OUT/audit, and add `audited` and `audit_<observable>` (fine − coarse) to the summary.
+    #[arg(long, value_name = "F")]
+    pub audit: Option<f64>,
     #[command(flatten)]
     pub limits: super::check::Limits,
 }
@@ -53,6 +57,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     args.limits.check(&sweep)?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    if let Some(f) = args.audit {
+        crate::campaign::audit::check_fraction(f)?;
+        if shard.is_some() {
+            bail!("--audit runs in the unsharded campaign only (run it after the shards merge)");
+        }
+    }
     let jobs = args.jobs.unwrap_or_else(super::cores);
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -88,7 +98,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .unwrap_or_default(),
         args.out.display()
     );
-    let r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
+    let mut r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
+    if let Some(f) = args.audit.filter(|_| !r.interrupted) {
+        eprintln!("audit: {:.0} % of the cases at twice the resolution → {}", 100.0 * f,
+            crate::campaign::audit::audit_dir(&args.out).display());
+        let a = crate::campaign::audit::run_audit(&sweep, f, &args.out, &cfg, &stop)?;
+        r.interrupted |= a.interrupted;
+        r.failed += a.failed;
+        r.unstable += a.unstable;
+        // the campaign's summary again, now with the audit columns
+        crate::campaign::store::write_merged_summary(&args.out, &crate::campaign::store::manifest_ids(&crate::campaign::store::read_manifest(&args.out)?))?;
+        let (_, table) = crate::campaign::store::campaign_table(&args.out)?;
+        if let Some(v) = crate::campaign::audit::verdict(&table) {
+            eprintln!("{v}");
+        }
+    }
     for id in &r.stale {
         eprintln!("note: stale case folder {id} is not part of this sweep (kept, not merged)");
     }

@@ -67,6 +67,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         f64::NAN
     };
     let left_s = cost_left / rate;
+    // the audit's one-paragraph verdict, if the campaign has an audit
+    let verdict = store::campaign_table(&args.dir)
+        .ok()
+        .and_then(|(_, t)| crate::campaign::audit::verdict(&t));
     if args.format == "json" {
         let v = serde_json::json!({
             "sweep": manifest["sweep"],
@@ -78,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "slurm": crate::campaign::slurm::status_json(&args.dir, &ids, &states),
             "cpu_seconds_done": wall_done,
             "cpu_seconds_left_estimate": if left_s.is_finite() { serde_json::json!(left_s) } else { serde_json::Value::Null },
+            "audit_verdict": verdict,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
@@ -104,6 +109,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("  cpu time so far {wall_done:.1} s");
         if left_s.is_finite() && cost_left > 0.0 {
             println!("  estimated cpu time left {left_s:.0} s (divide by --jobs for wall time)");
+        }
+        if let Some(v) = &verdict {
+            println!("\n{v}");
         }
     }
     Ok(ExitCode::SUCCESS)

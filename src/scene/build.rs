@@ -2,7 +2,7 @@
 //! can be made before the run (bad values are refused here, naming the field).
 
 use super::params::Params;
-use crate::body::{Body, End, EndCondition, Filament, TargetWall, WavyConfig};
+use crate::body::{Body, Contact, End, EndCondition, Filament, TargetWall, WavyConfig};
 use crate::error::ConfigError;
 use crate::fluid::{Driving, FlowParams, FluidState, exact};
 use crate::grid::{Grid, MacVector};
@@ -24,6 +24,9 @@ pub struct SceneLayout {
     pub t_end: f64,
     pub sample_dt: f64,
     pub frames: usize,
+    /// The scene's contact range (multi-body scenes, even with the repulsion off): gaps below
+    /// [`crate::body::contact::TOUCH_FRACTION`] of it flag the case as `bodies_touched`.
+    pub contact_range: Option<f64>,
 }
 
 /// A simulation ready to run, and its layout.
@@ -230,6 +233,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         t_end,
         sample_dt,
         frames: p.usize("frames")?,
+        contact_range: None,
     };
     let mut bodies = Vec::new();
     let flow = match scene {
@@ -420,5 +424,11 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     let mut sim = Simulation::new(grid, flow, initial, bodies, kernel, scheme, dt, guard);
     let cells = p.non_negative("spacing_filter")?;
     sim.spacing_cutoff = (cells > 0.0).then(|| cells * grid.hx.max(grid.hy));
+    // Contact parameters exist only in the scenes with several filaments.
+    if p.0.contains_key("contact") {
+        let law = Contact::new(p.f64("contact_range")?, p.f64("contact_strength")?)?;
+        layout.contact_range = Some(law.range);
+        sim.contact = p.bool("contact")?.then_some(law);
+    }
     Ok(Built { sim, layout })
 }

@@ -4,7 +4,7 @@
 
 pub mod run;
 
-use crate::body::{Body, BodyKind};
+use crate::body::{Body, BodyKind, Contact};
 use crate::error::Instability;
 use crate::fluid::{FlowParams, FluidSolver, FluidState, check_fluid};
 use crate::grid::{Grid, MacVector};
@@ -50,6 +50,8 @@ pub struct Simulation {
     /// Link-length modes shorter than this (length units) are removed from every filament after
     /// each step ([`crate::body::spacing`]); `None` keeps the points material (the thesis).
     pub spacing_cutoff: Option<f64>,
+    /// Repulsion between filaments ([`crate::body::contact`]); `None` lets them overlap.
+    pub contact: Option<Contact>,
 }
 
 impl Simulation {
@@ -87,6 +89,7 @@ impl Simulation {
             work,
             implicit_stats: ImplicitStats::default(),
             spacing_cutoff: None,
+            contact: None,
         }
     }
 
@@ -148,6 +151,14 @@ impl Simulation {
                 &b.points
             };
             b.forces(pts, &mut self.work.forces[k]);
+        }
+        self.add_contact_forces(use_mid);
+        for (k, b) in self.bodies.iter().enumerate() {
+            let pts = if use_mid {
+                &self.work.mid_points[k]
+            } else {
+                &b.points
+            };
             spread(
                 &self.grid,
                 self.kernel,
@@ -155,6 +166,33 @@ impl Simulation {
                 &self.work.forces[k],
                 &mut self.work.force_field,
             );
+        }
+    }
+
+    /// Adds the filaments' mutual repulsion to `work.forces` (at the current or mid points).
+    fn add_contact_forces(&mut self, use_mid: bool) {
+        let Some(contact) = self.contact else {
+            return;
+        };
+        let mut parts: Vec<(&[[f64; 2]], f64, &mut [[f64; 2]])> = Vec::new();
+        for (k, (b, f)) in self
+            .bodies
+            .iter()
+            .zip(self.work.forces.iter_mut())
+            .enumerate()
+        {
+            if b.is_wall() {
+                continue;
+            }
+            let pts = if use_mid {
+                &self.work.mid_points[k]
+            } else {
+                &b.points
+            };
+            parts.push((pts.as_slice(), b.spacing(), f.as_mut_slice()));
+        }
+        if parts.len() > 1 {
+            contact.add_forces(&mut parts, self.grid.lx);
         }
     }
 

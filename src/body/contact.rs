@@ -1,0 +1,305 @@
+//! Contact between bodies: the gaps (segment-to-segment distances between filaments, and from
+//! filaments to the channel walls and target-point walls) and a short-range repulsion that
+//! keeps filaments from passing through each other.
+//!
+//! The IB method lets two filaments overlap freely: nothing in the fluid forbids it once the
+//! kernels overlap. The repulsion is a pair potential between every point `p` of one filament
+//! and every segment `σ` of another, on their line densities, so it does not depend on h or ds:
+//!
+//! ```text
+//! E = Σ_{A≠B} ½ Σ_{k∈A} Σ_{σ∈B} w_k w_σ ψ(d(p_k, σ)),   ψ(d) = S·r/3·(1 − d/r)³  (d < r)
+//! ```
+//!
+//! `d` is the distance from the point to the segment's elements (each segment is cut into
+//! pieces no longer than r/4, taken at their midpoints, so the sum is a midpoint rule along the
+//! other filament at any ds; minimum image in the periodic x), `w_k` the point's share of the
+//! rest length, `w_σ` the piece's share of the rest spacing, `r` the range (`contact_range`) and
+//! `S` the strength (`contact_strength`, force per unit length per unit length). The force on
+//! the point is `S·w_k w_σ (1 − d/r)²` along the line from the element, and
+//! its reaction goes to the segment's ends in the ratio of the element's place, so the total
+//! force and torque of a pair are zero. Two parallel lines a distance d apart then push each
+//! other with `S·∫(1 − ρ/r)² (d/ρ) dx` per unit length (ρ = √(d² + x²)): 0.04·S·r at
+//! d = 3r/4, 0.18·S·r at r/2, 0.34·S·r at r/4, and back to zero at contact (the pull of every
+//! element turns tangential; any bounded pair law does this). So the law is a barrier of
+//! height ≈ 0.34·S·r per unit length, and a gap below r/4 means the flow pushed harder than
+//! that ([`TOUCH_FRACTION`]).
+//!
+//! The force is explicit (evaluated at the step's points, also in the implicit schemes, whose
+//! Jacobian does not include it); it is bounded, so a strong enough push can still cross two
+//! filaments, which the summary flags (`bodies_touched`).
+
+use crate::error::ConfigError;
+
+/// A case whose filaments come closer than this fraction of the contact range is flagged
+/// `bodies_touched`: below r/4 the push between parallel lines falls again (module docs), so
+/// the flow has overpowered the barrier (or the filaments crossed, gap 0).
+pub const TOUCH_FRACTION: f64 = 0.25;
+
+/// Range and strength of the repulsion (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Distance (length units) below which a point and a segment repel.
+    pub range: f64,
+    /// Force per unit length of each, per unit length of the other, at zero distance.
+    pub strength: f64,
+}
+
+impl Contact {
+    /// A checked contact law; field names are the scene parameters.
+    pub fn new(range: f64, strength: f64) -> Result<Self, ConfigError> {
+        if !(range.is_finite() && range > 0.0) {
+            return Err(ConfigError::invalid(
+                "contact_range",
+                format!("{range} must be a positive length"),
+            ));
+        }
+        if !(strength.is_finite() && strength >= 0.0) {
+            return Err(ConfigError::invalid(
+                "contact_strength",
+                format!("{strength} must be finite and ≥ 0"),
+            ));
+        }
+        Ok(Contact { range, strength })
+    }
+
+    /// Adds the repulsion between every pair of the given polylines to their forces.
+    /// `bodies[i]` is (points, rest spacing, force accumulator) of filament i; `lx` the
+    /// period in x.
+    pub fn add_forces(&self, bodies: &mut [(&[[f64; 2]], f64, &mut [[f64; 2]])], lx: f64) {
+        let n = bodies.len();
+        for a in 0..n {
+            for b in 0..n {
+                if a == b {
+                    continue;
+                }
+                // Half of each ordered pair: point of `a` against segments of `b`.
+                let (pa, dsa) = (bodies[a].0, bodies[a].1);
+                let (pb, dsb) = (bodies[b].0, bodies[b].1);
+                let na = pa.len();
+                let mut fa = vec![[0.0; 2]; na];
+                let mut fb = vec![[0.0; 2]; pb.len()];
+                for (k, p) in pa.iter().enumerate() {
+                    let wk = if k == 0 || k + 1 == na {
+                        0.5 * dsa
+                    } else {
+                        dsa
+                    };
+                    for j in 0..pb.len().saturating_sub(1) {
+                        let (s0, s1) = image_segment(*p, pb[j], pb[j + 1], lx);
+                        if point_segment(*p, s0, s1).0 >= self.range {
+                            continue;
+                        }
+                        // midpoint rule on sub-elements no longer than r/4: the nearest point
+                        // alone would overweight each segment by O(ds/r)
+                        let m = ((4.0 * dist(s0, s1) / self.range).ceil() as usize).max(2);
+                        let w = 0.5 * self.strength * wk * dsb / m as f64;
+                        for q in 0..m {
+                            let t = (q as f64 + 0.5) / m as f64;
+                            let c = [s0[0] + t * (s1[0] - s0[0]), s0[1] + t * (s1[1] - s0[1])];
+                            let d = dist(*p, c);
+                            if d >= self.range || d == 0.0 {
+                                continue;
+                            }
+                            let mag = w * (1.0 - d / self.range).powi(2);
+                            let f = [mag * (p[0] - c[0]) / d, mag * (p[1] - c[1]) / d];
+                            fa[k][0] += f[0];
+                            fa[k][1] += f[1];
+                            fb[j][0] -= (1.0 - t) * f[0];
+                            fb[j][1] -= (1.0 - t) * f[1];
+                            fb[j + 1][0] -= t * f[0];
+                            fb[j + 1][1] -= t * f[1];
+                        }
+                    }
+                }
+                for (o, f) in bodies[a].2.iter_mut().zip(&fa) {
+                    o[0] += f[0];
+                    o[1] += f[1];
+                }
+                for (o, f) in bodies[b].2.iter_mut().zip(&fb) {
+                    o[0] += f[0];
+                    o[1] += f[1];
+                }
+            }
+        }
+    }
+}
+
+/// The segment `s0 s1` shifted by a whole period in x so that it lies nearest to `p`.
+fn image_segment(p: [f64; 2], s0: [f64; 2], s1: [f64; 2], lx: f64) -> ([f64; 2], [f64; 2]) {
+    if !lx.is_finite() {
+        return (s0, s1);
+    }
+    let shift = lx * ((0.5 * (s0[0] + s1[0]) - p[0]) / lx).round();
+    ([s0[0] - shift, s0[1]], [s1[0] - shift, s1[1]])
+}
+
+/// Distance from `p` to the segment `a b`, the parameter `t ∈ [0, 1]` of the nearest point and
+/// the nearest point itself.
+pub fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64, [f64; 2]) {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let len2 = e[0] * e[0] + e[1] * e[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * e[0] + (p[1] - a[1]) * e[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = [a[0] + t * e[0], a[1] + t * e[1]];
+    (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt(), t, c)
+}
+
+/// Whether the segments `a0 a1` and `b0 b1` cross (or touch).
+fn segments_cross(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> bool {
+    let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    };
+    let (d1, d2) = (orient(b0, b1, a0), orient(b0, b1, a1));
+    let (d3, d4) = (orient(a0, a1, b0), orient(a0, a1, b1));
+    d1 * d2 <= 0.0 && d3 * d4 <= 0.0 && (d1 != 0.0 || d2 != 0.0 || d3 != 0.0 || d4 != 0.0)
+}
+
+/// Distance between the segments `a0 a1` and `b0 b1` (0 if they cross).
+pub fn segment_segment(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
+    if segments_cross(a0, a1, b0, b1) {
+        return 0.0;
+    }
+    point_segment(a0, b0, b1)
+        .0
+        .min(point_segment(a1, b0, b1).0)
+        .min(point_segment(b0, a0, a1).0)
+        .min(point_segment(b1, a0, a1).0)
+}
+
+/// Smallest segment-to-segment distance between the polylines `a` and `b` (minimum image in
+/// x with period `lx`; `lx = ∞` for none). Polylines of one point are treated as points.
+pub fn polyline_gap(a: &[[f64; 2]], b: &[[f64; 2]], lx: f64) -> f64 {
+    let segs = |p: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> {
+        if p.len() == 1 {
+            vec![(p[0], p[0])]
+        } else {
+            p.windows(2).map(|w| (w[0], w[1])).collect()
+        }
+    };
+    let (sa, sb) = (segs(a), segs(b));
+    let mut best = f64::INFINITY;
+    for &(a0, a1) in &sa {
+        let mid = [0.5 * (a0[0] + a1[0]), 0.5 * (a0[1] + a1[1])];
+        for &(b0, b1) in &sb {
+            // cheap reject: the segments' mid-points further apart than the best plus both
+            // half-lengths cannot beat it
+            let (b0, b1) = image_segment(mid, b0, b1, lx);
+            let bm = [0.5 * (b0[0] + b1[0]), 0.5 * (b0[1] + b1[1])];
+            let reach = 0.5 * (dist(a0, a1) + dist(b0, b1));
+            if dist(mid, bm) - reach >= best {
+                continue;
+            }
+            best = best.min(segment_segment(a0, a1, b0, b1));
+        }
+    }
+    best
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Smallest gap between any two of the polylines `bodies` (∞ with fewer than two).
+pub fn min_pair_gap(bodies: &[&[[f64; 2]]], lx: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    for (i, a) in bodies.iter().enumerate() {
+        for b in &bodies[i + 1..] {
+            best = best.min(polyline_gap(a, b, lx));
+        }
+    }
+    best
+}
+
+/// Smallest distance from the points of `a` to the straight channel walls y = 0 and y = `ly`
+/// (a polyline's distance to a straight line is reached at a vertex).
+pub fn channel_wall_gap(a: &[[f64; 2]], ly: f64) -> f64 {
+    a.iter()
+        .map(|p| p[1].min(ly - p[1]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(x0: f64, y0: f64, x1: f64, y1: f64, n: usize) -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|k| {
+                let s = k as f64 / (n - 1) as f64;
+                [x0 + s * (x1 - x0), y0 + s * (y1 - y0)]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn gaps_of_known_configurations() {
+        // parallel lines 0.05 apart, crossing lines, and a periodic image across x = 0
+        let a = line(0.0, 0.0, 1.0, 0.0, 11);
+        assert!((polyline_gap(&a, &line(0.2, 0.05, 0.8, 0.05, 7), f64::INFINITY) - 0.05).abs() < 1e-15);
+        assert_eq!(polyline_gap(&a, &line(0.5, -0.1, 0.5, 0.1, 3), f64::INFINITY), 0.0);
+        // tip to tip through the period: a ends at x = 1.0, b starts at x = 2.03 ≡ 0.03 (lx = 2)
+        let b = line(2.03, 0.0, 2.5, 0.0, 5);
+        assert!((polyline_gap(&a[..1], &b, 2.0) - 0.03).abs() < 1e-12);
+        assert!((channel_wall_gap(&line(0.0, 0.1, 1.0, 0.45, 5), 0.5) - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn repulsion_conserves_momentum_and_torque_and_has_the_stated_line_density() {
+        // two parallel lines d = r/2 apart, fine points: normal force per unit length → 0.18·S·r
+        let (r, s) = (0.02, 1.0e6);
+        let c = Contact::new(r, s).unwrap();
+        let n = 801;
+        let ds = 1.0 / (n - 1) as f64;
+        let a = line(0.0, 0.0, 1.0, 0.0, n);
+        let b = line(0.0, 0.5 * r, 1.0, 0.5 * r, n);
+        let mut fa = vec![[0.0; 2]; n];
+        let mut fb = vec![[0.0; 2]; n];
+        {
+            let mut bodies = [(&a[..], ds, &mut fa[..]), (&b[..], ds, &mut fb[..])];
+            c.add_forces(&mut bodies, f64::INFINITY);
+        }
+        // away from the ends, force per unit length on a (pushed down)
+        let per_length = -fa[n / 2][1] / ds;
+        let expected = {
+            // S ∫ (1 − ρ/r)² d/ρ dx over |x| < √(r² − d²), ρ = √(d² + x²), fine midpoint rule
+            let (d, m) = (0.5 * r, 200_000);
+            let xm = (r * r - d * d).sqrt();
+            let hx = 2.0 * xm / m as f64;
+            (0..m)
+                .map(|i| {
+                    let x = -xm + (i as f64 + 0.5) * hx;
+                    let rho = (d * d + x * x).sqrt();
+                    (1.0 - rho / r).powi(2) * d / rho * hx
+                })
+                .sum::<f64>()
+                * s
+        };
+        assert!((per_length - expected).abs() < 1e-3 * expected, "{per_length} vs {expected}");
+        assert!((expected / (s * r) - 0.1825).abs() < 1e-3, "{}", expected / (s * r));
+        // total force and torque of the pair vanish
+        let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
+        for (p, f) in a.iter().zip(&fa).chain(b.iter().zip(&fb)) {
+            fx += f[0];
+            fy += f[1];
+            tq += p[0] * f[1] - p[1] * f[0];
+        }
+        let scale = fa.iter().map(|f| f[1].abs()).sum::<f64>();
+        assert!(fx.abs() < 1e-12 * scale && fy.abs() < 1e-12 * scale && tq.abs() < 1e-12 * scale);
+        // nothing beyond the range
+        let far = line(0.0, 1.1 * r, 1.0, 1.1 * r, n);
+        let mut f1 = vec![[0.0; 2]; n];
+        let mut f2 = vec![[0.0; 2]; n];
+        let mut bodies = [(&a[..], ds, &mut f1[..]), (&far[..], ds, &mut f2[..])];
+        c.add_forces(&mut bodies, f64::INFINITY);
+        assert!(f1.iter().chain(&f2).all(|f| f[0] == 0.0 && f[1] == 0.0));
+    }
+
+    #[test]
+    fn bad_parameters_name_their_field() {
+        assert!(Contact::new(0.0, 1.0).unwrap_err().to_string().contains("contact_range"));
+        assert!(Contact::new(0.02, -1.0).unwrap_err().to_string().contains("contact_strength"));
+    }
+}

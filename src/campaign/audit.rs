@@ -1,0 +1,222 @@
+//! Error bars in every campaign (`ibsweep run … --audit F`): a fraction F of the cases,
+//! chosen to span the axes ([`converge::spanning_subset`]), run again one level finer (twice
+//! nx and ny, by [`converge::at_level`]'s rule) in the campaign folder's `audit/`, a campaign
+//! of its own (resumed and cached like any). The merged summary then carries `audited` and,
+//! for audited cases, `audit_<observable>` = fine − coarse (for classes: `same` or
+//! `coarse→fine`), and [`verdict`] sums them up in one paragraph for `status` and `export`.
+
+use super::converge::{self, Level};
+use super::runner::{Report, RunConfig, run_campaign};
+use super::store::{case_dir, case_summary};
+use super::sweep::{ExplicitCase, Sweep};
+use crate::case::CaseSpec;
+use crate::error::ConfigError;
+use crate::output::{Table, Value as Cell};
+use anyhow::{Context, Result};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The audit's campaign folder inside a campaign folder, and its case map.
+pub fn audit_dir(out: &Path) -> PathBuf {
+    out.join("audit")
+}
+const MAP_FILE: &str = "audit.json";
+
+/// Checks `--audit F`: a fraction in (0, 1].
+pub fn check_fraction(f: f64) -> Result<f64, ConfigError> {
+    if f.is_finite() && f > 0.0 && f <= 1.0 {
+        Ok(f)
+    } else {
+        Err(ConfigError::invalid(
+            "--audit",
+            format!("{f} is not a fraction of the cases in (0, 1]"),
+        ))
+    }
+}
+
+/// The audit of `sweep`: the chosen cases (⌈F·cases⌉, at least one) and, for each, the sweep
+/// entry one level finer.
+pub fn audit_sweep(sweep: &Sweep, fraction: f64) -> Result<(Vec<CaseSpec>, Sweep), ConfigError> {
+    let fraction = check_fraction(fraction)?;
+    let n = ((fraction * sweep.len() as f64).ceil() as usize).max(1);
+    let chosen = converge::chosen_cases(sweep, n)?;
+    let varying = sweep.varying();
+    let mut cases = Vec::new();
+    for (c, _) in &chosen {
+        let level = Level {
+            nx: 2 * c.params.usize("nx")?,
+            ny: 2 * c.params.usize("ny")?,
+        };
+        let mut values: BTreeMap<_, _> = varying
+            .iter()
+            .filter_map(|k| c.params.0.get(k).map(|v| (k.clone(), v.clone())))
+            .collect();
+        values.extend(converge::at_level(c, level)?);
+        cases.push(ExplicitCase { values, round: 0 });
+    }
+    let fine = Sweep {
+        name: format!("{}-audit", sweep.name),
+        description: format!("{} (audit: one level finer)", sweep.description),
+        scene: sweep.scene.clone(),
+        fixed: sweep.fixed.clone(),
+        axes: vec![],
+        cases,
+    };
+    Ok((chosen.into_iter().map(|(c, _)| c).collect(), fine))
+}
+
+/// Runs the audit of `sweep` into `out/audit` and records which case each audit run refines.
+pub fn run_audit(
+    sweep: &Sweep,
+    fraction: f64,
+    out: &Path,
+    cfg: &RunConfig,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Report> {
+    let (coarse, fine) = audit_sweep(sweep, fraction)?;
+    let dir = audit_dir(out);
+    let map: BTreeMap<String, String> = coarse
+        .iter()
+        .zip(fine.expand()?)
+        .map(|(c, f)| (c.id(), f.id()))
+        .collect();
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    super::checkpoint::atomic_write(
+        &dir.join(MAP_FILE),
+        serde_json::to_string_pretty(&map)?.as_bytes(),
+    )?;
+    run_campaign(&fine, &dir, cfg, stop)
+}
+
+/// The audit's case map (coarse id → fine id), if the campaign has an audit.
+fn read_map(out: &Path) -> Result<Option<BTreeMap<String, String>>> {
+    let p = audit_dir(out).join(MAP_FILE);
+    match std::fs::read_to_string(&p) {
+        Ok(text) => Ok(Some(
+            serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?,
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(e).with_context(|| format!("reading {}", p.display())),
+    }
+}
+
+/// `table` (a campaign's merged summary) with `audited` and the `audit_<observable>` columns
+/// added, if the campaign folder `out` has an audit; unchanged otherwise. A case counts as
+/// audited once its finer run finished (status `done`).
+pub fn attach(out: &Path, mut table: Table) -> Result<Table> {
+    let Some(map) = read_map(out)? else {
+        return Ok(table);
+    };
+    if table.num_rows() == 0 || !table.has_column("case_id") {
+        return Ok(table);
+    }
+    let ids = table.get_str("case_id")?.to_vec();
+    let dir = audit_dir(out);
+    let fine: Vec<Option<Table>> = ids
+        .iter()
+        .map(|id| {
+            map.get(id)
+                .and_then(|f| case_summary(&case_dir(&dir, f)))
+                .filter(|t| {
+                    t.get_str("status").ok().and_then(|s| s.first().cloned()).as_deref()
+                        == Some("done")
+                })
+        })
+        .collect();
+    let columns = converge::observable_columns(&table);
+    for col in &columns {
+        let mut valid = Vec::with_capacity(ids.len());
+        let mut nums = Vec::with_capacity(ids.len());
+        let mut labels = Vec::with_capacity(ids.len());
+        for (i, f) in fine.iter().enumerate() {
+            let coarse = table.value(col, i)?;
+            let finer = match f {
+                Some(t) if t.has_column(col) => t.value(col, 0)?,
+                _ => Cell::Null,
+            };
+            let ((c, cl), (fv, fl)) = (converge::cell_value(&coarse), converge::cell_value(&finer));
+            let present = f.is_some() && !matches!(finer, Cell::Null) && !matches!(coarse, Cell::Null);
+            valid.push(present);
+            nums.push(if present { fv - c } else { f64::NAN });
+            labels.push(match (present, cl == fl) {
+                (false, _) => String::new(),
+                (true, true) => "same".to_string(),
+                (true, false) => format!("{cl}→{fl}"),
+            });
+        }
+        let name = format!("audit_{col}");
+        if converge::is_categorical(col) {
+            table.add_nullable_column(&name, labels, valid)?;
+        } else {
+            table.add_nullable_column(&name, nums, valid)?;
+        }
+    }
+    let audited: Vec<bool> = fine.iter().map(Option::is_some).collect();
+    table.add_column("audited", audited)?;
+    Ok(table)
+}
+
+/// One paragraph on a table with audit columns (None without them): how many cases were
+/// audited, per observable the largest and median |fine − coarse| (classes: how many kept),
+/// and whether the observables look resolved.
+pub fn verdict(table: &Table) -> Option<String> {
+    let audited = table.get_bool("audited").ok()?;
+    let n = audited.iter().filter(|&&a| a).count();
+    if n == 0 {
+        return Some(format!(
+            "Audit: none of the {} cases has a finished finer run yet (`ibsweep run … --audit F` runs them).",
+            audited.len()
+        ));
+    }
+    let mut parts = Vec::new();
+    let mut unresolved = Vec::new();
+    for name in table.column_names() {
+        let Some(col) = name.strip_prefix("audit_") else {
+            continue;
+        };
+        if converge::is_categorical(col) {
+            let Ok(v) = table.get_str(name) else { continue };
+            let rows: Vec<&String> = v.iter().zip(audited).filter(|(_, a)| **a).map(|(s, _)| s).collect();
+            let same = rows.iter().filter(|s| s.as_str() == "same").count();
+            parts.push(format!("{col} unchanged in {same} of {}", rows.len()));
+            if same * 10 < rows.len() * 9 {
+                unresolved.push(col.to_string());
+            }
+        } else {
+            let Ok(v) = table.to_f64_vec(name) else { continue };
+            let mut d: Vec<f64> = v.iter().zip(audited).filter(|(x, a)| **a && x.is_finite()).map(|(x, _)| x.abs()).collect();
+            if d.is_empty() {
+                continue;
+            }
+            d.sort_by(f64::total_cmp);
+            let (max, med) = (d[d.len() - 1], d[d.len() / 2]);
+            // relative to the observable's spread over the campaign, where it has one
+            let spread = table.to_f64_vec(col).ok().map(|c| {
+                let f: Vec<f64> = c.into_iter().filter(|x| x.is_finite()).collect();
+                f.iter().copied().fold(f64::NEG_INFINITY, f64::max) - f.iter().copied().fold(f64::INFINITY, f64::min)
+            });
+            parts.push(format!("{col} changes by up to {max:.3} (median {med:.3})"));
+            if spread.is_some_and(|s| s > 0.0 && max > 0.1 * s) {
+                unresolved.push(col.to_string());
+            }
+        }
+    }
+    let tail = if unresolved.is_empty() {
+        "every audited observable moved by less than a tenth of its spread over the campaign \
+         (classes: kept in ≥ 90 % of cases), so at this resolution the campaign's trends are \
+         resolved."
+            .to_string()
+    } else {
+        format!(
+            "not resolved at this grid: {} (a change above a tenth of the observable's spread \
+             over the campaign, or classes kept in < 90 % of cases); read those columns with the \
+             audit as their error bar, or refine (`ibsweep converge`).",
+            unresolved.join(", ")
+        )
+    };
+    Some(format!(
+        "Audit: {n} of {} cases rerun at twice the resolution (same physics, ds/h and scheme). {}. Verdict: {tail}",
+        audited.len(),
+        parts.join("; ")
+    ))
+}

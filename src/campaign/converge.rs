@@ -1,0 +1,634 @@
+//! Resolution ladders of a campaign: which cases a ladder runs (a subset spanning every axis,
+//! corners first), how a case moves to another grid (the refinement rule), the campaign
+//! observables it compares, and their per-level analysis (changes, observed order,
+//! Richardson estimate, categorical agreement). `ibsweep converge` and `ibsweep run --audit`
+//! (see [`super::audit`]) both use it; the runs themselves go through the campaign runner, so
+//! they resume and are cached like any campaign.
+//!
+//! Refinement rule: every physical parameter, the scheme and ds/h stay; `N` (and a wall's
+//! `wall_points`) scale with 1/h; dt scales with h for the implicit schemes (their stable dt is
+//! set by the flow's CFL number, ∝ h) and with h² for the explicit scheme (its elastic-force
+//! limit shrinks faster than h; the runner's halving retries catch what h² does not).
+
+use super::sweep::{ExplicitCase, Sweep};
+use crate::case::CaseSpec;
+use crate::error::ConfigError;
+use crate::output::{Table, Value as Cell};
+use crate::scene::Value;
+use std::collections::BTreeMap;
+
+/// Campaign observables (summary columns, also with a filament prefix `f1_`, `f2_`, …).
+pub const OBSERVABLES: &[&str] = &[
+    "tumbling_half_turns",
+    "full_rotations",
+    "orbit_class",
+    "min_beta_deg",
+    "contraction",
+    "flow_rate_ratio",
+    "t_sb",
+    "x_displacement",
+    "final_separation",
+    "min_body_gap",
+];
+
+/// Observables whose values are classes, compared by agreement instead of differences.
+pub const CATEGORICAL: &[&str] = &["orbit_class"];
+
+/// Orbit classes in the order their codes in the long table use (value = index).
+pub const CLASSES: &[&str] = &["rigid", "springy", "C", "S", "complex"];
+
+/// One grid of a ladder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Level {
+    pub nx: usize,
+    pub ny: usize,
+}
+
+impl Level {
+    pub fn name(&self) -> String {
+        format!("{}x{}", self.nx, self.ny)
+    }
+}
+
+/// `128x32,256x64,…` → levels, coarse to fine; errors name `--ladder`.
+pub fn parse_ladder(text: &str) -> Result<Vec<Level>, ConfigError> {
+    let mut out: Vec<Level> = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let parsed = part.split_once(['x', 'X']).and_then(|(a, b)| {
+            Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+        });
+        let Some((nx, ny)) = parsed.filter(|&(a, b)| a >= 4 && b >= 4) else {
+            return Err(ConfigError::invalid(
+                "--ladder",
+                format!("`{part}` is not a grid NXxNY with NX, NY ≥ 4 (e.g. 128x32)"),
+            ));
+        };
+        if let Some(prev) = out.last()
+            && (nx <= prev.nx || ny <= prev.ny)
+        {
+            return Err(ConfigError::invalid(
+                "--ladder",
+                format!("`{part}` is not finer than {} (list coarse to fine)", prev.name()),
+            ));
+        }
+        out.push(Level { nx, ny });
+    }
+    if out.len() < 2 {
+        return Err(ConfigError::invalid(
+            "--ladder",
+            format!("`{text}` has {} grid(s); a ladder needs at least two", out.len()),
+        ));
+    }
+    Ok(out)
+}
+
+/// Grid spacing max(hx, hy) of a case's parameters.
+pub fn spacing(p: &crate::scene::Params) -> Result<f64, ConfigError> {
+    Ok((p.positive("Lx")? / p.usize("nx")? as f64).max(p.positive("Ly")? / p.usize("ny")? as f64))
+}
+
+/// The parameter overrides that move `spec` to `level` by the refinement rule (module docs).
+pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>, ConfigError> {
+    let p = &spec.params;
+    let h0 = spacing(p)?;
+    let mut q = p.clone();
+    q.0.insert("nx".into(), Value::Int(level.nx as i64));
+    q.0.insert("ny".into(), Value::Int(level.ny as i64));
+    let r = h0 / spacing(&q)?;
+    let mut out = BTreeMap::new();
+    out.insert("nx".to_string(), Value::Int(level.nx as i64));
+    out.insert("ny".to_string(), Value::Int(level.ny as i64));
+    for key in ["N", "wall_points"] {
+        if p.0.contains_key(key) {
+            let n = p.usize(key)? as f64;
+            out.insert(key.into(), Value::Int(((n - 1.0) * r).round() as i64 + 1));
+        }
+    }
+    let dt = p.positive("dt")?;
+    let power = if p.str("scheme")? == "explicit" { 2 } else { 1 };
+    out.insert("dt".into(), Value::Float(dt / r.powi(power)));
+    Ok(out)
+}
+
+/// Indices of up to `n` of `cases` that span the `varying` parameters: each case is placed at
+/// the normalised rank of its value on every parameter; the all-lowest corner comes first,
+/// then repeatedly the case farthest from those chosen (so the opposite corner, then the
+/// other corners, then the middle). Ties go to the earlier case, so the choice is stable.
+pub fn spanning_subset(cases: &[CaseSpec], varying: &[String], n: usize) -> Vec<usize> {
+    if cases.is_empty() || n == 0 {
+        return vec![];
+    }
+    let coords: Vec<Vec<f64>> = {
+        let per_param: Vec<Vec<f64>> = varying
+            .iter()
+            .map(|k| {
+                let vals: Vec<String> = cases
+                    .iter()
+                    .map(|c| c.params.0.get(k).map(sort_key).unwrap_or_default())
+                    .collect();
+                let mut distinct = vals.clone();
+                distinct.sort();
+                distinct.dedup();
+                let span = (distinct.len().max(2) - 1) as f64;
+                vals.iter()
+                    .map(|v| distinct.binary_search(v).unwrap_or(0) as f64 / span)
+                    .collect()
+            })
+            .collect();
+        (0..cases.len())
+            .map(|i| per_param.iter().map(|c| c[i]).collect())
+            .collect()
+    };
+    let d2 = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
+    let origin = vec![0.0; varying.len()];
+    let first = (0..cases.len())
+        .min_by(|&a, &b| d2(&coords[a], &origin).total_cmp(&d2(&coords[b], &origin)))
+        .unwrap_or(0);
+    let mut chosen = vec![first];
+    let mut nearest: Vec<f64> = coords.iter().map(|c| d2(c, &coords[first])).collect();
+    while chosen.len() < n.min(cases.len()) {
+        let next = (0..cases.len())
+            .filter(|i| !chosen.contains(i))
+            .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]).then(b.cmp(&a)));
+        let Some(next) = next else { break };
+        chosen.push(next);
+        for (d, c) in nearest.iter_mut().zip(&coords) {
+            *d = d.min(d2(c, &coords[next]));
+        }
+    }
+    chosen
+}
+
+/// A text that sorts like the value (numbers by magnitude, then strings).
+fn sort_key(v: &Value) -> String {
+    match v {
+        Value::Float(x) => number_key(*x),
+        Value::Int(i) => number_key(*i as f64),
+        other => format!("~{other}"),
+    }
+}
+
+fn number_key(x: f64) -> String {
+    // order-preserving text of a finite f64: flip bits so lexical order = numeric order
+    let b = x.to_bits();
+    let k = if x.is_sign_negative() {
+        !b
+    } else {
+        b | (1 << 63)
+    };
+    format!("{k:016x}")
+}
+
+/// The campaign of `cases` moved to `level`: explicit cases on the sweep's `[params]`.
+pub fn level_sweep(sweep: &Sweep, cases: &[&CaseSpec], level: Level) -> Result<Sweep, ConfigError> {
+    let varying = sweep.varying();
+    let mut explicit = Vec::with_capacity(cases.len());
+    for c in cases {
+        let mut values: BTreeMap<String, Value> = varying
+            .iter()
+            .filter_map(|k| c.params.0.get(k).map(|v| (k.clone(), v.clone())))
+            .collect();
+        values.extend(at_level(c, level)?);
+        explicit.push(ExplicitCase { values, round: 0 });
+    }
+    Ok(Sweep {
+        name: format!("{}@{}", sweep.name, level.name()),
+        description: format!("{} (at {})", sweep.description, level.name()),
+        scene: sweep.scene.clone(),
+        fixed: sweep.fixed.clone(),
+        axes: vec![],
+        cases: explicit,
+    })
+}
+
+/// The observable columns of a summary table, in [`OBSERVABLES`] order, per filament prefix.
+pub fn observable_columns(t: &Table) -> Vec<String> {
+    let names = t.column_names();
+    let mut out = Vec::new();
+    for obs in OBSERVABLES {
+        for n in &names {
+            if base_name(n) == *obs {
+                out.push(n.to_string());
+            }
+        }
+    }
+    out
+}
+
+/// `f2_orbit_class` → `orbit_class`.
+pub fn base_name(column: &str) -> &str {
+    if let Some(rest) = column.strip_prefix('f')
+        && let Some((digits, tail)) = rest.split_once('_')
+        && !digits.is_empty()
+        && digits.chars().all(|c| c.is_ascii_digit())
+    {
+        return tail;
+    }
+    column
+}
+
+pub fn is_categorical(column: &str) -> bool {
+    CATEGORICAL.contains(&base_name(column))
+}
+
+/// A summary cell as a number (classes → their [`CLASSES`] index, booleans 0/1, null NaN)
+/// and its label (the class name; empty for numbers).
+pub fn cell_value(v: &Cell) -> (f64, String) {
+    match v {
+        Cell::F64(x) => (*x, String::new()),
+        Cell::I64(i) => (*i as f64, String::new()),
+        Cell::Bool(b) => (f64::from(u8::from(*b)), String::new()),
+        Cell::Str(s) => (
+            CLASSES
+                .iter()
+                .position(|c| c == s)
+                .map_or(f64::NAN, |k| k as f64),
+            s.clone(),
+        ),
+        Cell::Null => (f64::NAN, String::new()),
+    }
+}
+
+/// One case's values of one numeric observable across the levels (coarse to fine), with `h`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ladder {
+    pub h: Vec<f64>,
+    pub values: Vec<f64>,
+}
+
+impl Ladder {
+    /// `values[i+1] − values[i]`.
+    pub fn changes(&self) -> Vec<f64> {
+        self.values.windows(2).map(|w| w[1] - w[0]).collect()
+    }
+
+    /// Observed order from the three finest levels, `ln(|Δ_c| / |Δ_f|) / ln(h_c / h_f)`, where
+    /// the two changes have one sign and are not zero (otherwise undefined).
+    pub fn order(&self) -> Option<f64> {
+        let n = self.values.len();
+        if n < 3 {
+            return None;
+        }
+        let (dc, df) = (
+            self.values[n - 2] - self.values[n - 3],
+            self.values[n - 1] - self.values[n - 2],
+        );
+        let r = self.h[n - 2] / self.h[n - 1];
+        (dc * df > 0.0 && df.is_finite() && dc.is_finite())
+            .then(|| (dc / df).abs().ln() / r.ln())
+            .filter(|p| p.is_finite())
+    }
+
+    /// Richardson extrapolation from the two finest levels at order `p` (the observed order
+    /// where it is defined and positive, else 1, the IB method's order), with its error
+    /// estimate |estimate − finest| and the order used.
+    pub fn richardson(&self) -> Option<(f64, f64, f64)> {
+        let n = self.values.len();
+        if n < 2 || !self.values[n - 1].is_finite() || !self.values[n - 2].is_finite() {
+            return None;
+        }
+        let p = self.order().filter(|p| *p > 0.0).unwrap_or(1.0);
+        let r = self.h[n - 2] / self.h[n - 1];
+        let (c, f) = (self.values[n - 2], self.values[n - 1]);
+        let est = f + (f - c) / (r.powf(p) - 1.0);
+        Some((est, (est - f).abs(), p))
+    }
+}
+
+/// Fraction of cases whose label is the same at levels `i` and `i + 1`, for every `i`
+/// (cases with a missing label at either level are left out; NaN if none is left).
+pub fn unchanged_fractions(labels: &[Vec<String>]) -> Vec<f64> {
+    let levels = labels.first().map_or(0, Vec::len);
+    (0..levels.saturating_sub(1))
+        .map(|i| {
+            let pairs: Vec<bool> = labels
+                .iter()
+                .filter(|l| !l[i].is_empty() && !l[i + 1].is_empty())
+                .map(|l| l[i] == l[i + 1])
+                .collect();
+            if pairs.is_empty() {
+                f64::NAN
+            } else {
+                pairs.iter().filter(|&&s| s).count() as f64 / pairs.len() as f64
+            }
+        })
+        .collect()
+}
+
+/// One measured value of the long table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measured {
+    /// The campaign's case id (the case at the sweep's own grid), the same on every level.
+    pub case_id: String,
+    /// The varying parameters of the case, `L=0.2 Kb=0.01`.
+    pub label: String,
+    pub level: usize,
+    pub nx: usize,
+    pub ny: usize,
+    pub h: f64,
+    pub observable: String,
+    pub value: f64,
+    /// The class name of a categorical observable (empty for numbers).
+    pub class: String,
+}
+
+/// The chosen cases of `sweep` (`subset` of them, spanning its axes), with their labels.
+pub fn chosen_cases(sweep: &Sweep, subset: usize) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
+    let cases = sweep.expand()?;
+    let varying = sweep.varying();
+    let picks = spanning_subset(&cases, &varying, subset);
+    Ok(picks
+        .into_iter()
+        .map(|i| {
+            let c = cases[i].clone();
+            let label = varying
+                .iter()
+                .filter_map(|k| c.params.0.get(k).map(|v| format!("{k}={v}")))
+                .collect::<Vec<_>>()
+                .join(" ");
+            (c, label)
+        })
+        .collect())
+}
+
+/// The campaign folder of one level under a converge folder.
+pub fn level_dir(out: &std::path::Path, level: Level) -> std::path::PathBuf {
+    out.join(level.name())
+}
+
+/// Runs `cases` on every level of `levels` (each level a campaign folder `out/NXxNY`, so runs
+/// resume and finished cases are not recomputed) and collects every observable of every
+/// finished case. Returns the measurements and the runner's reports per level.
+pub fn run_ladder(
+    sweep: &Sweep,
+    cases: &[(CaseSpec, String)],
+    levels: &[Level],
+    out: &std::path::Path,
+    cfg: &super::runner::RunConfig,
+    stop: &std::sync::atomic::AtomicBool,
+) -> anyhow::Result<LadderRun> {
+    let specs: Vec<&CaseSpec> = cases.iter().map(|(c, _)| c).collect();
+    let mut reports = Vec::new();
+    let mut measured = Vec::new();
+    let mut seconds = Vec::new();
+    for (li, &level) in levels.iter().enumerate() {
+        let ls = level_sweep(sweep, &specs, level)?;
+        let dir = level_dir(out, level);
+        let report = super::runner::run_campaign(&ls, &dir, cfg, stop)?;
+        let interrupted = report.interrupted;
+        reports.push(report);
+        if interrupted {
+            break;
+        }
+        let mut wall = Vec::new();
+        for ((base, label), spec) in cases.iter().zip(ls.expand()?) {
+            let Some(t) = super::store::case_summary(&super::store::case_dir(&dir, &spec.id()))
+            else {
+                continue;
+            };
+            // an unstable case's observables cover only part of the run
+            if t.get_str("status").ok().and_then(|s| s.first().cloned()).as_deref() != Some("done") {
+                eprintln!("note: {label} at {} did not finish; left out", level.name());
+                continue;
+            }
+            if let Ok(w) = t.to_f64_vec("wall_seconds") {
+                wall.extend(w);
+            }
+            let h = spacing(&spec.params)?;
+            for col in observable_columns(&t) {
+                let (value, class) = cell_value(&t.value(&col, 0)?);
+                measured.push(Measured {
+                    case_id: base.id(),
+                    label: label.clone(),
+                    level: li,
+                    nx: level.nx,
+                    ny: level.ny,
+                    h,
+                    observable: col,
+                    value,
+                    class,
+                });
+            }
+        }
+        seconds.push(wall.iter().sum::<f64>() / wall.len().max(1) as f64);
+    }
+    Ok(LadderRun {
+        measured,
+        seconds,
+        reports,
+    })
+}
+
+/// What [`run_ladder`] ran and measured.
+pub struct LadderRun {
+    pub measured: Vec<Measured>,
+    /// Mean wall seconds of a finished case, per level that ran.
+    pub seconds: Vec<f64>,
+    pub reports: Vec<super::runner::Report>,
+}
+
+/// The long table: `case_id, label, level, nx, ny, h, observable, value, class`.
+pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
+    let mut t = Table::new();
+    t.add_column("case_id", m.iter().map(|r| r.case_id.clone()).collect::<Vec<_>>())?;
+    t.add_column("label", m.iter().map(|r| r.label.clone()).collect::<Vec<_>>())?;
+    t.add_column("level", m.iter().map(|r| r.level as i64).collect::<Vec<_>>())?;
+    t.add_column("nx", m.iter().map(|r| r.nx as i64).collect::<Vec<_>>())?;
+    t.add_column("ny", m.iter().map(|r| r.ny as i64).collect::<Vec<_>>())?;
+    t.add_column("h", m.iter().map(|r| r.h).collect::<Vec<_>>())?;
+    t.add_column("observable", m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>())?;
+    t.add_column("value", m.iter().map(|r| r.value).collect::<Vec<_>>())?;
+    t.add_column("class", m.iter().map(|r| r.class.clone()).collect::<Vec<_>>())?;
+    Ok(t)
+}
+
+/// Observables in first-seen order, and per observable the cases (first-seen order) with
+/// their measurements by level.
+fn grouped(m: &[Measured]) -> Vec<(String, Vec<(String, Vec<&Measured>)>)> {
+    let mut out: Vec<(String, Vec<(String, Vec<&Measured>)>)> = Vec::new();
+    for r in m {
+        let oi = match out.iter().position(|(o, _)| *o == r.observable) {
+            Some(i) => i,
+            None => {
+                out.push((r.observable.clone(), vec![]));
+                out.len() - 1
+            }
+        };
+        let cases = &mut out[oi].1;
+        match cases.iter_mut().find(|(c, _)| *c == r.label) {
+            Some((_, v)) => v.push(r),
+            None => cases.push((r.label.clone(), vec![r])),
+        }
+    }
+    for (_, cases) in &mut out {
+        for (_, v) in cases.iter_mut() {
+            v.sort_by_key(|r| r.level);
+        }
+    }
+    out
+}
+
+fn fmt(x: f64) -> String {
+    if x.is_nan() {
+        "–".into()
+    } else if x == 0.0 {
+        "0".into()
+    } else if x.abs() >= 1e4 || x.abs() < 1e-3 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// `converge.md`: per observable, each case's value per level, changes, observed order and
+/// Richardson estimate (numbers), or the class per level and the fraction unchanged (classes).
+pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) -> String {
+    let mut s = format!("# {title}\n\n");
+    let names: Vec<String> = levels.iter().map(Level::name).collect();
+    s += &format!(
+        "Levels (coarse → fine): {}. ds/h, the scheme and the physical parameters are fixed; \
+         N ∝ 1/h; dt ∝ h (implicit schemes) or h² (explicit). Observed order p from the three \
+         finest levels where their changes share a sign; Richardson from the two finest at p \
+         (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
+        names.join(", ")
+    );
+    if !seconds.is_empty() {
+        s += "| level | wall seconds per case (mean) |\n|---|---|\n";
+        for (n, w) in names.iter().zip(seconds) {
+            s += &format!("| {n} | {} |\n", fmt(*w));
+        }
+        s += "\n";
+    }
+    for (obs, cases) in grouped(m) {
+        s += &format!("## {obs}\n\n");
+        if is_categorical(&obs) {
+            s += &format!("| case | {} |\n|---|{}\n", names.join(" | "), "---|".repeat(names.len()));
+            let mut labels = Vec::new();
+            for (case, v) in &cases {
+                let row: Vec<String> = (0..levels.len())
+                    .map(|l| v.iter().find(|r| r.level == l).map_or(String::new(), |r| r.class.clone()))
+                    .collect();
+                s += &format!("| {case} | {} |\n", row.join(" | "));
+                labels.push(row);
+            }
+            let fr = unchanged_fractions(&labels);
+            let parts: Vec<String> = fr
+                .iter()
+                .enumerate()
+                .map(|(i, f)| format!("{} → {}: {}", names[i], names[i + 1], fmt(*f)))
+                .collect();
+            s += &format!("\nFraction of cases unchanged from the next finer level: {}.\n\n", parts.join("; "));
+            continue;
+        }
+        s += &format!(
+            "| case | {} | changes | order p | Richardson ± error |\n|---|{}---|---|---|\n",
+            names.join(" | "),
+            "---|".repeat(names.len())
+        );
+        let mut finest_changes = Vec::new();
+        for (case, v) in &cases {
+            let row: Vec<f64> = (0..levels.len())
+                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.value))
+                .collect();
+            let h: Vec<f64> = (0..levels.len())
+                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.h))
+                .collect();
+            let ladder = Ladder { h, values: row.clone() };
+            let ch = ladder.changes();
+            if let Some(c) = ch.last() {
+                finest_changes.push(c.abs());
+            }
+            let rich = ladder
+                .richardson()
+                .map_or("–".into(), |(e, err, p)| format!("{} ± {} (p = {})", fmt(e), fmt(err), fmt(p)));
+            s += &format!(
+                "| {case} | {} | {} | {} | {rich} |\n",
+                row.iter().map(|x| fmt(*x)).collect::<Vec<_>>().join(" | "),
+                ch.iter().map(|x| fmt(*x)).collect::<Vec<_>>().join(", "),
+                ladder.order().map_or("–".into(), fmt),
+            );
+        }
+        let finite: Vec<f64> = finest_changes.into_iter().filter(|x| x.is_finite()).collect();
+        if !finite.is_empty() {
+            let max = finite.iter().copied().fold(0.0, f64::max);
+            s += &format!("\nLargest |change| at the finest step: {} ({} cases).\n\n", fmt(max), finite.len());
+        } else {
+            s += "\n";
+        }
+    }
+    s
+}
+
+/// One PNG per observable: value against h, one line per case (classes by their index in
+/// [`CLASSES`]). Returns the files written.
+pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut files = Vec::new();
+    for (obs, cases) in grouped(m) {
+        let series: Vec<crate::plot::Series> = cases
+            .iter()
+            .map(|(case, v)| {
+                crate::plot::Series::line_points(
+                    case,
+                    v.iter().map(|r| r.h).collect(),
+                    v.iter().map(|r| r.value).collect(),
+                )
+            })
+            .collect();
+        let y = if is_categorical(&obs) {
+            format!("{obs} (0 rigid, 1 springy, 2 C, 3 S, 4 complex)")
+        } else {
+            obs.clone()
+        };
+        let path = dir.join(format!("{obs}.png"));
+        match crate::plot::line_plot(&path, &format!("{obs} against h"), "h", &y, &series, true, false) {
+            Ok(()) => files.push(path),
+            // an observable with no finite value (e.g. t_sb never reached) has nothing to draw
+            Err(e) => eprintln!("note: no chart for {obs}: {e:#}"),
+        }
+    }
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ladder_text_is_checked() {
+        let l = parse_ladder("128x32, 256x64").unwrap();
+        assert_eq!(l, vec![Level { nx: 128, ny: 32 }, Level { nx: 256, ny: 64 }]);
+        for bad in ["128x32", "256x64,128x32", "128-32,256x64", "2x2,4x4"] {
+            assert!(parse_ladder(bad).unwrap_err().to_string().contains("--ladder"), "{bad}");
+        }
+    }
+
+    #[test]
+    fn order_and_richardson_recover_a_known_expansion() {
+        // v(h) = 2 + 3 h², h = 1/8, 1/16, 1/32: order 2 and the limit 2 exactly
+        let h = vec![0.125, 0.0625, 0.03125];
+        let values: Vec<f64> = h.iter().map(|h: &f64| 2.0 + 3.0 * h * h).collect();
+        let l = Ladder { h, values };
+        assert!((l.order().unwrap() - 2.0).abs() < 1e-12);
+        let (est, err, p) = l.richardson().unwrap();
+        assert!((est - 2.0).abs() < 1e-12 && (p - 2.0).abs() < 1e-12);
+        assert!((err - 3.0 * 0.03125f64.powi(2)).abs() < 1e-12);
+        // oscillating changes: no order, Richardson falls back to first order
+        let l = Ladder { h: vec![0.1, 0.05, 0.025], values: vec![1.0, 2.0, 1.5] };
+        assert!(l.order().is_none());
+        assert_eq!(l.richardson().unwrap().2, 1.0);
+        assert_eq!(unchanged_fractions(&[vec!["C".into(), "C".into(), "S".into()], vec!["rigid".into(), "rigid".into(), "rigid".into()]]), vec![1.0, 0.5]);
+    }
+
+    #[test]
+    fn refinement_keeps_ds_over_h_and_scales_dt_by_the_scheme() {
+        let mut p = crate::scene::scene("two_filaments_shear").unwrap().defaults;
+        p.0.insert("nx".into(), Value::Int(128));
+        p.0.insert("ny".into(), Value::Int(32));
+        p.0.insert("N".into(), Value::Int(20));
+        let spec = CaseSpec { scene: "two_filaments_shear".into(), params: p };
+        let o = at_level(&spec, Level { nx: 256, ny: 64 }).unwrap();
+        assert_eq!(o["N"], Value::Int(39));
+        assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));
+    }
+}

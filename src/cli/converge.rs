@@ -1,0 +1,106 @@
+//! `ibsweep converge`: a spanning subset of a campaign on a resolution ladder, and the table,
+//! notes and charts of how its observables change with h.
+
+use crate::campaign::converge::{
+    charts, chosen_cases, level_dir, long_table, markdown, parse_ladder, run_ladder,
+};
+use crate::campaign::runner::RunConfig;
+use crate::campaign::sweep::Sweep;
+use crate::output::write_parquet;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Sweep file of the campaign (e.g. sweeps/two_filaments.toml).
+    pub sweep: PathBuf,
+    /// Grids, coarse to fine, e.g. 128x32,256x64,512x128.
+    #[arg(long)]
+    pub ladder: String,
+    /// Cases of the campaign to run (chosen to span every axis, corners first).
+    #[arg(long, default_value_t = 6, value_parser = super::check::count)]
+    pub subset: usize,
+    /// Folder (one campaign folder per level inside; an existing one is resumed).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Cases run at once (default: all cores).
+    #[arg(long, value_parser = super::check::jobs)]
+    pub jobs: Option<usize>,
+    /// Retries of an unstable case, each with half the previous dt.
+    #[arg(long, default_value_t = 2, value_parser = super::check::retries)]
+    pub max_retries: u32,
+    /// Skip the per-case evolution PNGs.
+    #[arg(long)]
+    pub no_figures: bool,
+    #[command(flatten)]
+    pub limits: super::check::Limits,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::load(&args.sweep)?;
+    args.limits.check(&sweep)?;
+    let levels = parse_ladder(&args.ladder)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\nstopping: running cases write a checkpoint first");
+        });
+    }
+    let cfg = RunConfig {
+        jobs: args.jobs.unwrap_or_else(super::cores),
+        checkpoint_every: Duration::from_secs(10),
+        max_retries: args.max_retries,
+        shard: None,
+        figures: !args.no_figures,
+    };
+    let cases = chosen_cases(&sweep, args.subset)?;
+    eprintln!(
+        "converge `{}`: {} of {} cases on {}",
+        sweep.name,
+        cases.len(),
+        sweep.len(),
+        levels.iter().map(|l| l.name()).collect::<Vec<_>>().join(", ")
+    );
+    for (_, label) in &cases {
+        eprintln!("  {label}");
+    }
+    let run = run_ladder(&sweep, &cases, &levels, &args.out, &cfg, &stop)?;
+    if run.reports.iter().any(|r| r.interrupted) {
+        eprintln!("interrupted; resume with the same command");
+        return Ok(ExitCode::from(130));
+    }
+    for (l, r) in levels.iter().zip(&run.reports) {
+        eprintln!(
+            "{}: {} cases, {} done before, {} finished now, {} unstable, {} failed ({})",
+            l.name(),
+            r.total,
+            r.already_done,
+            r.finished,
+            r.unstable,
+            r.failed,
+            level_dir(&args.out, *l).display()
+        );
+    }
+    write_parquet(&long_table(&run.measured)?, &args.out.join("converge.parquet"))?;
+    let title = format!("Convergence of `{}` ({})", sweep.name, args.sweep.display());
+    crate::campaign::checkpoint::atomic_write(
+        &args.out.join("converge.md"),
+        markdown(&title, &levels, &run.measured, &run.seconds).as_bytes(),
+    )?;
+    let files = charts(&args.out.join("charts"), &run.measured)?;
+    eprintln!(
+        "wrote {} (long table), {} and {} charts in {}",
+        args.out.join("converge.parquet").display(),
+        args.out.join("converge.md").display(),
+        files.len(),
+        args.out.join("charts").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
