@@ -427,6 +427,22 @@ pub struct LadderRun {
     pub reports: Vec<super::runner::Report>,
 }
 
+/// Writes `converge.parquet`, `converge.md` and `charts/<observable>.png` into `out`;
+/// returns the charts written.
+pub fn write_outputs(
+    out: &std::path::Path,
+    title: &str,
+    levels: &[Level],
+    run: &LadderRun,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    crate::output::write_parquet(&long_table(&run.measured)?, &out.join("converge.parquet"))?;
+    super::checkpoint::atomic_write(
+        &out.join("converge.md"),
+        markdown(title, levels, &run.measured, &run.seconds).as_bytes(),
+    )?;
+    charts(&out.join("charts"), &run.measured)
+}
+
 /// The long table: `case_id, label, level, nx, ny, h, observable, value, class`.
 pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     let mut t = Table::new();

@@ -2,11 +2,10 @@
 //! notes and charts of how its observables change with h.
 
 use crate::campaign::converge::{
-    charts, chosen_cases, level_dir, long_table, markdown, parse_ladder, run_ladder,
+    chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs,
 };
 use crate::campaign::runner::RunConfig;
 use crate::campaign::sweep::Sweep;
-use crate::output::write_parquet;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -88,13 +87,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             level_dir(&args.out, *l).display()
         );
     }
-    write_parquet(&long_table(&run.measured)?, &args.out.join("converge.parquet"))?;
     let title = format!("Convergence of `{}` ({})", sweep.name, args.sweep.display());
-    crate::campaign::checkpoint::atomic_write(
-        &args.out.join("converge.md"),
-        markdown(&title, &levels, &run.measured, &run.seconds).as_bytes(),
-    )?;
-    let files = charts(&args.out.join("charts"), &run.measured)?;
+    let files = write_outputs(&args.out, &title, &levels, &run)?;
     eprintln!(
         "wrote {} (long table), {} and {} charts in {}",
         args.out.join("converge.parquet").display(),
