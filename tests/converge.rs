@@ -51,8 +51,17 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     std::fs::write(&sweep, SWEEP).unwrap();
     let out = d.join("conv");
     ibsweep(&[
-        "converge", sweep.to_str().unwrap(), "--ladder", "32x8,64x16", "--subset", "2",
-        "--out", out.to_str().unwrap(), "--jobs", "1", "--no-figures",
+        "converge",
+        sweep.to_str().unwrap(),
+        "--ladder",
+        "32x8,64x16",
+        "--subset",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+        "--no-figures",
     ]);
     let t = read_parquet(&out.join("converge.parquet")).unwrap();
     for c in ["case_id", "level", "nx", "ny", "observable", "value"] {
@@ -68,36 +77,69 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     assert_eq!(cases.len(), 2, "two cases");
     // the subset spans the axes: opposite corners (L, Kb) = (0.2, 0.1) and (0.3, 1.0)
     let labels = t.get_str("label").unwrap();
-    assert!(labels.iter().any(|l| l == "Kb=0.1 L=0.2") && labels.iter().any(|l| l == "Kb=1 L=0.3"), "{labels:?}");
+    assert!(
+        labels.iter().any(|l| l == "Kb=0.1 L=0.2") && labels.iter().any(|l| l == "Kb=1 L=0.3"),
+        "{labels:?}"
+    );
     // every observable this scene has (all but the membrane's flow-rate ratio and the
     // diatoms' … t_sb is in every filament summary), for both filaments, on both levels
-    let wanted: Vec<&str> = OBSERVABLES.iter().copied().filter(|o| *o != "flow_rate_ratio").collect();
+    let wanted: Vec<&str> = OBSERVABLES
+        .iter()
+        .copied()
+        .filter(|o| *o != "flow_rate_ratio")
+        .collect();
     for case in &cases {
         for level_nx in [32, 64] {
-            let at: Vec<usize> = (0..t.num_rows()).filter(|&i| ids[i] == **case && nx[i] == level_nx).collect();
+            let at: Vec<usize> = (0..t.num_rows())
+                .filter(|&i| ids[i] == **case && nx[i] == level_nx)
+                .collect();
             for w in &wanted {
-                assert!(at.iter().any(|&i| base_name(&obs[i]) == *w), "{w} missing for {case} at nx = {level_nx}");
+                assert!(
+                    at.iter().any(|&i| base_name(&obs[i]) == *w),
+                    "{w} missing for {case} at nx = {level_nx}"
+                );
             }
         }
     }
     // the long table's values are the level runs' own summary values
     let level_dir = out.join("64x16");
-    let manifest: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(level_dir.join("manifest.json")).unwrap()).unwrap();
-    let fine_ids: Vec<String> = manifest["cases"].as_array().unwrap().iter().map(|c| c["case_id"].as_str().unwrap().to_string()).collect();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(level_dir.join("manifest.json")).unwrap())
+            .unwrap();
+    let fine_ids: Vec<String> = manifest["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["case_id"].as_str().unwrap().to_string())
+        .collect();
     assert_eq!(fine_ids.len(), 2);
     let mut checked = 0;
     for fid in &fine_ids {
         let s = case_summary(&level_dir, fid);
         assert_eq!(s.get_i64("nx").unwrap()[0], 64);
-        assert_eq!(s.get_i64("N").unwrap()[0], 11, "N scales with nx: (6 − 1)·2 + 1");
-        assert_eq!(s.to_f64_vec("dt").unwrap()[0], 2.5e-4, "dt ∝ h for implicit_cn");
+        assert_eq!(
+            s.get_i64("N").unwrap()[0],
+            11,
+            "N scales with nx: (6 − 1)·2 + 1"
+        );
+        assert_eq!(
+            s.to_f64_vec("dt").unwrap()[0],
+            2.5e-4,
+            "dt ∝ h for implicit_cn"
+        );
         let (v, _) = cell_value(&s.value("f1_min_beta_deg", 0).unwrap());
-        let hit = (0..t.num_rows()).any(|i| nx[i] == 64 && obs[i] == "f1_min_beta_deg" && value[i].to_bits() == v.to_bits());
+        let hit = (0..t.num_rows()).any(|i| {
+            nx[i] == 64 && obs[i] == "f1_min_beta_deg" && value[i].to_bits() == v.to_bits()
+        });
         assert!(hit, "f1_min_beta_deg {v} of {fid} is in the long table");
         checked += 1;
     }
     assert_eq!(checked, 2);
-    assert!(std::fs::read_to_string(out.join("converge.md")).unwrap().contains("## f1_min_beta_deg"));
+    assert!(
+        std::fs::read_to_string(out.join("converge.md"))
+            .unwrap()
+            .contains("## f1_min_beta_deg")
+    );
     assert!(out.join("charts").join("f1_min_beta_deg.png").exists());
 }
 
@@ -108,12 +150,23 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
     std::fs::write(&sweep, SWEEP).unwrap();
     let out = d.join("camp");
     ibsweep(&[
-        "run", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "1",
-        "--no-figures", "--audit", "0.5",
+        "run",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+        "--no-figures",
+        "--audit",
+        "0.5",
     ]);
     let t = read_parquet(&out.join("summary.parquet")).unwrap();
     let audited = t.get_bool("audited").unwrap().to_vec();
-    assert_eq!(audited.iter().filter(|a| **a).count(), 2, "⌈0.5 × 4⌉ cases audited");
+    assert_eq!(
+        audited.iter().filter(|a| **a).count(),
+        2,
+        "⌈0.5 × 4⌉ cases audited"
+    );
     let map: std::collections::BTreeMap<String, String> = serde_json::from_str(
         &std::fs::read_to_string(out.join("audit").join("audit.json")).unwrap(),
     )
@@ -129,7 +182,13 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
         let coarse = case_summary(&out, id);
         let fine = case_summary(&out.join("audit"), &map[id]);
         assert_eq!(fine.get_i64("nx").unwrap()[0], 64);
-        for col in ["f1_min_beta_deg", "f2_contraction", "final_separation", "min_body_gap", "f1_tumbling_half_turns"] {
+        for col in [
+            "f1_min_beta_deg",
+            "f2_contraction",
+            "final_separation",
+            "min_body_gap",
+            "f1_tumbling_half_turns",
+        ] {
             let c = cell_value(&coarse.value(col, 0).unwrap()).0;
             let f = cell_value(&fine.value(col, 0).unwrap()).0;
             let a = t.to_f64_vec(&format!("audit_{col}")).unwrap()[i];
@@ -137,14 +196,35 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
             compared += 1;
         }
         let class = t.get_str("audit_f1_orbit_class").unwrap()[i].clone();
-        let (cc, fc) = (coarse.get_str("f1_orbit_class").unwrap()[0].clone(), fine.get_str("f1_orbit_class").unwrap()[0].clone());
-        assert_eq!(class, if cc == fc { "same".to_string() } else { format!("{cc}→{fc}") });
+        let (cc, fc) = (
+            coarse.get_str("f1_orbit_class").unwrap()[0].clone(),
+            fine.get_str("f1_orbit_class").unwrap()[0].clone(),
+        );
+        assert_eq!(
+            class,
+            if cc == fc {
+                "same".to_string()
+            } else {
+                format!("{cc}→{fc}")
+            }
+        );
     }
     assert_eq!(compared, 10);
     // status and export carry the verdict
-    let o = Command::new(BIN).args(["status", out.to_str().unwrap()]).output().unwrap();
+    let o = Command::new(BIN)
+        .args(["status", out.to_str().unwrap()])
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("Audit: 2 of 4 cases"), "{text}");
-    let o = Command::new(BIN).args(["export", out.to_str().unwrap(), "--out", d.join("e.csv").to_str().unwrap()]).output().unwrap();
+    let o = Command::new(BIN)
+        .args([
+            "export",
+            out.to_str().unwrap(),
+            "--out",
+            d.join("e.csv").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("Verdict:"));
 }

@@ -238,8 +238,13 @@ mod tests {
     fn gaps_of_known_configurations() {
         // parallel lines 0.05 apart, crossing lines, and a periodic image across x = 0
         let a = line(0.0, 0.0, 1.0, 0.0, 11);
-        assert!((polyline_gap(&a, &line(0.2, 0.05, 0.8, 0.05, 7), f64::INFINITY) - 0.05).abs() < 1e-15);
-        assert_eq!(polyline_gap(&a, &line(0.5, -0.1, 0.5, 0.1, 3), f64::INFINITY), 0.0);
+        assert!(
+            (polyline_gap(&a, &line(0.2, 0.05, 0.8, 0.05, 7), f64::INFINITY) - 0.05).abs() < 1e-15
+        );
+        assert_eq!(
+            polyline_gap(&a, &line(0.5, -0.1, 0.5, 0.1, 3), f64::INFINITY),
+            0.0
+        );
         // tip to tip through the period: a ends at x = 1.0, b starts at x = 2.03 ≡ 0.03 (lx = 2)
         let b = line(2.03, 0.0, 2.5, 0.0, 5);
         assert!((polyline_gap(&a[..1], &b, 2.0) - 0.03).abs() < 1e-12);
@@ -277,8 +282,15 @@ mod tests {
                 .sum::<f64>()
                 * s
         };
-        assert!((per_length - expected).abs() < 1e-3 * expected, "{per_length} vs {expected}");
-        assert!((expected / (s * r) - 0.1825).abs() < 1e-3, "{}", expected / (s * r));
+        assert!(
+            (per_length - expected).abs() < 1e-3 * expected,
+            "{per_length} vs {expected}"
+        );
+        assert!(
+            (expected / (s * r) - 0.1825).abs() < 1e-3,
+            "{}",
+            expected / (s * r)
+        );
         // total force and torque of the pair vanish
         let (mut fx, mut fy, mut tq) = (0.0, 0.0, 0.0);
         for (p, f) in a.iter().zip(&fa).chain(b.iter().zip(&fb)) {
@@ -299,7 +311,17 @@ mod tests {
 
     #[test]
     fn bad_parameters_name_their_field() {
-        assert!(Contact::new(0.0, 1.0).unwrap_err().to_string().contains("contact_range"));
-        assert!(Contact::new(0.02, -1.0).unwrap_err().to_string().contains("contact_strength"));
+        assert!(
+            Contact::new(0.0, 1.0)
+                .unwrap_err()
+                .to_string()
+                .contains("contact_range")
+        );
+        assert!(
+            Contact::new(0.02, -1.0)
+                .unwrap_err()
+                .to_string()
+                .contains("contact_strength")
+        );
     }
 }

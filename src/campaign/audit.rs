@@ -118,7 +118,10 @@ pub fn attach(out: &Path, mut table: Table) -> Result<Table> {
             map.get(id)
                 .and_then(|f| case_summary(&case_dir(&dir, f)))
                 .filter(|t| {
-                    t.get_str("status").ok().and_then(|s| s.first().cloned()).as_deref()
+                    t.get_str("status")
+                        .ok()
+                        .and_then(|s| s.first().cloned())
+                        .as_deref()
                         == Some("done")
                 })
         })
@@ -135,7 +138,8 @@ pub fn attach(out: &Path, mut table: Table) -> Result<Table> {
                 _ => Cell::Null,
             };
             let ((c, cl), (fv, fl)) = (converge::cell_value(&coarse), converge::cell_value(&finer));
-            let present = f.is_some() && !matches!(finer, Cell::Null) && !matches!(coarse, Cell::Null);
+            let present =
+                f.is_some() && !matches!(finer, Cell::Null) && !matches!(coarse, Cell::Null);
             valid.push(present);
             nums.push(if present { fv - c } else { f64::NAN });
             labels.push(match (present, cl == fl) {
@@ -176,15 +180,27 @@ pub fn verdict(table: &Table) -> Option<String> {
         };
         if converge::is_categorical(col) {
             let Ok(v) = table.get_str(name) else { continue };
-            let rows: Vec<&String> = v.iter().zip(audited).filter(|(_, a)| **a).map(|(s, _)| s).collect();
+            let rows: Vec<&String> = v
+                .iter()
+                .zip(audited)
+                .filter(|(_, a)| **a)
+                .map(|(s, _)| s)
+                .collect();
             let same = rows.iter().filter(|s| s.as_str() == "same").count();
             parts.push(format!("{col} unchanged in {same} of {}", rows.len()));
             if same * 10 < rows.len() * 9 {
                 unresolved.push(col.to_string());
             }
         } else {
-            let Ok(v) = table.to_f64_vec(name) else { continue };
-            let mut d: Vec<f64> = v.iter().zip(audited).filter(|(x, a)| **a && x.is_finite()).map(|(x, _)| x.abs()).collect();
+            let Ok(v) = table.to_f64_vec(name) else {
+                continue;
+            };
+            let mut d: Vec<f64> = v
+                .iter()
+                .zip(audited)
+                .filter(|(x, a)| **a && x.is_finite())
+                .map(|(x, _)| x.abs())
+                .collect();
             if d.is_empty() {
                 continue;
             }
@@ -193,7 +209,8 @@ pub fn verdict(table: &Table) -> Option<String> {
             // relative to the observable's spread over the campaign, where it has one
             let spread = table.to_f64_vec(col).ok().map(|c| {
                 let f: Vec<f64> = c.into_iter().filter(|x| x.is_finite()).collect();
-                f.iter().copied().fold(f64::NEG_INFINITY, f64::max) - f.iter().copied().fold(f64::INFINITY, f64::min)
+                f.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - f.iter().copied().fold(f64::INFINITY, f64::min)
             });
             parts.push(format!("{col} changes by up to {max:.3} (median {med:.3})"));
             if spread.is_some_and(|s| s > 0.0 && max > 0.1 * s) {

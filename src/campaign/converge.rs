@@ -55,7 +55,10 @@ pub fn parse_ladder(text: &str) -> Result<Vec<Level>, ConfigError> {
     let mut out: Vec<Level> = Vec::new();
     for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let parsed = part.split_once(['x', 'X']).and_then(|(a, b)| {
-            Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+            Some((
+                a.trim().parse::<usize>().ok()?,
+                b.trim().parse::<usize>().ok()?,
+            ))
         });
         let Some((nx, ny)) = parsed.filter(|&(a, b)| a >= 4 && b >= 4) else {
             return Err(ConfigError::invalid(
@@ -68,7 +71,10 @@ pub fn parse_ladder(text: &str) -> Result<Vec<Level>, ConfigError> {
         {
             return Err(ConfigError::invalid(
                 "--ladder",
-                format!("`{part}` is not finer than {} (list coarse to fine)", prev.name()),
+                format!(
+                    "`{part}` is not finer than {} (list coarse to fine)",
+                    prev.name()
+                ),
             ));
         }
         out.push(Level { nx, ny });
@@ -76,7 +82,10 @@ pub fn parse_ladder(text: &str) -> Result<Vec<Level>, ConfigError> {
     if out.len() < 2 {
         return Err(ConfigError::invalid(
             "--ladder",
-            format!("`{text}` has {} grid(s); a ladder needs at least two", out.len()),
+            format!(
+                "`{text}` has {} grid(s); a ladder needs at least two",
+                out.len()
+            ),
         ));
     }
     Ok(out)
@@ -387,7 +396,12 @@ pub fn run_ladder(
                 continue;
             };
             // an unstable case's observables cover only part of the run
-            if t.get_str("status").ok().and_then(|s| s.first().cloned()).as_deref() != Some("done") {
+            if t.get_str("status")
+                .ok()
+                .and_then(|s| s.first().cloned())
+                .as_deref()
+                != Some("done")
+            {
                 eprintln!("note: {label} at {} did not finish; left out", level.name());
                 continue;
             }
@@ -446,15 +460,30 @@ pub fn write_outputs(
 /// The long table: `case_id, label, level, nx, ny, h, observable, value, class`.
 pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     let mut t = Table::new();
-    t.add_column("case_id", m.iter().map(|r| r.case_id.clone()).collect::<Vec<_>>())?;
-    t.add_column("label", m.iter().map(|r| r.label.clone()).collect::<Vec<_>>())?;
-    t.add_column("level", m.iter().map(|r| r.level as i64).collect::<Vec<_>>())?;
+    t.add_column(
+        "case_id",
+        m.iter().map(|r| r.case_id.clone()).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "label",
+        m.iter().map(|r| r.label.clone()).collect::<Vec<_>>(),
+    )?;
+    t.add_column(
+        "level",
+        m.iter().map(|r| r.level as i64).collect::<Vec<_>>(),
+    )?;
     t.add_column("nx", m.iter().map(|r| r.nx as i64).collect::<Vec<_>>())?;
     t.add_column("ny", m.iter().map(|r| r.ny as i64).collect::<Vec<_>>())?;
     t.add_column("h", m.iter().map(|r| r.h).collect::<Vec<_>>())?;
-    t.add_column("observable", m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>())?;
+    t.add_column(
+        "observable",
+        m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>(),
+    )?;
     t.add_column("value", m.iter().map(|r| r.value).collect::<Vec<_>>())?;
-    t.add_column("class", m.iter().map(|r| r.class.clone()).collect::<Vec<_>>())?;
+    t.add_column(
+        "class",
+        m.iter().map(|r| r.class.clone()).collect::<Vec<_>>(),
+    )?;
     Ok(t)
 }
 
@@ -518,11 +547,19 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
     for (obs, cases) in grouped(m) {
         s += &format!("## {obs}\n\n");
         if is_categorical(&obs) {
-            s += &format!("| case | {} |\n|---|{}\n", names.join(" | "), "---|".repeat(names.len()));
+            s += &format!(
+                "| case | {} |\n|---|{}\n",
+                names.join(" | "),
+                "---|".repeat(names.len())
+            );
             let mut labels = Vec::new();
             for (case, v) in &cases {
                 let row: Vec<String> = (0..levels.len())
-                    .map(|l| v.iter().find(|r| r.level == l).map_or(String::new(), |r| r.class.clone()))
+                    .map(|l| {
+                        v.iter()
+                            .find(|r| r.level == l)
+                            .map_or(String::new(), |r| r.class.clone())
+                    })
                     .collect();
                 s += &format!("| {case} | {} |\n", row.join(" | "));
                 labels.push(row);
@@ -533,7 +570,10 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
                 .enumerate()
                 .map(|(i, f)| format!("{} → {}: {}", names[i], names[i + 1], fmt(*f)))
                 .collect();
-            s += &format!("\nFraction of cases unchanged from the next finer level: {}.\n\n", parts.join("; "));
+            s += &format!(
+                "\nFraction of cases unchanged from the next finer level: {}.\n\n",
+                parts.join("; ")
+            );
             continue;
         }
         s += &format!(
@@ -544,19 +584,26 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         let mut finest_changes = Vec::new();
         for (case, v) in &cases {
             let row: Vec<f64> = (0..levels.len())
-                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.value))
+                .map(|l| {
+                    v.iter()
+                        .find(|r| r.level == l)
+                        .map_or(f64::NAN, |r| r.value)
+                })
                 .collect();
             let h: Vec<f64> = (0..levels.len())
                 .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.h))
                 .collect();
-            let ladder = Ladder { h, values: row.clone() };
+            let ladder = Ladder {
+                h,
+                values: row.clone(),
+            };
             let ch = ladder.changes();
             if let Some(c) = ch.last() {
                 finest_changes.push(c.abs());
             }
-            let rich = ladder
-                .richardson()
-                .map_or("–".into(), |(e, err, p)| format!("{} ± {} (p = {})", fmt(e), fmt(err), fmt(p)));
+            let rich = ladder.richardson().map_or("–".into(), |(e, err, p)| {
+                format!("{} ± {} (p = {})", fmt(e), fmt(err), fmt(p))
+            });
             s += &format!(
                 "| {case} | {} | {} | {} | {rich} |\n",
                 row.iter().map(|x| fmt(*x)).collect::<Vec<_>>().join(" | "),
@@ -564,10 +611,17 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
                 ladder.order().map_or("–".into(), fmt),
             );
         }
-        let finite: Vec<f64> = finest_changes.into_iter().filter(|x| x.is_finite()).collect();
+        let finite: Vec<f64> = finest_changes
+            .into_iter()
+            .filter(|x| x.is_finite())
+            .collect();
         if !finite.is_empty() {
             let max = finite.iter().copied().fold(0.0, f64::max);
-            s += &format!("\nLargest |change| at the finest step: {} ({} cases).\n\n", fmt(max), finite.len());
+            s += &format!(
+                "\nLargest |change| at the finest step: {} ({} cases).\n\n",
+                fmt(max),
+                finite.len()
+            );
         } else {
             s += "\n";
         }
@@ -597,7 +651,15 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
             obs.clone()
         };
         let path = dir.join(format!("{obs}.png"));
-        match crate::plot::line_plot(&path, &format!("{obs} against h"), "h", &y, &series, true, false) {
+        match crate::plot::line_plot(
+            &path,
+            &format!("{obs} against h"),
+            "h",
+            &y,
+            &series,
+            true,
+            false,
+        ) {
             Ok(()) => files.push(path),
             // an observable with no finite value (e.g. t_sb never reached) has nothing to draw
             Err(e) => eprintln!("note: no chart for {obs}: {e:#}"),
@@ -613,9 +675,18 @@ mod tests {
     #[test]
     fn ladder_text_is_checked() {
         let l = parse_ladder("128x32, 256x64").unwrap();
-        assert_eq!(l, vec![Level { nx: 128, ny: 32 }, Level { nx: 256, ny: 64 }]);
+        assert_eq!(
+            l,
+            vec![Level { nx: 128, ny: 32 }, Level { nx: 256, ny: 64 }]
+        );
         for bad in ["128x32", "256x64,128x32", "128-32,256x64", "2x2,4x4"] {
-            assert!(parse_ladder(bad).unwrap_err().to_string().contains("--ladder"), "{bad}");
+            assert!(
+                parse_ladder(bad)
+                    .unwrap_err()
+                    .to_string()
+                    .contains("--ladder"),
+                "{bad}"
+            );
         }
     }
 
@@ -630,10 +701,19 @@ mod tests {
         assert!((est - 2.0).abs() < 1e-12 && (p - 2.0).abs() < 1e-12);
         assert!((err - 3.0 * 0.03125f64.powi(2)).abs() < 1e-12);
         // oscillating changes: no order, Richardson falls back to first order
-        let l = Ladder { h: vec![0.1, 0.05, 0.025], values: vec![1.0, 2.0, 1.5] };
+        let l = Ladder {
+            h: vec![0.1, 0.05, 0.025],
+            values: vec![1.0, 2.0, 1.5],
+        };
         assert!(l.order().is_none());
         assert_eq!(l.richardson().unwrap().2, 1.0);
-        assert_eq!(unchanged_fractions(&[vec!["C".into(), "C".into(), "S".into()], vec!["rigid".into(), "rigid".into(), "rigid".into()]]), vec![1.0, 0.5]);
+        assert_eq!(
+            unchanged_fractions(&[
+                vec!["C".into(), "C".into(), "S".into()],
+                vec!["rigid".into(), "rigid".into(), "rigid".into()]
+            ]),
+            vec![1.0, 0.5]
+        );
     }
 
     #[test]
@@ -642,7 +722,10 @@ mod tests {
         p.0.insert("nx".into(), Value::Int(128));
         p.0.insert("ny".into(), Value::Int(32));
         p.0.insert("N".into(), Value::Int(20));
-        let spec = CaseSpec { scene: "two_filaments_shear".into(), params: p };
+        let spec = CaseSpec {
+            scene: "two_filaments_shear".into(),
+            params: p,
+        };
         let o = at_level(&spec, Level { nx: 256, ny: 64 }).unwrap();
         assert_eq!(o["N"], Value::Int(39));
         assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));

@@ -57,7 +57,10 @@ impl Recorder {
     /// Fold the current gaps into the minima since the last sample (call after every step).
     pub fn track(&mut self, sim: &Simulation, layout: &SceneLayout) {
         let g = gaps(sim, layout);
-        self.pending_gaps = [self.pending_gaps[0].min(g[0]), self.pending_gaps[1].min(g[1])];
+        self.pending_gaps = [
+            self.pending_gaps[0].min(g[0]),
+            self.pending_gaps[1].min(g[1]),
+        ];
     }
 
     /// Record one sample of `sim`.
@@ -294,10 +297,16 @@ impl Recorder {
             t.add_column("separation", sep)?;
         }
         if n >= 2 {
-            t.add_column("min_body_gap", self.gaps.iter().map(|g| g[0]).collect::<Vec<_>>())?;
+            t.add_column(
+                "min_body_gap",
+                self.gaps.iter().map(|g| g[0]).collect::<Vec<_>>(),
+            )?;
         }
         if n >= 1 {
-            t.add_column("min_wall_gap", self.gaps.iter().map(|g| g[1]).collect::<Vec<_>>())?;
+            t.add_column(
+                "min_wall_gap",
+                self.gaps.iter().map(|g| g[1]).collect::<Vec<_>>(),
+            )?;
         }
         t.add_column("cfl", self.flow.iter().map(|f| f.cfl).collect::<Vec<_>>())?;
         t.add_column(

@@ -1,9 +1,7 @@
 //! `ibsweep converge`: a spanning subset of a campaign on a resolution ladder, and the table,
 //! notes and charts of how its observables change with h.
 
-use crate::campaign::converge::{
-    chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs,
-};
+use crate::campaign::converge::{chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs};
 use crate::campaign::runner::RunConfig;
 use crate::campaign::sweep::Sweep;
 use std::path::PathBuf;
@@ -65,7 +63,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         sweep.name,
         cases.len(),
         sweep.len(),
-        levels.iter().map(|l| l.name()).collect::<Vec<_>>().join(", ")
+        levels
+            .iter()
+            .map(|l| l.name())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     for (_, label) in &cases {
         eprintln!("  {label}");

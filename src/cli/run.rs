@@ -100,14 +100,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     let mut r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
     if let Some(f) = args.audit.filter(|_| !r.interrupted) {
-        eprintln!("audit: {:.0} % of the cases at twice the resolution → {}", 100.0 * f,
-            crate::campaign::audit::audit_dir(&args.out).display());
+        eprintln!(
+            "audit: {:.0} % of the cases at twice the resolution → {}",
+            100.0 * f,
+            crate::campaign::audit::audit_dir(&args.out).display()
+        );
         let a = crate::campaign::audit::run_audit(&sweep, f, &args.out, &cfg, &stop)?;
         r.interrupted |= a.interrupted;
         r.failed += a.failed;
         r.unstable += a.unstable;
         // the campaign's summary again, now with the audit columns
-        crate::campaign::store::write_merged_summary(&args.out, &crate::campaign::store::manifest_ids(&crate::campaign::store::read_manifest(&args.out)?))?;
+        crate::campaign::store::write_merged_summary(
+            &args.out,
+            &crate::campaign::store::manifest_ids(&crate::campaign::store::read_manifest(
+                &args.out,
+            )?),
+        )?;
         let (_, table) = crate::campaign::store::campaign_table(&args.out)?;
         if let Some(v) = crate::campaign::audit::verdict(&table) {
             eprintln!("{v}");

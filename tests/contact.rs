@@ -1,0 +1,84 @@
+//! Contact between the two filaments of sweeps/quick.toml's L = 0.3, D = 0.3, Kb = 0.01 case
+//! (128×32, N = 20, implicit_cn at dt = 5e-4, to t = 3): with the scene's default repulsion
+//! their gap stays above 0.3 of the contact range at every sample, in the quick.toml tilt
+//! (−5°) and in the +5° reading; without it (+5°) they end up stacked closer than the touch
+//! threshold and the summary flags them.
+
+use ibsweep::output::read_parquet;
+use std::path::PathBuf;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_ibsweep");
+const RANGE: f64 = 0.05; // the scene's contact_range
+
+fn run(name: &str, extra: &[&str]) -> PathBuf {
+    let out = std::env::temp_dir().join(format!(
+        "ibsweep-test-contact-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut args = vec![
+        "case",
+        "two_filaments_shear",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for s in [
+        "nx=128",
+        "ny=32",
+        "N=20",
+        "dt=5e-4",
+        "t_end=3",
+        "sample_dt=0.02",
+        "L=0.3",
+        "D=0.3",
+        "Kb=0.01",
+    ]
+    .iter()
+    .chain(extra)
+    {
+        args.push("--set");
+        args.push(s);
+    }
+    let o = Command::new(BIN)
+        .args(&args)
+        .output()
+        .expect("ibsweep runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn gaps(out: &std::path::Path) -> (Vec<f64>, bool) {
+    let ts = read_parquet(&out.join("timeseries.parquet")).unwrap();
+    let s = read_parquet(&out.join("summary.parquet")).unwrap();
+    assert_eq!(
+        s.get_str("status").unwrap()[0],
+        "done",
+        "stable at the default dt"
+    );
+    (
+        ts.get_f64("min_body_gap").unwrap().to_vec(),
+        s.get_bool("bodies_touched").unwrap()[0],
+    )
+}
+
+#[test]
+fn quick_filaments_keep_apart_with_contact_and_stack_without() {
+    for angle in ["angle=-5", "angle=5"] {
+        let (g, touched) = gaps(&run(&format!("on{angle}"), &[angle]));
+        assert_eq!(g.len(), 151);
+        let min = g.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(
+            min > 0.3 * RANGE,
+            "{angle}: gap {min} fell below 0.3 × {RANGE}"
+        );
+        assert!(!touched);
+    }
+    let (g, touched) = gaps(&run("off", &["angle=5", "contact=false"]));
+    let min = g.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        min < 0.25 * RANGE,
+        "without contact the +5° pair stacks: gap {min}"
+    );
+    assert!(touched, "and the summary says so");
+}
