@@ -35,6 +35,10 @@ use crate::error::ConfigError;
 /// the flow has overpowered the barrier (or the filaments crossed, gap 0).
 pub const TOUCH_FRACTION: f64 = 0.25;
 
+/// One filament as the repulsion sees it: its points, its rest spacing and the force
+/// accumulator the repulsion adds to.
+pub type ContactBody<'a> = (&'a [[f64; 2]], f64, &'a mut [[f64; 2]]);
+
 /// Range and strength of the repulsion (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Contact {
@@ -65,7 +69,7 @@ impl Contact {
     /// Adds the repulsion between every pair of the given polylines to their forces.
     /// `bodies[i]` is (points, rest spacing, force accumulator) of filament i; `lx` the
     /// period in x.
-    pub fn add_forces(&self, bodies: &mut [(&[[f64; 2]], f64, &mut [[f64; 2]])], lx: f64) {
+    pub fn add_forces(&self, bodies: &mut [ContactBody<'_>], lx: f64) {
         let n = bodies.len();
         for a in 0..n {
             for b in 0..n {

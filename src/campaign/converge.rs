@@ -487,10 +487,13 @@ pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     Ok(t)
 }
 
+/// A case's label and its measurements of one observable, by level.
+type CaseRuns<'a> = (String, Vec<&'a Measured>);
+
 /// Observables in first-seen order, and per observable the cases (first-seen order) with
 /// their measurements by level.
-fn grouped(m: &[Measured]) -> Vec<(String, Vec<(String, Vec<&Measured>)>)> {
-    let mut out: Vec<(String, Vec<(String, Vec<&Measured>)>)> = Vec::new();
+fn grouped(m: &[Measured]) -> Vec<(String, Vec<CaseRuns<'_>>)> {
+    let mut out: Vec<(String, Vec<CaseRuns<'_>>)> = Vec::new();
     for r in m {
         let oi = match out.iter().position(|(o, _)| *o == r.observable) {
             Some(i) => i,

@@ -174,7 +174,7 @@ impl Simulation {
         let Some(contact) = self.contact else {
             return;
         };
-        let mut parts: Vec<(&[[f64; 2]], f64, &mut [[f64; 2]])> = Vec::new();
+        let mut parts: Vec<crate::body::contact::ContactBody<'_>> = Vec::new();
         for (k, (b, f)) in self
             .bodies
             .iter()
