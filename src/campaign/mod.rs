@@ -1,5 +1,5 @@
-//! Campaigns: case identity, checkpoints inside a case, and (to come) sweep expansion,
-//! the scheduler and the store.
+//! Campaigns: case identity, checkpoints inside a case, sweep expansion, the scheduler and
+//! the store, refinement proposals, SLURM shards, resolution ladders and audits.
 
 pub mod audit;
 pub mod checkpoint;
