@@ -12,16 +12,20 @@
 //! half stage (θ = 1, advection at n) followed by a full CN stage with advection and forcing
 //! at n+½; [`FluidSolver::step`] is that step without bodies, and the IB steppers call
 //! [`FluidSolver::stage`] directly. Both linear solves are direct FFT × tridiagonal.
+//! The `stokes` scheme instead solves steady Stokes each step ([`stokes`],
+//! [`FluidSolver::stokes`]).
 
 pub mod exact;
 pub mod fused;
 pub mod operators;
 pub mod spectral;
+pub mod stokes;
 
 use crate::error::Instability;
 use crate::grid::{Grid, MacVector};
 
 use spectral::SpectralSolver;
+use stokes::StokesSolver;
 
 /// The driving pressure gradient g(t) (= −dp/dx of the mean flow).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +108,8 @@ pub struct FluidSolver {
     phi: Vec<f64>,
     saved: MacVector,
     zero_p: Vec<f64>,
+    /// The steady Stokes factorisation, built on first use (the `stokes` scheme only).
+    stokes: Option<StokesSolver>,
 }
 
 impl FluidSolver {
@@ -120,7 +126,34 @@ impl FluidSolver {
             phi: vec![0.0; grid.cells()],
             saved: MacVector::zeros(&grid),
             zero_p: vec![0.0; grid.cells()],
+            stokes: None,
         }
+    }
+
+    fn stokes_solver(&mut self) -> &mut StokesSolver {
+        let (grid, nu) = (self.grid, self.flow.nu());
+        self.stokes
+            .get_or_insert_with(|| StokesSolver::new(grid, nu))
+    }
+
+    /// Steady Stokes flow `−νLu + Gp = f + g(t) e_x, Du = 0` with the walls' velocities:
+    /// velocity and pressure into `out` (its time is set to `t`). Advection is ignored.
+    pub fn stokes(&mut self, force: &MacVector, t: f64, out: &mut FluidState) {
+        let g = self.flow.driving.at(t);
+        let walls = (self.flow.wall_bottom, self.flow.wall_top);
+        self.stokes_solver()
+            .solve(force, g, walls, &mut out.vel, Some(&mut out.p));
+        out.time = t;
+    }
+
+    /// The part of [`Self::stokes`] linear in the force (no driving, still walls): the
+    /// `stokes` scheme's mobility operator, one direct solve (`out.p` is left alone unless
+    /// `pressure`).
+    pub fn stokes_response(&mut self, force: &MacVector, out: &mut FluidState, pressure: bool) {
+        let p = if pressure { Some(&mut out.p[..]) } else { None };
+        self.stokes_solver()
+            .solve(force, 0.0, (0.0, 0.0), &mut out.vel, p);
+        out.time = 0.0;
     }
 
     /// Solve `L φ = rhs` (Neumann walls, zero-mean answer) in place.

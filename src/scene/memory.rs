@@ -70,8 +70,7 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     let cells = count(p, "nx")? * count(p, "ny")?;
     let fil_points = filaments(scene) * count(p, "N")?;
     let points = fil_points + 2 * count(p, "wall_points")?;
-    let implicit =
-        matches!(p.0.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit"));
+    let implicit = matches!(p.0.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
     let dense = if implicit {
         let n2 = 2 * fil_points;
         3 * n2 * n2 * 8

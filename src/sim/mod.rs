@@ -109,7 +109,26 @@ impl Simulation {
     /// Non-finite values, CFL and length error, with the step, time and dt in the error.
     pub fn check(&self) -> Result<(), Instability> {
         let (step, time, dt) = (self.steps, self.time(), self.dt);
-        check_fluid(&self.grid, &self.fluid_state, dt, step, self.guard.cfl_max)?;
+        if self.scheme == Scheme::Stokes {
+            // Steady Stokes has no fluid CFL limit; what dt must resolve is how far the points
+            // move per step (in cells), from the velocities of the last move.
+            check_fluid(&self.grid, &self.fluid_state, dt, step, f64::INFINITY)?;
+            let (hx, hy) = (self.grid.hx, self.grid.hy);
+            let c = self.work.velocities.iter().flatten().fold(0.0f64, |m, u| {
+                m.max(dt * (u[0].abs() / hx + u[1].abs() / hy))
+            });
+            if c > self.guard.cfl_max {
+                return Err(Instability::Cfl {
+                    cfl: c,
+                    bound: self.guard.cfl_max,
+                    step,
+                    time,
+                    dt,
+                });
+            }
+        } else {
+            check_fluid(&self.grid, &self.fluid_state, dt, step, self.guard.cfl_max)?;
+        }
         for b in &self.bodies {
             if b.points
                 .iter()

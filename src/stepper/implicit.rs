@@ -31,6 +31,7 @@ use crate::error::Instability;
 use crate::fluid::FluidState;
 use crate::ib::{interpolate_into, spread};
 use crate::sim::Simulation;
+use crate::stepper::Scheme;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
 /// Relative residual of the force solve. Its error is a force perturbation `θK·r` for one
@@ -67,7 +68,7 @@ pub struct ImplicitCache {
 }
 
 /// Indices of the implicit bodies (the filaments).
-fn implicit_bodies(sim: &Simulation) -> Vec<usize> {
+pub(crate) fn implicit_bodies(sim: &Simulation) -> Vec<usize> {
     (0..sim.bodies.len())
         .filter(|&k| !sim.bodies[k].is_wall())
         .collect()
@@ -100,7 +101,20 @@ fn jacobian_times(sim: &Simulation, ids: &[usize], x: &[f64], v: &[f64], out: &m
     }
 }
 
+/// The factor `c` of the force system `(I − c·W K) ΔX = b`: the NS stage's points move by
+/// the average of uⁿ and u^{n+1}, so half its response counts (`½θ dt`); a steady Stokes
+/// step moves them by the whole response (`θ dt`).
+fn coupling(sim: &Simulation, theta: f64) -> f64 {
+    if sim.scheme == Scheme::Stokes {
+        theta * sim.dt
+    } else {
+        0.5 * theta * sim.dt
+    }
+}
+
 /// `W F`: spread point forces `f` at `mid`, the fluid's response over `dt`, interpolated back.
+/// `pressure`: also the response's pressure (the Stokes solve skips it when only the
+/// velocity is needed, inside GMRES).
 fn mobility_times(
     sim: &mut Simulation,
     ids: &[usize],
@@ -108,6 +122,7 @@ fn mobility_times(
     f: &[f64],
     response: &mut FluidState,
     out: &mut [f64],
+    pressure: bool,
 ) {
     let field = &mut sim.work.force_field;
     field.fill_zero();
@@ -123,8 +138,13 @@ fn mobility_times(
         );
         off += n;
     }
-    sim.fluid
-        .response(&sim.work.force_field, sim.dt, 0.5, response);
+    if sim.scheme == Scheme::Stokes {
+        sim.fluid
+            .stokes_response(&sim.work.force_field, response, pressure);
+    } else {
+        sim.fluid
+            .response(&sim.work.force_field, sim.dt, 0.5, response);
+    }
     let mut vel = vec![[0.0; 2]; mid.len()];
     interpolate_into(&sim.grid, sim.kernel, &response.vel, mid, &mut vel);
     for (o, v) in out.chunks_exact_mut(2).zip(&vel) {
@@ -150,7 +170,7 @@ fn build(
     let mut col = vec![0.0; n2];
     for c in 0..n2 {
         e[c] = 1.0;
-        mobility_times(sim, ids, &mid_pts, &e, &mut response, &mut col);
+        mobility_times(sim, ids, &mid_pts, &e, &mut response, &mut col, false);
         e[c] = 0.0;
         w.column_mut(c).copy_from_slice(&col);
     }
@@ -163,7 +183,7 @@ fn build(
         kmat.column_mut(c).copy_from_slice(&col);
     }
     let mut a = w * kmat;
-    a *= -0.5 * theta * sim.dt;
+    a *= -coupling(sim, theta);
     for i in 0..n2 {
         a[(i, i)] += 1.0;
     }
@@ -249,15 +269,9 @@ pub fn restore_state(sim: &mut Simulation, state: &[f64]) {
     sim.work.implicit = Some(cache);
 }
 
-/// One step with implicit filament forces at level `theta` (1 or ½).
-pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
-    let dt = sim.dt;
-    let t = sim.fluid_state.time;
-    let ids = implicit_bodies(sim);
-    // Predictor, as in the explicit scheme: forces at Xⁿ, half stage → u^{n+½}, X^{n+½}.
-    super::predictor(sim);
-
-    // Stage with F(Xⁿ) on the filaments (walls: their force at X^{n+½}), spread at X^{n+½}.
+/// Spread the step's force at `X^{n+½}`: the filaments' `F(Xⁿ)` (already in `work.forces`)
+/// and the walls' explicit force at `X^{n+½}`.
+pub(crate) fn spread_stage_forces(sim: &mut Simulation) {
     sim.work.force_field.fill_zero();
     for k in 0..sim.bodies.len() {
         let b = &sim.bodies[k];
@@ -272,14 +286,15 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
             &mut sim.work.force_field,
         );
     }
-    super::full_stage(sim);
-    if ids.is_empty() {
-        super::finish(sim);
-        return Ok(());
-    }
+}
 
-    // Right-hand side: the explicit displacement dt·J·½(uⁿ + u₁) of the filament points.
-    super::average_velocity(sim);
+/// The filaments' `Xⁿ`, `X^{n+½}` (flattened and as points) and the explicit displacement
+/// `dt·J(X^{n+½}) work.half.vel`.
+pub(crate) fn displacement_rhs(
+    sim: &Simulation,
+    ids: &[usize],
+) -> (Vec<f64>, Vec<f64>, Vec<[f64; 2]>, Vec<f64>) {
+    let dt = sim.dt;
     let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
     let mid_pts: Vec<[f64; 2]> = ids
         .iter()
@@ -295,13 +310,50 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
         &mut vel,
     );
     let b: Vec<f64> = vel.iter().flat_map(|v| [dt * v[0], dt * v[1]]).collect();
+    (xn, mid, mid_pts, b)
+}
 
+/// One step with implicit filament forces at level `theta` (1 or ½).
+pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
+    let ids = implicit_bodies(sim);
+    // Predictor, as in the explicit scheme: forces at Xⁿ, half stage → u^{n+½}, X^{n+½}.
+    super::predictor(sim);
+    // Stage with F(Xⁿ) on the filaments (walls: their force at X^{n+½}), spread at X^{n+½}.
+    spread_stage_forces(sim);
+    super::full_stage(sim);
+    if ids.is_empty() {
+        super::finish(sim);
+        return Ok(());
+    }
+    // Right-hand side: the explicit displacement dt·J·½(uⁿ + u₁) of the filament points.
+    super::average_velocity(sim);
+    let (xn, mid, mid_pts, b) = displacement_rhs(sim, &ids);
+    force_solve(sim, &ids, theta, &xn, &mid, &mid_pts, &b)?;
+    super::finish(sim);
+    Ok(())
+}
+
+/// Solve the force system for ΔX with right-hand side `b` (GMRES, the cached
+/// preconditioner, rebuilt when stale or when a solve fails), and add the fluid's response
+/// to the implicit force θKΔX to `fluid_state`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn force_solve(
+    sim: &mut Simulation,
+    ids: &[usize],
+    theta: f64,
+    xn: &[f64],
+    mid: &[f64],
+    mid_pts: &[[f64; 2]],
+    b: &[f64],
+) -> Result<(), Instability> {
+    // The fluid state already carries the step's end time.
+    let (dt, time) = (sim.dt, sim.fluid_state.time);
     let old = sim.work.implicit.take();
     let mut cache = match old {
         Some(c) if !c.stale && c.dt == dt && c.theta == theta && c.xn.len() == xn.len() => c,
         other => {
             sim.implicit_stats.builds += 1;
-            let mut c = build(sim, &ids, theta, &xn, &mid);
+            let mut c = build(sim, ids, theta, xn, mid);
             c.last_dx = other.map(|o| o.last_dx).unwrap_or_default();
             c
         }
@@ -309,21 +361,21 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     let mut dx = if cache.last_dx.len() == b.len() {
         cache.last_dx.clone()
     } else {
-        b.clone()
+        b.to_vec()
     };
-    let mut outcome = solve(sim, &ids, theta, &xn, &mid_pts, &b, &mut dx, &mut cache);
+    let mut outcome = solve(sim, ids, theta, xn, mid_pts, b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
         sim.implicit_stats.builds += 1;
-        cache = build(sim, &ids, theta, &xn, &mid);
-        dx.copy_from_slice(&b);
-        outcome = solve(sim, &ids, theta, &xn, &mid_pts, &b, &mut dx, &mut cache);
+        cache = build(sim, ids, theta, xn, mid);
+        dx.copy_from_slice(b);
+        outcome = solve(sim, ids, theta, xn, mid_pts, b, &mut dx, &mut cache);
         if !outcome.converged {
             return Err(Instability::LinearSolve {
                 iterations: outcome.iterations,
                 residual: outcome.relative_residual,
                 step: sim.steps + 1,
-                time: t + dt,
+                time,
                 dt,
             });
         }
@@ -341,12 +393,20 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
 
     // Advance the fluid by the response to the implicit part of the force, θ K ΔX.
     let mut kdx = vec![0.0; dx.len()];
-    jacobian_times(sim, &ids, &xn, &dx, &mut kdx);
+    jacobian_times(sim, ids, xn, &dx, &mut kdx);
     for v in kdx.iter_mut() {
         *v *= theta;
     }
     let mut scratch = vec![0.0; dx.len()];
-    mobility_times(sim, &ids, &mid_pts, &kdx, &mut cache.response, &mut scratch);
+    mobility_times(
+        sim,
+        ids,
+        mid_pts,
+        &kdx,
+        &mut cache.response,
+        &mut scratch,
+        true,
+    );
     let r = &cache.response;
     for (a, d) in sim.fluid_state.vel.u.iter_mut().zip(&r.vel.u) {
         *a += d;
@@ -358,7 +418,6 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
         *a += d;
     }
     sim.work.implicit = Some(cache);
-    super::finish(sim);
     Ok(())
 }
 
@@ -373,7 +432,7 @@ fn solve(
     dx: &mut [f64],
     cache: &mut ImplicitCache,
 ) -> gmres::GmresOutcome {
-    let scale = -0.5 * theta * sim.dt;
+    let scale = -coupling(sim, theta);
     let n2 = b.len();
     let mut kv = vec![0.0; n2];
     let mut wkv = vec![0.0; n2];
@@ -382,7 +441,7 @@ fn solve(
     gmres::solve(
         |v, out| {
             jacobian_times(sim, ids, xn, v, &mut kv);
-            mobility_times(sim, ids, mid_pts, &kv, response, &mut wkv);
+            mobility_times(sim, ids, mid_pts, &kv, response, &mut wkv, false);
             for i in 0..n2 {
                 out[i] = v[i] + scale * wkv[i];
             }

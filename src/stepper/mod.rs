@@ -15,9 +15,13 @@
 //!
 //! `Implicit` and `ImplicitCn` take the filaments' elastic force at the end or the middle of
 //! the step ([`implicit`]); their stable dt is set by the flow (CFL), not by the stiffness.
+//!
+//! `Stokes` drops the fluid's inertia (creeping-flow scenes): each step solves steady Stokes
+//! with the bodies' force and moves the points with implicit elastic forces ([`stokes`]).
 
 pub mod gmres;
 pub mod implicit;
+pub mod stokes;
 
 use crate::error::{ConfigError, Instability};
 use crate::sim::Simulation;
@@ -33,6 +37,8 @@ pub enum Scheme {
     Implicit,
     /// Filament forces at `X^{n+½}` (linearised Crank–Nicolson, θ = ½).
     ImplicitCn,
+    /// Steady Stokes fluid each step, filament forces at `X^{n+1}` (linearised backward Euler).
+    Stokes,
 }
 
 impl Scheme {
@@ -41,6 +47,7 @@ impl Scheme {
             Scheme::Explicit => "explicit",
             Scheme::Implicit => "implicit",
             Scheme::ImplicitCn => "implicit_cn",
+            Scheme::Stokes => "stokes",
         }
     }
 }
@@ -58,9 +65,12 @@ impl FromStr for Scheme {
             "explicit" => Ok(Scheme::Explicit),
             "implicit" => Ok(Scheme::Implicit),
             "implicit_cn" => Ok(Scheme::ImplicitCn),
+            "stokes" => Ok(Scheme::Stokes),
             other => Err(ConfigError::invalid(
                 "scheme",
-                format!("`{other}` is not a scheme; known: explicit, implicit, implicit_cn"),
+                format!(
+                    "`{other}` is not a scheme; known: explicit, implicit, implicit_cn, stokes"
+                ),
             )),
         }
     }
@@ -76,6 +86,7 @@ pub fn advance(sim: &mut Simulation) -> Result<(), Instability> {
         }
         Scheme::Implicit => implicit::step(sim, 1.0),
         Scheme::ImplicitCn => implicit::step(sim, 0.5),
+        Scheme::Stokes => stokes::step(sim),
     }
 }
 

@@ -1,0 +1,538 @@
+//! Direct solver of steady Stokes flow on the MAC grid (the `stokes` scheme's fluid):
+//!
+//! ```text
+//! −ν L u + G p = f + g e_x,    D u = 0,
+//! ```
+//!
+//! with the same operators as the Navier–Stokes stage ([`super::operators`]): periodic x,
+//! no-slip walls with the quadratic ghost value for the tangential velocity (so the Couette
+//! and Poiseuille profiles are exact solutions), v = 0 on the walls.
+//!
+//! A real FFT in x decouples the wavenumbers. For k ≠ 0 every discretely divergence-free
+//! field with v = 0 on the walls is a discrete curl, `û_j = (ψ̂_{j+1} − ψ̂_j)/hy`,
+//! `v̂_j = −δx ψ̂_j` (ψ on cell corners, ψ̂₀ = ψ̂_ny = 0), and the gradients are exactly
+//! orthogonal to those fields (G = −Dᵀ), so testing the momentum equation with them removes
+//! the pressure: `Bᴴ A B ψ̂ = Bᴴ f̂` (B: ψ → velocity, A = −ν L). That is a pentadiagonal
+//! system in y of ny − 1 unknowns — an exact reduction of the coupled MAC system (the
+//! discrete streamfunction biharmonic), a third of its size, and with the same banded
+//! elimination for every wavenumber, so it runs without pivoting over all k at once (inner
+//! loop over k, as in [`super::spectral`]). A first version solved the coupled
+//! (u, p, v) band system with pivoting per wavenumber and cost about twice an NS stage.
+//! The pressure then follows from x-momentum, `p̂_j = (f̂_u − A û)_j / γ_k` (γ_k the
+//! x-gradient's symbol, non-zero for k ≠ 0). At k = 0 continuity forces v̂ = 0, û solves the
+//! tridiagonal `−ν L_y û = f̂_u + g + wall terms`, and y-momentum gives p̂ by summation
+//! (mean removed, as in the NS projection).
+//!
+//! Elimination without pivoting is safe here: the reduced matrix is a Galerkin projection
+//! of the viscous operator (positive definite but for the wall rows' ghost weights); the
+//! unit tests check the full MAC residual at round-off on the grids and Re we use.
+
+use super::operators;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex64;
+use std::sync::Arc;
+
+use crate::grid::{Grid, MacVector};
+
+type C = Complex64;
+
+const ZERO: C = C::new(0.0, 0.0);
+
+/// The factorised steady Stokes operator of one grid and viscosity.
+pub struct StokesSolver {
+    grid: Grid,
+    nu: f64,
+    nk: usize,
+    fwd: Arc<dyn RealToComplex<f64>>,
+    inv: Arc<dyn ComplexToReal<f64>>,
+    /// Per wavenumber: x-difference symbol δx = (e^{iθ} − 1)/hx and x-gradient symbol
+    /// γ = (1 − e^{−iθ})/hx, and λ_k (the x second difference's eigenvalue).
+    dx: Vec<C>,
+    gx: Vec<C>,
+    lambda: Vec<f64>,
+    /// LU factors of the pentadiagonal ψ system, row m (0-based, ψ index m + 1) at
+    /// `m·nk + k`: multipliers of rows m−1 and m−2, the U entries right of the diagonal and
+    /// its inverse diagonal.
+    l1: Vec<C>,
+    l2: Vec<C>,
+    u1: Vec<C>,
+    u2: Vec<C>,
+    dinv: Vec<C>,
+    /// Thomas factors of the k = 0 system `−ν L_y u = r`.
+    k0_c: Vec<f64>,
+    k0_dinv: Vec<f64>,
+    /// Spectra laid out `j·nk + k`: u (ny rows), v (interior rows 1..ny−1 at j−1), p, ψ.
+    su: Vec<C>,
+    sv: Vec<C>,
+    sp: Vec<C>,
+    psi: Vec<C>,
+    row: Vec<f64>,
+    col: Vec<f64>,
+    u0: Vec<f64>,
+    uh: Vec<C>,
+    lyu: super::spectral::Tridiag,
+    scratch_fwd: Vec<C>,
+    scratch_inv: Vec<C>,
+}
+
+/// `A_u û` in row j for one wavenumber (`A_u = −ν(λ + L_y)` with the u wall rows).
+#[inline]
+fn au_row(ly: &super::spectral::Tridiag, nu: f64, lambda: f64, u: &[C], j: usize) -> C {
+    let ny = u.len();
+    let mut s = u[j] * (lambda + ly.diag[j]);
+    if j > 0 {
+        s += u[j - 1] * ly.lower[j];
+    }
+    if j + 1 < ny {
+        s += u[j + 1] * ly.upper[j];
+    }
+    s * (-nu)
+}
+
+impl StokesSolver {
+    pub fn new(grid: Grid, nu: f64) -> Self {
+        let (nx, ny) = (grid.nx, grid.ny);
+        let nk = nx / 2 + 1;
+        let m = ny - 1;
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fwd = planner.plan_fft_forward(nx);
+        let inv = planner.plan_fft_inverse(nx);
+        let lyu = operators::ly_u(&grid);
+        let (rhx, rhy, ry) = (1.0 / grid.hx, 1.0 / grid.hy, 1.0 / (grid.hy * grid.hy));
+        let mut dx = vec![ZERO; nk];
+        let mut gx = vec![ZERO; nk];
+        let mut lambda = vec![0.0; nk];
+        for k in 0..nk {
+            let th = 2.0 * std::f64::consts::PI * k as f64 / nx as f64;
+            let e = C::new(th.cos(), th.sin());
+            dx[k] = (e - 1.0) * rhx;
+            gx[k] = (C::new(1.0, 0.0) - e.conj()) * rhx;
+            let s = (0.5 * th).sin();
+            lambda[k] = -4.0 * rhx * rhx * s * s;
+        }
+        // The reduced matrix M = Bᴴ A B, one column per unit ψ, stored as 5 diagonals.
+        let mut diag = vec![[ZERO; 5]; m * nk]; // [m][k][offset + 2]
+        let mut u = vec![ZERO; ny];
+        let mut v = vec![ZERO; ny + 1];
+        for k in 0..nk {
+            for c in 0..m {
+                // B e_c: ψ index c + 1.
+                u.fill(ZERO);
+                v.fill(ZERO);
+                let jc = c + 1;
+                u[jc - 1] = C::new(rhy, 0.0);
+                u[jc] = C::new(-rhy, 0.0);
+                v[jc] = -dx[k];
+                // A (B e_c), then Bᴴ: row r of M is (Au_{r} − Au_{r+1})/hy·… see module docs.
+                let au: Vec<C> = (0..ny)
+                    .map(|j| au_row(&lyu, nu, lambda[k], &u, j))
+                    .collect();
+                let av = |j: usize| -> C {
+                    if j == 0 || j == ny {
+                        return ZERO;
+                    }
+                    let mut s = v[j] * (lambda[k] - 2.0 * ry);
+                    if j > 1 {
+                        s += v[j - 1] * ry;
+                    }
+                    if j + 1 < ny {
+                        s += v[j + 1] * ry;
+                    }
+                    s * (-nu)
+                };
+                for r in c.saturating_sub(2)..(c + 3).min(m) {
+                    let jr = r + 1;
+                    // (B e_r)ᴴ (A B e_c): u entries at jr−1 (+1/hy), jr (−1/hy), v at jr (−δx).
+                    let val = (au[jr - 1] - au[jr]) * rhy + gx[k] * av(jr);
+                    diag[r * nk + k][c + 2 - r] = val;
+                }
+            }
+        }
+        // Banded LU without pivoting (kl = ku = 2).
+        let mut l1 = vec![ZERO; m * nk];
+        let mut l2 = vec![ZERO; m * nk];
+        let mut u1 = vec![ZERO; m * nk];
+        let mut u2 = vec![ZERO; m * nk];
+        let mut dinv = vec![ZERO; m * nk];
+        for k in 0..nk {
+            // Working rows: entries at offsets −2..=2 of row r.
+            let mut a: Vec<[C; 5]> = (0..m).map(|r| diag[r * nk + k]).collect();
+            for c in 0..m {
+                let piv = a[c][2];
+                assert!(
+                    piv.norm() > 0.0,
+                    "Stokes ψ system singular (k = {k}, row {c})"
+                );
+                let ip = 1.0 / piv;
+                dinv[c * nk + k] = ip;
+                u1[c * nk + k] = a[c][3];
+                u2[c * nk + k] = a[c][4];
+                for d in 1..=2 {
+                    let r = c + d;
+                    if r >= m {
+                        break;
+                    }
+                    // a[r][2 − d] is column c of row r.
+                    let mult = a[r][2 - d] * ip;
+                    if d == 1 {
+                        l1[r * nk + k] = mult;
+                    } else {
+                        l2[r * nk + k] = mult;
+                    }
+                    // Columns c+1, c+2 of row r: offsets 3 − d, 4 − d.
+                    let (p1, p2) = (a[c][3], a[c][4]);
+                    a[r][3 - d] -= mult * p1;
+                    a[r][4 - d] -= mult * p2;
+                }
+            }
+        }
+        // k = 0: −ν L_y u (u wall rows), real tridiagonal.
+        let mut k0_c = vec![0.0; ny];
+        let mut k0_dinv = vec![0.0; ny];
+        let mut prev = 0.0;
+        for j in 0..ny {
+            let b = -nu * lyu.diag[j];
+            let a = if j == 0 { 0.0 } else { -nu * lyu.lower[j] };
+            let id = 1.0 / (b - a * prev);
+            k0_dinv[j] = id;
+            k0_c[j] = if j + 1 < ny {
+                -nu * lyu.upper[j] * id
+            } else {
+                0.0
+            };
+            prev = k0_c[j];
+        }
+        StokesSolver {
+            grid,
+            nu,
+            nk,
+            scratch_fwd: fwd.make_scratch_vec(),
+            scratch_inv: inv.make_scratch_vec(),
+            fwd,
+            inv,
+            dx,
+            gx,
+            lambda,
+            l1,
+            l2,
+            u1,
+            u2,
+            dinv,
+            k0_c,
+            k0_dinv,
+            su: vec![ZERO; ny * nk],
+            sv: vec![ZERO; m * nk],
+            sp: vec![ZERO; ny * nk],
+            psi: vec![ZERO; m * nk],
+            row: vec![0.0; nx],
+            col: vec![0.0; ny],
+            u0: vec![0.0; ny],
+            uh: vec![ZERO; ny * nk],
+            lyu,
+        }
+    }
+
+    pub fn nu(&self) -> f64 {
+        self.nu
+    }
+
+    /// Solve with body force `force` (v wall rows ignored), driving gradient `g` and wall
+    /// velocities `walls = (bottom, top)`; writes the velocity into `vel` and, if asked, the
+    /// pressure into `p`.
+    pub fn solve(
+        &mut self,
+        force: &MacVector,
+        g: f64,
+        walls: (f64, f64),
+        vel: &mut MacVector,
+        mut p: Option<&mut [f64]>,
+    ) {
+        let grid = self.grid;
+        let (nx, ny, nk) = (grid.nx, grid.ny, self.nk);
+        let m = ny - 1;
+        let rhy = 1.0 / grid.hy;
+        for j in 0..ny {
+            self.row.copy_from_slice(&force.u[j * nx..(j + 1) * nx]);
+            self.fwd
+                .process_with_scratch(
+                    &mut self.row,
+                    &mut self.su[j * nk..(j + 1) * nk],
+                    &mut self.scratch_fwd,
+                )
+                .expect("forward FFT size mismatch");
+        }
+        for j in 1..ny {
+            self.row.copy_from_slice(&force.v[j * nx..(j + 1) * nx]);
+            self.fwd
+                .process_with_scratch(
+                    &mut self.row,
+                    &mut self.sv[(j - 1) * nk..j * nk],
+                    &mut self.scratch_fwd,
+                )
+                .expect("forward FFT size mismatch");
+        }
+        // k = 0 first (from the untouched force spectra): v̂ = 0, û by Thomas, p̂ by summation.
+        let (wb, wt) = operators::ly_u_wall_terms(&grid, walls.0, walls.1);
+        let n = nx as f64;
+        let u0 = &mut self.u0;
+        for j in 0..ny {
+            let mut r = self.su[j * nk].re + n * g;
+            if j == 0 {
+                r += n * self.nu * wb;
+            }
+            if j + 1 == ny {
+                r += n * self.nu * wt;
+            }
+            let a = if j == 0 {
+                0.0
+            } else {
+                -self.nu * self.lyu.lower[j]
+            };
+            let prev = if j == 0 { 0.0 } else { u0[j - 1] };
+            u0[j] = (r - a * prev) * self.k0_dinv[j];
+        }
+        for j in (0..ny.saturating_sub(1)).rev() {
+            u0[j] -= self.k0_c[j] * u0[j + 1];
+        }
+        self.col[0] = 0.0;
+        for j in 1..ny {
+            self.col[j] = self.col[j - 1] + grid.hy * self.sv[(j - 1) * nk].re;
+        }
+        let mean = self.col.iter().sum::<f64>() / ny as f64;
+        // k ≠ 0: right-hand side Bᴴ f̂ into ψ.
+        for r in 0..m {
+            let jr = r + 1;
+            for k in 0..nk {
+                self.psi[r * nk + k] = (self.su[(jr - 1) * nk + k] - self.su[jr * nk + k]) * rhy
+                    + self.gx[k] * self.sv[r * nk + k];
+            }
+        }
+        // Forward elimination, then back substitution, all wavenumbers at once.
+        for r in 0..m {
+            let (done, cur) = self.psi.split_at_mut(r * nk);
+            let cur = &mut cur[..nk];
+            if r >= 1 {
+                let prev = &done[(r - 1) * nk..r * nk];
+                let l = &self.l1[r * nk..(r + 1) * nk];
+                for k in 0..nk {
+                    cur[k] -= l[k] * prev[k];
+                }
+            }
+            if r >= 2 {
+                let prev = &done[(r - 2) * nk..(r - 1) * nk];
+                let l = &self.l2[r * nk..(r + 1) * nk];
+                for k in 0..nk {
+                    cur[k] -= l[k] * prev[k];
+                }
+            }
+        }
+        for r in (0..m).rev() {
+            let (cur, after) = self.psi.split_at_mut((r + 1) * nk);
+            let cur = &mut cur[r * nk..];
+            let d = &self.dinv[r * nk..(r + 1) * nk];
+            if r + 1 < m {
+                let nxt = &after[..nk];
+                let u = &self.u1[r * nk..(r + 1) * nk];
+                for k in 0..nk {
+                    cur[k] -= u[k] * nxt[k];
+                }
+            }
+            if r + 2 < m {
+                let nxt = &after[nk..2 * nk];
+                let u = &self.u2[r * nk..(r + 1) * nk];
+                for k in 0..nk {
+                    cur[k] -= u[k] * nxt[k];
+                }
+            }
+            for k in 0..nk {
+                cur[k] *= d[k];
+            }
+        }
+        // Velocity from ψ (into uh, row by row); pressure from x-momentum, which needs the
+        // force spectrum still in su.
+        for j in 0..ny {
+            let (uh, psi) = (&mut self.uh[j * nk..(j + 1) * nk], &self.psi);
+            let above = (j + 1 < ny).then(|| &psi[j * nk..(j + 1) * nk]);
+            let below = (j > 0).then(|| &psi[(j - 1) * nk..j * nk]);
+            for k in 1..nk {
+                let a = above.map_or(ZERO, |r| r[k]);
+                let b = below.map_or(ZERO, |r| r[k]);
+                uh[k] = (a - b) * rhy;
+            }
+            uh[0] = C::new(self.u0[j], 0.0);
+        }
+        if p.is_some() {
+            let ly = &self.lyu;
+            for j in 0..ny {
+                let sp = &mut self.sp[j * nk..(j + 1) * nk];
+                let f = &self.su[j * nk..(j + 1) * nk];
+                let u = &self.uh[j * nk..(j + 1) * nk];
+                let um = (j > 0).then(|| &self.uh[(j - 1) * nk..j * nk]);
+                let up = (j + 1 < ny).then(|| &self.uh[(j + 1) * nk..(j + 2) * nk]);
+                for k in 1..nk {
+                    let mut lu = u[k] * (self.lambda[k] + ly.diag[j]);
+                    if let Some(um) = um {
+                        lu += um[k] * ly.lower[j];
+                    }
+                    if let Some(up) = up {
+                        lu += up[k] * ly.upper[j];
+                    }
+                    sp[k] = (f[k] + lu * self.nu) / self.gx[k];
+                }
+                sp[0] = C::new(self.col[j] - mean, 0.0);
+            }
+        }
+        std::mem::swap(&mut self.su, &mut self.uh);
+        for j in 1..ny {
+            let sv = &mut self.sv[(j - 1) * nk..j * nk];
+            let psi = &self.psi[(j - 1) * nk..j * nk];
+            for k in 1..nk {
+                sv[k] = -self.dx[k] * psi[k];
+            }
+            sv[0] = ZERO;
+        }
+        let scale = 1.0 / nx as f64;
+        let mut back = |spec: &mut [C], out: &mut [f64]| {
+            spec[0].im = 0.0;
+            if nx % 2 == 0 {
+                spec[nk - 1].im = 0.0;
+            }
+            self.inv
+                .process_with_scratch(spec, &mut self.row, &mut self.scratch_inv)
+                .expect("inverse FFT size mismatch");
+            for (d, r) in out.iter_mut().zip(self.row.iter()) {
+                *d = r * scale;
+            }
+        };
+        for j in 0..ny {
+            back(
+                &mut self.su[j * nk..(j + 1) * nk],
+                &mut vel.u[j * nx..(j + 1) * nx],
+            );
+            if let Some(p) = p.as_deref_mut() {
+                back(
+                    &mut self.sp[j * nk..(j + 1) * nk],
+                    &mut p[j * nx..(j + 1) * nx],
+                );
+            }
+        }
+        vel.v[..nx].fill(0.0);
+        vel.v[ny * nx..].fill(0.0);
+        for j in 1..ny {
+            back(
+                &mut self.sv[(j - 1) * nk..j * nk],
+                &mut vel.v[j * nx..(j + 1) * nx],
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::exact;
+    use crate::rng::SplitMix64;
+
+    fn grid() -> Grid {
+        Grid::new(32, 16, 2.0, 0.5).unwrap()
+    }
+
+    /// The solve inverts exactly the NS stage's operators: with a random force, the residual
+    /// of −νLu + Gp − f (walls moving, driving on) and of D u is at round-off, on the
+    /// scenes' 256×64 grid too and across viscosities (elimination without pivoting).
+    #[test]
+    fn solves_the_mac_stokes_system() {
+        for (nx, ny, nu) in [
+            (32, 16, 10.0),
+            (256, 64, 10.0),
+            (64, 32, 0.01),
+            (30, 7, 1.0),
+        ] {
+            residual_check(Grid::new(nx, ny, 2.0, 0.5).unwrap(), nu);
+        }
+    }
+
+    fn residual_check(g: Grid, nu: f64) {
+        let mut s = StokesSolver::new(g, nu);
+        let mut rng = SplitMix64::new(7);
+        let mut f = MacVector::zeros(&g);
+        f.u.iter_mut().for_each(|x| *x = rng.normal());
+        f.v.iter_mut().for_each(|x| *x = rng.normal());
+        let (gdrive, walls) = (120.0, (-4.0, 4.0));
+        let mut vel = MacVector::zeros(&g);
+        let mut p = vec![0.0; g.cells()];
+        s.solve(&f, gdrive, walls, &mut vel, Some(&mut p));
+        let mut lu = vec![0.0; vel.u.len()];
+        let mut lv = vec![0.0; vel.v.len()];
+        operators::laplacian_u(&g, &vel.u, walls.0, walls.1, &mut lu);
+        operators::laplacian_v(&g, &vel.v, &mut lv);
+        let mut gp = MacVector::zeros(&g);
+        operators::gradient(&g, &p, &mut gp);
+        // Round-off is relative to the largest term of the equation, ν|L u| ≲ ν(4/hx² + 4/hy²)|u|.
+        let stencil = nu * 4.0 * (1.0 / (g.hx * g.hx) + 1.0 / (g.hy * g.hy));
+        let scale = f.max_abs().max(gdrive).max(stencil * vel.max_abs());
+        let mut err = 0.0f64;
+        for i in 0..vel.u.len() {
+            err = err.max((-nu * lu[i] + gp.u[i] - f.u[i] - gdrive).abs());
+        }
+        for i in g.nx..g.ny * g.nx {
+            err = err.max((-nu * lv[i] + gp.v[i] - f.v[i]).abs());
+        }
+        assert!(
+            err < 1e-13 * scale,
+            "{g:?} ν {nu}: momentum residual {err:e}"
+        );
+        let div = operators::max_divergence(&g, &vel);
+        assert!(
+            div < 1e-12 * vel.max_abs() / g.hx,
+            "{g:?} ν {nu}: divergence {div:e}"
+        );
+        let mean = p.iter().sum::<f64>() / p.len() as f64;
+        assert!(mean.abs() < 1e-12 * p.iter().fold(1.0f64, |m, x| m.max(x.abs())));
+    }
+
+    /// Couette and Poiseuille are the exact discrete solutions without body force.
+    #[test]
+    fn couette_and_poiseuille_are_exact() {
+        let g = grid();
+        for (re, gdrive, walls) in [(0.1, 0.0, (-4.0, 4.0)), (0.1, 120.0, (0.0, 0.0))] {
+            let nu = 1.0 / re;
+            let mut s = StokesSolver::new(g, nu);
+            let mut vel = MacVector::zeros(&g);
+            let mut p = vec![0.0; g.cells()];
+            s.solve(&MacVector::zeros(&g), gdrive, walls, &mut vel, Some(&mut p));
+            let mut err = 0.0f64;
+            for j in 0..g.ny {
+                let y = (j as f64 + 0.5) * g.hy;
+                let want = exact::couette(y, g.ly, walls.0, walls.1)
+                    + exact::poiseuille(y, g.ly, gdrive, nu);
+                for i in 0..g.nx {
+                    err = err.max((vel.u[j * g.nx + i] - want).abs());
+                }
+            }
+            err = err.max(vel.v.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+            err = err.max(p.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+            assert!(err < 1e-13 * vel.max_abs(), "Re {re} g {gdrive}: {err:e}");
+        }
+    }
+
+    /// A point force spread with Peskin's kernel near a wall: the flow is discretely
+    /// divergence-free to round-off and pushes the fluid the way of the force.
+    #[test]
+    fn point_force_flow_is_divergence_free() {
+        let g = Grid::new(64, 32, 2.0, 0.5).unwrap();
+        let mut s = StokesSolver::new(g, 10.0);
+        let mut f = MacVector::zeros(&g);
+        let x = [[0.713, 0.061]];
+        crate::ib::spread(&g, crate::ib::Kernel::Peskin4, &x, &[[1.0, -0.4]], &mut f);
+        let mut vel = MacVector::zeros(&g);
+        let mut p = vec![0.0; g.cells()];
+        s.solve(&f, 0.0, (0.0, 0.0), &mut vel, Some(&mut p));
+        let div = operators::max_divergence(&g, &vel);
+        let rel = div * g.hx / vel.max_abs();
+        assert!(rel < 1e-14, "max |Du|·h/max|u| = {rel:e}");
+        let mut u = [[0.0; 2]];
+        crate::ib::interpolate_into(&g, crate::ib::Kernel::Peskin4, &vel, &x, &mut u);
+        assert!(u[0][0] > 0.0 && u[0][1] < 0.0, "point velocity {u:?}");
+    }
+}
