@@ -472,11 +472,16 @@ mod tests {
         let stencil = nu * 4.0 * (1.0 / (g.hx * g.hx) + 1.0 / (g.hy * g.hy));
         let scale = f.max_abs().max(gdrive).max(stencil * vel.max_abs());
         let mut err = 0.0f64;
-        for i in 0..vel.u.len() {
-            err = err.max((-nu * lu[i] + gp.u[i] - f.u[i] - gdrive).abs());
+        for ((l, gpu), fu) in lu.iter().zip(&gp.u).zip(&f.u) {
+            err = err.max((-nu * l + gpu - fu - gdrive).abs());
         }
-        for i in g.nx..g.ny * g.nx {
-            err = err.max((-nu * lv[i] + gp.v[i] - f.v[i]).abs());
+        let interior = g.nx..g.ny * g.nx;
+        for ((l, gpv), fv) in lv[interior.clone()]
+            .iter()
+            .zip(&gp.v[interior.clone()])
+            .zip(&f.v[interior])
+        {
+            err = err.max((-nu * l + gpv - fv).abs());
         }
         assert!(
             err < 1e-13 * scale,
