@@ -35,7 +35,10 @@ def main():
                     if isinstance(x, str) or isinstance(y, str):
                         print(f"   {c:22s} {x!s:>12} {y!s:>12}")
                     elif pd.notna(x):
-                        print(f"   {c:22s} {x:12.5g} {y:12.5g}   diff {y - x:+.3g}")
+                        diff = y - x
+                        if c.endswith("theta_deg"):  # angles: the difference modulo a turn
+                            diff = (diff + 180.0) % 360.0 - 180.0
+                        print(f"   {c:22s} {x:12.5g} {y:12.5g}   diff {diff:+.3g}")
                 print(f"   {'wall_seconds':22s} {a['wall_seconds']:12.1f} {b['wall_seconds']:12.1f}"
                       f"   ratio {b['wall_seconds'] / a['wall_seconds']:.2f}")
                 print(f"   {'gmres_iterations_mean':22s} {a['gmres_iterations_mean']:12.2f}"
