@@ -200,7 +200,7 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     let snapshot = |sim: &crate::sim::Simulation| -> Vec<Vec<[f64; 2]>> {
         filaments
             .iter()
-            .map(|&k| shape(&sim.bodies[k].points))
+            .map(|&k| shape(sim.bodies[k].shape()))
             .collect()
     };
     let cpu0 = thread_cpu_seconds();
@@ -219,7 +219,7 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
         for &k in &filaments {
             let b = &built.sim.bodies[k];
             let f = b.as_filament().unwrap();
-            out.max_length_error = out.max_length_error.max(f.length_error(&b.points));
+            out.max_length_error = out.max_length_error.max(f.length_error(b.shape()));
         }
         let now = (built.sim.time(), snapshot(&built.sim));
         while next < samples.len() && samples[next] <= now.0 + 1e-12 {

@@ -106,7 +106,7 @@ pub fn run_point(
         }
         for b in &built.sim.bodies {
             if let Some(f) = b.as_filament() {
-                point.max_length_error = point.max_length_error.max(f.length_error(&b.points));
+                point.max_length_error = point.max_length_error.max(f.length_error(b.shape()));
             }
         }
     }

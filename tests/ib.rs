@@ -16,6 +16,25 @@ fn rigid_filament_rotates_with_a_jeffery_aspect_ratio() {
     assert!(c.pass(), "{c}");
 }
 
+/// A filament of finite thickness turns like a Jeffery ellipse of aspect ratio near
+/// L/thickness, on every grid: the period's spread over three grids stays within the check's
+/// 3 % and the fitted r within a factor 1.5 of L/thickness = 2.5 (a line of points: r ≥ 100).
+#[test]
+fn thick_filament_has_a_grid_independent_jeffery_period() {
+    let thickness = 0.04;
+    let (check, fits) = ib::jeffery_thickness_spread(&[32, 48, 64], thickness);
+    assert!(check.pass(), "{check}");
+    let geometric = 0.1 / thickness;
+    for f in &fits {
+        assert!(
+            f.r > geometric / 1.5 && f.r < geometric * 1.5,
+            "r = {} against L/thickness = {geometric}: {check}",
+            f.r
+        );
+        assert!(f.max_satellite_slip < 0.5, "satellites slipped: {f:?}");
+    }
+}
+
 #[test]
 fn tethered_filament_aligns_with_the_flow_by_t_0_6() {
     let c = ib::tethered_aligns();
@@ -55,4 +74,12 @@ fn bad_scene_input_is_refused_naming_the_field() {
     assert_eq!(e.field, "D", "{e}");
     let e = refused("tethered_filament", &["scheme=semi_magic"]);
     assert_eq!(e.field, "scheme", "{e}");
+    let e = refused("free_filament_shear", &["thickness=-0.01"]);
+    assert_eq!(e.field, "thickness", "{e}");
+    let e = refused("free_filament_shear", &["thickness=0.2"]);
+    assert!(e.message.contains("length"), "thicker than long: {e}");
+    // 256×64 (h = 1/128): a thickness below two grid spacings is refused
+    let e = refused("free_filament_shear", &["thickness=0.01"]);
+    assert!(e.field.ends_with("thickness"), "{e}");
+    assert!(e.message.contains("grid spacings"), "{e}");
 }

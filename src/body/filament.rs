@@ -15,7 +15,13 @@
 use crate::error::ConfigError;
 use crate::grid::Grid;
 
+use super::ribbon::Ribbon;
 use super::{check_point_count, check_points_in_channel, check_spacing, check_stiffness};
+
+/// Satellite spring constant `S = c·Ks/thickness` of a thick filament: this `c`. Chosen by
+/// measurement ([`super::ribbon`]): the largest of 0.25 and 1 whose explicit coupling stays
+/// stable at the Jeffery runs' dt = 6.4e-3·h; r moved by ≈ 3 % per factor 3 in S on ny = 32.
+pub const RIBBON_STIFFNESS: f64 = 0.25;
 
 /// Which end of a filament: point 0 or point N−1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,6 +80,9 @@ pub struct Filament {
     pub first_end: EndCondition,
     /// Condition at point N−1.
     pub last_end: EndCondition,
+    /// Satellite rows of a filament of finite thickness ([`super::ribbon`]); `None` is the
+    /// thesis's line of points.
+    pub ribbon: Option<Ribbon>,
 }
 
 impl Filament {
@@ -95,7 +104,37 @@ impl Filament {
             kb,
             first_end: EndCondition::Free,
             last_end: EndCondition::Free,
+            ribbon: None,
         })
+    }
+
+    /// Gives the filament the full thickness `thickness` (0: a line of points, no satellites),
+    /// with satellite springs `S = RIBBON_STIFFNESS·Ks/thickness`. Refused: negative, non-finite, or
+    /// not thinner than the filament is long.
+    pub fn with_thickness(mut self, thickness: f64) -> Result<Self, ConfigError> {
+        let length = self.reference_length();
+        if !(thickness.is_finite() && thickness >= 0.0 && thickness < length) {
+            return Err(ConfigError::invalid(
+                "thickness",
+                format!(
+                    "thickness {thickness} must be finite, ≥ 0 and below the filament's length {length}"
+                ),
+            ));
+        }
+        if thickness > 0.0 && self.ks <= 0.0 {
+            return Err(ConfigError::invalid(
+                "thickness",
+                "a filament with thickness needs Ks > 0 (its satellite springs are Ks/ds)",
+            ));
+        }
+        self.ribbon = (thickness > 0.0)
+            .then(|| Ribbon::new(thickness, self.ds, RIBBON_STIFFNESS * self.ks / thickness));
+        Ok(self)
+    }
+
+    /// Full thickness `2a` (0 for a line of points).
+    pub fn thickness(&self) -> f64 {
+        self.ribbon.as_ref().map_or(0.0, |r| 2.0 * r.half_width)
     }
 
     /// A straight, unstretched filament of length `length` and `n_points` points, starting at

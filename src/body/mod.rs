@@ -6,6 +6,7 @@
 //! points (not densities), ready for [`crate::ib::spread`].
 
 mod filament;
+pub mod ribbon;
 pub mod spacing;
 mod wall;
 
@@ -36,11 +37,12 @@ pub struct Body {
 }
 
 impl Body {
-    /// A filament body at `points`.
+    /// A filament body with its centre line at `points` (a filament with thickness gets its
+    /// satellites appended, on their targets).
     pub fn filament(
         name: impl Into<String>,
         filament: Filament,
-        points: Vec<[f64; 2]>,
+        mut points: Vec<[f64; 2]>,
     ) -> Result<Self, ConfigError> {
         let name = name.into();
         if points.len() != filament.n_points {
@@ -52,6 +54,10 @@ impl Body {
                     filament.n_points
                 ),
             ));
+        }
+        if let Some(r) = &filament.ribbon {
+            let satellites = r.targets(&points);
+            points.extend(satellites);
         }
         Ok(Body {
             name,
@@ -70,8 +76,18 @@ impl Body {
         }
     }
 
+    /// All Lagrangian points, satellites of a thick filament included (what the stepper moves).
     pub fn n_points(&self) -> usize {
         self.points.len()
+    }
+
+    /// The body's shape: a filament's centre line (its `N` points, without satellites), or all
+    /// of a wall's points. What observers measure.
+    pub fn shape(&self) -> &[[f64; 2]] {
+        match &self.kind {
+            BodyKind::Filament(f) => &self.points[..f.n_points],
+            BodyKind::Wall(_) => &self.points,
+        }
     }
 
     pub fn as_filament(&self) -> Option<&Filament> {
@@ -90,11 +106,15 @@ impl Body {
         match kind {
             BodyKind::Filament(f) => {
                 if let Some(cutoff) = filament_cutoff {
-                    let n = points.len();
                     let first = usize::from(matches!(f.first_end, EndCondition::Clamped { .. }));
+                    let n = f.n_points;
                     let last =
                         n - 1 - usize::from(matches!(f.last_end, EndCondition::Clamped { .. }));
-                    spacing::filter_spacing(points, first, last, cutoff);
+                    let before = f.ribbon.as_ref().map(|_| points[..n].to_vec());
+                    spacing::filter_spacing(&mut points[..n], first, last, cutoff);
+                    if let (Some(r), Some(before)) = (&f.ribbon, before) {
+                        r.follow(n, &before, points);
+                    }
                 }
             }
             BodyKind::Wall(w) => w.filter_displacement(points),
@@ -116,7 +136,10 @@ impl Body {
     /// Elastic (or penalty) energy of the body at `points`.
     pub fn energy(&self, points: &[[f64; 2]]) -> f64 {
         match &self.kind {
-            BodyKind::Filament(f) => f.energy(points),
+            BodyKind::Filament(f) => {
+                let n = f.n_points;
+                f.energy(&points[..n]) + f.ribbon.as_ref().map_or(0.0, |r| r.energy(n, points))
+            }
             BodyKind::Wall(w) => w.energy(points),
         }
     }
@@ -124,16 +147,28 @@ impl Body {
     /// Forces `−∂E/∂X_k` at `points`, written into `out` (overwritten).
     pub fn forces(&self, points: &[[f64; 2]], out: &mut [[f64; 2]]) {
         match &self.kind {
-            BodyKind::Filament(f) => f.forces(points, out),
+            BodyKind::Filament(f) => {
+                let n = f.n_points;
+                f.forces(&points[..n], &mut out[..n]);
+                out[n..].iter_mut().for_each(|v| *v = [0.0; 2]);
+                if let Some(r) = &f.ribbon {
+                    r.add_forces(n, points, out);
+                }
+            }
             BodyKind::Wall(w) => w.forces(points, out),
         }
     }
 
     /// `K v` with `K = ∂F/∂X` at `points` (see [`Filament::force_jacobian_times`]); walls are
-    /// linear springs to their targets, `K = −S·Δs_k·I`.
+    /// linear springs to their targets, `K = −S·Δs_k·I`. A thick filament's satellite springs
+    /// are left out (explicit in every scheme, [`ribbon`]): their rows of `K` are zero.
     pub fn force_jacobian_times(&self, points: &[[f64; 2]], v: &[[f64; 2]], out: &mut [[f64; 2]]) {
         match &self.kind {
-            BodyKind::Filament(f) => f.force_jacobian_times(points, v, out),
+            BodyKind::Filament(f) => {
+                let n = f.n_points;
+                f.force_jacobian_times(&points[..n], &v[..n], &mut out[..n]);
+                out[n..].iter_mut().for_each(|o| *o = [0.0; 2]);
+            }
             BodyKind::Wall(w) => {
                 for ((o, a), wk) in out.iter_mut().zip(v).zip(&w.weights) {
                     let k = w.stiffness * wk;
@@ -158,7 +193,30 @@ impl Body {
     /// All configuration checks for this body on `grid`; error fields start with its name.
     pub fn validate(&self, grid: &Grid) -> Result<(), ConfigError> {
         match &self.kind {
-            BodyKind::Filament(f) => f.validate(&self.name, grid, &self.points),
+            BodyKind::Filament(f) => {
+                let n = f.n_points;
+                f.validate(&self.name, grid, &self.points[..n])?;
+                if let Some(r) = &f.ribbon {
+                    let h = grid.hx.max(grid.hy);
+                    if 2.0 * r.half_width < 2.0 * h {
+                        return Err(ConfigError::invalid(
+                            format!("{}.thickness", self.name),
+                            format!(
+                                "thickness {} is below two grid spacings ({:.4e}): the section \
+                                 needs at least one cell on each side of the centre line",
+                                2.0 * r.half_width,
+                                2.0 * h
+                            ),
+                        ));
+                    }
+                    check_points_in_channel(
+                        &format!("{}.thickness", self.name),
+                        &self.points[n..],
+                        grid,
+                    )?;
+                }
+                Ok(())
+            }
             BodyKind::Wall(w) => w.validate(&self.name, grid, &self.points),
         }
     }

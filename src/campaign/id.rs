@@ -1,7 +1,11 @@
 //! Case identity: a stable hash of the scene name, its fully resolved parameters and the
 //! solver's result-affecting version, so a changed definition never reuses old results.
 
-use crate::scene::Params;
+use crate::scene::{Params, Value};
+
+/// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
+/// from before they existed (`thickness = 0`: a line of IB points).
+const NEUTRAL_LATER: [(&str, f64); 1] = [("thickness", 0.0)];
 use sha2::{Digest, Sha256};
 
 /// Bump whenever a change alters the numbers a case produces (scheme, observables, …).
@@ -10,6 +14,14 @@ pub const RESULT_VERSION: u32 = 3;
 /// The case id: first 16 hex digits of SHA-256 over a canonical text of scene + params +
 /// version. Parameters are a sorted map, so the text does not depend on input order.
 pub fn case_id(scene: &str, params: &Params) -> String {
+    // Parameters added after campaigns already existed are left out at their neutral value,
+    // so those campaigns keep their ids (and results) when the definition has not changed.
+    let mut params = params.clone();
+    for (key, neutral) in NEUTRAL_LATER {
+        if params.0.get(key) == Some(&Value::Float(neutral)) {
+            params.0.remove(key);
+        }
+    }
     let canonical = serde_json::json!({
         "scene": scene,
         "params": params,
@@ -22,7 +34,7 @@ pub fn case_id(scene: &str, params: &Params) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Value, scene};
+    use crate::scene::scene;
 
     #[test]
     fn id_is_stable_and_changes_with_any_parameter() {
@@ -34,5 +46,25 @@ mod tests {
         q.0.insert("Kb".into(), Value::Float(0.25));
         assert_ne!(a, case_id("membrane", &q));
         assert_ne!(a, case_id("tethered_filament", &p));
+    }
+
+    /// `thickness = 0` hashes as if the key did not exist (ids from before it stay valid);
+    /// any other thickness is a different case.
+    #[test]
+    fn neutral_thickness_keeps_the_old_id() {
+        let p = scene("free_filament_shear").unwrap().defaults;
+        assert_eq!(p.0.get("thickness"), Some(&Value::Float(0.0)));
+        let mut old = p.clone();
+        old.0.remove("thickness");
+        assert_eq!(
+            case_id("free_filament_shear", &p),
+            case_id("free_filament_shear", &old)
+        );
+        let mut thick = p.clone();
+        thick.0.insert("thickness".into(), Value::Float(0.02));
+        assert_ne!(
+            case_id("free_filament_shear", &p),
+            case_id("free_filament_shear", &thick)
+        );
     }
 }

@@ -55,7 +55,7 @@ impl Recorder {
             let body = &sim.bodies[b];
             series.push(ShapeObservations::from_points(
                 t,
-                &body.points,
+                body.shape(),
                 body.spacing(),
             ));
         }
@@ -71,7 +71,7 @@ impl Recorder {
             ..Default::default()
         };
         if let (Some(x), Some(&b)) = (layout.membrane_section_x, layout.filaments.first()) {
-            let pts = &sim.bodies[b].points;
+            let pts = sim.bodies[b].shape();
             let y = membrane_height_at(pts, x);
             let (ys, u) = u_profile_at_x(grid, &sim.fluid_state.vel.u, x);
             let (qb, qt) = flow_rate_split(&ys, &u, y, 0.0, grid.ly);
@@ -86,7 +86,7 @@ impl Recorder {
     pub fn frame(&mut self, sim: &Simulation) {
         self.frames.push((
             sim.time(),
-            sim.bodies.iter().map(|b| b.points.clone()).collect(),
+            sim.bodies.iter().map(|b| b.shape().to_vec()).collect(),
         ));
     }
 
@@ -320,7 +320,7 @@ impl Recorder {
             row.set(&format!("{p}final_alpha_deg"), fs.final_alpha_deg);
             row.set(
                 &format!("{p}length_change_pct"),
-                percent_length_change(&body.points, length),
+                percent_length_change(body.shape(), length),
             );
             // tethered filaments: angle statistics of the end-to-end vector
             let theta: Vec<f64> =
@@ -340,8 +340,8 @@ impl Recorder {
             );
         }
         if n == 2 {
-            let a = &sim.bodies[layout.filaments[0]].points;
-            let b = &sim.bodies[layout.filaments[1]].points;
+            let a = sim.bodies[layout.filaments[0]].shape();
+            let b = sim.bodies[layout.filaments[1]].shape();
             row.set("final_separation", shape::separation(a, b));
         }
         if layout.membrane_section_x.is_some() {

@@ -144,7 +144,7 @@ impl FieldWriter {
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("creating {}", self.dir.display()))?;
         let fields = FlowFields::of_simulation(sim);
-        let bodies: Vec<Vec<[f64; 2]>> = sim.bodies.iter().map(|b| b.points.clone()).collect();
+        let bodies: Vec<Vec<[f64; 2]>> = sim.bodies.iter().map(|b| b.shape().to_vec()).collect();
         let tag = time_tag(fields.time);
         let mut written = Vec::new();
         if self.opts.png {

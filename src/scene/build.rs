@@ -64,6 +64,14 @@ fn grid_from(p: &Params) -> Result<Grid, ConfigError> {
     Ok(grid)
 }
 
+/// The filament with the scene's `thickness` (absent or 0: the thesis's line of points).
+fn thick(p: &Params, f: Filament) -> Result<Filament, ConfigError> {
+    match p.0.get("thickness") {
+        None => Ok(f),
+        Some(_) => f.with_thickness(p.non_negative("thickness")?),
+    }
+}
+
 fn tether(p: &Params, f: &Filament) -> Result<f64, ConfigError> {
     let s = p.non_negative("tether_S")?;
     Ok(if s == 0.0 {
@@ -251,17 +259,17 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                     stiffness: s,
                 },
             );
-            bodies.push(Body::filament("filament", f, pts)?);
+            bodies.push(Body::filament("filament", thick(p, f)?, pts)?);
             poiseuille_flow(p)?
         }
         "free_filament_shear" => {
             let (f, pts) = centred_filament(p, [0.5 * lx, 0.5 * ly], p.f64("angle")?)?;
-            bodies.push(Body::filament("filament", f, pts)?);
+            bodies.push(Body::filament("filament", thick(p, f)?, pts)?);
             shear_flow(p, ly)?.0
         }
         "diatom_shear" => {
             let (f, pts) = centred_filament(p, [p.f64("x0")?, p.f64("y0")?], p.f64("angle")?)?;
-            bodies.push(Body::filament("diatom", f, pts)?);
+            bodies.push(Body::filament("diatom", thick(p, f)?, pts)?);
             shear_flow(p, ly)?.0
         }
         "two_filaments_shear" => {
@@ -282,7 +290,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                 ("filament2", 0.5 * lx + 0.5 * d),
             ] {
                 let (f, pts) = centred_filament(p, [xc, 0.5 * ly], angle)?;
-                bodies.push(Body::filament(name, f, pts)?);
+                bodies.push(Body::filament(name, thick(p, f)?, pts)?);
             }
             shear_flow(p, ly)?.0
         }
@@ -304,7 +312,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                     stiffness: s,
                 },
             );
-            bodies.push(Body::filament("filament", f, pts)?);
+            bodies.push(Body::filament("filament", thick(p, f)?, pts)?);
             FlowParams {
                 re,
                 driving: Driving::Oscillatory {
@@ -358,7 +366,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
                         stiffness: s,
                     },
                 );
-            bodies.push(Body::filament("membrane", f, pts)?);
+            bodies.push(Body::filament("membrane", thick(p, f)?, pts)?);
             layout.membrane_section_x = Some(x0 + 0.5 * l);
             poiseuille_flow(p)?
         }

@@ -123,7 +123,7 @@ impl Simulation {
                 });
             }
             if let BodyKind::Filament(f) = &b.kind {
-                let e = f.length_error(&b.points);
+                let e = f.length_error(b.shape());
                 if e > self.guard.length_error_max {
                     return Err(Instability::LengthError {
                         body: b.name.clone(),

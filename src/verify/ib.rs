@@ -64,6 +64,14 @@ pub fn three_gap_error(ny: usize) -> f64 {
     err / umax
 }
 
+/// The number given for `key` in `key=value` settings.
+fn scene_value(sets: &[String], key: &str) -> Option<f64> {
+    sets.iter()
+        .filter_map(|s| s.split_once('='))
+        .find(|(k, _)| k.trim() == key)
+        .and_then(|(_, v)| v.trim().parse().ok())
+}
+
 /// Three-gap Poiseuille: error against the exact parabolas falls under refinement.
 pub fn three_gap_poiseuille() -> Check {
     let nys = [32usize, 64, 128];
@@ -138,41 +146,90 @@ pub fn fit_aspect_ratio(times: &[f64], theta: &[f64], k: f64) -> f64 {
 /// the thesis, the rod barely turns in the run time and r is not identifiable; L = 0.3 in
 /// the 0.5-high channel is confined enough to stall near a small angle.)
 pub fn jeffery_fit(ny: usize, t_end: f64, kernel: &str) -> (f64, f64) {
-    let nx = 4 * ny; // 2 × 0.5 channel
+    let f = jeffery_run(ny, 2.0, t_end, &[format!("kernel={kernel}")]);
+    (f.r, f.rotated_deg)
+}
+
+/// One rigid-filament Jeffery run ([`jeffery_run`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JefferyFit {
+    /// Fitted aspect ratio (the fit's range is 1 … e⁶ ≈ 403).
+    pub r: f64,
+    /// Jeffery period of that ratio, `2π(r + 1/r)/K`.
+    pub period: f64,
+    /// Degrees turned over the run.
+    pub rotated_deg: f64,
+    /// Largest length error of the centre line, as a fraction.
+    pub max_length_error: f64,
+    /// Largest distance of a satellite from its place in the section, over the samples, in
+    /// grid spacings (0 for a line of points).
+    pub max_satellite_slip: f64,
+}
+
+/// Shear rate of the Jeffery runs.
+pub const JEFFERY_K: f64 = 32.0;
+
+/// The rigid filament of [`jeffery_fit`] (L = 0.1, Kb = 1, from 45°, K = 32, Re = 0.1, explicit,
+/// ds = h/2, dt = 6.4e-3·h) in a channel `lx` long and 0.5 high with square cells, with extra
+/// `key=value` settings (`thickness=…`, `spacing_filter=…`); θ sampled every 0.01.
+pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFit {
     let h = 0.5 / ny as f64;
+    let nx = (lx / h).round() as usize;
     let n_points = (0.1 / (0.5 * h)).round() as usize + 1;
     let dt = 6.4e-3 * h;
-    let mut b = scene_with(
-        "free_filament_shear",
-        &[
-            "scheme=explicit",
-            "L=0.1",
-            "angle=45",
-            "Kb=1.0",
-            "K=32",
-            &format!("nx={nx}"),
-            &format!("ny={ny}"),
-            &format!("N={n_points}"),
-            &format!("dt={dt}"),
-            &format!("t_end={t_end}"),
-            &format!("kernel={kernel}"),
-        ],
-    );
+    let mut all = vec![
+        "scheme=explicit".to_string(),
+        "L=0.1".into(),
+        "angle=45".into(),
+        "Kb=1.0".into(),
+        format!("K={JEFFERY_K}"),
+        format!("Lx={lx}"),
+        format!("nx={nx}"),
+        format!("ny={ny}"),
+        format!("N={n_points}"),
+        format!("dt={dt}"),
+        format!("t_end={t_end}"),
+    ];
+    // a setting in `sets` replaces the base value of its key
+    let key = |s: &str| s.split('=').next().unwrap_or("").trim().to_string();
+    all.retain(|a| !sets.iter().any(|s| key(s) == key(a)));
+    all.extend(sets.iter().cloned());
+    let dt = scene_value(&all, "dt").unwrap_or(dt);
+    let all: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
+    let mut b = scene_with("free_filament_shear", &all);
     let every = ((0.01 / dt).round() as u64).max(1);
     let mut times = vec![0.0];
-    let mut theta = vec![orientation(&b.sim.bodies[0].points)];
+    let mut theta = vec![orientation(b.sim.bodies[0].shape())];
+    let mut max_err = 0.0f64;
+    let mut max_slip = 0.0f64;
     let steps = (t_end / dt).round() as u64;
     for s in 1..=steps {
         b.sim.step().expect("rigid filament in shear stays stable");
         if s % every == 0 {
             times.push(b.sim.time());
-            theta.push(orientation(&b.sim.bodies[0].points));
+            let body = &b.sim.bodies[0];
+            theta.push(orientation(body.shape()));
+            if let Some(f) = body.as_filament() {
+                max_err = max_err.max(f.length_error(body.shape()));
+                if let Some(rib) = &f.ribbon {
+                    let targets = rib.targets(body.shape());
+                    for (y, t) in body.points[f.n_points..].iter().zip(&targets) {
+                        max_slip = max_slip
+                            .max(((y[0] - t[0]).powi(2) + (y[1] - t[1]).powi(2)).sqrt() / h);
+                    }
+                }
+            }
         }
     }
     let theta = unwrap_angles(&theta);
-    let r = fit_aspect_ratio(&times, &theta, 32.0);
-    let rotated = (theta[0] - theta[theta.len() - 1]).to_degrees();
-    (r, rotated)
+    let r = fit_aspect_ratio(&times, &theta, JEFFERY_K);
+    JefferyFit {
+        r,
+        period: 2.0 * std::f64::consts::PI * (r + 1.0 / r) / JEFFERY_K,
+        rotated_deg: (theta[0] - theta[theta.len() - 1]).to_degrees(),
+        max_length_error: max_err,
+        max_satellite_slip: max_slip,
+    }
 }
 
 /// Jeffery-like rotation of a rigid filament: the fitted effective aspect ratio on two grids
@@ -206,6 +263,43 @@ pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
                 .join(", ")
         ),
     )
+}
+
+/// A rigid filament of finite `thickness` ([`crate::body::ribbon`]) on the grids `nys`
+/// (Lx = 1, t = 0.4 from 45°): the relative spread (max − min)/mean of its fitted Jeffery
+/// period, which a grid-independent thickness keeps small, and the fits per grid.
+///
+/// The tolerance is 3 %: measured 1.9 % on ny = 32, 48, 64 at thickness 0.04 (r = 1.97,
+/// 2.01, 1.95; not monotone, so no order of convergence is claimed). A line of points gives
+/// r at the fit's cap of 403 on every grid, period 79 against 0.49.
+pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<JefferyFit>) {
+    let fits: Vec<JefferyFit> = nys
+        .iter()
+        .map(|&ny| jeffery_run(ny, 1.0, 0.4, &[format!("thickness={thickness}")]))
+        .collect();
+    let periods: Vec<f64> = fits.iter().map(|f| f.period).collect();
+    let (lo, hi) = periods
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    let mean = periods.iter().sum::<f64>() / periods.len() as f64;
+    let check = Check::value(
+        "ib_jeffery_thickness_period_spread",
+        (hi - lo) / mean,
+        0.0,
+        0.03,
+        format!(
+            "thickness {thickness} (L/thickness = {:.2}), L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, Lx = 1, t = 0.4; r (period) per ny: {}",
+            0.1 / thickness,
+            nys.iter()
+                .zip(&fits)
+                .map(|(n, f)| format!("{n}: {:.3} ({:.4})", f.r, f.period))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    );
+    (check, fits)
 }
 
 /// The IB checks, in the order `ibsweep verify` prints them.
@@ -243,11 +337,11 @@ pub fn tethered_alignment(nx: usize, ny: usize, dt: f64, ks: f64, kernel: &str) 
     for _ in 0..steps {
         b.sim.step().expect("tethered filament stays stable");
         if let Some(f) = b.sim.bodies[0].as_filament() {
-            max_err = max_err.max(f.length_error(&b.sim.bodies[0].points));
+            max_err = max_err.max(f.length_error(b.sim.bodies[0].shape()));
         }
     }
     (
-        orientation(&b.sim.bodies[0].points).to_degrees(),
+        orientation(b.sim.bodies[0].shape()).to_degrees(),
         100.0 * max_err,
     )
 }
