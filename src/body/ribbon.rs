@@ -213,7 +213,7 @@ mod tests {
         assert!(torque.abs() < 1e-10 * scale, "torque {torque:e}");
     }
 
-    /// Satellites on their targets feel nothing; rows are at most `ds` apart and span ±a.
+    /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and span ±a.
     #[test]
     fn rows_fill_the_section() {
         let ds = 0.004;
@@ -228,7 +228,8 @@ mod tests {
         pts.extend(t);
         let mut f = vec![[0.0; 2]; pts.len()];
         rib.add_forces(7, &pts, &mut f);
-        assert!(f.iter().all(|v| v[0] == 0.0 && v[1] == 0.0));
-        assert_eq!(rib.energy(7, &pts), 0.0);
+        // zero up to the round-off of X + o·n − X − o·n (S = 1, positions ≈ 0.3)
+        assert!(f.iter().all(|v| v[0].abs() < 1e-15 && v[1].abs() < 1e-15), "{f:?}");
+        assert!(rib.energy(7, &pts) < 1e-30);
     }
 }
