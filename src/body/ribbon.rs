@@ -229,7 +229,10 @@ mod tests {
         let mut f = vec![[0.0; 2]; pts.len()];
         rib.add_forces(7, &pts, &mut f);
         // zero up to the round-off of X + o·n − X − o·n (S = 1, positions ≈ 0.3)
-        assert!(f.iter().all(|v| v[0].abs() < 1e-15 && v[1].abs() < 1e-15), "{f:?}");
+        assert!(
+            f.iter().all(|v| v[0].abs() < 1e-15 && v[1].abs() < 1e-15),
+            "{f:?}"
+        );
         assert!(rib.energy(7, &pts) < 1e-30);
     }
 }
