@@ -437,7 +437,7 @@ pub fn gaps(sim: &Simulation, layout: &SceneLayout) -> [f64; 2] {
     let fil: Vec<&[[f64; 2]]> = layout
         .filaments
         .iter()
-        .map(|&k| sim.bodies[k].points.as_slice())
+        .map(|&k| sim.bodies[k].shape())
         .collect();
     let body = if fil.len() >= 2 {
         contact::min_pair_gap(&fil, lx)

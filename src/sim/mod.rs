@@ -203,12 +203,14 @@ impl Simulation {
             if b.is_wall() {
                 continue;
             }
+            // the centre line only: a thick filament's satellite rows follow it
+            let n = b.shape().len();
             let pts = if use_mid {
-                &self.work.mid_points[k]
+                &self.work.mid_points[k][..n]
             } else {
-                &b.points
+                &b.points[..n]
             };
-            parts.push((pts.as_slice(), b.spacing(), f.as_mut_slice()));
+            parts.push((pts, b.spacing(), &mut f[..n]));
         }
         if parts.len() > 1 {
             contact.add_forces(&mut parts, self.grid.lx);
