@@ -772,7 +772,7 @@ fn cell_text(v: Value) -> String {
             .trim_end_matches('0')
             .trim_end_matches('.')
             .to_string(),
-        Value::Null => String::new(),
+        Value::Null | Value::NullOf(_) => String::new(),
     }
 }
 

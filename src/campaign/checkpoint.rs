@@ -114,6 +114,30 @@ pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]
     Ok(())
 }
 
+/// The header of the newest checkpoint in `dir` whose header reads (only the header is
+/// read, not the arrays or the checksum: for `status` on a running case, cheap however large
+/// the grid).
+pub fn latest_header(dir: &Path) -> Option<serde_json::Value> {
+    use std::io::Read;
+    for (_, path) in checkpoint_files(dir).into_iter().rev() {
+        let Ok(mut f) = fs::File::open(&path) else {
+            continue;
+        };
+        let mut start = [0u8; 12];
+        if f.read_exact(&mut start).is_err() || &start[..8] != MAGIC {
+            continue;
+        }
+        let hlen = u32::from_le_bytes(start[8..12].try_into().unwrap()) as usize;
+        let mut head = vec![0u8; hlen.min(1 << 20)];
+        if f.read_exact(&mut head).is_ok()
+            && let Ok(h) = serde_json::from_slice(&head)
+        {
+            return Some(h);
+        }
+    }
+    None
+}
+
 /// The newest checkpoint in `dir` that passes its checksum, with the reasons any newer one
 /// was rejected.
 pub fn load_latest(dir: &Path) -> (Option<Decoded>, Vec<String>) {

@@ -1,8 +1,9 @@
-//! Campaigns: case identity, checkpoints inside a case, and (to come) sweep expansion,
-//! the scheduler and the store.
+//! Campaigns: case identity, checkpoints inside a case, sweep expansion, the scheduler, the
+//! store (the campaign folder), progress and time estimates, refinement and SLURM shards.
 
 pub mod checkpoint;
 pub mod id;
+pub mod progress;
 pub mod refine;
 pub mod runner;
 pub mod slurm;

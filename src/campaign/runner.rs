@@ -24,6 +24,11 @@ pub struct RunConfig {
     /// Run only shard `i` of `n` (cases taken by sorted id, `index % n == i`).
     pub shard: Option<(usize, usize)>,
     pub figures: bool,
+    /// Keep results and checkpoints made by other code (a different code hash) instead of
+    /// recomputing them.
+    pub reuse_stale: bool,
+    /// Seconds between progress lines on stderr when it is not a terminal (0: none).
+    pub progress_every: f64,
 }
 
 /// What a campaign run did.
@@ -37,7 +42,11 @@ pub struct Report {
     pub skipped_locked: usize,
     pub interrupted: bool,
     pub stale: Vec<String>,
+    /// Cases whose folder was made by other code (recomputed, or kept with `reuse_stale`).
+    pub other_code: Vec<String>,
     pub wall_seconds: f64,
+    /// Rows of the merged summary written at the end (0: no file written).
+    pub summary_rows: usize,
 }
 
 /// The cases of `sweep` that belong to `shard`, with their ids, sorted by id.
@@ -92,6 +101,8 @@ fn write_manifest(
         "ibsweep_version": env!("CARGO_PKG_VERSION"),
         "result_version": crate::campaign::id::RESULT_VERSION,
         "git_commit": crate::provenance::git_commit(),
+        "git_dirty": crate::provenance::git_dirty(),
+        "code_hash": crate::provenance::code_hash(),
         "host": crate::provenance::host(),
         "started_unix": started,
     });
@@ -192,9 +203,11 @@ fn run_one(
         let opts = RunOptions {
             checkpoint_every: cfg.checkpoint_every,
             figures: cfg.figures,
+            // `dt` is the sweep's value (the one the id is made of), `dt_used` the one that
+            // ran (smaller after a retry)
             extra_columns: vec![
                 ("retries".into(), Cell::I64(state.retries as i64)),
-                ("dt_requested".into(), Cell::F64(dt0)),
+                ("dt".into(), Cell::F64(dt0)),
                 ("dt_used".into(), Cell::F64(attempt.params.f64("dt")?)),
             ],
             fields: None,
@@ -292,7 +305,17 @@ pub fn run_campaign(
             report.interrupted = true;
             return Ok(report);
         }
-        match store::case_state(&case_dir(out, &c.0)) {
+        let dir = case_dir(out, &c.0);
+        if store::made_by_other_code(&dir) {
+            report.other_code.push(c.0.clone());
+            // under the case's lock, so a runner elsewhere is never cleared under its feet
+            if !cfg.reuse_stale
+                && let Ok(Some(_lock)) = store::try_lock_patiently(&dir)
+            {
+                store::clear_case(&dir);
+            }
+        }
+        match store::case_state(&dir) {
             CaseState::Done | CaseState::Unstable => report.already_done += 1,
             _ => pending.push(c),
         }
@@ -315,11 +338,40 @@ pub fn run_campaign(
     let next = AtomicUsize::new(0);
     let running = AtomicUsize::new(0);
     let jobs = cfg.jobs.max(1).min(pending.len().max(1));
+    let finished_all = AtomicBool::new(false);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
         .context("starting the worker pool")?;
-    pool.scope(|s| {
+    std::thread::scope(|ts| {
+        // Without a terminal the bars are hidden: a line now and then says how far the
+        // campaign is (a log file or a batch job's output otherwise shows only `done` lines).
+        if plain && cfg.progress_every > 0.0 {
+            let (counts, running, finished_all, total) =
+                (&counts, &running, &finished_all, pending.len());
+            let every = Duration::from_secs_f64(cfg.progress_every);
+            ts.spawn(move || {
+            let mut last = Instant::now();
+            while !finished_all.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(50).min(every));
+                if last.elapsed() < every {
+                    continue;
+                }
+                last = Instant::now();
+                let c = *counts.lock().unwrap();
+                let ended = c.0 + c.1 + c.2 + c.3;
+                eprintln!(
+                    "progress: {ended}/{total} cases ended (done {}, unstable {}, failed {}), {} running, {:.0} s",
+                    c.0,
+                    c.1,
+                    c.2,
+                    running.load(Ordering::SeqCst),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+        });
+        }
+        pool.scope(|s| {
         for _ in 0..jobs {
             s.spawn(|_| loop {
                 if stop.load(Ordering::Relaxed) {
@@ -405,6 +457,8 @@ pub fn run_campaign(
             });
         }
     });
+        finished_all.store(true, Ordering::Relaxed);
+    });
     overall.finish_and_clear();
     let c = *counts.lock().unwrap();
     report.finished = c.0;
@@ -412,7 +466,7 @@ pub fn run_campaign(
     report.failed = c.2;
     report.skipped_locked = c.3;
     report.interrupted = stop.load(Ordering::Relaxed);
-    store::write_merged_summary(out, &all_ids)?;
+    report.summary_rows = store::write_merged_summary(out, &all_ids)?;
     report.wall_seconds = started.elapsed().as_secs_f64();
     Ok(report)
 }

@@ -236,9 +236,17 @@ pub fn damaged_cases(out: &Path, ids: &[String]) -> Vec<(String, String)> {
         .collect()
 }
 
-/// Write `case.json`: what this folder computes (scene and every parameter).
+/// Write `case.json`: what this folder computes (scene and every parameter) and with which
+/// code (git commit, dirty flag, code hash; see [`crate::provenance`]).
 pub fn write_case_json(dir: &Path, id: &str, spec: &CaseSpec) -> Result<()> {
-    let v = serde_json::json!({ "case_id": id, "scene": spec.scene, "params": spec.params });
+    let v = serde_json::json!({
+        "case_id": id,
+        "scene": spec.scene,
+        "params": spec.params,
+        "git_commit": crate::provenance::git_commit(),
+        "git_dirty": crate::provenance::git_dirty(),
+        "code_hash": crate::provenance::code_hash(),
+    });
     let text = serde_json::to_string_pretty(&v)?;
     crate::campaign::checkpoint::atomic_write(&dir.join("case.json"), text.as_bytes())
 }
@@ -260,11 +268,68 @@ pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
     Ok((ids, table))
 }
 
-/// Merge and write `out/summary.parquet`.
+/// Every finished case's `timeseries.parquet` (intact ones, in manifest order) stacked into
+/// one long table; each carries its `case_id` (a series written before it did gets the
+/// column here). Returns the manifest's ids too.
+pub fn campaign_timeseries(out: &Path) -> Result<(Vec<String>, Table)> {
+    let ids = manifest_ids(&read_manifest(out)?);
+    let mut tables = Vec::new();
+    for id in &ids {
+        let dir = case_dir(out, id);
+        let p = dir.join("timeseries.parquet");
+        if !p.exists() || case_summary(&dir).is_none() {
+            continue;
+        }
+        let mut t = read_parquet(&p)?;
+        if !t.has_column("case_id") {
+            t.insert_column(0, "case_id", vec![id.clone(); t.num_rows()])?;
+        }
+        tables.push(t);
+    }
+    Ok((ids, concat(&tables)?))
+}
+
+/// Merge and write `out/summary.parquet`. With no finished case there is nothing to write:
+/// an empty (0-column) file would only break readers, so none is written and an old one
+/// (of cases since removed or recomputed) is deleted. Returns the number of rows.
 pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
     let t = merged_summary(out, ids)?;
-    write_parquet(&t, &out.join("summary.parquet"))?;
+    let path = out.join("summary.parquet");
+    if t.num_rows() == 0 {
+        match std::fs::remove_file(&path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e).with_context(|| format!("removing {}", path.display())),
+        }
+        return Ok(0);
+    }
+    write_parquet(&t, &path)?;
     Ok(t.num_rows())
+}
+
+/// The code hash a case folder's `case.json` records (`None`: no case.json yet, or one
+/// written by an ibsweep that recorded none).
+pub fn case_code_hash(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join("case.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["code_hash"].as_str().map(String::from)
+}
+
+/// Whether case folder `dir` holds results or checkpoints made by other code than this
+/// binary's (see [`crate::provenance::code_hash`]). A folder with no case.json holds
+/// nothing of any code.
+pub fn made_by_other_code(dir: &Path) -> bool {
+    dir.join("case.json").exists()
+        && case_code_hash(dir).as_deref() != Some(crate::provenance::code_hash().as_str())
+}
+
+/// Remove everything a case computed (outputs, done marker, checkpoints, retry state,
+/// failure record), keeping the folder and its lock: the case then runs from the start.
+pub fn clear_case(dir: &Path) {
+    clear_outputs(dir);
+    let _ = std::fs::remove_dir_all(dir.join("checkpoints"));
+    let _ = std::fs::remove_file(dir.join(crate::campaign::runner::RETRY_FILE));
+    let _ = std::fs::remove_file(dir.join("failed.json"));
 }
 
 /// The campaign's `manifest.json`, parsed.

@@ -457,6 +457,42 @@ impl Sweep {
         })
     }
 
+    /// Apply `--set key=value` overrides to every case (Hydra-style): the value replaces the
+    /// `[params]` entry and any `[[cases]]` entry of that key, parsed like the scene's
+    /// default. A key that is a sweep axis is refused (it would collapse the axis; edit the
+    /// sweep instead). Case ids are made of the parameters, so they change accordingly.
+    pub fn apply_sets(&mut self, sets: &[String]) -> Result<(), ConfigError> {
+        if sets.is_empty() {
+            return Ok(());
+        }
+        let def = scene(&self.scene)?;
+        let mut p: Params = def.defaults.clone();
+        p.apply_values(&self.fixed)?;
+        // apply_text checks the form, the key and repeats, and parses like the default
+        p.apply_text(sets)?;
+        for s in sets {
+            let key = s.split_once('=').map_or(s.as_str(), |(k, _)| k).trim();
+            if self
+                .axes
+                .iter()
+                .any(|a| a.columns.iter().any(|(k, _)| k == key))
+            {
+                return Err(ConfigError::invalid(
+                    key,
+                    "is a sweep axis; --set overrides a parameter fixed in every case",
+                ));
+            }
+            let value = p.0[key].clone();
+            for c in &mut self.cases {
+                if c.values.contains_key(key) {
+                    c.values.insert(key.to_string(), value.clone());
+                }
+            }
+            self.fixed.insert(key.to_string(), value);
+        }
+        Ok(())
+    }
+
     /// Read and parse a sweep file.
     pub fn load(path: &Path) -> anyhow::Result<Sweep> {
         let text = std::fs::read_to_string(path)

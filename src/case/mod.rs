@@ -281,7 +281,9 @@ pub fn run_case(
     cost.steps = built.sim.steps;
 
     // Outputs: time series, figure, then the summary (the "done" marker) last.
-    let series = rec.table(&layout)?;
+    let mut series = rec.table(&layout)?;
+    // the key to join a case's series with the summary or to stack all cases' series
+    series.insert_column(0, "case_id", vec![id.clone(); series.num_rows()])?;
     write_parquet(&series, &dir.join("timeseries.parquet"))?;
     if let Some(t) = rec.angle_distribution()? {
         write_parquet(&t, &dir.join("angle_distribution.parquet"))?;
@@ -303,7 +305,12 @@ pub fn run_case(
     if let Some(v) = crate::campaign::sweep::vff(&spec.params) {
         row.set("VFF", v);
     }
-    rec.summary(&built.sim, &layout, &mut row);
+    let mut physics = Row::new();
+    rec.summary(&built.sim, &layout, &mut physics);
+    for (k, v) in physics.entries {
+        // a case that stopped before t_end has no physics result: null, type kept
+        row.set(&k, if failure.is_some() { v.to_null() } else { v });
+    }
     let status = if failure.is_some() {
         "unstable"
     } else {
@@ -344,6 +351,8 @@ pub fn run_case(
     row.set("result_version", RESULT_VERSION as i64);
     row.set("ibsweep_version", env!("CARGO_PKG_VERSION"));
     row.set("git_commit", crate::provenance::git_commit());
+    row.set("git_dirty", crate::provenance::git_dirty());
+    row.set("source_hash", crate::provenance::code_hash());
     row.set("host", crate::provenance::host());
     row.set("finished_unix", crate::provenance::unix_now());
     for (k, v) in &opts.extra_columns {

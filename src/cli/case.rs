@@ -14,7 +14,12 @@ use std::time::Duration;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// A scene name (see `ibsweep scenes`) or a case file (`scene = "…"` and a [params] table).
-    pub scene: String,
+    #[arg(required_unless_present = "from", conflicts_with = "from")]
+    pub scene: Option<String>,
+    /// Rerun a campaign's case exactly, from its folder (runs/X/cases/<id>, read from its
+    /// case.json): same scene, parameters and id; --set still applies on top.
+    #[arg(long, value_name = "CASE_DIR")]
+    pub from: Option<PathBuf>,
     /// Override a parameter, e.g. --set Kb=0.01 --set nx=256 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -41,6 +46,13 @@ pub struct Args {
 
 /// Resolve a scene name or case file plus `--set` overrides into a validated case.
 pub fn resolve(scene_or_file: &str, sets: &[String]) -> anyhow::Result<CaseSpec> {
+    // a campaign case's own record (what `--from` reads), not a TOML case file
+    if scene_or_file.ends_with(".json") {
+        let dir = std::path::Path::new(scene_or_file)
+            .parent()
+            .unwrap_or(std::path::Path::new("."));
+        return from_case_dir(dir, sets);
+    }
     let (name, mut params) =
         if scene_or_file.ends_with(".toml") || std::path::Path::new(scene_or_file).is_file() {
             let text = std::fs::read_to_string(scene_or_file)
@@ -60,6 +72,44 @@ pub fn resolve(scene_or_file: &str, sets: &[String]) -> anyhow::Result<CaseSpec>
     Ok(spec)
 }
 
+/// The case a campaign case folder's `case.json` describes, checked to give the folder's id.
+pub fn from_case_dir(dir: &std::path::Path, sets: &[String]) -> anyhow::Result<CaseSpec> {
+    let path = dir.join("case.json");
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "reading {} (--from takes a case folder of a campaign, runs/<campaign>/cases/<id>)",
+            path.display()
+        )
+    })?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let name = v["scene"]
+        .as_str()
+        .with_context(|| format!("{}: no `scene`", path.display()))?;
+    let given: crate::scene::Params = serde_json::from_value(v["params"].clone())
+        .with_context(|| format!("{}: `params`", path.display()))?;
+    let def = scene(name)?;
+    let mut params = def.defaults.clone();
+    params.apply_values(&given.0)?;
+    let spec = CaseSpec {
+        scene: def.name.clone(),
+        params,
+    };
+    let recorded = v["case_id"].as_str().unwrap_or("");
+    if sets.is_empty() && spec.id() != recorded {
+        anyhow::bail!(
+            "{}: its parameters give case id {}, not the recorded {recorded} (written by an \
+             ibsweep of another result version?)",
+            path.display(),
+            spec.id()
+        );
+    }
+    let mut spec = spec;
+    spec.params.apply_text(sets)?;
+    spec.build()?;
+    Ok(spec)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let fields = args
         .fields
@@ -67,7 +117,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|f| FieldOptions::parse(f, args.field_interval))
         .transpose()?;
     args.memory.apply();
-    let spec = resolve(&args.scene, &args.sets)?;
+    let spec = match (&args.from, &args.scene) {
+        (Some(dir), _) => from_case_dir(dir, &args.sets)?,
+        (None, Some(scene)) => resolve(scene, &args.sets)?,
+        (None, None) => anyhow::bail!("give a scene, a case file or --from CASE_DIR"),
+    };
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -87,6 +141,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..Default::default()
     };
     let id = spec.id();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    crate::campaign::store::write_case_json(&args.out, &id, &spec)?;
     let (outcome, cost) = run_case(&spec, &id, &args.out, &opts, &stop, |s, _| {
         bar.set_position(s)
     })?;
@@ -115,7 +172,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Outcome::Interrupted => {
             println!(
                 "interrupted: checkpoint written; run the same command again to resume:\n  ibsweep case {} {} --out {}{}",
-                args.scene,
+                match (&args.from, &args.scene) {
+                    (Some(d), _) => format!("--from {}", d.display()),
+                    (None, s) => s.clone().unwrap_or_default(),
+                },
                 args.sets
                     .iter()
                     .map(|s| format!("--set {s}"))

@@ -37,6 +37,14 @@ pub fn seconds(s: &str) -> Result<f64, String> {
     float_in(s, 1e7, "a number of seconds")
 }
 
+/// Seconds between progress lines: 0 (none) or as [`seconds`].
+pub fn seconds_or_zero(s: &str) -> Result<f64, String> {
+    if s.trim().parse::<f64>() == Ok(0.0) {
+        return Ok(0.0);
+    }
+    seconds(s)
+}
+
 /// Seconds of timing for `bench` (up to an hour per grid).
 pub fn bench_seconds(s: &str) -> Result<f64, String> {
     float_in(s, 3600.0, "a number of seconds")

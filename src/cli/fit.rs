@@ -458,7 +458,7 @@ fn filter_rows(table: &Table, source: &str, filters: &[String]) -> anyhow::Resul
                 Value::F64(x) => want.parse::<f64>().is_ok_and(|w| w == x),
                 Value::I64(x) => want.parse::<i64>().is_ok_and(|w| w == x),
                 Value::Bool(b) => want.parse::<bool>().is_ok_and(|w| w == b),
-                Value::Null => false,
+                Value::Null | Value::NullOf(_) => false,
             };
         }
         if keep {

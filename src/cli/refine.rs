@@ -156,6 +156,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_retries: 2,
         shard: None,
         figures: !args.no_figures,
+        reuse_stale: false,
+        progress_every: 30.0,
     };
     let mut spent = 0usize;
     for r in 0..rounds {

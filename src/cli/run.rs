@@ -1,4 +1,8 @@
 //! `ibsweep run`: run or resume a campaign from a sweep file.
+//!
+//! Exit codes: 0 every case done; 3 a case ended unstable (after its retries); 4 a case
+//! failed (an error, see `failed.json`); 130 interrupted; 2 bad input or another error.
+//! `--allow-failures` makes 3 and 4 into 0 (the counts are still printed).
 
 use crate::campaign::runner::{RunConfig, run_campaign};
 use crate::campaign::sweep::Sweep;
@@ -32,6 +36,20 @@ pub struct Args {
     /// Skip the per-case evolution PNGs.
     #[arg(long)]
     pub no_figures: bool,
+    /// Override a parameter in every case, e.g. --set nx=256 (repeatable). The case ids
+    /// follow the parameters, so overridden cases get new ids (and folders).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Exit 0 even when cases ended unstable or failed (by default: exit 3 / 4).
+    #[arg(long)]
+    pub allow_failures: bool,
+    /// Keep the results of cases computed by different code (another code hash in their
+    /// case.json) instead of recomputing them.
+    #[arg(long)]
+    pub reuse_stale: bool,
+    /// Seconds between progress lines when stderr is not a terminal (0: none).
+    #[arg(long, default_value_t = 30.0, value_parser = super::check::seconds_or_zero)]
+    pub progress_seconds: f64,
     #[command(flatten)]
     pub limits: super::check::Limits,
 }
@@ -50,7 +68,8 @@ pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let sweep = Sweep::load(&args.sweep)?;
+    let mut sweep = Sweep::load(&args.sweep)?;
+    sweep.apply_sets(&args.sets)?;
     args.limits.check(&sweep)?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let jobs = args.jobs.unwrap_or_else(super::cores);
@@ -78,6 +97,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_retries: args.max_retries,
         shard,
         figures: !args.no_figures,
+        reuse_stale: args.reuse_stale,
+        progress_every: args.progress_seconds,
     };
     eprintln!(
         "campaign `{}` ({} cases{}) → {} with {jobs} jobs",
@@ -92,11 +113,27 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for id in &r.stale {
         eprintln!("note: stale case folder {id} is not part of this sweep (kept, not merged)");
     }
+    if !r.other_code.is_empty() {
+        eprintln!(
+            "warning: {} case folder(s) were made by other code than this binary ({}): {}",
+            r.other_code.len(),
+            crate::provenance::code_hash(),
+            if args.reuse_stale {
+                "their results are kept (--reuse-stale)"
+            } else {
+                "recomputed"
+            }
+        );
+    }
     eprintln!(
         "{} cases: {} already done, {} finished now, {} unstable, {} failed, {} running elsewhere — {:.1} s",
         r.total, r.already_done, r.finished, r.unstable, r.failed, r.skipped_locked, r.wall_seconds
     );
-    eprintln!("summary: {}", args.out.join("summary.parquet").display());
+    if r.summary_rows > 0 {
+        eprintln!("summary: {}", args.out.join("summary.parquet").display());
+    } else {
+        eprintln!("summary: none yet (no case has finished)");
+    }
     if r.interrupted {
         eprintln!(
             "interrupted; resume with the same command:\n  ibsweep run {} --out {}{}",
@@ -108,9 +145,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::from(130));
     }
-    Ok(if r.failed > 0 {
-        ExitCode::from(4)
-    } else {
+    let unstable = r.unstable + previously_unstable(&args.out, &r);
+    Ok(if args.allow_failures || (r.failed == 0 && unstable == 0) {
         ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "exit {}: {} case(s) unstable, {} failed (`ibsweep status {}` gives the reasons; \
+             --allow-failures exits 0)",
+            if r.failed > 0 { 4 } else { 3 },
+            unstable,
+            r.failed,
+            args.out.display()
+        );
+        ExitCode::from(if r.failed > 0 { 4 } else { 3 })
     })
+}
+
+/// Unstable cases among those already finished before this run (so that running a
+/// finished campaign again gives the same exit code as the run that finished it).
+fn previously_unstable(out: &std::path::Path, r: &crate::campaign::runner::Report) -> usize {
+    if r.already_done == 0 {
+        return 0;
+    }
+    let Ok(manifest) = crate::campaign::store::read_manifest(out) else {
+        return 0;
+    };
+    let unstable = crate::campaign::store::manifest_ids(&manifest)
+        .iter()
+        .filter(|id| {
+            crate::campaign::store::case_state(&crate::campaign::store::case_dir(out, id))
+                == crate::campaign::store::CaseState::Unstable
+        })
+        .count();
+    unstable.saturating_sub(r.unstable)
 }

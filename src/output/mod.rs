@@ -2,7 +2,10 @@
 //! Parquet (SNAPPY) and written as CSV, each file written atomically.
 //!
 //! Missing values: an `F64` entry is missing when it is NaN; `I64`, `Str` and `Bool`
-//! columns carry an optional validity mask and are stored as nullable arrow arrays.
+//! columns carry an optional validity mask. In Parquet every column is nullable and every
+//! missing entry (a NaN included) is a real null, so pandas, polars and DuckDB skip it.
+//! A missing value can carry its column's type ([`Value::NullOf`]), so a column that is
+//! missing in every row still has the type it has when present: one schema whatever failed.
 
 mod atomic;
 mod csv_io;
@@ -198,19 +201,74 @@ pub enum Value {
     I64(i64),
     Str(String),
     Bool(bool),
+    /// Missing, type unknown (a column missing everywhere this way is F64).
     Null,
+    /// Missing, in a column of this type.
+    NullOf(ColumnType),
 }
 
 impl Value {
+    /// The type of a present value (`None` when missing).
     fn column_type(&self) -> Option<ColumnType> {
         match self {
             Value::F64(_) => Some(ColumnType::F64),
             Value::I64(_) => Some(ColumnType::I64),
             Value::Str(_) => Some(ColumnType::Str),
             Value::Bool(_) => Some(ColumnType::Bool),
-            Value::Null => None,
+            Value::Null | Value::NullOf(_) => None,
         }
     }
+
+    /// The column type this value asks for, present or a typed null.
+    fn type_hint(&self) -> Option<ColumnType> {
+        match self {
+            Value::NullOf(t) => Some(*t),
+            v => v.column_type(),
+        }
+    }
+
+    /// Whether the value is missing (typed or not).
+    pub fn is_null(&self) -> bool {
+        matches!(self, Value::Null | Value::NullOf(_))
+    }
+
+    /// The same kind of value, but missing: how a physics column of a case that did not
+    /// reach its end is written (null, with the column's type kept).
+    pub fn to_null(&self) -> Value {
+        Value::NullOf(self.type_hint().unwrap_or(ColumnType::F64))
+    }
+}
+
+/// Rust types that map onto one column type (for typed nulls from `Option<T>`).
+pub trait ColumnValue: Into<Value> {
+    const TYPE: ColumnType;
+}
+impl ColumnValue for f64 {
+    const TYPE: ColumnType = ColumnType::F64;
+}
+impl ColumnValue for i64 {
+    const TYPE: ColumnType = ColumnType::I64;
+}
+impl ColumnValue for i32 {
+    const TYPE: ColumnType = ColumnType::I64;
+}
+impl ColumnValue for u32 {
+    const TYPE: ColumnType = ColumnType::I64;
+}
+impl ColumnValue for usize {
+    const TYPE: ColumnType = ColumnType::I64;
+}
+impl ColumnValue for u64 {
+    const TYPE: ColumnType = ColumnType::I64;
+}
+impl ColumnValue for bool {
+    const TYPE: ColumnType = ColumnType::Bool;
+}
+impl ColumnValue for String {
+    const TYPE: ColumnType = ColumnType::Str;
+}
+impl ColumnValue for &str {
+    const TYPE: ColumnType = ColumnType::Str;
 }
 
 impl From<f64> for Value {
@@ -258,9 +316,9 @@ impl From<&str> for Value {
         Value::Str(v.to_string())
     }
 }
-impl<T: Into<Value>> From<Option<T>> for Value {
+impl<T: ColumnValue> From<Option<T>> for Value {
     fn from(v: Option<T>) -> Self {
-        v.map_or(Value::Null, Into::into)
+        v.map_or(Value::NullOf(T::TYPE), Into::into)
     }
 }
 
@@ -360,13 +418,16 @@ impl Entry {
     /// Append one value; an I64 value goes into an F64 column as f64, an F64 value turns
     /// an I64 column into an F64 column (nulls becoming NaN).
     fn push_value(&mut self, value: &Value) -> Result<()> {
-        if let Some(ty) = value.column_type()
+        // an all-missing column takes the type of a real value, and a typed null's type
+        // if it is still the untyped default (F64)
+        if let Some(ty) = value.type_hint()
             && ty != self.data.column_type()
             && self.all_missing()
+            && (!value.is_null() || self.data.column_type() == ColumnType::F64)
         {
             self.retype(ty);
         }
-        if let Value::Null = value {
+        if value.is_null() {
             self.push_missing(1);
             return Ok(());
         }
@@ -495,6 +556,19 @@ impl Table {
         valid: Vec<bool>,
     ) -> Result<()> {
         self.add_column_full(name, data.into(), Some(valid), ColumnMeta::default())
+    }
+
+    /// Insert a whole column at position `index` (0: first), e.g. a key column.
+    pub fn insert_column(
+        &mut self,
+        index: usize,
+        name: &str,
+        data: impl Into<Column>,
+    ) -> Result<()> {
+        self.add_column(name, data)?;
+        let e = self.entries.pop().expect("just added");
+        self.entries.insert(index.min(self.entries.len()), e);
+        Ok(())
     }
 
     /// Builder form of [`Table::add_column`].
@@ -778,6 +852,10 @@ fn append_entry(dst: &mut Entry, src: &Entry) {
     let n = src.data.len();
     if dst.data.column_type() != src.data.column_type() {
         if src.all_missing() {
+            // an all-missing F64 column is the untyped null; a typed all-missing one wins
+            if dst.all_missing() && dst.data.column_type() == ColumnType::F64 {
+                dst.retype(src.data.column_type());
+            }
             dst.push_missing(n);
             return;
         }

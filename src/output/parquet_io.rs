@@ -90,7 +90,13 @@ fn to_record_batch(table: &Table) -> Result<RecordBatch> {
     for e in &table.entries {
         let valid = |i: usize| e.valid.as_ref().is_none_or(|m| m[i]);
         let (ty, array): (DataType, ArrayRef) = match &e.data {
-            Column::F64(v) => (DataType::Float64, Arc::new(Float64Array::from(v.clone()))),
+            // NaN is how a Table marks a missing F64; the file gets a real null
+            Column::F64(v) => (
+                DataType::Float64,
+                Arc::new(Float64Array::from_iter(
+                    v.iter().map(|&x| (!x.is_nan()).then_some(x)),
+                )),
+            ),
             Column::I64(v) => (
                 DataType::Int64,
                 Arc::new(Int64Array::from_iter(
@@ -112,8 +118,9 @@ fn to_record_batch(table: &Table) -> Result<RecordBatch> {
                 )),
             ),
         };
-        let nullable = !matches!(e.data, Column::F64(_));
-        let mut field = Field::new(&e.name, ty, nullable);
+        // every column nullable, whatever this table holds, so that tables of the same
+        // columns have one schema (pyarrow compares nullability when concatenating)
+        let mut field = Field::new(&e.name, ty, true);
         let mut fmeta = HashMap::new();
         if let Some(u) = &e.meta.unit {
             fmeta.insert("unit".to_string(), u.clone());

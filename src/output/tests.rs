@@ -396,14 +396,68 @@ fn to_f64_vec_converts_ints_and_bools() {
 }
 
 #[test]
-fn all_missing_columns_take_the_type_they_meet() {
-    // A summary whose `failure` was None everywhere is stored as an all-NaN f64 column;
-    // concatenating with one that has failure messages gives a Str column with nulls.
-    let dir = test_dir("all_missing");
-    let ok = Table::from_rows(&[Row::new()
-        .with("id", "a")
-        .with("failure", Option::<String>::None)])
+fn typed_nulls_keep_the_column_type_and_are_nulls_in_the_file() {
+    use arrow_array::Array;
+    let dir = test_dir("typed_nulls");
+    // `Option::None` of a string is a null string: the column is Str however many rows
+    let t = Table::from_rows(&[
+        Row::new()
+            .with("failure", Option::<String>::None)
+            .with("x", f64::NAN)
+            .with("n", Option::<i64>::None),
+        Row::new()
+            .with("failure", Option::<&str>::None)
+            .with("x", 1.5)
+            .with("n", Value::I64(2).to_null()),
+    ])
     .unwrap();
+    assert_eq!(t.column("failure").unwrap().column_type(), ColumnType::Str);
+    assert_eq!(t.column("n").unwrap().column_type(), ColumnType::I64);
+    let path = dir.join("t.parquet");
+    write_parquet(&t, &path).unwrap();
+    let back = read_parquet(&path).unwrap();
+    assert_eq!(back.schema(), t.schema());
+    assert_eq!(back.value("failure", 1).unwrap(), Value::Null);
+    // a NaN is written as a null (what pandas, polars and DuckDB skip), and reads back missing
+    let f = std::fs::File::open(&path).unwrap();
+    let reader = ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f)
+        .unwrap()
+        .build()
+        .unwrap();
+    let batch = reader.into_iter().next().unwrap().unwrap();
+    let x = batch.column_by_name("x").unwrap();
+    assert_eq!(x.null_count(), 1);
+    assert!(batch.schema().fields().iter().all(|f| f.is_nullable()));
+    assert!(back.is_null("x", 0).unwrap());
+    assert_eq!(back.value("x", 1).unwrap(), Value::F64(1.5));
+    // an all-null typed column meets an all-null untyped one: the typed one wins
+    let untyped = Table::from_rows(&[Row::new().with("failure", Value::Null)]).unwrap();
+    assert_eq!(
+        concat(&[untyped.clone(), t.clone()])
+            .unwrap()
+            .column("failure")
+            .unwrap()
+            .column_type(),
+        ColumnType::Str
+    );
+    assert_eq!(
+        concat(&[t, untyped])
+            .unwrap()
+            .column("failure")
+            .unwrap()
+            .column_type(),
+        ColumnType::Str
+    );
+}
+
+#[test]
+fn all_missing_columns_take_the_type_they_meet() {
+    // A summary written before nulls were typed has `failure` None everywhere as an
+    // all-null f64 column; concatenating with one that has failure messages gives a Str
+    // column with nulls.
+    let dir = test_dir("all_missing");
+    let ok = Table::from_rows(&[Row::new().with("id", "a").with("failure", Value::Null)])
+        .unwrap();
     let path = dir.join("ok.parquet");
     write_parquet(&ok, &path).unwrap();
     let ok = read_parquet(&path).unwrap();

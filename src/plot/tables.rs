@@ -77,7 +77,7 @@ pub fn label_column(table: &Table, source: &str, name: &str) -> Result<Vec<Strin
                 Value::I64(v) => v.to_string(),
                 Value::F64(v) if v.is_nan() => "(missing)".into(),
                 Value::F64(v) => v.to_string(),
-                Value::Null => "(missing)".into(),
+                Value::Null | Value::NullOf(_) => "(missing)".into(),
             })
         })
         .collect()
