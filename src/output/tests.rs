@@ -456,8 +456,7 @@ fn all_missing_columns_take_the_type_they_meet() {
     // all-null f64 column; concatenating with one that has failure messages gives a Str
     // column with nulls.
     let dir = test_dir("all_missing");
-    let ok = Table::from_rows(&[Row::new().with("id", "a").with("failure", Value::Null)])
-        .unwrap();
+    let ok = Table::from_rows(&[Row::new().with("id", "a").with("failure", Value::Null)]).unwrap();
     let path = dir.join("ok.parquet");
     write_parquet(&ok, &path).unwrap();
     let ok = read_parquet(&path).unwrap();
