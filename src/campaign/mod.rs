@@ -1,5 +1,8 @@
-//! Campaigns: case identity, checkpoints inside a case, sweep expansion, the scheduler, the
-//! store (the campaign folder), progress and time estimates, refinement and SLURM shards.
+//! Campaigns: sweep files and their expansion into cases ([`sweep`]), case identity ([`id`]),
+//! checkpoints inside a case ([`checkpoint`]), the scheduler ([`runner`]), the campaign
+//! folder and merged summary ([`store`]), how far unfinished cases are and the time left
+//! ([`progress`]), SLURM job arrays ([`slurm`]) and adaptive refinement of a finished
+//! campaign ([`refine`]).
 
 pub mod checkpoint;
 pub mod id;
