@@ -1,13 +1,15 @@
 //! Campaigns: sweep files and their expansion into cases ([`sweep`]), case identity ([`id`]),
 //! checkpoints inside a case ([`checkpoint`]), the scheduler ([`runner`]), the campaign
-//! folder and merged summary ([`store`]), SLURM job arrays ([`slurm`]), adaptive
-//! refinement of a finished campaign ([`refine`]), resolution ladders ([`converge`]) and
-//! audits of a fraction of the cases one level finer ([`audit`]).
+//! folder and merged summary ([`store`]), how far unfinished cases are and the time left
+//! ([`progress`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished campaign
+//! ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the cases one
+//! level finer ([`audit`]).
 
 pub mod audit;
 pub mod checkpoint;
 pub mod converge;
 pub mod id;
+pub mod progress;
 pub mod refine;
 pub mod runner;
 pub mod slurm;
