@@ -1,7 +1,9 @@
 // Provenance compiled into the binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work
-// tree had uncommitted changes (IBSWEEP_GIT_DIRTY) and a SHA-256 over the solver's sources
-// (IBSWEEP_SOURCE_HASH: src/**/*.rs and the compiled-in scenes/*.toml), so that results made
-// by different code are told apart even when the commit is the same (a dirty tree).
+// tree had uncommitted changes (IBSWEEP_GIT_DIRTY) and a SHA-256 over the sources that make a
+// case's results (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables and the case
+// runner under src/, and the compiled-in scenes/*.toml), so that results made by different
+// solver code are told apart even when the commit is the same (a dirty tree), while an edit
+// to the CLI, plots, surrogates or campaign tooling does not make finished cases stale.
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
@@ -39,7 +41,11 @@ fn main() {
     println!("cargo:rustc-env=IBSWEEP_GIT_DIRTY={dirty}");
 
     let mut paths = Vec::new();
-    files(Path::new("src"), "rs", &mut paths);
+    for dir in [
+        "grid", "fluid", "ib", "body", "stepper", "sim", "scene", "observe", "case",
+    ] {
+        files(&Path::new("src").join(dir), "rs", &mut paths);
+    }
     files(Path::new("scenes"), "toml", &mut paths);
     // sorted, names included: a renamed or moved file changes the hash too
     paths.sort();

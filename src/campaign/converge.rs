@@ -254,7 +254,7 @@ pub fn cell_value(v: &Cell) -> (f64, String) {
                 .map_or(f64::NAN, |k| k as f64),
             s.clone(),
         ),
-        Cell::Null => (f64::NAN, String::new()),
+        Cell::Null | Cell::NullOf(_) => (f64::NAN, String::new()),
     }
 }
 

@@ -56,6 +56,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_retries: args.max_retries,
         shard: None,
         figures: !args.no_figures,
+        reuse_stale: false,
+        progress_every: 30.0,
     };
     let cases = chosen_cases(&sweep, args.subset)?;
     eprintln!(
