@@ -1,7 +1,8 @@
 // Provenance compiled into the binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work
 // tree had uncommitted changes (IBSWEEP_GIT_DIRTY) and a SHA-256 over the sources that make a
-// case's results (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables and the case
-// runner under src/, and the compiled-in scenes/*.toml), so that results made by different
+// case's results (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables, the case
+// runner and its tables under src/, the campaign's retry rule, and the compiled-in
+// scenes/*.toml), so that results made by different
 // solver code are told apart even when the commit is the same (a dirty tree), while an edit
 // to the CLI, plots, surrogates or campaign tooling does not make finished cases stale.
 use sha2::{Digest, Sha256};
@@ -42,10 +43,13 @@ fn main() {
 
     let mut paths = Vec::new();
     for dir in [
-        "grid", "fluid", "ib", "body", "stepper", "sim", "scene", "observe", "case",
+        "grid", "fluid", "ib", "body", "stepper", "sim", "scene", "observe", "case", "output",
     ] {
         files(&Path::new("src").join(dir), "rs", &mut paths);
     }
+    // the retry rule (dt halving → dt_used) and the error messages in the summary
+    paths.push(PathBuf::from("src/campaign/runner.rs"));
+    paths.push(PathBuf::from("src/error.rs"));
     files(Path::new("scenes"), "toml", &mut paths);
     // sorted, names included: a renamed or moved file changes the hash too
     paths.sort();

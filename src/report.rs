@@ -97,7 +97,7 @@ pub fn render_report(dir: &Path, link_base: &Path) -> Result<(String, usize, usi
     page.time_section(&manifest, &table);
     page.regime_section(&table, &axes, &scratch)?;
     page.heatmap_section(&table, &axes, &scratch)?;
-    page.convergence_section(dir)?;
+    page.convergence_section(dir, &table)?;
     page.surrogate_section(dir)?;
     page.failures_section(&states, &table);
     page.cases_section(dir, link_base, &manifest, &axes, &states);
@@ -553,19 +553,26 @@ impl Page {
         Ok(())
     }
 
-    fn convergence_section(&mut self, dir: &Path) -> Result<()> {
+    fn convergence_section(&mut self, dir: &Path, table: &Table) -> Result<()> {
         self.open("convergence", "Convergence audit");
+        // `run --audit` leaves its verdict in the summary's audit columns
+        let verdict = crate::campaign::audit::verdict(table);
+        if let Some(v) = &verdict {
+            self.para(v);
+        }
         let found = artefacts(
             dir,
-            &["audit", "convergence"],
-            &["audit.parquet", "convergence.parquet"],
+            &["audit", "converge"],
+            &["converge.md", "converge.parquet"],
         );
         if found.is_empty() {
-            self.absent(&format!(
-                "no convergence audit in {} (looked for audit/, convergence/, audit.parquet, \
-                 convergence.parquet).",
-                dir.display()
-            ));
+            if verdict.is_none() {
+                self.absent(&format!(
+                    "no convergence audit in {} (`ibsweep run … --audit F` adds one; looked for \
+                     audit/, converge/, converge.md, converge.parquet).",
+                    dir.display()
+                ));
+            }
         } else {
             self.artefact_list(&found)?;
         }

@@ -32,7 +32,7 @@ pub struct Recorder {
     /// One series per observed filament (the layout's `filaments`).
     pub shapes: Vec<Vec<ShapeObservations>>,
     pub flow: Vec<FlowSample>,
-    /// (time, points of every body) for the evolution figure.
+    /// (time, centre-line points of every body) for the evolution figure.
     pub frames: Vec<(f64, Vec<Vec<[f64; 2]>>)>,
     /// Per sample: the smallest filament–filament and filament–wall gaps over every step since
     /// the previous sample (NaN where the scene has no such pair), so a crossing between two
@@ -396,7 +396,11 @@ impl Recorder {
             let g = self.gaps.iter().map(|g| g[0]).fold(f64::NAN, f64::min);
             row.set("min_body_gap", g);
             if let Some(r) = layout.contact_range {
-                row.set("bodies_touched", g.is_nan() || g < TOUCH_FRACTION * r);
+                // null when no gap was measured
+                row.set(
+                    "bodies_touched",
+                    (!g.is_nan()).then_some(g < TOUCH_FRACTION * r),
+                );
             }
         }
         if n >= 1 {

@@ -120,6 +120,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.display()
     );
     let mut r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
+    // the main campaign's unstable cases finished before this run (the audit's are counted
+    // on their own below)
+    let earlier_unstable = previously_unstable(&args.out, &r);
+    let (mut audit_unstable, mut audit_failed) = (0, 0);
     if let Some(f) = args.audit.filter(|_| !r.interrupted) {
         eprintln!(
             "audit: {:.0} % of the cases at twice the resolution → {}",
@@ -128,8 +132,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         let a = crate::campaign::audit::run_audit(&sweep, f, &args.out, &cfg, &stop)?;
         r.interrupted |= a.interrupted;
-        r.failed += a.failed;
-        r.unstable += a.unstable;
+        audit_unstable = a.unstable;
+        audit_failed = a.failed;
+        if a.unstable + a.failed > 0 {
+            eprintln!(
+                "audit: {} unstable, {} failed at the finer level",
+                a.unstable, a.failed
+            );
+        }
         // the campaign's summary again, now with the audit columns
         crate::campaign::store::write_merged_summary(
             &args.out,
@@ -177,19 +187,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::from(130));
     }
-    let unstable = r.unstable + previously_unstable(&args.out, &r);
-    Ok(if args.allow_failures || (r.failed == 0 && unstable == 0) {
+    let unstable = r.unstable + earlier_unstable + audit_unstable;
+    let failed = r.failed + audit_failed;
+    Ok(if args.allow_failures || (failed == 0 && unstable == 0) {
         ExitCode::SUCCESS
     } else {
         eprintln!(
             "exit {}: {} case(s) unstable, {} failed (`ibsweep status {}` gives the reasons; \
              --allow-failures exits 0)",
-            if r.failed > 0 { 4 } else { 3 },
+            if failed > 0 { 4 } else { 3 },
             unstable,
-            r.failed,
+            failed,
             args.out.display()
         );
-        ExitCode::from(if r.failed > 0 { 4 } else { 3 })
+        ExitCode::from(if failed > 0 { 4 } else { 3 })
     })
 }
 

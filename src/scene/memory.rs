@@ -68,7 +68,22 @@ fn count(p: &Params, key: &str) -> Result<u128, ConfigError> {
 /// Estimated peak bytes of one case (u128: no product of sizes can overflow it).
 pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     let cells = count(p, "nx")? * count(p, "ny")?;
-    let fil_points = filaments(scene) * count(p, "N")?;
+    // a thick filament carries 2m satellite points per centre-line point, m = ⌈a/ds⌉
+    // (body/ribbon.rs); the dense matrices are built over all of them
+    let n = count(p, "N")?;
+    let per_point = match (p.0.get("thickness"), p.0.get("L")) {
+        (Some(_), Some(_)) if n > 1 => {
+            let (thickness, length) = (p.f64("thickness")?, p.f64("L")?);
+            let ds = length / (n - 1) as f64;
+            if thickness > 0.0 && ds > 0.0 {
+                1 + 2 * (0.5 * thickness / ds - 1e-9).ceil().max(1.0) as u128
+            } else {
+                1
+            }
+        }
+        _ => 1,
+    };
+    let fil_points = filaments(scene) * n * per_point;
     let points = fil_points + 2 * count(p, "wall_points")?;
     let implicit = matches!(p.0.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
     let dense = if implicit {

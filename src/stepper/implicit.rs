@@ -20,7 +20,13 @@
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
-//! Only filaments are implicit; target walls keep their explicit penalty force. For
+//! The `stokes` scheme ([`super::stokes`]) uses the same solve with the steady Stokes response
+//! in place of `R` and the coupling `θ·dt` in place of `½θ·dt` (its velocity is the response
+//! to the step's force itself, not the mean of two stages); `force_solve` and the
+//! preconditioner are shared.
+//!
+//! Only filaments are implicit; target walls keep their explicit penalty force, and so do a
+//! thick filament's satellite springs ([`crate::body::ribbon`]). For
 //! bitwise-identical resumes the points the preconditioner was built at are part of the
 //! checkpoint ([`state_array`], [`restore_state`]).
 //!
