@@ -5,9 +5,10 @@
 //! (see [`super::audit`]) both use it; the runs themselves go through the campaign runner, so
 //! they resume and are cached like any campaign.
 //!
-//! Refinement rule: every physical parameter, the scheme and ds/h stay; `N` (and a wall's
-//! `wall_points`) scale with 1/h; dt scales with h for the implicit schemes (their stable dt is
-//! set by the flow's CFL number, ∝ h) and with h² for the explicit scheme (its elastic-force
+//! Refinement rule: every physical parameter, the scheme and ds/h stay; a filament's links
+//! `N − 1` (and a periodic wall's `wall_points`) scale with 1/h; dt scales with h for every
+//! scheme but the explicit one (the implicit and Stokes schemes' dt is set by a CFL number,
+//! ∝ h) and with h² for the explicit scheme (its elastic-force
 //! limit shrinks faster than h; the runner's halving retries catch what h² does not).
 
 use super::sweep::{ExplicitCase, Sweep};
@@ -107,10 +108,12 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     let mut out = BTreeMap::new();
     out.insert("nx".to_string(), Value::Int(level.nx as i64));
     out.insert("ny".to_string(), Value::Int(level.ny as i64));
-    for key in ["N", "wall_points"] {
+    // a filament's N points have N − 1 links; a periodic wall's n points have n gaps
+    for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
         if p.0.contains_key(key) {
             let n = p.usize(key)? as f64;
-            out.insert(key.into(), Value::Int(((n - 1.0) * r).round() as i64 + 1));
+            let scaled = ((n - links) * r).round() + links;
+            out.insert(key.into(), Value::Int(scaled as i64));
         }
     }
     let dt = p.positive("dt")?;
@@ -535,7 +538,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
     let names: Vec<String> = levels.iter().map(Level::name).collect();
     s += &format!(
         "Levels (coarse → fine): {}. ds/h, the scheme and the physical parameters are fixed; \
-         N ∝ 1/h; dt ∝ h (implicit schemes) or h² (explicit). Observed order p from the three \
+         N − 1 ∝ 1/h; dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
          finest levels where their changes share a sign; Richardson from the two finest at p \
          (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
         names.join(", ")
@@ -691,6 +694,32 @@ mod tests {
                 "{bad}"
             );
         }
+    }
+
+    #[test]
+    fn refinement_keeps_link_and_wall_spacing_per_cell() {
+        let mut params = crate::scene::scene("wavy_channel").unwrap().defaults;
+        params
+            .apply_text(&["nx=256".into(), "ny=64".into(), "wall_points=251".into()])
+            .unwrap();
+        let spec = CaseSpec {
+            scene: "wavy_channel".into(),
+            params,
+        };
+        let fine = at_level(&spec, Level { nx: 512, ny: 128 }).unwrap();
+        // a periodic wall's n points have n gaps: 251 → 502, not (251 − 1)·2 + 1 = 501
+        assert_eq!(fine["wall_points"], Value::Int(502));
+        let mut params = crate::scene::scene("free_filament_shear").unwrap().defaults;
+        params
+            .apply_text(&["nx=256".into(), "ny=64".into(), "N=26".into()])
+            .unwrap();
+        let spec = CaseSpec {
+            scene: "free_filament_shear".into(),
+            params,
+        };
+        let fine = at_level(&spec, Level { nx: 512, ny: 128 }).unwrap();
+        // a filament's N points have N − 1 links: 26 → 51
+        assert_eq!(fine["N"], Value::Int(51));
     }
 
     #[test]
