@@ -325,8 +325,9 @@ fn report_has_each_section_and_says_when_its_data_are_missing() {
         html.matches("<img").count()
     );
 
-    // Now give it an audit table, a surrogate parity figure and a failed case.
-    std::fs::copy(run.join("summary.parquet"), run.join("audit.parquet")).unwrap();
+    // Now give it a convergence table, a surrogate parity figure and a failed case.
+    // (a stand-in table under the name `ibsweep converge … --out RUN` writes)
+    std::fs::copy(run.join("summary.parquet"), run.join("converge.parquet")).unwrap();
     std::fs::create_dir_all(run.join("fit")).unwrap();
     let case = std::fs::read_dir(run.join("cases"))
         .unwrap()
@@ -351,7 +352,7 @@ fn report_has_each_section_and_says_when_its_data_are_missing() {
     ]);
     let html = std::fs::read_to_string(&page).unwrap();
     let audit = section(&html, "convergence");
-    assert!(!audit.contains("Not present") && audit.contains("audit.parquet (4 rows)"));
+    assert!(!audit.contains("Not present") && audit.contains("converge.parquet (4 rows)"));
     let fit = section(&html, "surrogate");
     assert!(!fit.contains("Not present") && fit.contains("data:image/png;base64,"));
     let failures = section(&html, "failures");
