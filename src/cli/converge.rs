@@ -6,9 +6,6 @@ use crate::campaign::runner::RunConfig;
 use crate::campaign::sweep::Sweep;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -40,19 +37,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     args.limits.check(&sweep)?;
     let levels = parse_ladder(&args.ladder)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-            eprintln!("\nstopping: running cases write a checkpoint first");
-        });
-    }
+    let stop = super::stop_on_ctrl_c();
     let cfg = RunConfig {
         jobs: args.jobs.unwrap_or_else(super::cores),
-        checkpoint_every: Duration::from_secs(10),
+        checkpoint_every: super::checkpoint_every(None)?,
         max_retries: args.max_retries,
         shard: None,
         figures: !args.no_figures,

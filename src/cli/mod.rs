@@ -115,3 +115,30 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+/// Wall-clock interval between checkpoints: `--checkpoint-seconds` if given, else the
+/// IBSWEEP_CHECKPOINT_SECONDS environment variable (which job scripts inherit), else 10 s.
+pub(crate) fn checkpoint_every(given: Option<f64>) -> anyhow::Result<std::time::Duration> {
+    let seconds = match given {
+        Some(s) => s,
+        None => check::env("IBSWEEP_CHECKPOINT_SECONDS", check::seconds)?.unwrap_or(10.0),
+    };
+    Ok(std::time::Duration::from_secs_f64(seconds))
+}
+
+/// A stop flag set by the first Ctrl-C (running cases then write a checkpoint and stop); a
+/// second Ctrl-C exits at once with 130.
+pub(crate) fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!(
+            "\nstopping: running cases write a checkpoint first (Ctrl-C again to quit at once)"
+        );
+    });
+    stop
+}

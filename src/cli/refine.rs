@@ -5,7 +5,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 use anyhow::{Context, bail};
 
@@ -153,7 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stop = AtomicBool::new(false);
     let cfg = RunConfig {
         jobs: args.jobs.unwrap_or_else(super::cores),
-        checkpoint_every: Duration::from_secs(10),
+        checkpoint_every: super::checkpoint_every(None)?,
         max_retries: 2,
         shard: None,
         figures: !args.no_figures,

@@ -9,9 +9,6 @@ use crate::campaign::sweep::Sweep;
 use anyhow::bail;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -83,27 +80,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     let jobs = args.jobs.unwrap_or_else(super::cores);
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-            eprintln!(
-                "\nstopping: running cases write a checkpoint first (Ctrl-C again to quit at once)"
-            );
-        });
-    }
-    let checkpoint_seconds = match args.checkpoint_seconds {
-        Some(s) => s,
-        None => {
-            super::check::env("IBSWEEP_CHECKPOINT_SECONDS", super::check::seconds)?.unwrap_or(10.0)
-        }
-    };
+    let stop = super::stop_on_ctrl_c();
     let cfg = RunConfig {
         jobs,
-        checkpoint_every: Duration::from_secs_f64(checkpoint_seconds),
+        checkpoint_every: super::checkpoint_every(args.checkpoint_seconds)?,
         max_retries: args.max_retries,
         shard,
         figures: !args.no_figures,
