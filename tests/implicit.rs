@@ -2,9 +2,10 @@
 //! design order in dt, and resumable bit for bit.
 
 use ibsweep::accuracy::{Setting, run_setting, shape_error};
-use ibsweep::case::{CaseSpec, RunOptions, run_case};
+mod common;
+
+use ibsweep::case::CaseSpec;
 use ibsweep::scene::{Params, scene};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A stiff tethered filament on a coarse grid: 128×32, N = 51 (ds/h = 0.28), Kb = 10.
 /// Its explicit limit is 4e-5 (8e-5 fails; `ibsweep stability` and the first test).
@@ -118,46 +119,8 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
         scene: "tethered_filament".into(),
         params: p,
     };
-    let root = std::env::temp_dir().join(format!("ibsweep-implicit-resume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    let opts = RunOptions {
-        figures: false,
-        ..RunOptions::default()
-    };
-    let never = AtomicBool::new(false);
-    let whole = root.join("whole");
-    run_case(&spec, "x", &whole, &opts, &never, |_, _| {}).unwrap();
-
-    let split = root.join("split");
-    let stop = AtomicBool::new(false);
-    let (outcome, _) = run_case(&spec, "x", &split, &opts, &stop, |s, _| {
-        if s >= 128 {
-            stop.store(true, Ordering::Relaxed);
-        }
-    })
-    .unwrap();
-    assert!(
-        matches!(outcome, ibsweep::case::Outcome::Interrupted),
-        "first half should stop on request"
-    );
-    let (outcome, cost) = run_case(&spec, "x", &split, &opts, &never, |_, _| {}).unwrap();
-    assert!(matches!(outcome, ibsweep::case::Outcome::Finished(_)));
-    assert!(
-        cost.resumed_from_step >= 128,
-        "resumed from {}",
-        cost.resumed_from_step
-    );
-    let a = std::fs::read(whole.join("timeseries.parquet")).unwrap();
-    let b = std::fs::read(split.join("timeseries.parquet")).unwrap();
-    assert!(
-        a == b,
-        "the time series differs between the whole and the resumed run"
-    );
     // The solver counters travel in the checkpoint too.
-    let (sa, sb) = (
-        ibsweep::output::read_parquet(&whole.join("summary.parquet")).unwrap(),
-        ibsweep::output::read_parquet(&split.join("summary.parquet")).unwrap(),
-    );
+    let (sa, sb) = common::assert_resume_bitwise(&spec, "implicit-resume", 128);
     for col in [
         "implicit_solves",
         "gmres_iterations_mean",
@@ -169,5 +132,4 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
             "{col}"
         );
     }
-    let _ = std::fs::remove_dir_all(&root);
 }

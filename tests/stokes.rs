@@ -2,10 +2,11 @@
 //! difference shrinking like Re, the background shear is an exact steady state, and a
 //! resumed run is bitwise the uninterrupted one.
 
-use ibsweep::case::{CaseSpec, RunOptions, run_case};
+mod common;
+
+use ibsweep::case::CaseSpec;
 use ibsweep::observe::shape::orientation;
 use ibsweep::scene::{Built, Params, build, scene};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 fn built(name: &str, sets: &[String]) -> Built {
     let mut p: Params = scene(name).unwrap().defaults;
@@ -134,41 +135,7 @@ fn interrupted_and_resumed_stokes_case_equals_uninterrupted_bitwise() {
         scene: "two_filaments_shear".into(),
         params: p,
     };
-    let root = std::env::temp_dir().join(format!("ibsweep-stokes-resume-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    let opts = RunOptions {
-        figures: false,
-        ..RunOptions::default()
-    };
-    let never = AtomicBool::new(false);
-    let whole = root.join("whole");
-    run_case(&spec, "x", &whole, &opts, &never, |_, _| {}).unwrap();
-    let split = root.join("split");
-    let stop = AtomicBool::new(false);
-    let (outcome, _) = run_case(&spec, "x", &split, &opts, &stop, |s, _| {
-        if s >= 150 {
-            stop.store(true, Ordering::Relaxed);
-        }
-    })
-    .unwrap();
-    assert!(matches!(outcome, ibsweep::case::Outcome::Interrupted));
-    let (outcome, cost) = run_case(&spec, "x", &split, &opts, &never, |_, _| {}).unwrap();
-    assert!(matches!(outcome, ibsweep::case::Outcome::Finished(_)));
-    assert!(
-        cost.resumed_from_step >= 150,
-        "resumed from {}",
-        cost.resumed_from_step
-    );
-    let a = std::fs::read(whole.join("timeseries.parquet")).unwrap();
-    let b = std::fs::read(split.join("timeseries.parquet")).unwrap();
-    assert!(
-        a == b,
-        "the time series differs between the whole and the resumed run"
-    );
-    let (sa, sb) = (
-        ibsweep::output::read_parquet(&whole.join("summary.parquet")).unwrap(),
-        ibsweep::output::read_parquet(&split.join("summary.parquet")).unwrap(),
-    );
+    let (sa, sb) = common::assert_resume_bitwise(&spec, "stokes-resume", 150);
     for col in [
         "implicit_solves",
         "gmres_iterations_mean",
@@ -179,5 +146,4 @@ fn interrupted_and_resumed_stokes_case_equals_uninterrupted_bitwise() {
             assert_eq!(x, y, "{col}");
         }
     }
-    let _ = std::fs::remove_dir_all(&root);
 }

@@ -29,6 +29,13 @@ impl Tridiag {
     }
 }
 
+/// Eigenvalue of the periodic x second difference `(f_{i+1} − 2f_i + f_{i−1})/hx²` for the
+/// Fourier mode k of nx: `−4 sin²(πk/nx)/hx²`.
+pub fn x_laplacian_eigenvalue(k: usize, nx: usize, hx: f64) -> f64 {
+    let s = (std::f64::consts::PI * k as f64 / nx as f64).sin();
+    -4.0 / (hx * hx) * s * s
+}
+
 /// Factorised FFT × tridiagonal solver for an `nx × m` block of rows.
 pub struct SpectralSolver {
     nx: usize,
@@ -62,8 +69,7 @@ impl SpectralSolver {
         let mut cprime = vec![0.0; m * nk];
         let mut inv_denom = vec![0.0; m * nk];
         for k in 0..nk {
-            let s = (std::f64::consts::PI * k as f64 / nx as f64).sin();
-            let lambda = -4.0 / (hx * hx) * s * s;
+            let lambda = x_laplacian_eigenvalue(k, nx, hx);
             let mut prev_c = 0.0;
             for j in 0..m {
                 let mut b = sigma - c * (lambda + ly.diag[j]);

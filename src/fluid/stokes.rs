@@ -107,8 +107,7 @@ impl StokesSolver {
             let e = C::new(th.cos(), th.sin());
             dx[k] = (e - 1.0) * rhx;
             gx[k] = (C::new(1.0, 0.0) - e.conj()) * rhx;
-            let s = (0.5 * th).sin();
-            lambda[k] = -4.0 * rhx * rhx * s * s;
+            lambda[k] = super::spectral::x_laplacian_eigenvalue(k, nx, grid.hx);
         }
         // The reduced matrix M = Bᴴ A B, one column per unit ψ, stored as 5 diagonals.
         let mut diag = vec![[ZERO; 5]; m * nk]; // [m][k][offset + 2]

@@ -243,30 +243,15 @@ impl Value {
 pub trait ColumnValue: Into<Value> {
     const TYPE: ColumnType;
 }
-impl ColumnValue for f64 {
-    const TYPE: ColumnType = ColumnType::F64;
+macro_rules! column_value {
+    ($($t:ty => $c:ident),* $(,)?) => {
+        $(impl ColumnValue for $t {
+            const TYPE: ColumnType = ColumnType::$c;
+        })*
+    };
 }
-impl ColumnValue for i64 {
-    const TYPE: ColumnType = ColumnType::I64;
-}
-impl ColumnValue for i32 {
-    const TYPE: ColumnType = ColumnType::I64;
-}
-impl ColumnValue for u32 {
-    const TYPE: ColumnType = ColumnType::I64;
-}
-impl ColumnValue for usize {
-    const TYPE: ColumnType = ColumnType::I64;
-}
-impl ColumnValue for u64 {
-    const TYPE: ColumnType = ColumnType::I64;
-}
-impl ColumnValue for bool {
-    const TYPE: ColumnType = ColumnType::Bool;
-}
-impl ColumnValue for String {
-    const TYPE: ColumnType = ColumnType::Str;
-}
+column_value!(f64 => F64, i64 => I64, i32 => I64, u32 => I64, usize => I64, u64 => I64,
+    bool => Bool, String => Str);
 impl ColumnValue for &str {
     const TYPE: ColumnType = ColumnType::Str;
 }
