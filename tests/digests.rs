@@ -1,0 +1,362 @@
+//! Bitwise guard on every scene's numbers: each registered scene (and a few schemes) runs a
+//! short, cheap case; the values of its time series (and φ(θ), profiles) and the physics
+//! columns of its summary row are hashed column by column — the f64 bit patterns, integers,
+//! strings and null flags in order, never the file's bytes (the table writer may change) —
+//! and compared with `tests/data/digests.txt`, recorded from main before the run-loop
+//! refactor. One flipped bit in any column fails the test and names the column.
+//!
+//! A resumed run (stopped on request, resumed from its checkpoint) must give the same digests
+//! as the whole run, so it is checked against the same stored lines.
+//!
+//! To re-record after an intended change of numbers: `IBSWEEP_WRITE_DIGESTS=1 cargo test
+//! --test digests`, and say in the commit which numbers changed and why.
+
+mod common;
+
+use common::ScratchDir;
+use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
+use ibsweep::output::{Column, Table, Value, read_parquet};
+use ibsweep::scene::{scene, scene_names};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+const DIGESTS: &str = "tests/data/digests.txt";
+
+/// Summary columns that are not physics: timings, provenance, bookkeeping of the run itself.
+const NOT_PHYSICS: [&str; 13] = [
+    "case_id",
+    "wall_seconds",
+    "cell_steps_per_second",
+    "checkpoint_seconds",
+    "checkpoints_written",
+    "resumed_from_step",
+    "ibsweep_version",
+    "git_commit",
+    "git_dirty",
+    "source_hash",
+    "host",
+    "finished_unix",
+    "result_version",
+];
+
+/// The cases: a label, the scene and its `--set` overrides (coarse grids, tens of steps).
+fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
+    let small = |name: &'static str| -> Vec<&'static str> {
+        match name {
+            "tethered_filament" => vec!["nx=128", "ny=32", "N=30", "dt=1e-4", "t_end=0.01"],
+            "free_filament_shear" => vec!["nx=128", "ny=32", "N=14", "dt=1e-4", "t_end=0.01"],
+            "diatom_shear" => vec!["nx=256", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
+            "two_filaments_shear" => vec!["nx=128", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
+            "membrane" => vec!["nx=128", "ny=32", "N=60", "dt=2e-5", "t_end=0.002"],
+            "oscillatory_tethered" => vec!["nx=128", "ny=32", "N=20", "dt=5e-5", "t_end=0.01"],
+            "wavy_channel" => vec!["nx=100", "ny=25", "wall_points=200", "t_end=0.02"],
+            other => panic!("scene {other} has no digest case: add one (and its digests)"),
+        }
+    };
+    let mut out = Vec::new();
+    for name in scene_names() {
+        let mut sets = small(name);
+        // five samples per run, so the reductions see a series
+        let t_end: f64 = sets
+            .iter()
+            .find_map(|s| s.strip_prefix("t_end="))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let sample: &'static str = Box::leak(format!("sample_dt={}", t_end / 5.0).into_boxed_str());
+        sets.push(sample);
+        out.push((name.to_string(), name, sets));
+    }
+    let extra: [(&str, &str, &[&str]); 4] = [
+        (
+            "tethered_filament/implicit",
+            "tethered_filament",
+            &[
+                "nx=64",
+                "ny=16",
+                "N=15",
+                "dt=1e-4",
+                "t_end=0.02",
+                "sample_dt=0.004",
+                "scheme=implicit",
+            ],
+        ),
+        (
+            "free_filament_shear/implicit_cn",
+            "free_filament_shear",
+            &[
+                "nx=128",
+                "ny=32",
+                "N=14",
+                "dt=1e-4",
+                "t_end=0.01",
+                "sample_dt=0.002",
+                "scheme=implicit_cn",
+            ],
+        ),
+        (
+            "free_filament_shear/stokes",
+            "free_filament_shear",
+            &[
+                "nx=128",
+                "ny=32",
+                "N=14",
+                "dt=1e-3",
+                "t_end=0.05",
+                "sample_dt=0.01",
+                "scheme=stokes",
+            ],
+        ),
+        (
+            "wavy_channel/CT",
+            "wavy_channel",
+            &[
+                "geometry=CT",
+                "nx=100",
+                "ny=25",
+                "wall_points=200",
+                "t_end=0.02",
+                "sample_dt=0.005",
+            ],
+        ),
+    ];
+    for (label, name, sets) in extra {
+        out.push((label.to_string(), name, sets.to_vec()));
+    }
+    out
+}
+
+fn spec(name: &str, sets: &[&str]) -> CaseSpec {
+    let mut p = scene(name).unwrap().defaults;
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    p.apply_text(&sets).unwrap();
+    CaseSpec {
+        scene: name.into(),
+        params: p,
+    }
+}
+
+fn hex(h: Sha256) -> String {
+    h.finalize()
+        .iter()
+        .take(16)
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// One digest per column of `t`: type tag, then per row the null flag and the value's bits.
+fn table_digests(t: &Table, file: &str, out: &mut BTreeMap<String, String>) {
+    for name in t.column_names() {
+        let mut h = Sha256::new();
+        let col = t.column(name).unwrap();
+        for row in 0..t.num_rows() {
+            h.update([u8::from(t.is_null(name, row).unwrap())]);
+            match col {
+                Column::F64(v) => h.update(v[row].to_bits().to_le_bytes()),
+                Column::I64(v) => h.update(v[row].to_le_bytes()),
+                Column::Bool(v) => h.update([u8::from(v[row])]),
+                Column::Str(v) => {
+                    h.update((v[row].len() as u64).to_le_bytes());
+                    h.update(v[row].as_bytes());
+                }
+            }
+        }
+        let tag = format!("{:?}/{}", col.column_type(), t.num_rows());
+        out.insert(format!("{file} {name}"), format!("{tag} {}", hex(h)));
+    }
+}
+
+fn value_digest(v: &Value) -> String {
+    let mut h = Sha256::new();
+    match v {
+        Value::F64(x) => h.update(x.to_bits().to_le_bytes()),
+        Value::I64(x) => h.update(x.to_le_bytes()),
+        Value::Bool(b) => h.update([u8::from(*b)]),
+        Value::Str(s) => h.update(s.as_bytes()),
+        Value::Null => h.update(b"null"),
+        Value::NullOf(t) => h.update(format!("null {t:?}").as_bytes()),
+    }
+    let kind = match v {
+        Value::F64(_) => "F64",
+        Value::I64(_) => "I64",
+        Value::Bool(_) => "Bool",
+        Value::Str(_) => "Str",
+        Value::Null | Value::NullOf(_) => "Null",
+    };
+    format!("{kind} {}", hex(h))
+}
+
+/// Digests of one finished case folder and its summary row.
+fn case_digests(spec: &CaseSpec, dir: &Path, row: &[(String, Value)]) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for file in ["timeseries", "angle_distribution", "profiles"] {
+        let path = dir.join(format!("{file}.parquet"));
+        if path.exists() {
+            let mut t = read_parquet(&path).unwrap();
+            // the id is a hash of the parameters' text, not a result
+            t.remove_column("case_id");
+            table_digests(&t, file, &mut out);
+        }
+    }
+    for (k, v) in row {
+        if NOT_PHYSICS.contains(&k.as_str()) || spec.params.0.contains_key(k) {
+            continue;
+        }
+        out.insert(format!("summary {k}"), value_digest(v));
+    }
+    out
+}
+
+fn run(spec: &CaseSpec, dir: &Path, stop_at: Option<u64>) -> BTreeMap<String, String> {
+    let opts = RunOptions {
+        figures: false,
+        ..RunOptions::default()
+    };
+    let stop = AtomicBool::new(false);
+    if let Some(at) = stop_at {
+        let (first, _) = run_case(spec, "digest", dir, &opts, &stop, |s, _| {
+            if s >= at {
+                stop.store(true, Ordering::Relaxed);
+            }
+        })
+        .unwrap();
+        assert!(
+            matches!(first, Outcome::Interrupted),
+            "the first part must stop"
+        );
+        stop.store(false, Ordering::Relaxed);
+    }
+    let (outcome, cost) = run_case(spec, "digest", dir, &opts, &stop, |_, _| {}).unwrap();
+    if let Some(at) = stop_at {
+        assert!(
+            cost.resumed_from_step >= at,
+            "resumed from {}",
+            cost.resumed_from_step
+        );
+    }
+    let row = match outcome {
+        Outcome::Finished(r) => r,
+        other => panic!("case did not finish: {other:?}"),
+    };
+    case_digests(spec, dir, &row.entries)
+}
+
+fn all_digests() -> Vec<(String, BTreeMap<String, String>)> {
+    let root = ScratchDir::new("digests");
+    let mut out = Vec::new();
+    for (k, (label, name, sets)) in cases().into_iter().enumerate() {
+        let s = spec(name, &sets);
+        let d = run(&s, &root.path().join(format!("c{k}")), None);
+        out.push((label, d));
+    }
+    // resumed runs: explicit and implicit (whose preconditioner state travels in the
+    // checkpoint); stopped at the first progress call past step 64
+    for (label, name, sets) in [
+        (
+            "tethered_filament/implicit",
+            "tethered_filament",
+            vec![
+                "nx=64",
+                "ny=16",
+                "N=15",
+                "dt=1e-4",
+                "t_end=0.02",
+                "sample_dt=0.004",
+                "scheme=implicit",
+            ],
+        ),
+        (
+            "tethered_filament",
+            "tethered_filament",
+            vec![
+                "nx=128",
+                "ny=32",
+                "N=30",
+                "dt=1e-4",
+                "t_end=0.01",
+                "sample_dt=0.002",
+            ],
+        ),
+    ] {
+        let s = spec(name, &sets);
+        let d = run(
+            &s,
+            &root.path().join(format!("resumed-{}", out.len())),
+            Some(64),
+        );
+        out.push((format!("{label} (resumed)"), d));
+    }
+    out
+}
+
+fn format_lines(all: &[(String, BTreeMap<String, String>)]) -> String {
+    let mut s = String::new();
+    for (label, d) in all {
+        if label.ends_with("(resumed)") {
+            continue;
+        }
+        for (k, v) in d {
+            s.push_str(&format!("{label} | {k} | {v}\n"));
+        }
+    }
+    s
+}
+
+fn parse(text: &str) -> BTreeMap<String, BTreeMap<String, String>> {
+    let mut out: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
+    for line in text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+    {
+        let parts: Vec<&str> = line.split(" | ").collect();
+        assert_eq!(parts.len(), 3, "bad digest line: {line}");
+        out.entry(parts[0].to_string())
+            .or_default()
+            .insert(parts[1].to_string(), parts[2].to_string());
+    }
+    out
+}
+
+#[test]
+fn every_scene_is_bitwise_unchanged() {
+    let all = all_digests();
+    if std::env::var_os("IBSWEEP_WRITE_DIGESTS").is_some() {
+        let head = "# label | table column | type/rows digest — see tests/digests.rs\n";
+        std::fs::create_dir_all("tests/data").unwrap();
+        std::fs::write(DIGESTS, format!("{head}{}", format_lines(&all))).unwrap();
+        eprintln!("wrote {DIGESTS}");
+        return;
+    }
+    let stored = parse(&std::fs::read_to_string(DIGESTS).expect("tests/data/digests.txt"));
+    let mut problems = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for (label, d) in &all {
+        let key = label.trim_end_matches(" (resumed)");
+        seen.insert(key.to_string());
+        let Some(want) = stored.get(key) else {
+            problems.push(format!("{label}: no stored digests"));
+            continue;
+        };
+        for (col, v) in d {
+            match want.get(col) {
+                Some(w) if w == v => {}
+                Some(w) => problems.push(format!("{label}: {col} changed ({w} → {v})")),
+                None => problems.push(format!("{label}: new column {col}")),
+            }
+        }
+        for col in want.keys().filter(|c| !d.contains_key(*c)) {
+            problems.push(format!("{label}: column {col} is gone"));
+        }
+    }
+    for key in stored.keys().filter(|k| !seen.contains(*k)) {
+        problems.push(format!("{key}: stored but not run"));
+    }
+    assert!(
+        problems.is_empty(),
+        "{} digest mismatches:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
+}
