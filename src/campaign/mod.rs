@@ -1,14 +1,15 @@
-//! Campaigns: sweep files and their expansion into cases ([`sweep`]), case identity ([`id`]),
-//! checkpoints inside a case ([`checkpoint`]), the scheduler ([`runner`]), the campaign
+//! Campaigns: sweep files and their expansion into cases ([`sweep`]), the scheduler ([`runner`]), the campaign
 //! folder and merged summary ([`store`]), how far unfinished cases are and the time left
 //! ([`progress`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished campaign
 //! ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the cases one
 //! level finer ([`audit`]).
 
+// The case identity and the checkpoint format are the case's (`crate::case`); they are
+// re-exported here under their old paths.
+pub use crate::case::{checkpoint, id};
+
 pub mod audit;
-pub mod checkpoint;
 pub mod converge;
-pub mod id;
 pub mod progress;
 pub mod refine;
 pub mod runner;

@@ -81,40 +81,8 @@ pub fn try_lock_patiently(dir: &Path) -> Result<Option<CaseLock>> {
     Ok(None)
 }
 
-/// The done marker: written after every output, with each output's SHA-256.
-pub const DONE_FILE: &str = "done.json";
-
-/// Output files of a finished case that the done marker covers (those present).
-const OUTPUTS: [&str; 5] = [
-    "timeseries.parquet",
-    "angle_distribution.parquet",
-    "profiles.parquet",
-    "evolution.png",
-    "summary.parquet",
-];
-
-fn sha256_file(path: &Path) -> std::io::Result<String> {
-    use sha2::{Digest, Sha256};
-    let bytes = std::fs::read(path)?;
-    Ok(hex::encode(Sha256::digest(&bytes)))
-}
-
-/// Write `done.json` for the outputs now in `dir` (call after the last of them).
-pub fn write_done_marker(dir: &Path, id: &str) -> Result<()> {
-    let mut files = serde_json::Map::new();
-    for name in OUTPUTS {
-        let p = dir.join(name);
-        if p.exists() {
-            let d = sha256_file(&p).with_context(|| format!("reading {}", p.display()))?;
-            files.insert(name.to_string(), d.into());
-        }
-    }
-    let v = serde_json::json!({ "case_id": id, "sha256": files });
-    crate::campaign::checkpoint::atomic_write(
-        &dir.join(DONE_FILE),
-        serde_json::to_string_pretty(&v)?.as_bytes(),
-    )
-}
+pub use crate::case::folder::{DONE_FILE, write_done_marker};
+use crate::case::folder::{OUTPUTS, sha256_file};
 
 /// Remove a case's outputs and done marker (before recomputing it).
 pub fn clear_outputs(dir: &Path) {

@@ -754,11 +754,7 @@ fn explicit_cases(
     Ok(out)
 }
 
-/// Viscous Flow Forcing value VFF = K·L³/(Re·Kb) (thesis eq. 4.22 made dimensionless), for
-/// scenes that have all four parameters.
-pub fn vff(p: &Params) -> Option<f64> {
-    Some(p.f64("K").ok()? * p.f64("L").ok()?.powi(3) / (p.f64("Re").ok()? * p.f64("Kb").ok()?))
-}
+pub use crate::case::vff;
 
 #[cfg(test)]
 mod tests {

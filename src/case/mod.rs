@@ -1,24 +1,37 @@
-//! One case: a scene plus resolved parameters plus an id. [`run_case`] builds the simulation,
-//! resumes from the newest valid checkpoint, steps to `t_end` while the recorder samples and
-//! the checkpointer saves every few wall-clock seconds, and writes the time series, the
-//! one-row summary and the evolution figure. `summary.parquet` is written last: its presence
-//! means the case is done. With [`RunOptions::fields`] the loop also hands the simulation to
-//! a [`snapshots::FieldWriter`] at its snapshot steps (vorticity PNG, VTK), read-only.
+//! One case: a scene plus resolved parameters plus an id ([`id`]). [`run_case`] builds the
+//! simulation, resumes from the newest valid checkpoint ([`checkpoint`], the format), runs
+//! it to `t_end` on the run loop ([`crate::sim::Run`]) with the case's [`callbacks`] — the
+//! recorder samples, the checkpointer saves every few wall-clock seconds, optional field
+//! snapshots ([`snapshots::FieldWriter`], read-only) — and writes the time series, the one-row
+//! summary and the evolution figure. `summary.parquet` is written last, then the done marker
+//! ([`folder`]): its presence means the case is done.
 
+pub mod callbacks;
+pub mod checkpoint;
 pub mod figure;
+pub mod folder;
+pub mod id;
 pub mod recorder;
 pub mod snapshots;
 
-use crate::campaign::checkpoint;
-use crate::campaign::id::{RESULT_VERSION, case_id};
 use crate::error::{ConfigError, Instability};
 use crate::output::{Row, Table, write_parquet};
 use crate::scene::{Built, Params, build};
-use anyhow::{Context, Result, bail};
+use crate::sim::snapshot::Snapshot;
+use crate::sim::{End, Run, Schedule, Simulation, steps_to};
+use anyhow::{Context, Result};
+use callbacks::CaseState;
+use id::{RESULT_VERSION, case_id};
 use recorder::Recorder;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
+
+/// Viscous Flow Forcing value VFF = K·L³/(Re·Kb) (thesis eq. 4.22 made dimensionless), for
+/// scenes that have all four parameters.
+pub fn vff(p: &Params) -> Option<f64> {
+    Some(p.f64("K").ok()? * p.f64("L").ok()?.powi(3) / (p.f64("Re").ok()? * p.f64("Kb").ok()?))
+}
 
 /// A scene and its fully resolved parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,7 +55,7 @@ impl CaseSpec {
     pub fn total_steps(&self) -> Result<u64, ConfigError> {
         let dt = self.params.positive("dt")?;
         let t_end = self.params.positive("t_end")?;
-        Ok(((t_end / dt) - 1e-9).ceil().max(1.0) as u64)
+        Ok(steps_to(t_end, dt))
     }
 
     /// Rough cost in cell-steps (for scheduling longest first and estimates).
@@ -105,86 +118,45 @@ fn ckpt_dir(dir: &Path) -> PathBuf {
     dir.join("checkpoints")
 }
 
-fn save_checkpoint(dir: &Path, id: &str, built: &Built, rec: &Recorder) -> Result<()> {
-    let sim = &built.sim;
-    let header = serde_json::json!({
-        "case_id": id,
-        "result_version": RESULT_VERSION,
-        "steps": sim.steps,
-        "time": sim.fluid_state.time,
-        "bodies": sim.bodies.len(),
-        "filaments": rec.shapes.len(),
-    });
-    // time and step count travel as raw f64 (JSON numbers need not round-trip exactly)
-    let mut arrays: Vec<Vec<f64>> = vec![
-        sim.fluid_state.vel.u.clone(),
-        sim.fluid_state.vel.v.clone(),
-        sim.fluid_state.p.clone(),
-        vec![sim.fluid_state.time, sim.steps as f64],
-    ];
-    for b in &sim.bodies {
-        arrays.push(b.points.iter().flat_map(|p| [p[0], p[1]]).collect());
-    }
-    arrays.push(crate::stepper::implicit::state_array(sim));
-    arrays.extend(rec.to_arrays());
-    let refs: Vec<&[f64]> = arrays.iter().map(|a| a.as_slice()).collect();
-    checkpoint::save(&ckpt_dir(dir), sim.steps, &header, &refs)
-}
-
 /// Restore from the newest valid checkpoint of this case, if any. Returns the step resumed
 /// from (0 when starting fresh) and any rejected files. Checkpoints of another case (or
 /// another attempt) are skipped in favour of this case's own older ones.
-fn restore(dir: &Path, id: &str, built: &mut Built, rec: &mut Recorder) -> (u64, Vec<String>) {
+fn restore(dir: &Path, id: &str, sim: &mut Simulation, rec: &mut Recorder) -> (u64, Vec<String>) {
     let nfil = rec.shapes.len();
-    let (found, mut rejected) = {
-        let sim = &built.sim;
-        checkpoint::load_latest_accepted(&ckpt_dir(dir), |(header, arrays)| {
-            if header["case_id"] != id {
-                return Err(format!(
-                    "it belongs to case {} (this is {id})",
-                    header["case_id"]
-                ));
-            }
-            let nb = sim.bodies.len();
-            let fits = (arrays.len() == 4 + nb + 1 + 5 || arrays.len() == 4 + nb + 1 + 6)
-                && arrays[0].len() == sim.fluid_state.vel.u.len()
-                && arrays[1].len() == sim.fluid_state.vel.v.len()
-                && arrays[2].len() == sim.fluid_state.p.len()
-                && arrays[3].len() == 2
-                && (0..nb).all(|k| arrays[4 + k].len() == 2 * sim.bodies[k].points.len())
-                && crate::stepper::implicit::state_fits(sim, &arrays[4 + nb])
-                && Recorder::from_arrays(nfil, &arrays[4 + nb + 1..]).is_some();
-            if fits {
-                Ok(())
-            } else {
-                Err("its arrays do not fit this case's grid and bodies".into())
-            }
-        })
+    // decoded, then checked against this case: the snapshot and recorder it holds
+    let parts = |c: &checkpoint::Decoded| -> Result<(Snapshot, Recorder), String> {
+        if c.0["case_id"] != id {
+            return Err(format!(
+                "it belongs to case {} (this is {id})",
+                c.0["case_id"]
+            ));
+        }
+        let named = checkpoint::named(c)?;
+        Ok((
+            Snapshot::from_named(&named)?,
+            Recorder::from_named(nfil, &named)?,
+        ))
     };
-    let Some((_, arrays)) = found else {
+    let (found, mut rejected) = checkpoint::load_latest_accepted(&ckpt_dir(dir), |c| {
+        let (snap, _) = parts(c)?;
+        // a trial restore into a copy would rebuild the preconditioner: check sizes only
+        sim.snapshot_fits(&snap)
+    });
+    let Some(c) = found else {
         return (0, rejected);
     };
-    let sim = &mut built.sim;
-    let nb = sim.bodies.len();
-    let Some(r) = Recorder::from_arrays(nfil, &arrays[4 + nb + 1..]) else {
-        rejected.push("checkpoint does not match this case; starting afresh".into());
-        return (0, rejected);
-    };
-    sim.fluid_state.vel.u.copy_from_slice(&arrays[0]);
-    sim.fluid_state.vel.v.copy_from_slice(&arrays[1]);
-    sim.fluid_state.p.copy_from_slice(&arrays[2]);
-    for (k, b) in sim.bodies.iter_mut().enumerate() {
-        for (p, c) in b.points.iter_mut().zip(arrays[4 + k].chunks_exact(2)) {
-            *p = [c[0], c[1]];
+    match parts(&c).and_then(|(snap, r)| sim.restore(&snap).map(|()| r)) {
+        Ok(r) => {
+            *rec = r;
+            (sim.steps, rejected)
+        }
+        Err(why) => {
+            rejected.push(format!(
+                "checkpoint does not match this case ({why}); starting afresh"
+            ));
+            (0, rejected)
         }
     }
-    sim.fluid_state.time = arrays[3][0];
-    sim.steps = arrays[3][1] as u64;
-    // The implicit schemes' preconditioner, rebuilt where it was built, so the resumed run
-    // takes the same GMRES path as an uninterrupted one.
-    crate::stepper::implicit::restore_state(sim, &arrays[4 + nb]);
-    *rec = r;
-    (sim.steps, rejected)
 }
 
 /// Run (or resume) one case into `dir` under the case id `id` (the spec's own id, or the
@@ -210,75 +182,62 @@ pub fn run_case(
     let dt = built.sim.dt;
     let layout = built.layout.clone();
     let sample_every = ((layout.sample_dt / dt).round() as u64).max(1);
-    // Frames at whole steps spread evenly to t_end (a fixed stride would miss t_end and
-    // then repeat it).
-    let frame_at = figure::frame_steps(total, layout.frames);
-    let mut rec = Recorder::new(layout.filaments.len());
+    let mut state = CaseState {
+        rec: Recorder::new(layout.filaments.len()),
+        cost: CostInfo::default(),
+    };
     let snapshots = opts.fields.as_ref().map(|f| {
         let title = format!("{} {id}", spec.scene);
         snapshots::FieldWriter::new(dir, f, dt, total, layout.frames, &title)
     });
-    let write_fields = |sim: &crate::sim::Simulation| -> Result<()> {
-        if let Some(w) = &snapshots {
-            w.write(sim)
-                .with_context(|| format!("field snapshot at t = {}", sim.time()))?;
-        }
-        Ok(())
-    };
-    let (resumed_from, rejected) = restore(dir, &key, &mut built, &mut rec);
+    let (resumed_from, rejected) = restore(dir, &key, &mut built.sim, &mut state.rec);
     for r in &rejected {
         eprintln!("note: {r}");
     }
-    if resumed_from == 0 {
-        if let Err(e) = built.sim.check() {
-            bail!("case {id} is unstable before the first step: {e}");
-        }
-        rec.sample(&built.sim, &layout);
-        rec.frame(&built.sim);
-        write_fields(&built.sim)?;
+    state.cost.resumed_from_step = resumed_from;
+
+    let mut run = Run::new(total).guard_initial_state().with_stop_flag(stop);
+    run.add(Schedule::Always, callbacks::TrackGaps(&layout));
+    run.add(
+        Schedule::Any(vec![Schedule::Iterations(sample_every), Schedule::Last]),
+        callbacks::Sample(&layout),
+    );
+    // Frames at whole steps spread evenly to t_end (a fixed stride would miss t_end and
+    // then repeat it).
+    run.add(
+        Schedule::Steps(figure::frame_steps(total, layout.frames)),
+        callbacks::Frame,
+    );
+    if let Some(writer) = &snapshots {
+        run.add(Schedule::Always, callbacks::Fields { writer, total });
     }
-    let started = Instant::now();
-    let mut cost = CostInfo {
-        resumed_from_step: resumed_from,
-        ..Default::default()
+    run.add(
+        Schedule::Iterations(64),
+        callbacks::Progress {
+            report: &mut progress,
+            total,
+        },
+    );
+    run.add(
+        Schedule::Iterations(64),
+        callbacks::Checkpointer {
+            dir: ckpt_dir(dir),
+            key: &key,
+            every: opts.checkpoint_every,
+            last: Instant::now(),
+        },
+    );
+    let report = run
+        .run(&mut built.sim, &mut state)
+        .with_context(|| format!("case {id}"))?;
+    drop(run);
+    let failure = match report.end {
+        End::Finished => None,
+        End::Unstable(e) => Some(e),
+        End::Requested | End::WallTime => return Ok((Outcome::Interrupted, state.cost)),
     };
-    let mut last_ckpt = Instant::now();
-    let mut failure = None;
-    while built.sim.steps < total {
-        if stop.load(Ordering::Relaxed) {
-            let t0 = Instant::now();
-            save_checkpoint(dir, &key, &built, &rec)?;
-            cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
-            return Ok((Outcome::Interrupted, cost));
-        }
-        if let Err(e) = built.sim.step() {
-            failure = Some(e);
-            break;
-        }
-        let s = built.sim.steps;
-        rec.track(&built.sim, &layout);
-        if s % sample_every == 0 || s == total {
-            rec.sample(&built.sim, &layout);
-        }
-        if frame_at.binary_search(&s).is_ok() {
-            rec.frame(&built.sim);
-        }
-        if snapshots.as_ref().is_some_and(|w| w.due(s, total)) {
-            write_fields(&built.sim)?;
-        }
-        if s % 64 == 0 {
-            progress(s, total);
-            if last_ckpt.elapsed() >= opts.checkpoint_every {
-                let t0 = Instant::now();
-                save_checkpoint(dir, &key, &built, &rec)?;
-                cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
-                cost.checkpoints_written += 1;
-                last_ckpt = Instant::now();
-            }
-        }
-    }
-    progress(built.sim.steps, total);
-    cost.wall_seconds = started.elapsed().as_secs_f64();
+    let (rec, mut cost) = (state.rec, state.cost);
+    cost.wall_seconds = report.wall_seconds;
     cost.steps = built.sim.steps;
 
     // Outputs: time series, figure, then the summary (the "done" marker) last.
@@ -303,7 +262,7 @@ pub fn run_case(
     for (k, v) in &spec.params.0 {
         row.set(k, param_value(v));
     }
-    if let Some(v) = crate::campaign::sweep::vff(&spec.params) {
+    if let Some(v) = vff(&spec.params) {
         row.set("VFF", v);
     }
     let mut physics = Row::new();
@@ -361,7 +320,7 @@ pub fn run_case(
     }
     let table = Table::from_rows(std::slice::from_ref(&row))?;
     write_parquet(&table, &dir.join("summary.parquet"))?;
-    crate::campaign::store::write_done_marker(dir, &id)?;
+    folder::write_done_marker(dir, &id)?;
     let _ = std::fs::remove_dir_all(ckpt_dir(dir));
     Ok((
         match failure {

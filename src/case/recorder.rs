@@ -12,6 +12,7 @@ use crate::observe::{flow, series, shape};
 use crate::output::{Row, Table};
 use crate::scene::SceneLayout;
 use crate::sim::Simulation;
+use crate::sim::snapshot::Named;
 
 /// Per-instant flow diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -42,8 +43,65 @@ pub struct Recorder {
     pub pending_gaps: [f64; 2],
 }
 
-const SHAPE_FIELDS: usize = 12;
-const FLOW_FIELDS: usize = 5;
+type ShapeGetter = fn(&ShapeObservations) -> f64;
+
+/// The checkpointed fields of a shape sample, by name.
+const SHAPE_FIELDS: [(&str, ShapeGetter); 12] = [
+    ("t", |o| o.t),
+    ("length_error", |o| o.length_error),
+    ("d_ee", |o| o.d_ee),
+    ("theta", |o| o.theta),
+    ("beta_deg", |o| o.beta_deg),
+    ("beta_mid_deg", |o| o.beta_mid_deg),
+    ("beta_at", |o| o.beta_at),
+    ("centroid_x", |o| o.centroid_x),
+    ("centroid_y", |o| o.centroid_y),
+    ("tip_x", |o| o.tip_x),
+    ("tip_y", |o| o.tip_y),
+    ("curvature_sign_change", |o| {
+        f64::from(u8::from(o.curvature_sign_change))
+    }),
+];
+
+fn set_shape_field(o: &mut ShapeObservations, name: &str, x: f64) {
+    match name {
+        "t" => o.t = x,
+        "length_error" => o.length_error = x,
+        "d_ee" => o.d_ee = x,
+        "theta" => o.theta = x,
+        "beta_deg" => o.beta_deg = x,
+        "beta_mid_deg" => o.beta_mid_deg = x,
+        "beta_at" => o.beta_at = x,
+        "centroid_x" => o.centroid_x = x,
+        "centroid_y" => o.centroid_y = x,
+        "tip_x" => o.tip_x = x,
+        "tip_y" => o.tip_y = x,
+        "curvature_sign_change" => o.curvature_sign_change = x != 0.0,
+        other => unreachable!("shape field {other} has no setter"),
+    }
+}
+
+type FlowGetter = fn(&FlowSample) -> f64;
+
+/// The checkpointed fields of a flow sample, by name.
+const FLOW_FIELDS: [(&str, FlowGetter); 5] = [
+    ("cfl", |f| f.cfl),
+    ("max_u", |f| f.max_u),
+    ("q_bottom", |f| f.q_bottom),
+    ("q_top", |f| f.q_top),
+    ("membrane_y", |f| f.membrane_y),
+];
+
+fn set_flow_field(f: &mut FlowSample, name: &str, x: f64) {
+    match name {
+        "cfl" => f.cfl = x,
+        "max_u" => f.max_u = x,
+        "q_bottom" => f.q_bottom = x,
+        "q_top" => f.q_top = x,
+        "membrane_y" => f.membrane_y = x,
+        other => unreachable!("flow field {other} has no setter"),
+    }
+}
 
 impl Recorder {
     pub fn new(n_filaments: usize) -> Self {
@@ -110,31 +168,23 @@ impl Recorder {
         ));
     }
 
-    /// Flatten into f64 arrays for a checkpoint (exact, NaN-safe).
-    pub fn to_arrays(&self) -> Vec<Vec<f64>> {
-        let mut shapes = Vec::new();
-        for s in &self.shapes {
-            for o in s {
-                shapes.extend_from_slice(&[
-                    o.t,
-                    o.length_error,
-                    o.d_ee,
-                    o.theta,
-                    o.beta_deg,
-                    o.beta_mid_deg,
-                    o.beta_at,
-                    o.centroid_x,
-                    o.centroid_y,
-                    o.tip_x,
-                    o.tip_y,
-                    if o.curvature_sign_change { 1.0 } else { 0.0 },
-                ]);
+    /// Into named f64 arrays for a checkpoint (exact, NaN-safe; `rec.` prefix).
+    pub fn to_named(&self, out: &mut Named) {
+        let mut put = |k: &str, v: Vec<f64>| {
+            out.insert(format!("rec.{k}"), v);
+        };
+        put("times", self.times.clone());
+        put("steps", self.steps.iter().map(|&s| s as f64).collect());
+        put("filaments", vec![self.shapes.len() as f64]);
+        for (k, series) in self.shapes.iter().enumerate() {
+            for (name, get) in SHAPE_FIELDS {
+                put(&format!("f{k}.{name}"), series.iter().map(get).collect());
             }
         }
-        let mut flow = Vec::new();
-        for f in &self.flow {
-            flow.extend_from_slice(&[f.cfl, f.max_u, f.q_bottom, f.q_top, f.membrane_y]);
+        for (name, get) in FLOW_FIELDS {
+            put(&format!("flow.{name}"), self.flow.iter().map(get).collect());
         }
+        // one stream: t, number of bodies, then per body its point count and points
         let mut frames = Vec::new();
         for (t, bodies) in &self.frames {
             frames.push(*t);
@@ -146,96 +196,75 @@ impl Recorder {
                 }
             }
         }
-        let mut gaps: Vec<f64> = self.gaps.iter().flatten().copied().collect();
-        gaps.extend_from_slice(&self.pending_gaps);
-        vec![
-            self.times.clone(),
-            self.steps.iter().map(|&s| s as f64).collect(),
-            shapes,
-            flow,
-            frames,
-            gaps,
-        ]
+        put("frames", frames);
+        put("gaps.body", self.gaps.iter().map(|g| g[0]).collect());
+        put("gaps.wall", self.gaps.iter().map(|g| g[1]).collect());
+        put("pending_gaps", self.pending_gaps.to_vec());
     }
 
-    /// Inverse of [`Self::to_arrays`]; a checkpoint written before the gaps were recorded
-    /// (five arrays) resumes with NaN gaps for its earlier samples.
-    pub fn from_arrays(n_filaments: usize, a: &[Vec<f64>]) -> Option<Self> {
-        let (times, steps, shapes, flow, frames, gaps) = match a {
-            [t, s, sh, f, fr] => (t, s, sh, f, fr, None),
-            [t, s, sh, f, fr, g] => (t, s, sh, f, fr, Some(g)),
-            _ => return None,
+    /// Inverse of [`Self::to_named`] for a case with `n_filaments`; on error, what is missing
+    /// or does not fit.
+    pub fn from_named(n_filaments: usize, a: &Named) -> Result<Self, String> {
+        let get = |k: &str| -> Result<&Vec<f64>, String> {
+            a.get(&format!("rec.{k}"))
+                .ok_or_else(|| format!("it has no field rec.{k}"))
         };
+        let times = get("times")?;
         let n = times.len();
-        if gaps.is_some_and(|g| g.len() != 2 * n + 2) {
-            return None;
-        }
-        if steps.len() != n
-            || shapes.len() != n * n_filaments * SHAPE_FIELDS
-            || flow.len() != n * FLOW_FIELDS
-        {
-            return None;
+        let sized = |k: &str, len: usize| -> Result<&Vec<f64>, String> {
+            let v = get(k)?;
+            if v.len() == len {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "its field rec.{k} has {} values, not {len}",
+                    v.len()
+                ))
+            }
+        };
+        if get("filaments")?.as_slice() != [n_filaments as f64] {
+            return Err(format!("its recorder is not for {n_filaments} filament(s)"));
         }
         let mut r = Recorder::new(n_filaments);
-        match gaps {
-            Some(g) => {
-                r.gaps = g[..2 * n].chunks_exact(2).map(|c| [c[0], c[1]]).collect();
-                r.pending_gaps = [g[2 * n], g[2 * n + 1]];
-            }
-            None => r.gaps = vec![[f64::NAN; 2]; n],
-        }
         r.times = times.clone();
-        r.steps = steps.iter().map(|&s| s as u64).collect();
+        r.steps = sized("steps", n)?.iter().map(|&s| s as u64).collect();
         for (k, series) in r.shapes.iter_mut().enumerate() {
-            for c in
-                shapes[k * n * SHAPE_FIELDS..(k + 1) * n * SHAPE_FIELDS].chunks_exact(SHAPE_FIELDS)
-            {
-                series.push(ShapeObservations {
-                    t: c[0],
-                    length_error: c[1],
-                    d_ee: c[2],
-                    theta: c[3],
-                    beta_deg: c[4],
-                    beta_mid_deg: c[5],
-                    beta_at: c[6],
-                    centroid_x: c[7],
-                    centroid_y: c[8],
-                    tip_x: c[9],
-                    tip_y: c[10],
-                    curvature_sign_change: c[11] != 0.0,
-                });
+            *series = vec![ShapeObservations::default(); n];
+            for (name, _) in SHAPE_FIELDS {
+                let values = sized(&format!("f{k}.{name}"), n)?;
+                for (o, &x) in series.iter_mut().zip(values) {
+                    set_shape_field(o, name, x);
+                }
             }
         }
-        r.flow = flow
-            .chunks_exact(FLOW_FIELDS)
-            .map(|c| FlowSample {
-                cfl: c[0],
-                max_u: c[1],
-                q_bottom: c[2],
-                q_top: c[3],
-                membrane_y: c[4],
-            })
-            .collect();
-        let mut pos = 0;
-        let mut next = || -> Option<f64> {
-            let v = *frames.get(pos)?;
-            pos += 1;
-            Some(v)
-        };
-        while let Some(t) = next() {
-            let nb = next()? as usize;
+        r.flow = vec![FlowSample::default(); n];
+        for (name, _) in FLOW_FIELDS {
+            for (f, &x) in r.flow.iter_mut().zip(sized(&format!("flow.{name}"), n)?) {
+                set_flow_field(f, name, x);
+            }
+        }
+        let (body, wall) = (sized("gaps.body", n)?, sized("gaps.wall", n)?);
+        r.gaps = body.iter().zip(wall).map(|(&b, &w)| [b, w]).collect();
+        let pending = sized("pending_gaps", 2)?;
+        r.pending_gaps = [pending[0], pending[1]];
+        let mut frames = get("frames")?.iter().copied();
+        let short = || "its field rec.frames ends early".to_string();
+        while let Some(t) = frames.next() {
+            let nb = frames.next().ok_or_else(short)? as usize;
             let mut bodies = Vec::with_capacity(nb);
             for _ in 0..nb {
-                let np = next()? as usize;
+                let np = frames.next().ok_or_else(short)? as usize;
                 let mut pts = Vec::with_capacity(np);
                 for _ in 0..np {
-                    pts.push([next()?, next()?]);
+                    let x = frames.next().ok_or_else(short)?;
+                    let y = frames.next().ok_or_else(short)?;
+                    pts.push([x, y]);
                 }
                 bodies.push(pts);
             }
             r.frames.push((t, bodies));
         }
-        Some(r)
+        Ok(r)
     }
 
     /// Column prefix of filament `k` of `n`: "" for a single filament, "f1_", "f2_" otherwise.

@@ -16,7 +16,7 @@ use super::{nan_max, nan_min};
 
 /// What an observer records about one filament at one instant. Lengths are in the scene's
 /// (dimensionless) length unit, times in its time unit.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ShapeObservations {
     /// Simulation time.
     pub t: f64,

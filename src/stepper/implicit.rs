@@ -28,15 +28,16 @@
 //! Only filaments are implicit; target walls keep their explicit penalty force, and so do a
 //! thick filament's satellite springs ([`crate::body::ribbon`]). For
 //! bitwise-identical resumes the points the preconditioner was built at are part of the
-//! checkpoint ([`state_array`], [`restore_state`]).
+//! checkpoint ([`CacheSnapshot`], [`restore_cache`]), as named fields of the simulation's
+//! snapshot ([`crate::sim::snapshot`]).
 //!
 //! [`FluidSolver::response`]: crate::fluid::FluidSolver::response
 
 use super::gmres;
+use super::model::Simulation;
 use crate::error::Instability;
 use crate::fluid::FluidState;
 use crate::ib::{interpolate_into, spread};
-use crate::sim::Simulation;
 use crate::stepper::Scheme;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
@@ -207,72 +208,70 @@ fn build(
     }
 }
 
-const STATE_HEADER: usize = 10;
+/// What a checkpoint must carry of the preconditioner (named fields): where it was built,
+/// its age and the last ΔX, so a resumed run rebuilds the same matrix and takes the same
+/// GMRES path as an uninterrupted one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CacheSnapshot {
+    pub dt: f64,
+    pub theta: f64,
+    pub stale: bool,
+    pub age: u64,
+    pub iterations_since_build: u64,
+    /// Linearisation and spreading points of the build (all filaments, flattened).
+    pub xn: Vec<f64>,
+    pub mid: Vec<f64>,
+    /// Empty before the first solve.
+    pub last_dx: Vec<f64>,
+}
 
-/// The preconditioner's build points, its age, the last ΔX and the solve counters as one
-/// checkpoint array (empty before the first implicit step).
-pub fn state_array(sim: &Simulation) -> Vec<f64> {
-    match &sim.work.implicit {
-        None => vec![],
-        Some(c) => {
-            let st = sim.implicit_stats;
-            let mut out = vec![
-                c.dt,
-                c.theta,
-                if c.stale { 1.0 } else { 0.0 },
-                st.solves as f64,
-                st.iterations as f64,
-                st.max_iterations as f64,
-                st.builds as f64,
-                c.age as f64,
-                c.iterations_since_build as f64,
-                if c.last_dx.is_empty() { 0.0 } else { 1.0 },
-            ];
-            out.extend_from_slice(&c.xn);
-            out.extend_from_slice(&c.mid);
-            out.extend_from_slice(&c.last_dx);
-            out
+impl ImplicitCache {
+    pub fn snapshot(&self) -> CacheSnapshot {
+        CacheSnapshot {
+            dt: self.dt,
+            theta: self.theta,
+            stale: self.stale,
+            age: self.age,
+            iterations_since_build: self.iterations_since_build,
+            xn: self.xn.clone(),
+            mid: self.mid.clone(),
+            last_dx: self.last_dx.clone(),
         }
     }
 }
 
-/// Whether a [`state_array`] fits `sim` (same dt and number of filament points).
-pub fn state_fits(sim: &Simulation, state: &[f64]) -> bool {
-    if state.is_empty() {
-        return true;
-    }
+/// Whether `snap` fits `sim`: the same dt, and build points for every filament point.
+pub fn cache_fits(sim: &Simulation, snap: &CacheSnapshot) -> Result<(), String> {
     let n2: usize = implicit_bodies(sim)
         .iter()
         .map(|&k| 2 * sim.bodies[k].n_points())
         .sum();
-    state.len() >= STATE_HEADER
-        && state[0] == sim.dt
-        && state.len() == STATE_HEADER + 2 * n2 + if state[9] != 0.0 { n2 } else { 0 }
+    if snap.dt != sim.dt {
+        return Err(format!(
+            "its preconditioner was built for dt = {}, this case has dt = {}",
+            snap.dt, sim.dt
+        ));
+    }
+    if snap.xn.len() != n2
+        || snap.mid.len() != n2
+        || !(snap.last_dx.is_empty() || snap.last_dx.len() == n2)
+    {
+        return Err("its preconditioner does not fit this case's filaments".into());
+    }
+    Ok(())
 }
 
-/// Rebuild the preconditioner from a [`state_array`] that [`state_fits`].
-pub fn restore_state(sim: &mut Simulation, state: &[f64]) {
-    sim.work.implicit = None;
-    if state.is_empty() {
-        return;
-    }
-    assert!(state_fits(sim, state), "restore_state: state does not fit");
+/// Rebuild the preconditioner of `snap` into `sim` (if it [`cache_fits`]).
+pub fn restore_cache(sim: &mut Simulation, snap: &CacheSnapshot) -> Result<(), String> {
+    cache_fits(sim, snap)?;
     let ids = implicit_bodies(sim);
-    let n2: usize = ids.iter().map(|&k| 2 * sim.bodies[k].n_points()).sum();
-    sim.implicit_stats = ImplicitStats {
-        solves: state[3] as u64,
-        iterations: state[4] as u64,
-        max_iterations: state[5] as usize,
-        builds: state[6] as u64,
-    };
-    let arrays = &state[STATE_HEADER..];
-    let (xn, mid) = (&arrays[..n2], &arrays[n2..2 * n2]);
-    let mut cache = build(sim, &ids, state[1], xn, mid);
-    cache.stale = state[2] != 0.0;
-    cache.age = state[7] as u64;
-    cache.iterations_since_build = state[8] as u64;
-    cache.last_dx = arrays[2 * n2..].to_vec();
+    let mut cache = build(sim, &ids, snap.theta, &snap.xn, &snap.mid);
+    cache.stale = snap.stale;
+    cache.age = snap.age;
+    cache.iterations_since_build = snap.iterations_since_build;
+    cache.last_dx = snap.last_dx.clone();
     sim.work.implicit = Some(cache);
+    Ok(())
 }
 
 /// Spread the step's force at `X^{n+½}`: the filaments' `F(Xⁿ)` (already in `work.forces`)

@@ -21,10 +21,11 @@
 
 pub mod gmres;
 pub mod implicit;
+pub mod model;
 pub mod stokes;
 
 use crate::error::{ConfigError, Instability};
-use crate::sim::Simulation;
+use model::Simulation;
 use std::fmt;
 use std::str::FromStr;
 

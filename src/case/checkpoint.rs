@@ -1,7 +1,10 @@
-//! Checkpoints inside a case: a JSON header and raw f64 arrays with a CRC-32 trailer, written
-//! atomically (temp file, fsync, rename, fsync of the folder). The two newest are kept; a
-//! truncated or corrupted file fails its checksum and the previous one is used.
+//! The checkpoint format inside a case: a JSON header and raw f64 arrays with a CRC-32
+//! trailer, written atomically (temp file, fsync, rename, fsync of the folder). The two newest
+//! are kept; a truncated or corrupted file fails its checksum and the previous one is used.
+//! A case's checkpoint names its arrays (the header's `arrays` list, [`save_named`],
+//! [`named`]), so nothing is read back by position.
 
+use crate::sim::snapshot::Named;
 use anyhow::{Context, Result, bail};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -107,6 +110,39 @@ pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]
     Ok(())
 }
 
+/// Save named arrays for `step`: their names go into the header's `arrays` list, in order.
+pub fn save_named(dir: &Path, step: u64, header: &serde_json::Value, arrays: &Named) -> Result<()> {
+    let mut header = header.clone();
+    let names: Vec<&str> = arrays.keys().map(|k| k.as_str()).collect();
+    header["arrays"] = serde_json::json!(names);
+    let values: Vec<&[f64]> = arrays.values().map(|v| v.as_slice()).collect();
+    save(dir, step, &header, &values)
+}
+
+/// The named arrays of a checkpoint written by [`save_named`].
+pub fn named(decoded: &Decoded) -> std::result::Result<Named, String> {
+    let (header, arrays) = decoded;
+    let names = header["arrays"]
+        .as_array()
+        .ok_or("it has no array names (written by an older ibsweep)")?;
+    if names.len() != arrays.len() {
+        return Err(format!(
+            "its header names {} arrays but it holds {}",
+            names.len(),
+            arrays.len()
+        ));
+    }
+    names
+        .iter()
+        .zip(arrays)
+        .map(|(n, a)| {
+            n.as_str()
+                .map(|n| (n.to_string(), a.clone()))
+                .ok_or_else(|| format!("array name {n} is not a string"))
+        })
+        .collect()
+}
+
 /// The header of the newest checkpoint in `dir` whose header reads (only the header is
 /// read, not the arrays or the checksum: for `status` on a running case, cheap however large
 /// the grid).
@@ -178,6 +214,28 @@ mod tests {
         bad[20] ^= 1;
         assert!(decode(&bad).is_err());
         assert!(decode(&bytes[..bytes.len() - 9]).is_err());
+    }
+
+    #[test]
+    fn named_arrays_round_trip_and_old_files_are_told_apart() {
+        let dir = std::env::temp_dir().join(format!("ibsweep-ckpt-named-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        let mut a = Named::new();
+        a.insert("sim.fluid.u".into(), vec![1.0, f64::NAN]);
+        a.insert("rec.times".into(), vec![]);
+        save_named(&dir, 7, &serde_json::json!({ "case_id": "x" }), &a).unwrap();
+        let (c, _) = load_latest(&dir);
+        let c = c.unwrap();
+        assert_eq!(c.0["case_id"], "x");
+        let back = named(&c).unwrap();
+        assert_eq!(
+            back.keys().collect::<Vec<_>>(),
+            vec!["rec.times", "sim.fluid.u"]
+        );
+        assert!(back["sim.fluid.u"][1].is_nan());
+        let old = (serde_json::json!({ "case_id": "x" }), vec![vec![1.0]]);
+        assert!(named(&old).unwrap_err().contains("older"));
+        let _ = fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -1,0 +1,38 @@
+//! The stability guard (Oceananigans' `nan_checker.jl`, widened): after every step it checks
+//! the model for non-finite values, the CFL bound and the filaments' length error
+//! ([`Simulation::check_measuring`]), stops the run as unstable past a bound, and keeps the
+//! largest length error seen — the one place a run tracks it.
+
+use super::Simulation;
+use super::callback::{Action, Callback, Context};
+use super::run::End;
+use anyhow::{Result, bail};
+
+/// The guard callback; [`super::Run::new`] installs it first, on every step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StabilityGuard {
+    /// Also check the state before the first step (an error, not an unstable end: a case
+    /// that is unstable as built is a configuration problem).
+    pub check_initial: bool,
+}
+
+impl<S> Callback<S> for StabilityGuard {
+    fn initialize(&mut self, sim: &Simulation, _state: &mut S) -> Result<Action> {
+        if self.check_initial
+            && let Err(e) = sim.check()
+        {
+            bail!("unstable before the first step: {e}");
+        }
+        Ok(Action::Continue)
+    }
+
+    fn call(&mut self, sim: &Simulation, _state: &mut S, ctx: &mut Context) -> Result<Action> {
+        Ok(match sim.check_measuring() {
+            Ok(e) => {
+                ctx.max_length_error = ctx.max_length_error.max(e);
+                Action::Continue
+            }
+            Err(e) => Action::Stop(End::Unstable(e)),
+        })
+    }
+}
