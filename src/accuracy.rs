@@ -16,6 +16,7 @@
 use crate::case::CaseSpec;
 use crate::observe::shape::point_at_arc_fraction;
 use crate::scene::{Params, Value};
+use crate::sim::{Action, Context, End, Run, Schedule, Simulation, from_fn};
 use rayon::prelude::*;
 
 /// Arc-length fractions compared between shapes.
@@ -192,39 +193,79 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
                 .reference_length()
         })
         .collect();
-    let shape = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
-        (0..FRACTIONS)
-            .map(|i| point_at_arc_fraction(pts, i as f64 / (FRACTIONS - 1) as f64))
-            .collect()
-    };
-    let snapshot = |sim: &crate::sim::Simulation| -> Vec<Vec<[f64; 2]>> {
-        filaments
-            .iter()
-            .map(|&k| shape(sim.bodies[k].shape()))
-            .collect()
+    let mut sampler = ShapeSampler {
+        filaments,
+        times: samples,
+        next: 0,
+        prev: (0.0, Vec::new()),
+        out: Vec::new(),
     };
     let cpu0 = thread_cpu_seconds();
-    let mut next = 0;
-    let mut prev = (built.sim.time(), snapshot(&built.sim));
-    while next < samples.len() && samples[next] <= prev.0 + 1e-12 {
-        out.samples.push(prev.1.clone());
-        next += 1;
-    }
+    sampler.start(&built.sim);
     out.status = "done".into();
-    while next < samples.len() && built.sim.time() < t_end - 1e-12 {
-        if let Err(e) = built.sim.step() {
-            out.status = format!("unstable: {e}");
-            break;
+    if sampler.next < samples.len() {
+        let mut run = Run::until(t_end, built.sim.dt);
+        run.add(Schedule::Always, from_fn(ShapeSampler::after_step));
+        match run.run(&mut built.sim, &mut sampler) {
+            Ok(report) => {
+                out.max_length_error = report.max_length_error;
+                if let End::Unstable(e) = report.end {
+                    out.status = format!("unstable: {e}");
+                }
+            }
+            Err(e) => out.status = format!("error: {e:#}"),
         }
-        for &k in &filaments {
-            let b = &built.sim.bodies[k];
-            let f = b.as_filament().unwrap();
-            out.max_length_error = out.max_length_error.max(f.length_error(b.shape()));
+    }
+    out.samples = sampler.out;
+    out.cpu_seconds = thread_cpu_seconds() - cpu0;
+    out.steps = built.sim.steps;
+    let st = built.sim.implicit_stats;
+    if st.solves > 0 {
+        out.mean_gmres_iterations = st.iterations as f64 / st.solves as f64;
+    }
+    out
+}
+
+/// The accuracy run's state: the filaments' shapes at the sample times, each interpolated
+/// linearly between the steps on either side.
+struct ShapeSampler<'t> {
+    filaments: Vec<usize>,
+    times: &'t [f64],
+    /// The next sample time to fill.
+    next: usize,
+    /// Time and shapes after the previous step.
+    prev: (f64, Vec<Vec<[f64; 2]>>),
+    out: Vec<Vec<Vec<[f64; 2]>>>,
+}
+
+impl ShapeSampler<'_> {
+    fn shapes(&self, sim: &Simulation) -> Vec<Vec<[f64; 2]>> {
+        let at = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
+            (0..FRACTIONS)
+                .map(|i| point_at_arc_fraction(pts, i as f64 / (FRACTIONS - 1) as f64))
+                .collect()
+        };
+        self.filaments
+            .iter()
+            .map(|&k| at(sim.bodies[k].shape()))
+            .collect()
+    }
+
+    /// The initial shapes, and every sample time they already cover.
+    fn start(&mut self, sim: &Simulation) {
+        self.prev = (sim.time(), self.shapes(sim));
+        while self.next < self.times.len() && self.times[self.next] <= self.prev.0 + 1e-12 {
+            self.out.push(self.prev.1.clone());
+            self.next += 1;
         }
-        let now = (built.sim.time(), snapshot(&built.sim));
-        while next < samples.len() && samples[next] <= now.0 + 1e-12 {
-            let w = ((samples[next] - prev.0) / (now.0 - prev.0)).clamp(0.0, 1.0);
-            let mixed = prev
+    }
+
+    fn after_step(sim: &Simulation, s: &mut Self, _: &mut Context) -> anyhow::Result<Action> {
+        let now = (sim.time(), s.shapes(sim));
+        while s.next < s.times.len() && s.times[s.next] <= now.0 + 1e-12 {
+            let w = ((s.times[s.next] - s.prev.0) / (now.0 - s.prev.0)).clamp(0.0, 1.0);
+            let mixed = s
+                .prev
                 .1
                 .iter()
                 .zip(&now.1)
@@ -235,18 +276,17 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
                         .collect()
                 })
                 .collect();
-            out.samples.push(mixed);
-            next += 1;
+            s.out.push(mixed);
+            s.next += 1;
         }
-        prev = now;
+        s.prev = now;
+        // every sample taken: the remaining steps would change nothing
+        Ok(if s.next < s.times.len() {
+            Action::Continue
+        } else {
+            Action::Stop(End::Finished)
+        })
     }
-    out.cpu_seconds = thread_cpu_seconds() - cpu0;
-    out.steps = built.sim.steps;
-    let st = built.sim.implicit_stats;
-    if st.solves > 0 {
-        out.mean_gmres_iterations = st.iterations as f64 / st.solves as f64;
-    }
-    out
 }
 
 /// Shape error of `run` against `reference` (see the module docs); NaN if either failed.

@@ -16,6 +16,7 @@
 
 use crate::case::CaseSpec;
 use crate::scene::{Params, Value};
+use crate::sim::{End, Run};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -94,20 +95,24 @@ pub fn run_point(
     };
     let total = spec.total_steps().unwrap_or(0);
     let t0 = Instant::now();
-    point.stable = true;
-    point.mode = "stable".into();
-    for _ in 0..total {
-        if let Err(e) = built.sim.step() {
-            point.stable = false;
+    // the guard is the run's only callback: it stops the run and keeps the length error
+    let report = match Run::new(total).run(&mut built.sim, &mut ()) {
+        Ok(r) => r,
+        Err(e) => {
+            point.mode = format!("error: {e:#}");
+            return point;
+        }
+    };
+    point.max_length_error = report.max_length_error;
+    match report.end {
+        End::Unstable(e) => {
             point.mode = e.quantity();
             point.fail_time = e.time();
             point.fail_step = built.sim.steps;
-            break;
         }
-        for b in &built.sim.bodies {
-            if let Some(f) = b.as_filament() {
-                point.max_length_error = point.max_length_error.max(f.length_error(b.shape()));
-            }
+        _ => {
+            point.stable = true;
+            point.mode = "stable".into();
         }
     }
     point.steps = built.sim.steps;

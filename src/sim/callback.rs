@@ -83,6 +83,20 @@ pub trait Callback<S> {
     }
 }
 
+impl<S, C: Callback<S> + ?Sized> Callback<S> for Box<C> {
+    fn initialize(&mut self, sim: &Simulation, state: &mut S) -> Result<Action> {
+        (**self).initialize(sim, state)
+    }
+
+    fn call(&mut self, sim: &Simulation, state: &mut S, ctx: &mut Context) -> Result<Action> {
+        (**self).call(sim, state, ctx)
+    }
+
+    fn finalize(&mut self, sim: &Simulation, state: &mut S, end: &End) -> Result<()> {
+        (**self).finalize(sim, state, end)
+    }
+}
+
 /// A callback from a closure (called when due; no initialize or finalize).
 pub fn from_fn<S, F>(f: F) -> FnCallback<F>
 where

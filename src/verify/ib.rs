@@ -7,6 +7,7 @@ use crate::fluid::exact;
 use crate::observe::series::unwrap_angles;
 use crate::observe::shape::orientation;
 use crate::scene::{Built, build, scene};
+use crate::sim::{Action, Callback, Context, End, Run, Schedule, Simulation, from_fn};
 
 /// Build a scene from its defaults plus `key=value` overrides (panics on bad input: the
 /// overrides here are fixed by the checks).
@@ -18,6 +19,36 @@ pub fn scene_with(name: &str, sets: &[&str]) -> Built {
         Ok(b) => b,
         Err(e) => panic!("{name} {sets:?}: {e}"),
     }
+}
+
+/// Run `b` to `t_end` at its dt with the given callbacks, panicking (naming `what`) if it
+/// goes unstable: the verification cases are fixed and must stay stable. Returns the
+/// largest filament length error the guard saw (as a fraction).
+fn run_stable<'a, S>(
+    b: &mut Built,
+    t_end: f64,
+    what: &str,
+    callbacks: Vec<(Schedule, Box<dyn Callback<S> + 'a>)>,
+    state: &mut S,
+) -> f64 {
+    let mut run = Run::until(t_end, b.sim.dt);
+    for (schedule, c) in callbacks {
+        run.add(schedule, c);
+    }
+    let report = run
+        .run(&mut b.sim, state)
+        .unwrap_or_else(|e| panic!("{what}: {e:#}"));
+    if let End::Unstable(e) = report.end {
+        panic!("{what} must stay stable: {e}");
+    }
+    report.max_length_error
+}
+
+/// θ of the rigid filament at every sample, and its satellites' largest slip (in h).
+struct JefferySamples {
+    times: Vec<f64>,
+    theta: Vec<f64>,
+    max_slip: f64,
 }
 
 /// Relative max error of the u profile (column 0) against three parabolas between the walls
@@ -38,10 +69,7 @@ pub fn three_gap_error(ny: usize) -> f64 {
             "t_end=0.3",
         ],
     );
-    let steps = (0.3 / dt).round() as u64;
-    for _ in 0..steps {
-        b.sim.step().expect("three-gap Poiseuille stays stable");
-    }
+    run_stable(&mut b, 0.3, "three-gap Poiseuille", Vec::new(), &mut ());
     let g = 12.0; // Re = 1
     let nu = 1.0;
     let grid = b.sim.grid;
@@ -198,29 +226,31 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
     let all: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
     let mut b = scene_with("free_filament_shear", &all);
     let every = ((0.01 / dt).round() as u64).max(1);
-    let mut times = vec![0.0];
-    let mut theta = vec![orientation(b.sim.bodies[0].shape())];
-    let mut max_err = 0.0f64;
-    let mut max_slip = 0.0f64;
-    let steps = (t_end / dt).round() as u64;
-    for s in 1..=steps {
-        b.sim.step().expect("rigid filament in shear stays stable");
-        if s % every == 0 {
-            times.push(b.sim.time());
-            let body = &b.sim.bodies[0];
-            theta.push(orientation(body.shape()));
-            if let Some(f) = body.as_filament() {
-                max_err = max_err.max(f.length_error(body.shape()));
-                if let Some(rib) = &f.ribbon {
-                    let targets = rib.targets(body.shape());
-                    for (y, t) in body.points[f.n_points..].iter().zip(&targets) {
-                        max_slip = max_slip
-                            .max(((y[0] - t[0]).powi(2) + (y[1] - t[1]).powi(2)).sqrt() / h);
-                    }
-                }
+    let mut rec = JefferySamples {
+        times: vec![0.0],
+        theta: vec![orientation(b.sim.bodies[0].shape())],
+        max_slip: 0.0,
+    };
+    let satellites = |sim: &Simulation, r: &mut JefferySamples, _: &mut Context| {
+        r.times.push(sim.time());
+        let body = &sim.bodies[0];
+        r.theta.push(orientation(body.shape()));
+        if let Some(f) = body.as_filament()
+            && let Some(rib) = &f.ribbon
+        {
+            let targets = rib.targets(body.shape());
+            for (y, t) in body.points[f.n_points..].iter().zip(&targets) {
+                r.max_slip = r
+                    .max_slip
+                    .max(((y[0] - t[0]).powi(2) + (y[1] - t[1]).powi(2)).sqrt() / h);
             }
         }
-    }
+        Ok(Action::Continue)
+    };
+    let sampled: Vec<(Schedule, Box<dyn Callback<_>>)> =
+        vec![(Schedule::Iterations(every), Box::new(from_fn(satellites)))];
+    let max_err = run_stable(&mut b, t_end, "rigid filament in shear", sampled, &mut rec);
+    let (times, theta, max_slip) = (rec.times, rec.theta, rec.max_slip);
     let theta = unwrap_angles(&theta);
     let r = fit_aspect_ratio(&times, &theta, JEFFERY_K);
     JefferyFit {
@@ -332,14 +362,7 @@ pub fn tethered_alignment(nx: usize, ny: usize, dt: f64, ks: f64, kernel: &str) 
             "t_end=0.6",
         ],
     );
-    let steps = (0.6 / dt).round() as u64;
-    let mut max_err = 0.0f64;
-    for _ in 0..steps {
-        b.sim.step().expect("tethered filament stays stable");
-        if let Some(f) = b.sim.bodies[0].as_filament() {
-            max_err = max_err.max(f.length_error(b.sim.bodies[0].shape()));
-        }
-    }
+    let max_err = run_stable(&mut b, 0.6, "tethered filament", Vec::new(), &mut ());
     (
         orientation(b.sim.bodies[0].shape()).to_degrees(),
         100.0 * max_err,
