@@ -5,7 +5,6 @@ use super::CaseSpec;
 use super::recorder::Recorder;
 use crate::body::BodyKind;
 use crate::scene::Built;
-use crate::scene::params::Value;
 use std::path::Path;
 
 /// Steps at which the evolution frames are taken: `frames` steps spread evenly over
@@ -21,63 +20,6 @@ pub fn frame_steps(total: u64, frames: usize) -> Vec<u64> {
         .collect();
     steps.dedup();
     steps
-}
-
-/// Scene parameters left out of titles: the channel size and the point count are
-/// geometry and resolution, not what a reader compares cases by.
-const NOT_PHYSICS: [&str; 3] = ["Lx", "Ly", "N"];
-/// At most this many physical parameters in a title.
-const MAX_PHYSICS: usize = 7;
-
-fn short(v: &Value) -> String {
-    match v {
-        Value::Float(f) => {
-            let s = format!("{f}");
-            if s.len() > 8 { format!("{f:.3e}") } else { s }
-        }
-        other => other.to_string(),
-    }
-}
-
-/// "scene: p = v, … · nx×ny, dt = …": the scene's own physical parameters (those a sweep
-/// changed from the scene's defaults first), then the grid, step and scheme.
-pub fn case_title(spec: &CaseSpec) -> String {
-    let defaults = crate::scene::registry::scene(&spec.scene)
-        .map(|d| d.defaults.0)
-        .unwrap_or_default();
-    let changed = |k: &str| defaults.get(k) != spec.params.0.get(k);
-    let common = crate::scene::registry::common_keys();
-    let mut physics: Vec<(&String, &Value)> = spec
-        .params
-        .0
-        .iter()
-        .filter(|(k, _)| !common.contains(k) && !NOT_PHYSICS.contains(&k.as_str()))
-        .collect();
-    physics.sort_by_key(|(k, _)| !changed(k));
-    physics.truncate(MAX_PHYSICS);
-    let physics: Vec<String> = physics
-        .iter()
-        .map(|(k, v)| format!("{k} = {}", short(v)))
-        .collect();
-    let mut numerics = Vec::new();
-    if let (Some(nx), Some(ny)) = (spec.params.0.get("nx"), spec.params.0.get("ny")) {
-        numerics.push(format!("{nx}×{ny}"));
-    }
-    for k in ["dt", "scheme"] {
-        if let Some(v) = spec.params.0.get(k) {
-            numerics.push(format!("{k} = {}", short(v)));
-        }
-    }
-    let mut title = spec.scene.clone();
-    if !physics.is_empty() {
-        title.push_str(": ");
-        title.push_str(&physics.join(", "));
-    }
-    if !numerics.is_empty() {
-        title.push_str(" · ");
-        title.push_str(&numerics.join(", "));
-    }
-    title
 }
 
 pub fn evolution(
@@ -101,7 +43,7 @@ pub fn evolution(
     } else {
         Vec::new()
     };
-    let title = case_title(spec);
+    let title = crate::plot::titles::case_title(&spec.scene, &spec.params);
     let footer = format!("case {}", spec.id());
     let figure = crate::plot::Evolution {
         title: &title,

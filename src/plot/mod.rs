@@ -16,6 +16,7 @@ mod parity;
 mod surface;
 pub mod tables;
 mod text;
+pub mod titles;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;

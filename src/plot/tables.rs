@@ -357,16 +357,13 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         .flatten()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| {
-            let params = serde_json::from_value(v["params"].clone()).ok()?;
-            Some(crate::case::CaseSpec {
-                scene: v["scene"].as_str()?.to_string(),
-                params,
-            })
+            let params: crate::scene::Params = serde_json::from_value(v["params"].clone()).ok()?;
+            Some((v["scene"].as_str()?.to_string(), params))
         });
     let title = match (spec, scene) {
-        (Some(spec), _) => {
+        (Some((scene, params)), _) => {
             // The physics part of the case title (grid and step are in case.json).
-            let full = crate::case::figure::case_title(&spec);
+            let full = super::titles::case_title(&scene, &params);
             let physics = full.split(" · ").next().unwrap_or(&full).to_string();
             format!("time series of {physics}")
         }
