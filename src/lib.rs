@@ -2,7 +2,9 @@
 //! membranes and walls in viscous channel flow.
 //!
 //! Data flows one way: scene parameters → [`sim::Simulation`] (grid + fluid + bodies +
-//! stepper) → observers and checkpoints → Parquet store → surrogates / plots.
+//! stepper) run by a [`sim::Run`] → its callbacks (observers, checkpoints) → Parquet store →
+//! surrogates / plots. Imports between modules run one way too (`scripts/module_deps.py`
+//! lists them and prints any cycle).
 //!
 //! | module | owns |
 //! |---|---|
@@ -10,12 +12,12 @@
 //! | [`fluid`] | FFT × tridiagonal Poisson/Helmholtz solves, the Navier–Stokes stage, exact channel flows |
 //! | [`ib`] | delta kernels, spreading and interpolation (adjoint) |
 //! | [`body`] | filament/membrane energy, forces and Jacobian, tethers, target-point walls, even spacing |
-//! | [`stepper`] | fluid–structure time-stepping schemes (explicit, implicit with GMRES) |
-//! | [`sim`] | [`sim::Simulation`]: grid + fluid + bodies + scheme, one guarded step at a time |
+//! | [`stepper`] | the model ([`stepper::model`]: grid + fluid + bodies + scheme) and the fluid–structure schemes that step it (explicit, implicit with GMRES, Stokes) |
+//! | [`sim`] | the run loop: [`sim::Run`] (stop rule, wall-time limit, stop request), scheduled callbacks, the stability guard, [`sim::snapshot`] (all solver state, named) |
 //! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation, construction |
 //! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
-//! | [`case`] | one case: recorder, checkpoints, summary row, evolution figure, field snapshots |
-//! | [`campaign`] | sweep files, case ids, checkpoints, scheduler, store, SLURM arrays, adaptive refinement |
+//! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder, checkpointer, field snapshots, progress), summary row, evolution figure, done marker |
+//! | [`campaign`] | sweep files, scheduler, store, SLURM arrays, adaptive refinement (case ids and checkpoints re-exported from `case`) |
 //! | [`output`] | tables (Parquet, CSV) with atomic writes, VTK files |
 //! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
 //! | [`report`] | the self-contained HTML campaign report |

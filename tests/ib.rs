@@ -10,8 +10,9 @@ fn three_gap_poiseuille_converges_at_first_order() {
     assert!(c.pass(), "{c}");
 }
 
+/// On the coarse grid (its own measured band); `ibsweep verify` checks ny = 64.
 #[test]
-fn rigid_filament_rotates_with_a_jeffery_aspect_ratio() {
+fn rigid_filament_turns_like_a_thin_jeffery_rod() {
     let c = ib::jeffery_rigid_filament(&[32]);
     assert!(c.pass(), "{c}");
 }
@@ -38,6 +39,9 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
 #[test]
 fn tethered_filament_aligns_with_the_flow_by_t_0_6() {
     let c = ib::tethered_aligns();
+    assert!(c.pass(), "{c}");
+    // the same run's length error, asserted against its measured bound
+    let c = ib::tethered_length_error();
     assert!(c.pass(), "{c}");
 }
 

@@ -256,8 +256,33 @@ pub fn run_case(
     {
         eprintln!("warning: evolution figure for case {id} not written: {e:#}");
     }
+    let row = summary_row(spec, &id, &built, &rec, failure.as_ref(), &cost, opts);
+    let table = Table::from_rows(std::slice::from_ref(&row))?;
+    write_parquet(&table, &dir.join("summary.parquet"))?;
+    folder::write_done_marker(dir, &id)?;
+    let _ = std::fs::remove_dir_all(ckpt_dir(dir));
+    Ok((
+        match failure {
+            Some(e) => Outcome::Unstable(e, row),
+            None => Outcome::Finished(row),
+        },
+        cost,
+    ))
+}
+
+/// The case's one-row summary: id, scene and parameters, the physics observables (null when
+/// the run stopped before `t_end`), status, cost and provenance.
+fn summary_row(
+    spec: &CaseSpec,
+    id: &str,
+    built: &Built,
+    rec: &Recorder,
+    failure: Option<&Instability>,
+    cost: &CostInfo,
+    opts: &RunOptions,
+) -> Row {
     let mut row = Row::new();
-    row.set("case_id", id.as_str());
+    row.set("case_id", id);
     row.set("scene", spec.scene.as_str());
     for (k, v) in &spec.params.0 {
         row.set(k, param_value(v));
@@ -266,7 +291,7 @@ pub fn run_case(
         row.set("VFF", v);
     }
     let mut physics = Row::new();
-    rec.summary(&built.sim, &layout, &mut physics);
+    rec.summary(&built.sim, &built.layout, &mut physics);
     for (k, v) in physics.entries {
         // a case that stopped before t_end has no physics result: null, type kept
         row.set(&k, if failure.is_some() { v.to_null() } else { v });
@@ -277,13 +302,13 @@ pub fn run_case(
         "done"
     };
     row.set("status", status);
-    row.set("failure", failure.as_ref().map(|e| e.to_string()));
-    row.set("failure_quantity", failure.as_ref().map(|e| e.quantity()));
-    row.set("failure_time", failure.as_ref().map(|e| e.time()));
+    row.set("failure", failure.map(|e| e.to_string()));
+    row.set("failure_quantity", failure.map(|e| e.quantity()));
+    row.set("failure_time", failure.map(|e| e.time()));
     row.set("t_reached", built.sim.time());
     row.set("steps", built.sim.steps);
     let cells = (built.sim.grid.nx * built.sim.grid.ny) as f64;
-    let stepped = (built.sim.steps - resumed_from) as f64;
+    let stepped = (built.sim.steps - cost.resumed_from_step) as f64;
     row.set("wall_seconds", cost.wall_seconds);
     row.set(
         "cell_steps_per_second",
@@ -305,7 +330,7 @@ pub fn run_case(
     );
     row.set("gmres_iterations_max", st.max_iterations as u64);
     row.set("preconditioner_builds", st.builds);
-    row.set("resumed_from_step", resumed_from);
+    row.set("resumed_from_step", cost.resumed_from_step);
     row.set("checkpoints_written", cost.checkpoints_written);
     row.set("checkpoint_seconds", cost.checkpoint_seconds);
     row.set("result_version", RESULT_VERSION as i64);
@@ -318,17 +343,7 @@ pub fn run_case(
     for (k, v) in &opts.extra_columns {
         row.set(k, v.clone());
     }
-    let table = Table::from_rows(std::slice::from_ref(&row))?;
-    write_parquet(&table, &dir.join("summary.parquet"))?;
-    folder::write_done_marker(dir, &id)?;
-    let _ = std::fs::remove_dir_all(ckpt_dir(dir));
-    Ok((
-        match failure {
-            Some(e) => Outcome::Unstable(e, row),
-            None => Outcome::Finished(row),
-        },
-        cost,
-    ))
+    row
 }
 
 /// A scene parameter as a table value.

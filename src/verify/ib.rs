@@ -262,15 +262,43 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
     }
 }
 
-/// Jeffery-like rotation of a rigid filament: the fitted effective aspect ratio on two grids
-/// with Peskin's kernel (the one that conserves torque; see the docs on the cosine kernel).
+/// Degrees a thin rod (Jeffery's r → ∞) turns in shear `k` over `t` from `theta0_deg`:
+/// dθ/dt = −k sin²θ, so cot θ = cot θ0 + k·t.
+pub fn thin_rod_rotation_deg(theta0_deg: f64, k: f64, t: f64) -> f64 {
+    let th0 = theta0_deg.to_radians();
+    let th = (1.0 / (1.0 / th0.tan() + k * t)).atan();
+    (th0 - th).to_degrees()
+}
+
+/// Band of [`jeffery_rigid_filament`] on the finest grid `ny` it checks: the rotation of the
+/// rigid filament over t = 0.8 may differ from the thin rod's 42.85° by at most this many
+/// degrees; NaN (the check fails) on a grid without a measured band.
+///
+/// Measured with the explicit scheme of the check (`cargo run --example jeffery -- 2 0.8
+/// 32,64 kernel=peskin`; every fit at the cap r = 403.4): rotation 41.74° / 43.20° on
+/// ny = 32 / 64, errors against the thin rod −1.11° / +0.35° (`ibsweep verify --suite ib`
+/// prints both). The band is each grid's error
+/// with a 40 % margin. ny = 128 is unstable at the check's dt = 6.4e-3·h (CFL 3.9 at step 5;
+/// also at dt/2), since the explicit bending limit falls as h³. A rod with a finite r (bunched
+/// points, r ≈ 7–10) stalls short of the thin rod by several degrees and fails either band.
+pub fn jeffery_rotation_band_deg(ny: usize) -> f64 {
+    match ny {
+        32 => 1.55,
+        64 => 0.5,
+        _ => f64::NAN,
+    }
+}
+
+/// Jeffery rotation of a rigid filament: how far it turns over t = 0.8 against the thin-rod
+/// limit on the finest of `grids`, with Peskin's kernel (the one that conserves torque; see the
+/// docs on the cosine kernel); the fitted effective aspect ratio per grid is in the detail.
 ///
 /// With evenly spaced points (the spacing filter) the IB line turns like Jeffery's thin-rod
-/// limit: the fit runs into its upper bound r = e⁶ ≈ 403. Why: the kernel averages a linear
-/// flow over a footprint centred on each point, so a line of points feels no torque from its
-/// smeared width, and an aligned rod does not turn at all. The finite r ≈ 7–10 measured before
-/// the filter came from the bunching of the points, not from a thickness. So the check asks for
-/// a thin rod (r ≥ 100); a finite thickness has to be modelled, it does not come from h.
+/// limit: the fit runs into its upper bound r = e⁶ ≈ 403, so r itself cannot be banded. Why: the
+/// kernel averages a linear flow over a footprint centred on each point, so a line of points
+/// feels no torque from its smeared width, and an aligned rod does not turn at all. The finite
+/// r ≈ 7–10 measured before the filter came from the bunching of the points, not from a
+/// thickness; a finite thickness has to be modelled, it does not come from h.
 pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
     let fits: Vec<(usize, f64, f64)> = grids
         .iter()
@@ -279,16 +307,16 @@ pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
             (ny, r, rot)
         })
         .collect();
-    let r_fine = fits.last().map(|f| f.1).unwrap_or(f64::NAN);
-    Check::value(
-        "ib_jeffery_effective_aspect_ratio",
-        r_fine,
-        100.0,
-        1e9,
+    let thin = thin_rod_rotation_deg(45.0, JEFFERY_K, 0.8);
+    let (ny_fine, rot_fine) = fits.last().map_or((0, f64::NAN), |f| (f.0, f.2));
+    Check::error(
+        "ib_jeffery_rotation_error_deg",
+        (rot_fine - thin).abs(),
+        jeffery_rotation_band_deg(ny_fine),
         format!(
-            "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8; fitted r (rotation) per ny: {}",
+            "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8, thin rod {thin:.2}°; rotation (fitted r) per ny: {}",
             fits.iter()
-                .map(|(n, r, rot)| format!("{n}: {r:.1} ({rot:.0}°)"))
+                .map(|(n, r, rot)| format!("{n}: {rot:.2}° ({r:.1})"))
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
@@ -336,10 +364,11 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
 pub fn checks() -> Vec<super::NamedCheck> {
     vec![
         ("ib_three_gap_poiseuille_order", three_gap_poiseuille),
-        ("ib_jeffery_effective_aspect_ratio", || {
+        ("ib_jeffery_rotation_error_deg", || {
             jeffery_rigid_filament(&[32, 64])
         }),
         ("ib_tethered_angle_at_t0.6_deg", tethered_aligns),
+        ("ib_tethered_max_length_error_pct", tethered_length_error),
     ]
 }
 
@@ -369,9 +398,32 @@ pub fn tethered_alignment(nx: usize, ny: usize, dt: f64, ks: f64, kernel: &str) 
     )
 }
 
+/// θ(0.6) and the max length error (%) of verify's tethered run, run once for both checks.
+fn tethered_verify_run() -> (f64, f64) {
+    static RUN: std::sync::OnceLock<(f64, f64)> = std::sync::OnceLock::new();
+    *RUN.get_or_init(|| tethered_alignment(128, 32, 1e-4, 5000.0, "peskin"))
+}
+
+/// Bound on the tethered run's largest length error, in percent: measured 1.237 % on
+/// 128×32, dt = 1e-4 (`ibsweep verify --suite ib`), plus a 25 % margin. The thesis reports
+/// 1.86 % at 512×128; a stiffer-than-resolved or unstable run passes this quickly.
+pub const TETHERED_LENGTH_ERROR_BOUND_PCT: f64 = 1.55;
+
+/// The tethered filament's largest length error on the way to t = 0.6 stays within
+/// [`TETHERED_LENGTH_ERROR_BOUND_PCT`].
+pub fn tethered_length_error() -> Check {
+    let (_, err) = tethered_verify_run();
+    Check::error(
+        "ib_tethered_max_length_error_pct",
+        err,
+        TETHERED_LENGTH_ERROR_BOUND_PCT,
+        "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin, to t = 0.6 (thesis 1.86 % at 512×128)",
+    )
+}
+
 /// The tethered filament aligns with the flow by t ≈ 0.6 (thesis Fig. 4.3).
 pub fn tethered_aligns() -> Check {
-    let (theta, err) = tethered_alignment(128, 32, 1e-4, 5000.0, "peskin");
+    let (theta, err) = tethered_verify_run();
     Check::value(
         "ib_tethered_angle_at_t0.6_deg",
         theta,
