@@ -1,4 +1,5 @@
-// Provenance compiled into the binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work
+// Two jobs. The scene registry: `scene_list` pairs src/scene/kinds/<name>.rs with
+// scenes/<name>.toml into the generated list the crate includes. Provenance compiled into the binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work
 // tree had uncommitted changes (IBSWEEP_GIT_DIRTY) and a SHA-256 over the sources that make a
 // case's results (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables, the case
 // runner and its tables under src/, the campaign's retry rule, and the compiled-in
@@ -31,7 +32,62 @@ fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// `src/scene/kinds/<name>.rs` paired with `scenes/<name>.toml` → `$OUT_DIR/scene_list.rs`:
+/// one module per scene and the registry's list (see `src/scene/kinds/mod.rs`).
+fn scene_list() {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
+    let stems = |dir: &Path, ext: &str| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(root.join(dir))
+            .expect("reading a scene folder")
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == ext))
+            .filter_map(|p| Some(p.file_stem()?.to_str()?.to_string()))
+            .filter(|s| s != "mod" && s != "common")
+            .collect();
+        v.sort();
+        v
+    };
+    let code = stems(Path::new("src/scene/kinds"), "rs");
+    let tomls = stems(Path::new("scenes"), "toml");
+    if code != tomls {
+        panic!(
+            "every scene needs src/scene/kinds/<name>.rs and scenes/<name>.toml: \
+             code {code:?}, files {tomls:?}"
+        );
+    }
+    let mut out = String::new();
+    for s in &code {
+        let file = root.join("src/scene/kinds").join(format!("{s}.rs"));
+        out.push_str(&format!(
+            "#[path = {:?}]\npub mod {s};\n",
+            file.display().to_string()
+        ));
+    }
+    out.push_str("/// Every scene, one per file pair, sorted by file name.\npub static ENTRIES: &[Entry] = &[\n");
+    for s in &code {
+        let camel: String = s
+            .split('_')
+            .map(|w| {
+                let mut c = w.chars();
+                c.next()
+                    .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                    .unwrap_or_default()
+            })
+            .collect();
+        let toml = root.join("scenes").join(format!("{s}.toml"));
+        out.push_str(&format!(
+            "    Entry {{ name: {s:?}, toml: include_str!({:?}), scene: &Registered::<{s}::{camel}>(PhantomData) }},\n",
+            toml.display().to_string()
+        ));
+    }
+    out.push_str("];\n");
+    let dest = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR")).join("scene_list.rs");
+    std::fs::write(dest, out).expect("writing scene_list.rs");
+}
+
 fn main() {
+    scene_list();
     let commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
     println!("cargo:rustc-env=IBSWEEP_GIT_COMMIT={commit}");
     // "unknown" outside a git checkout (e.g. a source tarball)

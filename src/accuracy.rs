@@ -15,7 +15,7 @@
 
 use crate::case::CaseSpec;
 use crate::observe::shape::point_at_arc_fraction;
-use crate::scene::{Params, Value};
+use crate::scene::Params;
 use rayon::prelude::*;
 
 /// Arc-length fractions compared between shapes.
@@ -26,11 +26,7 @@ pub const FRACTIONS: usize = 21;
 /// meet, as its scene file states (`scenes/<scene>.toml`, the comment above `nx`): 0.1 %
 /// for the membrane, 1 % for the two filaments, 2 % otherwise.
 pub fn scene_target(scene: &str) -> f64 {
-    match scene {
-        "membrane" => 0.001,
-        "two_filaments_shear" => 0.01,
-        _ => 0.02,
-    }
+    crate::scene::registry::entry(scene).map_or(0.02, |e| e.scene.accuracy_target())
 }
 
 /// One run setting of an accuracy study.
@@ -145,18 +141,20 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
         p.usize("N").map_or(0, |n| n as i64),
         p.usize("ny").map_or(1, |n| n as i64),
     );
-    p.0.insert("nx".into(), Value::Int(s.nx as i64));
-    p.0.insert("ny".into(), Value::Int(s.ny as i64));
-    p.0.insert("dt".into(), Value::Float(s.dt));
-    p.0.insert("scheme".into(), Value::Str(s.scheme.clone()));
-    p.0.insert("advection".into(), Value::Bool(s.advection));
-    let n_points = if n_base > 0 {
-        let n = scaled_points(n_base, ny_base, s.ny, s.n_factor);
-        p.0.insert("N".into(), Value::Int(n));
-        n as usize
-    } else {
-        0
+    let n = (n_base > 0).then(|| scaled_points(n_base, ny_base, s.ny, s.n_factor));
+    let set = |p: &mut Params| -> Result<(), crate::error::ConfigError> {
+        p.set("nx", s.nx)?;
+        p.set("ny", s.ny)?;
+        p.set("dt", s.dt)?;
+        p.set("scheme", s.scheme.as_str())?;
+        p.set("advection", s.advection)?;
+        if let Some(n) = n {
+            p.set("N", n)?;
+        }
+        Ok(())
     };
+    let n_points = n.map_or(0, |n| n as usize);
+    let applied = set(&mut p);
     let mut out = RunResult {
         setting: s.clone(),
         n_points,
@@ -172,7 +170,7 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
         scene: scene.into(),
         params: p,
     };
-    let mut built = match spec.build() {
+    let mut built = match applied.and_then(|_| spec.build()) {
         Ok(b) => b,
         Err(e) => {
             out.status = format!("config: {e}");

@@ -15,7 +15,7 @@
 //! stiffest, sub-grid mode the grid sees) is fitted from the measured boundary.
 
 use crate::case::CaseSpec;
-use crate::scene::{Params, Value};
+use crate::scene::Params;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -61,12 +61,14 @@ pub fn run_point(
     steps: u64,
 ) -> Point {
     let mut p = base.clone();
-    p.0.insert("dt".into(), Value::Float(dt));
-    p.0.insert("Ks".into(), Value::Float(ks));
-    p.0.insert("Kb".into(), Value::Float(kb));
-    p.0.insert("scheme".into(), Value::Str(scheme.into()));
     let t_end = p.f64("t_end").unwrap_or(1.0).min(steps as f64 * dt);
-    p.0.insert("t_end".into(), Value::Float(t_end));
+    let applied = (|| {
+        p.set("dt", dt)?;
+        p.set("Ks", ks)?;
+        p.set("Kb", kb)?;
+        p.set("scheme", scheme)?;
+        p.set("t_end", t_end)
+    })();
     let spec = CaseSpec {
         scene: scene.into(),
         params: p,
@@ -85,7 +87,7 @@ pub fn run_point(
         wall_seconds: 0.0,
         dt_estimate_c1: dt_estimate_c1(&spec),
     };
-    let mut built = match spec.build() {
+    let mut built = match applied.and_then(|_| spec.build()) {
         Ok(b) => b,
         Err(e) => {
             point.mode = format!("config: {e}");

@@ -49,7 +49,7 @@ pub fn audit_sweep(sweep: &Sweep, fraction: f64) -> Result<(Vec<CaseSpec>, Sweep
         };
         let mut values: BTreeMap<_, _> = varying
             .iter()
-            .filter_map(|k| c.params.0.get(k).map(|v| (k.clone(), v.clone())))
+            .filter_map(|k| c.params.get(k).map(|v| (k.clone(), v.clone())))
             .collect();
         values.extend(converge::at_level(c, level)?);
         cases.push(ExplicitCase { values, round: 0 });

@@ -102,15 +102,15 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     let p = &spec.params;
     let h0 = spacing(p)?;
     let mut q = p.clone();
-    q.0.insert("nx".into(), Value::Int(level.nx as i64));
-    q.0.insert("ny".into(), Value::Int(level.ny as i64));
+    q.set("nx", level.nx)?;
+    q.set("ny", level.ny)?;
     let r = h0 / spacing(&q)?;
     let mut out = BTreeMap::new();
     out.insert("nx".to_string(), Value::Int(level.nx as i64));
     out.insert("ny".to_string(), Value::Int(level.ny as i64));
     // a filament's N points have N − 1 links; a periodic wall's n points have n gaps
     for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
-        if p.0.contains_key(key) {
+        if p.contains(key) {
             let n = p.usize(key)? as f64;
             let scaled = ((n - links) * r).round() + links;
             out.insert(key.into(), Value::Int(scaled as i64));
@@ -136,7 +136,7 @@ pub fn spanning_subset(cases: &[CaseSpec], varying: &[String], n: usize) -> Vec<
             .map(|k| {
                 let vals: Vec<String> = cases
                     .iter()
-                    .map(|c| c.params.0.get(k).map(sort_key).unwrap_or_default())
+                    .map(|c| c.params.get(k).map(sort_key).unwrap_or_default())
                     .collect();
                 let mut distinct = vals.clone();
                 distinct.sort();
@@ -198,7 +198,7 @@ pub fn level_sweep(sweep: &Sweep, cases: &[&CaseSpec], level: Level) -> Result<S
     for c in cases {
         let mut values: BTreeMap<String, Value> = varying
             .iter()
-            .filter_map(|k| c.params.0.get(k).map(|v| (k.clone(), v.clone())))
+            .filter_map(|k| c.params.get(k).map(|v| (k.clone(), v.clone())))
             .collect();
         values.extend(at_level(c, level)?);
         explicit.push(ExplicitCase { values, round: 0 });
@@ -355,7 +355,7 @@ pub fn chosen_cases(sweep: &Sweep, subset: usize) -> Result<Vec<(CaseSpec, Strin
             let c = cases[i].clone();
             let label = varying
                 .iter()
-                .filter_map(|k| c.params.0.get(k).map(|v| format!("{k}={v}")))
+                .filter_map(|k| c.params.get(k).map(|v| format!("{k}={v}")))
                 .collect::<Vec<_>>()
                 .join(" ");
             (c, label)
@@ -751,9 +751,9 @@ mod tests {
     #[test]
     fn refinement_keeps_ds_over_h_and_scales_dt_by_the_scheme() {
         let mut p = crate::scene::scene("two_filaments_shear").unwrap().defaults;
-        p.0.insert("nx".into(), Value::Int(128));
-        p.0.insert("ny".into(), Value::Int(32));
-        p.0.insert("N".into(), Value::Int(20));
+        p.set("nx", 128usize).unwrap();
+        p.set("ny", 32usize).unwrap();
+        p.set("N", 20usize).unwrap();
         let spec = CaseSpec {
             scene: "two_filaments_shear".into(),
             params: p,

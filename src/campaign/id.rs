@@ -18,8 +18,8 @@ pub fn case_id(scene: &str, params: &Params) -> String {
     // so those campaigns keep their ids (and results) when the definition has not changed.
     let mut params = params.clone();
     for (key, neutral) in NEUTRAL_LATER {
-        if params.0.get(key) == Some(&Value::Float(neutral)) {
-            params.0.remove(key);
+        if params.get(key) == Some(&Value::Float(neutral)) {
+            params = params.without(key);
         }
     }
     let canonical = serde_json::json!({
@@ -43,7 +43,7 @@ mod tests {
         assert_eq!(a, case_id("membrane", &p.clone()));
         assert_eq!(a.len(), 16);
         let mut q = p.clone();
-        q.0.insert("Kb".into(), Value::Float(0.25));
+        q.set("Kb", 0.25).unwrap();
         assert_ne!(a, case_id("membrane", &q));
         assert_ne!(a, case_id("tethered_filament", &p));
     }
@@ -53,15 +53,14 @@ mod tests {
     #[test]
     fn neutral_thickness_keeps_the_old_id() {
         let p = scene("free_filament_shear").unwrap().defaults;
-        assert_eq!(p.0.get("thickness"), Some(&Value::Float(0.0)));
-        let mut old = p.clone();
-        old.0.remove("thickness");
+        assert_eq!(p.get("thickness"), Some(&Value::Float(0.0)));
+        let old = p.without("thickness");
         assert_eq!(
             case_id("free_filament_shear", &p),
             case_id("free_filament_shear", &old)
         );
         let mut thick = p.clone();
-        thick.0.insert("thickness".into(), Value::Float(0.02));
+        thick.set("thickness", 0.02).unwrap();
         assert_ne!(
             case_id("free_filament_shear", &p),
             case_id("free_filament_shear", &thick)

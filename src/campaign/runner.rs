@@ -7,7 +7,7 @@ use super::store::{self, CaseState, case_dir};
 use super::sweep::Sweep;
 use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
 use crate::output::Value as Cell;
-use crate::scene::Value;
+
 use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -80,7 +80,6 @@ fn write_manifest(
                 .iter()
                 .filter_map(|k| {
                     c.params
-                        .0
                         .get(k)
                         .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
                 })
@@ -116,7 +115,7 @@ fn write_manifest(
 fn label(spec: &CaseSpec, varying: &[String]) -> String {
     varying
         .iter()
-        .filter_map(|k| spec.params.0.get(k).map(|v| format!("{k}={v}")))
+        .filter_map(|k| spec.params.get(k).map(|v| format!("{k}={v}")))
         .collect::<Vec<_>>()
         .join(" ")
 }
@@ -188,7 +187,7 @@ fn run_one(
         history: Vec::new(),
     });
     if state.retries > 0 {
-        attempt.params.0.insert("dt".into(), Value::Float(state.dt));
+        attempt.params.set("dt", state.dt)?;
         let line = format!(
             "case {id}: resuming retry {} at dt = {:e}",
             state.retries, state.dt
@@ -248,7 +247,7 @@ fn run_one(
                 });
                 state.retries += 1;
                 state.dt = dt;
-                attempt.params.0.insert("dt".into(), Value::Float(dt));
+                attempt.params.set("dt", dt)?;
                 // Drop the failed attempt's done marker first: a kill before retry.json is
                 // written then reruns the first attempt, which fails the same way.
                 store::clear_outputs(&dir);

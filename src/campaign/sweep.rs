@@ -323,7 +323,7 @@ impl Sweep {
         let def = scene(&scene_name)
             .map_err(|e| ConfigError::invalid(format!("{origin}: scene"), e.message))?;
         let known = |section: &str, k: &str| -> Result<(), ConfigError> {
-            if def.defaults.0.contains_key(k) {
+            if def.defaults.contains(k) {
                 Ok(())
             } else {
                 Err(err(
@@ -332,12 +332,7 @@ impl Sweep {
                     k,
                     format!(
                         "`{scene_name}` has no parameter `{k}`; it has: {}",
-                        def.defaults
-                            .0
-                            .keys()
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        def.defaults.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                 ))
             }
@@ -369,7 +364,7 @@ impl Sweep {
                 let val = Value::from_toml(k, v)
                     .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
                 let val = val
-                    .coerce_like(k, &def.defaults.0[k])
+                    .coerce_like(k, def.defaults.get(k).expect("a known key"))
                     .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
                 fixed.insert(k.clone(), val);
             }
@@ -379,7 +374,14 @@ impl Sweep {
             for (k, v) in a {
                 known("axes", k)?;
                 claim("axes", k)?;
-                let vals = axis_values(origin, text, "axes", k, v, &def.defaults.0[k])?;
+                let vals = axis_values(
+                    origin,
+                    text,
+                    "axes",
+                    k,
+                    v,
+                    def.defaults.get(k).expect("a known key"),
+                )?;
                 let axis = Axis {
                     name: k.clone(),
                     columns: vec![(k.clone(), vals)],
@@ -413,7 +415,14 @@ impl Sweep {
                     claim(&section, k)?;
                     columns.push((
                         k.clone(),
-                        axis_values(origin, text, &section, k, v, &def.defaults.0[k])?,
+                        axis_values(
+                            origin,
+                            text,
+                            &section,
+                            k,
+                            v,
+                            def.defaults.get(k).expect("a known key"),
+                        )?,
                     ));
                 }
                 let n = columns.first().map_or(0, |c| c.1.len());
@@ -482,7 +491,7 @@ impl Sweep {
                     "is a sweep axis; --set overrides a parameter fixed in every case",
                 ));
             }
-            let value = p.0[key].clone();
+            let value = p.get(key).expect("a varying key is a parameter").clone();
             for c in &mut self.cases {
                 if c.values.contains_key(key) {
                     c.values.insert(key.to_string(), value.clone());
@@ -733,14 +742,14 @@ fn explicit_cases(
                     })?;
                 continue;
             }
-            let default = defaults.0.get(k).ok_or_else(|| {
+            let default = defaults.get(k).ok_or_else(|| {
                 err(
                     origin,
                     at(),
                     &format!("{field}.{k}"),
                     format!(
                         "the scene has no parameter `{k}`; it has: {}",
-                        defaults.0.keys().cloned().collect::<Vec<_>>().join(", ")
+                        defaults.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                 )
             })?;

@@ -43,13 +43,12 @@ fn short(v: &Value) -> String {
 /// changed from the scene's defaults first), then the grid, step and scheme.
 pub fn case_title(spec: &CaseSpec) -> String {
     let defaults = crate::scene::registry::scene(&spec.scene)
-        .map(|d| d.defaults.0)
+        .map(|d| d.defaults.values().clone())
         .unwrap_or_default();
-    let changed = |k: &str| defaults.get(k) != spec.params.0.get(k);
+    let changed = |k: &str| defaults.get(k) != spec.params.get(k);
     let common = crate::scene::registry::common_keys();
     let mut physics: Vec<(&String, &Value)> = spec
         .params
-        .0
         .iter()
         .filter(|(k, _)| !common.contains(k) && !NOT_PHYSICS.contains(&k.as_str()))
         .collect();
@@ -60,11 +59,11 @@ pub fn case_title(spec: &CaseSpec) -> String {
         .map(|(k, v)| format!("{k} = {}", short(v)))
         .collect();
     let mut numerics = Vec::new();
-    if let (Some(nx), Some(ny)) = (spec.params.0.get("nx"), spec.params.0.get("ny")) {
+    if let (Some(nx), Some(ny)) = (spec.params.get("nx"), spec.params.get("ny")) {
         numerics.push(format!("{nx}×{ny}"));
     }
     for k in ["dt", "scheme"] {
-        if let Some(v) = spec.params.0.get(k) {
+        if let Some(v) = spec.params.get(k) {
             numerics.push(format!("{k} = {}", short(v)));
         }
     }

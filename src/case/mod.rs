@@ -300,7 +300,7 @@ pub fn run_case(
     let mut row = Row::new();
     row.set("case_id", id.as_str());
     row.set("scene", spec.scene.as_str());
-    for (k, v) in &spec.params.0 {
+    for (k, v) in spec.params.iter() {
         row.set(k, param_value(v));
     }
     if let Some(v) = crate::campaign::sweep::vff(&spec.params) {

@@ -90,7 +90,7 @@ pub fn from_case_dir(dir: &std::path::Path, sets: &[String]) -> anyhow::Result<C
         .with_context(|| format!("{}: `params`", path.display()))?;
     let def = scene(name)?;
     let mut params = def.defaults.clone();
-    params.apply_values(&given.0)?;
+    params.apply_values(given.values())?;
     let spec = CaseSpec {
         scene: def.name.clone(),
         params,

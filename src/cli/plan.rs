@@ -76,7 +76,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .filter_map(|k| {
                 c.params
-                    .0
                     .get(k)
                     .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
             })

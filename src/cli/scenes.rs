@@ -19,14 +19,13 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
         println!("  {}", s.summary);
         if args.name.is_some() {
             println!("  parameters (override with --set key=value):");
-            for (k, v) in &s.defaults.0 {
+            for (k, v) in s.defaults.iter() {
                 let doc = s.docs.get(k).map(String::as_str).unwrap_or("");
                 println!("    {k:<18} = {:<14} {doc}", v.to_string());
             }
         } else {
             let keys: Vec<&str> = s
                 .defaults
-                .0
                 .keys()
                 .map(String::as_str)
                 .filter(|k| !crate::scene::registry::is_common(k))

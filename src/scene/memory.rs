@@ -49,17 +49,14 @@ fn read_default_limit() -> u64 {
         .unwrap_or(8 << 30)
 }
 
-/// Filaments a scene builds, each of `N` points.
+/// Filaments a scene builds, each of `N` points (1 for a name no scene has: the build
+/// refuses it anyway).
 fn filaments(scene: &str) -> u128 {
-    match scene {
-        "two_filaments_shear" => 2,
-        "wavy_channel" => 0,
-        _ => 1,
-    }
+    super::registry::entry(scene).map_or(1, |e| e.scene.filaments())
 }
 
 fn count(p: &Params, key: &str) -> Result<u128, ConfigError> {
-    match p.0.get(key) {
+    match p.get(key) {
         None => Ok(0),
         Some(_) => p.usize(key).map(|n| n as u128),
     }
@@ -71,7 +68,7 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     // a thick filament carries 2m satellite points per centre-line point, m = ⌈a/ds⌉
     // (body/ribbon.rs); the dense matrices are built over all of them
     let n = count(p, "N")?;
-    let per_point = match (p.0.get("thickness"), p.0.get("L")) {
+    let per_point = match (p.get("thickness"), p.get("L")) {
         (Some(_), Some(_)) if n > 1 => {
             let (thickness, length) = (p.f64("thickness")?, p.f64("L")?);
             let ds = length / (n - 1) as f64;
@@ -85,7 +82,7 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     };
     let fil_points = filaments(scene) * n * per_point;
     let points = fil_points + 2 * count(p, "wall_points")?;
-    let implicit = matches!(p.0.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
+    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
     let dense = if implicit {
         let n2 = 2 * fil_points;
         3 * n2 * n2 * 8
@@ -118,7 +115,7 @@ pub fn check(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     if est > lim {
         let implicit_part = {
             let mut q = p.clone();
-            q.0.insert("scheme".into(), super::Value::Str("explicit".into()));
+            q.set("scheme", "explicit")?;
             est - estimate(scene, &q)?
         };
         let why = if implicit_part * 2 > est {

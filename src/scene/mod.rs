@@ -1,10 +1,23 @@
 //! The named scenes of the thesis: parameters, defaults, validation, and construction of a
 //! [`crate::sim::Simulation`] from resolved parameters.
+//!
+//! | file | owns |
+//! |---|---|
+//! | `params.rs` | [`Params`]: the resolved key → value map (private), checked overrides |
+//! | `typed.rs` | typed parameter structs read from [`Params`] (`typed_params!`) |
+//! | `parts.rs` | parameter groups and construction pieces several scenes share |
+//! | `kinds/` | one file per scene: its typed parameters, bodies, flow and observables |
+//! | `registry.rs` | the scenes' TOML defaults and docs, looked up by name |
+//! | `build.rs` | a [`Built`] simulation from a scene name and its parameters |
+//! | `memory.rs` | the peak-memory estimate checked before anything is allocated |
 
 pub mod build;
+pub mod kinds;
 pub mod memory;
 pub mod params;
+pub mod parts;
 pub mod registry;
+pub mod typed;
 
 pub use build::{Built, SceneLayout, build};
 pub use params::{Params, Value};

@@ -115,6 +115,60 @@ impl Value {
     }
 }
 
+impl From<f64> for Value {
+    fn from(x: f64) -> Self {
+        Value::Float(x)
+    }
+}
+
+impl From<i64> for Value {
+    fn from(i: i64) -> Self {
+        Value::Int(i)
+    }
+}
+
+impl From<usize> for Value {
+    fn from(n: usize) -> Self {
+        Value::Int(n as i64)
+    }
+}
+
+impl From<bool> for Value {
+    fn from(b: bool) -> Self {
+        Value::Bool(b)
+    }
+}
+
+impl From<&str> for Value {
+    fn from(s: &str) -> Self {
+        Value::Str(s.to_string())
+    }
+}
+
+/// `x` if it is a finite number > 0, else an error naming `key`.
+pub fn positive(key: &str, x: f64) -> Result<f64, ConfigError> {
+    if x > 0.0 && x.is_finite() {
+        Ok(x)
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            format!("must be positive, got {x}"),
+        ))
+    }
+}
+
+/// `x` if it is a finite number ≥ 0, else an error naming `key`.
+pub fn non_negative(key: &str, x: f64) -> Result<f64, ConfigError> {
+    if x >= 0.0 && x.is_finite() {
+        Ok(x)
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            format!("must be zero or positive, got {x}"),
+        ))
+    }
+}
+
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -128,18 +182,68 @@ impl fmt::Display for Value {
 
 /// A full set of resolved parameters (every key of the scene, defaults filled in).
 /// Ordered, so hashing and printing are stable.
+///
+/// The map is private: a value enters through the scene's defaults or a checked setter
+/// ([`Params::set`], [`Params::apply_text`], [`Params::apply_values`]), which refuse unknown
+/// keys and keep each key's type, so a typo cannot add a parameter nothing reads.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct Params(pub BTreeMap<String, Value>);
+pub struct Params(BTreeMap<String, Value>);
 
 impl Params {
-    fn get(&self, key: &str) -> Result<&Value, ConfigError> {
+    /// The defaults of a scene (the registry's constructor: it defines which keys exist).
+    pub(crate) fn from_defaults(values: BTreeMap<String, Value>) -> Self {
+        Params(values)
+    }
+
+    fn require(&self, key: &str) -> Result<&Value, ConfigError> {
         self.0
             .get(key)
             .ok_or_else(|| ConfigError::invalid(key, "missing parameter (scene bug)"))
     }
 
+    /// The value of `key`, if this scene has it.
+    pub fn get(&self, key: &str) -> Option<&Value> {
+        self.0.get(key)
+    }
+
+    /// Whether this scene has the parameter `key`.
+    pub fn contains(&self, key: &str) -> bool {
+        self.0.contains_key(key)
+    }
+
+    /// Every parameter, sorted by key.
+    pub fn iter(&self) -> impl Iterator<Item = (&String, &Value)> {
+        self.0.iter()
+    }
+
+    /// The keys, sorted.
+    pub fn keys(&self) -> impl Iterator<Item = &String> {
+        self.0.keys()
+    }
+
+    /// The map itself (read-only), e.g. to pass as typed overrides.
+    pub fn values(&self) -> &BTreeMap<String, Value> {
+        &self.0
+    }
+
+    /// Set one known parameter, coerced to its type (an integer is accepted for a number);
+    /// an unknown key or a wrong type is refused, naming the key.
+    pub fn set(&mut self, key: &str, value: impl Into<Value>) -> Result<(), ConfigError> {
+        let default = self.known(key)?;
+        let value = value.into().coerce_like(key, default)?;
+        self.0.insert(key.to_string(), value);
+        Ok(())
+    }
+
+    /// A copy without `key` (the case id leaves parameters at their neutral value out).
+    pub fn without(&self, key: &str) -> Params {
+        let mut q = self.clone();
+        q.0.remove(key);
+        q
+    }
+
     pub fn f64(&self, key: &str) -> Result<f64, ConfigError> {
-        match self.get(key)? {
+        match self.require(key)? {
             Value::Float(x) => Ok(*x),
             Value::Int(i) => Ok(*i as f64),
             v => Err(ConfigError::invalid(
@@ -150,7 +254,7 @@ impl Params {
     }
 
     pub fn usize(&self, key: &str) -> Result<usize, ConfigError> {
-        match self.get(key)? {
+        match self.require(key)? {
             Value::Int(i) if *i >= 0 => Ok(*i as usize),
             v => Err(ConfigError::invalid(
                 key,
@@ -160,7 +264,7 @@ impl Params {
     }
 
     pub fn bool(&self, key: &str) -> Result<bool, ConfigError> {
-        match self.get(key)? {
+        match self.require(key)? {
             Value::Bool(b) => Ok(*b),
             v => Err(ConfigError::invalid(
                 key,
@@ -170,7 +274,7 @@ impl Params {
     }
 
     pub fn str(&self, key: &str) -> Result<&str, ConfigError> {
-        match self.get(key)? {
+        match self.require(key)? {
             Value::Str(s) => Ok(s),
             v => Err(ConfigError::invalid(
                 key,
@@ -181,28 +285,12 @@ impl Params {
 
     /// A number that must be > 0.
     pub fn positive(&self, key: &str) -> Result<f64, ConfigError> {
-        let x = self.f64(key)?;
-        if x > 0.0 && x.is_finite() {
-            Ok(x)
-        } else {
-            Err(ConfigError::invalid(
-                key,
-                format!("must be positive, got {x}"),
-            ))
-        }
+        positive(key, self.f64(key)?)
     }
 
     /// A number that must be ≥ 0.
     pub fn non_negative(&self, key: &str) -> Result<f64, ConfigError> {
-        let x = self.f64(key)?;
-        if x >= 0.0 && x.is_finite() {
-            Ok(x)
-        } else {
-            Err(ConfigError::invalid(
-                key,
-                format!("must be zero or positive, got {x}"),
-            ))
-        }
+        non_negative(key, self.f64(key)?)
     }
 
     /// One of the allowed strings.

@@ -1,6 +1,8 @@
 //! The named scenes: their TOML files (shipped in `scenes/`, compiled in), defaults, and
-//! the per-parameter descriptions taken from the files' trailing comments.
+//! the per-parameter descriptions taken from the files' trailing comments. The list of
+//! scenes is the one `build.rs` generates from `src/scene/kinds/` ([`super::kinds`]).
 
+use super::kinds::{ENTRIES, Entry};
 use super::params::{Params, Value};
 use crate::error::ConfigError;
 use std::collections::BTreeMap;
@@ -17,37 +19,30 @@ pub struct SceneDef {
 }
 
 const COMMON: &str = include_str!("../../scenes/common.toml");
-const SCENE_FILES: [(&str, &str); 7] = [
-    (
-        "wavy_channel",
-        include_str!("../../scenes/wavy_channel.toml"),
-    ),
-    (
-        "tethered_filament",
-        include_str!("../../scenes/tethered_filament.toml"),
-    ),
-    (
-        "free_filament_shear",
-        include_str!("../../scenes/free_filament_shear.toml"),
-    ),
-    (
-        "diatom_shear",
-        include_str!("../../scenes/diatom_shear.toml"),
-    ),
-    (
-        "oscillatory_tethered",
-        include_str!("../../scenes/oscillatory_tethered.toml"),
-    ),
-    ("membrane", include_str!("../../scenes/membrane.toml")),
-    (
-        "two_filaments_shear",
-        include_str!("../../scenes/two_filaments_shear.toml"),
-    ),
-];
+
+/// Every registered scene, in the thesis's chapter order.
+fn entries() -> Vec<&'static Entry> {
+    let mut v: Vec<&Entry> = ENTRIES.iter().collect();
+    v.sort_by_key(|e| e.scene.order());
+    v
+}
 
 /// Names of all scenes, in the thesis's chapter order.
 pub fn scene_names() -> Vec<&'static str> {
-    SCENE_FILES.iter().map(|(n, _)| *n).collect()
+    entries().into_iter().map(|e| e.name).collect()
+}
+
+/// The registered scene `name`.
+pub fn entry(name: &str) -> Result<&'static Entry, ConfigError> {
+    ENTRIES.iter().find(|e| e.name == name).ok_or_else(|| {
+        ConfigError::invalid(
+            "scene",
+            format!(
+                "unknown scene `{name}`; known: {}",
+                scene_names().join(", ")
+            ),
+        )
+    })
 }
 
 /// Keys every scene has (from `common.toml`) — `Lx`, `Ly` and `Re` are per scene.
@@ -98,19 +93,7 @@ fn params_table(
 
 /// Load a scene by name.
 pub fn scene(name: &str) -> Result<SceneDef, ConfigError> {
-    let text = SCENE_FILES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, t)| *t)
-        .ok_or_else(|| {
-            ConfigError::invalid(
-                "scene",
-                format!(
-                    "unknown scene `{name}`; known: {}",
-                    scene_names().join(", ")
-                ),
-            )
-        })?;
+    let text = entry(name)?.toml;
     let (_, common) = params_table(COMMON, "scenes/common.toml")?;
     let (table, own) = params_table(text, &format!("scenes/{name}.toml"))?;
     let mut values = common;
@@ -129,7 +112,7 @@ pub fn scene(name: &str) -> Result<SceneDef, ConfigError> {
         name: name.to_string(),
         summary: get("summary"),
         thesis: get("thesis"),
-        defaults: Params(values),
+        defaults: Params::from_defaults(values),
         docs,
     })
 }
@@ -169,13 +152,56 @@ mod tests {
             let s = scene(name).unwrap();
             assert!(!s.summary.is_empty(), "{name} has no summary");
             for k in ["nx", "ny", "dt", "t_end", "scheme", "Re", "Lx", "Ly"] {
-                assert!(s.defaults.0.contains_key(k), "{name} lacks {k}");
+                assert!(s.defaults.contains(k), "{name} lacks {k}");
                 assert!(s.docs.contains_key(k), "{name}: {k} undocumented");
             }
         }
         let d = scene("diatom_shear").unwrap();
         assert_eq!(d.defaults.usize("nx").unwrap(), 1024);
         assert_eq!(d.defaults.f64("Re").unwrap(), 1.75);
+    }
+
+    /// Every scene of the generated list: its TOML's keys are exactly those its typed struct
+    /// and [`Common`] read (none twice), its defaults read without a type error, and it builds.
+    #[test]
+    fn every_registered_scene_agrees_with_its_toml_and_builds() {
+        use crate::scene::parts::Common;
+        use crate::scene::typed::FromParams;
+        use std::collections::BTreeSet;
+        let names = scene_names();
+        assert_eq!(names.len(), ENTRIES.len());
+        assert_eq!(
+            names.first(),
+            Some(&"wavy_channel"),
+            "chapter order: {names:?}"
+        );
+        for name in names {
+            let e = entry(name).unwrap();
+            let def = scene(name).unwrap();
+            let mut declared: Vec<&str> = Common::keys();
+            declared.extend(e.scene.keys());
+            let unique: BTreeSet<&str> = declared.iter().copied().collect();
+            assert_eq!(
+                unique.len(),
+                declared.len(),
+                "{name}: a key is declared twice"
+            );
+            let in_toml: BTreeSet<&str> = def.defaults.keys().map(String::as_str).collect();
+            let only_toml: Vec<_> = in_toml.difference(&unique).collect();
+            let only_struct: Vec<_> = unique.difference(&in_toml).collect();
+            assert!(
+                only_toml.is_empty() && only_struct.is_empty(),
+                "{name}: in the TOML only {only_toml:?}, in the struct only {only_struct:?}"
+            );
+            let built = crate::scene::build(name, &def.defaults)
+                .unwrap_or_else(|err| panic!("{name} does not build at its defaults: {err}"));
+            assert_eq!(built.layout.scene, name);
+            assert_eq!(
+                built.layout.filaments.len() as u128,
+                e.scene.filaments(),
+                "{name}: filament count"
+            );
+        }
     }
 
     #[test]

@@ -1,0 +1,196 @@
+//! Parameter groups and construction pieces that several scenes share: the parameters every
+//! scene has ([`Common`]), an elastic filament ([`Elastic`]), the placement of a free
+//! filament ([`Placement`]), and the two driving flows. Each scene file in
+//! [`super::kinds`] combines them with its own keys.
+
+use super::params::{non_negative, positive};
+use crate::body::{Contact, Filament};
+use crate::error::ConfigError;
+use crate::fluid::{Driving, FlowParams};
+use crate::typed_params;
+use std::f64::consts::PI;
+
+typed_params! {
+    /// Parameters every scene has: the keys of `scenes/common.toml`, and the channel (`Lx`,
+    /// `Ly`, `Re`), which every scene file sets itself.
+    pub struct Common {
+        nx: usize = "nx",
+        ny: usize = "ny",
+        lx: f64 = "Lx",
+        ly: f64 = "Ly",
+        re: f64 = "Re",
+        dt: f64 = "dt",
+        t_end: f64 = "t_end",
+        scheme: String = "scheme",
+        kernel: String = "kernel",
+        advection: bool = "advection",
+        start: String = "start",
+        sample_dt: f64 = "sample_dt",
+        frames: usize = "frames",
+        cfl_max: f64 = "cfl_max",
+        length_error_max: f64 = "length_error_max",
+        spacing_filter: f64 = "spacing_filter",
+        tether_s: f64 = "tether_S",
+    }
+}
+
+typed_params! {
+    /// One elastic filament or membrane: length, points, moduli and optional thickness.
+    pub struct Elastic {
+        length: f64 = "L",
+        points: usize = "N",
+        ks: f64 = "Ks",
+        kb: f64 = "Kb",
+        /// Absent in case files older than the parameter: a line of points.
+        thickness: Option<f64> = "thickness",
+    }
+}
+
+impl Elastic {
+    /// A straight filament from `start` at `angle` (radians), with its rest spacing.
+    pub fn straight(
+        &self,
+        start: [f64; 2],
+        angle: f64,
+    ) -> Result<(Filament, Vec<[f64; 2]>), ConfigError> {
+        Filament::straight(
+            start,
+            angle,
+            positive("L", self.length)?,
+            self.points,
+            non_negative("Ks", self.ks)?,
+            non_negative("Kb", self.kb)?,
+        )
+    }
+
+    /// `f` with the scene's thickness (absent or 0: the thesis's line of points).
+    pub fn thick(&self, f: Filament) -> Result<Filament, ConfigError> {
+        match self.thickness {
+            None => Ok(f),
+            Some(t) => f.with_thickness(non_negative("thickness", t)?),
+        }
+    }
+}
+
+typed_params! {
+    /// Where a free filament starts: its tilt, seed shape and offset from its nominal centre.
+    pub struct Placement {
+        angle: f64 = "angle",
+        seed_c: f64 = "seed_c",
+        seed_s: f64 = "seed_s",
+        offset_x: f64 = "offset_x",
+        offset_y: f64 = "offset_y",
+    }
+}
+
+typed_params! {
+    /// The repulsion between filaments (`body::contact`).
+    pub struct ContactParams {
+        on: bool = "contact",
+        range: f64 = "contact_range",
+        strength: f64 = "contact_strength",
+    }
+}
+
+impl ContactParams {
+    /// The checked law (built even when it is off: its range still flags touching bodies).
+    pub fn law(&self) -> Result<Contact, ConfigError> {
+        Contact::new(self.range, self.strength)
+    }
+}
+
+/// Stiffness of the springs holding a tethered end: `tether_S`, or 0 for the filament's own
+/// `Ks/ds + Kb/ds³`.
+pub fn tether_stiffness(c: &Common, f: &Filament) -> Result<f64, ConfigError> {
+    let s = non_negative("tether_S", c.tether_s)?;
+    Ok(if s == 0.0 {
+        f.default_tether_stiffness()
+    } else {
+        s
+    })
+}
+
+/// A filament centred at `centre` (moved by `offset_x`, `offset_y`), tilted `angle` degrees to
+/// the +x axis: straight, plus the seed shape `w(ξ) = L·(seed_c·cos πξ + seed_s·sin 2πξ)`
+/// normal to its chord, ξ = s/L − ½ ∈ [−½, ½].
+///
+/// Why a seed: a straight filament centred in the channel is point-symmetric, and so is the
+/// shear flow, so without one only shapes of that symmetry (the S mode) can grow, and the C
+/// mode, which buckles at a lower load, appears only through round-off or the grid. `seed_c`
+/// (even, C) and `seed_s` (odd, S) make the perturbation stated. The shape is built from its
+/// tangent angle so every link keeps exactly the rest spacing.
+pub fn centred_filament(
+    e: &Elastic,
+    pl: &Placement,
+    centre: [f64; 2],
+) -> Result<(Filament, Vec<[f64; 2]>), ConfigError> {
+    positive("L", e.length)?;
+    let n = e.points;
+    let a = pl.angle.to_radians();
+    let (seed_c, seed_s) = (pl.seed_c, pl.seed_s);
+    for (key, v) in [("seed_c", seed_c), ("seed_s", seed_s)] {
+        if !(v.is_finite() && v.abs() <= 0.25) {
+            return Err(ConfigError::invalid(
+                key,
+                format!("seed amplitude {v} must be finite and within ±0.25 (a fraction of L)"),
+            ));
+        }
+    }
+    let centre = [centre[0] + pl.offset_x, centre[1] + pl.offset_y];
+    let (f, mut pts) = e.straight([0.0, 0.0], 0.0)?;
+    if seed_c != 0.0 || seed_s != 0.0 {
+        // dw/ds at each link's middle gives its angle to the chord.
+        let slope =
+            |xi: f64| -PI * seed_c * (PI * xi).sin() + 2.0 * PI * seed_s * (2.0 * PI * xi).cos();
+        let mut q = [0.0, 0.0];
+        for (k, p) in pts.iter_mut().enumerate().skip(1) {
+            let xi = (k as f64 - 0.5) / (n - 1) as f64 - 0.5;
+            let phi = slope(xi).atan();
+            q = [q[0] + f.ds * phi.cos(), q[1] + f.ds * phi.sin()];
+            *p = q;
+        }
+    }
+    // Put the chord's middle at `centre` and turn the chord to `angle`.
+    let (first, last) = (pts[0], pts[n - 1]);
+    let chord = (last[1] - first[1]).atan2(last[0] - first[0]);
+    let mid = [0.5 * (first[0] + last[0]), 0.5 * (first[1] + last[1])];
+    let (sin, cos) = (a - chord).sin_cos();
+    let placed = pts
+        .iter()
+        .map(|q| {
+            let d = [q[0] - mid[0], q[1] - mid[1]];
+            [
+                centre[0] + cos * d[0] - sin * d[1],
+                centre[1] + sin * d[0] + cos * d[1],
+            ]
+        })
+        .collect();
+    Ok((f, placed))
+}
+
+/// Planar shear at rate `k`: the walls move at ∓k·ly/2, no pressure gradient.
+pub fn shear_flow(c: &Common, k: f64, ly: f64) -> Result<FlowParams, ConfigError> {
+    if !k.is_finite() {
+        return Err(ConfigError::invalid("K", "shear rate must be finite"));
+    }
+    let u_wall = 0.5 * k * ly;
+    Ok(FlowParams {
+        re: positive("Re", c.re)?,
+        driving: Driving::Constant(0.0),
+        wall_bottom: -u_wall,
+        wall_top: u_wall,
+        advection: c.advection,
+    })
+}
+
+/// Poiseuille flow of mean velocity 1: the driving gradient 12/Re between fixed walls.
+pub fn poiseuille_flow(c: &Common) -> Result<FlowParams, ConfigError> {
+    let re = positive("Re", c.re)?;
+    Ok(FlowParams {
+        re,
+        driving: Driving::Constant(12.0 / re),
+        wall_bottom: 0.0,
+        wall_top: 0.0,
+        advection: c.advection,
+    })
+}
