@@ -13,6 +13,8 @@
 //! loaded machine still compare. The number of Lagrangian points follows the grid (`N − 1`
 //! scales with `ny`), keeping `ds/h` as in the scene file.
 
+pub mod report;
+
 use crate::case::CaseSpec;
 use crate::observe::shape::point_at_arc_fraction;
 use crate::scene::Params;

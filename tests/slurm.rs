@@ -4,7 +4,7 @@
 //! the shard map against the runner's, `--submit` through a fake sbatch, and merge/status
 //! of a partly run sharded campaign. The real-SLURM test is scripts/test_slurm.sh.
 
-use ibsweep::campaign::runner::shard_cases;
+use ibsweep::campaign::plan::shard_cases;
 use ibsweep::campaign::slurm::{self, SlurmJob};
 use ibsweep::campaign::sweep::Sweep;
 use std::os::unix::fs::PermissionsExt;

@@ -1,7 +1,8 @@
 //! Campaigns: sweep files and their expansion into cases ([`sweep`]), case identity ([`id`]),
-//! checkpoints inside a case ([`checkpoint`]), the scheduler ([`runner`]), the campaign
+//! checkpoints inside a case ([`checkpoint`]), the shard map and the cost estimate
+//! ([`plan`]), the scheduler ([`runner`]), the campaign
 //! folder and merged summary ([`store`]), how far unfinished cases are and the time left
-//! ([`progress`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished campaign
+//! ([`progress`]), what `status` reports ([`status`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished campaign
 //! ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the cases one
 //! level finer ([`audit`]).
 
@@ -9,9 +10,11 @@ pub mod audit;
 pub mod checkpoint;
 pub mod converge;
 pub mod id;
+pub mod plan;
 pub mod progress;
 pub mod refine;
 pub mod runner;
 pub mod slurm;
+pub mod status;
 pub mod store;
 pub mod sweep;

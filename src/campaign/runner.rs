@@ -3,6 +3,7 @@
 //! case is retried with half the dt (up to a limit); a case that errors is recorded in
 //! `failed.json` and the campaign goes on. Ctrl-C asks running cases to checkpoint and stop.
 
+use super::plan::{cell_steps, in_shard, shard_cases};
 use super::store::{self, CaseState, case_dir};
 use super::sweep::Sweep;
 use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
@@ -21,7 +22,7 @@ pub struct RunConfig {
     pub jobs: usize,
     pub checkpoint_every: Duration,
     pub max_retries: u32,
-    /// Run only shard `i` of `n` (cases taken by sorted id, `index % n == i`).
+    /// Run only shard `i` of `n` (the shard map of [`super::plan`]).
     pub shard: Option<(usize, usize)>,
     pub figures: bool,
     /// Keep results and checkpoints made by other code (a different code hash) instead of
@@ -47,21 +48,6 @@ pub struct Report {
     pub wall_seconds: f64,
     /// Rows of the merged summary written at the end (0: no file written).
     pub summary_rows: usize,
-}
-
-/// The cases of `sweep` that belong to `shard`, with their ids, sorted by id.
-pub fn shard_cases(cases: Vec<CaseSpec>, shard: Option<(usize, usize)>) -> Vec<(String, CaseSpec)> {
-    let mut with_ids: Vec<(String, CaseSpec)> = cases.into_iter().map(|c| (c.id(), c)).collect();
-    with_ids.sort_by(|a, b| a.0.cmp(&b.0));
-    match shard {
-        Some((i, n)) => with_ids
-            .into_iter()
-            .enumerate()
-            .filter(|(k, _)| k % n == i)
-            .map(|(_, c)| c)
-            .collect(),
-        None => with_ids,
-    }
 }
 
 fn write_manifest(
@@ -280,15 +266,7 @@ pub fn run_campaign(
     };
     let sorted = shard_cases(all, None);
     let all_ids: Vec<String> = sorted.iter().map(|c| c.0.clone()).collect();
-    let cases: Vec<&(String, CaseSpec)> = match cfg.shard {
-        Some((i, n)) => sorted
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k % n == i)
-            .map(|(_, c)| c)
-            .collect(),
-        None => sorted.iter().collect(),
-    };
+    let cases: Vec<&(String, CaseSpec)> = in_shard(&sorted, cfg.shard);
     write_manifest(out, sweep, &sorted, crate::provenance::unix_now())?;
     // Case folders are created when a case starts (`run_one`), not here: a large sweep must
     // not make thousands of folders before running anything.
@@ -320,7 +298,7 @@ pub fn run_campaign(
         }
     }
     // longest expected first
-    pending.sort_by(|a, b| b.1.cost_cell_steps().total_cmp(&a.1.cost_cell_steps()));
+    pending.sort_by(|a, b| cell_steps(&b.1).total_cmp(&cell_steps(&a.1)));
     let varying = sweep.varying();
     let multi = MultiProgress::new();
     let plain = !std::io::IsTerminal::is_terminal(&std::io::stderr());

@@ -4,8 +4,8 @@
 //! `sbatch --parsable`, the `slurm/slurm.json` record, per-shard progress (shown by
 //! `ibsweep status`) and the merge of every shard's finished cases into `summary.parquet`.
 //!
-//! The case-to-shard map is the runner's ([`super::runner::shard_cases`]): cases sorted by
-//! id, case k belongs to shard `k % N`.
+//! The case-to-shard map is [`super::plan`]'s: cases sorted by id, case k belongs to shard
+//! `k % N`.
 
 use super::store::{self, CaseState, case_dir};
 use anyhow::{Context, Result, bail};
@@ -92,11 +92,6 @@ pub fn valid_time(s: &str) -> bool {
     }
     let parts: Vec<&str> = rest.split(':').collect();
     parts.len() <= 3 && parts.iter().all(|p| digits(p))
-}
-
-/// Shard of the case at position `index` among the campaign's cases sorted by id.
-pub fn shard_of(index: usize, shards: usize) -> usize {
-    index % shards
 }
 
 /// The value of `--array`: `0-(N-1)`, with `%M` when at most M tasks may run at once.
@@ -500,7 +495,7 @@ pub fn shard_progress(ids: &[String], states: &[&str], shards: usize) -> Vec<Sha
         })
         .collect();
     for (k, (_, st)) in pairs.iter().enumerate() {
-        let p = &mut out[shard_of(k, shards)];
+        let p = &mut out[super::plan::shard_of(k, shards)];
         p.cases += 1;
         *p.counts.entry(st.to_string()).or_default() += 1;
     }

@@ -322,9 +322,10 @@ impl Sweep {
             .to_string();
         let def = scene(&scene_name)
             .map_err(|e| ConfigError::invalid(format!("{origin}: scene"), e.message))?;
-        let known = |section: &str, k: &str| -> Result<(), ConfigError> {
-            if def.defaults.contains(k) {
-                Ok(())
+        // the default of a known key (its type), or an error listing the scene's keys
+        let known = |section: &str, k: &str| -> Result<&Value, ConfigError> {
+            if let Some(default) = def.defaults.get(k) {
+                Ok(default)
             } else {
                 Err(err(
                     origin,
@@ -359,12 +360,10 @@ impl Sweep {
         let mut fixed = BTreeMap::new();
         if let Some(p) = table.get("params").and_then(|v| v.as_table()) {
             for (k, v) in p {
-                known("params", k)?;
+                let default = known("params", k)?;
                 claim("params", k)?;
                 let val = Value::from_toml(k, v)
-                    .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
-                let val = val
-                    .coerce_like(k, def.defaults.get(k).expect("a known key"))
+                    .and_then(|val| val.coerce_like(k, default))
                     .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
                 fixed.insert(k.clone(), val);
             }
@@ -372,16 +371,9 @@ impl Sweep {
         let mut axes = Vec::new();
         if let Some(a) = table.get("axes").and_then(|v| v.as_table()) {
             for (k, v) in a {
-                known("axes", k)?;
+                let default = known("axes", k)?;
                 claim("axes", k)?;
-                let vals = axis_values(
-                    origin,
-                    text,
-                    "axes",
-                    k,
-                    v,
-                    def.defaults.get(k).expect("a known key"),
-                )?;
+                let vals = axis_values(origin, text, "axes", k, v, default)?;
                 let axis = Axis {
                     name: k.clone(),
                     columns: vec![(k.clone(), vals)],
@@ -411,18 +403,11 @@ impl Sweep {
                 }
                 let mut columns = Vec::new();
                 for (k, v) in cols {
-                    known(&section, k)?;
+                    let default = known(&section, k)?;
                     claim(&section, k)?;
                     columns.push((
                         k.clone(),
-                        axis_values(
-                            origin,
-                            text,
-                            &section,
-                            k,
-                            v,
-                            def.defaults.get(k).expect("a known key"),
-                        )?,
+                        axis_values(origin, text, &section, k, v, default)?,
                     ));
                 }
                 let n = columns.first().map_or(0, |c| c.1.len());

@@ -44,12 +44,6 @@ impl CaseSpec {
         let t_end = self.params.positive("t_end")?;
         Ok(((t_end / dt) - 1e-9).ceil().max(1.0) as u64)
     }
-
-    /// Rough cost in cell-steps (for scheduling longest first and estimates).
-    pub fn cost_cell_steps(&self) -> f64 {
-        let cells = self.params.usize("nx").unwrap_or(0) * self.params.usize("ny").unwrap_or(0);
-        cells as f64 * self.total_steps().unwrap_or(0) as f64
-    }
 }
 
 /// Knobs of the runner that do not change results.

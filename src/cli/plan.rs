@@ -1,7 +1,7 @@
-//! `ibsweep plan`: what a sweep expands to, what is done, and what it will cost.
+//! `ibsweep plan`: what a sweep expands to, what is done, and what it will cost (the plan
+//! and its estimate are [`crate::campaign::plan`]; this file prints them).
 
-use crate::campaign::runner::shard_cases;
-use crate::campaign::store::{self, case_dir};
+use crate::campaign::plan::{Plan, PlannedCase};
 use crate::campaign::sweep::Sweep;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,90 +29,77 @@ pub struct Args {
     pub limits: super::check::Limits,
 }
 
-/// Throughput assumed when nothing has been measured yet (explicit step, 512×128, one core).
-pub const ASSUMED_RATE: f64 = 1.2e7;
-
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     args.limits.check(&sweep)?;
-    let cases = shard_cases(sweep.expand()?, None);
-    // every case passed the memory check while expanding; show the largest estimate
-    let mut peak = (0u128, String::new());
-    for (id, c) in &cases {
-        let m = crate::scene::memory::estimate(&c.scene, &c.params)?;
-        if m > peak.0 {
-            peak = (m, id.clone());
-        }
-    }
+    let plan = Plan::of(&sweep, args.out.as_deref(), args.rate)?;
     let memory_limit = crate::scene::memory::limit();
     let varying = sweep.varying();
-    let mut rows = Vec::new();
-    let mut cost = 0.0;
-    let mut done = 0;
-    // Finished cases' own cost and wall time give the measured throughput.
-    let (mut cost_done, mut wall_done) = (0.0, 0.0);
-    for (id, c) in &cases {
-        let state = args
-            .out
-            .as_ref()
-            .map(|o| store::case_state(&case_dir(o, id)).name())
-            .unwrap_or("pending");
-        if state == "done" || state == "unstable" {
-            done += 1;
-            let wall = args
-                .out
-                .as_ref()
-                .and_then(|o| store::case_summary(&case_dir(o, id)))
-                .and_then(|t| t.get_f64("wall_seconds").ok()?.first().copied())
-                .filter(|w| *w > 0.0);
-            if let Some(w) = wall {
-                wall_done += w;
-                cost_done += c.cost_cell_steps();
-            }
-        } else {
-            cost += c.cost_cell_steps();
-        }
-        let vals: serde_json::Map<String, serde_json::Value> = varying
+    let varying_values = |c: &PlannedCase| -> serde_json::Map<String, serde_json::Value> {
+        varying
             .iter()
             .filter_map(|k| {
-                c.params
-                    .get(k)
-                    .map(|v| (k.clone(), serde_json::to_value(v).unwrap_or_default()))
+                let v = c.spec.params.get(k)?;
+                Some((k.clone(), serde_json::to_value(v).unwrap_or_default()))
             })
-            .collect();
-        rows.push((id.clone(), state, vals, c.cost_cell_steps()));
-    }
-    let (rate, rate_source) = match args.rate {
-        Some(r) => (r, "given".to_string()),
-        None if wall_done > 0.0 => (
-            cost_done / wall_done,
-            "measured on the finished cases".to_string(),
-        ),
-        None => (
-            ASSUMED_RATE,
-            "assumed; --out with finished cases measures it".into(),
-        ),
+            .collect()
     };
-    let seconds = cost / rate;
+    let (rate, rate_source) = (plan.rate.cell_steps_per_second, plan.rate.describe());
+    let seconds = plan.cpu_seconds_left();
+    let cores = super::cores();
     if args.format == "json" {
         let v = serde_json::json!({
             "sweep": sweep.name,
             "scene": sweep.scene,
-            "cases": cases.len(),
-            "done": done,
+            "cases": plan.cases.len(),
+            "done": plan.done,
             "varying": varying,
-            "cost_cell_steps_left": cost,
+            "cost_cell_steps_left": plan.cell_steps_left,
             "cpu_seconds_left_estimate": seconds,
+            "wall_seconds_left_estimate": plan.wall_seconds_left(cores),
             "rate_cell_steps_per_second": rate,
             "rate_source": rate_source,
-            "peak_memory_bytes_estimate": peak.0 as f64,
-            "peak_memory_case": peak.1,
+            "peak_memory_bytes_estimate": plan.peak_memory.0 as f64,
+            "peak_memory_case": plan.peak_memory.1,
             "memory_limit_bytes": memory_limit,
-            "table": rows.iter().map(|(id, st, vals, c)| serde_json::json!({"case_id": id, "state": st, "params": vals, "cell_steps": c})).collect::<Vec<_>>(),
+            "table": plan.cases.iter().map(|c| serde_json::json!({"case_id": c.id, "state": c.state, "params": varying_values(c), "cell_steps": c.cell_steps})).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(ExitCode::SUCCESS);
     }
+    let rows: Vec<Row> = plan
+        .cases
+        .iter()
+        .map(|c| (c.id.clone(), c.state, varying_values(c), c.cell_steps))
+        .collect();
+    print_cases(&args, &sweep, &plan, &varying, &rows);
+    println!(
+        "estimated peak memory per case: {} (case {}; limit {}, --max-memory)",
+        crate::scene::memory::human(plan.peak_memory.0),
+        plan.peak_memory.1,
+        crate::scene::memory::human(memory_limit as u128)
+    );
+    println!(
+        "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({rate_source}; {:.0} s wall on {cores} cores, longest first)",
+        seconds,
+        rate,
+        plan.wall_seconds_left(cores),
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A case's id, state, varying values and cost.
+type Row = (
+    String,
+    &'static str,
+    serde_json::Map<String, serde_json::Value>,
+    f64,
+);
+
+/// The text listing: one line per case, or for a large sweep its axes, counts by state and a
+/// few rows at each end.
+fn print_cases(args: &Args, sweep: &Sweep, plan: &Plan, varying: &[String], rows: &[Row]) {
+    let (cases, done) = (&plan.cases, plan.done);
     println!(
         "sweep `{}` on scene `{}`: {} cases ({} done)",
         sweep.name,
@@ -124,7 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("  {}", sweep.description);
     }
     print!("{:<17} {:<9}", "case_id", "state");
-    for k in &varying {
+    for k in varying {
         print!(" {k:>10}");
     }
     println!(" {:>12}", "cell·steps");
@@ -145,7 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         let (id, st, vals, c) = &rows[i];
         print!("{id:<17} {st:<9}");
-        for k in &varying {
+        for k in varying {
             print!(
                 " {:>10}",
                 vals.get(k).map(|v| v.to_string()).unwrap_or_default()
@@ -166,24 +153,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             println!("axis {}: {} values ({})", a.name, a.len(), cols.join("; "));
         }
         let mut by_state: std::collections::BTreeMap<&str, usize> = Default::default();
-        for (_, st, _, _) in &rows {
+        for (_, st, _, _) in rows {
             *by_state.entry(st).or_default() += 1;
         }
         let counts: Vec<String> = by_state.iter().map(|(k, n)| format!("{k} {n}")).collect();
         println!("states: {}", counts.join(", "));
     }
-    println!(
-        "estimated peak memory per case: {} (case {}; limit {}, --max-memory)",
-        crate::scene::memory::human(peak.0),
-        peak.1,
-        crate::scene::memory::human(memory_limit as u128)
-    );
-    println!(
-        "estimated cpu time left: {:.0} s at {:.1e} cell·steps/s per job ({rate_source}; {:.0} s wall on {} cores)",
-        seconds,
-        rate,
-        seconds / super::cores() as f64,
-        super::cores()
-    );
-    Ok(ExitCode::SUCCESS)
 }

@@ -2,7 +2,7 @@
 //! of a campaign) and `ibsweep merge` (merge every shard's finished cases into
 //! `DIR/summary.parquet`; what the aggregation job runs). Thin over `campaign::slurm`.
 
-use crate::campaign::runner::shard_cases;
+use crate::campaign::plan::{Rate, ShardEstimate, shard_estimate};
 use crate::campaign::slurm::{self, SlurmJob};
 use crate::campaign::sweep::Sweep;
 use anyhow::{Context, bail};
@@ -94,49 +94,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     job.write()?;
 
-    // what each task will do (the runner's own shard map), and a rough duration
+    // what each task will do (the runner's own shard map), and a rough duration at the rate
+    // `ibsweep plan` assumes before anything is measured
     let cases = sweep.expand()?;
     let total = cases.len();
-    let rate = super::plan::ASSUMED_RATE; // per CPU, as `ibsweep plan` assumes before measuring
-    let mut longest = (0usize, 0.0f64);
-    let mut empty = 0usize;
-    for i in 0..job.shards {
-        let mine = shard_cases(cases.clone(), Some((i, job.shards)));
-        if mine.is_empty() {
-            empty += 1;
-        }
-        let costs: Vec<f64> = mine.iter().map(|c| c.1.cost_cell_steps()).collect();
-        let sum: f64 = costs.iter().sum();
-        let max = costs.iter().copied().fold(0.0, f64::max);
-        let wall = (sum / job.cpus_per_task as f64).max(max) / rate;
-        if wall > longest.1 {
-            longest = (mine.len(), wall);
-        }
-    }
-    eprintln!(
-        "campaign `{}`: {total} cases in {} shard{} (about {} per shard), {} CPU{} per task",
-        sweep.name,
-        job.shards,
-        if job.shards == 1 { "" } else { "s" },
-        total.div_ceil(job.shards),
-        job.cpus_per_task,
-        if job.cpus_per_task == 1 { "" } else { "s" }
-    );
-    if empty > 0 {
-        eprintln!(
-            "warning: {empty} of the {} shards have no case (more shards than cases)",
-            job.shards
-        );
-    }
-    eprintln!(
-        "longest shard: {} cases, about {} at {rate:.1e} cell·steps/s per CPU{}",
-        longest.0,
-        duration(longest.1),
-        job.time
-            .as_ref()
-            .map(|t| format!(" (--time {t})"))
-            .unwrap_or_default()
-    );
+    let rate = Rate::assumed();
+    let est = shard_estimate(cases, job.shards, job.cpus_per_task, rate);
+    print_shards(&job, &sweep.name, total, &est, rate);
     eprintln!(
         "wrote {}\n      {}\n      {}",
         job.array_script_path().display(),
@@ -168,6 +132,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// How the cases spread over the shards, and the longest shard's duration.
+fn print_shards(job: &SlurmJob, name: &str, total: usize, est: &ShardEstimate, rate: Rate) {
+    let (longest, empty) = ((est.longest_cases, est.longest_seconds), est.empty);
+    let rate = rate.cell_steps_per_second;
+    eprintln!(
+        "campaign `{}`: {total} cases in {} shard{} (about {} per shard), {} CPU{} per task",
+        name,
+        job.shards,
+        if job.shards == 1 { "" } else { "s" },
+        total.div_ceil(job.shards),
+        job.cpus_per_task,
+        if job.cpus_per_task == 1 { "" } else { "s" }
+    );
+    if empty > 0 {
+        eprintln!(
+            "warning: {empty} of the {} shards have no case (more shards than cases)",
+            job.shards
+        );
+    }
+    eprintln!(
+        "longest shard: {} cases, about {} at {rate:.1e} cell·steps/s per CPU{}",
+        longest.0,
+        duration(longest.1),
+        job.time
+            .as_ref()
+            .map(|t| format!(" (--time {t})"))
+            .unwrap_or_default()
+    );
 }
 
 /// A path as one shell word (for the commands we print).

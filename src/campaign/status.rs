@@ -1,0 +1,179 @@
+//! The state of a campaign folder, what `ibsweep status` prints: counts by state, running and
+//! partial cases with their progress, failures with reasons, damaged and stale folders, and
+//! the time left by the one cost estimate of [`super::plan`] at the throughput the finished
+//! cases measured.
+
+use super::plan::{Rate, RateSource, Throughput, json_cell_steps};
+use super::progress::{self, CaseProgress};
+use super::store::{self, CaseState, case_dir};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A campaign folder's state.
+#[derive(Clone, Debug)]
+pub struct CampaignStatus {
+    /// The manifest (sweep name, scene, cases).
+    pub manifest: serde_json::Value,
+    /// Case ids in manifest order, and each one's state name.
+    pub ids: Vec<String>,
+    pub states: Vec<&'static str>,
+    pub counts: BTreeMap<&'static str, usize>,
+    /// (id, "failed" or "unstable", reason).
+    pub failures: Vec<(String, &'static str, String)>,
+    /// (id, what is wrong with its folder).
+    pub damaged: Vec<(String, String)>,
+    /// Running and partial cases (id, state, progress from the newest checkpoint).
+    pub in_progress: Vec<(String, &'static str, Option<CaseProgress>)>,
+    /// Case folders not in the current sweep.
+    pub stale: Vec<String>,
+    /// Wall seconds of the finished cases, summed over cases.
+    pub case_seconds_done: f64,
+    /// Case seconds left, once a finished case has measured the speed.
+    pub case_seconds_left: Option<f64>,
+    /// Wall seconds left on `jobs` workers, longest first.
+    pub wall_seconds_left: Option<f64>,
+    pub jobs: usize,
+    /// Whether a known cost is left to run.
+    pub work_left: bool,
+    /// The audit's one-paragraph verdict, if the campaign has an audit.
+    pub audit_verdict: Option<String>,
+}
+
+/// A case's parameters: `case.json` once it has started; before that (folders are made
+/// lazily) the manifest's scene defaults, fixed and varying values (JSON, like case.json's).
+fn case_params(manifest: &serde_json::Value, dir: &Path, id: &str) -> Option<serde_json::Value> {
+    std::fs::read_to_string(dir.join("case.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .map(|v| v["params"].clone())
+        .or_else(|| manifest_params(manifest, id))
+}
+
+/// A case's parameters from the manifest: the scene's defaults, the sweep's fixed values and
+/// the case's varying values.
+fn manifest_params(manifest: &serde_json::Value, id: &str) -> Option<serde_json::Value> {
+    let def = crate::scene::scene(manifest["scene"].as_str()?).ok()?;
+    let mut p = serde_json::to_value(&def.defaults).ok()?;
+    let obj = p.as_object_mut()?;
+    for (k, v) in manifest["fixed"].as_object()? {
+        obj.insert(k.clone(), v.clone());
+    }
+    let case = manifest["cases"]
+        .as_array()?
+        .iter()
+        .find(|c| c["case_id"].as_str() == Some(id))?;
+    for (k, v) in case["varying"].as_object()? {
+        obj.insert(k.clone(), v.clone());
+    }
+    Some(p)
+}
+
+impl CampaignStatus {
+    /// Read the campaign folder `dir`; the time left is for `jobs` workers.
+    pub fn read(dir: &Path, jobs: usize) -> anyhow::Result<CampaignStatus> {
+        let manifest = store::read_manifest(dir)?;
+        let ids = store::manifest_ids(&manifest);
+        let scene = manifest["scene"].as_str().unwrap_or("").to_string();
+        let mut s = CampaignStatus {
+            manifest,
+            ids: Vec::new(),
+            states: Vec::with_capacity(ids.len()),
+            counts: BTreeMap::new(),
+            failures: Vec::new(),
+            damaged: Vec::new(),
+            in_progress: Vec::new(),
+            stale: Vec::new(),
+            case_seconds_done: 0.0,
+            case_seconds_left: None,
+            wall_seconds_left: None,
+            jobs,
+            work_left: false,
+            audit_verdict: None,
+        };
+        let mut done = Throughput::default();
+        let mut left_costs = Vec::new();
+        for id in &ids {
+            s.add_case(dir, &scene, id, &mut done, &mut left_costs);
+        }
+        s.stale = store::case_ids_on_disk(dir)
+            .into_iter()
+            .filter(|i| !ids.contains(i))
+            .collect();
+        let cost_left: f64 = left_costs.iter().sum();
+        s.work_left = cost_left > 0.0;
+        // only a measured speed estimates here (no assumed rate: the cases say how fast)
+        let rate = Some(Rate::choose(None, &done)).filter(|r| r.source == RateSource::Measured);
+        if let Some(rate) = rate {
+            let left = rate.seconds(cost_left);
+            if left.is_finite() {
+                s.case_seconds_left = Some(left);
+                s.wall_seconds_left = Some(rate.wall_seconds(&left_costs, jobs));
+            }
+        }
+        s.audit_verdict = store::campaign_table(dir)
+            .ok()
+            .and_then(|(_, t)| super::audit::verdict(&t));
+        s.ids = ids;
+        Ok(s)
+    }
+
+    /// Count the case `id`: its state, its progress or failure, and its cost (into the
+    /// measured throughput when finished, into `left_costs` otherwise).
+    fn add_case(
+        &mut self,
+        dir: &Path,
+        scene: &str,
+        id: &str,
+        done: &mut Throughput,
+        left_costs: &mut Vec<f64>,
+    ) {
+        let case = case_dir(dir, id);
+        let st = store::case_state(&case);
+        *self.counts.entry(st.name()).or_default() += 1;
+        self.states.push(st.name());
+        let params = case_params(&self.manifest, &case, id);
+        let t_end = params
+            .as_ref()
+            .and_then(|p| p["t_end"].as_f64())
+            .unwrap_or(f64::NAN);
+        // a retry runs at its own (smaller) dt: its cost follows that dt
+        let retry_dt = super::runner::read_retry(&case)
+            .ok()
+            .flatten()
+            .map(|r| r.dt);
+        let cost = params
+            .as_ref()
+            .and_then(|p| json_cell_steps(scene, p, retry_dt))
+            .unwrap_or(f64::NAN);
+        match &st {
+            CaseState::Done | CaseState::Unstable => {
+                if let Some(t) = store::case_summary(&case) {
+                    let wall = t
+                        .get_f64("wall_seconds")
+                        .ok()
+                        .and_then(|w| w.first().copied())
+                        .unwrap_or(0.0);
+                    self.case_seconds_done += wall;
+                    done.record(if cost.is_nan() { 0.0 } else { cost }, wall);
+                }
+            }
+            CaseState::Failed(r) => self.failures.push((id.to_string(), "failed", r.clone())),
+            CaseState::Damaged(r) => {
+                self.damaged.push((id.to_string(), r.clone()));
+                left_costs.push(cost);
+            }
+            CaseState::Running | CaseState::Partial => {
+                let p = progress::case_progress(&case, t_end);
+                left_costs.push(cost * (1.0 - p.as_ref().map_or(0.0, |p| p.fraction())));
+                self.in_progress.push((id.to_string(), st.name(), p));
+            }
+            CaseState::Pending => left_costs.push(cost),
+        }
+        if st == CaseState::Unstable {
+            let reason = store::case_summary(&case)
+                .and_then(|t| t.get_str("failure").ok().and_then(|f| f.first().cloned()))
+                .unwrap_or_else(|| "unstable (no reason recorded)".into());
+            self.failures.push((id.to_string(), "unstable", reason));
+        }
+    }
+}
