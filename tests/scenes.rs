@@ -153,7 +153,7 @@ fn free_filament_turns_at_the_jeffery_rate() {
             "sample_dt=0.002",
         ],
         &["tumbling_half_turns", "contraction", "VFF", "t_sb"],
-        false,
+        true,
     );
     let (t, theta) = (r.col("t"), r.col("theta_deg"));
     let rate = (theta[1] - theta[0]).to_radians() / (t[1] - t[0]);
@@ -185,7 +185,7 @@ fn a_centred_diatom_keeps_its_centre_and_turns_clockwise() {
             "sample_dt=0.04",
         ],
         &["t_r", "t_p", "x_displacement"],
-        false,
+        true,
     );
     for c in ["x_displacement", "y_displacement"] {
         let d = r.summary(c);
@@ -308,7 +308,7 @@ fn oscillatory_driving_accelerates_the_core_and_bends_the_filament_downstream() 
         "oscillatory_tethered",
         &sets,
         &["min_theta_deg", "tumbling_half_turns"],
-        false,
+        true,
     );
     let tip = r.col("tip_x");
     eprintln!(
@@ -347,7 +347,7 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
         "wavy_channel",
         &sets("geometry=straight"),
         &["max_u_crest", "max_u_trough"],
-        false,
+        true,
     );
     let p = r.profiles.as_ref().expect("profiles.parquet");
     let (y, u) = (p.get_f64("y").unwrap(), p.get_f64("u_inlet").unwrap());
@@ -385,12 +385,7 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
         );
     }
     for g in ["geometry=CC", "geometry=CT"] {
-        let r = run_scene(
-            "wavy_channel",
-            &sets(g),
-            &["max_u_crest"],
-            g.ends_with("CC"),
-        );
+        let r = run_scene("wavy_channel", &sets(g), &["max_u_crest"], true);
         let p = r.profiles.as_ref().expect("profiles.parquet");
         let flux = |c: &str| p.get_f64(c).unwrap().iter().sum::<f64>() / 50.0;
         let (qc, qt) = (flux("u_crest"), flux("u_trough"));
