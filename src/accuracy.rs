@@ -12,6 +12,9 @@
 //! CPU seconds are the running thread's own CPU clock, so points run side by side on a
 //! loaded machine still compare. The number of Lagrangian points follows the grid (`N − 1`
 //! scales with `ny`), keeping `ds/h` as in the scene file.
+//!
+//! This file runs settings and measures them; [`report`] is the whole study (settings grid,
+//! cached reference, table, chart and Markdown) that `ibsweep accuracy` prints.
 
 pub mod report;
 
