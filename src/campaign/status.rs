@@ -99,7 +99,8 @@ impl CampaignStatus {
             .into_iter()
             .filter(|i| !ids.contains(i))
             .collect();
-        let cost_left: f64 = left_costs.iter().sum();
+        // fold from +0: an empty sum of f64 is −0.0, which would print as "-0"
+        let cost_left = left_costs.iter().fold(0.0, |a, c| a + c);
         s.work_left = cost_left > 0.0;
         // only a measured speed estimates here (no assumed rate: the cases say how fast)
         let rate = Some(Rate::choose(None, &done)).filter(|r| r.source == RateSource::Measured);
