@@ -201,7 +201,7 @@ fn case_digests(spec: &CaseSpec, dir: &Path, row: &[(String, Value)]) -> BTreeMa
         }
     }
     for (k, v) in row {
-        if NOT_PHYSICS.contains(&k.as_str()) || spec.params.0.contains_key(k) {
+        if NOT_PHYSICS.contains(&k.as_str()) || spec.params.get(k).is_some() {
             continue;
         }
         out.insert(format!("summary {k}"), value_digest(v));

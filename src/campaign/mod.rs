@@ -1,8 +1,9 @@
-//! Campaigns: sweep files and their expansion into cases ([`sweep`]), the scheduler ([`runner`]), the campaign
-//! folder and merged summary ([`store`]), how far unfinished cases are and the time left
-//! ([`progress`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished campaign
-//! ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the cases one
-//! level finer ([`audit`]).
+//! Campaigns: sweep files and their expansion into cases ([`sweep`]), the shard map and the
+//! cost estimate ([`plan`]), the scheduler ([`runner`]), the campaign folder and merged summary
+//! ([`store`]), how far unfinished cases are and the time left ([`progress`]), what `status`
+//! reports ([`status`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished
+//! campaign ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the
+//! cases one level finer ([`audit`]).
 
 // The case identity and the checkpoint format are the case's (`crate::case`); they are
 // re-exported here under their old paths.
@@ -10,9 +11,11 @@ pub use crate::case::{checkpoint, id};
 
 pub mod audit;
 pub mod converge;
+pub mod plan;
 pub mod progress;
 pub mod refine;
 pub mod runner;
 pub mod slurm;
+pub mod status;
 pub mod store;
 pub mod sweep;

@@ -322,9 +322,10 @@ impl Sweep {
             .to_string();
         let def = scene(&scene_name)
             .map_err(|e| ConfigError::invalid(format!("{origin}: scene"), e.message))?;
-        let known = |section: &str, k: &str| -> Result<(), ConfigError> {
-            if def.defaults.0.contains_key(k) {
-                Ok(())
+        // the default of a known key (its type), or an error listing the scene's keys
+        let known = |section: &str, k: &str| -> Result<&Value, ConfigError> {
+            if let Some(default) = def.defaults.get(k) {
+                Ok(default)
             } else {
                 Err(err(
                     origin,
@@ -332,12 +333,7 @@ impl Sweep {
                     k,
                     format!(
                         "`{scene_name}` has no parameter `{k}`; it has: {}",
-                        def.defaults
-                            .0
-                            .keys()
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        def.defaults.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                 ))
             }
@@ -364,12 +360,10 @@ impl Sweep {
         let mut fixed = BTreeMap::new();
         if let Some(p) = table.get("params").and_then(|v| v.as_table()) {
             for (k, v) in p {
-                known("params", k)?;
+                let default = known("params", k)?;
                 claim("params", k)?;
                 let val = Value::from_toml(k, v)
-                    .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
-                let val = val
-                    .coerce_like(k, &def.defaults.0[k])
+                    .and_then(|val| val.coerce_like(k, default))
                     .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
                 fixed.insert(k.clone(), val);
             }
@@ -377,9 +371,9 @@ impl Sweep {
         let mut axes = Vec::new();
         if let Some(a) = table.get("axes").and_then(|v| v.as_table()) {
             for (k, v) in a {
-                known("axes", k)?;
+                let default = known("axes", k)?;
                 claim("axes", k)?;
-                let vals = axis_values(origin, text, "axes", k, v, &def.defaults.0[k])?;
+                let vals = axis_values(origin, text, "axes", k, v, default)?;
                 let axis = Axis {
                     name: k.clone(),
                     columns: vec![(k.clone(), vals)],
@@ -409,11 +403,11 @@ impl Sweep {
                 }
                 let mut columns = Vec::new();
                 for (k, v) in cols {
-                    known(&section, k)?;
+                    let default = known(&section, k)?;
                     claim(&section, k)?;
                     columns.push((
                         k.clone(),
-                        axis_values(origin, text, &section, k, v, &def.defaults.0[k])?,
+                        axis_values(origin, text, &section, k, v, default)?,
                     ));
                 }
                 let n = columns.first().map_or(0, |c| c.1.len());
@@ -482,7 +476,7 @@ impl Sweep {
                     "is a sweep axis; --set overrides a parameter fixed in every case",
                 ));
             }
-            let value = p.0[key].clone();
+            let value = p.get(key).expect("a varying key is a parameter").clone();
             for c in &mut self.cases {
                 if c.values.contains_key(key) {
                     c.values.insert(key.to_string(), value.clone());
@@ -733,14 +727,14 @@ fn explicit_cases(
                     })?;
                 continue;
             }
-            let default = defaults.0.get(k).ok_or_else(|| {
+            let default = defaults.get(k).ok_or_else(|| {
                 err(
                     origin,
                     at(),
                     &format!("{field}.{k}"),
                     format!(
                         "the scene has no parameter `{k}`; it has: {}",
-                        defaults.0.keys().cloned().collect::<Vec<_>>().join(", ")
+                        defaults.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                 )
             })?;

@@ -57,12 +57,6 @@ impl CaseSpec {
         let t_end = self.params.positive("t_end")?;
         Ok(steps_to(t_end, dt))
     }
-
-    /// Rough cost in cell-steps (for scheduling longest first and estimates).
-    pub fn cost_cell_steps(&self) -> f64 {
-        let cells = self.params.usize("nx").unwrap_or(0) * self.params.usize("ny").unwrap_or(0);
-        cells as f64 * self.total_steps().unwrap_or(0) as f64
-    }
 }
 
 /// Knobs of the runner that do not change results.
@@ -284,7 +278,7 @@ fn summary_row(
     let mut row = Row::new();
     row.set("case_id", id);
     row.set("scene", spec.scene.as_str());
-    for (k, v) in &spec.params.0 {
+    for (k, v) in spec.params.iter() {
         row.set(k, param_value(v));
     }
     if let Some(v) = vff(&spec.params) {

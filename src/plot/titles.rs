@@ -23,12 +23,11 @@ fn short(v: &Value) -> String {
 /// changed from the scene's defaults first), then the grid, step and scheme.
 pub fn case_title(scene: &str, params: &Params) -> String {
     let defaults = crate::scene::registry::scene(scene)
-        .map(|d| d.defaults.0)
+        .map(|d| d.defaults.values().clone())
         .unwrap_or_default();
-    let changed = |k: &str| defaults.get(k) != params.0.get(k);
+    let changed = |k: &str| defaults.get(k) != params.get(k);
     let common = crate::scene::registry::common_keys();
     let mut physics: Vec<(&String, &Value)> = params
-        .0
         .iter()
         .filter(|(k, _)| !common.contains(k) && !NOT_PHYSICS.contains(&k.as_str()))
         .collect();
@@ -39,11 +38,11 @@ pub fn case_title(scene: &str, params: &Params) -> String {
         .map(|(k, v)| format!("{k} = {}", short(v)))
         .collect();
     let mut numerics = Vec::new();
-    if let (Some(nx), Some(ny)) = (params.0.get("nx"), params.0.get("ny")) {
+    if let (Some(nx), Some(ny)) = (params.get("nx"), params.get("ny")) {
         numerics.push(format!("{nx}×{ny}"));
     }
     for k in ["dt", "scheme"] {
-        if let Some(v) = params.0.get(k) {
+        if let Some(v) = params.get(k) {
             numerics.push(format!("{k} = {}", short(v)));
         }
     }
