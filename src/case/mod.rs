@@ -159,6 +159,64 @@ fn restore(dir: &Path, id: &str, sim: &mut Simulation, rec: &mut Recorder) -> (u
     }
 }
 
+/// When a case's callbacks fire: the stop step, the sampling stride, the checkpoint interval.
+struct CaseSchedule {
+    total: u64,
+    sample_every: u64,
+    checkpoint_every: Duration,
+}
+
+/// The case's run: to step `total`, the guard checking the initial state too, stopping on
+/// `stop`, with the recorder's, frames', field snapshots', progress and checkpoint callbacks
+/// in that order (a checkpoint holds what the callbacks before it recorded).
+fn case_run<'a, P: FnMut(u64, u64) + 'a>(
+    schedule: CaseSchedule,
+    layout: &'a crate::scene::SceneLayout,
+    snapshots: Option<&'a snapshots::FieldWriter>,
+    progress: P,
+    key: &'a str,
+    dir: &Path,
+    stop: &'a AtomicBool,
+) -> Run<'a, CaseState> {
+    let CaseSchedule {
+        total,
+        sample_every,
+        checkpoint_every,
+    } = schedule;
+    let mut run = Run::new(total).guard_initial_state().with_stop_flag(stop);
+    run.add(Schedule::Always, callbacks::TrackGaps(layout));
+    run.add(
+        Schedule::Any(vec![Schedule::Iterations(sample_every), Schedule::Last]),
+        callbacks::Sample(layout),
+    );
+    // Frames at whole steps spread evenly to t_end (a fixed stride would miss t_end and
+    // then repeat it).
+    run.add(
+        Schedule::Steps(figure::frame_steps(total, layout.frames)),
+        callbacks::Frame,
+    );
+    if let Some(writer) = snapshots {
+        run.add(Schedule::Always, callbacks::Fields { writer, total });
+    }
+    run.add(
+        Schedule::Iterations(64),
+        callbacks::Progress {
+            report: progress,
+            total,
+        },
+    );
+    run.add(
+        Schedule::Iterations(64),
+        callbacks::Checkpointer {
+            dir: ckpt_dir(dir),
+            key,
+            every: checkpoint_every,
+            last: Instant::now(),
+        },
+    );
+    run
+}
+
 /// Run (or resume) one case into `dir` under the case id `id` (the spec's own id, or the
 /// original id of a case retried with a smaller dt). `progress(step, total)` is called now
 /// and then; `stop` requests a clean interruption (a checkpoint is written first).
@@ -196,36 +254,19 @@ pub fn run_case(
     }
     state.cost.resumed_from_step = resumed_from;
 
-    let mut run = Run::new(total).guard_initial_state().with_stop_flag(stop);
-    run.add(Schedule::Always, callbacks::TrackGaps(&layout));
-    run.add(
-        Schedule::Any(vec![Schedule::Iterations(sample_every), Schedule::Last]),
-        callbacks::Sample(&layout),
-    );
-    // Frames at whole steps spread evenly to t_end (a fixed stride would miss t_end and
-    // then repeat it).
-    run.add(
-        Schedule::Steps(figure::frame_steps(total, layout.frames)),
-        callbacks::Frame,
-    );
-    if let Some(writer) = &snapshots {
-        run.add(Schedule::Always, callbacks::Fields { writer, total });
-    }
-    run.add(
-        Schedule::Iterations(64),
-        callbacks::Progress {
-            report: &mut progress,
-            total,
-        },
-    );
-    run.add(
-        Schedule::Iterations(64),
-        callbacks::Checkpointer {
-            dir: ckpt_dir(dir),
-            key: &key,
-            every: opts.checkpoint_every,
-            last: Instant::now(),
-        },
+    let schedule = CaseSchedule {
+        total,
+        sample_every,
+        checkpoint_every: opts.checkpoint_every,
+    };
+    let mut run = case_run(
+        schedule,
+        &layout,
+        snapshots.as_ref(),
+        &mut progress,
+        &key,
+        dir,
+        stop,
     );
     let report = run
         .run(&mut built.sim, &mut state)
@@ -241,21 +282,7 @@ pub fn run_case(
     cost.steps = built.sim.steps;
 
     // Outputs: time series, figure, then the summary (the "done" marker) last.
-    let mut series = rec.table(&layout)?;
-    // the key to join a case's series with the summary or to stack all cases' series
-    series.insert_column(0, "case_id", vec![id.clone(); series.num_rows()])?;
-    write_parquet(&series, &dir.join("timeseries.parquet"))?;
-    if let Some(t) = rec.angle_distribution()? {
-        write_parquet(&t, &dir.join("angle_distribution.parquet"))?;
-    }
-    if let Some(t) = recorder::profiles(&built.sim, &layout)? {
-        write_parquet(&t, &dir.join("profiles.parquet"))?;
-    }
-    if opts.figures
-        && let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, &built, &rec)
-    {
-        eprintln!("warning: evolution figure for case {id} not written: {e:#}");
-    }
+    write_series_and_figure(dir, &id, spec, &built, &rec, opts)?;
     let row = summary_row(spec, &id, &built, &rec, failure.as_ref(), &cost, opts);
     let table = Table::from_rows(std::slice::from_ref(&row))?;
     write_parquet(&table, &dir.join("summary.parquet"))?;
@@ -268,6 +295,34 @@ pub fn run_case(
         },
         cost,
     ))
+}
+
+/// The case's time series, φ(θ) and profile tables and (if asked) its evolution figure; a
+/// figure that fails to draw is a warning, not a failed case.
+fn write_series_and_figure(
+    dir: &Path,
+    id: &str,
+    spec: &CaseSpec,
+    built: &Built,
+    rec: &Recorder,
+    opts: &RunOptions,
+) -> Result<()> {
+    let mut series = rec.table(&built.layout)?;
+    // the key to join a case's series with the summary or to stack all cases' series
+    series.insert_column(0, "case_id", vec![id.to_string(); series.num_rows()])?;
+    write_parquet(&series, &dir.join("timeseries.parquet"))?;
+    if let Some(t) = rec.angle_distribution()? {
+        write_parquet(&t, &dir.join("angle_distribution.parquet"))?;
+    }
+    if let Some(t) = recorder::profiles(&built.sim, &built.layout)? {
+        write_parquet(&t, &dir.join("profiles.parquet"))?;
+    }
+    if opts.figures
+        && let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, built, rec)
+    {
+        eprintln!("warning: evolution figure for case {id} not written: {e:#}");
+    }
+    Ok(())
 }
 
 /// The case's one-row summary: id, scene and parameters, the physics observables (null when
