@@ -46,7 +46,7 @@ pub struct Recorder {
 type ShapeGetter = fn(&ShapeObservations) -> f64;
 
 /// The checkpointed fields of a shape sample, by name.
-const SHAPE_FIELDS: [(&str, ShapeGetter); 12] = [
+const SHAPE_NAMED: [(&str, ShapeGetter); 12] = [
     ("t", |o| o.t),
     ("length_error", |o| o.length_error),
     ("d_ee", |o| o.d_ee),
@@ -84,7 +84,7 @@ fn set_shape_field(o: &mut ShapeObservations, name: &str, x: f64) {
 type FlowGetter = fn(&FlowSample) -> f64;
 
 /// The checkpointed fields of a flow sample, by name.
-const FLOW_FIELDS: [(&str, FlowGetter); 5] = [
+const FLOW_NAMED: [(&str, FlowGetter); 5] = [
     ("cfl", |f| f.cfl),
     ("max_u", |f| f.max_u),
     ("q_bottom", |f| f.q_bottom),
@@ -177,11 +177,11 @@ impl Recorder {
         put("steps", self.steps.iter().map(|&s| s as f64).collect());
         put("filaments", vec![self.shapes.len() as f64]);
         for (k, series) in self.shapes.iter().enumerate() {
-            for (name, get) in SHAPE_FIELDS {
+            for (name, get) in SHAPE_NAMED {
                 put(&format!("f{k}.{name}"), series.iter().map(get).collect());
             }
         }
-        for (name, get) in FLOW_FIELDS {
+        for (name, get) in FLOW_NAMED {
             put(&format!("flow.{name}"), self.flow.iter().map(get).collect());
         }
         // one stream: t, number of bodies, then per body its point count and points
@@ -230,7 +230,7 @@ impl Recorder {
         r.steps = sized("steps", n)?.iter().map(|&s| s as u64).collect();
         for (k, series) in r.shapes.iter_mut().enumerate() {
             *series = vec![ShapeObservations::default(); n];
-            for (name, _) in SHAPE_FIELDS {
+            for (name, _) in SHAPE_NAMED {
                 let values = sized(&format!("f{k}.{name}"), n)?;
                 for (o, &x) in series.iter_mut().zip(values) {
                     set_shape_field(o, name, x);
@@ -238,7 +238,7 @@ impl Recorder {
             }
         }
         r.flow = vec![FlowSample::default(); n];
-        for (name, _) in FLOW_FIELDS {
+        for (name, _) in FLOW_NAMED {
             for (f, &x) in r.flow.iter_mut().zip(sized(&format!("flow.{name}"), n)?) {
                 set_flow_field(f, name, x);
             }
