@@ -88,3 +88,15 @@ fn the_guard_stops_past_the_length_error_bound() {
     // the straight initial filament has no length error: the initial check passes
     assert!(run.run(&mut sim, &mut ()).is_ok());
 }
+
+/// Past its wall-time limit a run stops before the next step (a zero limit: before the first).
+#[test]
+fn stops_at_the_wall_time_limit() {
+    let mut sim = small(&[]);
+    let r = Run::new(50)
+        .with_wall_time_limit(std::time::Duration::ZERO)
+        .run(&mut sim, &mut ())
+        .unwrap();
+    assert!(matches!(r.end, End::WallTime), "{:?}", r.end);
+    assert_eq!((sim.steps, r.steps_taken), (0, 0));
+}
