@@ -279,7 +279,10 @@ pub fn thin_rod_rotation_deg(theta0_deg: f64, k: f64, t: f64) -> f64 {
 /// ny = 32 / 64, errors against the thin rod −1.11° / +0.35° (`ibsweep verify --suite ib`
 /// prints both). The band is each grid's error
 /// with a 40 % margin. ny = 128 is unstable at the check's dt = 6.4e-3·h (CFL 3.9 at step 5;
-/// also at dt/2), since the explicit bending limit falls as h³. A rod with a finite r (bunched
+/// also at dt/2), since the explicit bending limit falls as h³. With `scheme=implicit` at the
+/// same dt (`… 32,64,128 kernel=peskin scheme=implicit`, 33 min on a loaded machine) the
+/// rotation is 41.7° / 43.2° / 42.9° (one decimal printed; fitted r 403 / 403 / 40.3), so the
+/// error keeps falling, to ≈ 0.05° at ny = 128: the bands are not tighter than convergence. A rod with a finite r (bunched
 /// points, r ≈ 7–10) stalls short of the thin rod by several degrees and fails either band.
 pub fn jeffery_rotation_band_deg(ny: usize) -> f64 {
     match ny {
