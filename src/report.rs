@@ -469,7 +469,7 @@ impl Page {
                 log_y: false,
                 title: Some(title.clone()),
             };
-            regime_map(table, "summary", &spec, &png)?;
+            regime_map(&table.to_frame()?, "summary", &spec, &png)?;
             self.figure(&png, &title)?;
         }
         self.close();
@@ -523,7 +523,7 @@ impl Page {
                     log_y: spans_decades(table, &b.0),
                     title: Some(title.clone()),
                 };
-                surface(table, "summary", &spec, &png)?;
+                surface(&table.to_frame()?, "summary", &spec, &png)?;
                 self.figure(&png, &title)?;
             } else {
                 let a = &numeric_axes[0].0;
@@ -649,7 +649,7 @@ impl Page {
     fn failures_section(&mut self, states: &[(String, CaseState)], table: &Table) {
         self.open("failures", "Failures");
         let failure_of = |id: &str| -> Option<String> {
-            let ids = label_column(table, "", "case_id").ok()?;
+            let ids = label_column(&table.to_frame().ok()?, "", "case_id").ok()?;
             let i = ids.iter().position(|c| c == id)?;
             match table.value("failure", i).ok()? {
                 Value::Str(s) => Some(s),
@@ -796,8 +796,10 @@ fn strip_body_prefix(c: &str) -> &str {
 }
 
 fn scene_of(table: &Table) -> String {
-    label_column(table, "", "scene")
+    table
+        .to_frame()
         .ok()
+        .and_then(|df| label_column(&df, "", "scene").ok())
         .and_then(|v| v.into_iter().next())
         .unwrap_or_else(|| "campaign".into())
 }

@@ -68,7 +68,9 @@ fn interval_coverage_on_fresh_noisy_data_is_near_nominal() {
     assert!((oof - 0.9).abs() <= 0.06, "out-of-fold coverage {oof}");
 
     let fresh = noisy_table(1000, 99);
-    let raw = model.raw_table(&fresh, "fresh").unwrap();
+    let raw = model
+        .raw_table(&fresh.to_frame().unwrap(), "fresh")
+        .unwrap();
     let rows = model.predict_interval_raw(&raw, "fresh").unwrap().unwrap();
     let y = fresh.to_f64_vec("y").unwrap();
     let inside = rows

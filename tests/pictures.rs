@@ -240,7 +240,7 @@ fn plot_figures_from_tables_and_missing_columns() {
     let t = summary_table();
     let csv = dir.join("summary.csv");
     write_csv(&t, &csv).unwrap();
-    let table = ibsweep::output::read_table(&csv).unwrap();
+    let table = ibsweep::output::frame::read_frame(&csv).unwrap();
     let src = csv.display().to_string();
 
     let regime = RegimeSpec {

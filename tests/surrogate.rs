@@ -482,8 +482,9 @@ fn model_file_round_trip_and_named_prediction() {
     let path = dir.join("m.json");
     outcome.model.save(&path).unwrap();
     let loaded = SurrogateModel::load(&path).unwrap();
-    let before = outcome.model.predict_table(&table, "t").unwrap();
-    let after = loaded.predict_table(&table, "t").unwrap();
+    let frame = table.to_frame().unwrap();
+    let before = outcome.model.predict_table(&frame, "t").unwrap();
+    let after = loaded.predict_table(&frame, "t").unwrap();
     // serde_json without its `float_roundtrip` feature may parse a printed f64 one ulp off,
     // so the loaded weights agree to rounding, not bitwise.
     let worst = (&before - &after).amax();

@@ -1,15 +1,11 @@
 //! Tables a user can trust, through the built binary: one schema and real nulls whatever
 //! failed, requested against used dt, exit codes, time series joinable by `case_id`,
 //! provenance and stale folders, `status` on running work, `run --set` and `case --from`.
-//! Files are read back with the arrow-rs Parquet reader (not ibsweep's own `Table`), so a
-//! NaN written where a null belongs, or a column typed by its values, is seen as a reader sees it.
+//! Files are read back as polars DataFrames (not through ibsweep's own `Table`), so a NaN
+//! written where a null belongs, or a column typed by its values, is seen as a reader sees it.
 
-use arrow_array::cast::AsArray;
-use arrow_array::types::Float64Type;
-use arrow_array::{Array, RecordBatch};
-use arrow_schema::DataType;
 use ibsweep::output::{Table, Value, read_parquet};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -71,46 +67,44 @@ dt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.01\n[axes]\nKb = [0.1, 1.0]\n";
 const UNSTABLE: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
 scheme = \"explicit\"\nKs = 50000.0\nKb = 1.0\ndt = 5.0e-4\nt_end = 0.04\nsample_dt = 0.01\n";
 
-fn batches(path: &Path) -> (arrow_schema::SchemaRef, Vec<RecordBatch>) {
+/// The file as polars reads it.
+fn frame(path: &Path) -> DataFrame {
     let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let b = ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
-    let schema = b.schema().clone();
-    let batches = b.build().unwrap().map(|r| r.unwrap()).collect();
-    (schema, batches)
+    ParquetReader::new(f)
+        .finish()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// (name, type, nullable) of every column, as a Parquet reader sees the file.
-fn schema_of(path: &Path) -> Vec<(String, DataType, bool)> {
-    batches(path)
-        .0
-        .fields()
+/// (name, dtype) of every column, as polars sees the file.
+fn schema_of(path: &Path) -> Vec<(String, DataType)> {
+    frame(path)
+        .columns()
         .iter()
-        .map(|f| (f.name().clone(), f.data_type().clone(), f.is_nullable()))
+        .map(|c| (c.name().to_string(), c.dtype().clone()))
         .collect()
 }
 
 /// Nulls and NaNs in column `name`, over the whole file.
 fn nulls_and_nans(path: &Path, name: &str) -> (usize, usize) {
-    let (schema, bs) = batches(path);
-    let i = schema
-        .index_of(name)
+    let df = frame(path);
+    let c = df
+        .column(name)
         .unwrap_or_else(|_| panic!("no column {name}"));
-    let (mut nulls, mut nans) = (0, 0);
-    for b in &bs {
-        let a = b.column(i);
-        nulls += a.null_count();
-        if a.data_type() == &DataType::Float64 {
-            let f = a.as_primitive::<Float64Type>();
-            nans += (0..f.len())
-                .filter(|&k| f.is_valid(k) && f.value(k).is_nan())
-                .count();
-        }
-    }
-    (nulls, nans)
+    let nans = match c.dtype() {
+        DataType::Float64 => c
+            .f64()
+            .unwrap()
+            .iter()
+            .flatten()
+            .filter(|x| x.is_nan())
+            .count(),
+        _ => 0,
+    };
+    (c.null_count(), nans)
 }
 
 fn rows(path: &Path) -> usize {
-    batches(path).1.iter().map(|b| b.num_rows()).sum()
+    frame(path).height()
 }
 
 fn case_folders(out: &Path) -> Vec<String> {
@@ -154,9 +148,9 @@ fn a_campaign_with_an_unstable_case_has_the_schema_of_one_without_and_real_nulls
         .iter()
         .find(|c| c.0 == "failure")
         .expect("failure column");
-    assert_eq!(failure.1, DataType::Utf8);
+    assert_eq!(failure.1, DataType::String);
     // missing is null, never NaN, in every float column of both files
-    for (name, ty, _) in &sa {
+    for (name, ty) in &sa {
         if *ty == DataType::Float64 {
             assert_eq!(
                 nulls_and_nans(&pa, name).1,
@@ -189,6 +183,50 @@ fn a_campaign_with_an_unstable_case_has_the_schema_of_one_without_and_real_nulls
         assert_eq!(nulls_and_nans(&pb, col).0, 1, "{col} of the unstable case");
         assert_eq!(nulls_and_nans(&pa, col).0, 0, "{col} of the finished cases");
     }
+    // the two campaigns stack in polars as they are (no alignment: one schema), and the
+    // failed case's physics are real nulls that a mean skips
+    let both = frame(&pa).vstack(&frame(&pb)).expect("one schema");
+    assert_eq!(both.height(), 3);
+    for col in ["f1_min_d_ee", "max_u"] {
+        let c = both.column(col).unwrap().as_materialized_series();
+        assert_eq!(c.null_count(), 1, "{col}");
+        let mean = c.mean().expect("a mean over the non-null rows");
+        assert!(mean.is_finite(), "{col}: mean {mean}");
+    }
+    let status = both.column("status").unwrap();
+    let status: Vec<Option<&str>> = status.str().unwrap().iter().collect();
+    assert_eq!(status, vec![Some("done"), Some("done"), Some("unstable")]);
+    // `export` of each, stacked by ibsweep's own polars reader, has the same dtypes again
+    for (campaign, name) in [(&a, "a.parquet"), (&b, "b.parquet")] {
+        let o = ibsweep(&["export", s(campaign), "--out", s(&dir.join(name))]);
+        assert!(o.status.success(), "{}", text(&o));
+        assert_eq!(
+            schema_of(&dir.join(name)),
+            sa,
+            "export of {}",
+            campaign.display()
+        );
+    }
+    // --filter on the export keeps the rows that pass, by column type
+    let kept = dir.join("kept.csv");
+    let o = ibsweep(&[
+        "export",
+        s(&a),
+        "--out",
+        s(&kept),
+        "--filter",
+        "Kb>0.5",
+        "--filter",
+        "status=done",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("kept 1 of 2 rows"), "{}", text(&o));
+    let csv = std::fs::read_to_string(&kept).unwrap();
+    assert_eq!(csv.lines().count(), 2, "{csv}");
+    let o = ibsweep(&["export", s(&a), "--out", s(&kept), "--filter", "nope=1"]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("`nope`"), "{}", text(&o));
+
     let tb = read_parquet(&pb).unwrap();
     assert_eq!(tb.get_str("status").unwrap()[0], "unstable");
     assert!(tb.get_f64("t_reached").unwrap()[0] < 0.04);

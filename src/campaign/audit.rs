@@ -103,13 +103,14 @@ fn read_map(out: &Path) -> Result<Option<BTreeMap<String, String>>> {
 /// `table` (a campaign's merged summary) with `audited` and the `audit_<observable>` columns
 /// added, if the campaign folder `out` has an audit; unchanged otherwise. A case counts as
 /// audited once its finer run finished (status `done`).
-pub fn attach(out: &Path, mut table: Table) -> Result<Table> {
+pub fn attach(out: &Path, df: polars::prelude::DataFrame) -> Result<polars::prelude::DataFrame> {
     let Some(map) = read_map(out)? else {
-        return Ok(table);
+        return Ok(df);
     };
-    if table.num_rows() == 0 || !table.has_column("case_id") {
-        return Ok(table);
+    if df.height() == 0 || df.column("case_id").is_err() {
+        return Ok(df);
     }
+    let mut table = Table::from_frame(&df)?;
     let ids = table.get_str("case_id")?.to_vec();
     let dir = audit_dir(out);
     let fine: Vec<Option<Table>> = ids
@@ -157,7 +158,7 @@ pub fn attach(out: &Path, mut table: Table) -> Result<Table> {
     }
     let audited: Vec<bool> = fine.iter().map(Option::is_some).collect();
     table.add_column("audited", audited)?;
-    Ok(table)
+    Ok(table.to_frame()?)
 }
 
 /// One paragraph on a table with audit columns (None without them): how many cases were

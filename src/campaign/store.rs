@@ -7,8 +7,10 @@
 //! state of each case as `status` reports it.
 
 use crate::case::CaseSpec;
-use crate::output::{Table, concat, read_parquet, write_parquet};
+use crate::output::frame::{concat_aligned, read_parquet_frame, write_parquet_frame};
+use crate::output::{Table, read_parquet};
 use anyhow::{Context, Result};
+use polars::prelude::{DataFrame, IntoColumn, NamedFrom, PlSmallStr, Series};
 use std::fs::{File, OpenOptions};
 use std::path::{Path, PathBuf};
 
@@ -156,9 +158,14 @@ pub fn verify_outputs(dir: &Path) -> std::result::Result<bool, String> {
 
 /// Read the done-marker summary of a case, if present and its outputs are intact.
 pub fn case_summary(dir: &Path) -> Option<Table> {
+    Table::from_frame(&case_summary_frame(dir)?).ok()
+}
+
+/// [`case_summary`] as a DataFrame.
+pub fn case_summary_frame(dir: &Path) -> Option<DataFrame> {
     let p = dir.join("summary.parquet");
     if p.exists() && verify_outputs(dir).is_ok() {
-        read_parquet(&p).ok()
+        read_parquet_frame(&p).ok()
     } else {
         None
     }
@@ -251,51 +258,63 @@ pub fn write_case_json(dir: &Path, id: &str, spec: &CaseSpec) -> Result<()> {
     crate::campaign::checkpoint::atomic_write(&dir.join("case.json"), text.as_bytes())
 }
 
-/// Merge the summaries of the given case ids (those that have one) into one table.
-pub fn merged_summary(out: &Path, ids: &[String]) -> Result<Table> {
-    let tables: Vec<Table> = ids
+/// Merge the summaries of the given case ids (those that have one) into one frame: the
+/// union of their columns, one dtype per column, nulls where a case lacks a column.
+pub fn merged_summary(out: &Path, ids: &[String]) -> Result<DataFrame> {
+    let frames: Vec<DataFrame> = ids
         .iter()
-        .filter_map(|id| case_summary(&case_dir(out, id)))
+        .filter_map(|id| case_summary_frame(&case_dir(out, id)))
         .collect();
-    Ok(concat(&tables)?)
+    Ok(concat_aligned(&frames)?)
 }
 
-/// The campaign folder's table as `export` writes it (and `report` reads it): the manifest's
-/// case ids and the merged summary of those that have one.
-pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
+/// The campaign folder's table as `export` writes it: the manifest's case ids and the
+/// merged summary of those that have one, with the audit columns if it was audited.
+pub fn campaign_frame(out: &Path) -> Result<(Vec<String>, DataFrame)> {
     let ids = manifest_ids(&read_manifest(out)?);
-    let table = super::audit::attach(out, merged_summary(out, &ids)?)?;
-    Ok((ids, table))
+    let df = super::audit::attach(out, merged_summary(out, &ids)?)?;
+    Ok((ids, df))
+}
+
+/// [`campaign_frame`] as a [`Table`] (for the report and the audit verdict).
+pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
+    let (ids, df) = campaign_frame(out)?;
+    Ok((ids, Table::from_frame(&df)?))
 }
 
 /// Every finished case's `timeseries.parquet` (intact ones, in manifest order) stacked into
-/// one long table; each carries its `case_id` (a series written before it did gets the
+/// one long frame; each carries its `case_id` (a series written before it did gets the
 /// column here). Returns the manifest's ids too.
-pub fn campaign_timeseries(out: &Path) -> Result<(Vec<String>, Table)> {
+pub fn campaign_timeseries(out: &Path) -> Result<(Vec<String>, DataFrame)> {
     let ids = manifest_ids(&read_manifest(out)?);
-    let mut tables = Vec::new();
+    let mut frames = Vec::new();
     for id in &ids {
         let dir = case_dir(out, id);
         let p = dir.join("timeseries.parquet");
-        if !p.exists() || case_summary(&dir).is_none() {
+        if !p.exists() || case_summary_frame(&dir).is_none() {
             continue;
         }
-        let mut t = read_parquet(&p)?;
-        if !t.has_column("case_id") {
-            t.insert_column(0, "case_id", vec![id.clone(); t.num_rows()])?;
+        let mut df = read_parquet_frame(&p)?;
+        if df.column("case_id").is_err() {
+            let key = Series::new(
+                PlSmallStr::from_static("case_id"),
+                vec![id.as_str(); df.height()],
+            );
+            df.insert_column(0, key.into_column())
+                .with_context(|| format!("{}: adding case_id", p.display()))?;
         }
-        tables.push(t);
+        frames.push(df);
     }
-    Ok((ids, concat(&tables)?))
+    Ok((ids, concat_aligned(&frames)?))
 }
 
 /// Merge and write `out/summary.parquet`. With no finished case there is nothing to write:
 /// an empty (0-column) file would only break readers, so none is written and an old one
 /// (of cases since removed or recomputed) is deleted. Returns the number of rows.
 pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
-    let t = super::audit::attach(out, merged_summary(out, ids)?)?;
+    let df = super::audit::attach(out, merged_summary(out, ids)?)?;
     let path = out.join("summary.parquet");
-    if t.num_rows() == 0 {
+    if df.height() == 0 {
         match std::fs::remove_file(&path) {
             Ok(()) => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -303,8 +322,8 @@ pub fn write_merged_summary(out: &Path, ids: &[String]) -> Result<usize> {
         }
         return Ok(0);
     }
-    write_parquet(&t, &path)?;
-    Ok(t.num_rows())
+    write_parquet_frame(&df, &path)?;
+    Ok(df.height())
 }
 
 /// The code hash a case folder's `case.json` records (`None`: no case.json yet, or one

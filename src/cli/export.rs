@@ -1,9 +1,11 @@
 //! `ibsweep export`: the merged summary of a finished or partial campaign as Parquet or CSV,
 //! or with `--timeseries` every finished case's time series stacked into one long table
-//! (keyed by `case_id`).
+//! (keyed by `case_id`). The tables are polars DataFrames throughout; `--filter` keeps the
+//! rows where every condition holds.
 
 use crate::campaign::store;
-use anyhow::bail;
+use crate::output::frame;
+use anyhow::{Context, bail};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,45 +19,72 @@ pub struct Args {
     /// Export the time series of every finished case, one long table, instead of the summary.
     #[arg(long)]
     pub timeseries: bool,
+    /// Keep only rows where COLUMN OP VALUE holds, OP one of = != < <= > >=, e.g.
+    /// --filter status=done --filter 'Kb>=0.1' (repeatable; all must hold).
+    #[arg(long = "filter", value_name = "COLUMN OP VALUE")]
+    pub filters: Vec<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let conditions = args
+        .filters
+        .iter()
+        .map(|f| frame::Condition::parse(f).map_err(|e| anyhow::anyhow!("--filter {e}")))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let write = match args.out.extension().and_then(|e| e.to_str()) {
+        Some("parquet") => frame::write_parquet_frame,
+        Some("csv") => frame::write_csv_frame,
+        _ => bail!(
+            "--out {}: use a .parquet or .csv file name",
+            args.out.display()
+        ),
+    };
     let (ids, table) = if args.timeseries {
         store::campaign_timeseries(&args.dir)?
     } else {
-        store::campaign_table(&args.dir)?
+        store::campaign_frame(&args.dir)?
     };
-    if table.num_rows() == 0 {
+    if table.height() == 0 {
         bail!(
             "{}: no finished case yet, nothing to export",
             args.dir.display()
         );
     }
-    match args.out.extension().and_then(|e| e.to_str()) {
-        Some("parquet") => crate::output::write_parquet(&table, &args.out)?,
-        Some("csv") => crate::output::write_csv(&table, &args.out)?,
-        _ => bail!(
-            "--out {}: use a .parquet or .csv file name",
-            args.out.display()
-        ),
+    let before = table.height();
+    let table = frame::filter(&table, &conditions)
+        .with_context(|| format!("{}: --filter", args.dir.display()))?;
+    if table.height() == 0 {
+        bail!(
+            "{}: no row passes --filter {}",
+            args.dir.display(),
+            args.filters.join(" --filter ")
+        );
     }
+    if !conditions.is_empty() {
+        eprintln!(
+            "--filter {}: kept {} of {before} rows",
+            args.filters.join(" --filter "),
+            table.height()
+        );
+    }
+    write(&table, &args.out)?;
     if args.timeseries {
         eprintln!(
             "{} rows of {} cases → {}",
-            table.num_rows(),
+            table.height(),
             ids.len(),
             args.out.display()
         );
     } else {
         eprintln!(
             "{} of {} cases → {}",
-            table.num_rows(),
+            table.height(),
             ids.len(),
             args.out.display()
         );
     }
     if !args.timeseries
-        && let Some(v) = crate::campaign::audit::verdict(&table)
+        && let Some(v) = crate::campaign::audit::verdict(&crate::output::Table::from_frame(&table)?)
     {
         eprintln!("{v}");
     }

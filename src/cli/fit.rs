@@ -7,13 +7,14 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
-use crate::output::{Table, Value, read_parquet, write_csv, write_parquet};
+use crate::output::{Table, frame, write_csv, write_parquet};
 use crate::surrogate::pipeline::{architecture_label, default_candidates};
 use crate::surrogate::report::cv_table;
 use crate::surrogate::{
     ALL_BASELINES, Activation, ArchitectureChoice, Dataset, FitOptions, InputSpec, Optimizer,
     ScalingKind, TrainConfig, fit_and_cross_validate,
 };
+use polars::prelude::DataFrame;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -67,8 +68,9 @@ pub struct Args {
     /// Leave out rows whose target is missing (failed cases) instead of refusing.
     #[arg(long)]
     pub drop_missing: bool,
-    /// Keep only rows where COLUMN equals VALUE, e.g. --filter status=done (repeatable).
-    #[arg(long = "filter", value_name = "COLUMN=VALUE")]
+    /// Keep only rows where COLUMN OP VALUE holds, OP one of = != < <= > >=, e.g.
+    /// --filter status=done --filter 'L<0.3' (repeatable; all must hold).
+    #[arg(long = "filter", value_name = "COLUMN OP VALUE")]
     pub filters: Vec<String>,
     /// Skip the smartcore baselines.
     #[arg(long)]
@@ -162,14 +164,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--arch: widths must be positive, e.g. --arch 10 or --arch 9,9,9");
     }
     let mut source = args.table.display().to_string();
-    let mut table = read_parquet(&args.table)?;
+    let mut table = frame::read_frame(&args.table)?;
     if !args.filters.is_empty() {
-        let before = table.num_rows();
+        let before = table.height();
         table = filter_rows(&table, &source, &args.filters)?;
         eprintln!(
             "--filter {}: kept {} of {before} rows",
             args.filters.join(" --filter "),
-            table.num_rows()
+            table.height()
         );
         source = format!("{source} [{}]", args.filters.join(", "));
     }
@@ -181,7 +183,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             log: args.log_inputs.contains(name),
         })
         .collect();
-    let ds = Dataset::from_table(&table, &source, &inputs, &args.target, args.drop_missing)?
+    let ds = Dataset::from_frame(&table, &source, &inputs, &args.target, args.drop_missing)?
         .with_log_targets(&args.log_targets)?;
     // A constant input carries no information and scales to nothing: refuse it by name.
     for (j, spec) in inputs.iter().enumerate() {
@@ -332,16 +334,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("model → {}", args.out.display());
     // The final model's predictions of its own rows (drawn apart from the held-out ones),
     // and the inputs with few levels, for per-level panels.
+    let input_values: Vec<Vec<f64>> = inputs
+        .iter()
+        .map(|s| frame::f64_values(&table, &s.name))
+        .collect::<Result<_, _>>()?;
     let raw = nalgebra::DMatrix::from_fn(ds.rows(), inputs.len(), |i, k| {
-        table
-            .to_f64_vec(&inputs[k].name)
-            .map_or(f64::NAN, |v| v[ds.source_rows[i]])
+        input_values[k][ds.source_rows[i]]
     });
     let in_sample = model.predict_raw(&raw, &source)?;
     let level_candidates: Vec<(String, Vec<String>)> = inputs
         .iter()
         .filter_map(|s| {
-            let v = table.to_f64_vec(&s.name).ok()?;
+            let v = frame::f64_values(&table, &s.name).ok()?;
             let rows: Vec<f64> = ds.source_rows.iter().map(|&i| v[i]).collect();
             Some((s.name.clone(), crate::plot::level_names(&rows)))
         })
@@ -392,7 +396,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// The out-of-fold table: one row per data row, raw inputs from the (filtered) table.
 fn write_oof(
     path: &Path,
-    table: &Table,
+    table: &DataFrame,
     ds: &Dataset,
     outcome: &crate::surrogate::FitOutcome,
 ) -> anyhow::Result<()> {
@@ -403,7 +407,7 @@ fn write_oof(
         rows.iter().map(|&r| r as i64).collect::<Vec<i64>>(),
     )?;
     for spec in &ds.inputs {
-        let col = table.to_f64_vec(&spec.name)?;
+        let col = frame::f64_values(table, &spec.name)?;
         out.add_column(
             &spec.name,
             rows.iter().map(|&r| col[r]).collect::<Vec<f64>>(),
@@ -433,45 +437,21 @@ fn write_oof(
     Ok(())
 }
 
-/// The rows of `table` where every `COLUMN=VALUE` holds (text compared as is, numbers
-/// numerically, booleans as true/false).
-fn filter_rows(table: &Table, source: &str, filters: &[String]) -> anyhow::Result<Table> {
-    let mut conditions = Vec::with_capacity(filters.len());
-    for f in filters {
-        let (column, value) = f
-            .split_once('=')
-            .with_context(|| format!("--filter {f}: expected COLUMN=VALUE"))?;
-        if !table.has_column(column) {
-            bail!(
-                "{source}: --filter: no column `{column}` (columns: {})",
-                table.column_names().join(", ")
-            );
-        }
-        conditions.push((column.to_string(), value.to_string()));
-    }
-    let mut rows = Vec::new();
-    for i in 0..table.num_rows() {
-        let mut keep = true;
-        for (column, want) in &conditions {
-            keep &= match table.value(column, i)? {
-                Value::Str(s) => &s == want,
-                Value::F64(x) => want.parse::<f64>().is_ok_and(|w| w == x),
-                Value::I64(x) => want.parse::<i64>().is_ok_and(|w| w == x),
-                Value::Bool(b) => want.parse::<bool>().is_ok_and(|w| w == b),
-                Value::Null | Value::NullOf(_) => false,
-            };
-        }
-        if keep {
-            rows.push(table.row(i)?);
-        }
-    }
-    if rows.is_empty() {
+/// The rows of `table` where every `COLUMN OP VALUE` holds (text compared as text, numbers
+/// numerically, booleans as true/false; a null never passes).
+fn filter_rows(table: &DataFrame, source: &str, filters: &[String]) -> anyhow::Result<DataFrame> {
+    let conditions = filters
+        .iter()
+        .map(|f| frame::Condition::parse(f).map_err(|e| anyhow::anyhow!("--filter {e}")))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let kept = frame::filter(table, &conditions).with_context(|| format!("{source}: --filter"))?;
+    if kept.height() == 0 {
         bail!(
             "{source}: no row passes --filter {}",
             filters.join(" --filter ")
         );
     }
-    Ok(Table::from_rows(&rows)?)
+    Ok(kept)
 }
 
 fn write_parity(path: &Path, figure: &crate::plot::Parity<'_>) -> anyhow::Result<()> {

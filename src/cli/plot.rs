@@ -4,10 +4,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::output::read_table;
+use crate::output::frame::{self, read_frame as read_table};
 use crate::plot::tables::{
     ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
 };
+use polars::prelude::{DataFrame, IntoColumn, NamedFrom, PlSmallStr, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -146,10 +147,10 @@ pub struct ProfileArgs {
 /// Cases that `ibsweep refine` added (the campaign's manifest next to the table says which)
 /// get their own class label "<class> (refined)", so the map shows them apart from the grid.
 fn mark_refined(
-    mut table: crate::output::Table,
+    mut table: DataFrame,
     path: &std::path::Path,
     class: &str,
-) -> anyhow::Result<crate::output::Table> {
+) -> anyhow::Result<DataFrame> {
     let manifest = path.with_file_name("manifest.json");
     let Ok(text) = std::fs::read_to_string(&manifest) else {
         return Ok(table);
@@ -164,21 +165,25 @@ fn mark_refined(
         .filter(|c| c["round"].as_u64().is_some_and(|r| r > 0))
         .filter_map(|c| c["case_id"].as_str())
         .collect();
-    let Ok(ids) = table.get_str("case_id") else {
-        return Ok(table);
-    };
-    if refined.is_empty() || !table.has_column(class) {
+    if !frame::is_text(&table, "case_id") {
         return Ok(table);
     }
-    let marked: Vec<bool> = ids.iter().map(|id| refined.contains(id.as_str())).collect();
+    let ids = frame::str_values(&table, "case_id")?;
+    if refined.is_empty() || table.column(class).is_err() {
+        return Ok(table);
+    }
+    let marked: Vec<bool> = ids
+        .iter()
+        .map(|id| id.as_deref().is_some_and(|id| refined.contains(id)))
+        .collect();
     let labels = crate::plot::tables::label_column(&table, &path.display().to_string(), class)?;
     let labels: Vec<String> = labels
         .into_iter()
         .zip(&marked)
         .map(|(l, &m)| if m { format!("{l} (refined)") } else { l })
         .collect();
-    table.remove_column(class);
-    table.add_column(class, labels)?;
+    // the class column now holds text labels, in place
+    table.with_column(Series::new(PlSmallStr::from_str(class), labels).into_column())?;
     eprintln!(
         "{} cases added by `ibsweep refine` (per {}) are drawn as \"<class> (refined)\"",
         marked.iter().filter(|&&m| m).count(),

@@ -8,9 +8,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
-use crate::output::{read_parquet, write_csv, write_parquet};
+use crate::output::frame;
 use crate::surrogate::SurrogateModel;
 use crate::surrogate::model::IntervalPrediction;
+use polars::prelude::{IntoColumn, NamedFrom, PlSmallStr, Series};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -32,7 +33,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let model = SurrogateModel::load(&args.model)?;
     match (&args.table, &args.out) {
         (Some(input), Some(output)) => {
-            let mut table = read_parquet(input)?;
+            let mut table = frame::read_parquet_frame(input)?;
             let source = input.display().to_string();
             let pred = model.predict_table(&table, &source)?;
             let intervals =
@@ -51,15 +52,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     columns.push((format!("{target}_hi"), pick(|p| p.upper)));
                 }
                 for (name, values) in columns {
-                    if table.has_column(&name) {
+                    if table.column(&name).is_ok() {
                         bail!("{}: already has a column `{name}`", input.display());
                     }
-                    table.add_column(&name, values)?;
+                    let column = Series::new(PlSmallStr::from_str(&name), values).into_column();
+                    table.with_column(column)?;
                 }
             }
             match output.extension().and_then(|e| e.to_str()) {
-                Some("parquet") => write_parquet(&table, output)?,
-                Some("csv") => write_csv(&table, output)?,
+                Some("parquet") => frame::write_parquet_frame(&table, output)?,
+                Some("csv") => frame::write_csv_frame(&table, output)?,
                 _ => bail!(
                     "--out {}: use a .parquet or .csv file name",
                     output.display()
@@ -67,7 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             println!(
                 "{} rows → {} ({})",
-                table.num_rows(),
+                table.height(),
                 output.display(),
                 model
                     .targets

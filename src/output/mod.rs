@@ -1,27 +1,27 @@
-//! Tables: a small columnar [`Table`] of named, typed columns, written to and read from
-//! Parquet (SNAPPY) and written as CSV, each file written atomically.
+//! Tables: [`Table`], the small columnar store of named, typed columns that the recorder
+//! and the summary rows fill (cheap appends, typed nulls), and [`frame`], where polars
+//! DataFrames do everything else — every Parquet and CSV file is written and read by
+//! polars, and merging, export, `--filter` and the plot and fit readers work on
+//! DataFrames. Each file is written atomically.
 //!
 //! Missing values: an `F64` entry is missing when it is NaN; `I64`, `Str` and `Bool`
-//! columns carry an optional validity mask. In Parquet every column is nullable and every
-//! missing entry (a NaN included) is a real null, so pandas, polars and DuckDB skip it.
+//! columns carry an optional validity mask. In a DataFrame and on disk every column is
+//! nullable and every missing entry (a NaN included) is a real null, so pandas, polars and
+//! DuckDB skip it.
 //! A missing value can carry its column's type ([`Value::NullOf`]), so a column that is
 //! missing in every row still has the type it has when present: one schema whatever failed.
 
 mod atomic;
-mod csv_io;
-mod parquet_io;
+pub mod frame;
 pub mod vtk;
 
-use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
 
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use atomic::{atomic_write, atomic_write_bytes, commit_temp, temp_path, temp_path_with_ext};
-pub use csv_io::{read_csv, read_table, write_csv};
-pub use parquet_io::{read_parquet, write_parquet};
+pub use frame::{read_csv, read_parquet, read_table, write_csv, write_parquet};
 
 /// Why a table operation or a table file failed. File errors name the path, column
 /// errors name the column.
@@ -67,7 +67,7 @@ impl OutputError {
 pub type Result<T> = std::result::Result<T, OutputError>;
 
 /// The type of a column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ColumnType {
     F64,
     I64,
@@ -166,33 +166,6 @@ impl From<Vec<bool>> for Column {
         Column::Bool(v)
     }
 }
-
-/// Optional description of a column, stored in the Parquet key-value metadata as JSON
-/// (key [`COLUMNS_META_KEY`]) and as arrow field metadata.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct ColumnMeta {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub description: Option<String>,
-}
-
-impl ColumnMeta {
-    pub fn new(unit: &str, description: &str) -> Self {
-        let opt = |s: &str| (!s.is_empty()).then(|| s.to_string());
-        ColumnMeta {
-            unit: opt(unit),
-            description: opt(description),
-        }
-    }
-
-    fn is_empty(&self) -> bool {
-        self.unit.is_none() && self.description.is_none()
-    }
-}
-
-/// Parquet key-value metadata key holding the JSON object `{column: ColumnMeta}`.
-pub const COLUMNS_META_KEY: &str = "ibsweep.columns";
 
 /// One value of a [`Row`].
 #[derive(Debug, Clone, PartialEq)]
@@ -353,16 +326,14 @@ struct Entry {
     data: Column,
     /// `Some(mask)` with `mask[i] == false` where entry `i` is null (never for F64).
     valid: Option<Vec<bool>>,
-    meta: ColumnMeta,
 }
 
 impl Entry {
-    fn new(name: &str, ty: ColumnType, meta: ColumnMeta) -> Entry {
+    fn new(name: &str, ty: ColumnType) -> Entry {
         Entry {
             name: name.to_string(),
             data: Column::empty(ty),
             valid: None,
-            meta,
         }
     }
 
@@ -463,14 +434,11 @@ impl Entry {
     }
 }
 
-/// A table of equally long named columns, in insertion order, with optional per-column
-/// metadata and table-level key-value metadata.
+/// A table of equally long named columns, in insertion order.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Table {
     entries: Vec<Entry>,
     rows: usize,
-    /// Table-level key-value metadata, written to the Parquet footer as is.
-    pub metadata: BTreeMap<String, String>,
 }
 
 impl Table {
@@ -506,10 +474,6 @@ impl Table {
         self.entries.iter().find(|e| e.name == name)
     }
 
-    fn entry_mut(&mut self, name: &str) -> Option<&mut Entry> {
-        self.entries.iter_mut().find(|e| e.name == name)
-    }
-
     fn require(&self, name: &str) -> Result<&Entry> {
         self.entry(name).ok_or_else(|| OutputError::MissingColumn {
             column: name.to_string(),
@@ -519,17 +483,7 @@ impl Table {
 
     /// Add a whole column. The first column sets the row count; later ones must match it.
     pub fn add_column(&mut self, name: &str, data: impl Into<Column>) -> Result<()> {
-        self.add_column_full(name, data.into(), None, ColumnMeta::default())
-    }
-
-    /// Add a whole column with unit and description.
-    pub fn add_column_with_meta(
-        &mut self,
-        name: &str,
-        data: impl Into<Column>,
-        meta: ColumnMeta,
-    ) -> Result<()> {
-        self.add_column_full(name, data.into(), None, meta)
+        self.add_column_full(name, data.into(), None)
     }
 
     /// Add a nullable column: `valid[i] == false` marks entry `i` as null (for an F64
@@ -540,7 +494,7 @@ impl Table {
         data: impl Into<Column>,
         valid: Vec<bool>,
     ) -> Result<()> {
-        self.add_column_full(name, data.into(), Some(valid), ColumnMeta::default())
+        self.add_column_full(name, data.into(), Some(valid))
     }
 
     /// Insert a whole column at position `index` (0: first), e.g. a key column.
@@ -567,7 +521,6 @@ impl Table {
         name: &str,
         mut data: Column,
         valid: Option<Vec<bool>>,
-        meta: ColumnMeta,
     ) -> Result<()> {
         if self.has_column(name) {
             return Err(OutputError::column(name, "duplicate column name"));
@@ -608,7 +561,6 @@ impl Table {
             name: name.to_string(),
             data,
             valid,
-            meta,
         });
         Ok(())
     }
@@ -634,7 +586,7 @@ impl Table {
         let rows = self.rows;
         for (name, _) in &row.entries {
             if self.entry(name).is_none() {
-                let mut e = Entry::new(name, ColumnType::F64, ColumnMeta::default());
+                let mut e = Entry::new(name, ColumnType::F64);
                 e.push_missing(rows);
                 self.entries.push(e);
             }
@@ -770,115 +722,12 @@ impl Table {
         }
         Ok(row)
     }
-
-    pub fn meta(&self, name: &str) -> Option<&ColumnMeta> {
-        self.entry(name).map(|e| &e.meta)
-    }
-
-    pub fn set_meta(&mut self, name: &str, meta: ColumnMeta) -> Result<()> {
-        self.require(name)?;
-        if let Some(e) = self.entry_mut(name) {
-            e.meta = meta;
-        }
-        Ok(())
-    }
-
-    /// Append the rows of `other`: union of columns (this table's first, then new ones in
-    /// `other`'s order), missing entries filled; I64 meets F64 as F64.
-    pub fn append(&mut self, other: &Table) -> Result<()> {
-        for e in &other.entries {
-            if let Some(mine) = self.entry(&e.name) {
-                let (a, b) = (mine.data.column_type(), e.data.column_type());
-                if !compatible(a, b) && !mine.all_missing() && !e.all_missing() {
-                    return Err(OutputError::column(
-                        &e.name,
-                        format!("cannot concatenate a {b} column onto a {a} column"),
-                    ));
-                }
-            }
-        }
-        let rows = self.rows;
-        for e in &other.entries {
-            match self.entry_mut(&e.name) {
-                Some(mine) => {
-                    if mine.meta.is_empty() {
-                        mine.meta = e.meta.clone();
-                    }
-                }
-                None => {
-                    let mut new = Entry::new(&e.name, e.data.column_type(), e.meta.clone());
-                    new.push_missing(rows);
-                    self.entries.push(new);
-                }
-            }
-        }
-        for mine in &mut self.entries {
-            match other.entry(&mine.name) {
-                None => mine.push_missing(other.rows),
-                Some(e) => append_entry(mine, e),
-            }
-        }
-        self.rows += other.rows;
-        for (k, v) in &other.metadata {
-            self.metadata.entry(k.clone()).or_insert_with(|| v.clone());
-        }
-        Ok(())
-    }
 }
 
 /// Whether values of type `b` may go into a column of type `a` (numeric types mix as F64).
 fn compatible(a: ColumnType, b: ColumnType) -> bool {
     let numeric = |t| matches!(t, ColumnType::F64 | ColumnType::I64);
     a == b || (numeric(a) && numeric(b))
-}
-
-/// Append `src`'s values to `dst` (types already checked compatible).
-fn append_entry(dst: &mut Entry, src: &Entry) {
-    let n = src.data.len();
-    if dst.data.column_type() != src.data.column_type() {
-        if src.all_missing() {
-            // an all-missing F64 column is the untyped null; a typed all-missing one wins
-            if dst.all_missing() && dst.data.column_type() == ColumnType::F64 {
-                dst.retype(src.data.column_type());
-            }
-            dst.push_missing(n);
-            return;
-        }
-        if dst.all_missing() {
-            dst.retype(src.data.column_type());
-        }
-    }
-    if let (Column::I64(_), Column::F64(_)) = (&dst.data, &src.data) {
-        dst.promote_to_f64();
-    }
-    let src_valid = |i: usize| !src.is_null(i);
-    let before = dst.data.len();
-    match (&mut dst.data, &src.data) {
-        (Column::F64(d), Column::F64(s)) => d.extend_from_slice(s),
-        (Column::F64(d), Column::I64(s)) => d.extend(
-            s.iter()
-                .enumerate()
-                .map(|(i, &x)| if src_valid(i) { x as f64 } else { f64::NAN }),
-        ),
-        (Column::I64(d), Column::I64(s)) => d.extend_from_slice(s),
-        (Column::Str(d), Column::Str(s)) => d.extend_from_slice(s),
-        (Column::Bool(d), Column::Bool(s)) => d.extend_from_slice(s),
-        _ => unreachable!("column types checked before appending"),
-    }
-    if !matches!(dst.data, Column::F64(_)) && (dst.valid.is_some() || src.valid.is_some()) {
-        let mask = dst.valid.get_or_insert_with(|| vec![true; before]);
-        mask.extend((0..n).map(src_valid));
-    }
-}
-
-/// Concatenate tables row-wise with the union of their columns (first-seen order),
-/// missing entries filled with NaN / null.
-pub fn concat(tables: &[Table]) -> Result<Table> {
-    let mut out = Table::new();
-    for t in tables {
-        out.append(t)?;
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

@@ -2,13 +2,14 @@
 //! categorical column over a numeric one, a response surface of one column over two
 //! others, the time series of one case, and x–y profiles (columns against any column, from
 //! several tables). A column that is not in the table is an error naming it and listing the
-//! columns that are.
+//! columns that are. The tables are polars DataFrames, read by polars.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use crate::output::{Table, Value, read_table};
+use crate::output::frame::{self, read_frame as read_table};
+use polars::prelude::DataFrame;
 
 use super::{Series, category_map, line_plot, line_plot_panels, response_surface};
 
@@ -35,24 +36,23 @@ pub fn quantity_label(column: &str) -> String {
 
 /// Column `name` as numbers (integers and booleans converted, missing → NaN), or an
 /// error naming `source`, the column and the columns there are.
-pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>> {
+pub fn numeric_column(table: &DataFrame, source: &str, name: &str) -> Result<Vec<f64>> {
     missing_column(table, source, name)?;
-    table
-        .to_f64_vec(name)
-        .map_err(|e| anyhow::anyhow!("{source}: {e}"))
+    frame::f64_values(table, name).map_err(|e| anyhow::anyhow!("{source}: {e}"))
 }
 
 /// The error for a column `name` that `table` lacks: it names the column, suggests the
 /// columns that end in `_<name>` (e.g. `f1_orbit_class` for `orbit_class`) and lists
 /// every column.
-fn missing_column(table: &Table, source: &str, name: &str) -> Result<()> {
-    if table.has_column(name) {
+fn missing_column(table: &DataFrame, source: &str, name: &str) -> Result<()> {
+    if table.column(name).is_ok() {
         return Ok(());
     }
     let suffix = format!("_{name}");
-    let near: Vec<&str> = table
-        .column_names()
-        .into_iter()
+    let names = frame::column_names(table);
+    let near: Vec<&str> = names
+        .iter()
+        .map(String::as_str)
         .filter(|c| c.ends_with(&suffix))
         .collect();
     let hint = if near.is_empty() {
@@ -62,29 +62,34 @@ fn missing_column(table: &Table, source: &str, name: &str) -> Result<()> {
     };
     bail!(
         "{source}: no column `{name}`{hint} (columns: {})",
-        table.column_names().join(", ")
+        names.join(", ")
     )
 }
 
 /// Column `name` as text labels (numbers formatted, missing → `(missing)`).
-pub fn label_column(table: &Table, source: &str, name: &str) -> Result<Vec<String>> {
+pub fn label_column(table: &DataFrame, source: &str, name: &str) -> Result<Vec<String>> {
     missing_column(table, source, name)?;
-    (0..table.num_rows())
-        .map(|i| {
-            Ok(match table.value(name, i)? {
-                Value::Str(s) => s,
-                Value::Bool(b) => b.to_string(),
-                Value::I64(v) => v.to_string(),
-                Value::F64(v) if v.is_nan() => "(missing)".into(),
-                Value::F64(v) => v.to_string(),
-                Value::Null | Value::NullOf(_) => "(missing)".into(),
-            })
+    let missing = || "(missing)".to_string();
+    if frame::is_text(table, name) {
+        let v = frame::str_values(table, name).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+        return Ok(v.into_iter().map(|x| x.unwrap_or_else(missing)).collect());
+    }
+    let is_bool = table
+        .column(name)
+        .is_ok_and(|c| c.dtype() == &polars::prelude::DataType::Boolean);
+    let v = frame::f64_values(table, name).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    // numbers as Rust prints them (1 for an integer 1, 0.5 for a float), bools as words
+    Ok(v.into_iter()
+        .map(|x| match x {
+            x if x.is_nan() => missing(),
+            x if is_bool => (x != 0.0).to_string(),
+            x => x.to_string(),
         })
-        .collect()
+        .collect())
 }
 
 /// "scene: " when every row of `table` is of one scene (titles name it), else "".
-fn scene_prefix(table: &Table) -> String {
+fn scene_prefix(table: &DataFrame) -> String {
     let Ok(scenes) = label_column(table, "", "scene") else {
         return String::new();
     };
@@ -110,12 +115,12 @@ pub struct RegimeSpec {
 }
 
 /// Regime map of `table` into `out` (PNG).
-pub fn regime_map(table: &Table, source: &str, spec: &RegimeSpec, out: &Path) -> Result<()> {
+pub fn regime_map(table: &DataFrame, source: &str, spec: &RegimeSpec, out: &Path) -> Result<()> {
     let xs = numeric_column(table, source, &spec.x)?;
     let classes = label_column(table, source, &spec.class)?;
     let (ys, y_label) = match &spec.by {
         None => (vec![0.0; xs.len()], String::new()),
-        Some(by) => match table.to_f64_vec(by) {
+        Some(by) => match frame::f64_values(table, by) {
             Ok(v) => (v, quantity_label(by)),
             Err(_) => {
                 let labels = label_column(table, source, by)?;
@@ -168,7 +173,7 @@ pub struct SurfaceSpec {
 }
 
 /// Response surface of `table` into `out` (PNG).
-pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> Result<()> {
+pub fn surface(table: &DataFrame, source: &str, spec: &SurfaceSpec, out: &Path) -> Result<()> {
     let xs = numeric_column(table, source, &spec.x)?;
     let ys = numeric_column(table, source, &spec.y)?;
     let zs = numeric_column(table, source, &spec.z)?;
@@ -199,14 +204,15 @@ pub fn surface(table: &Table, source: &str, spec: &SurfaceSpec, out: &Path) -> R
 /// The columns that `name` selects in a time-series table: the column itself, or else
 /// every column that is `name` or `name_deg` after an optional filament prefix `fK_`
 /// (so `theta` selects `theta_deg`, or `f1_theta_deg` and `f2_theta_deg`).
-pub fn resolve_series_column(table: &Table, source: &str, name: &str) -> Result<Vec<String>> {
-    if table.has_column(name) {
+pub fn resolve_series_column(table: &DataFrame, source: &str, name: &str) -> Result<Vec<String>> {
+    if table.column(name).is_ok() {
         return Ok(vec![name.to_string()]);
     }
     let deg = format!("{name}_deg");
-    let matches: Vec<String> = table
-        .column_names()
-        .into_iter()
+    let names = frame::column_names(table);
+    let matches: Vec<String> = names
+        .iter()
+        .map(String::as_str)
         .filter(|c| {
             let base = match c.split_once('_') {
                 Some((p, rest))
@@ -225,7 +231,7 @@ pub fn resolve_series_column(table: &Table, source: &str, name: &str) -> Result<
     if matches.is_empty() {
         bail!(
             "{source}: no column `{name}` (columns: {})",
-            table.column_names().join(", ")
+            names.join(", ")
         );
     }
     Ok(matches)
@@ -233,7 +239,7 @@ pub fn resolve_series_column(table: &Table, source: &str, name: &str) -> Result<
 
 /// The time-series table of a case: `CASE_DIR/timeseries.parquet`, or the file itself if
 /// `case` is a file (Parquet or CSV). Returns the table and the name of its source.
-pub fn read_case_series(case: &Path) -> Result<(Table, String)> {
+pub fn read_case_series(case: &Path) -> Result<(DataFrame, String)> {
     let file = if case.is_dir() {
         case.join("timeseries.parquet")
     } else {
@@ -279,7 +285,7 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
     if y.is_empty() {
         bail!(
             "{source}: name at least one column with --y (columns: {})",
-            table.column_names().join(", ")
+            frame::column_names(&table).join(", ")
         );
     }
     let t = numeric_column(&table, &source, "t")?;

@@ -1,12 +1,14 @@
 //! Training data taken from a table: the chosen input and target columns as numbers, with
 //! every check that names the file and column at fault (missing, non-numeric, NaN or
-//! infinite, non-positive under a log transform, too few rows, constant target).
+//! infinite, non-positive under a log transform, too few rows, constant target). The table
+//! is a polars DataFrame.
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::SurrogateError;
-use crate::output::{ColumnType, Table};
+use crate::output::{Table, frame};
+use polars::prelude::DataFrame;
 
 /// One model input: a table column, optionally used through its natural logarithm (for
 /// parameters swept over decades, such as the bending rigidity Kb).
@@ -58,37 +60,53 @@ pub struct Dataset {
     pub dropped_rows: Vec<usize>,
 }
 
-/// Column `name` of `table` as numbers, or the error that names file and column.
-pub fn numeric_column(table: &Table, source: &str, name: &str) -> Result<Vec<f64>, SurrogateError> {
-    let Some(column) = table.column(name) else {
+/// Column `name` of `df` as numbers (nulls NaN), or the error that names file and column.
+pub fn numeric_column(
+    df: &DataFrame,
+    source: &str,
+    name: &str,
+) -> Result<Vec<f64>, SurrogateError> {
+    if df.column(name).is_err() {
         return Err(SurrogateError::MissingColumn {
             file: source.to_string(),
             column: name.to_string(),
-            available: table.column_names().join(", "),
+            available: frame::column_names(df).join(", "),
         });
-    };
-    if column.column_type() == ColumnType::Str {
+    }
+    if frame::is_text(df, name) {
         return Err(SurrogateError::NonNumeric {
             file: source.to_string(),
             column: name.to_string(),
             found: "text (str)".into(),
         });
     }
-    table
-        .to_f64_vec(name)
-        .map_err(|e| SurrogateError::NonNumeric {
-            file: source.to_string(),
-            column: name.to_string(),
-            found: e.to_string(),
-        })
+    frame::f64_values(df, name).map_err(|e| SurrogateError::NonNumeric {
+        file: source.to_string(),
+        column: name.to_string(),
+        found: e.to_string(),
+    })
 }
 
 impl Dataset {
+    /// [`Dataset::from_frame`] of an in-memory [`Table`].
+    pub fn from_table(
+        table: &Table,
+        source: &str,
+        inputs: &[InputSpec],
+        targets: &[String],
+        drop_missing: bool,
+    ) -> Result<Dataset, SurrogateError> {
+        let df = table
+            .to_frame()
+            .map_err(|e| SurrogateError::Config(format!("{source}: {e}")))?;
+        Dataset::from_frame(&df, source, inputs, targets, drop_missing)
+    }
+
     /// Take `inputs` and `targets` from `table`. A missing (NaN/null) or infinite target is
     /// an error unless `drop_missing` is set, in which case that row is left out and listed
     /// in `dropped_rows`; a bad input value is always an error.
-    pub fn from_table(
-        table: &Table,
+    pub fn from_frame(
+        table: &DataFrame,
         source: &str,
         inputs: &[InputSpec],
         targets: &[String],
@@ -115,7 +133,7 @@ impl Dataset {
             .iter()
             .map(|t| numeric_column(table, source, t))
             .collect::<Result<Vec<_>, _>>()?;
-        let rows = table.num_rows();
+        let rows = table.height();
         let mut keep = Vec::with_capacity(rows);
         let mut dropped = Vec::new();
         for row in 0..rows {

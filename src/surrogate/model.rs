@@ -16,7 +16,6 @@ use super::metrics::Metrics;
 use super::mlp::{Activation, Layer, Mlp};
 use super::scaling::{Scaler, ScalingKind};
 use super::train::{TrainConfig, TrainReport, train};
-use crate::output::Table;
 
 /// Value of the `format` field of a model file.
 pub const MODEL_FORMAT: &str = "ibsweep-surrogate";
@@ -415,7 +414,7 @@ impl SurrogateModel {
     /// Predictions (`rows × targets`) for every row of a table holding the input columns.
     pub fn predict_table(
         &self,
-        table: &Table,
+        table: &polars::prelude::DataFrame,
         source: &str,
     ) -> Result<DMatrix<f64>, SurrogateError> {
         let cols = self
@@ -423,7 +422,7 @@ impl SurrogateModel {
             .iter()
             .map(|s| numeric_column(table, source, &s.name))
             .collect::<Result<Vec<_>, _>>()?;
-        let raw = DMatrix::from_fn(table.num_rows(), cols.len(), |i, j| cols[j][i]);
+        let raw = DMatrix::from_fn(table.height(), cols.len(), |i, j| cols[j][i]);
         self.predict_raw(&raw, source)
     }
 
@@ -502,13 +501,17 @@ impl SurrogateModel {
     }
 
     /// The raw input rows of a table holding the input columns.
-    pub fn raw_table(&self, table: &Table, source: &str) -> Result<DMatrix<f64>, SurrogateError> {
+    pub fn raw_table(
+        &self,
+        table: &polars::prelude::DataFrame,
+        source: &str,
+    ) -> Result<DMatrix<f64>, SurrogateError> {
         let cols = self
             .inputs
             .iter()
             .map(|s| numeric_column(table, source, &s.name))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(DMatrix::from_fn(table.num_rows(), cols.len(), |i, j| {
+        Ok(DMatrix::from_fn(table.height(), cols.len(), |i, j| {
             cols[j][i]
         }))
     }
