@@ -317,9 +317,8 @@ impl Condition {
             dt => return Err(bad(format!("cannot compare a {dt} column"))),
         };
         // a null compares as null; the filter keeps only true
-        Ok(mask
-            .fill_null_with_values(false)
-            .map_err(|e| bad(e.to_string()))?)
+        mask.fill_null_with_values(false)
+            .map_err(|e| bad(e.to_string()))
     }
 }
 
