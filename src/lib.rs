@@ -16,7 +16,7 @@
 //! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
 //! | [`case`] | one case: recorder, checkpoints, summary row, evolution figure, field snapshots |
 //! | [`campaign`] | sweep files, case ids, checkpoints, scheduler, store, SLURM arrays, adaptive refinement |
-//! | [`output`] | tables (Parquet, CSV) with atomic writes, VTK files |
+//! | [`output`] | tables: the recorder's column store, polars DataFrames for every Parquet/CSV file, merging and `--filter`; atomic writes; VTK files |
 //! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
 //! | [`report`] | the self-contained HTML campaign report |
 //! | [`surrogate`] | the network, smartcore baselines, cross-validation, intervals, count models |

@@ -4,9 +4,9 @@
 //! conversion to and from the recorder's [`Table`].
 //!
 //! On disk every column is nullable and of one of four types (f64, i64, string, bool);
-//! missing values are real nulls. The Parquet footer gets no `ARROW:schema` entry: polars'
-//! arrow schema names its string columns `string_view`, which pyarrow would then report,
-//! while the Parquet UTF8 type alone reads back as a plain `string` everywhere.
+//! missing values are real nulls. The Parquet footer's `ARROW:schema` entry is written here
+//! (with `polars-parquet`'s encoder) rather than by polars: polars' own names string columns
+//! `string_view`, which pyarrow then reports, where the files have always held `string`.
 
 use std::fs::File;
 use std::path::Path;
@@ -48,12 +48,31 @@ pub fn write_parquet_frame(df: &DataFrame, path: &Path) -> Result<()> {
         ParquetWriter::new(out)
             .with_compression(ParquetCompression::Snappy)
             .set_parallel(false)
-            // an empty list replaces the default `ARROW:schema` entry (see the module doc)
-            .with_key_value_metadata(Some(KeyValueMetadata::Static(Vec::new())))
+            .with_key_value_metadata(Some(KeyValueMetadata::Static(vec![arrow_schema(&df)])))
             .finish(&mut df)
             .map_err(|e| polars_error(&tmp, e))?;
         Ok(())
     })
+}
+
+/// The `ARROW:schema` footer entry for a frame of table types: every field nullable,
+/// strings as plain `string` (arrow `Utf8`), as pyarrow and the files before polars have them.
+fn arrow_schema(df: &DataFrame) -> polars_parquet::write::KeyValue {
+    let schema: ArrowSchema = df
+        .columns()
+        .iter()
+        .map(|c| {
+            let dtype = match c.dtype() {
+                DataType::Float64 => ArrowDataType::Float64,
+                DataType::Int64 => ArrowDataType::Int64,
+                DataType::Boolean => ArrowDataType::Boolean,
+                _ => ArrowDataType::Utf8,
+            };
+            let field = ArrowField::new(c.name().clone(), dtype, true);
+            (c.name().clone(), field)
+        })
+        .collect();
+    polars_parquet::arrow::write::schema_to_metadata_key(&schema)
 }
 
 /// Write `df` as CSV (header line, RFC 4180 quoting, nulls as empty fields), atomically.
