@@ -18,7 +18,7 @@
 //! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
 //! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder, checkpointer, field snapshots, progress), summary row, evolution figure, done marker |
 //! | [`campaign`] | sweep files, scheduler, store, SLURM arrays, adaptive refinement (case ids and checkpoints re-exported from `case`) |
-//! | [`output`] | tables (Parquet, CSV) with atomic writes, VTK files |
+//! | [`output`] | tables: the recorder's column store, polars DataFrames for every Parquet/CSV file, merging and `--filter`; atomic writes; VTK files |
 //! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
 //! | [`report`] | the self-contained HTML campaign report |
 //! | [`surrogate`] | the network, smartcore baselines, cross-validation, intervals, count models |
