@@ -1,18 +1,18 @@
 //! `ibsweep fit`: train a surrogate network on columns of a table, cross-validate it and the
 //! smartcore baselines on the same folds, print the CV table, write the model file and a
-//! parity plot of the network's out-of-fold predictions.
+//! parity plot of the network's out-of-fold predictions. The study itself (dataset checks,
+//! report text, figures, out-of-fold table) is [`crate::surrogate::study`].
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 
-use crate::output::{Table, frame, write_csv, write_parquet};
-use crate::surrogate::pipeline::{architecture_label, default_candidates};
-use crate::surrogate::report::cv_table;
+use crate::output::frame;
+use crate::surrogate::pipeline::default_candidates;
 use crate::surrogate::{
-    ALL_BASELINES, Activation, ArchitectureChoice, Dataset, FitOptions, InputSpec, Optimizer,
-    ScalingKind, TrainConfig, fit_and_cross_validate,
+    ALL_BASELINES, Activation, ArchitectureChoice, FitOptions, InputSpec, Optimizer, ScalingKind,
+    TrainConfig, fit_and_cross_validate, study,
 };
 use polars::prelude::DataFrame;
 
@@ -183,21 +183,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             log: args.log_inputs.contains(name),
         })
         .collect();
-    let ds = Dataset::from_frame(&table, &source, &inputs, &args.target, args.drop_missing)?
-        .with_log_targets(&args.log_targets)?;
-    // A constant input carries no information and scales to nothing: refuse it by name.
-    for (j, spec) in inputs.iter().enumerate() {
-        let (lo, hi) = ds.input_ranges[j];
-        if lo == hi {
-            bail!(
-                "--inputs: column `{}` of {source} is constant ({lo} in all {} rows), so a \
-                 model cannot learn from it; leave it out of --inputs (or --filter to rows \
-                 where it varies)",
-                spec.name,
-                ds.rows()
-            );
-        }
-    }
+    let ds = study::checked_dataset(
+        &table,
+        &source,
+        &inputs,
+        &args.target,
+        &args.log_targets,
+        args.drop_missing,
+    )?;
     if !ds.dropped_rows.is_empty() {
         eprintln!(
             "left out {} rows with a missing target (rows {:?})",
@@ -234,207 +227,26 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let outcome = fit_and_cross_validate(&ds, &opts)?;
     let seconds = started.elapsed().as_secs_f64();
 
-    let model = &outcome.model;
-    let report = &model.training.report;
-    println!(
-        "{} rows of {} · inputs {} · {}-fold CV × {} repeat(s), seed {} · {:.1} s",
-        ds.rows(),
-        source,
-        inputs
-            .iter()
-            .map(|s| if s.log {
-                format!("ln({})", s.name)
-            } else {
-                s.name.clone()
-            })
-            .collect::<Vec<_>>()
-            .join(", "),
-        args.folds,
-        args.repeats,
-        args.seed,
-        seconds
-    );
-    let fitted_as: Vec<&str> = ds
-        .targets
-        .iter()
-        .zip(&ds.log_targets)
-        .filter(|(_, log)| **log)
-        .map(|(t, _)| t.as_str())
-        .collect();
-    if !fitted_as.is_empty() {
-        println!(
-            "fitted to ln({}); metrics below are in the target's own units",
-            fitted_as.join("), ln(")
-        );
-    }
-    println!();
-    print!("{}", cv_table(&outcome));
-    println!();
-    print!("{}", crate::surrogate::report::count_notes(&outcome));
-    if let Some(iv) = &model.interval {
-        for (j, t) in model.targets.iter().enumerate() {
-            println!(
-                "prediction interval {t}: nominal {:.0} %, measured out-of-fold coverage {:.1} % of {} rows \
-                 ({}-fold ensemble mean ± {:.3} × (spread + {:.3e}){})",
-                100.0 * iv.level,
-                100.0 * iv.oof_coverage[j],
-                iv.rows,
-                model.ensemble.len(),
-                iv.quantile[j],
-                iv.floor[j],
-                if model.log_targets[j] { ", on ln" } else { "" }
-            );
-        }
-    }
-    if !outcome.chosen_per_split.is_empty() {
-        let labels: Vec<String> = outcome
-            .chosen_per_split
-            .iter()
-            .map(|h| architecture_label(h))
-            .collect();
-        println!(
-            "architecture chosen by the inner CV of each outer fold: {}",
-            labels.join(", ")
-        );
-    }
-    if let Some(sel) = &model.training.architecture_selection {
-        let scores: Vec<String> = sel
-            .candidates
-            .iter()
-            .map(|(h, s)| format!("{} {:.3e}", architecture_label(h), s))
-            .collect();
-        println!(
-            "final model's architecture by {}-fold CV on all rows (MSE/variance): {} → {}",
-            sel.folds,
-            scores.join(", "),
-            architecture_label(&sel.chosen)
-        );
-    }
-    println!(
-        "final model: {} {} ({} parameters), {} on {} rows + {} validation rows, {} epochs (kept {}), stop: {}",
-        architecture_label(&model.architecture.hidden),
-        model.architecture.hidden_activation.name(),
-        report.parameters,
-        report.optimizer.name(),
-        report.train_rows,
-        report.validation_rows,
-        report.epochs,
-        report.best_epoch,
-        report.stop_reason
-    );
-    for (t, m) in model.targets.iter().zip(&model.training.in_sample) {
-        println!(
-            "  in-sample (its own training rows, not a test score) {t}: R² {} · thesis R² {} · MSE {:.4e}",
-            m.r2.map_or("n/a".into(), |v| format!("{v:.4}")),
-            m.r2_thesis.map_or("n/a".into(), |v| format!("{v:.4}")),
-            m.mse
-        );
-    }
-    model.save(&args.out)?;
+    let setup = study::StudySetup {
+        source: &source,
+        inputs: &inputs,
+        folds: args.folds,
+        repeats: args.repeats,
+        seed: args.seed,
+        seconds,
+    };
+    print!("{}", study::fit_report(&ds, &setup, &outcome));
+    outcome.model.save(&args.out)?;
     println!("model → {}", args.out.display());
-    // The final model's predictions of its own rows (drawn apart from the held-out ones),
-    // and the inputs with few levels, for per-level panels.
-    let input_values: Vec<Vec<f64>> = inputs
-        .iter()
-        .map(|s| frame::f64_values(&table, &s.name))
-        .collect::<Result<_, _>>()?;
-    let raw = nalgebra::DMatrix::from_fn(ds.rows(), inputs.len(), |i, k| {
-        input_values[k][ds.source_rows[i]]
-    });
-    let in_sample = model.predict_raw(&raw, &source)?;
-    let level_candidates: Vec<(String, Vec<String>)> = inputs
-        .iter()
-        .filter_map(|s| {
-            let v = frame::f64_values(&table, &s.name).ok()?;
-            let rows: Vec<f64> = ds.source_rows.iter().map(|&i| v[i]).collect();
-            Some((s.name.clone(), crate::plot::level_names(&rows)))
-        })
-        .collect();
-    for (j, target) in ds.targets.iter().enumerate() {
-        let path = plot_path(&args, target);
-        let targets: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
-        let predictions: Vec<f64> = outcome
-            .network_cv
-            .oof_first_repeat
-            .column(j)
-            .iter()
-            .copied()
-            .collect();
-        let fitted = if ds.log_targets[j] { " on ln" } else { "" };
-        let title = format!(
-            "{target}: surrogate {}{fitted} against the simulations",
-            outcome.network_cv.model
-        );
-        let training: Vec<f64> = in_sample.column(j).iter().copied().collect();
-        let dominant = crate::plot::dominant_level(&targets, &level_candidates);
-        let quantity = crate::plot::tables::quantity_label(target);
-        let footer = format!(
-            "{source} · inputs {} · {}-fold CV, seed {}",
-            args.inputs.join(", "),
-            args.folds,
-            args.seed
-        );
-        let figure = crate::plot::Parity {
-            title: &title,
-            quantity: &quantity,
-            targets: &targets,
-            held_out: &predictions,
-            training: Some(&training),
-            levels: dominant.map(|(n, l)| (n.as_str(), l.as_slice())),
-            footer: Some(&footer),
-        };
-        write_parity(&path, &figure)?;
+    for path in study::write_parity_figures(&table, &ds, &setup, &outcome, |t| plot_path(&args, t))?
+    {
         println!("parity plot → {}", path.display());
     }
     if let Some(path) = &args.oof_out {
-        write_oof(path, &table, &ds, &outcome)?;
+        study::write_oof(path, &table, &ds, &outcome)?;
         println!("out-of-fold predictions → {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The out-of-fold table: one row per data row, raw inputs from the (filtered) table.
-fn write_oof(
-    path: &Path,
-    table: &DataFrame,
-    ds: &Dataset,
-    outcome: &crate::surrogate::FitOutcome,
-) -> anyhow::Result<()> {
-    let rows = &ds.source_rows;
-    let mut out = Table::new();
-    out.add_column(
-        "source_row",
-        rows.iter().map(|&r| r as i64).collect::<Vec<i64>>(),
-    )?;
-    for spec in &ds.inputs {
-        let col = frame::f64_values(table, &spec.name)?;
-        out.add_column(
-            &spec.name,
-            rows.iter().map(|&r| col[r]).collect::<Vec<f64>>(),
-        )?;
-    }
-    for (j, target) in ds.targets.iter().enumerate() {
-        let values: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
-        out.add_column(target, values)?;
-        for model in std::iter::once(&outcome.network_cv).chain(&outcome.baselines_cv) {
-            let name = if std::ptr::eq(model, &outcome.network_cv) {
-                format!("{target}_oof")
-            } else {
-                format!("{target}_oof_{}", model.model)
-            };
-            let values: Vec<f64> = model.oof_first_repeat.column(j).iter().copied().collect();
-            out.add_column(&name, values)?;
-        }
-    }
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("parquet") => write_parquet(&out, path)?,
-        Some("csv") => write_csv(&out, path)?,
-        _ => bail!(
-            "--oof-out {}: use a .parquet or .csv file name",
-            path.display()
-        ),
-    }
-    Ok(())
 }
 
 /// The rows of `table` where every `COLUMN OP VALUE` holds (text compared as text, numbers
@@ -452,13 +264,4 @@ fn filter_rows(table: &DataFrame, source: &str, filters: &[String]) -> anyhow::R
         );
     }
     Ok(kept)
-}
-
-fn write_parity(path: &Path, figure: &crate::plot::Parity<'_>) -> anyhow::Result<()> {
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating {}", parent.display()))?;
-    }
-    crate::plot::parity_figure(path, figure)?;
-    Ok(())
 }

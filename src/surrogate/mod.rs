@@ -17,6 +17,7 @@
 //! | `ensemble.rs` | the k-fold networks, their spread, split-conformal calibration |
 //! | `counts.rs` | constant, Poisson and hurdle models and a zero/non-zero classifier for mostly-zero counts |
 //! | `report.rs` | the CV table printed by `ibsweep fit` |
+//! | `study.rs` | a fit study as `ibsweep fit` runs it: checked dataset, report text, parity figures, out-of-fold table |
 
 pub mod baselines;
 pub mod counts;
@@ -29,6 +30,7 @@ pub mod model;
 pub mod pipeline;
 pub mod report;
 pub mod scaling;
+pub mod study;
 pub mod train;
 
 use thiserror::Error;
