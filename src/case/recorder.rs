@@ -43,65 +43,46 @@ pub struct Recorder {
     pub pending_gaps: [f64; 2],
 }
 
-type ShapeGetter = fn(&ShapeObservations) -> f64;
+/// A checkpointed field of a sample: its name, how to read it and how to write it back
+/// (one table, so a field cannot be saved without being restored).
+type Field<T> = (&'static str, fn(&T) -> f64, fn(&mut T, f64));
 
-/// The checkpointed fields of a shape sample, by name.
-const SHAPE_NAMED: [(&str, ShapeGetter); 12] = [
-    ("t", |o| o.t),
-    ("length_error", |o| o.length_error),
-    ("d_ee", |o| o.d_ee),
-    ("theta", |o| o.theta),
-    ("beta_deg", |o| o.beta_deg),
-    ("beta_mid_deg", |o| o.beta_mid_deg),
-    ("beta_at", |o| o.beta_at),
-    ("centroid_x", |o| o.centroid_x),
-    ("centroid_y", |o| o.centroid_y),
-    ("tip_x", |o| o.tip_x),
-    ("tip_y", |o| o.tip_y),
-    ("curvature_sign_change", |o| {
-        f64::from(u8::from(o.curvature_sign_change))
-    }),
+/// The checkpointed fields of a shape sample.
+const SHAPE_NAMED: [Field<ShapeObservations>; 12] = [
+    ("t", |o| o.t, |o, x| o.t = x),
+    (
+        "length_error",
+        |o| o.length_error,
+        |o, x| o.length_error = x,
+    ),
+    ("d_ee", |o| o.d_ee, |o, x| o.d_ee = x),
+    ("theta", |o| o.theta, |o, x| o.theta = x),
+    ("beta_deg", |o| o.beta_deg, |o, x| o.beta_deg = x),
+    (
+        "beta_mid_deg",
+        |o| o.beta_mid_deg,
+        |o, x| o.beta_mid_deg = x,
+    ),
+    ("beta_at", |o| o.beta_at, |o, x| o.beta_at = x),
+    ("centroid_x", |o| o.centroid_x, |o, x| o.centroid_x = x),
+    ("centroid_y", |o| o.centroid_y, |o, x| o.centroid_y = x),
+    ("tip_x", |o| o.tip_x, |o, x| o.tip_x = x),
+    ("tip_y", |o| o.tip_y, |o, x| o.tip_y = x),
+    (
+        "curvature_sign_change",
+        |o| f64::from(u8::from(o.curvature_sign_change)),
+        |o, x| o.curvature_sign_change = x != 0.0,
+    ),
 ];
 
-fn set_shape_field(o: &mut ShapeObservations, name: &str, x: f64) {
-    match name {
-        "t" => o.t = x,
-        "length_error" => o.length_error = x,
-        "d_ee" => o.d_ee = x,
-        "theta" => o.theta = x,
-        "beta_deg" => o.beta_deg = x,
-        "beta_mid_deg" => o.beta_mid_deg = x,
-        "beta_at" => o.beta_at = x,
-        "centroid_x" => o.centroid_x = x,
-        "centroid_y" => o.centroid_y = x,
-        "tip_x" => o.tip_x = x,
-        "tip_y" => o.tip_y = x,
-        "curvature_sign_change" => o.curvature_sign_change = x != 0.0,
-        other => unreachable!("shape field {other} has no setter"),
-    }
-}
-
-type FlowGetter = fn(&FlowSample) -> f64;
-
-/// The checkpointed fields of a flow sample, by name.
-const FLOW_NAMED: [(&str, FlowGetter); 5] = [
-    ("cfl", |f| f.cfl),
-    ("max_u", |f| f.max_u),
-    ("q_bottom", |f| f.q_bottom),
-    ("q_top", |f| f.q_top),
-    ("membrane_y", |f| f.membrane_y),
+/// The checkpointed fields of a flow sample.
+const FLOW_NAMED: [Field<FlowSample>; 5] = [
+    ("cfl", |f| f.cfl, |f, x| f.cfl = x),
+    ("max_u", |f| f.max_u, |f, x| f.max_u = x),
+    ("q_bottom", |f| f.q_bottom, |f, x| f.q_bottom = x),
+    ("q_top", |f| f.q_top, |f, x| f.q_top = x),
+    ("membrane_y", |f| f.membrane_y, |f, x| f.membrane_y = x),
 ];
-
-fn set_flow_field(f: &mut FlowSample, name: &str, x: f64) {
-    match name {
-        "cfl" => f.cfl = x,
-        "max_u" => f.max_u = x,
-        "q_bottom" => f.q_bottom = x,
-        "q_top" => f.q_top = x,
-        "membrane_y" => f.membrane_y = x,
-        other => unreachable!("flow field {other} has no setter"),
-    }
-}
 
 impl Recorder {
     pub fn new(n_filaments: usize) -> Self {
@@ -177,11 +158,11 @@ impl Recorder {
         put("steps", self.steps.iter().map(|&s| s as f64).collect());
         put("filaments", vec![self.shapes.len() as f64]);
         for (k, series) in self.shapes.iter().enumerate() {
-            for (name, get) in SHAPE_NAMED {
+            for (name, get, _) in SHAPE_NAMED {
                 put(&format!("f{k}.{name}"), series.iter().map(get).collect());
             }
         }
-        for (name, get) in FLOW_NAMED {
+        for (name, get, _) in FLOW_NAMED {
             put(&format!("flow.{name}"), self.flow.iter().map(get).collect());
         }
         // one stream: t, number of bodies, then per body its point count and points
@@ -230,17 +211,17 @@ impl Recorder {
         r.steps = sized("steps", n)?.iter().map(|&s| s as u64).collect();
         for (k, series) in r.shapes.iter_mut().enumerate() {
             *series = vec![ShapeObservations::default(); n];
-            for (name, _) in SHAPE_NAMED {
+            for (name, _, set) in SHAPE_NAMED {
                 let values = sized(&format!("f{k}.{name}"), n)?;
                 for (o, &x) in series.iter_mut().zip(values) {
-                    set_shape_field(o, name, x);
+                    set(o, x);
                 }
             }
         }
         r.flow = vec![FlowSample::default(); n];
-        for (name, _) in FLOW_NAMED {
+        for (name, _, set) in FLOW_NAMED {
             for (f, &x) in r.flow.iter_mut().zip(sized(&format!("flow.{name}"), n)?) {
-                set_flow_field(f, name, x);
+                set(f, x);
             }
         }
         let (body, wall) = (sized("gaps.body", n)?, sized("gaps.wall", n)?);
