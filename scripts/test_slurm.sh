@@ -121,8 +121,10 @@ fi
 phase "packages ready"
 
 # ---- ibsweep ----------------------------------------------------------------------------
-(cd "$ROOT" && cargo build --release --quiet)
-IBSWEEP="$ROOT/target/release/ibsweep"
+# The test profile's binary (the one `cargo test` just built, dependencies at opt-level 3): a
+# release build here would compile polars a second time and double the CI build.
+(cd "$ROOT" && cargo build --quiet)
+IBSWEEP="${CARGO_TARGET_DIR:-$ROOT/target}/debug/ibsweep"
 phase "ibsweep built"
 
 # ---- munge and slurm --------------------------------------------------------------------
