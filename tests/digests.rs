@@ -252,34 +252,14 @@ fn all_digests() -> Vec<(String, BTreeMap<String, String>)> {
         out.push((label, d));
     }
     // resumed runs: explicit and implicit (whose preconditioner state travels in the
-    // checkpoint); stopped at the first progress call past step 64
-    for (label, name, sets) in [
-        (
-            "tethered_filament/implicit",
-            "tethered_filament",
-            vec![
-                "nx=64",
-                "ny=16",
-                "N=15",
-                "dt=1e-4",
-                "t_end=0.02",
-                "sample_dt=0.004",
-                "scheme=implicit",
-            ],
-        ),
-        (
-            "tethered_filament",
-            "tethered_filament",
-            vec![
-                "nx=128",
-                "ny=32",
-                "N=30",
-                "dt=1e-4",
-                "t_end=0.01",
-                "sample_dt=0.002",
-            ],
-        ),
-    ] {
+    // checkpoint), with the settings of their uninterrupted cases above (so they are checked
+    // against the same stored lines); stopped at the first progress call past step 64
+    let all = cases();
+    for label in ["tethered_filament/implicit", "tethered_filament"] {
+        let (_, name, sets) = all
+            .iter()
+            .find(|c| c.0 == label)
+            .expect("a resumed run repeats one of the digest cases");
         let s = spec(name, &sets);
         let d = run(
             &s,
