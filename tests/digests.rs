@@ -260,7 +260,7 @@ fn all_digests() -> Vec<(String, BTreeMap<String, String>)> {
             .iter()
             .find(|c| c.0 == label)
             .expect("a resumed run repeats one of the digest cases");
-        let s = spec(name, &sets);
+        let s = spec(name, sets);
         let d = run(
             &s,
             &root.path().join(format!("resumed-{}", out.len())),
