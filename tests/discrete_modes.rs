@@ -120,3 +120,32 @@ fn seeded_and_offset_filament_keeps_its_rest_spacing() {
     let x1 = 0.5 * (b.sim.bodies[0].points[0][0] + b.sim.bodies[0].points[25][0]);
     assert!((x1 - (1.0 - 0.15 - 0.02)).abs() < 1e-12, "x = {x1}");
 }
+
+/// The physical strain of a free rod in shear: a 2D segment of length L in a straining flow of
+/// rate E carries the tension T(s) = 4μE·√((L/2)² − s²), at most 2μEL; E ≤ K/2 (at 45°) and
+/// μ = 1/Re, so the strain is at most K·L/(Re·Ks) and ε (eq. 4.23, ≈ twice the strain) at most
+/// 2·K·L/(Re·Ks).
+fn rod_strain_estimate(k: f64, l: f64, re: f64, ks: f64) -> f64 {
+    2.0 * k * l / (re * ks)
+}
+
+/// The soft-flow end of the orbit map (K = 32, L = 0.1 = 12.8 cells, rigid at Kb = 0.1) flips
+/// through both quadrants by t = 0.5. At the scene defaults (Ks = 20000, an 8-cell spacing
+/// filter) its largest ε must stay within twice the rod estimate (0.32 %), and be at least half
+/// of it (the stretch is the physical one, not absent). Measured: ε = 0.59 %. With the 4-cell
+/// filter of the other scenes the overshoot beside each free end stays (ε = 0.87 %, fails), and
+/// at the thesis's Ks = 5000 the estimate itself is 1.28 %.
+#[test]
+fn free_rod_strain_stays_within_twice_the_rod_estimate_through_a_flip() {
+    let mut b = built("free_filament_shear", &["K=32", "Kb=0.1", "t_end=0.5"]);
+    let p = scene("free_filament_shear").unwrap().defaults;
+    let estimate = rod_strain_estimate(32.0, 0.1, p.f64("Re").unwrap(), p.f64("Ks").unwrap());
+    let eps = max_length_error(&mut b, 0.5);
+    eprintln!(
+        "largest ε {:.3} % against the rod estimate {:.3} %",
+        100.0 * eps,
+        100.0 * estimate
+    );
+    assert!(eps <= 2.0 * estimate, "ε = {:.3} % > 2 × {:.3} %", 100.0 * eps, 100.0 * estimate);
+    assert!(eps >= 0.5 * estimate, "ε = {:.3} % < half the estimate", 100.0 * eps);
+}
