@@ -38,6 +38,7 @@ fn aligned_unstressed_filament_keeps_its_point_spacing_over_t_3() {
         &["K=16", "Kb=1.0", "angle=5", "t_end=3"],
     );
     let eps = max_length_error(&mut b, 3.0);
+    eprintln!("largest ε over t = 3: {:.3} %", 100.0 * eps);
     assert!(eps < 5e-3, "length error reached {:.3} %", 100.0 * eps);
 }
 
