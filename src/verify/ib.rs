@@ -198,8 +198,11 @@ pub struct JefferyFit {
 pub const JEFFERY_K: f64 = 32.0;
 
 /// The rigid filament of [`jeffery_fit`] (L = 0.1, Kb = 1, from 45°, K = 32, Re = 0.1, explicit,
-/// ds = h/2, dt = 6.4e-3·h) in a channel `lx` long and 0.5 high with square cells, with extra
-/// `key=value` settings (`thickness=…`, `spacing_filter=…`); θ sampled every 0.01.
+/// ds = h/2, dt = 6.4e-3·h, Ks = 5000 and the 4-cell spacing filter) in a channel `lx` long and
+/// 0.5 high with square cells, with extra `key=value` settings (`thickness=…`,
+/// `spacing_filter=…`); θ sampled every 0.01. Ks and the filter are pinned rather than taken
+/// from the scene (20000 and 8 cells there since issue 20): the explicit dt here was sized for
+/// Ks = 5000, and a rigid rod's period does not depend on Ks.
 pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFit {
     let h = 0.5 / ny as f64;
     let nx = (lx / h).round() as usize;
@@ -210,6 +213,8 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
         "L=0.1".into(),
         "angle=45".into(),
         "Kb=1.0".into(),
+        "Ks=5000".into(),
+        "spacing_filter=4".into(),
         format!("K={JEFFERY_K}"),
         format!("Lx={lx}"),
         format!("nx={nx}"),
