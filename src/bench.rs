@@ -94,3 +94,69 @@ pub fn fluid_step(nx: usize, ny: usize, min_seconds: f64) -> FluidBench {
         seconds_per_step_solves: 2.0 * seconds_per_poisson + seconds_helmholtz,
     }
 }
+
+/// The calibration runs of `ibsweep bench --calibrate`: per scheme, the two-filament shear
+/// scene (its default physics, L = 0.3) on two grids × two point counts, so that the cell,
+/// point and point² terms of [`crate::campaign::cost::StepCost`] are each seen. (nx, ny, N):
+/// N = 20 and 60 at 128×32, 26 and 100 at 256×64 — 40 … 200 points, all inside the
+/// scene's spacing bounds.
+pub const CALIBRATION_RUNS: [(usize, usize, usize); 4] =
+    [(128, 32, 20), (128, 32, 60), (256, 64, 26), (256, 64, 100)];
+
+/// Schemes calibrated, with the dt each is timed at: the scene's own for the implicit ones;
+/// the explicit scheme needs a far smaller one to stay finite (its step cost does not
+/// depend on dt).
+pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
+    ("explicit", 1e-6),
+    ("implicit", 5e-4),
+    ("implicit_cn", 5e-4),
+    ("stokes", 5e-4),
+];
+
+/// Time one calibration run: build the scene, take `warmup` steps untimed (the first builds
+/// the implicit preconditioner, which a real run amortises over hundreds of steps), then
+/// time steps for at least `seconds` (and 10 steps). A step that fails ends the timing
+/// early; what was timed is kept.
+pub fn calibration_sample(
+    scheme: &str,
+    dt: f64,
+    (nx, ny, n): (usize, usize, usize),
+    warmup: usize,
+    seconds: f64,
+) -> anyhow::Result<crate::campaign::cost::Sample> {
+    let scene = "two_filaments_shear";
+    let mut p = crate::scene::scene(scene)?.defaults;
+    p.apply_text(&[
+        format!("nx={nx}"),
+        format!("ny={ny}"),
+        format!("N={n}"),
+        "L=0.3".into(),
+        format!("scheme={scheme}"),
+        format!("dt={dt}"),
+    ])?;
+    let mut sim = crate::scene::build(scene, &p)?.sim;
+    let points = sim.bodies.iter().map(|b| b.n_points()).sum();
+    for _ in 0..warmup {
+        sim.step()?;
+    }
+    let start = Instant::now();
+    let mut steps = 0u64;
+    while steps < 10 || start.elapsed().as_secs_f64() < seconds {
+        if sim.step().is_err() {
+            break;
+        }
+        steps += 1;
+    }
+    anyhow::ensure!(
+        steps > 0,
+        "calibration run {scheme} {nx}×{ny} N = {n}: no step could be timed"
+    );
+    Ok(crate::campaign::cost::Sample {
+        scheme: scheme.into(),
+        nx,
+        ny,
+        points,
+        steps,
+        seconds_per_step: start.elapsed().as_secs_f64() / steps as f64,
+    })
+}

@@ -1,5 +1,5 @@
 //! Campaigns: sweep files and their expansion into cases ([`sweep`]), the shard map and the
-//! cost estimate ([`plan`]), the scheduler ([`runner`]), the campaign folder and merged summary
+//! cost estimate ([`plan`]) and its per-scheme model and machine calibration ([`cost`]), the scheduler ([`runner`]), the campaign folder and merged summary
 //! ([`store`]), how far unfinished cases are and the time left ([`progress`]), what `status`
 //! reports ([`status`]), SLURM job arrays ([`slurm`]), adaptive refinement of a finished
 //! campaign ([`refine`]), resolution ladders ([`converge`]) and audits of a fraction of the
@@ -11,6 +11,7 @@ pub use crate::case::{checkpoint, id};
 
 pub mod audit;
 pub mod converge;
+pub mod cost;
 pub mod plan;
 pub mod progress;
 pub mod refine;

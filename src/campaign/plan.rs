@@ -1,22 +1,27 @@
 //! What a campaign will do and what it costs, one definition each for `run`, `plan`,
 //! `status` and `slurm`:
 //! * the shard map: cases sorted by id, case k belongs to shard `k % N`;
-//! * the cost of a case: cells × steps (its step count at its dt, by the case runner's rule);
-//! * the throughput: cell·steps per second per job — given, measured on finished cases
-//!   (their cost over their wall seconds), or [`ASSUMED_RATE`];
+//! * the cost of a case: its [`Work`] (scheme, cells, points, steps by the case runner's
+//!   rule), and cells × steps for the old single-number cost;
+//! * the seconds of a case ([`Rate`]): at a given cell·steps/s; else the cost model — the
+//!   machine's calibration ([`super::cost`]) per scheme, or [`ASSUMED_RATE`] without one —
+//!   scaled per scheme by what the campaign's finished cases measured against it;
 //! * the wall time of a set of cases on some workers, longest first
 //!   ([`super::progress::makespan`]).
 //!
 //! [`Plan`] is what `ibsweep plan` shows: every case with its state and cost, and the
 //! estimate of the rest.
 
+use super::cost::{Calibration, Work, work_of};
 use super::progress::makespan;
 use super::store::{self, case_dir};
 use super::sweep::Sweep;
 use crate::case::CaseSpec;
+use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Throughput assumed when nothing has been measured yet (explicit step, 512×128, one core).
+/// Throughput assumed when nothing has been measured or calibrated (explicit step, 512×128,
+/// one core; the implicit schemes are 2–6× slower per cell·step, hence `bench --calibrate`).
 pub const ASSUMED_RATE: f64 = 1.2e7;
 
 /// Shard of the case at position `index` among the campaign's cases sorted by id.
@@ -48,38 +53,45 @@ pub fn cell_steps(spec: &CaseSpec) -> f64 {
     cells as f64 * spec.total_steps().unwrap_or(0) as f64
 }
 
-/// Cost of a case from its parameters as JSON (`case.json`, or the manifest's), at `dt`
-/// when a retry runs it at its own; `None` if they are not a case's parameters.
-pub fn json_cell_steps(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Option<f64> {
+/// A case from its parameters as JSON (`case.json`, or the manifest's), at `dt` when a
+/// retry runs it at its own; `None` if they are not a case's parameters.
+pub fn json_case(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Option<CaseSpec> {
     let mut p: crate::scene::Params = serde_json::from_value(params.clone()).ok()?;
     if let Some(dt) = dt {
         p.set("dt", dt).ok()?;
     }
-    Some(cell_steps(&CaseSpec {
+    Some(CaseSpec {
         scene: scene.to_string(),
         params: p,
-    }))
+    })
 }
 
-/// Cost and wall seconds of the finished cases, for a measured throughput.
-#[derive(Clone, Copy, Debug, Default)]
+/// Cost in cell·steps of a case given as JSON (see [`json_case`]).
+pub fn json_cell_steps(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Option<f64> {
+    json_case(scene, params, dt).map(|c| cell_steps(&c))
+}
+
+/// The finished cases' work and wall seconds, for a measured throughput.
+#[derive(Clone, Debug, Default)]
 pub struct Throughput {
-    pub cell_steps: f64,
-    pub seconds: f64,
+    pub cases: Vec<(Work, f64)>,
 }
 
 impl Throughput {
     /// Count a finished case (one without a recorded wall time measures nothing).
-    pub fn record(&mut self, cell_steps: f64, wall_seconds: f64) {
+    pub fn record(&mut self, work: Work, wall_seconds: f64) {
         if wall_seconds > 0.0 {
-            self.cell_steps += cell_steps;
-            self.seconds += wall_seconds;
+            self.cases.push((work, wall_seconds));
         }
     }
 
-    /// Cell·steps per second, once a case has been timed.
+    /// Cell·steps per second over the timed cases, once one has been timed.
     pub fn measured(&self) -> Option<f64> {
-        (self.seconds > 0.0).then(|| self.cell_steps / self.seconds)
+        let (cs, s) = self
+            .cases
+            .iter()
+            .fold((0.0, 0.0), |(c, t), (w, s)| (c + w.cell_steps(), t + s));
+        (s > 0.0).then(|| cs / s)
     }
 }
 
@@ -88,55 +100,114 @@ impl Throughput {
 pub enum RateSource {
     Given,
     Measured,
+    Calibrated,
     Assumed,
 }
 
-/// The throughput an estimate uses, cell·steps per second per job.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How an estimate turns a case's [`Work`] into seconds of one job.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Rate {
-    pub cell_steps_per_second: f64,
     pub source: RateSource,
+    given: Option<f64>,
+    calibration: Option<Calibration>,
+    /// Measured over modelled seconds of the finished cases, per scheme and over all.
+    factors: BTreeMap<String, f64>,
+    pooled: Option<f64>,
+    measured_cases: usize,
 }
 
 impl Rate {
-    /// `given`, else measured, else [`ASSUMED_RATE`].
-    pub fn choose(given: Option<f64>, done: &Throughput) -> Rate {
-        match (given, done.measured()) {
-            (Some(r), _) => Rate::new(r, RateSource::Given),
-            (None, Some(r)) => Rate::new(r, RateSource::Measured),
-            (None, None) => Rate::assumed(),
+    /// `given` (cell·steps/s), else measured on the finished cases `done` (the model scaled
+    /// per scheme to them), else the `calibration`, else [`ASSUMED_RATE`].
+    pub fn choose(given: Option<f64>, calibration: Option<Calibration>, done: &Throughput) -> Rate {
+        let mut r = Rate {
+            source: RateSource::Assumed,
+            given,
+            calibration,
+            factors: BTreeMap::new(),
+            pooled: None,
+            measured_cases: done.cases.len(),
+        };
+        let mut sums: BTreeMap<&str, (f64, f64)> = BTreeMap::new();
+        let (mut wall, mut model) = (0.0, 0.0);
+        for (w, s) in &done.cases {
+            let m = r.model_seconds(w);
+            if m > 0.0 && m.is_finite() {
+                let e = sums.entry(&w.scheme).or_default();
+                *e = (e.0 + s, e.1 + m);
+                wall += s;
+                model += m;
+            }
         }
+        r.factors = sums
+            .into_iter()
+            .map(|(k, (s, m))| (k.to_string(), s / m))
+            .collect();
+        r.pooled = (model > 0.0).then(|| wall / model);
+        r.source = if given.is_some() {
+            RateSource::Given
+        } else if r.pooled.is_some() {
+            RateSource::Measured
+        } else if r.calibration.is_some() {
+            RateSource::Calibrated
+        } else {
+            RateSource::Assumed
+        };
+        r
     }
 
-    /// The rate assumed before anything is measured.
+    /// The rate assumed before anything is measured or calibrated.
     pub fn assumed() -> Rate {
-        Rate::new(ASSUMED_RATE, RateSource::Assumed)
+        Rate::choose(None, None, &Throughput::default())
     }
 
-    fn new(cell_steps_per_second: f64, source: RateSource) -> Rate {
-        Rate {
-            cell_steps_per_second,
-            source,
-        }
+    /// Seconds of `w` by the calibration when it knows the scheme, else at [`ASSUMED_RATE`].
+    fn model_seconds(&self, w: &Work) -> f64 {
+        self.calibration
+            .as_ref()
+            .and_then(|c| c.seconds(w))
+            .unwrap_or_else(|| w.cell_steps() / ASSUMED_RATE)
     }
 
     /// Where it came from, for people.
-    pub fn describe(&self) -> &'static str {
+    pub fn describe(&self) -> String {
+        let base = if self.calibration.is_some() {
+            "this machine's calibration"
+        } else {
+            "the assumed rate"
+        };
         match self.source {
-            RateSource::Given => "given",
-            RateSource::Measured => "measured on the finished cases",
-            RateSource::Assumed => "assumed; --out with finished cases measures it",
+            RateSource::Given => "given".into(),
+            RateSource::Measured => format!(
+                "measured on the {} finished cases, per scheme, scaling {base}",
+                self.measured_cases
+            ),
+            RateSource::Calibrated => {
+                "this machine's calibration (bench --calibrate), per scheme".into()
+            }
+            RateSource::Assumed => {
+                "assumed; run `ibsweep bench --calibrate` once for a per-scheme estimate, or --out with finished cases measures it".into()
+            }
         }
     }
 
-    /// Seconds of one job for `cell_steps`.
-    pub fn seconds(&self, cell_steps: f64) -> f64 {
-        cell_steps / self.cell_steps_per_second
+    /// Seconds of one job for `w`.
+    pub fn seconds(&self, w: &Work) -> f64 {
+        if let Some(r) = self.given {
+            return w.cell_steps() / r;
+        }
+        let factor = self
+            .factors
+            .get(&w.scheme)
+            .copied()
+            .or(self.pooled)
+            .unwrap_or(1.0);
+        factor * self.model_seconds(w)
     }
 
-    /// Wall seconds of cases costing `costs` on `jobs` workers, longest first.
-    pub fn wall_seconds(&self, costs: &[f64], jobs: usize) -> f64 {
-        let durations: Vec<f64> = costs.iter().map(|&c| self.seconds(c)).collect();
+    /// Wall seconds of cases `work` on `jobs` workers, longest first.
+    pub fn wall_seconds(&self, work: &[Work], jobs: usize) -> f64 {
+        let durations: Vec<f64> = work.iter().map(|w| self.seconds(w)).collect();
         makespan(&durations, jobs)
     }
 }
@@ -156,7 +227,7 @@ pub fn shard_estimate(
     cases: Vec<CaseSpec>,
     shards: usize,
     cpus: usize,
-    rate: Rate,
+    rate: &Rate,
 ) -> ShardEstimate {
     let sorted = shard_cases(cases, None);
     let mut est = ShardEstimate {
@@ -169,8 +240,8 @@ pub fn shard_estimate(
         if mine.is_empty() {
             est.empty += 1;
         }
-        let costs: Vec<f64> = mine.iter().map(|c| cell_steps(&c.1)).collect();
-        let wall = rate.wall_seconds(&costs, cpus);
+        let work: Vec<Work> = mine.iter().map(|c| work_of(&c.1)).collect();
+        let wall = rate.wall_seconds(&work, cpus);
         if wall > est.longest_seconds {
             est.longest_cases = mine.len();
             est.longest_seconds = wall;
@@ -187,6 +258,7 @@ pub struct PlannedCase {
     /// The state name in the campaign folder ("pending" without one).
     pub state: &'static str,
     pub cell_steps: f64,
+    pub work: Work,
 }
 
 /// What `ibsweep plan` shows: the cases, what is done, and the estimate of the rest.
@@ -203,8 +275,13 @@ pub struct Plan {
 
 impl Plan {
     /// The plan of `sweep`, compared with the campaign folder `out` if given; `rate`
-    /// overrides the throughput.
-    pub fn of(sweep: &Sweep, out: Option<&Path>, rate: Option<f64>) -> anyhow::Result<Plan> {
+    /// overrides the throughput, `calibration` is the machine's cost model if it has one.
+    pub fn of(
+        sweep: &Sweep,
+        out: Option<&Path>,
+        rate: Option<f64>,
+        calibration: Option<Calibration>,
+    ) -> anyhow::Result<Plan> {
         let specs = shard_cases(sweep.expand()?, None);
         let mut peak = (0u128, String::new());
         let mut cases = Vec::with_capacity(specs.len());
@@ -217,13 +294,25 @@ impl Plan {
                 peak = (m, id.clone());
             }
             let state = out.map_or("pending", |o| store::case_state(&case_dir(o, &id)).name());
-            let cost = cell_steps(&spec);
+            let work = work_of(&spec);
+            let cost = work.cell_steps();
             if state == "done" || state == "unstable" {
                 done += 1;
-                let wall = out
-                    .and_then(|o| store::case_summary(&case_dir(o, &id)))
-                    .and_then(|t| t.get_f64("wall_seconds").ok()?.first().copied());
-                measured.record(cost, wall.unwrap_or(0.0));
+                let summary = out.and_then(|o| store::case_summary(&case_dir(o, &id)));
+                let first = |k: &str| {
+                    summary
+                        .as_ref()
+                        .and_then(|t| t.get_f64(k).ok()?.first().copied())
+                };
+                // the steps it took: an unstable case stopped early, a retry ran at its own dt
+                let mut timed = work.clone();
+                let steps = summary
+                    .as_ref()
+                    .and_then(|t| t.get_i64("steps").ok()?.first().copied());
+                if let Some(n) = steps.filter(|n| *n > 0) {
+                    timed.steps = n as f64;
+                }
+                measured.record(timed, first("wall_seconds").unwrap_or(0.0));
             } else {
                 left += cost;
             }
@@ -232,31 +321,34 @@ impl Plan {
                 spec,
                 state,
                 cell_steps: cost,
+                work,
             });
         }
         Ok(Plan {
             cases,
             done,
             cell_steps_left: left,
-            rate: Rate::choose(rate, &measured),
+            rate: Rate::choose(rate, calibration, &measured),
             peak_memory: peak,
         })
     }
 
     /// CPU seconds of the cases left, at the plan's rate.
     pub fn cpu_seconds_left(&self) -> f64 {
-        self.rate.seconds(self.cell_steps_left)
+        self.left().iter().map(|w| self.rate.seconds(w)).sum()
+    }
+
+    fn left(&self) -> Vec<Work> {
+        self.cases
+            .iter()
+            .filter(|c| c.state != "done" && c.state != "unstable")
+            .map(|c| c.work.clone())
+            .collect()
     }
 
     /// Wall seconds of the cases left on `jobs` workers, longest first.
     pub fn wall_seconds_left(&self, jobs: usize) -> f64 {
-        let left: Vec<f64> = self
-            .cases
-            .iter()
-            .filter(|c| c.state != "done" && c.state != "unstable")
-            .map(|c| c.cell_steps)
-            .collect();
-        self.rate.wall_seconds(&left, jobs)
+        self.rate.wall_seconds(&self.left(), jobs)
     }
 }
 
@@ -275,21 +367,73 @@ mod tests {
         assert_eq!(all, 7);
     }
 
+    fn work(scheme: &str, cells: f64, points: f64, steps: f64) -> Work {
+        Work {
+            scheme: scheme.into(),
+            cells,
+            points,
+            steps,
+        }
+    }
+
+    fn calibration() -> Calibration {
+        use crate::campaign::cost::{Machine, StepCost};
+        let cost = |a| StepCost { a, b: 1e-5, c: 0.0 };
+        Calibration {
+            what: "test".into(),
+            machine: Machine::this(),
+            created_unix: 0.0,
+            schemes: [("implicit".into(), cost(1e-7)), ("explicit".into(), cost(2e-8))].into(),
+            samples: vec![],
+        }
+    }
+
     #[test]
-    fn the_rate_is_given_else_measured_else_assumed() {
+    fn the_rate_is_given_else_measured_else_calibrated_else_assumed() {
         let mut t = Throughput::default();
-        assert_eq!(Rate::choose(None, &t), Rate::assumed());
-        t.record(1e9, 0.0); // no wall time: measures nothing
+        let imp = work("implicit", 1e4, 100.0, 1000.0);
+        // nothing measured, nothing calibrated: the assumed cell·steps rate
+        let r = Rate::choose(None, None, &t);
+        assert_eq!(r, Rate::assumed());
+        assert_eq!(r.source, RateSource::Assumed);
+        assert!(r.describe().contains("bench --calibrate"));
+        assert_eq!(r.seconds(&imp), 1e7 / ASSUMED_RATE);
+        // a calibration: its per-scheme model, 1000 × (1e-7·1e4 + 1e-5·100) = 2 s
+        let r = Rate::choose(None, Some(calibration()), &t);
+        assert_eq!(r.source, RateSource::Calibrated);
+        assert!((r.seconds(&imp) - 2.0).abs() < 1e-12);
+        // a scheme the calibration lacks falls back to the assumed rate
+        let cn = work("implicit_cn", 1e4, 100.0, 1000.0);
+        assert_eq!(r.seconds(&cn), 1e7 / ASSUMED_RATE);
+
+        t.record(imp.clone(), 0.0); // no wall time: measures nothing
         assert_eq!(t.measured(), None);
-        t.record(2e8, 10.0);
-        let r = Rate::choose(None, &t);
         assert_eq!(
-            (r.cell_steps_per_second, r.source),
-            (2e7, RateSource::Measured)
+            Rate::choose(None, Some(calibration()), &t).source,
+            RateSource::Calibrated
         );
-        assert_eq!(Rate::choose(Some(5.0), &t).source, RateSource::Given);
-        // 3 cases of 4e7 cell·steps at 2e7/s on 2 workers: 2 s + 2 s in two rounds
-        assert_eq!(r.wall_seconds(&[4e7; 3], 2), 4.0);
+        // a finished implicit case took 3× the calibration's 2 s: implicit cases scale by 3
+        t.record(imp.clone(), 6.0);
+        let r = Rate::choose(None, Some(calibration()), &t);
+        assert_eq!(r.source, RateSource::Measured);
+        assert!((r.seconds(&imp) - 6.0).abs() < 1e-9);
+        // … and a finished explicit case at the model's own speed scales explicit by 1
+        let exp = work("explicit", 1e4, 100.0, 1000.0);
+        t.record(exp.clone(), 1.2);
+        let r = Rate::choose(None, Some(calibration()), &t);
+        assert!((r.seconds(&exp) - 1.2).abs() < 1e-9);
+        assert!((r.seconds(&imp) - 6.0).abs() < 1e-9);
+        // a scheme not measured takes the pooled ratio (7.2 s against 3.2 s modelled)
+        assert!((r.seconds(&cn) - 7.2 / 3.2 * 1e7 / ASSUMED_RATE).abs() < 1e-9);
+        // without a calibration, measured is today's cell·steps rate per scheme
+        let r = Rate::choose(None, None, &t);
+        assert!((r.seconds(&imp) - 6.0).abs() < 1e-9);
+        assert!((t.measured().unwrap() - 2e7 / 7.2).abs() < 1e-6);
+        // a given rate overrides everything
+        let r = Rate::choose(Some(5e6), Some(calibration()), &t);
+        assert_eq!((r.source, r.seconds(&imp)), (RateSource::Given, 2.0));
+        // 3 cases of 2 s on 2 workers: 2 s + 2 s in two rounds
+        assert_eq!(r.wall_seconds(&[imp.clone(), imp.clone(), imp], 2), 4.0);
     }
 
     #[test]

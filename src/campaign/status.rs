@@ -3,7 +3,8 @@
 //! the time left by the one cost estimate of [`super::plan`] at the throughput the finished
 //! cases measured.
 
-use super::plan::{Rate, RateSource, Throughput, json_cell_steps};
+use super::cost::{Calibration, Work, work_of};
+use super::plan::{Rate, RateSource, Throughput, json_case};
 use super::progress::{self, CaseProgress};
 use super::store::{self, CaseState, case_dir};
 use std::collections::BTreeMap;
@@ -100,12 +101,14 @@ impl CampaignStatus {
             .filter(|i| !ids.contains(i))
             .collect();
         // fold from +0: an empty sum of f64 is −0.0, which would print as "-0"
-        let cost_left = left_costs.iter().fold(0.0, |a, c| a + c);
+        let cost_left = left_costs.iter().fold(0.0, |a, c| a + c.cell_steps());
         s.work_left = cost_left > 0.0;
-        // only a measured speed estimates here (no assumed rate: the cases say how fast)
-        let rate = Some(Rate::choose(None, &done)).filter(|r| r.source == RateSource::Measured);
+        // only a measured speed estimates here (no assumed rate: the cases say how fast);
+        // the machine's calibration, if any, spreads it over schemes, grids and point counts
+        let rate = Some(Rate::choose(None, Calibration::cached(), &done))
+            .filter(|r| r.source == RateSource::Measured);
         if let Some(rate) = rate {
-            let left = rate.seconds(cost_left);
+            let left = left_costs.iter().fold(0.0, |a, w| a + rate.seconds(w));
             if left.is_finite() {
                 s.case_seconds_left = Some(left);
                 s.wall_seconds_left = Some(rate.wall_seconds(&left_costs, jobs));
@@ -126,7 +129,7 @@ impl CampaignStatus {
         scene: &str,
         id: &str,
         done: &mut Throughput,
-        left_costs: &mut Vec<f64>,
+        left_costs: &mut Vec<Work>,
     ) {
         let case = case_dir(dir, id);
         let st = store::case_state(&case);
@@ -142,10 +145,16 @@ impl CampaignStatus {
             .ok()
             .flatten()
             .map(|r| r.dt);
+        let nan = Work {
+            scheme: String::new(),
+            cells: f64::NAN,
+            points: 0.0,
+            steps: f64::NAN,
+        };
         let cost = params
             .as_ref()
-            .and_then(|p| json_cell_steps(scene, p, retry_dt))
-            .unwrap_or(f64::NAN);
+            .and_then(|p| json_case(scene, p, retry_dt))
+            .map_or(nan, |c| work_of(&c));
         match &st {
             CaseState::Done | CaseState::Unstable => {
                 if let Some(t) = store::case_summary(&case) {
@@ -155,7 +164,15 @@ impl CampaignStatus {
                         .and_then(|w| w.first().copied())
                         .unwrap_or(0.0);
                     self.case_seconds_done += wall;
-                    done.record(if cost.is_nan() { 0.0 } else { cost }, wall);
+                    // the steps it took (an unstable case stopped early)
+                    let steps = t.get_i64("steps").ok().and_then(|s| s.first().copied());
+                    let mut timed = cost;
+                    if let Some(n) = steps.filter(|n| *n > 0) {
+                        timed.steps = n as f64;
+                    }
+                    if timed.cell_steps().is_finite() {
+                        done.record(timed, wall);
+                    }
                 }
             }
             CaseState::Failed(r) => self.failures.push((id.to_string(), "failed", r.clone())),
@@ -165,7 +182,9 @@ impl CampaignStatus {
             }
             CaseState::Running | CaseState::Partial => {
                 let p = progress::case_progress(&case, t_end);
-                left_costs.push(cost * (1.0 - p.as_ref().map_or(0.0, |p| p.fraction())));
+                let mut rest = cost;
+                rest.steps *= 1.0 - p.as_ref().map_or(0.0, |p| p.fraction());
+                left_costs.push(rest);
                 self.in_progress.push((id.to_string(), st.name(), p));
             }
             CaseState::Pending => left_costs.push(cost),

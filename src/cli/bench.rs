@@ -1,6 +1,8 @@
-//! `ibsweep bench`: time the fluid step on a ladder of grids (single thread).
+//! `ibsweep bench`: time the fluid step on a ladder of grids (single thread), or with
+//! `--calibrate` fit this machine's per-scheme cost model and cache it for `plan`.
 
 use crate::bench;
+use crate::campaign::cost::Calibration;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -11,12 +13,21 @@ pub struct Args {
         default_value = "128x32,256x64,512x128,1024x128,1024x256"
     )]
     pub grids: Vec<String>,
-    /// Minimum seconds of timing per measurement.
+    /// Minimum seconds of timing per measurement (with --calibrate: per run, 16 runs).
     #[arg(long, default_value_t = 1.0, value_parser = super::check::bench_seconds)]
     pub seconds: f64,
+    /// Fit the cost model of `ibsweep plan` (seconds per step = a·cells + b·points +
+    /// c·points², per scheme) on short runs of the two-filament scene (about a minute) and
+    /// cache it for this machine: $IBSWEEP_CALIBRATION, else
+    /// $XDG_CACHE_HOME/ibsweep/calibration.json, else ~/.cache/ibsweep/calibration.json.
+    #[arg(long)]
+    pub calibrate: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
+    if args.calibrate {
+        return calibrate(&args);
+    }
     println!(
         "fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread; \"6 solves\" times those direct solves alone"
     );
@@ -51,5 +62,71 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
             cells / c0
         );
     }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// Time the calibration runs, fit, print the fit against every run, and cache it.
+fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
+    let path = Calibration::default_path().ok_or_else(|| {
+        anyhow::anyhow!("no cache folder: set IBSWEEP_CALIBRATION, XDG_CACHE_HOME or HOME")
+    })?;
+    // a short default: 16 runs of 2.5 s plus warm-ups stay near a minute
+    let seconds = if args.seconds == 1.0 {
+        2.5
+    } else {
+        args.seconds
+    };
+    eprintln!(
+        "calibrating: {} schemes × {} runs of ≥ {seconds} s, single thread",
+        bench::CALIBRATION_SCHEMES.len(),
+        bench::CALIBRATION_RUNS.len()
+    );
+    let mut samples = Vec::new();
+    for (scheme, dt) in bench::CALIBRATION_SCHEMES {
+        for run in bench::CALIBRATION_RUNS {
+            let s = bench::calibration_sample(scheme, dt, run, 20, seconds)?;
+            eprintln!(
+                "  {scheme:<12} {:>4}×{:<4} {:>4} points: {:>8.3} ms/step ({} steps)",
+                s.nx,
+                s.ny,
+                s.points,
+                s.seconds_per_step * 1e3,
+                s.steps
+            );
+            samples.push(s);
+        }
+    }
+    let cal = Calibration::fit(samples)?;
+    println!("seconds per step = a·cells + b·points + c·points²");
+    println!(
+        "{:<12} {:>11} {:>11} {:>11}   worst fit",
+        "scheme", "a", "b", "c"
+    );
+    for (name, m) in &cal.schemes {
+        let worst = cal
+            .samples
+            .iter()
+            .filter(|s| &s.scheme == name)
+            .map(|s| {
+                let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64);
+                p / s.seconds_per_step - 1.0
+            })
+            .fold(0.0f64, |w, e| if e.abs() > w.abs() { e } else { w });
+        println!(
+            "{name:<12} {:>11.3e} {:>11.3e} {:>11.3e}   {:+.1} %",
+            m.a,
+            m.b,
+            m.c,
+            100.0 * worst
+        );
+    }
+    cal.save(&path)?;
+    println!(
+        "cached for {} ({}, ibsweep {}) in {}",
+        cal.machine.host,
+        cal.machine.cpu,
+        cal.machine.ibsweep_version,
+        path.display()
+    );
     Ok(std::process::ExitCode::SUCCESS)
 }

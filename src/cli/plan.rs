@@ -16,9 +16,10 @@ pub struct Args {
     /// Output format.
     #[arg(long, default_value = "text", value_parser = ["text", "json"])]
     pub format: String,
-    /// Throughput for the estimate, cell·steps per second per job. Default: measured from the
-    /// finished cases in `--out` if there are any, else an assumed 1.2e7 (explicit scheme at
-    /// 512×128; implicit cases measured 2e6–9e6, see the README).
+    /// Throughput for the estimate, cell·steps per second per job. Default: the cost model
+    /// scaled per scheme to the finished cases in `--out` if there are any, else this
+    /// machine's calibration (`ibsweep bench --calibrate`), else an assumed 1.2e7 (explicit
+    /// scheme at 512×128; implicit cases measured 2e6–9e6, see the README).
     #[arg(long, value_parser = super::check::rate)]
     pub rate: Option<f64>,
     /// Cases listed one per line in text output; a larger sweep is summarised (its axes,
@@ -32,7 +33,13 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::load(&args.sweep)?;
     args.limits.check(&sweep)?;
-    let plan = Plan::of(&sweep, args.out.as_deref(), args.rate)?;
+    // a given rate needs no calibration (and should not warn about a bad one)
+    let calibration = args
+        .rate
+        .is_none()
+        .then(crate::campaign::cost::Calibration::cached)
+        .flatten();
+    let plan = Plan::of(&sweep, args.out.as_deref(), args.rate, calibration)?;
     let memory_limit = crate::scene::memory::limit();
     let varying = sweep.varying();
     let varying_values = |c: &PlannedCase| -> serde_json::Map<String, serde_json::Value> {
@@ -44,8 +51,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             })
             .collect()
     };
-    let (rate, rate_source) = (plan.rate.cell_steps_per_second, plan.rate.describe());
+    let rate_source = plan.rate.describe();
     let seconds = plan.cpu_seconds_left();
+    // the mean rate of the cases left, so the line reads as before whatever the model
+    let rate = plan.cell_steps_left / seconds;
     let cores = super::cores();
     if args.format == "json" {
         let v = serde_json::json!({
@@ -57,7 +66,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "cost_cell_steps_left": plan.cell_steps_left,
             "cpu_seconds_left_estimate": seconds,
             "wall_seconds_left_estimate": plan.wall_seconds_left(cores),
-            "rate_cell_steps_per_second": rate,
+            "rate_cell_steps_per_second": rate.is_finite().then_some(rate),
             "rate_source": rate_source,
             "peak_memory_bytes_estimate": plan.peak_memory.0 as f64,
             "peak_memory_case": plan.peak_memory.1,

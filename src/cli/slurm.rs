@@ -94,13 +94,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     job.write()?;
 
-    // what each task will do (the runner's own shard map), and a rough duration at the rate
-    // `ibsweep plan` assumes before anything is measured
+    // what each task will do (the runner's own shard map), and a rough duration as
+    // `ibsweep plan` estimates it before anything is measured (calibrated or assumed)
     let cases = sweep.expand()?;
     let total = cases.len();
-    let rate = Rate::assumed();
-    let est = shard_estimate(cases, job.shards, job.cpus_per_task, rate);
-    print_shards(&job, &sweep.name, total, &est, rate);
+    let rate = Rate::choose(
+        None,
+        crate::campaign::cost::Calibration::cached(),
+        &Default::default(),
+    );
+    let est = shard_estimate(cases, job.shards, job.cpus_per_task, &rate);
+    print_shards(&job, &sweep.name, total, &est, &rate);
     eprintln!(
         "wrote {}\n      {}\n      {}",
         job.array_script_path().display(),
@@ -135,9 +139,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// How the cases spread over the shards, and the longest shard's duration.
-fn print_shards(job: &SlurmJob, name: &str, total: usize, est: &ShardEstimate, rate: Rate) {
+fn print_shards(job: &SlurmJob, name: &str, total: usize, est: &ShardEstimate, rate: &Rate) {
     let (longest, empty) = ((est.longest_cases, est.longest_seconds), est.empty);
-    let rate = rate.cell_steps_per_second;
+    let source = rate.describe();
     eprintln!(
         "campaign `{}`: {total} cases in {} shard{} (about {} per shard), {} CPU{} per task",
         name,
@@ -154,7 +158,7 @@ fn print_shards(job: &SlurmJob, name: &str, total: usize, est: &ShardEstimate, r
         );
     }
     eprintln!(
-        "longest shard: {} cases, about {} at {rate:.1e} cell·steps/s per CPU{}",
+        "longest shard: {} cases, about {} ({source}){}",
         longest.0,
         duration(longest.1),
         job.time

@@ -1,0 +1,413 @@
+//! The cost model of a case and its per-machine calibration (`ibsweep bench --calibrate`):
+//! * a case's [`Work`]: its scheme, grid cells, Lagrangian points and steps;
+//! * [`StepCost`]: seconds per step = a·cells + b·points + c·points², one set per scheme —
+//!   `a` is the fluid solves (one per stage explicitly, one per GMRES iteration implicitly),
+//!   `b` spreading, interpolation and the elastic forces, `c` the dense preconditioner's
+//!   solves (its (2P)² back-substitution each iteration, its builds amortised);
+//! * [`fit`]: non-negative least squares of the coefficients on timed samples, in relative
+//!   error (a 0.3 ms and a 20 ms step count alike);
+//! * [`Calibration`]: the fitted model of one machine, cached as JSON and refused (with a
+//!   message, never a crash) when corrupt or made on another machine or ibsweep version.
+
+use crate::case::CaseSpec;
+use anyhow::{Context, bail};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What one case costs, in the model's terms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Work {
+    pub scheme: String,
+    pub cells: f64,
+    /// Lagrangian points of all bodies (satellites of thick filaments and wall points too).
+    pub points: f64,
+    pub steps: f64,
+}
+
+impl Work {
+    /// Cells × steps, the old single-number cost (and what a given rate divides).
+    pub fn cell_steps(&self) -> f64 {
+        self.cells * self.steps
+    }
+}
+
+/// The work of a case. Points are counted by building the scene: that is what the stepper
+/// moves, whatever the scene makes of N, wall points or thickness, and costs milliseconds
+/// (no step is taken). A case that does not build (it would fail at once) counts 0 points.
+pub fn work_of(spec: &CaseSpec) -> Work {
+    let p = &spec.params;
+    let cells = (p.usize("nx").unwrap_or(0) * p.usize("ny").unwrap_or(0)) as f64;
+    let points = crate::scene::build(&spec.scene, p)
+        .map(|b| b.sim.bodies.iter().map(|b| b.n_points()).sum::<usize>())
+        .unwrap_or(0) as f64;
+    Work {
+        scheme: p.str("scheme").unwrap_or("").to_string(),
+        cells,
+        points,
+        steps: spec.total_steps().unwrap_or(0) as f64,
+    }
+}
+
+/// Seconds per step of one scheme: `a·cells + b·points + c·points²`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepCost {
+    pub a: f64,
+    pub b: f64,
+    pub c: f64,
+}
+
+impl StepCost {
+    pub fn seconds_per_step(&self, cells: f64, points: f64) -> f64 {
+        self.a * cells + self.b * points + self.c * points * points
+    }
+
+    fn from_vec(x: &[f64]) -> StepCost {
+        StepCost {
+            a: x[0],
+            b: x[1],
+            c: x[2],
+        }
+    }
+}
+
+/// One timed run of the benchmark.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    pub scheme: String,
+    pub nx: usize,
+    pub ny: usize,
+    pub points: usize,
+    pub steps: u64,
+    pub seconds_per_step: f64,
+}
+
+impl Sample {
+    fn features(&self) -> [f64; 3] {
+        let (n, p) = ((self.nx * self.ny) as f64, self.points as f64);
+        [n, p, p * p]
+    }
+}
+
+/// Fit `a, b, c ≥ 0` to samples of one scheme, minimising the relative residuals. The
+/// non-negativity is exact: every subset of the three terms is solved by least squares and
+/// the best one with no negative coefficient kept (3 terms: 7 subsets), so a term the
+/// samples cannot see is 0 rather than a negative cost that would cancel another.
+pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
+    let rows: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.seconds_per_step.is_finite() && s.seconds_per_step > 0.0)
+        .collect();
+    if rows.is_empty() {
+        bail!("no timed sample to fit a cost model to");
+    }
+    let mut best: Option<(f64, [f64; 3])> = None;
+    for mask in 1u8..8 {
+        let cols: Vec<usize> = (0..3).filter(|k| mask & (1 << k) != 0).collect();
+        if cols.len() > rows.len() {
+            continue;
+        }
+        // row r: features / t_r · x ≈ 1 (relative error), columns scaled to unit norm
+        let mut m = DMatrix::<f64>::zeros(rows.len(), cols.len());
+        for (r, s) in rows.iter().enumerate() {
+            let f = s.features();
+            for (j, &k) in cols.iter().enumerate() {
+                m[(r, j)] = f[k] / s.seconds_per_step;
+            }
+        }
+        let norms: Vec<f64> = (0..cols.len()).map(|j| m.column(j).norm()).collect();
+        if norms.iter().any(|&n| n == 0.0) {
+            continue;
+        }
+        for (j, n) in norms.iter().enumerate() {
+            m.column_mut(j).scale_mut(1.0 / n);
+        }
+        let ones = DVector::<f64>::from_element(rows.len(), 1.0);
+        let Ok(y) = m.clone().svd(true, true).solve(&ones, 1e-12) else {
+            continue;
+        };
+        let mut x = [0.0; 3];
+        for (j, &k) in cols.iter().enumerate() {
+            x[k] = y[j] / norms[j];
+        }
+        if x.iter().any(|&v| v < 0.0 || !v.is_finite()) {
+            continue;
+        }
+        let residual = (&m * &y - &ones).norm_squared();
+        if best.is_none_or(|(r, _)| residual < r * (1.0 - 1e-12)) {
+            best = Some((residual, x));
+        }
+    }
+    best.map(|(_, x)| StepCost::from_vec(&x))
+        .context("no non-negative cost model fits the samples")
+}
+
+/// Which machine and build a calibration belongs to.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Machine {
+    pub host: String,
+    pub cpu: String,
+    pub ibsweep_version: String,
+}
+
+impl Machine {
+    /// This machine and this binary.
+    pub fn this() -> Machine {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split_once(':'))
+                    .map(|(_, v)| v.trim().to_string())
+            })
+            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+        Machine {
+            host: crate::provenance::host(),
+            cpu,
+            ibsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+        }
+    }
+}
+
+/// What the cache file says it is (its first field).
+const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread)";
+
+/// A machine's fitted cost model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    pub what: String,
+    pub machine: Machine,
+    pub created_unix: f64,
+    pub schemes: BTreeMap<String, StepCost>,
+    pub samples: Vec<Sample>,
+}
+
+impl Calibration {
+    /// Fit every scheme the samples time, on this machine.
+    pub fn fit(samples: Vec<Sample>) -> anyhow::Result<Calibration> {
+        let mut schemes = BTreeMap::new();
+        let names: std::collections::BTreeSet<&str> =
+            samples.iter().map(|s| s.scheme.as_str()).collect();
+        for name in names {
+            let mine: Vec<Sample> = samples
+                .iter()
+                .filter(|s| s.scheme == name)
+                .cloned()
+                .collect();
+            schemes.insert(
+                name.to_string(),
+                fit(&mine).with_context(|| format!("scheme {name}"))?,
+            );
+        }
+        Ok(Calibration {
+            what: WHAT.into(),
+            machine: Machine::this(),
+            created_unix: crate::provenance::unix_now(),
+            schemes,
+            samples,
+        })
+    }
+
+    /// Seconds of `work` by this model, if it knows the scheme.
+    pub fn seconds(&self, work: &Work) -> Option<f64> {
+        let m = self.schemes.get(&work.scheme)?;
+        Some(work.steps * m.seconds_per_step(work.cells, work.points))
+    }
+
+    /// Where the cache lives: `$IBSWEEP_CALIBRATION` if set, else
+    /// `$XDG_CACHE_HOME/ibsweep/calibration.json`, else `~/.cache/ibsweep/calibration.json`.
+    pub fn default_path() -> Option<PathBuf> {
+        let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+        if let Some(p) = var("IBSWEEP_CALIBRATION") {
+            return Some(PathBuf::from(p));
+        }
+        let base = var("XDG_CACHE_HOME")
+            .map(PathBuf::from)
+            .or_else(|| var("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
+        Some(base.join("ibsweep").join("calibration.json"))
+    }
+
+    /// Write to `path` (atomically: a crash leaves the old file or the new one).
+    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
+        let text = serde_json::to_string_pretty(self)?;
+        crate::output::atomic_write_bytes(path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+    }
+
+    /// The calibration at `path` if it is this machine's: `Ok(None)` if there is none, an
+    /// error saying why if it cannot be used (unreadable, corrupt, another machine or
+    /// version, a non-finite or negative coefficient).
+    pub fn load(path: &Path, machine: &Machine) -> anyhow::Result<Option<Calibration>> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => bail!("calibration {}: cannot read it: {e}", path.display()),
+        };
+        let c: Calibration = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "calibration {} is not a calibration file (rerun `ibsweep bench --calibrate`)",
+                path.display()
+            )
+        })?;
+        if &c.machine != machine {
+            bail!(
+                "calibration {} was made on {} ({}, ibsweep {}), not this machine {} ({}, ibsweep {}); rerun `ibsweep bench --calibrate`",
+                path.display(),
+                c.machine.host,
+                c.machine.cpu,
+                c.machine.ibsweep_version,
+                machine.host,
+                machine.cpu,
+                machine.ibsweep_version
+            );
+        }
+        for (name, m) in &c.schemes {
+            if ![m.a, m.b, m.c].iter().all(|v| v.is_finite() && *v >= 0.0) {
+                bail!(
+                    "calibration {}: scheme {name} has a negative or non-finite coefficient; rerun `ibsweep bench --calibrate`",
+                    path.display()
+                );
+            }
+        }
+        Ok(Some(c))
+    }
+
+    /// This machine's cached calibration, or `None` with the reason on stderr when the cache
+    /// cannot be used (it is then ignored: the estimate falls back to the assumed rate).
+    pub fn cached() -> Option<Calibration> {
+        let path = Self::default_path()?;
+        match Self::load(&path, &Machine::this()) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("warning: {e:#}; ignoring it");
+                None
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(scheme: &str, nx: usize, ny: usize, points: usize, m: &StepCost) -> Sample {
+        Sample {
+            scheme: scheme.into(),
+            nx,
+            ny,
+            points,
+            steps: 100,
+            seconds_per_step: m.seconds_per_step((nx * ny) as f64, points as f64),
+        }
+    }
+
+    fn grid_of_samples(m: &StepCost) -> Vec<Sample> {
+        let mut v = Vec::new();
+        for (nx, ny) in [(128, 32), (256, 64)] {
+            for p in [40, 120, 200] {
+                v.push(sample("implicit", nx, ny, p, m));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn the_fit_recovers_known_coefficients_from_synthetic_timings() {
+        let truth = StepCost {
+            a: 8e-8,
+            b: 6e-6,
+            c: 4e-9,
+        };
+        let got = fit(&grid_of_samples(&truth)).unwrap();
+        for (g, t) in [(got.a, truth.a), (got.b, truth.b), (got.c, truth.c)] {
+            assert!((g - t).abs() <= 1e-6 * t, "{got:?} against {truth:?}");
+        }
+        // with 5 % noise the fitted model still predicts every sample within 10 %
+        let mut noisy = grid_of_samples(&truth);
+        for (k, s) in noisy.iter_mut().enumerate() {
+            s.seconds_per_step *= if k % 2 == 0 { 1.05 } else { 0.95 };
+        }
+        let m = fit(&noisy).unwrap();
+        for s in &grid_of_samples(&truth) {
+            let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64);
+            assert!((p / s.seconds_per_step - 1.0).abs() < 0.1, "{m:?}");
+        }
+    }
+
+    #[test]
+    fn a_term_the_timings_do_not_need_is_zero_not_negative() {
+        // no point cost at all: an unconstrained fit would be free to make b or c negative
+        let truth = StepCost {
+            a: 1e-7,
+            b: 0.0,
+            c: 0.0,
+        };
+        let mut s = grid_of_samples(&truth);
+        s[0].seconds_per_step *= 1.1;
+        let m = fit(&s).unwrap();
+        assert!(m.a > 0.0 && m.b >= 0.0 && m.c >= 0.0, "{m:?}");
+        assert!(fit(&[]).is_err());
+    }
+
+    fn calibration() -> Calibration {
+        let truth = StepCost {
+            a: 8e-8,
+            b: 6e-6,
+            c: 4e-9,
+        };
+        Calibration::fit(grid_of_samples(&truth)).unwrap()
+    }
+
+    #[test]
+    fn the_cache_round_trips_and_refuses_corrupt_or_foreign_files() {
+        let dir = std::env::temp_dir().join(format!("ibsweep-cal-{}", std::process::id()));
+        let path = dir.join("sub").join("calibration.json");
+        let me = Machine::this();
+        assert!(Calibration::load(&path, &me).unwrap().is_none());
+        let c = calibration();
+        c.save(&path).unwrap();
+        assert_eq!(Calibration::load(&path, &me).unwrap(), Some(c.clone()));
+        // the file says what it is
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("bench --calibrate"), "{text}");
+
+        std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("not a calibration file"), "{e}");
+
+        let mut other = c.clone();
+        other.machine.host = "elsewhere".into();
+        other.save(&path).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("elsewhere") && e.contains("not this machine"), "{e}");
+
+        let mut bad = c.clone();
+        bad.schemes.get_mut("implicit").unwrap().b = -1.0;
+        bad.save(&path).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("negative"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn work_counts_the_points_the_scene_builds() {
+        let mut p = crate::scene::scene("two_filaments_shear").unwrap().defaults;
+        p.apply_text(&[
+            "N=30".into(),
+            "t_end=0.01".into(),
+            "dt=0.001".into(),
+            "scheme=implicit".into(),
+        ])
+            .unwrap();
+        let w = work_of(&CaseSpec {
+            scene: "two_filaments_shear".into(),
+            params: p,
+        });
+        assert_eq!((w.points, w.steps), (60.0, 10.0));
+        let c = calibration();
+        let s = c.seconds(&w).unwrap();
+        assert!((s - 10.0 * c.schemes["implicit"].seconds_per_step(w.cells, 60.0)).abs() < 1e-12);
+    }
+}
