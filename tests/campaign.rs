@@ -302,7 +302,8 @@ fn plan_counts_the_thesis_campaigns() {
 }
 
 #[test]
-fn plan_estimates_the_rest_at_the_throughput_measured_on_finished_cases() {
+fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
+    use ibsweep::campaign::cost::{Calibration, Machine, StepCost};
     let dir = tmp("plan-rate");
     let small = SWEEP.replace("t_end = 1.6", "t_end = 0.2");
     let two = dir.join("two.toml");
@@ -310,30 +311,77 @@ fn plan_estimates_the_rest_at_the_throughput_measured_on_finished_cases() {
     let three = dir.join("three.toml");
     std::fs::write(&three, small.replace("[0.1, 1.0]", "[0.1, 1.0, 0.5]")).unwrap();
     let out = dir.join("out");
-    let plan = |extra: &[&str]| -> serde_json::Value {
+    // the cache `plan` reads, here rather than the user's own
+    let cache = dir.join("calibration.json");
+    let plan_with_stderr = |extra: &[&str]| -> (serde_json::Value, String) {
         let o = Command::new(BIN)
+            .env("IBSWEEP_CALIBRATION", &cache)
             .args(["plan", three.to_str().unwrap(), "--format", "json"])
             .args(extra)
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_slice(&o.stdout).unwrap()
+        let v = serde_json::from_slice(&o.stdout).unwrap();
+        (v, String::from_utf8_lossy(&o.stderr).into_owned())
     };
-    // Nothing measured yet: the assumed throughput, and it says so.
+    let plan = |extra: &[&str]| plan_with_stderr(extra).0;
+    // Nothing measured or calibrated: the assumed throughput, and it says how to calibrate.
     let before = plan(&[]);
-    assert_eq!(before["rate_cell_steps_per_second"], 1.2e7);
+    let rate = before["rate_cell_steps_per_second"].as_f64().unwrap();
+    assert!((rate - 1.2e7).abs() < 1e-6 * rate, "{rate}");
+    let source = before["rate_source"].as_str().unwrap();
+    assert!(source.starts_with("assumed") && source.contains("ibsweep bench --calibrate"));
+
+    // A corrupt cache is refused with a message and ignored.
+    std::fs::write(&cache, "{\"what\": \"half a file").unwrap();
+    let (v, err) = plan_with_stderr(&[]);
+    assert!(err.contains("not a calibration file"), "{err}");
+    assert!(v["rate_source"].as_str().unwrap().starts_with("assumed"));
+
+    // This machine's calibration: 1e-6 s per cell per step (no point cost) in every scheme.
+    let per_cell = StepCost {
+        a: 1e-6,
+        b: 0.0,
+        c: 0.0,
+    };
+    let cal = Calibration {
+        what: "test calibration".into(),
+        machine: Machine::this(),
+        created_unix: 0.0,
+        schemes: ["explicit", "implicit", "implicit_cn", "stokes"]
+            .into_iter()
+            .map(|k| (k.to_string(), per_cell))
+            .collect(),
+        samples: vec![],
+    };
+    cal.save(&cache).unwrap();
+    let calibrated = plan(&[]);
     assert!(
-        before["rate_source"]
+        calibrated["rate_source"]
             .as_str()
             .unwrap()
-            .starts_with("assumed")
+            .starts_with("this machine's calibration")
     );
+    let cost = calibrated["cost_cell_steps_left"].as_f64().unwrap();
+    let cpu = calibrated["cpu_seconds_left_estimate"].as_f64().unwrap();
+    assert!((cpu - 1e-6 * cost).abs() < 1e-9 * cpu, "{cpu} vs {cost}");
+    // … made on another machine, it is refused too
+    let mut foreign = cal.clone();
+    foreign.machine.host = "another-host".into();
+    foreign.save(&cache).unwrap();
+    let (v, err) = plan_with_stderr(&[]);
+    assert!(err.contains("another-host"), "{err}");
+    assert!(v["rate_source"].as_str().unwrap().starts_with("assumed"));
+    std::fs::remove_file(&cache).unwrap();
 
     assert!(run(&two, &out, &[]).status.success());
     let after = plan(&["--out", out.to_str().unwrap()]);
     assert_eq!(after["done"], 2);
-    assert_eq!(after["rate_source"], "measured on the finished cases");
-    // The rate is the finished cases' cell·steps over their wall seconds.
+    assert_eq!(
+        after["rate_source"],
+        "measured on the 2 finished cases, per scheme, scaling the assumed rate"
+    );
+    // One scheme, one grid: the rate is the finished cases' cell·steps over their wall seconds.
     let s = sorted_summary(&out);
     let cells = 64.0 * 16.0;
     let steps: f64 = s.get_i64("steps").unwrap().iter().map(|&n| n as f64).sum();
@@ -348,6 +396,18 @@ fn plan_estimates_the_rest_at_the_throughput_measured_on_finished_cases() {
     let left = after["cpu_seconds_left_estimate"].as_f64().unwrap();
     let one_case = cells * steps / 2.0;
     assert!((left - one_case / rate).abs() <= 1e-9 * left, "{left}");
+    // Measured wins over a calibration (which it then only spreads over schemes and sizes:
+    // here all cases are alike, so the estimate is the same).
+    cal.save(&cache).unwrap();
+    let both = plan(&["--out", out.to_str().unwrap()]);
+    assert!(
+        both["rate_source"]
+            .as_str()
+            .unwrap()
+            .ends_with("scaling this machine's calibration")
+    );
+    let left2 = both["cpu_seconds_left_estimate"].as_f64().unwrap();
+    assert!((left2 - left).abs() <= 1e-9 * left, "{left2} vs {left}");
     // A given --rate wins.
     let given = plan(&["--out", out.to_str().unwrap(), "--rate", "1e6"]);
     assert_eq!(given["rate_source"], "given");

@@ -33,15 +33,14 @@ impl Work {
     }
 }
 
-/// The work of a case. Points are counted by building the scene: that is what the stepper
-/// moves, whatever the scene makes of N, wall points or thickness, and costs milliseconds
-/// (no step is taken). A case that does not build (it would fail at once) counts 0 points.
+/// The work of a case. Points are counted by constructing the scene's bodies (without the
+/// fluid): that is what the stepper moves, whatever the scene makes of N, wall points or
+/// thickness, and it costs microseconds. A case whose bodies cannot be made (it would fail
+/// at once) counts 0 points.
 pub fn work_of(spec: &CaseSpec) -> Work {
     let p = &spec.params;
     let cells = (p.usize("nx").unwrap_or(0) * p.usize("ny").unwrap_or(0)) as f64;
-    let points = crate::scene::build(&spec.scene, p)
-        .map(|b| b.sim.bodies.iter().map(|b| b.n_points()).sum::<usize>())
-        .unwrap_or(0) as f64;
+    let points = crate::scene::body_points(&spec.scene, p).unwrap_or(0) as f64;
     Work {
         scheme: p.str("scheme").unwrap_or("").to_string(),
         cells,

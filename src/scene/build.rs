@@ -162,3 +162,14 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     sim.contact = parts.contact.and_then(|(law, on)| on.then_some(law));
     Ok(Built { sim, layout })
 }
+
+/// Lagrangian points of the named scene's bodies (satellites and wall points included), for
+/// cost estimates: the bodies are constructed but no fluid is allocated, so this is cheap
+/// even for a grid too large to run.
+pub fn body_points(scene: &str, p: &Params) -> Result<usize, ConfigError> {
+    let entry = super::registry::entry(scene)?;
+    let c = Common::from_params(p)?;
+    let grid = grid_from(&c)?;
+    let parts = entry.scene.construct(p, &c, &grid)?;
+    Ok(parts.bodies.iter().map(|b| b.n_points()).sum())
+}
