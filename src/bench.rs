@@ -115,8 +115,10 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
 
 /// Time one calibration run: build the scene, take `warmup` steps untimed (the first builds
 /// the implicit preconditioner, which a real run amortises over hundreds of steps), then
-/// time steps for at least `seconds` (and 10 steps). A step that fails ends the timing
-/// early; what was timed is kept.
+/// step for at least `seconds` of wall time (and 10 steps), timing the thread's CPU
+/// seconds — CPU, not wall, so that a loaded machine (or `nice`) does not inflate the model;
+/// a campaign's own contention is what the finished cases' scaling measures. A step that
+/// fails ends the timing early; what was timed is kept.
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
@@ -139,7 +141,7 @@ pub fn calibration_sample(
     for _ in 0..warmup {
         sim.step()?;
     }
-    let start = Instant::now();
+    let (start, cpu0) = (Instant::now(), crate::accuracy::thread_cpu_seconds());
     let mut steps = 0u64;
     while steps < 10 || start.elapsed().as_secs_f64() < seconds {
         if sim.step().is_err() {
@@ -157,6 +159,6 @@ pub fn calibration_sample(
         ny,
         points,
         steps,
-        seconds_per_step: start.elapsed().as_secs_f64() / steps as f64,
+        seconds_per_step: (crate::accuracy::thread_cpu_seconds() - cpu0) / steps as f64,
     })
 }

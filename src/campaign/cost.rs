@@ -171,7 +171,7 @@ impl Machine {
 }
 
 /// What the cache file says it is (its first field).
-const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread)";
+const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)";
 
 /// A machine's fitted cost model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -380,7 +380,10 @@ mod tests {
         other.machine.host = "elsewhere".into();
         other.save(&path).unwrap();
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
-        assert!(e.contains("elsewhere") && e.contains("not this machine"), "{e}");
+        assert!(
+            e.contains("elsewhere") && e.contains("not this machine"),
+            "{e}"
+        );
 
         let mut bad = c.clone();
         bad.schemes.get_mut("implicit").unwrap().b = -1.0;
@@ -399,7 +402,7 @@ mod tests {
             "dt=0.001".into(),
             "scheme=implicit".into(),
         ])
-            .unwrap();
+        .unwrap();
         let w = work_of(&CaseSpec {
             scene: "two_filaments_shear".into(),
             params: p,

@@ -383,7 +383,11 @@ mod tests {
             what: "test".into(),
             machine: Machine::this(),
             created_unix: 0.0,
-            schemes: [("implicit".into(), cost(1e-7)), ("explicit".into(), cost(2e-8))].into(),
+            schemes: [
+                ("implicit".into(), cost(1e-7)),
+                ("explicit".into(), cost(2e-8)),
+            ]
+            .into(),
             samples: vec![],
         }
     }
