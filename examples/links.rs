@@ -71,10 +71,7 @@ fn report(body: &ibsweep::body::Body, t: f64) {
     );
     // LINKS_PROFILE=1 also prints the strain of every link, to see where along the filament it sits.
     if std::env::var_os("LINKS_PROFILE").is_some() {
-        let row: Vec<String> = strain
-            .iter()
-            .map(|v| format!("{:+.4}", v * 100.0))
-            .collect();
+        let row: Vec<String> = strain.iter().map(|v| format!("{:+.4}", v * 100.0)).collect();
         println!("  strain % by link: {}", row.join(" "));
     }
 }

@@ -146,15 +146,6 @@ fn free_rod_strain_stays_within_twice_the_rod_estimate_through_a_flip() {
         100.0 * eps,
         100.0 * estimate
     );
-    assert!(
-        eps <= 2.0 * estimate,
-        "ε = {:.3} % > 2 × {:.3} %",
-        100.0 * eps,
-        100.0 * estimate
-    );
-    assert!(
-        eps >= 0.5 * estimate,
-        "ε = {:.3} % < half the estimate",
-        100.0 * eps
-    );
+    assert!(eps <= 2.0 * estimate, "ε = {:.3} % > 2 × {:.3} %", 100.0 * eps, 100.0 * estimate);
+    assert!(eps >= 0.5 * estimate, "ε = {:.3} % < half the estimate", 100.0 * eps);
 }
