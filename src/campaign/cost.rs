@@ -116,7 +116,7 @@ pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
             }
         }
         let norms: Vec<f64> = (0..cols.len()).map(|j| m.column(j).norm()).collect();
-        if norms.iter().any(|&n| n == 0.0) {
+        if norms.contains(&0.0) {
             continue;
         }
         for (j, n) in norms.iter().enumerate() {
