@@ -66,11 +66,6 @@ pub fn json_case(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Op
     })
 }
 
-/// Cost in cell·steps of a case given as JSON (see [`json_case`]).
-pub fn json_cell_steps(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Option<f64> {
-    json_case(scene, params, dt).map(|c| cell_steps(&c))
-}
-
 /// The finished cases' work and wall seconds, for a measured throughput.
 #[derive(Clone, Debug, Default)]
 pub struct Throughput {
@@ -456,15 +451,12 @@ mod tests {
         };
         assert_eq!(cell_steps(&spec), 64.0 * 16.0 * 10.0);
         let json = serde_json::to_value(&p).unwrap();
-        assert_eq!(json_cell_steps("membrane", &json, None), Some(10240.0));
+        let json_cost = |params: &serde_json::Value, dt| {
+            json_case("membrane", params, dt).map(|c| cell_steps(&c))
+        };
+        assert_eq!(json_cost(&json, None), Some(10240.0));
         // a retry at half the dt costs twice as much
-        assert_eq!(
-            json_cell_steps("membrane", &json, Some(0.005)),
-            Some(20480.0)
-        );
-        assert_eq!(
-            json_cell_steps("membrane", &serde_json::json!(3), None),
-            None
-        );
+        assert_eq!(json_cost(&json, Some(0.005)), Some(20480.0));
+        assert_eq!(json_cost(&serde_json::json!(3), None), None);
     }
 }
