@@ -334,7 +334,9 @@ pub fn run_all(
         order
             .par_iter()
             .map(|&i| {
-                let r = run_setting(base, scene, &settings[i], samples);
+                // each run on its own thread: its cost is that thread's CPU time
+                let r =
+                    crate::fluid::tasks::serial(|| run_setting(base, scene, &settings[i], samples));
                 progress(&r);
                 (i, r)
             })

@@ -150,7 +150,9 @@ pub fn run_map(
         .expect("thread pool");
     pool.install(|| {
         grid.par_iter()
-            .map(|(s, dt, ks, kb)| run_point(base, scene, s, *dt, *ks, *kb, steps))
+            .map(|(s, dt, ks, kb)| {
+                crate::fluid::tasks::serial(|| run_point(base, scene, s, *dt, *ks, *kb, steps))
+            })
             .collect()
     })
 }

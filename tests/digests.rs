@@ -244,7 +244,10 @@ fn run(spec: &CaseSpec, dir: &Path, stop_at: Option<u64>) -> BTreeMap<String, St
 }
 
 fn all_digests() -> Vec<(String, BTreeMap<String, String>)> {
-    let root = ScratchDir::new("digests");
+    // one folder per call (the tests of this file run at once)
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, Ordering::SeqCst);
+    let root = ScratchDir::new(&format!("digests{call}"));
     let mut out = Vec::new();
     for (k, (label, name, sets)) in cases().into_iter().enumerate() {
         let s = spec(name, &sets);
@@ -299,9 +302,21 @@ fn parse(text: &str) -> BTreeMap<String, BTreeMap<String, String>> {
     out
 }
 
+/// Runs `f` in a rayon pool of `threads` threads: a case's FFT rows, u/v solves and stencil
+/// halves are rayon tasks, which the pool's other threads pick up.
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 #[test]
 fn every_scene_is_bitwise_unchanged() {
-    let all = all_digests();
+    // two threads, so the parallel parts of each step really run on two (the stored digests
+    // were recorded before any of them existed, on one)
+    let all = in_pool(2, all_digests);
     if std::env::var_os("IBSWEEP_WRITE_DIGESTS").is_some() {
         let head = "# label | table column | type/rows digest — see tests/digests.rs\n";
         std::fs::create_dir_all("tests/data").unwrap();
@@ -339,4 +354,22 @@ fn every_scene_is_bitwise_unchanged() {
         problems.len(),
         problems.join("\n")
     );
+}
+
+/// The thread count changes nothing: every digest case run on one thread equals the same
+/// case on three (an odd count, so no split can line up with it by luck).
+#[test]
+fn one_and_three_threads_are_bitwise_equal() {
+    let one = in_pool(1, all_digests);
+    let three = in_pool(3, all_digests);
+    assert_eq!(one.len(), three.len());
+    for ((label, a), (_, b)) in one.iter().zip(&three) {
+        for (col, v) in a {
+            assert_eq!(
+                b.get(col),
+                Some(v),
+                "{label}: {col} differs between 1 and 3 threads"
+            );
+        }
+    }
 }

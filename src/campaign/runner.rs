@@ -30,6 +30,11 @@ pub struct RunConfig {
     pub reuse_stale: bool,
     /// Seconds between progress lines on stderr when it is not a terminal (0: none).
     pub progress_every: f64,
+    /// Run every case on one thread. By default the worker pool has at least as many threads
+    /// as cores, and a case's row FFTs and u/v solves are rayon tasks that the threads with no
+    /// case of their own (the tail of a campaign, `--jobs 1`) pick up; results are bitwise the
+    /// same either way (`tests/digests.rs`).
+    pub serial_cases: bool,
 }
 
 /// What a campaign run did.
@@ -202,7 +207,12 @@ fn run_one(
         };
         let total = attempt.total_steps()?;
         bar.set_length(total);
-        let (outcome, _) = run_case(&attempt, id, &dir, &opts, stop, |s, _| bar.set_position(s))?;
+        let run = || run_case(&attempt, id, &dir, &opts, stop, |s, _| bar.set_position(s));
+        let (outcome, _) = if cfg.serial_cases {
+            crate::fluid::tasks::serial(run)?
+        } else {
+            run()?
+        };
         match outcome {
             Outcome::Finished(_) => return Ok(CaseState::Done),
             Outcome::Interrupted => return Ok(CaseState::Partial),
@@ -316,10 +326,17 @@ pub fn run_campaign(
     let running = AtomicUsize::new(0);
     let jobs = cfg.jobs.max(1).min(pending.len().max(1));
     let finished_all = AtomicBool::new(false);
+    // `jobs` cases at once; the threads beyond them work inside the running cases
+    let threads = if cfg.serial_cases {
+        jobs
+    } else {
+        jobs.max(std::thread::available_parallelism().map_or(1, |n| n.get()))
+    };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
+        .num_threads(threads)
         .build()
         .context("starting the worker pool")?;
+    let _pool_size = crate::fluid::tasks::runner_pool(threads);
     std::thread::scope(|ts| {
         // Without a terminal the bars are hidden: a line now and then says how far the
         // campaign is (a log file or a batch job's output otherwise shows only `done` lines).
@@ -377,6 +394,7 @@ pub fn run_campaign(
                     continue;
                 }
                 running.fetch_add(1, Ordering::SeqCst);
+                let counted = crate::fluid::tasks::running_case();
                 let bar = multi.insert_before(&overall, ProgressBar::new(1));
                 bar.set_style(
                     ProgressStyle::with_template("  {prefix:.dim} [{bar:25}] {percent:>3}% {msg}")
@@ -389,6 +407,7 @@ pub fn run_campaign(
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(id, spec, out, cfg, stop, &bar, plain)));
                 bar.finish_and_clear();
                 running.fetch_sub(1, Ordering::SeqCst);
+                drop(counted);
                 let state = match result {
                     Ok(Ok(s)) => s,
                     Ok(Err(e)) => CaseState::Failed(format!("{e:#}")),

@@ -40,6 +40,10 @@ pub struct Args {
     /// over the run, like the evolution figure (t = 0, t_end/6, …, t_end for 7 frames).
     #[arg(long, value_name = "TIME", requires = "fields", value_parser = super::check::time)]
     pub field_interval: Option<f64>,
+    /// Threads for this case (default: all cores): the FFT rows and the u/v solves of each
+    /// step are shared among them. The results are bitwise the same for any count.
+    #[arg(long, value_parser = super::check::jobs)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub memory: super::check::Memory,
 }
@@ -144,8 +148,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     crate::campaign::store::write_case_json(&args.out, &id, &spec)?;
-    let (outcome, cost) = run_case(&spec, &id, &args.out, &opts, &stop, |s, _| {
-        bar.set_position(s)
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or_else(super::cores))
+        .build()
+        .context("starting the case's threads")?;
+    let (outcome, cost) = pool.install(|| {
+        run_case(&spec, &id, &args.out, &opts, &stop, |s, _| {
+            bar.set_position(s)
+        })
     })?;
     bar.finish_and_clear();
     match outcome {

@@ -46,6 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         figures: !args.no_figures,
         reuse_stale: false,
         progress_every: 30.0,
+        serial_cases: false,
     };
     let cases = chosen_cases(&sweep, args.subset)?;
     eprintln!(

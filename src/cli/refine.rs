@@ -158,6 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         figures: !args.no_figures,
         reuse_stale: false,
         progress_every: 30.0,
+        serial_cases: false,
     };
     let mut spent = 0usize;
     for r in 0..rounds {

@@ -48,6 +48,11 @@ pub struct Args {
     /// case.json) instead of recomputing them.
     #[arg(long)]
     pub reuse_stale: bool,
+    /// Run each case on one thread. By default threads left without a case (the last cases
+    /// of a campaign, or --jobs below the core count) help the running cases with their FFT
+    /// rows and u/v solves; the results are bitwise the same either way.
+    #[arg(long)]
+    pub serial_cases: bool,
     /// Seconds between progress lines when stderr is not a terminal (0: none).
     #[arg(long, default_value_t = 30.0, value_parser = super::check::seconds_or_zero)]
     pub progress_seconds: f64,
@@ -89,6 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         figures: !args.no_figures,
         reuse_stale: args.reuse_stale,
         progress_every: args.progress_seconds,
+        serial_cases: args.serial_cases,
     };
     eprintln!(
         "campaign `{}` ({} cases{}) → {} with {jobs} jobs",

@@ -20,6 +20,7 @@ pub mod fused;
 pub mod operators;
 pub mod spectral;
 pub mod stokes;
+pub mod tasks;
 
 use crate::error::Instability;
 use crate::grid::{Grid, MacVector};
@@ -94,6 +95,14 @@ struct HelmholtzPair {
     theta: f64,
     u: SpectralSolver,
     v: SpectralSolver,
+}
+
+/// The u and v Helmholtz solves of a stage, independent of each other, as two rayon tasks
+/// (the v wall rows are not unknowns).
+fn solve_uv(pair: &mut HelmholtzPair, rhs: &mut MacVector, nx: usize, ny: usize) {
+    let (su, sv) = (&mut pair.u, &mut pair.v);
+    let (u, v) = (&mut rhs.u, &mut rhs.v[nx..ny * nx]);
+    tasks::join(tasks::parallel(nx * ny), || su.solve(u), || sv.solve(v));
 }
 
 /// Owns the factorised solvers and work arrays for one grid and flow.
@@ -239,8 +248,7 @@ impl FluidSolver {
         );
         let hk = self.helmholtz_index(tau, theta);
         let pair = &mut self.helmholtz[hk];
-        pair.u.solve(&mut self.rhs.u);
-        pair.v.solve(&mut self.rhs.v[nx..ny * nx]);
+        solve_uv(pair, &mut self.rhs, nx, ny);
 
         // Projection.
         fused::divergence_over_tau(&grid, &self.rhs, tau, &mut self.phi);
@@ -278,8 +286,7 @@ impl FluidSolver {
         self.rhs.v[ny * nx..].fill(0.0);
         let hk = self.helmholtz_index(tau, theta);
         let pair = &mut self.helmholtz[hk];
-        pair.u.solve(&mut self.rhs.u);
-        pair.v.solve(&mut self.rhs.v[nx..ny * nx]);
+        solve_uv(pair, &mut self.rhs, nx, ny);
         fused::divergence_over_tau(&grid, &self.rhs, tau, &mut self.phi);
         self.poisson.solve(&mut self.phi);
         let pc = theta * self.flow.nu() * tau;

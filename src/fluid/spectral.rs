@@ -6,10 +6,88 @@
 //! factorised once (Thomas) and reused every step. When the operator is singular for k = 0
 //! (pure Neumann Poisson), the k = 0 mode is pinned and its mean removed, which is the
 //! minimum-norm answer for a compatible right-hand side.
+//!
+//! The row FFTs run as rayon tasks of a fixed number of rows ([`forward_rows`],
+//! [`inverse_rows`]; see [`super::tasks`] for when), so a case uses the threads its pool has
+//! spare; each row's arithmetic is the same whatever thread does it.
 
+use rayon::prelude::*;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
 use std::sync::Arc;
+
+/// Rows per parallel task of the row FFTs. Fixed (not derived from the thread count) so the
+/// split of the work, and with it every rounding, is the same on any machine.
+const ROWS_PER_TASK: usize = 8;
+
+/// Forward real FFT of each row of `data` (rows of `nx` values) into the matching row of
+/// `spec` (rows of `nx/2 + 1` coefficients), rows in parallel.
+pub fn forward_rows(fwd: &dyn RealToComplex<f64>, nx: usize, data: &[f64], spec: &mut [Complex64]) {
+    let nk = nx / 2 + 1;
+    debug_assert_eq!(
+        data.len() / nx,
+        spec.len() / nk,
+        "forward_rows: row counts differ"
+    );
+    let rows = |(d, s): (&[f64], &mut [Complex64])| {
+        let mut row = vec![0.0; nx];
+        let mut scratch = fwd.make_scratch_vec();
+        for (dr, sr) in d.chunks_exact(nx).zip(s.chunks_exact_mut(nk)) {
+            row.copy_from_slice(dr);
+            fwd.process_with_scratch(&mut row, sr, &mut scratch)
+                .expect("forward FFT size mismatch");
+        }
+    };
+    let (dn, sn) = (nx * ROWS_PER_TASK, nk * ROWS_PER_TASK);
+    if super::tasks::parallel(data.len()) {
+        data.par_chunks(dn)
+            .zip(spec.par_chunks_mut(sn))
+            .for_each(rows);
+    } else {
+        data.chunks(dn).zip(spec.chunks_mut(sn)).for_each(rows);
+    }
+}
+
+/// Inverse real FFT of each row of `spec` into the matching row of `out`, times `scale`, rows
+/// in parallel. The k = 0 and Nyquist coefficients are made exactly real first (the inverse
+/// real FFT needs them so); `spec` is used as scratch.
+pub fn inverse_rows(
+    inv: &dyn ComplexToReal<f64>,
+    nx: usize,
+    spec: &mut [Complex64],
+    out: &mut [f64],
+    scale: f64,
+) {
+    let nk = nx / 2 + 1;
+    debug_assert_eq!(
+        out.len() / nx,
+        spec.len() / nk,
+        "inverse_rows: row counts differ"
+    );
+    let rows = |(s, o): (&mut [Complex64], &mut [f64])| {
+        let mut row = vec![0.0; nx];
+        let mut scratch = inv.make_scratch_vec();
+        for (sr, or) in s.chunks_exact_mut(nk).zip(o.chunks_exact_mut(nx)) {
+            sr[0].im = 0.0;
+            if nx.is_multiple_of(2) {
+                sr[nk - 1].im = 0.0;
+            }
+            inv.process_with_scratch(sr, &mut row, &mut scratch)
+                .expect("inverse FFT size mismatch");
+            for (d, r) in or.iter_mut().zip(row.iter()) {
+                *d = r * scale;
+            }
+        }
+    };
+    let (sn, on) = (nk * ROWS_PER_TASK, nx * ROWS_PER_TASK);
+    if super::tasks::parallel(out.len()) {
+        spec.par_chunks_mut(sn)
+            .zip(out.par_chunks_mut(on))
+            .for_each(rows);
+    } else {
+        spec.chunks_mut(sn).zip(out.chunks_mut(on)).for_each(rows);
+    }
+}
 
 /// A tridiagonal operator in y: row j reads `lower[j]·x[j−1] + diag[j]·x[j] + upper[j]·x[j+1]`.
 #[derive(Clone, Debug)]
@@ -50,9 +128,6 @@ pub struct SpectralSolver {
     inv_denom: Vec<f64>,
     pin_k0: bool,
     spec: Vec<Complex64>,
-    row: Vec<f64>,
-    scratch_fwd: Vec<Complex64>,
-    scratch_inv: Vec<Complex64>,
 }
 
 impl SpectralSolver {
@@ -87,8 +162,6 @@ impl SpectralSolver {
                 prev_c = cp;
             }
         }
-        let scratch_fwd = fwd.make_scratch_vec();
-        let scratch_inv = inv.make_scratch_vec();
         SpectralSolver {
             nx,
             m,
@@ -100,9 +173,6 @@ impl SpectralSolver {
             inv_denom,
             pin_k0: singular_k0,
             spec: vec![Complex64::new(0.0, 0.0); m * nk],
-            row: vec![0.0; nx],
-            scratch_fwd,
-            scratch_inv,
         }
     }
 
@@ -111,16 +181,7 @@ impl SpectralSolver {
     pub fn solve(&mut self, data: &mut [f64]) {
         let (nx, m, nk) = (self.nx, self.m, self.nk);
         assert_eq!(data.len(), nx * m, "spectral solve: wrong field size");
-        for j in 0..m {
-            self.row.copy_from_slice(&data[j * nx..(j + 1) * nx]);
-            self.fwd
-                .process_with_scratch(
-                    &mut self.row,
-                    &mut self.spec[j * nk..(j + 1) * nk],
-                    &mut self.scratch_fwd,
-                )
-                .expect("forward FFT size mismatch");
-        }
+        forward_rows(self.fwd.as_ref(), nx, data, &mut self.spec);
         if self.pin_k0 {
             self.spec[0] = Complex64::new(0.0, 0.0);
         }
@@ -154,20 +215,6 @@ impl SpectralSolver {
                 self.spec[j * nk].re -= mean;
             }
         }
-        let scale = 1.0 / nx as f64;
-        for j in 0..m {
-            let s = &mut self.spec[j * nk..(j + 1) * nk];
-            // The inverse real FFT needs exactly real k = 0 and Nyquist coefficients.
-            s[0].im = 0.0;
-            if nx % 2 == 0 {
-                s[nk - 1].im = 0.0;
-            }
-            self.inv
-                .process_with_scratch(s, &mut self.row, &mut self.scratch_inv)
-                .expect("inverse FFT size mismatch");
-            for (d, r) in data[j * nx..(j + 1) * nx].iter_mut().zip(self.row.iter()) {
-                *d = r * scale;
-            }
-        }
+        inverse_rows(self.inv.as_ref(), nx, &mut self.spec, data, 1.0 / nx as f64);
     }
 }

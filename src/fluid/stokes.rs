@@ -28,6 +28,7 @@
 //! unit tests check the full MAC residual at round-off on the grids and Re we use.
 
 use super::operators;
+use super::spectral::{forward_rows, inverse_rows};
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex64;
 use std::sync::Arc;
@@ -66,13 +67,10 @@ pub struct StokesSolver {
     sv: Vec<C>,
     sp: Vec<C>,
     psi: Vec<C>,
-    row: Vec<f64>,
     col: Vec<f64>,
     u0: Vec<f64>,
     uh: Vec<C>,
     lyu: super::spectral::Tridiag,
-    scratch_fwd: Vec<C>,
-    scratch_inv: Vec<C>,
 }
 
 /// `A_u û` in row j for one wavenumber (`A_u = −ν(λ + L_y)` with the u wall rows).
@@ -205,8 +203,6 @@ impl StokesSolver {
             grid,
             nu,
             nk,
-            scratch_fwd: fwd.make_scratch_vec(),
-            scratch_inv: inv.make_scratch_vec(),
             fwd,
             inv,
             dx,
@@ -223,7 +219,6 @@ impl StokesSolver {
             sv: vec![ZERO; m * nk],
             sp: vec![ZERO; ny * nk],
             psi: vec![ZERO; m * nk],
-            row: vec![0.0; nx],
             col: vec![0.0; ny],
             u0: vec![0.0; ny],
             uh: vec![ZERO; ny * nk],
@@ -244,31 +239,19 @@ impl StokesSolver {
         g: f64,
         walls: (f64, f64),
         vel: &mut MacVector,
-        mut p: Option<&mut [f64]>,
+        p: Option<&mut [f64]>,
     ) {
         let grid = self.grid;
         let (nx, ny, nk) = (grid.nx, grid.ny, self.nk);
         let m = ny - 1;
         let rhy = 1.0 / grid.hy;
-        for j in 0..ny {
-            self.row.copy_from_slice(&force.u[j * nx..(j + 1) * nx]);
-            self.fwd
-                .process_with_scratch(
-                    &mut self.row,
-                    &mut self.su[j * nk..(j + 1) * nk],
-                    &mut self.scratch_fwd,
-                )
-                .expect("forward FFT size mismatch");
-        }
-        for j in 1..ny {
-            self.row.copy_from_slice(&force.v[j * nx..(j + 1) * nx]);
-            self.fwd
-                .process_with_scratch(
-                    &mut self.row,
-                    &mut self.sv[(j - 1) * nk..j * nk],
-                    &mut self.scratch_fwd,
-                )
-                .expect("forward FFT size mismatch");
+        {
+            let (fwd, su, sv) = (self.fwd.as_ref(), &mut self.su, &mut self.sv);
+            super::tasks::join(
+                super::tasks::parallel(nx * ny),
+                || forward_rows(fwd, nx, &force.u[..ny * nx], su),
+                || forward_rows(fwd, nx, &force.v[nx..ny * nx], sv),
+            );
         }
         // k = 0 first (from the untouched force spectra): v̂ = 0, û by Thomas, p̂ by summation.
         let (wb, wt) = operators::ly_u_wall_terms(&grid, walls.0, walls.1);
@@ -391,38 +374,21 @@ impl StokesSolver {
             sv[0] = ZERO;
         }
         let scale = 1.0 / nx as f64;
-        let mut back = |spec: &mut [C], out: &mut [f64]| {
-            spec[0].im = 0.0;
-            if nx % 2 == 0 {
-                spec[nk - 1].im = 0.0;
-            }
-            self.inv
-                .process_with_scratch(spec, &mut self.row, &mut self.scratch_inv)
-                .expect("inverse FFT size mismatch");
-            for (d, r) in out.iter_mut().zip(self.row.iter()) {
-                *d = r * scale;
-            }
-        };
-        for j in 0..ny {
-            back(
-                &mut self.su[j * nk..(j + 1) * nk],
-                &mut vel.u[j * nx..(j + 1) * nx],
-            );
-            if let Some(p) = p.as_deref_mut() {
-                back(
-                    &mut self.sp[j * nk..(j + 1) * nk],
-                    &mut p[j * nx..(j + 1) * nx],
-                );
-            }
-        }
-        vel.v[..nx].fill(0.0);
-        vel.v[ny * nx..].fill(0.0);
-        for j in 1..ny {
-            back(
-                &mut self.sv[(j - 1) * nk..j * nk],
-                &mut vel.v[j * nx..(j + 1) * nx],
-            );
-        }
+        let inv = self.inv.as_ref();
+        let (su, sp, sv) = (&mut self.su, &mut self.sp, &mut self.sv);
+        let (vu, vv) = (&mut vel.u, &mut vel.v);
+        vv[..nx].fill(0.0);
+        vv[ny * nx..].fill(0.0);
+        super::tasks::join(
+            super::tasks::parallel(nx * ny),
+            || {
+                inverse_rows(inv, nx, su, &mut vu[..ny * nx], scale);
+                if let Some(p) = p {
+                    inverse_rows(inv, nx, sp, &mut p[..ny * nx], scale);
+                }
+            },
+            || inverse_rows(inv, nx, sv, &mut vv[nx..ny * nx], scale),
+        );
     }
 }
 
