@@ -207,6 +207,17 @@ impl Rate {
     }
 }
 
+/// `items` longest expected first by `rate` (a stable sort: equal estimates keep their order),
+/// so that a pool of workers ends on short cases.
+pub fn longest_first<T>(items: Vec<T>, work: impl Fn(&T) -> Work, rate: &Rate) -> Vec<T> {
+    let mut timed: Vec<(f64, T)> = items
+        .into_iter()
+        .map(|t| (rate.seconds(&work(&t)), t))
+        .collect();
+    timed.sort_by(|a, b| b.0.total_cmp(&a.0));
+    timed.into_iter().map(|(_, t)| t).collect()
+}
+
 /// The shards of a job array at `rate`, each task running its cases on `cpus` workers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShardEstimate {
@@ -385,6 +396,30 @@ mod tests {
             .into(),
             samples: vec![],
         }
+    }
+
+    #[test]
+    fn cases_run_longest_expected_first_by_the_cost_model() {
+        // equal cells·steps: the assumed rate cannot tell them apart (order kept), the
+        // calibration's point term puts the case with more points first
+        let items = vec![
+            work("implicit", 1e4, 50.0, 1000.0),
+            work("implicit", 1e4, 400.0, 1000.0),
+            work("implicit", 4e4, 50.0, 1000.0),
+        ];
+        let points = |v: &[Work]| v.iter().map(|w| (w.cells, w.points)).collect::<Vec<_>>();
+        let by_assumed = longest_first(items.clone(), |w| w.clone(), &Rate::assumed());
+        assert_eq!(
+            points(&by_assumed),
+            vec![(4e4, 50.0), (1e4, 50.0), (1e4, 400.0)]
+        );
+        let r = Rate::choose(None, Some(calibration()), &Throughput::default());
+        // 1000 × (1e-7·cells + 1e-5·points): 1.5 s, 5 s, 4.5 s
+        let by_model = longest_first(items, |w| w.clone(), &r);
+        assert_eq!(
+            points(&by_model),
+            vec![(1e4, 400.0), (4e4, 50.0), (1e4, 50.0)]
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! case is retried with half the dt (up to a limit); a case that errors is recorded in
 //! `failed.json` and the campaign goes on. Ctrl-C asks running cases to checkpoint and stop.
 
-use super::plan::{cell_steps, in_shard, shard_cases};
+use super::plan::{Rate, Throughput, in_shard, longest_first, shard_cases};
 use super::store::{self, CaseState, case_dir};
 use super::sweep::Sweep;
 use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
@@ -307,8 +307,14 @@ pub fn run_campaign(
             _ => pending.push(c),
         }
     }
-    // longest expected first
-    pending.sort_by(|a, b| cell_steps(&b.1).total_cmp(&cell_steps(&a.1)));
+    // longest expected first, by the per-scheme cost model of `plan` (this machine's
+    // calibration when cached, else cell·steps), so the campaign ends on short cases
+    let rate = Rate::choose(
+        None,
+        super::cost::Calibration::cached(),
+        &Throughput::default(),
+    );
+    let pending = longest_first(pending, |c| super::cost::work_of(&c.1), &rate);
     let varying = sweep.varying();
     let multi = MultiProgress::new();
     let plain = !std::io::IsTerminal::is_terminal(&std::io::stderr());
