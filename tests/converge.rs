@@ -135,10 +135,22 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
         checked += 1;
     }
     assert_eq!(checked, 2);
+    let md = std::fs::read_to_string(out.join("converge.md")).unwrap();
+    assert!(md.contains("## f1_min_beta_deg"));
+    // the tumbling counts and classes are judged against their tolerances, with a verdict
     assert!(
-        std::fs::read_to_string(out.join("converge.md"))
-            .unwrap()
-            .contains("## f1_min_beta_deg")
+        md.contains("## Tolerances against the next finer level"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| f2_tumbling_half_turns | ± 1 | 32x8 → 64x16 |"),
+        "{md}"
+    );
+    assert!(md.contains("f1_orbit_class | ≥ 90 % unchanged"), "{md}");
+    assert!(
+        md.contains("Cheapest level meeting every tolerance")
+            || md.contains("No level of this ladder meets every tolerance"),
+        "{md}"
     );
     assert!(out.join("charts").join("f1_min_beta_deg.png").exists());
 }

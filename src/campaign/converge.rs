@@ -327,6 +327,115 @@ pub fn unchanged_fractions(labels: &[Vec<String>]) -> Vec<f64> {
         .collect()
 }
 
+/// How far an observable may move between a level and the next finer one for the coarser
+/// level to count as converged (issue 13's tolerances; the README lists them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tolerance {
+    /// |finer − coarser| ≤ this, in the observable's units.
+    Absolute(f64),
+    /// |finer − coarser| ≤ this × |finer|.
+    Relative(f64),
+    /// At least this fraction of the cases keeps its class.
+    Agreement(f64),
+}
+
+/// The tolerances of the campaign observables that have one (by base name); the others are
+/// reported, not judged.
+pub const TOLERANCES: &[(&str, Tolerance)] = &[
+    ("flow_rate_ratio", Tolerance::Relative(0.02)),
+    ("tumbling_half_turns", Tolerance::Absolute(1.0)),
+    ("orbit_class", Tolerance::Agreement(0.9)),
+    ("t_sb", Tolerance::Relative(0.05)),
+];
+
+/// The tolerance of a summary column (`f2_t_sb` → that of `t_sb`), if it has one.
+pub fn tolerance(column: &str) -> Option<Tolerance> {
+    let base = base_name(column);
+    TOLERANCES.iter().find(|(o, _)| *o == base).map(|(_, t)| *t)
+}
+
+/// One observable judged between level `level` and `level + 1`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Judged {
+    pub observable: String,
+    pub level: usize,
+    pub tolerance: Tolerance,
+    /// Worst |change| (Absolute), worst |change|/|finer| (Relative), or the fraction of
+    /// cases unchanged (Agreement), over the cases measured at both levels.
+    pub measured: f64,
+    /// Cases measured at both levels.
+    pub cases: usize,
+    pub passes: bool,
+}
+
+/// Every observable with a tolerance, judged at every level against the next finer one. A
+/// level with no case measured at both levels is not judged (no entry).
+pub fn judge(levels: usize, m: &[Measured]) -> Vec<Judged> {
+    let mut out = Vec::new();
+    for (obs, cases) in grouped(m) {
+        let Some(tol) = tolerance(&obs) else { continue };
+        for level in 0..levels.saturating_sub(1) {
+            let pairs: Vec<(&Measured, &Measured)> = cases
+                .iter()
+                .filter_map(|(_, v)| {
+                    let c = v.iter().find(|r| r.level == level)?;
+                    let f = v.iter().find(|r| r.level == level + 1)?;
+                    let ok = match tol {
+                        Tolerance::Agreement(_) => !c.class.is_empty() && !f.class.is_empty(),
+                        _ => c.value.is_finite() && f.value.is_finite(),
+                    };
+                    ok.then_some((*c, *f))
+                })
+                .collect();
+            if pairs.is_empty() {
+                continue;
+            }
+            let (measured, passes) = match tol {
+                Tolerance::Absolute(t) => {
+                    let w = pairs
+                        .iter()
+                        .map(|(c, f)| (f.value - c.value).abs())
+                        .fold(0.0, f64::max);
+                    (w, w <= t)
+                }
+                Tolerance::Relative(t) => {
+                    let w = pairs
+                        .iter()
+                        .map(|(c, f)| {
+                            let d = (f.value - c.value).abs();
+                            if d == 0.0 { 0.0 } else { d / f.value.abs() }
+                        })
+                        .fold(0.0, f64::max);
+                    (w, w <= t)
+                }
+                Tolerance::Agreement(t) => {
+                    let same = pairs.iter().filter(|(c, f)| c.class == f.class).count();
+                    let frac = same as f64 / pairs.len() as f64;
+                    (frac, frac >= t)
+                }
+            };
+            out.push(Judged {
+                observable: obs.clone(),
+                level,
+                tolerance: tol,
+                measured,
+                cases: pairs.len(),
+                passes,
+            });
+        }
+    }
+    out
+}
+
+/// The coarsest level at which every judged observable meets its tolerance against the next
+/// finer level (None: no level does, or nothing could be judged).
+pub fn cheapest_converged(judged: &[Judged], levels: usize) -> Option<usize> {
+    (0..levels.saturating_sub(1)).find(|&l| {
+        let at: Vec<&Judged> = judged.iter().filter(|j| j.level == l).collect();
+        !at.is_empty() && at.iter().all(|j| j.passes)
+    })
+}
+
 /// One measured value of the long table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measured {
@@ -550,6 +659,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         }
         s += "\n";
     }
+    s += &verdict_markdown(&names, m);
     for (obs, cases) in grouped(m) {
         s += &format!("## {obs}\n\n");
         if is_categorical(&obs) {
@@ -635,6 +745,56 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
     s
 }
 
+/// `x` to 3 decimals without trailing zeros (5.000000000000001 → 5, 0.25 → 0.25).
+fn short(x: f64) -> String {
+    let t = format!("{x:.3}");
+    t.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The tolerance section of `converge.md`: each judged observable per level pair, and the
+/// cheapest level that meets them all.
+fn verdict_markdown(names: &[String], m: &[Measured]) -> String {
+    let judged = judge(names.len(), m);
+    if judged.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "## Tolerances against the next finer level\n\n\
+         | observable | tolerance | level → finer | measured | cases | meets |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for j in &judged {
+        let (tol, measured) = match j.tolerance {
+            Tolerance::Absolute(t) => (format!("± {}", short(t)), fmt(j.measured)),
+            Tolerance::Relative(t) => (
+                format!("± {} %", short(100.0 * t)),
+                format!("{} %", short(100.0 * j.measured)),
+            ),
+            Tolerance::Agreement(t) => (
+                format!("≥ {} % unchanged", short(100.0 * t)),
+                format!("{} % unchanged", short(100.0 * j.measured)),
+            ),
+        };
+        s += &format!(
+            "| {} | {tol} | {} → {} | {measured} | {} | {} |\n",
+            j.observable,
+            names[j.level],
+            names[j.level + 1],
+            j.cases,
+            if j.passes { "yes" } else { "**no**" }
+        );
+    }
+    s += &match cheapest_converged(&judged, names.len()) {
+        Some(l) => format!(
+            "\nCheapest level meeting every tolerance against the next finer: **{}**.\n\n",
+            names[l]
+        ),
+        None => "\nNo level of this ladder meets every tolerance against the next finer one.\n\n"
+            .to_string(),
+    };
+    s
+}
+
 /// One PNG per observable: value against h, one line per case (classes by their index in
 /// [`CLASSES`]). Returns the files written.
 pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::path::PathBuf>> {
@@ -677,6 +837,86 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn measured(label: &str, level: usize, obs: &str, value: f64, class: &str) -> Measured {
+        Measured {
+            case_id: label.into(),
+            label: label.into(),
+            level,
+            nx: 64 << level,
+            ny: 16 << level,
+            h: 1.0 / (16 << level) as f64,
+            observable: obs.into(),
+            value,
+            class: class.into(),
+        }
+    }
+
+    #[test]
+    fn tolerances_judge_each_level_against_the_next_finer() {
+        let mut m = Vec::new();
+        // flow-rate ratio: 10 % then 1 % change (relative to the finer value)
+        for (l, v) in [1.1, 1.0, 1.01].iter().enumerate() {
+            m.push(measured("a", l, "flow_rate_ratio", *v, ""));
+        }
+        // tumbling of two filaments: changes of 3 then 1 half-turns (f2 decides)
+        for (l, (v1, v2)) in [(5.0, 6.0), (5.0, 3.0), (5.0, 2.0)].iter().enumerate() {
+            m.push(measured("a", l, "f1_tumbling_half_turns", *v1, ""));
+            m.push(measured("a", l, "f2_tumbling_half_turns", *v2, ""));
+        }
+        // classes: 10 cases, 8 then 9 unchanged
+        for c in 0..10 {
+            let label = format!("c{c}");
+            let classes = [
+                if c < 2 { "S" } else { "C" },
+                if c < 1 { "S" } else { "C" },
+                "C",
+            ];
+            for (l, k) in classes.iter().enumerate() {
+                m.push(measured(&label, l, "f1_orbit_class", 2.0, k));
+            }
+        }
+        // an observable without a tolerance is not judged
+        m.push(measured("a", 0, "min_beta_deg", 10.0, ""));
+        m.push(measured("a", 1, "min_beta_deg", 90.0, ""));
+        let j = judge(3, &m);
+        let get = |o: &str, l: usize| {
+            j.iter()
+                .find(|x| x.observable == o && x.level == l)
+                .unwrap()
+        };
+        assert!((get("flow_rate_ratio", 0).measured - 0.1).abs() < 1e-12);
+        assert!(!get("flow_rate_ratio", 0).passes);
+        assert!((get("flow_rate_ratio", 1).measured - 0.01 / 1.01).abs() < 1e-12);
+        assert!(get("flow_rate_ratio", 1).passes);
+        assert_eq!(get("f2_tumbling_half_turns", 0).measured, 3.0);
+        assert!(get("f2_tumbling_half_turns", 1).passes);
+        assert_eq!(get("f1_orbit_class", 0).measured, 0.9);
+        assert!(get("f1_orbit_class", 0).passes);
+        assert_eq!(get("f1_orbit_class", 0).cases, 10);
+        assert!(j.iter().all(|x| x.observable != "min_beta_deg"));
+        // level 0 fails (ratio, tumbling), level 1 meets all
+        assert_eq!(cheapest_converged(&j, 3), Some(1));
+        let md = markdown(
+            "t",
+            &[
+                Level { nx: 64, ny: 16 },
+                Level { nx: 128, ny: 32 },
+                Level { nx: 256, ny: 64 },
+            ],
+            &m,
+            &[],
+        );
+        assert!(
+            md.contains(
+                "Cheapest level meeting every tolerance against the next finer: **128x32**"
+            ),
+            "{md}"
+        );
+        // nothing passes at the only judged level: no verdict level
+        let two: Vec<Measured> = m.iter().filter(|r| r.level < 2).cloned().collect();
+        assert_eq!(cheapest_converged(&judge(2, &two), 2), None);
+    }
 
     #[test]
     fn ladder_text_is_checked() {

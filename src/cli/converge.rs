@@ -29,6 +29,10 @@ pub struct Args {
     /// Skip the per-case evolution PNGs.
     #[arg(long)]
     pub no_figures: bool,
+    /// Keep the cases of the level folders computed by different code (another code hash)
+    /// instead of recomputing them, e.g. to redo the tables after an update of ibsweep.
+    #[arg(long)]
+    pub reuse_stale: bool,
     #[command(flatten)]
     pub limits: super::check::Limits,
 }
@@ -44,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         max_retries: args.max_retries,
         shard: None,
         figures: !args.no_figures,
-        reuse_stale: false,
+        reuse_stale: args.reuse_stale,
         progress_every: 30.0,
         serial_cases: false,
     };
