@@ -427,13 +427,17 @@ pub fn judge(levels: usize, m: &[Measured]) -> Vec<Judged> {
     out
 }
 
-/// The coarsest level at which every judged observable meets its tolerance against the next
-/// finer level (None: no level does, or nothing could be judged).
+/// The coarsest level from which on every judged observable meets its tolerance against the
+/// next finer level, at that level and at every finer one judged (a level that passes while a
+/// finer one fails is not converged: the finer pair shows the answer still moving). None: no
+/// level does, or nothing could be judged.
 pub fn cheapest_converged(judged: &[Judged], levels: usize) -> Option<usize> {
-    (0..levels.saturating_sub(1)).find(|&l| {
+    let passes = |l: usize| {
         let at: Vec<&Judged> = judged.iter().filter(|j| j.level == l).collect();
         !at.is_empty() && at.iter().all(|j| j.passes)
-    })
+    };
+    let last = levels.checked_sub(2)?;
+    (0..=last).find(|&l| (l..=last).all(passes))
 }
 
 /// One measured value of the long table.
@@ -786,10 +790,10 @@ fn verdict_markdown(names: &[String], m: &[Measured]) -> String {
     }
     s += &match cheapest_converged(&judged, names.len()) {
         Some(l) => format!(
-            "\nCheapest level meeting every tolerance against the next finer: **{}**.\n\n",
+            "\nCheapest level from which every level meets every tolerance against the next finer: **{}**.\n\n",
             names[l]
         ),
-        None => "\nNo level of this ladder meets every tolerance against the next finer one.\n\n"
+        None => "\nNo level of this ladder meets every tolerance against the next finer one at every step up to the finest.\n\n"
             .to_string(),
     };
     s
@@ -909,13 +913,18 @@ mod tests {
         );
         assert!(
             md.contains(
-                "Cheapest level meeting every tolerance against the next finer: **128x32**"
+                "Cheapest level from which every level meets every tolerance against the next finer: **128x32**"
             ),
             "{md}"
         );
         // nothing passes at the only judged level: no verdict level
         let two: Vec<Measured> = m.iter().filter(|r| r.level < 2).cloned().collect();
         assert_eq!(cheapest_converged(&judge(2, &two), 2), None);
+        // a fourth level where the ratio moves 10 % again: level 1 passes against level 2,
+        // but level 2 fails against 3, so nothing is converged
+        let mut four = m.clone();
+        four.push(measured("a", 3, "flow_rate_ratio", 1.01 * 1.1, ""));
+        assert_eq!(cheapest_converged(&judge(4, &four), 4), None);
     }
 
     #[test]
