@@ -44,7 +44,8 @@ pub fn forward_rows(fwd: &dyn RealToComplex<f64>, nx: usize, data: &[f64], spec:
             .zip(spec.par_chunks_mut(sn))
             .for_each(rows);
     } else {
-        data.chunks(dn).zip(spec.chunks_mut(sn)).for_each(rows);
+        // one task of all the rows: one row buffer and scratch per call, as before the split
+        rows((data, spec));
     }
 }
 
@@ -85,7 +86,7 @@ pub fn inverse_rows(
             .zip(out.par_chunks_mut(on))
             .for_each(rows);
     } else {
-        spec.chunks_mut(sn).zip(out.chunks_mut(on)).for_each(rows);
+        rows((spec, out));
     }
 }
 
