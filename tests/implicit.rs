@@ -5,7 +5,7 @@ use ibsweep::accuracy::{Setting, run_setting, shape_error};
 mod common;
 
 use ibsweep::case::CaseSpec;
-use ibsweep::scene::{Params, scene};
+use ibsweep::scene::{Params, build, scene};
 
 /// A stiff tethered filament on a coarse grid: 128×32, N = 51 (ds/h = 0.28), Kb = 10.
 /// Its explicit limit is 4e-5 (8e-5 fails; `ibsweep stability` and the first test).
@@ -130,6 +130,76 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
             sa.value(col, 0).unwrap(),
             sb.value(col, 0).unwrap(),
             "{col}"
+        );
+    }
+}
+
+/// The preconditioner is the dense `I − c·W K` at the points it was built at, LU-factorised,
+/// and it ages as the filament moves across cells until the rebuild rule pays for a new one.
+/// On a bending, turning filament (128×32, K = 16, Kb = 5e-4, t = 1, ~1000 steps) the aged
+/// preconditioner must keep GMRES at ≤ 4 iterations per step on average and ≤ 12 at worst
+/// while building far less often than every step, and its trajectory must equal a twin
+/// whose preconditioner is rebuilt (fresh dense LU of the exact system) before every step.
+/// That twin takes one iteration per solve, which checks that the preconditioner is the
+/// system's matrix. Both schemes that use the force solve are run.
+#[test]
+fn aged_preconditioner_keeps_iterations_low_and_matches_a_fresh_dense_lu() {
+    for scheme in ["implicit_cn", "stokes"] {
+        let mut p = scene("free_filament_shear").unwrap().defaults;
+        p.apply_text(&[
+            "nx=128".into(),
+            "ny=32".into(),
+            "N=13".into(),
+            "dt=1e-3".into(),
+            "Kb=5e-4".into(),
+            format!("scheme={scheme}"),
+        ])
+        .unwrap();
+        let mut aged = build("free_filament_shear", &p).unwrap().sim;
+        let mut fresh = build("free_filament_shear", &p).unwrap().sim;
+        let steps = 1000;
+        let mut fresh_max = 0;
+        for _ in 0..steps {
+            aged.step().unwrap();
+            fresh.work.implicit = None;
+            let before = fresh.implicit_stats.iterations;
+            fresh.step().unwrap();
+            fresh_max = fresh_max.max(fresh.implicit_stats.iterations - before);
+        }
+        let s = aged.implicit_stats;
+        let mean = s.iterations as f64 / s.solves as f64;
+        eprintln!(
+            "{scheme}: aged mean {mean:.3}, max {}, builds {}; fresh max {fresh_max}, builds {}",
+            s.max_iterations, s.builds, fresh.implicit_stats.builds
+        );
+        assert_eq!(s.solves, steps);
+        assert!(mean <= 4.0, "{scheme}: mean GMRES iterations {mean}");
+        assert!(s.max_iterations <= 12, "{scheme}: max {}", s.max_iterations);
+        assert!(s.builds * 10 < steps, "{scheme}: {} builds", s.builds);
+        assert_eq!(fresh.implicit_stats.builds, steps);
+        assert!(
+            fresh_max <= 1,
+            "{scheme}: a fresh preconditioner took {fresh_max}"
+        );
+        // The filament moved: its centre point crossed cells.
+        let h = aged.grid.hy;
+        let (a, f) = (&aged.bodies[0].points, &fresh.bodies[0].points);
+        let start = &build("free_filament_shear", &p).unwrap().sim.bodies[0].points;
+        let moved = a
+            .iter()
+            .zip(start)
+            .map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1]))
+            .fold(0.0f64, f64::max);
+        assert!(moved > 2.0 * h, "{scheme}: the filament moved only {moved}");
+        let diff = a
+            .iter()
+            .zip(f)
+            .map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1]))
+            .fold(0.0f64, f64::max);
+        eprintln!("{scheme}: moved {moved:.4e}, aged − fresh {diff:.3e} (h = {h:.4e})");
+        assert!(
+            diff < 1e-6 * h,
+            "{scheme}: aged − fresh = {diff:e}, h = {h}"
         );
     }
 }
