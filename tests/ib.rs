@@ -36,6 +36,27 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
     }
 }
 
+/// The implicit schemes linearise the satellite springs with the rest of the filament's force,
+/// so a thick filament runs at 10× the explicit coupling's limit: on ny = 32 (thickness 0.04,
+/// the Jeffery rod) `implicit` at dt = 1e-3 gives the period of `implicit` at 1e-4 within
+/// 0.5 % (measured 0.4859 against 0.4862). With the springs explicit inside the implicit
+/// schemes, the free scene at its defaults (dt = 5e-4) blew up at step 3 (README).
+#[test]
+fn implicit_satellites_run_ten_times_past_the_explicit_limit() {
+    let sets = |scheme: &str, dt: &str| {
+        vec![
+            "thickness=0.04".to_string(),
+            format!("scheme={scheme}"),
+            format!("dt={dt}"),
+        ]
+    };
+    let fine = ib::jeffery_run(32, 1.0, 0.4, &sets("implicit", "1e-4"));
+    let coarse = ib::jeffery_run(32, 1.0, 0.4, &sets("implicit", "1e-3"));
+    let rel = (coarse.period - fine.period).abs() / fine.period;
+    assert!(rel < 5e-3, "periods {} / {}", coarse.period, fine.period);
+    assert!(coarse.max_satellite_slip < 0.5, "{coarse:?}");
+}
+
 #[test]
 fn tethered_filament_aligns_with_the_flow_by_t_0_6() {
     let c = ib::tethered_aligns();

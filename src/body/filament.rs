@@ -18,9 +18,11 @@ use crate::grid::Grid;
 use super::ribbon::Ribbon;
 use super::{check_point_count, check_points_in_channel, check_spacing, check_stiffness};
 
-/// Satellite spring constant `S = c·Ks/thickness` of a thick filament: this `c`. Chosen by
-/// measurement ([`super::ribbon`]): the largest of 0.25 and 1 whose explicit coupling stays
-/// stable at the Jeffery runs' dt = 6.4e-3·h; r moved by ≈ 3 % per factor 3 in S on ny = 32.
+/// Default satellite spring factor `c` of a thick filament, `S = c·Ks/thickness` (the scenes'
+/// `thickness_stiffness`). Chosen when the springs were explicit in every scheme
+/// ([`super::ribbon`]): the largest of 0.25 and 1 whose explicit coupling stayed stable at the
+/// Jeffery runs' dt = 6.4e-3·h. A stiffer section turns faster (smaller r): on ny = 32 the
+/// fitted r is 1.97 / 1.80 / 1.64 at c = 0.25 / 4 / 256 and levels off towards c = 1024.
 pub const RIBBON_STIFFNESS: f64 = 0.25;
 
 /// Which end of a filament: point 0 or point N−1.
@@ -118,9 +120,14 @@ impl Filament {
     }
 
     /// Gives the filament the full thickness `thickness` (0: a line of points, no satellites),
-    /// with satellite springs `S = RIBBON_STIFFNESS·Ks/thickness`. Refused: negative, non-finite, or
+    /// with satellite springs `S = c·Ks/thickness` (`c` = `stiffness_factor`, the scenes'
+    /// `thickness_stiffness`, default [`RIBBON_STIFFNESS`]). Refused: negative, non-finite, or
     /// not thinner than the filament is long.
-    pub fn with_thickness(mut self, thickness: f64) -> Result<Self, ConfigError> {
+    pub fn with_thickness(
+        mut self,
+        thickness: f64,
+        stiffness_factor: f64,
+    ) -> Result<Self, ConfigError> {
         let length = self.reference_length();
         if !(thickness.is_finite() && thickness >= 0.0 && thickness < length) {
             return Err(ConfigError::invalid(
@@ -137,7 +144,7 @@ impl Filament {
             ));
         }
         self.ribbon = (thickness > 0.0)
-            .then(|| Ribbon::new(thickness, self.ds, RIBBON_STIFFNESS * self.ks / thickness));
+            .then(|| Ribbon::new(thickness, self.ds, stiffness_factor * self.ks / thickness));
         Ok(self)
     }
 

@@ -12,7 +12,7 @@ pub mod spacing;
 mod wall;
 
 pub use contact::Contact;
-pub use filament::{End, EndCondition, Filament};
+pub use filament::{End, EndCondition, Filament, RIBBON_STIFFNESS};
 pub use wall::{TargetWall, WALL_STIFFNESS, WavyConfig};
 
 use crate::error::ConfigError;
@@ -167,13 +167,17 @@ impl Body {
 
     /// `K v` with `K = ∂F/∂X` at `points` (see [`Filament::force_jacobian_times`]); walls are
     /// linear springs to their targets, `K = −S·Δs_k·I`. A thick filament's satellite springs
-    /// are left out (explicit in every scheme, [`ribbon`]): their rows of `K` are zero.
+    /// are included ([`ribbon::Ribbon::add_force_jacobian_times`]), so the implicit schemes
+    /// treat them implicitly too.
     pub fn force_jacobian_times(&self, points: &[[f64; 2]], v: &[[f64; 2]], out: &mut [[f64; 2]]) {
         match &self.kind {
             BodyKind::Filament(f) => {
                 let n = f.n_points;
                 f.force_jacobian_times(&points[..n], &v[..n], &mut out[..n]);
                 out[n..].iter_mut().for_each(|o| *o = [0.0; 2]);
+                if let Some(r) = &f.ribbon {
+                    r.add_force_jacobian_times(n, points, v, out);
+                }
             }
             BodyKind::Wall(w) => {
                 for ((o, a), wk) in out.iter_mut().zip(v).zip(&w.weights) {

@@ -11,7 +11,7 @@
 //! are ordinary IB points (they spread and follow the fluid); each is tied to its target by
 //!
 //! ```text
-//! E_r = ½ S Σ_{k,j} |Y_kj − X_k − o_j n_k(X)|²,      S = c·Ks/(2a)  (c = RIBBON_STIFFNESS)
+//! E_r = ½ S Σ_{k,j} |Y_kj − X_k − o_j n_k(X)|²,      S = c·Ks/(2a)  (c = `thickness_stiffness`, default RIBBON_STIFFNESS)
 //! ```
 //!
 //! whose exact gradient gives the forces on both the satellites and the centre line. The
@@ -23,10 +23,13 @@
 //! the explicit step blew up on refinement (measured at ny = 64). `S` does not depend on the
 //! grid, so the physics of a case does not change with h.
 //!
-//! The forces are explicit in every scheme (the implicit schemes' Jacobian leaves them out).
-//! Measured limit with `Ks = 5000`, thickness 0.04, Kb = 1, Re = 0.1: dt = 6.4e-3·h stable at
-//! ny = 32, 48, 64 (c = 0.25; c = 1 blew up at ny = 64). The kernel adds about one grid
-//! spacing of smearing to each outer row, so the hydrodynamic thickness is `2a + O(h)`.
+//! The explicit scheme takes these forces at the start of the step; the implicit schemes
+//! linearise them with the rest of the filament's force ([`Ribbon::add_force_jacobian_times`]),
+//! so the springs do not limit dt there. Measured (Ks = 5000, thickness 0.04, Kb = 1,
+//! Re = 0.1, ny = 32, the Jeffery run of `verify`): explicitly dt = 6.4e-3·h was stable at
+//! c = 0.25 and c = 1 blew up at ny = 64; with `implicit`, dt = 1e-3 (10× that) ran at every
+//! c from 0.25 to 16, and dt = 1e-4 to c = 1024. The kernel adds about one grid spacing of
+//! smearing to each outer row, so the hydrodynamic thickness is `2a + O(h)`.
 //!
 //! Layout: the body's points are the `N` centre-line points, then the satellites row by row
 //! (offset `o` = −a…−a/m, a/m…a), each row `N` points long.
@@ -122,6 +125,42 @@ impl Ribbon {
         }
     }
 
+    /// Adds `K_r v` to `out`, `K_r = ∂F_r/∂X` being the springs' force Jacobian at `points`, as
+    /// a central difference of [`Self::add_forces`] along `v`. The forces are smooth in the
+    /// points (the chord never vanishes), so the difference is exact to O(ε²) with the step
+    /// ε·|v|∞ = 1e-6·a: about 1e-12 relative, far below the implicit solve's tolerance. (The
+    /// exact Hessian needs the second derivatives of the chord normal; it buys nothing here.)
+    pub fn add_force_jacobian_times(
+        &self,
+        n: usize,
+        points: &[[f64; 2]],
+        v: &[[f64; 2]],
+        out: &mut [[f64; 2]],
+    ) {
+        let vmax = v
+            .iter()
+            .fold(0.0f64, |m, a| m.max(a[0].abs()).max(a[1].abs()));
+        if vmax == 0.0 {
+            return;
+        }
+        let eps = 1e-6 * self.half_width / vmax;
+        let shifted = |sign: f64| {
+            let p: Vec<[f64; 2]> = points
+                .iter()
+                .zip(v)
+                .map(|(x, d)| [x[0] + sign * eps * d[0], x[1] + sign * eps * d[1]])
+                .collect();
+            let mut f = vec![[0.0; 2]; points.len()];
+            self.add_forces(n, &p, &mut f);
+            f
+        };
+        let (plus, minus) = (shifted(1.0), shifted(-1.0));
+        for ((o, a), b) in out.iter_mut().zip(&plus).zip(&minus) {
+            o[0] += (a[0] - b[0]) / (2.0 * eps);
+            o[1] += (a[1] - b[1]) / (2.0 * eps);
+        }
+    }
+
     /// Moves each satellite by the displacement its centre point had (`before` → `points`), so a
     /// kinematic change of the centre line (the spacing filter) carries its sections along.
     pub fn follow(&self, n: usize, before: &[[f64; 2]], points: &mut [[f64; 2]]) {
@@ -214,6 +253,67 @@ mod tests {
     }
 
     /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and span ±a.
+    /// The Jacobian product is the negative Hessian of the energy: symmetric (`wᵀKv = vᵀKw`
+    /// to 1e-7 relative), zero on a rigid translation, and equal to a coarser central
+    /// difference of the forces (step 1e-4·a) to 1e-5 relative.
+    #[test]
+    fn jacobian_is_the_symmetric_negative_hessian() {
+        let (n, ds) = (9, 0.01);
+        let rib = Ribbon::new(0.05, ds, 1e3);
+        let mut pts = bent(n, ds);
+        let mut rng = SplitMix64::new(11);
+        for t in rib.targets(&pts.clone()) {
+            pts.push([t[0] + 1e-3 * rng.normal(), t[1] + 1e-3 * rng.normal()]);
+        }
+        let mut random = || -> Vec<[f64; 2]> {
+            (0..pts.len())
+                .map(|_| [rng.normal(), rng.normal()])
+                .collect()
+        };
+        let (v, w) = (random(), random());
+        let k_times = |x: &[[f64; 2]]| {
+            let mut o = vec![[0.0; 2]; pts.len()];
+            rib.add_force_jacobian_times(n, &pts, x, &mut o);
+            o
+        };
+        let dot = |a: &[[f64; 2]], b: &[[f64; 2]]| {
+            a.iter()
+                .zip(b)
+                .map(|(p, q)| p[0] * q[0] + p[1] * q[1])
+                .sum::<f64>()
+        };
+        let (kv, kw) = (k_times(&v), k_times(&w));
+        let scale = dot(&kv, &kv).sqrt() * dot(&w, &w).sqrt();
+        assert!((dot(&w, &kv) - dot(&v, &kw)).abs() < 1e-7 * scale);
+        let shift = k_times(&vec![[0.7, -0.3]; pts.len()]);
+        let worst = shift
+            .iter()
+            .fold(0.0f64, |m, a| m.max(a[0].abs()).max(a[1].abs()));
+        assert!(worst < 1e-6 * scale.sqrt(), "translation: {worst:e}");
+        let h = 1e-4 * rib.half_width;
+        let force = |sign: f64| {
+            let p: Vec<[f64; 2]> = pts
+                .iter()
+                .zip(&v)
+                .map(|(x, d)| [x[0] + sign * h * d[0], x[1] + sign * h * d[1]])
+                .collect();
+            let mut f = vec![[0.0; 2]; pts.len()];
+            rib.add_forces(n, &p, &mut f);
+            f
+        };
+        let (fp, fm) = (force(1.0), force(-1.0));
+        let mut err = 0.0f64;
+        for i in 0..pts.len() {
+            for c in 0..2 {
+                err = err.max(((fp[i][c] - fm[i][c]) / (2.0 * h) - kv[i][c]).abs());
+            }
+        }
+        let kmax = kv
+            .iter()
+            .fold(0.0f64, |m, a| m.max(a[0].abs()).max(a[1].abs()));
+        assert!(err < 1e-5 * kmax, "{err:e} against {kmax:e}");
+    }
+
     #[test]
     fn rows_fill_the_section() {
         let ds = 0.004;

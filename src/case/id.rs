@@ -4,8 +4,9 @@
 use crate::scene::{Params, Value};
 
 /// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
-/// from before they existed (`thickness = 0`: a line of IB points).
-const NEUTRAL_LATER: [(&str, f64); 1] = [("thickness", 0.0)];
+/// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
+/// 0.25, the satellite springs' factor before it was a parameter).
+const NEUTRAL_LATER: [(&str, f64); 2] = [("thickness", 0.0), ("thickness_stiffness", 0.25)];
 use sha2::{Digest, Sha256};
 
 /// Bump whenever a change alters the numbers a case produces (scheme, observables, …).

@@ -4,7 +4,7 @@
 //! [`super::kinds`] combines them with its own keys.
 
 use super::params::{non_negative, positive};
-use crate::body::{Contact, Filament};
+use crate::body::{Contact, Filament, RIBBON_STIFFNESS};
 use crate::error::ConfigError;
 use crate::fluid::{Driving, FlowParams};
 use crate::typed_params;
@@ -43,6 +43,8 @@ typed_params! {
         kb: f64 = "Kb",
         /// Absent in case files older than the parameter: a line of points.
         thickness: Option<f64> = "thickness",
+        /// Factor `c` of the satellite springs `S = c·Ks/thickness` (absent: 0.25).
+        thickness_stiffness: Option<f64> = "thickness_stiffness",
     }
 }
 
@@ -67,7 +69,13 @@ impl Elastic {
     pub fn thick(&self, f: Filament) -> Result<Filament, ConfigError> {
         match self.thickness {
             None => Ok(f),
-            Some(t) => f.with_thickness(non_negative("thickness", t)?),
+            Some(t) => f.with_thickness(
+                non_negative("thickness", t)?,
+                positive(
+                    "thickness_stiffness",
+                    self.thickness_stiffness.unwrap_or(RIBBON_STIFFNESS),
+                )?,
+            ),
         }
     }
 }

@@ -25,8 +25,9 @@
 //! to the step's force itself, not the mean of two stages); `force_solve` and the
 //! preconditioner are shared.
 //!
-//! Only filaments are implicit; target walls keep their explicit penalty force, and so do a
-//! thick filament's satellite springs ([`crate::body::ribbon`]). For
+//! Only filaments are implicit, a thick filament's satellite springs included
+//! ([`crate::body::ribbon`]; its satellites are unknowns of the solve); target walls keep
+//! their explicit penalty force. For
 //! bitwise-identical resumes the points the preconditioner was built at are part of the
 //! checkpoint ([`CacheSnapshot`], [`restore_cache`]), as named fields of the simulation's
 //! snapshot ([`crate::sim::snapshot`]).
