@@ -113,18 +113,24 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
     ("stokes", 5e-4),
 ];
 
-/// Time one calibration run: build the scene, take `warmup` steps untimed (the first builds
-/// the implicit preconditioner, which a real run amortises over hundreds of steps), then
-/// step for at least `seconds` of wall time (and 10 steps), timing the thread's CPU
-/// seconds — CPU, not wall, so that a loaded machine (or `nice`) does not inflate the model;
-/// a campaign's own contention is what the finished cases' scaling measures. A step that
-/// fails ends the timing early; what was timed is kept.
+/// Time one calibration run: build the scene, take `warmup` steps untimed, then step for at
+/// least `seconds` of wall time (and 10 steps), or with `whole_run` through the scene's
+/// whole `t_end` (warm-up included: a case pays its first preconditioner build too), timing
+/// the thread's CPU seconds — CPU, not wall, so that a loaded machine (or `nice`) does not
+/// inflate the model; a campaign's own contention is what the finished cases' scaling
+/// measures. A step that fails ends the timing early; what was timed is kept.
+///
+/// Why whole runs for the implicit and Stokes schemes: their step cost follows the GMRES
+/// iterations, which are highest while the filaments flip and bend early in a run. A 2.5 s
+/// window timed only that phase and put `plan` 30–44 % above the measured wall of
+/// quick.toml and two_filaments.toml (issue 14 item 4).
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
     (nx, ny, n): (usize, usize, usize),
     warmup: usize,
     seconds: f64,
+    whole_run: bool,
 ) -> anyhow::Result<crate::campaign::cost::Sample> {
     let scene = "two_filaments_shear";
     let mut p = crate::scene::scene(scene)?.defaults;
@@ -136,14 +142,24 @@ pub fn calibration_sample(
         format!("scheme={scheme}"),
         format!("dt={dt}"),
     ])?;
+    let t_end = p.f64("t_end")?;
     let mut sim = crate::scene::build(scene, &p)?.sim;
     let points = sim.bodies.iter().map(|b| b.n_points()).sum();
-    for _ in 0..warmup {
-        sim.step()?;
+    if !whole_run {
+        for _ in 0..warmup {
+            sim.step()?;
+        }
     }
     let (start, cpu0) = (Instant::now(), crate::accuracy::thread_cpu_seconds());
     let mut steps = 0u64;
-    while steps < 10 || start.elapsed().as_secs_f64() < seconds {
+    let more = |steps: u64, sim: &crate::stepper::model::Simulation| {
+        if whole_run {
+            sim.time() < t_end - 0.5 * dt
+        } else {
+            steps < 10 || start.elapsed().as_secs_f64() < seconds
+        }
+    };
+    while more(steps, &sim) {
         if sim.step().is_err() {
             break;
         }

@@ -13,11 +13,12 @@ pub struct Args {
         default_value = "128x32,256x64,512x128,1024x128,1024x256"
     )]
     pub grids: Vec<String>,
-    /// Minimum seconds of timing per measurement (with --calibrate: per run, 16 runs).
+    /// Minimum seconds of timing per measurement (with --calibrate: per explicit-scheme run;
+    /// the implicit and Stokes runs go through the scene's whole t_end).
     #[arg(long, default_value_t = 1.0, value_parser = super::check::bench_seconds)]
     pub seconds: f64,
     /// Fit the cost model of `ibsweep plan` (seconds per step = a·cells + b·points +
-    /// c·points², per scheme) on short runs of the two-filament scene (about a minute) and
+    /// c·points², per scheme) on 16 runs of the two-filament scene (about 3 minutes) and
     /// cache it for this machine: $IBSWEEP_CALIBRATION, else
     /// $XDG_CACHE_HOME/ibsweep/calibration.json, else ~/.cache/ibsweep/calibration.json.
     #[arg(long)]
@@ -70,21 +71,23 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     let path = Calibration::default_path().ok_or_else(|| {
         anyhow::anyhow!("no cache folder: set IBSWEEP_CALIBRATION, XDG_CACHE_HOME or HOME")
     })?;
-    // a short default: 16 runs of 2.5 s plus warm-ups stay near a minute
+    // the explicit runs are time-boxed (2.5 s each by default); the others run whole
     let seconds = if args.seconds == 1.0 {
         2.5
     } else {
         args.seconds
     };
     eprintln!(
-        "calibrating: {} schemes × {} runs of ≥ {seconds} s, single thread",
+        "calibrating: {} schemes × {} runs, single thread: explicit ≥ {seconds} s each, the \
+         implicit and Stokes schemes over the scene's whole t_end (about 3 minutes in all)",
         bench::CALIBRATION_SCHEMES.len(),
         bench::CALIBRATION_RUNS.len()
     );
     let mut samples = Vec::new();
     for (scheme, dt) in bench::CALIBRATION_SCHEMES {
         for run in bench::CALIBRATION_RUNS {
-            let s = bench::calibration_sample(scheme, dt, run, 20, seconds)?;
+            let whole = scheme != "explicit";
+            let s = bench::calibration_sample(scheme, dt, run, 20, seconds, whole)?;
             eprintln!(
                 "  {scheme:<12} {:>4}×{:<4} {:>4} points: {:>8.3} ms/step ({} steps)",
                 s.nx,
