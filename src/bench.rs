@@ -122,8 +122,8 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
 ///
 /// Why whole runs for the implicit and Stokes schemes: their step cost follows the GMRES
 /// iterations, which are highest while the filaments flip and bend early in a run. A 2.5 s
-/// window timed only that phase and put `plan` 30–44 % above the measured wall of
-/// quick.toml and two_filaments.toml (issue 14 item 4).
+/// window timed only that phase: quick.toml, whose cases are like the calibration's, came
+/// out 44 % high (README, "How `plan` estimates", for all three campaigns measured).
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
