@@ -127,9 +127,10 @@ impl Ribbon {
 
     /// Adds `K_r v` to `out`, `K_r = ∂F_r/∂X` being the springs' force Jacobian at `points`, as
     /// a central difference of [`Self::add_forces`] along `v`. The forces are smooth in the
-    /// points (the chord never vanishes), so the difference is exact to O(ε²) with the step
-    /// ε·|v|∞ = 1e-6·a: about 1e-12 relative, far below the implicit solve's tolerance. (The
-    /// exact Hessian needs the second derivatives of the chord normal; it buys nothing here.)
+    /// points (the chord never vanishes), so with the step ε·|v|∞ = 1e-6·a the truncation
+    /// error is O(ε²) and the round-off about 1e-16/1e-6 = 1e-10 relative, far below the
+    /// implicit solve's tolerance 1e-6 (the test holds it to a coarser difference within 1e-5).
+    /// The exact Hessian needs the second derivatives of the chord normal; it buys nothing here.
     pub fn add_force_jacobian_times(
         &self,
         n: usize,
@@ -252,7 +253,6 @@ mod tests {
         assert!(torque.abs() < 1e-10 * scale, "torque {torque:e}");
     }
 
-    /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and span ±a.
     /// The Jacobian product is the negative Hessian of the energy: symmetric (`wᵀKv = vᵀKw`
     /// to 1e-7 relative), zero on a rigid translation, and equal to a coarser central
     /// difference of the forces (step 1e-4·a) to 1e-5 relative.
@@ -314,6 +314,7 @@ mod tests {
         assert!(err < 1e-5 * kmax, "{err:e} against {kmax:e}");
     }
 
+    /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and span ±a.
     #[test]
     fn rows_fill_the_section() {
         let ds = 0.004;
