@@ -1,6 +1,7 @@
 //! Immersed-boundary physics checks (the `ibsweep verify --suite ib` checks) and the
 //! refusal of bad scene input before a run.
 
+mod common;
 use ibsweep::scene::{build, scene};
 use ibsweep::verify::ib;
 
@@ -107,4 +108,56 @@ fn bad_scene_input_is_refused_naming_the_field() {
     let e = refused("free_filament_shear", &["thickness=0.01"]);
     assert!(e.field.ends_with("thickness"), "{e}");
     assert!(e.message.contains("grid spacings"), "{e}");
+}
+
+/// At a fixed thickness (0.04, L/thickness = 2.5) the free rod keeps tumbling on a Jeffery
+/// orbit, and its count does not depend on the grid: K = 10, Kb = 1 turns 4 half-turns on
+/// 128×32 and on 256×64 (512×128 too: `results/converge/orbit_classes_thick/`), and its full
+/// rotations over t = 3 move by 1.4 % (2.0055 → 1.9766), held to 3 %. A thin line of points
+/// flips once and then aligns, so a thickness that did nothing would give 1 here.
+#[test]
+fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
+    use ibsweep::case::{CaseSpec, RunOptions, run_case};
+    let root = common::ScratchDir::new("thick-ladder");
+    let opts = RunOptions {
+        figures: false,
+        ..RunOptions::default()
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let mut counts = Vec::new();
+    let mut rotations = Vec::new();
+    for (nx, ny, n, dt) in [(128, 32, 14, "1e-3"), (256, 64, 26, "5e-4")] {
+        let mut p = scene("free_filament_shear").unwrap().defaults;
+        p.apply_text(&[
+            "thickness=0.04".into(),
+            "L=0.1".into(),
+            "K=10".into(),
+            "Kb=1".into(),
+            format!("nx={nx}"),
+            format!("ny={ny}"),
+            format!("N={n}"),
+            format!("dt={dt}"),
+        ])
+        .unwrap();
+        let spec = CaseSpec {
+            scene: "free_filament_shear".into(),
+            params: p,
+        };
+        let dir = root.path().join(format!("{nx}x{ny}"));
+        run_case(&spec, "x", &dir, &opts, &never, |_, _| {}).unwrap();
+        let s = ibsweep::output::read_parquet(&dir.join("summary.parquet")).unwrap();
+        let number = |col: &str| match s.value(col, 0).unwrap() {
+            ibsweep::output::Value::F64(x) => x,
+            ibsweep::output::Value::I64(x) => x as f64,
+            other => panic!("{col}: {other:?}"),
+        };
+        counts.push(number("tumbling_half_turns"));
+        rotations.push(number("full_rotations"));
+    }
+    assert!(
+        counts[0] >= 3.0 && counts[0] == counts[1],
+        "half-turns {counts:?}"
+    );
+    let change = (rotations[1] - rotations[0]).abs() / rotations[1];
+    assert!(change < 0.03, "full rotations {rotations:?}");
 }
