@@ -146,13 +146,8 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
         let dir = root.path().join(format!("{nx}x{ny}"));
         run_case(&spec, "x", &dir, &opts, &never, |_, _| {}).unwrap();
         let s = ibsweep::output::read_parquet(&dir.join("summary.parquet")).unwrap();
-        let number = |col: &str| match s.value(col, 0).unwrap() {
-            ibsweep::output::Value::F64(x) => x,
-            ibsweep::output::Value::I64(x) => x as f64,
-            other => panic!("{col}: {other:?}"),
-        };
-        counts.push(number("tumbling_half_turns"));
-        rotations.push(number("full_rotations"));
+        counts.push(s.get_i64("tumbling_half_turns").unwrap()[0] as f64);
+        rotations.push(s.get_f64("full_rotations").unwrap()[0]);
     }
     assert!(
         counts[0] >= 3.0 && counts[0] == counts[1],

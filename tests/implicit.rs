@@ -157,6 +157,7 @@ fn aged_preconditioner_keeps_iterations_low_and_matches_a_fresh_dense_lu() {
         .unwrap();
         let mut aged = build("free_filament_shear", &p).unwrap().sim;
         let mut fresh = build("free_filament_shear", &p).unwrap().sim;
+        let start = aged.bodies[0].points.clone();
         let steps = 1000;
         let mut fresh_max = 0;
         for _ in 0..steps {
@@ -184,10 +185,9 @@ fn aged_preconditioner_keeps_iterations_low_and_matches_a_fresh_dense_lu() {
         // The filament moved: its centre point crossed cells.
         let h = aged.grid.hy;
         let (a, f) = (&aged.bodies[0].points, &fresh.bodies[0].points);
-        let start = &build("free_filament_shear", &p).unwrap().sim.bodies[0].points;
         let moved = a
             .iter()
-            .zip(start)
+            .zip(&start)
             .map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1]))
             .fold(0.0f64, f64::max);
         assert!(moved > 2.0 * h, "{scheme}: the filament moved only {moved}");
