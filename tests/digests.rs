@@ -46,7 +46,16 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
     let small = |name: &'static str| -> Vec<&'static str> {
         match name {
             "tethered_filament" => vec!["nx=128", "ny=32", "N=30", "dt=1e-4", "t_end=0.01"],
-            "free_filament_shear" => vec!["nx=128", "ny=32", "N=14", "dt=1e-4", "t_end=0.01"],
+            // the scene's Navier–Stokes step, as recorded before `stokes` became its default
+            // (that scheme has its own case below)
+            "free_filament_shear" => vec![
+                "nx=128",
+                "ny=32",
+                "N=14",
+                "dt=1e-4",
+                "t_end=0.01",
+                "scheme=implicit_cn",
+            ],
             "diatom_shear" => vec!["nx=256", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
             "two_filaments_shear" => vec!["nx=128", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
             "membrane" => vec!["nx=128", "ny=32", "N=60", "dt=2e-5", "t_end=0.002"],
