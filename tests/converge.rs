@@ -62,6 +62,8 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
         "--jobs",
         "1",
         "--no-figures",
+        "--set",
+        "seed_c=0.002",
     ]);
     let t = read_parquet(&out.join("converge.parquet")).unwrap();
     for c in ["case_id", "level", "nx", "ny", "observable", "value"] {
@@ -127,6 +129,11 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
             2.5e-4,
             "dt ∝ h for implicit_cn"
         );
+        assert_eq!(
+            s.to_f64_vec("seed_c").unwrap()[0],
+            0.002,
+            "--set reaches every level"
+        );
         let (v, _) = cell_value(&s.value("f1_min_beta_deg", 0).unwrap());
         let hit = (0..t.num_rows()).any(|i| {
             nx[i] == 64 && obs[i] == "f1_min_beta_deg" && value[i].to_bits() == v.to_bits()
@@ -137,6 +144,10 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     assert_eq!(checked, 2);
     let md = std::fs::read_to_string(out.join("converge.md")).unwrap();
     assert!(md.contains("## f1_min_beta_deg"));
+    assert!(
+        md.contains("--set seed_c=0.002"),
+        "the title names the override"
+    );
     // the tumbling counts and classes are judged against their tolerances, with a verdict
     assert!(
         md.contains("## Tolerances against the next finer level"),

@@ -33,12 +33,18 @@ pub struct Args {
     /// instead of recomputing them, e.g. to redo the tables after an update of ibsweep.
     #[arg(long)]
     pub reuse_stale: bool,
+    /// Override a parameter in every case before the ladder scales it, e.g. --set
+    /// scheme=implicit_cn (repeatable; as in `run`). nx and ny belong to the ladder; N and dt
+    /// set here are the base the ladder scales with h.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     #[command(flatten)]
     pub limits: super::check::Limits,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let sweep = Sweep::load(&args.sweep)?;
+    let mut sweep = Sweep::load(&args.sweep)?;
+    sweep.apply_sets(&args.sets)?;
     args.limits.check(&sweep)?;
     let levels = parse_ladder(&args.ladder)?;
     let stop = super::stop_on_ctrl_c();
@@ -84,7 +90,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             level_dir(&args.out, *l).display()
         );
     }
-    let title = format!("Convergence of `{}` ({})", sweep.name, args.sweep.display());
+    let sets = if args.sets.is_empty() {
+        String::new()
+    } else {
+        format!(", --set {}", args.sets.join(" --set "))
+    };
+    let title = format!(
+        "Convergence of `{}` ({}{sets})",
+        sweep.name,
+        args.sweep.display()
+    );
     let files = write_outputs(&args.out, &title, &levels, &run)?;
     eprintln!(
         "wrote {} (long table), {} and {} charts in {}",
