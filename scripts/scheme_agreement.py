@@ -32,9 +32,14 @@ def main(argv):
         sys.exit(__doc__)
     ref, other = read(argv[0]), read(argv[1])
     md = argv[argv.index("--md") + 1] if "--md" in argv else None
-    keys = [p for p in PARAMS if p in ref.columns and p in other.columns
-            and (ref[p].n_unique() > 1 or other[p].n_unique() > 1)]
+    if set(ref["scene"]) != set(other["scene"]):
+        sys.exit(f"different scenes: {set(ref['scene'])} and {set(other['scene'])}")
+    # every physical and grid parameter both have, so a pair differs only in scheme and dt
+    keys = [p for p in PARAMS if p in ref.columns and p in other.columns]
     j = ref.join(other, on=keys, suffix="__b")
+    if j.height == 0:
+        sys.exit(f"no case of {argv[1]} has the {', '.join(keys)} of a case of {argv[0]}")
+    keys = [p for p in keys if j[p].n_unique() > 1]
     a_desc = f"{ref['scheme'][0]} dt={ref['dt'][0]} {ref['nx'][0]}x{ref['ny'][0]}"
     b_desc = f"{other['scheme'][0]} dt={other['dt'][0]} {other['nx'][0]}x{other['ny'][0]}"
     out = [f"# {b_desc} against {a_desc}", "",
