@@ -4,9 +4,15 @@
 use ibsweep::body::BodyKind;
 use ibsweep::scene::{Built, build, scene};
 
+/// The scene at its defaults with `sets`, on the Navier–Stokes step (`implicit_cn`): the
+/// modes here are the body's, and the figures quoted below were measured with that step,
+/// every scene's default until `free_filament_shear` moved to `stokes`.
 fn built(name: &str, sets: &[&str]) -> Built {
     let mut p = scene(name).unwrap().defaults;
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let sets: Vec<String> = std::iter::once("scheme=implicit_cn")
+        .chain(sets.iter().copied())
+        .map(|s| s.to_string())
+        .collect();
     p.apply_text(&sets).unwrap();
     build(name, &p).unwrap()
 }
@@ -30,7 +36,8 @@ fn max_length_error(b: &mut Built, t_end: f64) -> f64 {
 /// A stiff filament tilted 5° into the extensional quadrant turns slowly towards the flow and
 /// lies aligned, nearly unstressed: its physical strain is below 0.1 %. Without the spacing
 /// filter its length error still grows to ε = 2.5 % by t = 3 (links bunch in modes shorter than
-/// 2h that the kernel cannot see); with it ε stays at 0.14 %. The bound is 0.5 %.
+/// 2h that the kernel cannot see); with it ε stays at 0.14 % (0.052 % at the scene's
+/// present Ks = 20000 and 8-cell filter, measured). The bound is 0.5 %.
 #[test]
 fn aligned_unstressed_filament_keeps_its_point_spacing_over_t_3() {
     let mut b = built(

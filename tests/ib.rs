@@ -129,6 +129,8 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
     for (nx, ny, n, dt) in [(128, 32, 14, "1e-3"), (256, 64, 26, "5e-4")] {
         let mut p = scene("free_filament_shear").unwrap().defaults;
         p.apply_text(&[
+            // as `sweeps/orbit_classes_thick.toml`, whose ladder the figures above come from
+            "scheme=implicit_cn".into(),
             "thickness=0.04".into(),
             "L=0.1".into(),
             "K=10".into(),
