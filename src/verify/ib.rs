@@ -197,7 +197,7 @@ pub struct JefferyFit {
 /// Shear rate of the Jeffery runs.
 pub const JEFFERY_K: f64 = 32.0;
 
-/// The rigid filament of [`jeffery_fit`] (L = 0.1, Kb = 1, from 45°, K = 32, Re = 0.1, explicit,
+/// The rigid filament of [`jeffery_fit`] (L = 0.1 unless `sets` gives one, Kb = 1, from 45°, K = 32, Re = 0.1, explicit,
 /// ds = h/2, dt = 6.4e-3·h, Ks = 5000 and the 4-cell spacing filter) in a channel `lx` long and
 /// 0.5 high with square cells, with extra `key=value` settings (`thickness=…`,
 /// `spacing_filter=…`); θ sampled every 0.01. Ks and the filter are pinned rather than taken
@@ -206,11 +206,13 @@ pub const JEFFERY_K: f64 = 32.0;
 pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFit {
     let h = 0.5 / ny as f64;
     let nx = (lx / h).round() as usize;
-    let n_points = (0.1 / (0.5 * h)).round() as usize + 1;
+    // ds = h/2 for the rod length asked for (an `L=` in `sets`), 0.1 by default
+    let length = scene_value(sets, "L").unwrap_or(0.1);
+    let n_points = (length / (0.5 * h)).round() as usize + 1;
     let dt = 6.4e-3 * h;
     let mut all = vec![
         "scheme=explicit".to_string(),
-        "L=0.1".into(),
+        format!("L={length}"),
         "angle=45".into(),
         "Kb=1.0".into(),
         "Ks=5000".into(),
