@@ -37,6 +37,44 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
     }
 }
 
+/// A thick rod's Jeffery period must be a property of the rod, not of where it sits in its
+/// cell. With Peskin's 4-point kernel a quarter- or half-cell shift moves it by about 1 %
+/// (0.95 % measured over these three placements), as much as a grid level; with the Gaussian
+/// kernel of σ = h it moves by 0.05 % (results/jeffery_placement.md). L = 0.125, thickness
+/// 0.0625, c = 16, `stokes` at dt = 2.5e-4, ny = 32.
+#[test]
+fn gaussian_kernel_makes_the_thick_rod_period_independent_of_its_placement() {
+    let rod = [
+        "L=0.125",
+        "thickness=0.0625",
+        "thickness_stiffness=16",
+        "scheme=stokes",
+        "dt=2.5e-4",
+    ];
+    let places = [0.0, 0.25, 0.5];
+    let peskin = ib::jeffery_placements(32, &places, &rod);
+    let mut with_gaussian = rod.to_vec();
+    with_gaussian.extend(["kernel=gaussian", "kernel_sigma=0.015625"]);
+    let gaussian = ib::jeffery_placements(32, &places, &with_gaussian);
+    let (sp, sg) = (ib::period_spread(&peskin), ib::period_spread(&gaussian));
+    assert!(
+        sp > 5e-3,
+        "Peskin's period should move with placement: {sp:e} {peskin:?}"
+    );
+    assert!(
+        sg < 2e-3,
+        "Gaussian's period moved {sg:e} with placement: {gaussian:?}"
+    );
+    // the Gaussian's smearing (σ = h here) adds width, so the rod is blunter, not thinner
+    for f in &gaussian {
+        assert!(
+            f.r > 1.2 && f.r < 2.0,
+            "fitted r {} for L/thickness = 2",
+            f.r
+        );
+    }
+}
+
 /// The implicit schemes linearise the satellite springs with the rest of the filament's force,
 /// so a thick filament runs at 10× the explicit coupling's limit: on ny = 32 (thickness 0.04,
 /// the Jeffery rod) `implicit` at dt = 1e-3 gives the period of `implicit` at 1e-4 within
@@ -108,6 +146,25 @@ fn bad_scene_input_is_refused_naming_the_field() {
     let e = refused("free_filament_shear", &["thickness=0.01"]);
     assert!(e.field.ends_with("thickness"), "{e}");
     assert!(e.message.contains("grid spacings"), "{e}");
+    // the Gaussian kernel's width: only with the Gaussian, and within [h, 6h]
+    // (free_filament_shear defaults: 256×64 on 2 × 0.5, h = 1/128 = 0.0078)
+    let e = refused("free_filament_shear", &["kernel_sigma=0.02"]);
+    assert_eq!(e.field, "kernel_sigma", "{e}");
+    assert!(e.message.contains("gaussian"), "{e}");
+    let e = refused("free_filament_shear", &["kernel=gaussian"]);
+    assert_eq!(e.field, "kernel_sigma", "a Gaussian without a width: {e}");
+    let e = refused(
+        "free_filament_shear",
+        &["kernel=gaussian", "kernel_sigma=0.005"],
+    );
+    assert!(e.message.contains("one grid spacing"), "{e}");
+    let e = refused(
+        "free_filament_shear",
+        &["kernel=gaussian", "kernel_sigma=0.05"],
+    );
+    assert!(e.message.contains("at most 6"), "{e}");
+    let e = refused("free_filament_shear", &["kernel=triangle"]);
+    assert_eq!(e.field, "kernel", "{e}");
 }
 
 /// At a fixed thickness (0.04, L/thickness = 2.5) the free rod keeps tumbling on a Jeffery

@@ -5,8 +5,13 @@ use crate::scene::{Params, Value};
 
 /// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
 /// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
-/// 0.25, the satellite springs' factor before it was a parameter).
-const NEUTRAL_LATER: [(&str, f64); 2] = [("thickness", 0.0), ("thickness_stiffness", 0.25)];
+/// 0.25, the satellite springs' factor before it was a parameter; `kernel_sigma = 0`, the
+/// 4-point kernels' value).
+const NEUTRAL_LATER: [(&str, f64); 3] = [
+    ("thickness", 0.0),
+    ("thickness_stiffness", 0.25),
+    ("kernel_sigma", 0.0),
+];
 use sha2::{Digest, Sha256};
 
 /// Bump whenever a change alters the numbers a case produces (scheme, observables, …).

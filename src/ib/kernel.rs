@@ -1,4 +1,5 @@
-//! The two 4-point discrete delta kernels φ(r) (r in grid units) and their per-point weights.
+//! The discrete delta kernels φ(r) (r in grid units) and their per-point weights: the two
+//! 4-point kernels of the thesis and a Gaussian of fixed physical width.
 //!
 //! Both kernels have support |r| < 2, so a point at fractional offset `f ∈ [0, 1]` past node
 //! `b + 1` touches exactly the four nodes `b, b+1, b+2, b+3`, at distances
@@ -12,6 +13,17 @@
 //!   **not** zero: Σ(r−j)φ = f − ½ + (cos(πf/2) − sin(πf/2))/2, up to ≈ 0.0211 in magnitude
 //!   (at f ≈ 0.2135 and 0.7865). Interpolating a linear field with it is therefore off by up
 //!   to ≈ 0.021·h·|∇u| per direction; constants are reproduced exactly.
+//! * Gaussian (`kernel = "gaussian"`, width `kernel_sigma` σ in the scene's length units):
+//!   `φ(r) ∝ exp(−r²/(2s²))`, `s = σ/h`, cut at |r| = 5s and normalised so Σφ = 1 exactly.
+//!   Why: a 4-point kernel's footprint is tied to h, and its lattice sums (Σφ(r−j)φ(r'−j),
+//!   the pair mobility) depend on where a point sits in its cell by about a percent. A
+//!   thick rod's Jeffery period moved 0.8–1.7 % with a sub-cell shift on every grid from
+//!   ny = 24 to 72 (results/jeffery_placement.md). A Gaussian with s ≥ 1 has lattice sums
+//!   that are placement-independent to `~exp(−π²s²)` (Poisson summation; ≈ 5e-5 at s = 1),
+//!   and its smearing is a physical length that refining h resolves instead of shrinking —
+//!   the force-coupling method's envelope (Maxey & Patel 2001), used here only as the
+//!   regularisation of each IB point, without its dipoles. It costs about (10s + 1)² nodes
+//!   per point against 16.
 
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
@@ -19,26 +31,47 @@ use std::str::FromStr;
 
 use crate::error::ConfigError;
 
-/// A 4-point discrete delta kernel in grid units.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// A discrete delta kernel.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kernel {
     /// `φ(r) = ¼(1 + cos(πr/2))` for |r| ≤ 2 (thesis eq. 4.13, chapters 4–7).
     Cosine4,
     /// Peskin's standard 4-point kernel (thesis eq. 3.8, chapter 3).
     Peskin4,
+    /// A Gaussian of standard deviation `sigma` in physical length (not grid) units.
+    Gaussian {
+        /// σ, in the scene's length units.
+        sigma: f64,
+    },
 }
 
-/// Half-width of the support of both kernels, in grid spacings.
+/// Half-width of the support of the 4-point kernels, in grid spacings.
 pub const SUPPORT_HALF_WIDTH: f64 = 2.0;
 
+/// The Gaussian is cut at this many σ. Where it is cut, φ is exp(−12.5) ≈ 4e-6 of its peak,
+/// so a node entering or leaving the stencil as a point moves changes the weights by about
+/// that much (a 4σ cut measured 1.3e-4 of placement dependence, 5σ 1e-6 or less).
+pub const GAUSSIAN_CUTOFF: f64 = 5.0;
+
+/// Smallest σ/h the Gaussian accepts: below it the lattice sums stop being exact.
+pub const GAUSSIAN_MIN_CELLS: f64 = 1.0;
+
+/// Largest σ/h (its stencil is at most [`GAUSSIAN_MAX_NODES`] nodes per axis).
+pub const GAUSSIAN_MAX_CELLS: f64 = 6.0;
+
+/// Nodes per axis a Gaussian stencil may touch: `2·5·6 + 2`.
+pub const GAUSSIAN_MAX_NODES: usize = 62;
+
 impl Kernel {
-    /// φ(r), r measured in grid spacings.
+    /// φ(r), r measured in grid spacings (4-point kernels; the Gaussian's φ depends on the
+    /// grid, see [`gaussian_weights`]).
     pub fn phi(self, r: f64) -> f64 {
         let a = r.abs();
         if a >= SUPPORT_HALF_WIDTH {
             return 0.0;
         }
         match self {
+            Kernel::Gaussian { .. } => panic!("phi: the Gaussian's φ depends on σ/h"),
             Kernel::Cosine4 => 0.25 * (1.0 + (FRAC_PI_2 * a).cos()),
             Kernel::Peskin4 => {
                 if a <= 1.0 {
@@ -51,10 +84,12 @@ impl Kernel {
         }
     }
 
-    /// The four weights `[φ(1+f), φ(f), φ(f−1), φ(f−2)]` for a fractional offset `f ∈ [0, 1]`.
+    /// The four weights `[φ(1+f), φ(f), φ(f−1), φ(f−2)]` for a fractional offset `f ∈ [0, 1]`
+    /// (4-point kernels only).
     #[inline]
     pub fn weights(self, f: f64) -> [f64; 4] {
         match self {
+            Kernel::Gaussian { .. } => panic!("weights: the Gaussian has no 4-point form"),
             Kernel::Cosine4 => {
                 let (s, c) = (FRAC_PI_2 * f).sin_cos();
                 [
@@ -83,8 +118,41 @@ impl Kernel {
         match self {
             Kernel::Cosine4 => "cosine",
             Kernel::Peskin4 => "peskin",
+            Kernel::Gaussian { .. } => "gaussian",
         }
     }
+}
+
+impl Kernel {
+    /// The Gaussian with width `sigma` (other kernels unchanged).
+    pub fn with_sigma(self, sigma: f64) -> Kernel {
+        match self {
+            Kernel::Gaussian { .. } => Kernel::Gaussian { sigma },
+            k => k,
+        }
+    }
+}
+
+/// The Gaussian's nodes along one axis for a point at `r` grid units (relative to node 0 of
+/// its staggered family), with `s = σ/h`: writes the normalised weights of nodes
+/// `first, first + 1, …` into `w` and returns `(first, count)`.
+#[inline]
+pub fn gaussian_weights(r: f64, s: f64, w: &mut [f64; GAUSSIAN_MAX_NODES]) -> (i64, usize) {
+    let reach = GAUSSIAN_CUTOFF * s;
+    let first = (r - reach).ceil() as i64;
+    let last = (r + reach).floor() as i64;
+    let count = ((last - first + 1).max(0) as usize).min(GAUSSIAN_MAX_NODES);
+    let inv = 0.5 / (s * s);
+    let mut sum = 0.0;
+    for (k, wk) in w.iter_mut().take(count).enumerate() {
+        let d = r - (first + k as i64) as f64;
+        *wk = (-d * d * inv).exp();
+        sum += *wk;
+    }
+    for wk in w.iter_mut().take(count) {
+        *wk /= sum;
+    }
+    (first, count)
 }
 
 impl fmt::Display for Kernel {
@@ -96,14 +164,18 @@ impl fmt::Display for Kernel {
 impl FromStr for Kernel {
     type Err = ConfigError;
 
-    /// Accepts "cosine"/"cosine4" and "peskin"/"peskin4", case-insensitively.
+    /// Accepts "cosine"/"cosine4", "peskin"/"peskin4" and "gaussian", case-insensitively; a
+    /// Gaussian parsed here has σ = 0 until its width is set ([`Kernel::with_sigma`]).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "cosine" | "cosine4" => Ok(Kernel::Cosine4),
             "peskin" | "peskin4" => Ok(Kernel::Peskin4),
+            "gaussian" => Ok(Kernel::Gaussian { sigma: 0.0 }),
             other => Err(ConfigError::invalid(
                 "kernel",
-                format!("unknown delta kernel `{other}`; expected `cosine` or `peskin`"),
+                format!(
+                    "unknown delta kernel `{other}`; expected `cosine`, `peskin` or `gaussian`"
+                ),
             )),
         }
     }

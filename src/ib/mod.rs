@@ -1,5 +1,6 @@
-//! Immersed-boundary coupling: delta kernels, spreading of Lagrangian forces to the MAC grid
-//! and interpolation of MAC velocities to Lagrangian points.
+//! Immersed-boundary coupling: delta kernels (4-point, or a Gaussian of physical width),
+//! spreading of Lagrangian forces to the MAC grid and interpolation of MAC velocities to
+//! Lagrangian points.
 //!
 //! With `δ_h(x, y) = φ(x/hx)·φ(y/hy)/(hx·hy)`:
 //!
@@ -16,24 +17,30 @@
 
 mod kernel;
 
-pub use kernel::{Kernel, SUPPORT_HALF_WIDTH};
+pub use kernel::{
+    GAUSSIAN_CUTOFF, GAUSSIAN_MAX_CELLS, GAUSSIAN_MAX_NODES, GAUSSIAN_MIN_CELLS, Kernel,
+    SUPPORT_HALF_WIDTH, gaussian_weights,
+};
 
 use crate::grid::{Grid, MacVector};
 
-/// The 4×4 tensor-product stencil of one point for one velocity component.
-struct Stencil {
-    /// Wrapped column indices of the four nodes.
-    cols: [usize; 4],
+/// The tensor-product stencil of one point for one velocity component: `M` nodes per axis at
+/// most (4 for the 4-point kernels), of which the first `ncols` × `nrows` are used.
+struct Stencil<const M: usize> {
+    /// Wrapped column indices of the nodes.
+    cols: [usize; M],
+    ncols: usize,
     /// Row index of the first node (may be outside the grid).
     row0: i64,
-    wx: [f64; 4],
-    wy: [f64; 4],
+    nrows: usize,
+    wx: [f64; M],
+    wy: [f64; M],
 }
 
-impl Stencil {
-    /// Stencil of the point `(x, y)` for nodes at `((i + ox)·hx, (j + oy)·hy)`.
+impl Stencil<4> {
+    /// 4-point stencil of the point `(x, y)` for nodes at `((i + ox)·hx, (j + oy)·hy)`.
     #[inline]
-    fn new(grid: &Grid, kernel: Kernel, x: f64, y: f64, ox: f64, oy: f64) -> Self {
+    fn four_point(grid: &Grid, kernel: Kernel, x: f64, y: f64, ox: f64, oy: f64) -> Self {
         let (col0, wx) = axis_weights(kernel, x / grid.hx - ox);
         let (row0, wy) = axis_weights(kernel, y / grid.hy - oy);
         let nx = grid.nx as i64;
@@ -44,22 +51,74 @@ impl Stencil {
             // nx ≥ 4 (Grid::new), so one wrap is enough.
             *c = if i >= grid.nx { i - grid.nx } else { i };
         }
-        Stencil { cols, row0, wx, wy }
+        Stencil {
+            cols,
+            ncols: 4,
+            row0,
+            nrows: 4,
+            wx,
+            wy,
+        }
     }
+}
 
+impl Stencil<GAUSSIAN_MAX_NODES> {
+    /// Gaussian stencil (σ in length units) of the point `(x, y)`, nodes as [`Stencil::four_point`].
+    #[inline]
+    fn gaussian(grid: &Grid, sigma: f64, x: f64, y: f64, ox: f64, oy: f64) -> Self {
+        let mut wx = [0.0; GAUSSIAN_MAX_NODES];
+        let mut wy = [0.0; GAUSSIAN_MAX_NODES];
+        let (col0, ncols) = gaussian_weights(x / grid.hx - ox, sigma / grid.hx, &mut wx);
+        let (row0, nrows) = gaussian_weights(y / grid.hy - oy, sigma / grid.hy, &mut wy);
+        let nx = grid.nx as i64;
+        let mut cols = [0usize; GAUSSIAN_MAX_NODES];
+        for (k, c) in cols.iter_mut().take(ncols).enumerate() {
+            *c = (col0 + k as i64).rem_euclid(nx) as usize;
+        }
+        Stencil {
+            cols,
+            ncols,
+            row0,
+            nrows,
+            wx,
+            wy,
+        }
+    }
+}
+
+impl<const M: usize> Stencil<M> {
     /// Calls `visit(index, weight)` for each node whose row lies in `rows_lo..rows_hi`.
     #[inline]
     fn for_each(&self, nx: usize, rows_lo: i64, rows_hi: i64, mut visit: impl FnMut(usize, f64)) {
-        for (b, &wy) in self.wy.iter().enumerate() {
+        for (b, &wy) in self.wy.iter().take(self.nrows).enumerate() {
             let j = self.row0 + b as i64;
             if j < rows_lo || j >= rows_hi || wy == 0.0 {
                 continue;
             }
             let row_start = j as usize * nx;
-            for (a, &wx) in self.wx.iter().enumerate() {
+            for (a, &wx) in self.wx.iter().take(self.ncols).enumerate() {
                 visit(row_start + self.cols[a], wx * wy);
             }
         }
+    }
+}
+
+/// Calls `visit(index, weight)` for the nodes of one staggered family (node `(i, j)` at
+/// `((i + ox)·hx, (j + oy)·hy)`, rows `rows_lo..rows_hi`) that the point `p` touches.
+#[inline]
+fn for_each_node(
+    grid: &Grid,
+    kernel: Kernel,
+    p: [f64; 2],
+    (ox, oy): (f64, f64),
+    (rows_lo, rows_hi): (i64, i64),
+    visit: impl FnMut(usize, f64),
+) {
+    match kernel {
+        Kernel::Gaussian { sigma } => Stencil::gaussian(grid, sigma, p[0], p[1], ox, oy)
+            .for_each(grid.nx, rows_lo, rows_hi, visit),
+        k => Stencil::four_point(grid, k, p[0], p[1], ox, oy)
+            .for_each(grid.nx, rows_lo, rows_hi, visit),
     }
 }
 
@@ -71,6 +130,10 @@ fn axis_weights(kernel: Kernel, r: f64) -> (i64, [f64; 4]) {
     let f = r - base;
     (base as i64 - 1, kernel.weights(f))
 }
+
+/// Node offsets `(ox, oy)` of the staggered `u` and `v` families, in cells.
+const U_NODES: (f64, f64) = (0.0, 0.5);
+const V_NODES: (f64, f64) = (0.5, 0.0);
 
 /// Rows of `u` and `v` that hold unknowns (half-open ranges).
 fn u_rows(grid: &Grid) -> (i64, i64) {
@@ -107,13 +170,15 @@ pub fn spread(
     for (p, force) in points.iter().zip(forces) {
         let fu = force[0] * inv_area;
         if fu != 0.0 {
-            let s = Stencil::new(grid, kernel, p[0], p[1], 0.0, 0.5);
-            s.for_each(grid.nx, u_lo, u_hi, |idx, w| out.u[idx] += fu * w);
+            for_each_node(grid, kernel, *p, U_NODES, (u_lo, u_hi), |idx, w| {
+                out.u[idx] += fu * w
+            });
         }
         let fv = force[1] * inv_area;
         if fv != 0.0 {
-            let s = Stencil::new(grid, kernel, p[0], p[1], 0.5, 0.0);
-            s.for_each(grid.nx, v_lo, v_hi, |idx, w| out.v[idx] += fv * w);
+            for_each_node(grid, kernel, *p, V_NODES, (v_lo, v_hi), |idx, w| {
+                out.v[idx] += fv * w
+            });
         }
     }
 }
@@ -153,11 +218,13 @@ pub fn interpolate_into(
     let (v_lo, v_hi) = v_rows(grid);
     for (p, o) in points.iter().zip(out.iter_mut()) {
         let mut uk = 0.0;
-        Stencil::new(grid, kernel, p[0], p[1], 0.0, 0.5)
-            .for_each(grid.nx, u_lo, u_hi, |idx, w| uk += vel.u[idx] * w);
+        for_each_node(grid, kernel, *p, U_NODES, (u_lo, u_hi), |idx, w| {
+            uk += vel.u[idx] * w
+        });
         let mut vk = 0.0;
-        Stencil::new(grid, kernel, p[0], p[1], 0.5, 0.0)
-            .for_each(grid.nx, v_lo, v_hi, |idx, w| vk += vel.v[idx] * w);
+        for_each_node(grid, kernel, *p, V_NODES, (v_lo, v_hi), |idx, w| {
+            vk += vel.v[idx] * w
+        });
         *o = [uk, vk];
     }
 }

@@ -121,7 +121,7 @@ fn kernel_parses_from_names() {
     assert_eq!("cosine".parse::<Kernel>().unwrap(), Kernel::Cosine4);
     assert_eq!("Peskin".parse::<Kernel>().unwrap(), Kernel::Peskin4);
     assert_eq!("peskin4".parse::<Kernel>().unwrap(), Kernel::Peskin4);
-    let err = "gaussian".parse::<Kernel>().unwrap_err();
+    let err = "triangle".parse::<Kernel>().unwrap_err();
     assert_eq!(err.field, "kernel");
     for kernel in KERNELS {
         assert_eq!(kernel.to_string().parse::<Kernel>().unwrap(), kernel);
@@ -174,7 +174,10 @@ fn spreading_never_touches_wall_rows() {
         [1.0, 0.0],
     ];
     let forces = vec![[1.0, 1.0]; 3];
-    for kernel in KERNELS {
+    let gaussian = Kernel::Gaussian {
+        sigma: 1.5 * grid.hx,
+    };
+    for kernel in KERNELS.into_iter().chain([gaussian]) {
         let mut f = MacVector::zeros(&grid);
         spread(&grid, kernel, &points, &forces, &mut f);
         let nx = grid.nx;
@@ -312,4 +315,112 @@ fn interpolate_into_matches_interpolate() {
     let mut out = vec![[f64::NAN; 2]; 3];
     interpolate_into(&grid, Kernel::Cosine4, &vel, &points, &mut out);
     assert_eq!(out, interpolate(&grid, Kernel::Cosine4, &vel, &points));
+}
+
+/// The Gaussian spreads a force with its total intact (away from the walls, where its 5σ
+/// reach is cut) and is adjoint to its interpolation, like the 4-point kernels.
+#[test]
+fn gaussian_conserves_force_and_is_adjoint() {
+    // non-square cells (hx = 0.0417, hy = 0.025), so an hx/hy mix-up in σ/h would show
+    let grid = Grid::new(48, 40, 2.0, 1.0).unwrap();
+    let kernel = Kernel::Gaussian {
+        sigma: 1.2 * grid.hx,
+    };
+    let Kernel::Gaussian { sigma } = kernel else {
+        unreachable!()
+    };
+    let mut rng = SplitMix64::new(11);
+    let margin = GAUSSIAN_CUTOFF * sigma + grid.hy;
+    let points = random_points(&mut rng, 30, (-0.5, 2.5), (margin, grid.ly - margin));
+    let forces: Vec<[f64; 2]> = (0..30).map(|_| [rng.normal(), rng.normal()]).collect();
+    let mut f = MacVector::zeros(&grid);
+    spread(&grid, kernel, &points, &forces, &mut f);
+    let total_u: f64 = f.u.iter().sum::<f64>() * grid.hx * grid.hy;
+    let total_v: f64 = f.v.iter().sum::<f64>() * grid.hx * grid.hy;
+    let fx: f64 = forces.iter().map(|q| q[0]).sum();
+    let fy: f64 = forces.iter().map(|q| q[1]).sum();
+    assert!(
+        (total_u - fx).abs() < 1e-12 * (1.0 + fx.abs()),
+        "{total_u} vs {fx}"
+    );
+    assert!(
+        (total_v - fy).abs() < 1e-12 * (1.0 + fy.abs()),
+        "{total_v} vs {fy}"
+    );
+    let mut vel = MacVector::zeros(&grid);
+    vel.u.iter_mut().for_each(|x| *x = rng.normal());
+    for j in 1..grid.ny {
+        for i in 0..grid.nx {
+            vel.v[j * grid.nx + i] = rng.normal();
+        }
+    }
+    let eulerian: f64 = (f.u.iter().zip(&vel.u).map(|(a, b)| a * b).sum::<f64>()
+        + f.v.iter().zip(&vel.v).map(|(a, b)| a * b).sum::<f64>())
+        * grid.hx
+        * grid.hy;
+    let lagrangian: f64 = forces
+        .iter()
+        .zip(interpolate(&grid, kernel, &vel, &points))
+        .map(|(q, w)| q[0] * w[0] + q[1] * w[1])
+        .sum();
+    assert!(
+        (eulerian - lagrangian).abs() < 1e-11 * eulerian.abs().max(1.0),
+        "{eulerian} vs {lagrangian}"
+    );
+}
+
+/// Relative spread (max − min over mean) of the kernel-only pair coupling
+/// `W = Σ_nodes δ(x − p) δ(x − q) h²` (x-force at `p`, u interpolated at `q = p + d`) over
+/// 64 sub-cell placements of the pair.
+fn pair_coupling_spread(grid: &Grid, kernel: Kernel, d: [f64; 2]) -> f64 {
+    let mut rng = SplitMix64::new(5);
+    let values: Vec<f64> = (0..64)
+        .map(|_| {
+            let p = [
+                1.0 + rng.range(0.0, grid.hx),
+                0.5 * grid.ly + rng.range(0.0, grid.hy),
+            ];
+            let q = [p[0] + d[0], p[1] + d[1]];
+            let mut f = MacVector::zeros(grid);
+            spread(grid, kernel, &[p], &[[1.0, 0.0]], &mut f);
+            interpolate(grid, kernel, &f, &[q])[0][0]
+        })
+        .collect();
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    (hi - lo) * values.len() as f64 / values.iter().sum::<f64>()
+}
+
+/// Why the Gaussian exists: how strongly two IB points couple through the grid should depend
+/// on how far apart they are, not on where they sit in their cells. With σ ≥ h the
+/// Gaussian's lattice sums are placement-independent up to its 5σ cut (measured 3.9e-6 at
+/// σ = 1.25 h); Peskin's 4-point kernel varies by 6 % (measured), which is what
+/// moved a thick rod's Jeffery period with a sub-cell shift (results/jeffery_placement.md).
+#[test]
+fn gaussian_pair_coupling_does_not_depend_on_placement() {
+    let grid = Grid::new(64, 32, 2.0, 1.0).unwrap();
+    let h = grid.hx;
+    let d = [0.7 * h, 0.3 * h];
+    let gaussian = pair_coupling_spread(&grid, Kernel::Gaussian { sigma: 1.25 * h }, d);
+    let peskin = pair_coupling_spread(&grid, Kernel::Peskin4, d);
+    assert!(
+        gaussian < 2e-5,
+        "Gaussian pair coupling varies by {gaussian:e}"
+    );
+    assert!(
+        peskin > 1e-2,
+        "Peskin's should vary by percents: {peskin:e}"
+    );
+}
+
+#[test]
+fn gaussian_parses_and_takes_its_width() {
+    let k: Kernel = "Gaussian".parse().unwrap();
+    assert_eq!(k, Kernel::Gaussian { sigma: 0.0 });
+    assert_eq!(k.with_sigma(0.02), Kernel::Gaussian { sigma: 0.02 });
+    assert_eq!(Kernel::Peskin4.with_sigma(0.02), Kernel::Peskin4);
+    assert_eq!(k.name(), "gaussian");
 }

@@ -9,7 +9,7 @@ use super::typed::FromParams;
 use crate::error::ConfigError;
 use crate::fluid::{Driving, FlowParams, FluidState, exact};
 use crate::grid::{Grid, MacVector};
-use crate::ib::Kernel;
+use crate::ib::{GAUSSIAN_CUTOFF, GAUSSIAN_MAX_CELLS, GAUSSIAN_MIN_CELLS, Kernel};
 use crate::sim::{Guard, Simulation};
 use crate::stepper::Scheme;
 
@@ -68,6 +68,66 @@ fn grid_from(c: &Common) -> Result<Grid, ConfigError> {
     Ok(grid)
 }
 
+/// The delta kernel, with the Gaussian's width checked against the grid.
+fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
+    let kernel: Kernel = c.kernel.parse().map_err(|_| {
+        ConfigError::invalid(
+            "kernel",
+            format!(
+                "`{}` is not a kernel; known: cosine, peskin, gaussian",
+                c.kernel
+            ),
+        )
+    })?;
+    let sigma = c.kernel_sigma;
+    if !matches!(kernel, Kernel::Gaussian { .. }) {
+        if sigma != 0.0 {
+            return Err(ConfigError::invalid(
+                "kernel_sigma",
+                format!(
+                    "kernel_sigma = {sigma} is a width of the Gaussian kernel only; set \
+                     kernel = \"gaussian\" or leave it at 0 with `{}`",
+                    kernel.name()
+                ),
+            ));
+        }
+        return Ok(kernel);
+    }
+    let h_max = grid.hx.max(grid.hy);
+    let h_min = grid.hx.min(grid.hy);
+    if !(sigma.is_finite() && sigma >= GAUSSIAN_MIN_CELLS * h_max * (1.0 - 1e-12)) {
+        return Err(ConfigError::invalid(
+            "kernel_sigma",
+            format!(
+                "the Gaussian kernel needs σ ≥ one grid spacing ({h_max:.4e}) for its lattice \
+                 sums to be placement-independent; got kernel_sigma = {sigma} (refine the grid \
+                 or widen σ)"
+            ),
+        ));
+    }
+    if sigma > GAUSSIAN_MAX_CELLS * h_min * (1.0 + 1e-12) {
+        return Err(ConfigError::invalid(
+            "kernel_sigma",
+            format!(
+                "kernel_sigma = {sigma} is {:.2} grid spacings ({h_min:.4e}); the Gaussian \
+                 stencil allows at most {GAUSSIAN_MAX_CELLS}: coarsen the grid or narrow σ",
+                sigma / h_min
+            ),
+        ));
+    }
+    if 2.0 * GAUSSIAN_CUTOFF * sigma >= grid.lx {
+        return Err(ConfigError::invalid(
+            "kernel_sigma",
+            format!(
+                "kernel_sigma = {sigma}: the Gaussian's {GAUSSIAN_CUTOFF}σ reach on both \
+                 sides would wrap round the periodic channel (Lx = {})",
+                grid.lx
+            ),
+        ));
+    }
+    Ok(kernel.with_sigma(sigma))
+}
+
 /// The fluid's initial state: at rest, or the developed profile of the flow.
 fn initial_state(c: &Common, grid: &Grid, flow: &FlowParams) -> Result<FluidState, ConfigError> {
     let mut state = FluidState::at_rest(grid);
@@ -109,12 +169,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     let dt = positive("dt", c.dt)?;
     let t_end = positive("t_end", c.t_end)?;
     let sample_dt = positive("sample_dt", c.sample_dt)?;
-    let kernel: Kernel = c.kernel.parse().map_err(|_| {
-        ConfigError::invalid(
-            "kernel",
-            format!("`{}` is not a kernel; known: cosine, peskin", c.kernel),
-        )
-    })?;
+    let kernel = kernel_from(&c, &grid)?;
     let scheme: Scheme = c.scheme.parse()?;
     let guard = Guard {
         cfl_max: positive("cfl_max", c.cfl_max)?,

@@ -23,6 +23,7 @@ typed_params! {
         t_end: f64 = "t_end",
         scheme: String = "scheme",
         kernel: String = "kernel",
+        kernel_sigma: f64 = "kernel_sigma",
         advection: bool = "advection",
         start: String = "start",
         sample_dt: f64 = "sample_dt",

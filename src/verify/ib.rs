@@ -370,6 +370,34 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
     (check, fits)
 }
 
+/// The rod of [`jeffery_run`] on an `ny` grid (Lx = 1, t = 0.4) moved by `f·h` in x and y for
+/// each `f` in `fractions`, with extra settings `sets`: its Jeffery fit at each placement. A
+/// model whose answer is a property of the rod, not of the grid, gives the same period at
+/// every placement (results/jeffery_placement.md).
+pub fn jeffery_placements(ny: usize, fractions: &[f64], sets: &[&str]) -> Vec<JefferyFit> {
+    let h = 0.5 / ny as f64;
+    fractions
+        .iter()
+        .map(|f| {
+            let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            all.push(format!("offset_x={}", f * h));
+            all.push(format!("offset_y={}", f * h));
+            jeffery_run(ny, 1.0, 0.4, &all)
+        })
+        .collect()
+}
+
+/// Relative spread (max − min over mean) of the fits' periods.
+pub fn period_spread(fits: &[JefferyFit]) -> f64 {
+    let periods: Vec<f64> = fits.iter().map(|f| f.period).collect();
+    let (lo, hi) = periods
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    (hi - lo) * periods.len() as f64 / periods.iter().sum::<f64>()
+}
+
 /// The IB checks, in the order `ibsweep verify` prints them.
 pub fn checks() -> Vec<super::NamedCheck> {
     vec![
