@@ -1,7 +1,7 @@
 //! The discrete delta kernels φ(r) (r in grid units) and their per-point weights: the two
 //! 4-point kernels of the thesis and a Gaussian of fixed physical width.
 //!
-//! Both kernels have support |r| < 2, so a point at fractional offset `f ∈ [0, 1]` past node
+//! The 4-point kernels have support |r| < 2, so a point at fractional offset `f ∈ [0, 1]` past node
 //! `b + 1` touches exactly the four nodes `b, b+1, b+2, b+3`, at distances
 //! `1+f, f, f−1, f−2`. [`Kernel::weights`] evaluates those four values in closed form
 //! (one `sqrt`, or one `sin`/`cos` pair), which is what spreading and interpolation use.
@@ -14,7 +14,7 @@
 //!   (at f ≈ 0.2135 and 0.7865). Interpolating a linear field with it is therefore off by up
 //!   to ≈ 0.021·h·|∇u| per direction; constants are reproduced exactly.
 //! * Gaussian (`kernel = "gaussian"`, width `kernel_sigma` σ in the scene's length units):
-//!   `φ(r) ∝ exp(−r²/(2s²))`, `s = σ/h`, cut at |r| = 5s and normalised so Σφ = 1 exactly.
+//!   `φ(r) ∝ exp(−r²/(2s²))`, `s = σ/h`, cut at |r| = 5s and normalised so Σφ = 1 to round-off.
 //!   Why: a 4-point kernel's footprint is tied to h, and its lattice sums (Σφ(r−j)φ(r'−j),
 //!   the pair mobility) depend on where a point sits in its cell by about a percent. A
 //!   thick rod's Jeffery period moved 0.8–1.7 % with a sub-cell shift on every grid from
@@ -50,7 +50,8 @@ pub const SUPPORT_HALF_WIDTH: f64 = 2.0;
 
 /// The Gaussian is cut at this many σ. Where it is cut, φ is exp(−12.5) ≈ 4e-6 of its peak,
 /// so a node entering or leaving the stencil as a point moves changes the weights by about
-/// that much (a 4σ cut measured 1.3e-4 of placement dependence, 5σ 1e-6 or less).
+/// that much (the pair coupling's placement dependence measured 1.3e-4 with a 4σ cut and
+/// 3.9e-6 with this one, at σ = 1.25 h).
 pub const GAUSSIAN_CUTOFF: f64 = 5.0;
 
 /// Smallest σ/h the Gaussian accepts: below it the lattice sums stop being exact.
@@ -66,12 +67,15 @@ impl Kernel {
     /// φ(r), r measured in grid spacings (4-point kernels; the Gaussian's φ depends on the
     /// grid, see [`gaussian_weights`]).
     pub fn phi(self, r: f64) -> f64 {
+        if let Kernel::Gaussian { .. } = self {
+            panic!("phi: the Gaussian's φ depends on σ/h");
+        }
         let a = r.abs();
         if a >= SUPPORT_HALF_WIDTH {
             return 0.0;
         }
         match self {
-            Kernel::Gaussian { .. } => panic!("phi: the Gaussian's φ depends on σ/h"),
+            Kernel::Gaussian { .. } => unreachable!(),
             Kernel::Cosine4 => 0.25 * (1.0 + (FRAC_PI_2 * a).cos()),
             Kernel::Peskin4 => {
                 if a <= 1.0 {
@@ -141,7 +145,13 @@ pub fn gaussian_weights(r: f64, s: f64, w: &mut [f64; GAUSSIAN_MAX_NODES]) -> (i
     let reach = GAUSSIAN_CUTOFF * s;
     let first = (r - reach).ceil() as i64;
     let last = (r + reach).floor() as i64;
-    let count = ((last - first + 1).max(0) as usize).min(GAUSSIAN_MAX_NODES);
+    // scenes refuse σ/h outside [1, 6] (scene::build); a kernel built by hand must not be
+    // silently cut short or emptied
+    assert!(
+        s > 0.0 && last - first < GAUSSIAN_MAX_NODES as i64,
+        "Gaussian kernel with σ/h = {s}: outside (0, {GAUSSIAN_MAX_CELLS}]"
+    );
+    let count = (last - first + 1) as usize;
     let inv = 0.5 / (s * s);
     let mut sum = 0.0;
     for (k, wk) in w.iter_mut().take(count).enumerate() {

@@ -321,7 +321,7 @@ fn interpolate_into_matches_interpolate() {
 /// reach is cut) and is adjoint to its interpolation, like the 4-point kernels.
 #[test]
 fn gaussian_conserves_force_and_is_adjoint() {
-    // non-square cells (hx = 0.0417, hy = 0.025), so an hx/hy mix-up in σ/h would show
+    // non-square cells (hx = 0.0417, hy = 0.025): σ/hx ≠ σ/hy
     let grid = Grid::new(48, 40, 2.0, 1.0).unwrap();
     let kernel = Kernel::Gaussian {
         sigma: 1.2 * grid.hx,
@@ -423,4 +423,46 @@ fn gaussian_parses_and_takes_its_width() {
     assert_eq!(k.with_sigma(0.02), Kernel::Gaussian { sigma: 0.02 });
     assert_eq!(Kernel::Peskin4.with_sigma(0.02), Kernel::Peskin4);
     assert_eq!(k.name(), "gaussian");
+}
+
+/// The spread force of one point has the Gaussian's variance σ² along both axes, in length
+/// units, also on non-square cells (an hx/hy mix-up in σ/h would give σ²·(hy/hx)² or
+/// σ²·(hx/hy)² along one of them).
+#[test]
+fn gaussian_spreads_with_its_physical_width_on_either_axis() {
+    let grid = Grid::new(48, 40, 2.0, 1.0).unwrap();
+    let sigma = 1.5 * grid.hx;
+    let kernel = Kernel::Gaussian { sigma };
+    let p = [1.013, 0.507];
+    let mut f = MacVector::zeros(&grid);
+    spread(&grid, kernel, &[p], &[[1.0, 0.0]], &mut f);
+    let (mut mass, mut var_x, mut var_y) = (0.0, 0.0, 0.0);
+    for j in 0..grid.ny {
+        for i in 0..grid.nx {
+            let (x, y) = grid.u_pos(i, j);
+            let w = f.u[j * grid.nx + i] * grid.hx * grid.hy;
+            mass += w;
+            var_x += w * (x - p[0]).powi(2);
+            var_y += w * (y - p[1]).powi(2);
+        }
+    }
+    assert!((mass - 1.0).abs() < 1e-12, "{mass}");
+    for (axis, v) in [("x", var_x), ("y", var_y)] {
+        assert!(
+            (v / (sigma * sigma) - 1.0).abs() < 1e-3,
+            "variance along {axis}: {v:e} against σ² = {:e}",
+            sigma * sigma
+        );
+    }
+}
+
+#[test]
+#[should_panic(expected = "outside")]
+fn gaussian_wider_than_its_stencil_is_refused() {
+    let grid = Grid::new(64, 32, 2.0, 1.0).unwrap();
+    let kernel = Kernel::Gaussian {
+        sigma: 7.0 * grid.hx,
+    };
+    let mut f = MacVector::zeros(&grid);
+    spread(&grid, kernel, &[[1.0, 0.5]], &[[1.0, 0.0]], &mut f);
 }

@@ -79,7 +79,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
             ),
         )
     })?;
-    let sigma = c.kernel_sigma;
+    let sigma = c.kernel_sigma.unwrap_or(0.0);
     if !matches!(kernel, Kernel::Gaussian { .. }) {
         if sigma != 0.0 {
             return Err(ConfigError::invalid(

@@ -23,7 +23,8 @@ typed_params! {
         t_end: f64 = "t_end",
         scheme: String = "scheme",
         kernel: String = "kernel",
-        kernel_sigma: f64 = "kernel_sigma",
+        /// Absent in case files from before the Gaussian kernel: 0, the 4-point kernels' value.
+        kernel_sigma: Option<f64> = "kernel_sigma",
         advection: bool = "advection",
         start: String = "start",
         sample_dt: f64 = "sample_dt",

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Time to accuracy of the scene defaults against the thesis's numerical settings (issue 14).
+
+usage: time_to_accuracy.py THESIS_SUMMARY DEFAULTS_SUMMARY CONVERGE_PARQUET [--md]
+
+THESIS_SUMMARY and DEFAULTS_SUMMARY are campaign summaries (folders or .parquet files) of the
+same cases run at the thesis's settings and at the scene defaults, on the same machine in
+the same window; CONVERGE_PARQUET is `ibsweep converge`'s long table for those cases, whose
+finest level is the reference. Cases pair on K and Kb. For every observable it prints each
+run's value, the reference, and each run's error against it; then the CPU-time ratio.
+"""
+import sys
+from pathlib import Path
+
+import polars as pl
+
+OBSERVABLES = ["tumbling_half_turns", "orbit_class", "t_sb", "full_rotations",
+               "min_beta_deg", "contraction"]
+
+
+def summary(path):
+    p = Path(path)
+    if p.is_dir():
+        top = p / "summary.parquet"
+        if top.exists():
+            return pl.read_parquet(top)
+        return pl.concat([pl.read_parquet(f) for f in sorted(p.glob("cases/*/summary.parquet"))],
+                         how="diagonal_relaxed")
+    return pl.read_parquet(p)
+
+
+def label(k, kb):
+    return f"K={k:g} Kb={kb:g}"
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if len(args) != 3:
+        sys.exit(__doc__)
+    thesis, defaults = summary(args[0]), summary(args[1])
+    conv = pl.read_parquet(args[2])
+    finest = conv["level"].max()
+    ref = conv.filter(pl.col("level") == finest)
+    ref_grid = f"{ref['nx'][0]}x{ref['ny'][0]}"
+    rows = []
+    for t in thesis.iter_rows(named=True):
+        d = defaults.filter((pl.col("K") == t["K"]) & (pl.col("Kb") == t["Kb"]))
+        if d.height != 1:
+            sys.exit(f"no single default-settings case for K={t['K']} Kb={t['Kb']}")
+        d = d.row(0, named=True)
+        lab = label(t["K"], t["Kb"])
+        r = ref.filter(pl.col("label") == lab)
+        if r.height == 0:
+            sys.exit(f"case {lab} is not in {args[2]}")
+        for obs in OBSERVABLES:
+            rr = r.filter(pl.col("observable") == obs)
+            refv = (rr["class"][0] if obs == "orbit_class" else rr["value"][0]) if rr.height else None
+            rows.append((lab, obs, t[obs], d[obs], refv))
+        rows.append((lab, "cpu_seconds", t["wall_seconds"], d["wall_seconds"], None))
+    md = "--md" in sys.argv
+    print(f"| case | observable | thesis settings | defaults | reference ({ref_grid}) |"
+          " thesis error | defaults error |")
+    print("|---|---|---|---|---|---|---|")
+
+    def err(v, refv):
+        if v is None or refv is None:
+            return "–" if v == refv else "n/a"
+        if isinstance(v, str):
+            return "same" if v == refv else "differs"
+        return f"{abs(v - refv):.4g}"
+
+    def fmt(v):
+        return "–" if v is None else (v if isinstance(v, str) else f"{v:.4g}")
+
+    for lab, obs, tv, dv, refv in rows:
+        e1 = "" if obs == "cpu_seconds" else err(tv, refv)
+        e2 = "" if obs == "cpu_seconds" else err(dv, refv)
+        print(f"| {lab} | {obs} | {fmt(tv)} | {fmt(dv)} | {fmt(refv)} | {e1} | {e2} |")
+    t_cpu = sum(r[2] for r in rows if r[1] == "cpu_seconds")
+    d_cpu = sum(r[3] for r in rows if r[1] == "cpu_seconds")
+    print()
+    print(f"CPU seconds over {len(thesis)} cases: thesis settings {t_cpu:.1f}, defaults {d_cpu:.1f}: "
+          f"ratio {t_cpu / d_cpu:.1f}")
+    _ = md
+
+
+if __name__ == "__main__":
+    main()
