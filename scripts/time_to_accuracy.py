@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Time to accuracy of the scene defaults against the thesis's numerical settings (issue 14).
 
-usage: time_to_accuracy.py THESIS_SUMMARY DEFAULTS_SUMMARY CONVERGE_PARQUET [--md]
+usage: time_to_accuracy.py THESIS_SUMMARY DEFAULTS_SUMMARY CONVERGE_PARQUET
 
 THESIS_SUMMARY and DEFAULTS_SUMMARY are campaign summaries (folders or .parquet files) of the
 same cases run at the thesis's settings and at the scene defaults, on the same machine in
 the same window; CONVERGE_PARQUET is `ibsweep converge`'s long table for those cases, whose
 finest level is the reference. Cases pair on K and Kb. For every observable it prints each
-run's value, the reference, and each run's error against it; then the CPU-time ratio.
+run's value, the reference, and each run's error against it (as a Markdown table); then
+the ratio of their CPU seconds (the summaries' wall_seconds of single-thread runs).
 """
 import sys
 from pathlib import Path
@@ -34,7 +35,7 @@ def label(k, kb):
 
 
 def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    args = sys.argv[1:]
     if len(args) != 3:
         sys.exit(__doc__)
     thesis, defaults = summary(args[0]), summary(args[1])
@@ -57,7 +58,6 @@ def main():
             refv = (rr["class"][0] if obs == "orbit_class" else rr["value"][0]) if rr.height else None
             rows.append((lab, obs, t[obs], d[obs], refv))
         rows.append((lab, "cpu_seconds", t["wall_seconds"], d["wall_seconds"], None))
-    md = "--md" in sys.argv
     print(f"| case | observable | thesis settings | defaults | reference ({ref_grid}) |"
           " thesis error | defaults error |")
     print("|---|---|---|---|---|---|---|")
@@ -81,7 +81,6 @@ def main():
     print()
     print(f"CPU seconds over {len(thesis)} cases: thesis settings {t_cpu:.1f}, defaults {d_cpu:.1f}: "
           f"ratio {t_cpu / d_cpu:.1f}")
-    _ = md
 
 
 if __name__ == "__main__":
