@@ -148,21 +148,67 @@ fn spreading_conserves_total_force_away_from_walls() {
     let points = random_points(&mut rng, 40, (-0.5, 2.5), (margin, grid.ly - margin));
     let forces: Vec<[f64; 2]> = (0..40).map(|_| [rng.normal(), rng.normal()]).collect();
     for kernel in KERNELS {
-        let mut f = MacVector::zeros(&grid);
-        spread(&grid, kernel, &points, &forces, &mut f);
-        let total_u: f64 = f.u.iter().sum::<f64>() * grid.hx * grid.hy;
-        let total_v: f64 = f.v.iter().sum::<f64>() * grid.hx * grid.hy;
-        let fx: f64 = forces.iter().map(|q| q[0]).sum();
-        let fy: f64 = forces.iter().map(|q| q[1]).sum();
-        assert!(
-            (total_u - fx).abs() < 1e-12 * (1.0 + fx.abs()),
-            "{kernel}: {total_u} vs {fx}"
-        );
-        assert!(
-            (total_v - fy).abs() < 1e-12 * (1.0 + fy.abs()),
-            "{kernel}: {total_v} vs {fy}"
-        );
+        assert_spread_conserves(&grid, kernel, &points, &forces);
     }
+}
+
+/// The spread field of `forces` at `points` integrates to their total, per component.
+fn assert_spread_conserves(grid: &Grid, kernel: Kernel, points: &[[f64; 2]], forces: &[[f64; 2]]) {
+    let mut f = MacVector::zeros(grid);
+    spread(grid, kernel, points, forces, &mut f);
+    let total_u: f64 = f.u.iter().sum::<f64>() * grid.hx * grid.hy;
+    let total_v: f64 = f.v.iter().sum::<f64>() * grid.hx * grid.hy;
+    let fx: f64 = forces.iter().map(|q| q[0]).sum();
+    let fy: f64 = forces.iter().map(|q| q[1]).sum();
+    assert!(
+        (total_u - fx).abs() < 1e-12 * (1.0 + fx.abs()),
+        "{kernel}: {total_u} vs {fx}"
+    );
+    assert!(
+        (total_v - fy).abs() < 1e-12 * (1.0 + fy.abs()),
+        "{kernel}: {total_v} vs {fy}"
+    );
+}
+
+/// A random velocity field whose wall rows of v stay zero, as in a real one.
+fn random_velocity(grid: &Grid, rng: &mut SplitMix64) -> MacVector {
+    let mut vel = MacVector::zeros(grid);
+    vel.u.iter_mut().for_each(|x| *x = rng.normal());
+    for j in 1..grid.ny {
+        for i in 0..grid.nx {
+            vel.v[j * grid.nx + i] = rng.normal();
+        }
+    }
+    vel
+}
+
+/// `(Σ_x f·u hx hy, Σ_k F_k·U_k, Σ_k |F_k|·|U_k|)` for the spread of `forces` and the
+/// interpolation of `vel`: the two sides of the adjoint identity and its scale.
+fn adjoint_sides(
+    grid: &Grid,
+    kernel: Kernel,
+    points: &[[f64; 2]],
+    forces: &[[f64; 2]],
+    vel: &MacVector,
+) -> (f64, f64, f64) {
+    let mut f = MacVector::zeros(grid);
+    spread(grid, kernel, points, forces, &mut f);
+    let eulerian: f64 = (f.u.iter().zip(&vel.u).map(|(a, b)| a * b).sum::<f64>()
+        + f.v.iter().zip(&vel.v).map(|(a, b)| a * b).sum::<f64>())
+        * grid.hx
+        * grid.hy;
+    let velocities = interpolate(grid, kernel, vel, points);
+    let lagrangian: f64 = forces
+        .iter()
+        .zip(&velocities)
+        .map(|(q, w)| q[0] * w[0] + q[1] * w[1])
+        .sum();
+    let scale = forces
+        .iter()
+        .zip(&velocities)
+        .map(|(q, w)| q[0].abs() * w[0].abs() + q[1].abs() * w[1].abs())
+        .sum::<f64>();
+    (eulerian, lagrangian, scale)
 }
 
 #[test]
@@ -209,32 +255,9 @@ fn spreading_and_interpolation_are_adjoint() {
     // Points everywhere, including next to and on the walls and outside [0, lx).
     let points = random_points(&mut rng, 60, (-1.0, 3.0), (0.0, grid.ly));
     let forces: Vec<[f64; 2]> = (0..60).map(|_| [rng.normal(), rng.normal()]).collect();
-    let mut vel = MacVector::zeros(&grid);
-    vel.u.iter_mut().for_each(|x| *x = rng.normal());
-    // Wall rows of v stay zero, as in a real velocity field.
-    for j in 1..grid.ny {
-        for i in 0..grid.nx {
-            vel.v[j * grid.nx + i] = rng.normal();
-        }
-    }
+    let vel = random_velocity(&grid, &mut rng);
     for kernel in KERNELS {
-        let mut f = MacVector::zeros(&grid);
-        spread(&grid, kernel, &points, &forces, &mut f);
-        let eulerian: f64 = (f.u.iter().zip(&vel.u).map(|(a, b)| a * b).sum::<f64>()
-            + f.v.iter().zip(&vel.v).map(|(a, b)| a * b).sum::<f64>())
-            * grid.hx
-            * grid.hy;
-        let velocities = interpolate(&grid, kernel, &vel, &points);
-        let lagrangian: f64 = forces
-            .iter()
-            .zip(&velocities)
-            .map(|(q, w)| q[0] * w[0] + q[1] * w[1])
-            .sum();
-        let scale = forces
-            .iter()
-            .zip(&velocities)
-            .map(|(q, w)| q[0].abs() * w[0].abs() + q[1].abs() * w[1].abs())
-            .sum::<f64>();
+        let (eulerian, lagrangian, scale) = adjoint_sides(&grid, kernel, &points, &forces, &vel);
         assert!(
             (eulerian - lagrangian).abs() <= 1e-12 * scale,
             "{kernel}: {eulerian} vs {lagrangian}"
@@ -333,36 +356,9 @@ fn gaussian_conserves_force_and_is_adjoint() {
     let margin = GAUSSIAN_CUTOFF * sigma + grid.hy;
     let points = random_points(&mut rng, 30, (-0.5, 2.5), (margin, grid.ly - margin));
     let forces: Vec<[f64; 2]> = (0..30).map(|_| [rng.normal(), rng.normal()]).collect();
-    let mut f = MacVector::zeros(&grid);
-    spread(&grid, kernel, &points, &forces, &mut f);
-    let total_u: f64 = f.u.iter().sum::<f64>() * grid.hx * grid.hy;
-    let total_v: f64 = f.v.iter().sum::<f64>() * grid.hx * grid.hy;
-    let fx: f64 = forces.iter().map(|q| q[0]).sum();
-    let fy: f64 = forces.iter().map(|q| q[1]).sum();
-    assert!(
-        (total_u - fx).abs() < 1e-12 * (1.0 + fx.abs()),
-        "{total_u} vs {fx}"
-    );
-    assert!(
-        (total_v - fy).abs() < 1e-12 * (1.0 + fy.abs()),
-        "{total_v} vs {fy}"
-    );
-    let mut vel = MacVector::zeros(&grid);
-    vel.u.iter_mut().for_each(|x| *x = rng.normal());
-    for j in 1..grid.ny {
-        for i in 0..grid.nx {
-            vel.v[j * grid.nx + i] = rng.normal();
-        }
-    }
-    let eulerian: f64 = (f.u.iter().zip(&vel.u).map(|(a, b)| a * b).sum::<f64>()
-        + f.v.iter().zip(&vel.v).map(|(a, b)| a * b).sum::<f64>())
-        * grid.hx
-        * grid.hy;
-    let lagrangian: f64 = forces
-        .iter()
-        .zip(interpolate(&grid, kernel, &vel, &points))
-        .map(|(q, w)| q[0] * w[0] + q[1] * w[1])
-        .sum();
+    assert_spread_conserves(&grid, kernel, &points, &forces);
+    let vel = random_velocity(&grid, &mut rng);
+    let (eulerian, lagrangian, _) = adjoint_sides(&grid, kernel, &points, &forces, &vel);
     assert!(
         (eulerian - lagrangian).abs() < 1e-11 * eulerian.abs().max(1.0),
         "{eulerian} vs {lagrangian}"

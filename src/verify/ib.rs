@@ -345,16 +345,9 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
         .iter()
         .map(|&ny| jeffery_run(ny, 1.0, 0.4, &[format!("thickness={thickness}")]))
         .collect();
-    let periods: Vec<f64> = fits.iter().map(|f| f.period).collect();
-    let (lo, hi) = periods
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
-            (a.min(p), b.max(p))
-        });
-    let mean = periods.iter().sum::<f64>() / periods.len() as f64;
     let check = Check::value(
         "ib_jeffery_thickness_period_spread",
-        (hi - lo) / mean,
+        period_spread(&fits),
         0.0,
         0.03,
         format!(
