@@ -4,10 +4,12 @@
 //! [`ibsweep::verify::ib::jeffery_run`] (L = 0.1, Kb = 1, from 45°, K = 32, Re = 0.1,
 //! ds = h/2, explicit, dt = 6.4e-3·h) on a channel LX long for each ny and prints one row per
 //! grid: the fitted r, its Jeffery period, the rotation, the largest length error and the wall
-//! time; then the observed order of the period over each three successive grids. Settings such
+//! time; then the observed order of the period over each three successive grids (any h
+//! ratios: [`ibsweep::verify::order_from_changes`]). Settings such
 //! as `thickness=0.04` or `spacing_filter=0` are passed to the scene.
 
 use ibsweep::verify::ib::jeffery_run;
+use ibsweep::verify::order_from_changes;
 use std::time::Instant;
 
 fn main() {
@@ -44,11 +46,14 @@ fn main() {
         );
         periods.push(f.period);
     }
-    for w in periods.windows(3) {
-        let (d1, d2) = (w[0] - w[1], w[1] - w[2]);
+    let hs: Vec<f64> = nys.iter().map(|&ny| 0.5 / ny as f64).collect();
+    for (w, h) in periods.windows(3).zip(hs.windows(3)) {
+        let order = order_from_changes([h[0], h[1], h[2]], [w[0], w[1], w[2]]);
         println!(
-            "period differences {d1:.3e}, {d2:.3e}: observed order {:.2}",
-            (d1 / d2).abs().log2()
+            "period changes {:.3e}, {:.3e}: observed order {}",
+            w[1] - w[0],
+            w[2] - w[1],
+            order.map_or("undefined".to_string(), |p| format!("{p:.2}"))
         );
     }
 }

@@ -37,6 +37,37 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
     }
 }
 
+/// Issue 13's order test. With the Gaussian kernel's σ and the rod's points fixed in length
+/// units, refining the grid leaves the body alone, and the Jeffery period converges:
+/// measured 0.48726 / 0.48647 / 0.48644 on ny = 16 / 24 / 32 (σ/h = 1, 1.5, 2), an
+/// observed order far above 2 on these h ratios (results/jeffery_placement.md). The band:
+/// order ≥ 2, and the two finest periods within 2e-4 of each other (relative); the fitted
+/// r stays the body's, 1.9–2.05, on every grid.
+#[test]
+fn jeffery_period_at_a_fixed_width_converges_at_second_order_or_faster() {
+    let (check, fits) = ib::jeffery_fixed_width(&[16, 24, 32]);
+    assert!(check.pass(), "{check}");
+    let last = (fits[2].period - fits[1].period).abs() / fits[2].period;
+    assert!(last < 2e-4, "finest change {last:e}: {check}");
+    for f in &fits {
+        assert!(f.r > 1.9 && f.r < 2.05, "r = {}: {check}", f.r);
+    }
+}
+
+/// The order of a known expansion v = 1 + 3h² on unequal ratios, and refusals.
+#[test]
+fn observed_order_recovers_a_known_expansion_on_unequal_ratios() {
+    let h = [1.0 / 16.0, 1.0 / 24.0, 1.0 / 32.0];
+    let v = h.map(|x| 1.0 + 3.0 * x * x);
+    let p = ibsweep::verify::order_from_changes(h, v).unwrap();
+    assert!((p - 2.0).abs() < 1e-9, "p = {p}");
+    let v4 = h.map(|x| 2.0 - x.powi(4));
+    assert!((ibsweep::verify::order_from_changes(h, v4).unwrap() - 4.0).abs() < 1e-9);
+    // changes of two signs, or that do not shrink, have no order
+    assert!(ibsweep::verify::order_from_changes(h, [1.0, 2.0, 1.5]).is_none());
+    assert!(ibsweep::verify::order_from_changes(h, [1.0, 1.1, 1.3]).is_none());
+}
+
 /// A thick rod's Jeffery period must be a property of the rod, not of where it sits in its
 /// cell. With Peskin's 4-point kernel a quarter- or half-cell shift moves it by about 1 %
 /// (0.95 % measured over these three placements), as much as a grid level; with the Gaussian
@@ -214,4 +245,50 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
     );
     let change = (rotations[1] - rotations[0]).abs() / rotations[1];
     assert!(change < 0.03, "full rotations {rotations:?}");
+}
+
+/// The kernel sets the lengths the model states in kernel widths. The spacing filter's cutoff
+/// is `spacing_filter` cells with a 4-point kernel and `spacing_filter`·σ with the Gaussian,
+/// so a ladder at fixed σ filters the same link-length modes on every grid (in cells it
+/// filtered more of the filament on the coarse grids and made min β move with h). A ribbon
+/// under two cells is refused with the 4-point kernels only: the Gaussian's σ ≥ h smears it.
+#[test]
+fn kernel_widths_set_the_filter_cutoff_and_the_thinnest_ribbon() {
+    for ny in [32usize, 64] {
+        let grid = [format!("nx={}", 4 * ny), format!("ny={ny}")];
+        let mut sets: Vec<&str> = grid.iter().map(String::as_str).collect();
+        sets.push("spacing_filter=4");
+        let peskin = ib::scene_with("free_filament_shear", &sets);
+        let h = 0.5 / ny as f64;
+        assert!((peskin.sim.spacing_cutoff.unwrap() - 4.0 * h).abs() < 1e-12);
+        sets.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
+        let gaussian = ib::scene_with("free_filament_shear", &sets);
+        assert!((gaussian.sim.spacing_cutoff.unwrap() - 0.125).abs() < 1e-12);
+    }
+    // thickness 0.03125 on ny = 16 (h = 0.03125): one cell (N = 9: ds = 0.4 h = 0.4 σ)
+    let thin = ["nx=64", "ny=16", "N=9", "thickness=0.03125"];
+    let e = refused("free_filament_shear", &thin);
+    assert_eq!(e.field, "filament.thickness", "{e}");
+    let mut with_gaussian = thin.to_vec();
+    with_gaussian.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
+    ib::scene_with("free_filament_shear", &with_gaussian);
+    // the Gaussian's spacing bound is in σ: on ny = 16, N = 26 (ds = 0.004) is 0.128 h,
+    // refused with a 4-point kernel, and 0.128 σ at σ = h, accepted; N = 101 is refused
+    let dense = ["nx=64", "ny=16", "N=26"];
+    assert_eq!(refused("free_filament_shear", &dense).field, "filament.ds");
+    let mut g = dense.to_vec();
+    g.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
+    ib::scene_with("free_filament_shear", &g);
+    let e = refused(
+        "free_filament_shear",
+        &[
+            "nx=64",
+            "ny=16",
+            "N=101",
+            "kernel=gaussian",
+            "kernel_sigma=0.03125",
+        ],
+    );
+    assert_eq!(e.field, "filament.ds", "{e}");
+    assert!(e.message.contains("·σ"), "{e}");
 }

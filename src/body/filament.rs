@@ -14,6 +14,7 @@
 
 use crate::error::ConfigError;
 use crate::grid::Grid;
+use crate::ib::Kernel;
 
 use super::ribbon::Ribbon;
 use super::{check_point_count, check_points_in_channel, check_spacing, check_stiffness};
@@ -405,6 +406,7 @@ impl Filament {
         &self,
         prefix: &str,
         grid: &Grid,
+        kernel: Kernel,
         points: &[[f64; 2]],
     ) -> Result<(), ConfigError> {
         check_point_count(&format!("{prefix}.N"), self.n_points)?;
@@ -434,7 +436,7 @@ impl Filament {
             check_points_in_channel(&format!("{prefix}.{label}.anchor"), &end.anchors(), grid)?;
         }
         check_points_in_channel(&format!("{prefix}.points"), points, grid)?;
-        check_spacing(&format!("{prefix}.ds"), self.ds, grid)?;
+        check_spacing(&format!("{prefix}.ds"), self.ds, grid, kernel)?;
         Ok(())
     }
 

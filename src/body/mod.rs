@@ -17,6 +17,7 @@ pub use wall::{TargetWall, WALL_STIFFNESS, WavyConfig};
 
 use crate::error::ConfigError;
 use crate::grid::Grid;
+use crate::ib::Kernel;
 
 /// Smallest and largest accepted ratio of Lagrangian spacing to grid spacing. Below, points
 /// crowd and the force operator gets needlessly stiff; above, fluid leaks between points.
@@ -200,15 +201,20 @@ impl Body {
         out
     }
 
-    /// All configuration checks for this body on `grid`; error fields start with its name.
-    pub fn validate(&self, grid: &Grid) -> Result<(), ConfigError> {
+    /// All configuration checks for this body on `grid` with `kernel`; error fields start
+    /// with its name.
+    pub fn validate(&self, grid: &Grid, kernel: Kernel) -> Result<(), ConfigError> {
         match &self.kind {
             BodyKind::Filament(f) => {
                 let n = f.n_points;
-                f.validate(&self.name, grid, &self.points[..n])?;
+                f.validate(&self.name, grid, kernel, &self.points[..n])?;
                 if let Some(r) = &f.ribbon {
                     let h = grid.hx.max(grid.hy);
-                    if 2.0 * r.half_width < 2.0 * h {
+                    // A 4-point kernel is h wide, so a section under 2h is not seen by the
+                    // fluid as a section. The Gaussian's σ ≥ h smears every row itself, so a
+                    // ribbon narrower than 2h is still a resolved (σ-wide) body there.
+                    let four_point = !matches!(kernel, Kernel::Gaussian { .. });
+                    if four_point && 2.0 * r.half_width < 2.0 * h {
                         return Err(ConfigError::invalid(
                             format!("{}.thickness", self.name),
                             format!(
@@ -227,7 +233,7 @@ impl Body {
                 }
                 Ok(())
             }
-            BodyKind::Wall(w) => w.validate(&self.name, grid, &self.points),
+            BodyKind::Wall(w) => w.validate(&self.name, grid, kernel, &self.points),
         }
     }
 }
@@ -276,11 +282,34 @@ pub fn check_points_in_channel(
     Ok(())
 }
 
-/// Lagrangian spacing `ds` must be comparable with the grid: `ds/max(hx,hy) ≥ 0.25` and
-/// `ds/min(hx,hy) ≤ 2`. Returns `ds/min(hx,hy)`.
-pub fn check_spacing(field: &str, ds: f64, grid: &Grid) -> Result<f64, ConfigError> {
+/// Lagrangian spacing `ds` must be comparable with the kernel's width. With the 4-point
+/// kernels that is the grid: `ds/max(hx,hy) ≥ 0.25` and `ds/min(hx,hy) ≤ 2`. With the
+/// Gaussian it is σ, whatever the grid (its points are the body's and stay when h changes):
+/// `ds/σ` in [[`MIN_SPACING_RATIO`]/2, [`MAX_SPACING_RATIO`]]: blobs 2σ apart still sum to a
+/// line force that ripples by under 1 %, and the fixed-width ladders run at ds = σ/4 with 2–3
+/// GMRES iterations a step, so σ/8 leaves a margin. Returns `ds/min(hx,hy)`.
+pub fn check_spacing(
+    field: &str,
+    ds: f64,
+    grid: &Grid,
+    kernel: Kernel,
+) -> Result<f64, ConfigError> {
     let (h_min, h_max) = (grid.hx.min(grid.hy), grid.hx.max(grid.hy));
     let (low, high) = (ds / h_max, ds / h_min);
+    if let Kernel::Gaussian { sigma } = kernel {
+        let r = ds / sigma;
+        let lowest = 0.5 * MIN_SPACING_RATIO;
+        if !(ds.is_finite() && r >= lowest && r <= MAX_SPACING_RATIO) {
+            return Err(ConfigError::invalid(
+                field,
+                format!(
+                    "Lagrangian spacing {ds:.4e} is {r:.3}·σ (Gaussian kernel_sigma = {sigma}); \
+                     need ≥ {lowest}·σ and ≤ {MAX_SPACING_RATIO}·σ: change N or σ"
+                ),
+            ));
+        }
+        return Ok(high);
+    }
     if !(ds.is_finite() && low >= MIN_SPACING_RATIO && high <= MAX_SPACING_RATIO) {
         return Err(ConfigError::invalid(
             field,

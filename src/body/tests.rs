@@ -410,20 +410,20 @@ fn validation_catches_points_outside_and_bad_spacing() {
         Filament::straight([1.0, 0.5], std::f64::consts::FRAC_PI_4, 0.43, 56, 1e4, 1.0).unwrap();
     let filament = filament.pinned_at(End::First, &points);
     let body = Body::filament("tethered", filament.clone(), points.clone()).unwrap();
-    assert!(body.validate(&grid).is_ok());
+    assert!(body.validate(&grid, Kernel::Cosine4).is_ok());
 
     let mut outside = points.clone();
     outside[30][1] = 1.01;
     let err = Body::filament("tethered", filament.clone(), outside)
         .unwrap()
-        .validate(&grid);
+        .validate(&grid, Kernel::Cosine4);
     assert_eq!(err.unwrap_err().field, "tethered.points");
 
     // 10× too coarse: ds = 10h.
     let (coarse, coarse_points) = Filament::straight([1.0, 0.5], 0.0, 0.43, 6, 1e4, 1.0).unwrap();
     let err = Body::filament("coarse", coarse, coarse_points)
         .unwrap()
-        .validate(&grid)
+        .validate(&grid, Kernel::Cosine4)
         .unwrap_err();
     assert_eq!(err.field, "coarse.ds");
     assert!(
@@ -432,8 +432,8 @@ fn validation_catches_points_outside_and_bad_spacing() {
         err.message
     );
     // Far too fine.
-    assert!(check_spacing("ds", 0.1 / 128.0, &grid).is_err());
-    let ratio = check_spacing("ds", 1.0 / 128.0, &grid).unwrap();
+    assert!(check_spacing("ds", 0.1 / 128.0, &grid, Kernel::Cosine4).is_err());
+    let ratio = check_spacing("ds", 1.0 / 128.0, &grid, Kernel::Cosine4).unwrap();
     assert!((ratio - 1.0).abs() < 1e-12);
 
     let bad_tether = filament.with_end(
@@ -445,7 +445,7 @@ fn validation_catches_points_outside_and_bad_spacing() {
     );
     let err = Body::filament("t", bad_tether, points.clone())
         .unwrap()
-        .validate(&grid)
+        .validate(&grid, Kernel::Cosine4)
         .unwrap_err();
     assert_eq!(err.field, "t.last_end.stiffness");
 
@@ -461,8 +461,12 @@ fn thesis_scenes_pass_validation() {
         for (a, wl) in [(0.1, 0.5), (0.1, 1.0), (0.1, 2.0), (0.06, 1.0), (0.14, 1.0)] {
             let (bottom, top) =
                 TargetWall::wavy_pair(config, 0.25, 0.75, a, wl, 4.0, 501, WALL_STIFFNESS).unwrap();
-            Body::wall("bottom", bottom).validate(&grid).unwrap();
-            Body::wall("top", top).validate(&grid).unwrap();
+            Body::wall("bottom", bottom)
+                .validate(&grid, Kernel::Cosine4)
+                .unwrap();
+            Body::wall("top", top)
+                .validate(&grid, Kernel::Cosine4)
+                .unwrap();
         }
     }
     // Chapter 4 free filament in shear: 2×0.5 on 512×128, L = 0.1 with 100 points.
@@ -470,7 +474,7 @@ fn thesis_scenes_pass_validation() {
     let (f, p) = Filament::straight([0.95, 0.25], 5f64.to_radians(), 0.1, 100, 1e4, 1e-3).unwrap();
     Body::filament("free", f, p)
         .unwrap()
-        .validate(&grid)
+        .validate(&grid, Kernel::Cosine4)
         .unwrap();
     // Chapter 5: clamped at the bottom wall (y = 0 is allowed), 8×2 on 512×128.
     let grid = Grid::new(512, 128, 8.0, 2.0).unwrap();
@@ -479,7 +483,7 @@ fn thesis_scenes_pass_validation() {
     let f = f.clamped_at(End::First, &p);
     Body::filament("tethered", f, p)
         .unwrap()
-        .validate(&grid)
+        .validate(&grid, Kernel::Cosine4)
         .unwrap();
 }
 

@@ -34,6 +34,7 @@ use rustfft::num_complex::Complex64;
 
 use crate::error::ConfigError;
 use crate::grid::Grid;
+use crate::ib::Kernel;
 
 use super::{check_point_count, check_points_in_channel, check_spacing, check_stiffness};
 
@@ -283,6 +284,7 @@ impl TargetWall {
         &self,
         prefix: &str,
         grid: &Grid,
+        kernel: Kernel,
         points: &[[f64; 2]],
     ) -> Result<(), ConfigError> {
         check_point_count(&format!("{prefix}.N"), self.targets.len())?;
@@ -299,7 +301,7 @@ impl TargetWall {
         check_stiffness(&format!("{prefix}.S"), self.stiffness)?;
         check_points_in_channel(&format!("{prefix}.targets"), &self.targets, grid)?;
         check_points_in_channel(&format!("{prefix}.points"), points, grid)?;
-        check_spacing(&format!("{prefix}.ds"), self.spacing(), grid)?;
+        check_spacing(&format!("{prefix}.ds"), self.spacing(), grid, kernel)?;
         Ok(())
     }
 

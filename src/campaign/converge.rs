@@ -6,7 +6,11 @@
 //! they resume and are cached like any campaign.
 //!
 //! Refinement rule: every physical parameter, the scheme and ds/h stay; a filament's links
-//! `N − 1` (and a periodic wall's `wall_points`) scale with 1/h; dt scales with h for every
+//! `N − 1` (and a periodic wall's `wall_points`) scale with 1/h — except with the Gaussian
+//! kernel, whose width σ is physical: there the Lagrangian points are part of the body, not
+//! of the discretisation, and stay as they are, so the ladder refines the fluid grid alone
+//! towards one continuum problem (a moving ds/h gives the period a body that changes with
+//! h: results/jeffery_placement.md); dt scales with h for every
 //! scheme but the explicit one (the implicit and Stokes schemes' dt is set by a CFL number,
 //! ∝ h) and with h² for the explicit scheme (its elastic-force
 //! limit shrinks faster than h; the runner's halving retries catch what h² does not).
@@ -108,9 +112,11 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     let mut out = BTreeMap::new();
     out.insert("nx".to_string(), Value::Int(level.nx as i64));
     out.insert("ny".to_string(), Value::Int(level.ny as i64));
-    // a filament's N points have N − 1 links; a periodic wall's n points have n gaps
+    // a filament's N points have N − 1 links; a periodic wall's n points have n gaps; with
+    // the Gaussian kernel the points are physical (module docs) and stay
+    let physical_points = p.contains("kernel") && p.str("kernel")? == "gaussian";
     for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
-        if p.contains(key) {
+        if p.contains(key) && !physical_points {
             let n = p.usize(key)? as f64;
             let scaled = ((n - links) * r).round() + links;
             out.insert(key.into(), Value::Int(scaled as i64));
@@ -651,7 +657,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
     let names: Vec<String> = levels.iter().map(Level::name).collect();
     s += &format!(
         "Levels (coarse → fine): {}. ds/h, the scheme and the physical parameters are fixed; \
-         N − 1 ∝ 1/h; dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
+         N − 1 ∝ 1/h (with the Gaussian kernel N and σ stay: the points are the body's); dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
          finest levels where their changes share a sign; Richardson from the two finest at p \
          (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
         names.join(", ")
@@ -1009,6 +1015,15 @@ mod tests {
         };
         let o = at_level(&spec, Level { nx: 256, ny: 64 }).unwrap();
         assert_eq!(o["N"], Value::Int(39));
+        assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));
+
+        // the Gaussian's points belong to the body: N stays, the grid and dt still move
+        let mut g = spec.clone();
+        g.params.set("kernel", "gaussian").unwrap();
+        g.params.set("kernel_sigma", 0.03125).unwrap();
+        let o = at_level(&g, Level { nx: 256, ny: 64 }).unwrap();
+        assert!(!o.contains_key("N"), "{o:?}");
+        assert_eq!(o["ny"], Value::Int(64));
         assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));
     }
 }

@@ -35,7 +35,8 @@ pub struct Args {
     pub reuse_stale: bool,
     /// Override a parameter in every case before the ladder scales it, e.g. --set
     /// scheme=implicit_cn (repeatable; as in `run`). nx and ny belong to the ladder; N and dt
-    /// set here are the base the ladder scales with h.
+    /// set here are the base the ladder scales with h (with kernel=gaussian, N stays: σ and
+    /// the points are the body's, so only the grid and dt are refined).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     #[command(flatten)]

@@ -128,6 +128,17 @@ impl Kernel {
 }
 
 impl Kernel {
+    /// The length over which the kernel smears a point on `grid`: the larger grid spacing for
+    /// the 4-point kernels (their support is 4 of them), σ for the Gaussian. Lengths the model
+    /// states "in kernel widths" (the spacing filter's cutoff) use it, so with the Gaussian
+    /// they stay fixed as the grid is refined.
+    pub fn width(self, grid: &crate::grid::Grid) -> f64 {
+        match self {
+            Kernel::Gaussian { sigma } => sigma,
+            _ => grid.hx.max(grid.hy),
+        }
+    }
+
     /// The Gaussian with width `sigma` (other kernels unchanged).
     pub fn with_sigma(self, sigma: f64) -> Kernel {
         match self {

@@ -183,7 +183,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     }
     let parts = entry.scene.construct(p, &c, &grid)?;
     for b in &parts.bodies {
-        b.validate(&grid)?;
+        b.validate(&grid, kernel)?;
     }
     let layout = SceneLayout {
         scene: scene.to_string(),
@@ -213,7 +213,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         guard,
     );
     let cells = non_negative("spacing_filter", c.spacing_filter)?;
-    sim.spacing_cutoff = (cells > 0.0).then(|| cells * grid.hx.max(grid.hy));
+    sim.spacing_cutoff = (cells > 0.0).then(|| cells * kernel.width(&grid));
     sim.contact = parts.contact.and_then(|(law, on)| on.then_some(law));
     Ok(Built { sim, layout })
 }

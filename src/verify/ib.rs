@@ -2,7 +2,7 @@
 //! (thesis fig. 3.2), a rigid filament's Jeffery orbit in shear, and the tethered filament
 //! of §4.3.1 aligning with the flow.
 
-use super::{Check, observed_order};
+use super::{Check, observed_order, order_from_changes};
 use crate::fluid::exact;
 use crate::observe::series::unwrap_angles;
 use crate::observe::shape::orientation;
@@ -362,6 +362,66 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
     );
     (check, fits)
 }
+
+/// The rod of the fixed-width model on the grids `nys` (coarse to fine): L = 0.125,
+/// thickness 0.03125 in 17 × 5 points whatever the grid, the Gaussian kernel of
+/// σ = 0.03125, c = 256, `stokes` at dt = 2.5e-4, Lx = 1, t = 0.4 from 45°. Nothing of the
+/// body moves with h, so refining the grid converges towards one continuum problem: the
+/// check is the observed order of its Jeffery period over the three finest grids
+/// ([`order_from_changes`]), with the fits per grid.
+///
+/// Measured (`cargo run --release --example jeffery -- 1.0 0.4 16,24,32,48 L=0.125 N=17
+/// thickness=0.03125 thickness_stiffness=256 scheme=stokes dt=2.5e-4 kernel=gaussian
+/// kernel_sigma=0.03125`): periods 0.48726 / 0.48647 / 0.48644 / 0.48641 on ny = 16 / 24 /
+/// 32 / 48 (σ/h = 1, 1.5, 2, 3), r = 1.975 → 1.9695; the change falls 26-fold from the first
+/// step to the second and then stays at 6e-5 of the period (results/jeffery_placement.md).
+/// With ds = h/2 and rows that follow it, the same kernel wanders by ±0.5 %.
+pub fn jeffery_fixed_width(nys: &[usize]) -> (Check, Vec<JefferyFit>) {
+    let sets: Vec<String> = FIXED_WIDTH_ROD.iter().map(|s| s.to_string()).collect();
+    let fits: Vec<JefferyFit> = nys
+        .iter()
+        .map(|&ny| jeffery_run(ny, 1.0, 0.4, &sets))
+        .collect();
+    let n = fits.len();
+    let order = if n >= 3 {
+        let h = |i: usize| 0.5 / nys[i] as f64;
+        let p = |i: usize| fits[i].period;
+        order_from_changes(
+            [h(n - 3), h(n - 2), h(n - 1)],
+            [p(n - 3), p(n - 2), p(n - 1)],
+        )
+    } else {
+        None
+    };
+    let order = order.unwrap_or(f64::NAN);
+    let check = Check::order(
+        "ib_jeffery_fixed_width_order",
+        order,
+        2.0,
+        f64::INFINITY,
+        format!(
+            "rod L = 0.125, thickness 0.03125 (17 × 5 points), Gaussian σ = 0.03125; r (period) per ny: {}",
+            nys.iter()
+                .zip(&fits)
+                .map(|(n, f)| format!("{n}: {:.4} ({:.5})", f.r, f.period))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    );
+    (check, fits)
+}
+
+/// Settings of [`jeffery_fixed_width`]'s rod.
+pub const FIXED_WIDTH_ROD: &[&str] = &[
+    "L=0.125",
+    "N=17",
+    "thickness=0.03125",
+    "thickness_stiffness=256",
+    "scheme=stokes",
+    "dt=2.5e-4",
+    "kernel=gaussian",
+    "kernel_sigma=0.03125",
+];
 
 /// The rod of [`jeffery_run`] on an `ny` grid (Lx = 1, t = 0.4) moved by `f·h` in x and y for
 /// each `f` in `fractions`, with extra settings `sets`: its Jeffery fit at each placement. A

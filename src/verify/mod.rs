@@ -95,6 +95,30 @@ pub fn observed_order(steps: &[f64], errors: &[f64]) -> f64 {
     sxy / sxx
 }
 
+/// Observed order `p` of three values `v` (no exact answer needed) on grids `h[0] > h[1] > h[2]` in any ratios: the
+/// `p > 0` with `(h0^p − h1^p)/(h1^p − h2^p) = (v0 − v1)/(v1 − v2)`, which for equal ratios
+/// `r` is `ln|Δ_coarse/Δ_fine| / ln r`. None where the two changes differ in sign or are
+/// zero, or where their ratio needs p ≤ 0 (changes that do not shrink) or p > 40.
+pub fn order_from_changes(h: [f64; 3], v: [f64; 3]) -> Option<f64> {
+    let (dc, df) = (v[0] - v[1], v[1] - v[2]);
+    let ordered = h[0] > h[1] && h[1] > h[2] && h[2] > 0.0;
+    if dc * df <= 0.0 || dc.is_nan() || df.is_nan() || !ordered {
+        return None;
+    }
+    let q = dc / df;
+    // g(p) rises from ln(h0/h1)/ln(h1/h2) at p → 0 without bound
+    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p));
+    let (mut lo, mut hi) = (1e-9, 40.0);
+    if q <= g(lo) || q > g(hi) {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) < q { lo = mid } else { hi = mid }
+    }
+    Some(0.5 * (lo + hi))
+}
+
 /// A named check, as listed by a suite.
 pub type NamedCheck = (&'static str, fn() -> Check);
 
