@@ -40,15 +40,25 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
 /// Issue 13's order test. With the Gaussian kernel's σ and the rod's points fixed in length
 /// units, refining the grid leaves the body alone, and the Jeffery period converges:
 /// measured 0.48726 / 0.48647 / 0.48644 on ny = 16 / 24 / 32 (σ/h = 1, 1.5, 2), an
-/// observed order far above 2 on these h ratios (results/jeffery_placement.md). The band:
-/// order ≥ 2, and the two finest periods within 2e-4 of each other (relative); the fitted
-/// r stays the body's, 1.9–2.05, on every grid.
+/// observed order of 7.9 on these h ratios, and then a plateau: past σ/h = 1.5 every change
+/// measured (to ny = 96) is below 6.5e-5 of the period and they stop shrinking regularly
+/// (results/jeffery_placement.md). So the order holds over these three grids, from σ = h to
+/// the plateau, not as an asymptotic rate. The band: order ≥ 2, the first change above 10×
+/// the second, the second below 2e-4 of the period (relative), and r the body's, 1.9–2.05.
 #[test]
-fn jeffery_period_at_a_fixed_width_converges_at_second_order_or_faster() {
+fn jeffery_period_at_a_fixed_width_converges_to_a_plateau() {
     let (check, fits) = ib::jeffery_fixed_width(&[16, 24, 32]);
     assert!(check.pass(), "{check}");
-    let last = (fits[2].period - fits[1].period).abs() / fits[2].period;
-    assert!(last < 2e-4, "finest change {last:e}: {check}");
+    let first = (fits[1].period - fits[0].period).abs();
+    let last = (fits[2].period - fits[1].period).abs();
+    assert!(
+        first > 10.0 * last,
+        "changes {first:e} then {last:e}: {check}"
+    );
+    assert!(
+        last / fits[2].period < 2e-4,
+        "finest change {last:e}: {check}"
+    );
     for f in &fits {
         assert!(f.r > 1.9 && f.r < 2.05, "r = {}: {check}", f.r);
     }

@@ -233,7 +233,7 @@ pub fn verdict(table: &Table) -> Option<String> {
         )
     };
     Some(format!(
-        "Audit: {n} of {} cases rerun at twice the resolution (same physics, ds/h or with the Gaussian the same points, and scheme). {}. Verdict: {tail}",
+        "Audit: {n} of {} cases rerun at twice the resolution (same physics and scheme; ds/h kept, or N with the Gaussian). {}. Verdict: {tail}",
         audited.len(),
         parts.join("; ")
     ))

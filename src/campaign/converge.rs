@@ -114,7 +114,10 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     out.insert("ny".to_string(), Value::Int(level.ny as i64));
     // a filament's N points have N − 1 links; a periodic wall's n points have n gaps; with
     // the Gaussian kernel the points are physical (module docs) and stay
-    let physical_points = p.contains("kernel") && p.str("kernel")? == "gaussian";
+    let physical_points = p.contains("kernel")
+        && p.str("kernel")?
+            .parse::<crate::ib::Kernel>()
+            .is_ok_and(|k| matches!(k, crate::ib::Kernel::Gaussian { .. }));
     for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
         if p.contains(key) && !physical_points {
             let n = p.usize(key)? as f64;
@@ -281,7 +284,8 @@ impl Ladder {
     }
 
     /// Observed order from the three finest levels, `ln(|Δ_c| / |Δ_f|) / ln(h_c / h_f)`, where
-    /// the two changes have one sign and are not zero (otherwise undefined).
+    /// the two changes have one sign and are not zero (otherwise undefined); on unequal
+    /// ratios, [`crate::verify::order_from_changes`].
     pub fn order(&self) -> Option<f64> {
         let n = self.values.len();
         if n < 3 {
@@ -292,6 +296,13 @@ impl Ladder {
             self.values[n - 1] - self.values[n - 2],
         );
         let r = self.h[n - 2] / self.h[n - 1];
+        let r_coarse = self.h[n - 3] / self.h[n - 2];
+        if (r_coarse / r - 1.0).abs() > 1e-9 {
+            // unequal ratios: the order the three levels define (none if they cannot)
+            let h = [self.h[n - 3], self.h[n - 2], self.h[n - 1]];
+            let v = [self.values[n - 3], self.values[n - 2], self.values[n - 1]];
+            return crate::verify::order_from_changes(h, v);
+        }
         (dc * df > 0.0 && df.is_finite() && dc.is_finite())
             .then(|| (dc / df).abs().ln() / r.ln())
             .filter(|p| p.is_finite())
@@ -656,8 +667,9 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
     let mut s = format!("# {title}\n\n");
     let names: Vec<String> = levels.iter().map(Level::name).collect();
     s += &format!(
-        "Levels (coarse → fine): {}. ds/h, the scheme and the physical parameters are fixed; \
-         N − 1 ∝ 1/h (with the Gaussian kernel N and σ stay: the points are the body's); dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
+        "Levels (coarse → fine): {}. The scheme and the physical parameters are fixed; with the \
+         4-point kernels so is ds/h (N − 1 ∝ 1/h), with the Gaussian N and σ (the points are the \
+         body's); dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
          finest levels where their changes share a sign; Richardson from the two finest at p \
          (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
         names.join(", ")
@@ -987,6 +999,11 @@ mod tests {
         let (est, err, p) = l.richardson().unwrap();
         assert!((est - 2.0).abs() < 1e-12 && (p - 2.0).abs() < 1e-12);
         assert!((err - 3.0 * 0.03125f64.powi(2)).abs() < 1e-12);
+        // unequal ratios (128x32, 192x48, 256x64): still order 2
+        let h = vec![1.0 / 32.0, 1.0 / 48.0, 1.0 / 64.0];
+        let values: Vec<f64> = h.iter().map(|h: &f64| 2.0 + 3.0 * h * h).collect();
+        let l = Ladder { h, values };
+        assert!((l.order().unwrap() - 2.0).abs() < 1e-9, "{:?}", l.order());
         // oscillating changes: no order, Richardson falls back to first order
         let l = Ladder {
             h: vec![0.1, 0.05, 0.025],
@@ -1019,7 +1036,7 @@ mod tests {
 
         // the Gaussian's points belong to the body: N stays, the grid and dt still move
         let mut g = spec.clone();
-        g.params.set("kernel", "gaussian").unwrap();
+        g.params.set("kernel", "Gaussian").unwrap();
         g.params.set("kernel_sigma", 0.03125).unwrap();
         let o = at_level(&g, Level { nx: 256, ny: 64 }).unwrap();
         assert!(!o.contains_key("N"), "{o:?}");

@@ -212,8 +212,8 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         dt,
         guard,
     );
-    let cells = non_negative("spacing_filter", c.spacing_filter)?;
-    sim.spacing_cutoff = (cells > 0.0).then(|| cells * kernel.width(&grid));
+    let widths = non_negative("spacing_filter", c.spacing_filter)?;
+    sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
     sim.contact = parts.contact.and_then(|(law, on)| on.then_some(law));
     Ok(Built { sim, layout })
 }

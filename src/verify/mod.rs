@@ -95,19 +95,23 @@ pub fn observed_order(steps: &[f64], errors: &[f64]) -> f64 {
     sxy / sxx
 }
 
-/// Observed order `p` of three values `v` (no exact answer needed) on grids `h[0] > h[1] > h[2]` in any ratios: the
-/// `p > 0` with `(h0^p − h1^p)/(h1^p − h2^p) = (v0 − v1)/(v1 − v2)`, which for equal ratios
-/// `r` is `ln|Δ_coarse/Δ_fine| / ln r`. None where the two changes differ in sign or are
-/// zero, or where their ratio needs p ≤ 0 (changes that do not shrink) or p > 40.
+/// Observed order `p` of three values `v` on grids `h[0] > h[1] > h[2]` in any ratios (no
+/// exact answer needed): the `p > 0` with `(h0^p − h1^p)/(h1^p − h2^p) = (v0 − v1)/(v1 − v2)`,
+/// which for equal ratios `r` is `ln|Δ_coarse/Δ_fine| / ln r`. None where the two changes
+/// differ in sign or one is zero, where their ratio q is at most ln(h0/h1)/ln(h1/h2) (the
+/// p → 0 limit; for equal ratios: changes that do not shrink), or where it needs p > 40.
 pub fn order_from_changes(h: [f64; 3], v: [f64; 3]) -> Option<f64> {
     let (dc, df) = (v[0] - v[1], v[1] - v[2]);
     let ordered = h[0] > h[1] && h[1] > h[2] && h[2] > 0.0;
-    if dc * df <= 0.0 || dc.is_nan() || df.is_nan() || !ordered {
+    let same_sign = dc != 0.0 && df != 0.0 && dc.signum() == df.signum();
+    if !ordered || !same_sign || !(dc / df).is_finite() {
         return None;
     }
     let q = dc / df;
+    // g is invariant under scaling h, so work with h/h1 (no underflow of h^40)
+    let (a, c) = (h[0] / h[1], h[2] / h[1]);
     // g(p) rises from ln(h0/h1)/ln(h1/h2) at p → 0 without bound
-    let g = |p: f64| (h[0].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[2].powf(p));
+    let g = |p: f64| (a.powf(p) - 1.0) / (1.0 - c.powf(p));
     let (mut lo, mut hi) = (1e-9, 40.0);
     if q <= g(lo) || q > g(hi) {
         return None;
