@@ -8,7 +8,7 @@
 //! ratios: [`ibsweep::verify::order_from_changes`]). Settings such
 //! as `thickness=0.04` or `spacing_filter=0` are passed to the scene.
 
-use ibsweep::verify::ib::jeffery_run;
+use ibsweep::verify::ib::{jeffery_h, jeffery_run};
 use ibsweep::verify::order_from_changes;
 use std::time::Instant;
 
@@ -36,7 +36,7 @@ fn main() {
         let f = jeffery_run(ny, lx, t_end, sets);
         println!(
             "| {ny} | {:.5} | {:.4} | {:.5} | {:.1} | {:.3} | {:.2e} | {:.1} |",
-            0.5 / ny as f64,
+            jeffery_h(ny),
             f.r,
             f.period,
             f.rotated_deg,
@@ -46,7 +46,7 @@ fn main() {
         );
         periods.push(f.period);
     }
-    let hs: Vec<f64> = nys.iter().map(|&ny| 0.5 / ny as f64).collect();
+    let hs: Vec<f64> = nys.iter().map(|&ny| jeffery_h(ny)).collect();
     for (w, h) in periods.windows(3).zip(hs.windows(3)) {
         let order = order_from_changes([h[0], h[1], h[2]], [w[0], w[1], w[2]]);
         println!(

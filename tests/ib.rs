@@ -269,7 +269,7 @@ fn kernel_widths_set_the_filter_cutoff_and_the_thinnest_ribbon() {
         let mut sets: Vec<&str> = grid.iter().map(String::as_str).collect();
         sets.push("spacing_filter=4");
         let peskin = ib::scene_with("free_filament_shear", &sets);
-        let h = 0.5 / ny as f64;
+        let h = ib::jeffery_h(ny);
         assert!((peskin.sim.spacing_cutoff.unwrap() - 4.0 * h).abs() < 1e-12);
         sets.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
         let gaussian = ib::scene_with("free_filament_shear", &sets);

@@ -213,8 +213,7 @@ impl Body {
                     // A 4-point kernel is h wide, so a section under 2h is not seen by the
                     // fluid as a section. The Gaussian's σ ≥ h smears every row itself, so a
                     // ribbon narrower than 2h is still a resolved (σ-wide) body there.
-                    let four_point = !matches!(kernel, Kernel::Gaussian { .. });
-                    if four_point && 2.0 * r.half_width < 2.0 * h {
+                    if !kernel.is_gaussian() && 2.0 * r.half_width < 2.0 * h {
                         return Err(ConfigError::invalid(
                             format!("{}.thickness", self.name),
                             format!(

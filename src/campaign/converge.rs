@@ -117,7 +117,7 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     let physical_points = p.contains("kernel")
         && p.str("kernel")?
             .parse::<crate::ib::Kernel>()
-            .is_ok_and(|k| matches!(k, crate::ib::Kernel::Gaussian { .. }));
+            .is_ok_and(crate::ib::Kernel::is_gaussian);
     for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
         if p.contains(key) && !physical_points {
             let n = p.usize(key)? as f64;

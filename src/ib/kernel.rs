@@ -139,6 +139,12 @@ impl Kernel {
         }
     }
 
+    /// Whether this is the Gaussian, whose width σ is physical (it and the points it smears
+    /// stay when the grid is refined) rather than a number of cells.
+    pub fn is_gaussian(self) -> bool {
+        matches!(self, Kernel::Gaussian { .. })
+    }
+
     /// The Gaussian with width `sigma` (other kernels unchanged).
     pub fn with_sigma(self, sigma: f64) -> Kernel {
         match self {

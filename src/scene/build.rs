@@ -80,7 +80,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
         )
     })?;
     let sigma = c.kernel_sigma.unwrap_or(0.0);
-    if !matches!(kernel, Kernel::Gaussian { .. }) {
+    if !kernel.is_gaussian() {
         if sigma != 0.0 {
             return Err(ConfigError::invalid(
                 "kernel_sigma",

@@ -204,7 +204,7 @@ pub const JEFFERY_K: f64 = 32.0;
 /// from the scene (20000 and 8 cells there since issue 20): the explicit dt here was sized for
 /// Ks = 5000, and a rigid rod's period does not depend on Ks.
 pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFit {
-    let h = 0.5 / ny as f64;
+    let h = jeffery_h(ny);
     let nx = (lx / h).round() as usize;
     // ds = h/2 for the rod length asked for (an `L=` in `sets`), 0.1 by default
     let length = scene_value(sets, "L").unwrap_or(0.1);
@@ -267,6 +267,21 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
         max_length_error: max_err,
         max_satellite_slip: max_slip,
     }
+}
+
+/// Grid spacing of [`jeffery_run`]'s channel (height 0.5) on an `ny` grid.
+pub fn jeffery_h(ny: usize) -> f64 {
+    0.5 / ny as f64
+}
+
+/// "ny: r (period)" for each grid, r and the period to `r_digits` and `p_digits` decimals:
+/// the detail line of the Jeffery checks.
+fn fits_per_grid(nys: &[usize], fits: &[JefferyFit], r_digits: usize, p_digits: usize) -> String {
+    nys.iter()
+        .zip(fits)
+        .map(|(n, f)| format!("{n}: {:.r_digits$} ({:.p_digits$})", f.r, f.period))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Degrees a thin rod (Jeffery's r → ∞) turns in shear `k` over `t` from `theta0_deg`:
@@ -353,11 +368,7 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
         format!(
             "thickness {thickness} (L/thickness = {:.2}), L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, Lx = 1, t = 0.4; r (period) per ny: {}",
             0.1 / thickness,
-            nys.iter()
-                .zip(&fits)
-                .map(|(n, f)| format!("{n}: {:.3} ({:.4})", f.r, f.period))
-                .collect::<Vec<_>>()
-                .join(", ")
+            fits_per_grid(nys, &fits, 3, 4)
         ),
     );
     (check, fits)
@@ -384,7 +395,7 @@ pub fn jeffery_fixed_width(nys: &[usize]) -> (Check, Vec<JefferyFit>) {
         .collect();
     let n = fits.len();
     let order = if n >= 3 {
-        let h = |i: usize| 0.5 / nys[i] as f64;
+        let h = |i: usize| jeffery_h(nys[i]);
         let p = |i: usize| fits[i].period;
         order_from_changes(
             [h(n - 3), h(n - 2), h(n - 1)],
@@ -401,11 +412,7 @@ pub fn jeffery_fixed_width(nys: &[usize]) -> (Check, Vec<JefferyFit>) {
         f64::INFINITY,
         format!(
             "rod L = 0.125, thickness 0.03125 (17 × 5 points), Gaussian σ = 0.03125; r (period) per ny: {}",
-            nys.iter()
-                .zip(&fits)
-                .map(|(n, f)| format!("{n}: {:.4} ({:.5})", f.r, f.period))
-                .collect::<Vec<_>>()
-                .join(", ")
+            fits_per_grid(nys, &fits, 4, 5)
         ),
     );
     (check, fits)
@@ -428,7 +435,7 @@ pub const FIXED_WIDTH_ROD: &[&str] = &[
 /// model whose answer is a property of the rod, not of the grid, gives the same period at
 /// every placement (results/jeffery_placement.md).
 pub fn jeffery_placements(ny: usize, fractions: &[f64], sets: &[&str]) -> Vec<JefferyFit> {
-    let h = 0.5 / ny as f64;
+    let h = jeffery_h(ny);
     fractions
         .iter()
         .map(|f| {
