@@ -236,6 +236,10 @@ scene = "two_filaments_shear"
 nx = 64
 ny = 16
 N = 10
+kernel = "peskin"
+kernel_sigma = 0.0
+spacing_filter = 8.0
+scheme = "implicit_cn"
 dt = 2.0e-4
 t_end = 0.4
 [axes]

@@ -11,7 +11,8 @@
 //!
 //! CPU seconds are the running thread's own CPU clock, so points run side by side on a
 //! loaded machine still compare. The number of Lagrangian points follows the grid (`N − 1`
-//! scales with `ny`), keeping `ds/h` as in the scene file.
+//! scales with `ny`), keeping `ds/h` as in the scene file; with the Gaussian kernel, whose
+//! width is a length, `N` stays as in the scene file, so only the discretisation changes.
 //!
 //! This file runs settings and measures them; [`report`] is the whole study (settings grid,
 //! cached reference, table, chart and Markdown) that `ibsweep accuracy` prints.
@@ -147,7 +148,20 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
         p.usize("N").map_or(0, |n| n as i64),
         p.usize("ny").map_or(1, |n| n as i64),
     );
-    let n = (n_base > 0).then(|| scaled_points(n_base, ny_base, s.ny, s.n_factor));
+    // A Gaussian kernel's width is physical, and so is its body: its points stay as the
+    // scene has them (times the setting's factor); a 4-point line's points follow the grid.
+    let gaussian = p
+        .str("kernel")
+        .ok()
+        .and_then(|k| k.parse::<crate::ib::Kernel>().ok())
+        .is_some_and(crate::ib::Kernel::is_gaussian);
+    let n = (n_base > 0).then(|| {
+        if gaussian {
+            scaled_points(n_base, 1, 1, s.n_factor)
+        } else {
+            scaled_points(n_base, ny_base, s.ny, s.n_factor)
+        }
+    });
     let set = |p: &mut Params| -> Result<(), crate::error::ConfigError> {
         p.set("nx", s.nx)?;
         p.set("ny", s.ny)?;
@@ -411,5 +425,31 @@ mod tests {
         );
         let e = shape_error(&b, &a, 4.0);
         assert!(e > 0.0 && e < 0.01, "shape error {e}");
+    }
+
+    /// With the Gaussian kernel the body is physical: a finer setting keeps the scene's N
+    /// (times the factor), where a 4-point line's N follows ny.
+    #[test]
+    fn a_gaussian_body_keeps_its_points_on_every_setting() {
+        let mut p = crate::scene::scene("tethered_filament").unwrap().defaults;
+        p.apply_text(&[
+            "t_end=0.001".into(),
+            "N=49".into(),
+            "ny=64".into(),
+            "kernel=gaussian".into(),
+            "kernel_sigma=0.02".into(),
+        ])
+        .unwrap();
+        let fine = Setting::new(256, 128, 1e-4, "implicit");
+        let a = run_setting(&p, "tethered_filament", &fine, &[0.0, 0.001]);
+        assert_eq!(a.n_points, 49, "{}", a.status);
+        let half = Setting {
+            n_factor: 0.5,
+            ..fine.clone()
+        };
+        assert_eq!(run_setting(&p, "tethered_filament", &half, &[0.0]).n_points, 25);
+        p.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])
+            .unwrap();
+        assert_eq!(run_setting(&p, "tethered_filament", &fine, &[0.0]).n_points, 97);
     }
 }

@@ -139,6 +139,9 @@ pub fn calibration_sample(
         format!("ny={ny}"),
         format!("N={n}"),
         "L=0.3".into(),
+        // the 4-point kernels the cost model's stencil factor is relative to
+        "kernel=peskin".into(),
+        "kernel_sigma=0".into(),
         format!("scheme={scheme}"),
         format!("dt={dt}"),
     ])?;

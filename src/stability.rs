@@ -204,6 +204,8 @@ mod tests {
             "ny=16".into(),
             "N=10".into(),
             "L=0.2".into(),
+            "kernel=peskin".into(),
+            "kernel_sigma=0".into(),
         ])
         .unwrap();
         let pts = run_map(

@@ -1,15 +1,16 @@
 //! Contact between the two filaments of sweeps/quick.toml's L = 0.3, D = 0.3, Kb = 0.01 case
-//! (128×32, N = 20, implicit_cn at dt = 5e-4, to t = 3): with the scene's default repulsion
-//! their gap stays above 0.3 of the contact range at every sample, in the quick.toml tilt
-//! (−5°) and in the +5° reading; without it (+5°) they end up stacked closer than the touch
-//! threshold and the summary flags them.
+//! (128×32, Gaussian σ = 1/64, N = 26, stokes at dt = 5e-4, to t = 3, contact_range 0.08 as
+//! quick.toml sets it): with the repulsion their gap stays above 0.3 of the scene's default
+//! range (0.05; about 1σ) at every sample, in the quick.toml tilt (−5°) and in the +5°
+//! reading; without it (+5°) they end up stacked closer than the touch threshold and the
+//! summary flags them. A range inside the Gaussian's 5σ reach is refused.
 
 use ibsweep::output::read_parquet;
 use std::path::PathBuf;
 use std::process::Command;
 
 const BIN: &str = env!("CARGO_BIN_EXE_ibsweep");
-const RANGE: f64 = 0.05; // the scene's contact_range
+const RANGE: f64 = 0.05; // the scene's default contact_range, the yardstick of the gaps
 
 fn run(name: &str, extra: &[&str]) -> PathBuf {
     let out = std::env::temp_dir().join(format!(
@@ -24,9 +25,11 @@ fn run(name: &str, extra: &[&str]) -> PathBuf {
         out.to_str().unwrap(),
     ];
     for s in [
+        // as sweeps/quick.toml: σ = 1/64 (= h here), N = 26, the scene's Stokes fluid
         "nx=128",
         "ny=32",
-        "N=20",
+        "kernel_sigma=0.015625",
+        "contact_range=0.08",
         "dt=5e-4",
         "t_end=3",
         "sample_dt=0.02",
@@ -81,4 +84,25 @@ fn quick_filaments_keep_apart_with_contact_and_stack_without() {
         "without contact the +5° pair stacks: gap {min}"
     );
     assert!(touched, "and the summary says so");
+}
+
+/// The scene's default range (0.05) is inside σ = 1/64's reach (5σ = 0.078): there the +5°
+/// pair touched (gap 0.003), so the case is refused, naming the field and the remedy.
+#[test]
+fn a_contact_range_inside_the_gaussian_reach_is_refused() {
+    let out = std::env::temp_dir().join(format!("ibsweep-test-contact-reach-{}", std::process::id()));
+    let o = Command::new(BIN)
+        .args(["case", "two_filaments_shear", "--out"])
+        .arg(&out)
+        .args(["--set", "nx=128", "--set", "ny=32", "--set", "kernel_sigma=0.015625"])
+        .output()
+        .expect("ibsweep runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("contact_range") && err.contains("0.078125"),
+        "{err}"
+    );
+    assert!(!out.join("summary.parquet").exists());
+    let _ = std::fs::remove_dir_all(&out);
 }

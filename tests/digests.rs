@@ -46,8 +46,8 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
     let small = |name: &'static str| -> Vec<&'static str> {
         match name {
             "tethered_filament" => vec!["nx=128", "ny=32", "N=30", "dt=1e-4", "t_end=0.01"],
-            // the scene's Navier–Stokes step, as recorded before `stokes` became its default
-            // (that scheme has its own case below)
+            // the scene's Navier–Stokes step on a 4-point line, as recorded before `stokes`
+            // and the fixed-width Gaussian became its defaults (each has its own case below)
             "free_filament_shear" => vec![
                 "nx=128",
                 "ny=32",
@@ -55,10 +55,33 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
                 "dt=1e-4",
                 "t_end=0.01",
                 "scheme=implicit_cn",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "spacing_filter=8",
             ],
             "diatom_shear" => vec!["nx=256", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
-            "two_filaments_shear" => vec!["nx=128", "ny=32", "N=20", "dt=1e-4", "t_end=0.01"],
-            "membrane" => vec!["nx=128", "ny=32", "N=60", "dt=2e-5", "t_end=0.002"],
+            // the round-4 defaults (4-point line, implicit_cn), as recorded; the fixed-width
+            // defaults have their own cases below
+            "two_filaments_shear" => vec![
+                "nx=128",
+                "ny=32",
+                "N=20",
+                "dt=1e-4",
+                "t_end=0.01",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "spacing_filter=8",
+                "scheme=implicit_cn",
+            ],
+            "membrane" => vec![
+                "nx=128",
+                "ny=32",
+                "N=60",
+                "dt=2e-5",
+                "t_end=0.002",
+                "kernel=peskin",
+                "kernel_sigma=0",
+            ],
             "oscillatory_tethered" => vec!["nx=128", "ny=32", "N=20", "dt=5e-5", "t_end=0.01"],
             "wavy_channel" => vec!["nx=100", "ny=25", "wall_points=200", "t_end=0.02"],
             other => panic!("scene {other} has no digest case: add one (and its digests)"),
@@ -78,7 +101,7 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
         sets.push(sample);
         out.push((name.to_string(), name, sets));
     }
-    let extra: [(&str, &str, &[&str]); 4] = [
+    let extra: [(&str, &str, &[&str]); 7] = [
         (
             "tethered_filament/implicit",
             "tethered_filament",
@@ -103,6 +126,9 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
                 "t_end=0.01",
                 "sample_dt=0.002",
                 "scheme=implicit_cn",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "spacing_filter=8",
             ],
         ),
         (
@@ -116,7 +142,34 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
                 "t_end=0.05",
                 "sample_dt=0.01",
                 "scheme=stokes",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "spacing_filter=8",
             ],
+        ),
+        // the fixed-width defaults (issue 13), on the coarsest grid their σ allows
+        (
+            "free_filament_shear/defaults",
+            "free_filament_shear",
+            &["dt=1e-3", "t_end=0.05", "sample_dt=0.01"],
+        ),
+        (
+            "two_filaments_shear/defaults",
+            "two_filaments_shear",
+            &[
+                "nx=128",
+                "ny=32",
+                "kernel_sigma=0.015625",
+                "contact_range=0.08",
+                "dt=1e-3",
+                "t_end=0.05",
+                "sample_dt=0.01",
+            ],
+        ),
+        (
+            "membrane/defaults",
+            "membrane",
+            &["nx=128", "ny=32", "dt=1e-3", "t_end=0.01", "sample_dt=0.002"],
         ),
         (
             "wavy_channel/CT",

@@ -14,6 +14,10 @@ scene = "two_filaments_shear"
 nx = 64
 ny = 16
 N = 10
+kernel = "peskin"
+kernel_sigma = 0.0
+spacing_filter = 8.0
+scheme = "implicit_cn"
 dt = 2.0e-4
 t_end = 0.2
 [axes]
@@ -181,6 +185,10 @@ fn every_figure_command_writes_a_png_that_decodes_at_its_size() {
         "N=14",
         "--set",
         "t_end=0.05",
+        "--set",
+        "kernel=peskin",
+        "--set",
+        "kernel_sigma=0",
         "--out",
         &s(&m),
     ]);
@@ -204,6 +212,10 @@ fn every_figure_command_writes_a_png_that_decodes_at_its_size() {
         "64x16:2e-3:implicit",
         "--t-end",
         "0.02",
+        "--set",
+        "kernel=peskin",
+        "--set",
+        "kernel_sigma=0",
         "--out",
         &s(&acc),
     ]);

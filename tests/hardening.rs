@@ -119,7 +119,7 @@ fn case_folders(out: &Path) -> Vec<String> {
     v
 }
 
-const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\ndt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n";
+const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n";
 
 // ---- item 1: repeated keys and values ----------------------------------------------------
 
@@ -181,7 +181,7 @@ fn repeated_sweep_values_and_keys_are_refused_with_key_and_line() {
     let ok = write(
         &dir,
         "ok.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[zip.g]\nL = [0.2, 0.3]\nKb = [1, 1]\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[zip.g]\nL = [0.2, 0.3]\nKb = [1, 1]\n",
     );
     let o = ibsweep(&["plan", s(&ok)], &[], Duration::from_secs(30));
     assert!(o.status.success(), "{}", text(&o));
@@ -197,7 +197,7 @@ fn retry_sweep(dir: &Path, t_end: f64) -> PathBuf {
         dir,
         "retry.toml",
         &format!(
-            "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nscheme = \"explicit\"\n\
+            "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"explicit\"\n\
              Ks = 50000.0\nKb = 1.0\ndt = 5.0e-4\nt_end = {t_end}\nsample_dt = 0.05\n"
         ),
     )
@@ -593,7 +593,7 @@ fn sweeps_over_max_cases_are_refused_without_force_and_plan_summarises() {
     let sweep = write(
         &dir,
         "big.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[axes]\nKb = { logspace = [-3, 0, 10] }\nK = { linspace = [1, 20, 30] }\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 10] }\nK = { linspace = [1, 20, 30] }\n",
     );
     for cmd in ["plan", "run"] {
         let mut args = vec![cmd, s(&sweep), "--max-cases", "100"];
@@ -638,7 +638,7 @@ fn case_folders_are_created_when_each_case_starts() {
     let sweep = write(
         &dir,
         "three.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\ndt = 2.0e-4\nt_end = 1.0\nsample_dt = 0.02\n[axes]\nKb = [0.1, 0.5, 1.0]\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\nt_end = 1.0\nsample_dt = 0.02\n[axes]\nKb = [0.1, 0.5, 1.0]\n",
     );
     let out = dir.join("o");
     let mut child = Command::new(BIN)
@@ -686,7 +686,7 @@ fn one_ctrl_c_stops_the_setup_of_a_large_campaign() {
     let sweep = write(
         &dir,
         "huge.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[axes]\nKb = { logspace = [-3, 0, 400] }\nK = { linspace = [1, 20, 500] }\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 400] }\nK = { linspace = [1, 20, 500] }\n",
     );
     let out = dir.join("o");
     let child = Command::new(BIN)
@@ -758,7 +758,7 @@ fn empty_products_and_non_table_sections_are_errors() {
     let sweep = write(
         &dir,
         "c.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[[cases]]\nL = 0.2\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[[cases]]\nL = 0.2\n",
     );
     let o = ibsweep(&["plan", s(&sweep)], &[], Duration::from_secs(30));
     assert!(!text(&o).contains("unknown key"), "{}", text(&o));
@@ -859,6 +859,10 @@ fn a_foreign_checkpoint_is_skipped_for_the_case_own_older_one() {
             "N=10".into(),
             "dt=2e-4".into(),
             "t_end=0.4".into(),
+            "kernel=peskin".into(),
+            "kernel_sigma=0".into(),
+            "spacing_filter=8".into(),
+            "scheme=implicit_cn".into(),
             "sample_dt=0.02".into(),
             format!("Kb={kb}"),
         ])
@@ -979,6 +983,9 @@ fn messages_name_the_place_the_type_and_the_remedy() {
         "N=10",
         "scheme=explicit",
         "Ks=50000",
+        "kernel=peskin",
+        "kernel_sigma=0",
+        "spacing_filter=8",
         "dt=5e-4",
         "t_end=0.05",
     ]);

@@ -170,7 +170,10 @@ fn bad_scene_input_is_refused_naming_the_field() {
     assert!(e.field.starts_with("membrane"), "{e}");
     let e = refused("tethered_filament", &["nx=32", "ny=8"]);
     assert!(e.field.ends_with("ds"), "Δs far from the grid spacing: {e}");
-    let e = refused("free_filament_shear", &["nx=512", "ny=16"]);
+    let e = refused(
+        "free_filament_shear",
+        &["nx=512", "ny=16", "kernel=peskin", "kernel_sigma=0"],
+    );
     assert_eq!(
         e.field, "nx",
         "a grid whose cells do not fit the kernel: {e}"
@@ -183,16 +186,27 @@ fn bad_scene_input_is_refused_naming_the_field() {
     assert_eq!(e.field, "thickness", "{e}");
     let e = refused("free_filament_shear", &["thickness=0.2"]);
     assert!(e.message.contains("length"), "thicker than long: {e}");
-    // 256×64 (h = 1/128): a thickness below two grid spacings is refused
-    let e = refused("free_filament_shear", &["thickness=0.01"]);
+    // 256×64 (h = 1/128): with a 4-point kernel a thickness below two grid spacings is
+    // refused, with the Gaussian (the default, σ = 1/128) one below σ
+    let e = refused(
+        "free_filament_shear",
+        &["thickness=0.01", "kernel=peskin", "kernel_sigma=0"],
+    );
     assert!(e.field.ends_with("thickness"), "{e}");
     assert!(e.message.contains("grid spacings"), "{e}");
+    let e = refused("free_filament_shear", &["thickness=0.005"]);
+    assert!(e.field.ends_with("thickness"), "{e}");
+    assert!(e.message.contains("σ"), "{e}");
+    ib::scene_with("free_filament_shear", &["thickness=0.01"]);
     // the Gaussian kernel's width: only with the Gaussian, and within [h, 6h]
     // (free_filament_shear defaults: 256×64 on 2 × 0.5, h = 1/128 = 0.0078)
-    let e = refused("free_filament_shear", &["kernel_sigma=0.02"]);
+    let e = refused(
+        "free_filament_shear",
+        &["kernel=peskin", "kernel_sigma=0.02"],
+    );
     assert_eq!(e.field, "kernel_sigma", "{e}");
     assert!(e.message.contains("gaussian"), "{e}");
-    let e = refused("free_filament_shear", &["kernel=gaussian"]);
+    let e = refused("free_filament_shear", &["kernel=gaussian", "kernel_sigma=0"]);
     assert_eq!(e.field, "kernel_sigma", "a Gaussian without a width: {e}");
     let e = refused(
         "free_filament_shear",
@@ -229,6 +243,9 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
         p.apply_text(&[
             // as `sweeps/orbit_classes_thick.toml`, whose ladder the figures above come from
             "scheme=implicit_cn".into(),
+            "kernel=peskin".into(),
+            "kernel_sigma=0".into(),
+            "spacing_filter=8".into(),
             "thickness=0.04".into(),
             "L=0.1".into(),
             "K=10".into(),
@@ -268,7 +285,9 @@ fn kernel_widths_set_the_filter_cutoff_and_the_thinnest_ribbon() {
         let grid = [format!("nx={}", 4 * ny), format!("ny={ny}")];
         let mut sets: Vec<&str> = grid.iter().map(String::as_str).collect();
         sets.push("spacing_filter=4");
-        let peskin = ib::scene_with("free_filament_shear", &sets);
+        let mut peskin = sets.clone();
+        peskin.extend(["kernel=peskin", "kernel_sigma=0"]);
+        let peskin = ib::scene_with("free_filament_shear", &peskin);
         let h = ib::jeffery_h(ny);
         assert!((peskin.sim.spacing_cutoff.unwrap() - 4.0 * h).abs() < 1e-12);
         sets.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
@@ -276,17 +295,24 @@ fn kernel_widths_set_the_filter_cutoff_and_the_thinnest_ribbon() {
         assert!((gaussian.sim.spacing_cutoff.unwrap() - 0.125).abs() < 1e-12);
     }
     // thickness 0.03125 on ny = 16 (h = 0.03125): one cell (N = 9: ds = 0.4 h = 0.4 σ)
-    let thin = ["nx=64", "ny=16", "N=9", "thickness=0.03125"];
+    let thin = [
+        "nx=64",
+        "ny=16",
+        "N=9",
+        "thickness=0.03125",
+        "kernel=peskin",
+        "kernel_sigma=0",
+    ];
     let e = refused("free_filament_shear", &thin);
     assert_eq!(e.field, "filament.thickness", "{e}");
-    let mut with_gaussian = thin.to_vec();
+    let mut with_gaussian = thin[..4].to_vec();
     with_gaussian.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
     ib::scene_with("free_filament_shear", &with_gaussian);
     // the Gaussian's spacing bound is in σ: on ny = 16, N = 26 (ds = 0.004) is 0.128 h,
     // refused with a 4-point kernel, and 0.128 σ at σ = h, accepted; N = 101 is refused
-    let dense = ["nx=64", "ny=16", "N=26"];
+    let dense = ["nx=64", "ny=16", "N=26", "kernel=peskin", "kernel_sigma=0"];
     assert_eq!(refused("free_filament_shear", &dense).field, "filament.ds");
-    let mut g = dense.to_vec();
+    let mut g = dense[..3].to_vec();
     g.extend(["kernel=gaussian", "kernel_sigma=0.03125"]);
     ib::scene_with("free_filament_shear", &g);
     let e = refused(

@@ -147,6 +147,8 @@ fn free_filament_turns_at_the_jeffery_rate() {
             "nx=128",
             "ny=32",
             "N=14",
+            // the scene's fixed-width Gaussian, widened to σ = h on this grid
+            "kernel_sigma=0.015625",
             "Kb=1",
             "angle=-45",
             "t_end=0.01",
@@ -209,6 +211,8 @@ fn two_filaments_placed_symmetrically_stay_images_of_each_other() {
             "nx=128",
             "ny=32",
             "N=14",
+            // the scene's fixed-width Gaussian, widened to σ = h on this grid
+            "kernel_sigma=0.015625",
             "seed_c=0",
             "t_end=0.05",
             "sample_dt=0.005",

@@ -210,16 +210,30 @@ impl Body {
                 f.validate(&self.name, grid, kernel, &self.points[..n])?;
                 if let Some(r) = &f.ribbon {
                     let h = grid.hx.max(grid.hy);
+                    let thickness = 2.0 * r.half_width;
                     // A 4-point kernel is h wide, so a section under 2h is not seen by the
                     // fluid as a section. The Gaussian's σ ≥ h smears every row itself, so a
-                    // ribbon narrower than 2h is still a resolved (σ-wide) body there.
-                    if !kernel.is_gaussian() && 2.0 * r.half_width < 2.0 * h {
+                    // ribbon narrower than 2h is still resolved there; but rows closer than σ
+                    // make no body the line of points alone does not (its width is σ's),
+                    // only stiff satellite springs.
+                    if kernel.is_gaussian() {
+                        let sigma = kernel.width(grid);
+                        if thickness < sigma * (1.0 - 1e-12) {
+                            return Err(ConfigError::invalid(
+                                format!("{}.thickness", self.name),
+                                format!(
+                                    "thickness {thickness} is below the Gaussian kernel's \
+                                     σ = {sigma}: a line of points (thickness = 0) is already \
+                                     σ wide; use thickness = 0 or at least σ"
+                                ),
+                            ));
+                        }
+                    } else if thickness < 2.0 * h {
                         return Err(ConfigError::invalid(
                             format!("{}.thickness", self.name),
                             format!(
-                                "thickness {} is below two grid spacings ({:.4e}): the section \
-                                 needs at least one cell on each side of the centre line",
-                                2.0 * r.half_width,
+                                "thickness {thickness} is below two grid spacings ({:.4e}): the \
+                                 section needs at least one cell on each side of the centre line",
                                 2.0 * h
                             ),
                         ));

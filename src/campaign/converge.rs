@@ -978,7 +978,13 @@ mod tests {
         assert_eq!(fine["wall_points"], Value::Int(502));
         let mut params = crate::scene::scene("free_filament_shear").unwrap().defaults;
         params
-            .apply_text(&["nx=256".into(), "ny=64".into(), "N=26".into()])
+            .apply_text(&[
+                "nx=256".into(),
+                "ny=64".into(),
+                "N=26".into(),
+                "kernel=peskin".into(),
+                "kernel_sigma=0".into(),
+            ])
             .unwrap();
         let spec = CaseSpec {
             scene: "free_filament_shear".into(),
@@ -1026,6 +1032,8 @@ mod tests {
         p.set("nx", 128usize).unwrap();
         p.set("ny", 32usize).unwrap();
         p.set("N", 20usize).unwrap();
+        p.set("kernel", "peskin").unwrap();
+        p.set("kernel_sigma", 0.0).unwrap();
         let spec = CaseSpec {
             scene: "two_filaments_shear".into(),
             params: p,

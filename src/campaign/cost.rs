@@ -1,9 +1,11 @@
 //! The cost model of a case and its per-machine calibration (`ibsweep bench --calibrate`):
 //! * a case's [`Work`]: its scheme, grid cells, Lagrangian points and steps;
-//! * [`StepCost`]: seconds per step = a·cells + b·points + c·points², one set per scheme —
-//!   `a` is the fluid solves (one per stage explicitly, one per GMRES iteration implicitly),
-//!   `b` spreading, interpolation and the elastic forces, `c` the dense preconditioner's
-//!   solves (its (2P)² back-substitution each iteration, its builds amortised);
+//! * [`StepCost`]: seconds per step = a·cells + b·points·stencil + c·points², one set per
+//!   scheme — `a` is the fluid solves (one per stage explicitly, one per GMRES iteration
+//!   implicitly), `b` spreading, interpolation and the elastic forces, scaled by the kernel's
+//!   stencil relative to the 4-point kernels' 4×4 nodes (the calibration runs those; a
+//!   Gaussian with σ = h touches 6.25× as many), `c` the dense preconditioner's solves (its
+//!   (2P)² back-substitution each iteration, its builds amortised);
 //! * [`fit`]: non-negative least squares of the coefficients on timed samples, in relative
 //!   error (a 0.3 ms and a 20 ms step count alike);
 //! * [`Calibration`]: the fitted model of one machine, cached as JSON and refused (with a
@@ -23,6 +25,8 @@ pub struct Work {
     pub cells: f64,
     /// Lagrangian points of all bodies (satellites of thick filaments and wall points too).
     pub points: f64,
+    /// Nodes each point's kernel touches, relative to the 4-point kernels' 16.
+    pub stencil: f64,
     pub steps: f64,
 }
 
@@ -45,11 +49,12 @@ pub fn work_of(spec: &CaseSpec) -> Work {
         scheme: p.str("scheme").unwrap_or("").to_string(),
         cells,
         points,
+        stencil: crate::scene::kernel_stencil(p).unwrap_or(1.0),
         steps: spec.total_steps().unwrap_or(0) as f64,
     }
 }
 
-/// Seconds per step of one scheme: `a·cells + b·points + c·points²`.
+/// Seconds per step of one scheme: `a·cells + b·points·stencil + c·points²`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepCost {
     pub a: f64,
@@ -58,8 +63,8 @@ pub struct StepCost {
 }
 
 impl StepCost {
-    pub fn seconds_per_step(&self, cells: f64, points: f64) -> f64 {
-        self.a * cells + self.b * points + self.c * points * points
+    pub fn seconds_per_step(&self, cells: f64, points: f64, stencil: f64) -> f64 {
+        self.a * cells + self.b * points * stencil + self.c * points * points
     }
 
     fn from_vec(x: &[f64]) -> StepCost {
@@ -212,7 +217,7 @@ impl Calibration {
     /// Seconds of `work` by this model, if it knows the scheme.
     pub fn seconds(&self, work: &Work) -> Option<f64> {
         let m = self.schemes.get(&work.scheme)?;
-        Some(work.steps * m.seconds_per_step(work.cells, work.points))
+        Some(work.steps * m.seconds_per_step(work.cells, work.points, work.stencil))
     }
 
     /// Where the cache lives: `$IBSWEEP_CALIBRATION` if set, else
@@ -298,7 +303,7 @@ mod tests {
             ny,
             points,
             steps: 100,
-            seconds_per_step: m.seconds_per_step((nx * ny) as f64, points as f64),
+            seconds_per_step: m.seconds_per_step((nx * ny) as f64, points as f64, 1.0),
         }
     }
 
@@ -330,7 +335,7 @@ mod tests {
         }
         let m = fit(&noisy).unwrap();
         for s in &grid_of_samples(&truth) {
-            let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64);
+            let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64, 1.0);
             assert!((p / s.seconds_per_step - 1.0).abs() < 0.1, "{m:?}");
         }
     }
@@ -408,8 +413,21 @@ mod tests {
             params: p,
         });
         assert_eq!((w.points, w.steps), (60.0, 10.0));
+        // the scene's Gaussian, σ = h: (2·5σ/h)² = 100 nodes per point against 16
+        assert!((w.stencil - 6.25).abs() < 1e-12, "{}", w.stencil);
         let c = calibration();
         let s = c.seconds(&w).unwrap();
-        assert!((s - 10.0 * c.schemes["implicit"].seconds_per_step(w.cells, 60.0)).abs() < 1e-12);
+        let m = c.schemes["implicit"];
+        assert!((s - 10.0 * m.seconds_per_step(w.cells, 60.0, 6.25)).abs() < 1e-12);
+        assert!(s > 10.0 * m.seconds_per_step(w.cells, 60.0, 1.0) || m.b == 0.0);
+        // a 4-point line's stencil is the calibration's own
+        let mut q = crate::scene::scene("two_filaments_shear").unwrap().defaults;
+        q.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])
+            .unwrap();
+        let w4 = work_of(&CaseSpec {
+            scene: "two_filaments_shear".into(),
+            params: q,
+        });
+        assert_eq!(w4.stencil, 1.0);
     }
 }

@@ -378,6 +378,7 @@ mod tests {
             scheme: scheme.into(),
             cells,
             points,
+            stencil: 1.0,
             steps,
         }
     }

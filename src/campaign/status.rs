@@ -149,6 +149,7 @@ impl CampaignStatus {
             scheme: String::new(),
             cells: f64::NAN,
             points: 0.0,
+            stencil: 1.0,
             steps: f64::NAN,
         };
         let cost = params

@@ -754,7 +754,7 @@ pub use crate::case::vff;
 mod tests {
     use super::*;
 
-    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[axes]\nL = [0.2, 0.3]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
+    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\n[axes]\nL = [0.2, 0.3]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
 
     #[test]
     fn axes_multiply_and_zip_groups_vary_together() {
@@ -783,7 +783,7 @@ mod tests {
     fn errors_name_line_and_column() {
         let bad = TEXT.replace("Kb = {", "Kbx = {");
         let e = Sweep::parse(&bad, "t.toml").unwrap_err();
-        assert!(e.field.contains("line 8, column 1"), "{e}");
+        assert!(e.field.contains("line 10, column 1"), "{e}");
         assert!(e.message.contains("Kb"), "{e}");
         let e = Sweep::parse("scene = \"membrane\"\n[axes]\nL = [0.75, \n", "m.toml").unwrap_err();
         assert!(e.field.contains("line"), "{e}");
@@ -823,13 +823,13 @@ mod tests {
         assert_eq!(rounds.len(), 1);
         assert_eq!(rounds[&added.id()], 2);
         // only explicit cases: no base case from the empty product
-        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n[[cases]]\nKb = 0.5\n";
+        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\n[[cases]]\nKb = 0.5\n";
         let s = Sweep::parse(only, "o.toml").unwrap();
         assert_eq!(s.expand().unwrap().len(), 1);
         assert_eq!(s.varying(), vec!["Kb".to_string()]);
         let e = Sweep::parse(&only.replace("Kb = 0.5", "Kbx = 0.5"), "o.toml").unwrap_err();
         assert!(
-            e.field.contains("line 6") && e.field.contains("cases[1].Kbx"),
+            e.field.contains("line 8") && e.field.contains("cases[1].Kbx"),
             "{e}"
         );
         let e =
@@ -842,7 +842,7 @@ mod tests {
         let e =
             Sweep::parse(&TEXT.replace("L = [0.2, 0.3]", "L = [0.2, 0.2]"), "t.toml").unwrap_err();
         assert!(
-            e.field.contains("line 7") && e.message.contains("same"),
+            e.field.contains("line 9") && e.message.contains("same"),
             "{e}"
         );
         // K is in a zip group already

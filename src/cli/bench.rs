@@ -111,7 +111,7 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             .iter()
             .filter(|s| &s.scheme == name)
             .map(|s| {
-                let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64);
+                let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64, 1.0);
                 p / s.seconds_per_step - 1.0
             })
             .fold(0.0f64, |w, e| if e.abs() > w.abs() { e } else { w });

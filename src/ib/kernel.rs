@@ -139,6 +139,29 @@ impl Kernel {
         }
     }
 
+    /// How far a point's kernel reaches on `grid`: 2 grid spacings for the 4-point kernels,
+    /// the 5σ cut for the Gaussian. Two points closer than this share interpolated velocity,
+    /// so a force pair between them mostly cancels (the contact range must exceed it).
+    pub fn reach(self, grid: &crate::grid::Grid) -> f64 {
+        match self {
+            Kernel::Gaussian { sigma } => GAUSSIAN_CUTOFF * sigma,
+            _ => SUPPORT_HALF_WIDTH * grid.hx.max(grid.hy),
+        }
+    }
+
+    /// Grid nodes one point's stencil touches on `grid` (a 2D count): 16 for the 4-point
+    /// kernels, about (2·5σ/hx)·(2·5σ/hy) for the Gaussian. Spreading and interpolation cost
+    /// in proportion to it, so the cost model scales their term by it.
+    pub fn stencil_nodes(self, grid: &crate::grid::Grid) -> f64 {
+        match self {
+            Kernel::Gaussian { sigma } => {
+                let reach = 2.0 * GAUSSIAN_CUTOFF * sigma;
+                (reach / grid.hx).max(1.0) * (reach / grid.hy).max(1.0)
+            }
+            _ => 16.0,
+        }
+    }
+
     /// Whether this is the Gaussian, whose width σ is physical (it and the points it smears
     /// stay when the grid is refined) rather than a number of cells.
     pub fn is_gaussian(self) -> bool {

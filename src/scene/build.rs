@@ -215,7 +215,39 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     let widths = non_negative("spacing_filter", c.spacing_filter)?;
     sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
     sim.contact = parts.contact.and_then(|(law, on)| on.then_some(law));
+    if let Some(law) = &sim.contact {
+        check_contact_reach(law.range, kernel, &grid)?;
+    }
     Ok(Built { sim, layout })
+}
+
+/// The contact range must exceed the kernel's reach, or the repulsion between two points
+/// inside one kernel moves them both alike and the bodies close in anyway (σ = 1/64 with the
+/// range 0.05 = 3.2σ let the +5° quick.toml pair touch at a gap of 0.003; 0.08 = 5.1σ kept
+/// it at 0.026). Checked for the Gaussian, whose σ and range are both lengths, so the check
+/// holds on every grid; a 4-point kernel's 2h reach shrinks as the grid is refined, and on
+/// coarse grids the summary's `bodies_touched` reports what it lets through.
+fn check_contact_reach(range: f64, kernel: Kernel, grid: &Grid) -> Result<(), ConfigError> {
+    let reach = kernel.reach(grid);
+    if kernel.is_gaussian() && range < reach * (1.0 - 1e-12) {
+        return Err(ConfigError::invalid(
+            "contact_range",
+            format!(
+                "contact_range = {range} is inside the Gaussian kernel's reach (5σ = {reach}): \
+                 a force pair between points that close barely moves them apart; set \
+                 contact_range ≥ {reach} or narrow kernel_sigma (or contact = false)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The kernel's stencil relative to the 4-point kernels' 4×4 nodes (1 for those, 6.25
+/// for a Gaussian with σ = h), for cost estimates: spreading and interpolation scale with it.
+pub fn kernel_stencil(p: &Params) -> Result<f64, ConfigError> {
+    let c = Common::from_params(p)?;
+    let grid = grid_from(&c)?;
+    Ok(kernel_from(&c, &grid)?.stencil_nodes(&grid) / 16.0)
 }
 
 /// Lagrangian points of the named scene's bodies (satellites and wall points included), for

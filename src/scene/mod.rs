@@ -19,6 +19,6 @@ pub mod parts;
 pub mod registry;
 pub mod typed;
 
-pub use build::{Built, SceneLayout, body_points, build};
+pub use build::{Built, SceneLayout, body_points, build, kernel_stencil};
 pub use params::{Params, Value};
 pub use registry::{SceneDef, case_file, scene, scene_names};

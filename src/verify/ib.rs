@@ -217,6 +217,10 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
         "Kb=1.0".into(),
         "Ks=5000".into(),
         "spacing_filter=4".into(),
+        // a line of 4-point IB points, as the check was made (the scene's default is now a
+        // Gaussian of fixed width; `kernel=gaussian kernel_sigma=…` in `sets` picks it)
+        "kernel=peskin".into(),
+        "kernel_sigma=0".into(),
         format!("K={JEFFERY_K}"),
         format!("Lx={lx}"),
         format!("nx={nx}"),

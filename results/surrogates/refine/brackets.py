@@ -3,6 +3,7 @@
 
 usage: brackets.py SUMMARY.csv COLUMN THRESHOLD PRECISION [ORIGINAL_CASES]
 
+THRESHOLD `-` takes COLUMN as a class column (e.g. orbit_class) as it is.
 For each K: the Kb values sorted, the class `COLUMN >= THRESHOLD` at each, every place
 where the class changes between neighbours (the bracket [a, b] of an onset) and its ratio
 b/a. An onset counts as located when b/a <= 1 + PRECISION. A log-uniform Kb grid over the
@@ -13,16 +14,24 @@ import csv
 import math
 import sys
 
-path, column, threshold, precision = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+path, column, precision = sys.argv[1], sys.argv[2], float(sys.argv[4])
+categorical = sys.argv[3] == "-"
+threshold = None if categorical else float(sys.argv[3])
 rows = list(csv.DictReader(open(path)))
 by_k = {}
 for r in rows:
     if r.get("status") not in ("done", "unstable"):
         continue
     v = r[column]
-    cls = "unstable" if v in ("", "NaN", "nan") else ("yes" if float(v) >= threshold else "no")
+    if v in ("", "NaN", "nan"):
+        cls = "unstable"
+    elif categorical:
+        cls = v
+    else:
+        cls = "yes" if float(v) >= threshold else "no"
     by_k.setdefault(float(r["K"]), []).append((float(r["Kb"]), cls))
-print(f"| K | cases on the line | onset bracket in Kb ({column} >= {threshold} below / above) | b/a | located to {100*precision:.0f} % |")
+what = column if categorical else f"{column} >= {threshold}"
+print(f"| K | cases on the line | onset bracket in Kb ({what} below / above) | b/a | located to {100*precision:.0f} % |")
 print("|---|---|---|---|---|")
 total = 0
 uniform_total = 0

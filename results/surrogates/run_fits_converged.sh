@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Issue 19 item 5: the fits of run_fits_round3.sh on the campaigns at the converged scene
+# defaults (issue 13; result_version 3): each body's width fixed in length units (Gaussian
+# kernel), 256×64, on which `ibsweep converge` meets every campaign tolerance against 512×128
+# but the t_sb of a few two-filament cases (results/converge/*_gaussian*; README "Converged
+# answers"):
+#   results/campaigns/membrane.parquet        81 membranes, σ = 1/32, implicit
+#   results/campaigns/two_filaments.parquet   144 pairs, σ = 1/128 (the thesis's width by the orbit map), stokes
+#   results/campaigns/two_filaments_converged.parquet   the same 144 at σ = 1/64 on 128×32, whose
+#                                              filaments tumble more (a count worth fitting)
+# Outputs: results/surrogates/converged/.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+IB=${IB:-target/release/ibsweep}
+OUT=results/surrogates/converged
+mkdir -p $OUT
+MB=results/campaigns/membrane.parquet
+TF=results/campaigns/two_filaments.parquet
+TW=results/campaigns/two_filaments_converged.parquet
+
+fit() { # name table inputs log-inputs target arch [extra…]
+  local name=$1 table=$2 inputs=$3 login=$4 target=$5 arch=$6
+  shift 6
+  $IB fit --table "$table" --inputs "$inputs" --log-inputs "$login" --target "$target" \
+    --arch "$arch" --folds 5 --repeats 3 --filter status=done "$@" \
+    --out $OUT/$name.json --oof-out $OUT/${name}_oof.csv 2>&1 | tee $OUT/$name.txt
+}
+
+fit membrane_flow_rate_ratio $MB L,Hy,Kb Kb flow_rate_ratio 10
+fit membrane_flow_rate_ratio_log $MB L,Hy,Kb Kb flow_rate_ratio 10 --log-targets flow_rate_ratio
+for f in membrane_flow_rate_ratio membrane_flow_rate_ratio_log; do
+  results/surrogates/within_levels.sh $OUT/${f}_oof.csv 3 > $OUT/${f}_within_Hy.md
+done
+# Ch. 7 at σ = 1/128: the contraction (Figs. 7.4–7.9), the final separation (Figs.
+# 7.20–7.22) and the tumbling count (137 of 144 pairs turn once). f2 mirrors f1.
+fit two_filaments_f1_contraction $TF L,K,Kb Kb f1_contraction 9,9,9
+fit two_filaments_final_separation $TF L,K,Kb Kb final_separation 9,9,9
+fit two_filaments_f1_tumbling $TF L,K,Kb Kb f1_tumbling_half_turns 9,9,9
+# Ch. 7 at σ = 1/64, where 23 of 144 pairs turn more than once
+fit two_filaments_wide_f1_tumbling $TW L,K,Kb Kb f1_tumbling_half_turns 9,9,9
