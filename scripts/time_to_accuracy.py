@@ -8,7 +8,8 @@ same cases run at the thesis's settings and at the scene defaults, on the same m
 the same window; CONVERGE_PARQUET is `ibsweep converge`'s long table for those cases, whose
 finest level is the reference. Cases pair on K and Kb. For every observable it prints each
 run's value, the reference, and each run's error against it (as a Markdown table); then
-the ratio of their CPU seconds (the summaries' wall_seconds of single-thread runs).
+the ratio of their CPU seconds (the summaries' wall_seconds of single-thread runs). A thesis
+case missing from the reference is left out (with a note on stderr).
 """
 import sys
 from pathlib import Path
@@ -52,7 +53,8 @@ def main():
         lab = label(t["K"], t["Kb"])
         r = ref.filter(pl.col("label") == lab)
         if r.height == 0:
-            sys.exit(f"case {lab} is not in {args[2]}")
+            print(f"(case {lab} is not in {args[2]}: left out)", file=sys.stderr)
+            continue
         for obs in OBSERVABLES:
             rr = r.filter(pl.col("observable") == obs)
             refv = (rr["class"][0] if obs == "orbit_class" else rr["value"][0]) if rr.height else None
@@ -79,7 +81,8 @@ def main():
     t_cpu = sum(r[2] for r in rows if r[1] == "cpu_seconds")
     d_cpu = sum(r[3] for r in rows if r[1] == "cpu_seconds")
     print()
-    print(f"CPU seconds over {len(thesis)} cases: thesis settings {t_cpu:.1f}, defaults {d_cpu:.1f}: "
+    n = sum(1 for r in rows if r[1] == "cpu_seconds")
+    print(f"CPU seconds over {n} cases: thesis settings {t_cpu:.1f}, defaults {d_cpu:.1f}: "
           f"ratio {t_cpu / d_cpu:.1f}")
 
 

@@ -447,9 +447,15 @@ mod tests {
             n_factor: 0.5,
             ..fine.clone()
         };
-        assert_eq!(run_setting(&p, "tethered_filament", &half, &[0.0]).n_points, 25);
+        assert_eq!(
+            run_setting(&p, "tethered_filament", &half, &[0.0]).n_points,
+            25
+        );
         p.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])
             .unwrap();
-        assert_eq!(run_setting(&p, "tethered_filament", &fine, &[0.0]).n_points, 97);
+        assert_eq!(
+            run_setting(&p, "tethered_filament", &fine, &[0.0]).n_points,
+            97
+        );
     }
 }

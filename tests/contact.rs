@@ -90,11 +90,19 @@ fn quick_filaments_keep_apart_with_contact_and_stack_without() {
 /// pair touched (gap 0.003), so the case is refused, naming the field and the remedy.
 #[test]
 fn a_contact_range_inside_the_gaussian_reach_is_refused() {
-    let out = std::env::temp_dir().join(format!("ibsweep-test-contact-reach-{}", std::process::id()));
+    let out =
+        std::env::temp_dir().join(format!("ibsweep-test-contact-reach-{}", std::process::id()));
     let o = Command::new(BIN)
         .args(["case", "two_filaments_shear", "--out"])
         .arg(&out)
-        .args(["--set", "nx=128", "--set", "ny=32", "--set", "kernel_sigma=0.015625"])
+        .args([
+            "--set",
+            "nx=128",
+            "--set",
+            "ny=32",
+            "--set",
+            "kernel_sigma=0.015625",
+        ])
         .output()
         .expect("ibsweep runs");
     let err = String::from_utf8_lossy(&o.stderr);

@@ -169,7 +169,13 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
         (
             "membrane/defaults",
             "membrane",
-            &["nx=128", "ny=32", "dt=1e-3", "t_end=0.01", "sample_dt=0.002"],
+            &[
+                "nx=128",
+                "ny=32",
+                "dt=1e-3",
+                "t_end=0.01",
+                "sample_dt=0.002",
+            ],
         ),
         (
             "wavy_channel/CT",

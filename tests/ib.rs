@@ -206,7 +206,10 @@ fn bad_scene_input_is_refused_naming_the_field() {
     );
     assert_eq!(e.field, "kernel_sigma", "{e}");
     assert!(e.message.contains("gaussian"), "{e}");
-    let e = refused("free_filament_shear", &["kernel=gaussian", "kernel_sigma=0"]);
+    let e = refused(
+        "free_filament_shear",
+        &["kernel=gaussian", "kernel_sigma=0"],
+    );
     assert_eq!(e.field, "kernel_sigma", "a Gaussian without a width: {e}");
     let e = refused(
         "free_filament_shear",
