@@ -4,9 +4,10 @@
 usage: time_to_accuracy.py THESIS_SUMMARY DEFAULTS_SUMMARY CONVERGE_PARQUET
 
 THESIS_SUMMARY and DEFAULTS_SUMMARY are campaign summaries (folders or .parquet files) of the
-same cases run at the thesis's settings and at the scene defaults, on the same machine in
-the same window; CONVERGE_PARQUET is `ibsweep converge`'s long table for those cases, whose
-finest level is the reference. Cases pair on K and Kb. For every observable it prints each
+same cases run at the thesis's settings and at the scene defaults; CONVERGE_PARQUET is
+`ibsweep converge`'s long table for those cases, whose finest level is the reference. Cases
+pair on the swept parameters the reference's labels name (K, Kb; L; Hy), and the observables are those
+the reference has (the orbit map's six, or each filament's, or the membrane's ratio). For every observable it prints each
 run's value, the reference, and each run's error against it (as a Markdown table); then
 the ratio of their CPU seconds (the summaries' wall_seconds of single-thread runs). A thesis
 case missing from the reference is left out (with a note on stderr).
@@ -31,8 +32,8 @@ def summary(path):
     return pl.read_parquet(p)
 
 
-def label(k, kb):
-    return f"K={k:g} Kb={kb:g}"
+def label(row, keys):
+    return " ".join(f"{k}={row[k]:g}" for k in keys)
 
 
 def main():
@@ -45,20 +46,27 @@ def main():
     ref = conv.filter(pl.col("level") == finest)
     ref_grid = f"{ref['nx'][0]}x{ref['ny'][0]}"
     rows = []
+    # the converge labels name the campaign's swept axes, e.g. "K=16 Kb=0.01 L=0.2"
+    keys = [part.split("=")[0] for part in ref["label"][0].split()]
     for t in thesis.iter_rows(named=True):
-        d = defaults.filter((pl.col("K") == t["K"]) & (pl.col("Kb") == t["Kb"]))
+        match = pl.lit(True)
+        for k in keys:
+            match = match & (pl.col(k) == t[k])
+        d = defaults.filter(match)
         if d.height != 1:
-            sys.exit(f"no single default-settings case for K={t['K']} Kb={t['Kb']}")
+            sys.exit(f"no single default-settings case for {label(t, keys)}")
         d = d.row(0, named=True)
-        lab = label(t["K"], t["Kb"])
+        lab = label(t, keys)
         r = ref.filter(pl.col("label") == lab)
         if r.height == 0:
             print(f"(case {lab} is not in {args[2]}: left out)", file=sys.stderr)
             continue
-        for obs in OBSERVABLES:
+        names = [o for o in OBSERVABLES if o in set(r["observable"])] or sorted(set(r["observable"]))
+        for obs in names:
             rr = r.filter(pl.col("observable") == obs)
-            refv = (rr["class"][0] if obs == "orbit_class" else rr["value"][0]) if rr.height else None
-            rows.append((lab, obs, t[obs], d[obs], refv))
+            cls = obs.endswith("orbit_class")
+            refv = (rr["class"][0] if cls else rr["value"][0]) if rr.height else None
+            rows.append((lab, obs, t.get(obs), d.get(obs), refv))
         rows.append((lab, "cpu_seconds", t["wall_seconds"], d["wall_seconds"], None))
     print(f"| case | observable | thesis settings | defaults | reference ({ref_grid}) |"
           " thesis error | defaults error |")

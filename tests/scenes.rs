@@ -211,8 +211,10 @@ fn two_filaments_placed_symmetrically_stay_images_of_each_other() {
             "nx=128",
             "ny=32",
             "N=14",
-            // the scene's fixed-width Gaussian, widened to σ = h on this grid
+            // the scene's fixed-width Gaussian, widened to σ = h on this grid, and its
+            // contact range beyond that σ's 5σ reach
             "kernel_sigma=0.015625",
+            "contact_range=0.08",
             "seed_c=0",
             "t_end=0.05",
             "sample_dt=0.005",

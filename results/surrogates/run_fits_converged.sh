@@ -36,5 +36,5 @@ done
 fit two_filaments_f1_contraction $TF L,K,Kb Kb f1_contraction 9,9,9
 fit two_filaments_final_separation $TF L,K,Kb Kb final_separation 9,9,9
 fit two_filaments_f1_tumbling $TF L,K,Kb Kb f1_tumbling_half_turns 9,9,9
-# Ch. 7 at σ = 1/64, where 23 of 144 pairs turn more than once
+# Ch. 7 at σ = 1/64, where f1 turns more than once in 35 of 144 pairs
 fit two_filaments_wide_f1_tumbling $TW L,K,Kb Kb f1_tumbling_half_turns 9,9,9
