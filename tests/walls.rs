@@ -77,3 +77,24 @@ fn sloped_wall_max_velocity_is_steady_with_the_filter() {
         "the unfiltered wall should drift visibly here ({thesis:.3e} vs {filtered:.3e})"
     );
 }
+
+/// The zig-zag filter's cut-off is in kernel widths: `wall_filter`·hx with Peskin's kernel,
+/// `wall_filter`·σ with the Gaussian. Refining the grid at a fixed σ keeps the same wall
+/// modes (50 of 501 points' at σ = 0.02, cut-off 0.08), where the 4-point kernel's cut-off
+/// halves with hx (62 → 125 modes kept).
+#[test]
+fn wall_filter_cutoff_is_in_kernel_widths() {
+    use ibsweep::body::BodyKind;
+    let kept = |sets: &[&str]| {
+        let b = ibsweep::verify::ib::scene_with("wavy_channel", sets);
+        match &b.sim.bodies[0].kind {
+            BodyKind::Wall(w) => w.filter_modes,
+            _ => panic!("the first body is the bottom wall"),
+        }
+    };
+    assert_eq!(kept(&["nx=250", "ny=100"]), Some(62));
+    assert_eq!(kept(&["nx=500", "ny=200"]), Some(125));
+    let g = ["kernel=gaussian", "kernel_sigma=0.02"];
+    assert_eq!(kept(&[&["nx=250", "ny=100"][..], &g].concat()), Some(50));
+    assert_eq!(kept(&[&["nx=500", "ny=200"][..], &g].concat()), Some(50));
+}

@@ -23,7 +23,8 @@ typed_params! {
         wall_points: usize = "wall_points",
         /// Penalty stiffness of the target points (eq. 3.5).
         s: f64 = "S",
-        /// Zig-zag filter cut-off, in grid spacings hx.
+        /// Zig-zag filter cut-off, in kernel widths: grid spacings hx with the 4-point
+        /// kernels, σ with the Gaussian.
         wall_filter: f64 = "wall_filter",
     }
 }
@@ -60,7 +61,17 @@ impl Scene for WavyChannel {
                 ));
             }
         };
-        let cutoff = non_negative("wall_filter", self.wall_filter)? * grid.hx;
+        // in kernel widths: hx with the 4-point kernels, σ with the Gaussian (whose width, and
+        // so the wall modes it barely spreads, stays put when the grid is refined)
+        let gaussian = c
+            .kernel
+            .parse::<crate::ib::Kernel>()
+            .is_ok_and(crate::ib::Kernel::is_gaussian);
+        let width = match c.kernel_sigma {
+            Some(sigma) if gaussian && sigma > 0.0 => sigma,
+            _ => grid.hx,
+        };
+        let cutoff = non_negative("wall_filter", self.wall_filter)? * width;
         let (bottom, top) = (
             bottom.with_filter(cutoff, lx)?,
             top.with_filter(cutoff, lx)?,
