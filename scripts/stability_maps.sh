@@ -4,8 +4,9 @@
 # Writes results/stability/<scene>/{stability.parquet, *.png, boundary.txt}.
 set -euo pipefail
 bin=${1:-target/release/ibsweep}
+# The two-filament and membrane runs pin the round-4 4-point line their committed results were made with (the scenes default to a fixed-width Gaussian since round 5).
 run() { local scene=$1; shift; "$bin" stability "$scene" "$@" --steps 400 --out "results/stability/$scene" | tee "results/stability/$scene/boundary.txt"; }
 mkdir -p results/stability/{tethered_filament,two_filaments_shear,membrane}
-run two_filaments_shear --dt 1.25e-6,2.5e-6,5e-6,1e-5,2e-5,4e-5 --ks 1000,5000,10000,25000 --kb 0.001,1
+run two_filaments_shear --set kernel=peskin --set kernel_sigma=0 --set spacing_filter=8 --dt 1.25e-6,2.5e-6,5e-6,1e-5,2e-5,4e-5 --ks 1000,5000,10000,25000 --kb 0.001,1
 run tethered_filament --dt 2.5e-6,5e-6,1e-5,2e-5,4e-5,8e-5 --ks 1000,5000,10000,25000 --kb 0.01,1
-run membrane --dt 2.5e-6,5e-6,1e-5,2e-5,4e-5,8e-5 --ks 5000,25000 --kb 0.1,10
+run membrane --set kernel=peskin --set kernel_sigma=0 --dt 2.5e-6,5e-6,1e-5,2e-5,4e-5,8e-5 --ks 5000,25000 --kb 0.1,10

@@ -68,6 +68,8 @@ def main():
             refv = (rr["class"][0] if cls else rr["value"][0]) if rr.height else None
             rows.append((lab, obs, t.get(obs), d.get(obs), refv))
         rows.append((lab, "cpu_seconds", t["wall_seconds"], d["wall_seconds"], None))
+    if not rows:
+        sys.exit(f"no thesis case is in {args[2]} (its labels: {sorted(set(ref['label']))[:4]} …)")
     print(f"| case | observable | thesis settings | defaults | reference ({ref_grid}) |"
           " thesis error | defaults error |")
     print("|---|---|---|---|---|---|---|")

@@ -44,12 +44,13 @@ pub struct Setting {
     pub dt: f64,
     pub scheme: String,
     pub advection: bool,
-    /// Lagrangian points relative to the scene's `ds/h`: 1 keeps it, 0.5 halves the points.
+    /// Lagrangian points relative to the scene's `ds/h` (with the Gaussian kernel, to the
+    /// scene's N): 1 keeps it, 0.5 halves the points.
     pub n_factor: f64,
 }
 
 impl Setting {
-    /// A setting on `nx×ny` with the scene's `ds/h` and advection on.
+    /// A setting on `nx×ny` with the scene's `ds/h` (N with the Gaussian) and advection on.
     pub fn new(nx: usize, ny: usize, dt: f64, scheme: &str) -> Self {
         Setting {
             nx,
@@ -150,14 +151,11 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     );
     // A Gaussian kernel's width is physical, and so is its body: its points stay as the
     // scene has them (times the setting's factor); a 4-point line's points follow the grid.
-    let gaussian = p
-        .str("kernel")
-        .ok()
-        .and_then(|k| k.parse::<crate::ib::Kernel>().ok())
-        .is_some_and(crate::ib::Kernel::is_gaussian);
+    let gaussian = p.str("kernel").is_ok_and(crate::ib::Kernel::names_gaussian);
     let n = (n_base > 0).then(|| {
         if gaussian {
-            scaled_points(n_base, 1, 1, s.n_factor)
+            let segments = ((n_base - 1) as f64 * s.n_factor).round() as i64;
+            segments.max(2) + 1
         } else {
             scaled_points(n_base, ny_base, s.ny, s.n_factor)
         }
@@ -442,6 +440,7 @@ mod tests {
         .unwrap();
         let fine = Setting::new(256, 128, 1e-4, "implicit");
         let a = run_setting(&p, "tethered_filament", &fine, &[0.0, 0.001]);
+        assert!(a.ok(), "{}", a.status);
         assert_eq!(a.n_points, 49, "{}", a.status);
         let half = Setting {
             n_factor: 0.5,

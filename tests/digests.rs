@@ -147,14 +147,16 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
                 "spacing_filter=8",
             ],
         ),
-        // the fixed-width defaults (issue 13), on the coarsest grid their σ allows
+        // the fixed-width Gaussian (issue 13): the free filament at its defaults (256×64,
+        // σ = 1/128), the pair and the membrane on 128×32 (σ = 1/64 with its contact range,
+        // and the membrane's default σ = 1/32)
         (
             "free_filament_shear/defaults",
             "free_filament_shear",
             &["dt=1e-3", "t_end=0.05", "sample_dt=0.01"],
         ),
         (
-            "two_filaments_shear/defaults",
+            "two_filaments_shear/gaussian_128x32",
             "two_filaments_shear",
             &[
                 "nx=128",
@@ -167,7 +169,7 @@ fn cases() -> Vec<(String, &'static str, Vec<&'static str>)> {
             ],
         ),
         (
-            "membrane/defaults",
+            "membrane/gaussian_128x32",
             "membrane",
             &[
                 "nx=128",

@@ -4,12 +4,20 @@
 use ibsweep::body::BodyKind;
 use ibsweep::scene::{Built, build, scene};
 
-/// The scene at its defaults with `sets`, on the Navier–Stokes step (`implicit_cn`): the
-/// modes here are the body's, and the figures quoted below were measured with that step,
-/// every scene's default until `free_filament_shear` moved to `stokes`.
+/// The scene at its round-4 defaults with `sets`: the 4-point line of points, the 8-cell
+/// spacing filter and the Navier–Stokes step (`implicit_cn`). The modes here are the line's,
+/// and the figures quoted below were measured with those settings, the scenes' defaults until
+/// round 5 made the free filaments a Gaussian of fixed width and `stokes`.
 fn built(name: &str, sets: &[&str]) -> Built {
     let mut p = scene(name).unwrap().defaults;
-    let sets: Vec<String> = std::iter::once("scheme=implicit_cn")
+    let round4 = [
+        "scheme=implicit_cn",
+        "kernel=peskin",
+        "kernel_sigma=0",
+        "spacing_filter=8",
+    ];
+    let sets: Vec<String> = round4
+        .into_iter()
         .chain(sets.iter().copied())
         .map(|s| s.to_string())
         .collect();
@@ -138,7 +146,7 @@ fn rod_strain_estimate(k: f64, l: f64, re: f64, ks: f64) -> f64 {
 }
 
 /// The soft-flow end of the orbit map (K = 32, L = 0.1 = 12.8 cells, rigid at Kb = 0.1) flips
-/// through both quadrants by t = 0.5. At the scene defaults (Ks = 20000, an 8-cell spacing
+/// through both quadrants by t = 0.5. At the round-4 defaults (Ks = 20000, an 8-cell spacing
 /// filter) its largest ε must stay within twice the rod estimate (0.32 %), and be at least half
 /// of it (the stretch is the physical one, not absent). Measured: ε = 0.59 %. With the 4-cell
 /// filter of the other scenes the overshoot beside each free end stays (ε = 0.87 %, fails), and
@@ -148,17 +156,7 @@ fn free_rod_strain_stays_within_twice_the_rod_estimate_through_a_flip() {
     // the 4-point line this was measured on (the scene's default until the fixed-width
     // Gaussian; with it, σ = 1/128, ε reaches 1.47 % at the 4σ filter, 1.03 % at 6σ and
     // 0.79 % at 8σ, whatever N or the scheme: README "Converged answers")
-    let mut b = built(
-        "free_filament_shear",
-        &[
-            "K=32",
-            "Kb=0.1",
-            "t_end=0.5",
-            "kernel=peskin",
-            "kernel_sigma=0",
-            "spacing_filter=8",
-        ],
-    );
+    let mut b = built("free_filament_shear", &["K=32", "Kb=0.1", "t_end=0.5"]);
     let p = scene("free_filament_shear").unwrap().defaults;
     let estimate = rod_strain_estimate(32.0, 0.1, p.f64("Re").unwrap(), p.f64("Ks").unwrap());
     let eps = max_length_error(&mut b, 0.5);

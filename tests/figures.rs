@@ -266,6 +266,10 @@ fn every_figure_command_writes_a_png_that_decodes_at_its_size() {
         "ny=8",
         "--set",
         "N=8",
+        "--set",
+        "kernel=peskin",
+        "--set",
+        "kernel_sigma=0",
         "--out",
         &s(&stab),
     ]);

@@ -281,7 +281,8 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
 /// is `spacing_filter` cells with a 4-point kernel and `spacing_filter`·σ with the Gaussian,
 /// so a ladder at fixed σ filters the same link-length modes on every grid (in cells it
 /// filtered more of the filament on the coarse grids and made min β move with h). A ribbon
-/// under two cells is refused with the 4-point kernels only: the Gaussian's σ ≥ h smears it.
+/// under two cells is refused with the 4-point kernels; with the Gaussian (σ ≥ h smears it)
+/// only one thinner than σ is.
 #[test]
 fn kernel_widths_set_the_filter_cutoff_and_the_thinnest_ribbon() {
     for ny in [32usize, 64] {

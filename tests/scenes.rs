@@ -248,8 +248,8 @@ fn two_filaments_placed_symmetrically_stay_images_of_each_other() {
 /// A membrane at mid-height (no bump) is the mirror image of itself: equal flow above and
 /// below, its middle stays at 0.5. Moved to Hy = 0.25 it splits the flow unequally: in the
 /// developed part each gap is a Poiseuille channel, so Q ∝ gap³ and Q_bottom/Q_top → 1/27;
-/// the coarse grid's smeared membrane narrows both gaps, so the ratio is only required to be
-/// within a factor 2 of 1/27.
+/// the membrane's width (the default Gaussian's σ = 1/32, σ = h on this grid) narrows both
+/// gaps, so the ratio is only required to be within a factor 2 of 1/27.
 #[test]
 fn membrane_splits_the_flow_by_its_gaps() {
     let sets = ["nx=128", "ny=32", "N=26", "t_end=0.2", "sample_dt=0.02"];

@@ -114,10 +114,8 @@ pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>
     out.insert("ny".to_string(), Value::Int(level.ny as i64));
     // a filament's N points have N − 1 links; a periodic wall's n points have n gaps; with
     // the Gaussian kernel the points are physical (module docs) and stay
-    let physical_points = p.contains("kernel")
-        && p.str("kernel")?
-            .parse::<crate::ib::Kernel>()
-            .is_ok_and(crate::ib::Kernel::is_gaussian);
+    let physical_points =
+        p.contains("kernel") && crate::ib::Kernel::names_gaussian(p.str("kernel")?);
     for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
         if p.contains(key) && !physical_points {
             let n = p.usize(key)? as f64;

@@ -5,7 +5,8 @@
 //!   implicitly), `b` spreading, interpolation and the elastic forces, scaled by the kernel's
 //!   stencil relative to the 4-point kernels' 4×4 nodes (the calibration runs those; a
 //!   Gaussian with σ = h touches 6.25× as many), `c` the dense preconditioner's solves (its
-//!   (2P)² back-substitution each iteration, its builds amortised);
+//!   (2P)² back-substitution each iteration, its builds amortised). The elastic forces in `b`
+//!   do not grow with the stencil, so a Gaussian case is slightly over-estimated;
 //! * [`fit`]: non-negative least squares of the coefficients on timed samples, in relative
 //!   error (a 0.3 ms and a 20 ms step count alike);
 //! * [`Calibration`]: the fitted model of one machine, cached as JSON and refused (with a

@@ -21,8 +21,8 @@ pub struct Args {
     /// Schemes of the cross product (explicit, implicit, implicit_cn).
     #[arg(long, value_delimiter = ',', default_value = "implicit")]
     pub scheme: Vec<String>,
-    /// Lagrangian point factors of the cross product (1 = the scene's ds/h, 0.5 = half the
-    /// points).
+    /// Lagrangian point factors of the cross product (1 = the scene's ds/h, or its N with the
+    /// Gaussian kernel; 0.5 = half the points).
     #[arg(long, value_delimiter = ',', default_value = "1", value_parser = super::check::factor)]
     pub n_factor: Vec<f64>,
     /// Also run every cross-product setting without the advection term.
@@ -35,7 +35,9 @@ pub struct Args {
     /// The refined reference, NXxNY:dt:scheme.
     #[arg(long, required = true)]
     pub reference: String,
-    /// The thesis's setting, for the time-to-accuracy ratio (must be among the settings).
+    /// The thesis's setting, for the time-to-accuracy ratio (must be among the settings). Its
+    /// grid, dt and scheme only: for the thesis's 4-point line in a fixed-width scene add
+    /// `--set kernel=peskin --set kernel_sigma=0`.
     #[arg(long, default_value = "512x128:1e-5:explicit")]
     pub thesis: String,
     /// The accuracy target: largest accepted shape error (fraction of the length). Default:

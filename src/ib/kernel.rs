@@ -22,8 +22,8 @@
 //!   that are placement-independent to `~exp(−π²s²)` (Poisson summation; ≈ 5e-5 at s = 1),
 //!   and its smearing is a physical length that refining h resolves instead of shrinking —
 //!   the force-coupling method's envelope (Maxey & Patel 2001), used here only as the
-//!   regularisation of each IB point, without its dipoles. It costs about (10s + 1)² nodes
-//!   per point against 16.
+//!   regularisation of each IB point, without its dipoles. It costs about (10s)² nodes per
+//!   point against 16 ([`Kernel::stencil_nodes`]).
 
 use std::f64::consts::FRAC_PI_2;
 use std::fmt;
@@ -155,8 +155,8 @@ impl Kernel {
     pub fn stencil_nodes(self, grid: &crate::grid::Grid) -> f64 {
         match self {
             Kernel::Gaussian { sigma } => {
-                let reach = 2.0 * GAUSSIAN_CUTOFF * sigma;
-                (reach / grid.hx).max(1.0) * (reach / grid.hy).max(1.0)
+                let span = 2.0 * GAUSSIAN_CUTOFF * sigma;
+                (span / grid.hx).max(1.0) * (span / grid.hy).max(1.0)
             }
             _ => 16.0,
         }
@@ -166,6 +166,12 @@ impl Kernel {
     /// stay when the grid is refined) rather than a number of cells.
     pub fn is_gaussian(self) -> bool {
         matches!(self, Kernel::Gaussian { .. })
+    }
+
+    /// Whether a scene's `kernel` value names the Gaussian (unknown names are not; the scene
+    /// build reports them).
+    pub fn names_gaussian(name: &str) -> bool {
+        name.parse::<Kernel>().is_ok_and(Kernel::is_gaussian)
     }
 
     /// The Gaussian with width `sigma` (other kernels unchanged).

@@ -201,6 +201,10 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         frames: c.frames,
         contact_range: parts.contact.as_ref().map(|(law, _)| law.range),
     };
+    let contact = parts.contact.and_then(|(law, on)| on.then_some(law));
+    if let Some(law) = &contact {
+        check_contact_reach(law.range, kernel, &grid)?;
+    }
     let initial = initial_state(&c, &grid, &parts.flow)?;
     let mut sim = Simulation::new(
         grid,
@@ -214,10 +218,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     );
     let widths = non_negative("spacing_filter", c.spacing_filter)?;
     sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
-    sim.contact = parts.contact.and_then(|(law, on)| on.then_some(law));
-    if let Some(law) = &sim.contact {
-        check_contact_reach(law.range, kernel, &grid)?;
-    }
+    sim.contact = contact;
     Ok(Built { sim, layout })
 }
 
@@ -233,7 +234,8 @@ fn check_contact_reach(range: f64, kernel: Kernel, grid: &Grid) -> Result<(), Co
         return Err(ConfigError::invalid(
             "contact_range",
             format!(
-                "contact_range = {range} is inside the Gaussian kernel's reach (5σ = {reach}): \
+                "contact_range = {range} is inside the Gaussian kernel's reach \
+                 ({GAUSSIAN_CUTOFF}σ = {reach}): \
                  a force pair between points that close barely moves them apart; set \
                  contact_range ≥ {reach} or narrow kernel_sigma (or contact = false)"
             ),

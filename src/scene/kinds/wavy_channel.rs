@@ -63,12 +63,9 @@ impl Scene for WavyChannel {
         };
         // in kernel widths: hx with the 4-point kernels, σ with the Gaussian (whose width, and
         // so the wall modes it barely spreads, stays put when the grid is refined)
-        let gaussian = c
-            .kernel
-            .parse::<crate::ib::Kernel>()
-            .is_ok_and(crate::ib::Kernel::is_gaussian);
+        // (a Gaussian without a valid σ is refused by the scene build)
         let width = match c.kernel_sigma {
-            Some(sigma) if gaussian && sigma > 0.0 => sigma,
+            Some(sigma) if crate::ib::Kernel::names_gaussian(&c.kernel) => sigma,
             _ => grid.hx,
         };
         let cutoff = non_negative("wall_filter", self.wall_filter)? * width;
