@@ -30,6 +30,7 @@ fn run(name: &str, extra: &[&str]) -> PathBuf {
         "ny=32",
         "kernel_sigma=0.015625",
         "contact_range=0.08",
+        "scheme=stokes",
         "dt=5e-4",
         "t_end=3",
         "sample_dt=0.02",

@@ -5,7 +5,7 @@
 # but the t_sb of a few two-filament cases (results/converge/*_gaussian*; README "Converged
 # answers"):
 #   results/campaigns/membrane.parquet        81 membranes, σ = 1/32, implicit
-#   results/campaigns/two_filaments.parquet   144 pairs, σ = 1/128 (the thesis's width by the orbit map), stokes
+#   results/campaigns/two_filaments_thin.parquet   144 pairs, σ = 1/128 (the thesis's width by the orbit map), stokes
 #   results/campaigns/two_filaments_converged.parquet   the same 144 at σ = 1/64 on 128×32, whose
 #                                              filaments tumble more (a count worth fitting)
 # Outputs: results/surrogates/converged/.
@@ -15,7 +15,7 @@ IB=${IB:-target/release/ibsweep}
 OUT=results/surrogates/converged
 mkdir -p $OUT
 MB=results/campaigns/membrane.parquet
-TF=results/campaigns/two_filaments.parquet
+TF=results/campaigns/two_filaments_thin.parquet
 TW=results/campaigns/two_filaments_converged.parquet
 
 fit() { # name table inputs log-inputs target arch [extra…]
