@@ -152,14 +152,8 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     // A Gaussian kernel's width is physical, and so is its body: its points stay as the
     // scene has them (times the setting's factor); a 4-point line's points follow the grid.
     let gaussian = p.str("kernel").is_ok_and(crate::ib::Kernel::names_gaussian);
-    let n = (n_base > 0).then(|| {
-        if gaussian {
-            let segments = ((n_base - 1) as f64 * s.n_factor).round() as i64;
-            segments.max(2) + 1
-        } else {
-            scaled_points(n_base, ny_base, s.ny, s.n_factor)
-        }
-    });
+    let ny_of_points = if gaussian { ny_base as usize } else { s.ny };
+    let n = (n_base > 0).then(|| scaled_points(n_base, ny_base, ny_of_points, s.n_factor));
     let set = |p: &mut Params| -> Result<(), crate::error::ConfigError> {
         p.set("nx", s.nx)?;
         p.set("ny", s.ny)?;

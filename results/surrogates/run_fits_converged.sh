@@ -18,19 +18,8 @@ MB=results/campaigns/membrane.parquet
 TF=results/campaigns/two_filaments_thin.parquet
 TW=results/campaigns/two_filaments_converged.parquet
 
-fit() { # name table inputs log-inputs target arch [extra…]
-  local name=$1 table=$2 inputs=$3 login=$4 target=$5 arch=$6
-  shift 6
-  $IB fit --table "$table" --inputs "$inputs" --log-inputs "$login" --target "$target" \
-    --arch "$arch" --folds 5 --repeats 3 --filter status=done "$@" \
-    --out $OUT/$name.json --oof-out $OUT/${name}_oof.csv 2>&1 | tee $OUT/$name.txt
-}
-
-fit membrane_flow_rate_ratio $MB L,Hy,Kb Kb flow_rate_ratio 10
-fit membrane_flow_rate_ratio_log $MB L,Hy,Kb Kb flow_rate_ratio 10 --log-targets flow_rate_ratio
-for f in membrane_flow_rate_ratio membrane_flow_rate_ratio_log; do
-  results/surrogates/within_levels.sh $OUT/${f}_oof.csv 3 > $OUT/${f}_within_Hy.md
-done
+. results/surrogates/fits_common.sh
+membrane_fits $MB
 # Ch. 7 at σ = 1/128: the contraction (Figs. 7.4–7.9), the final separation (Figs.
 # 7.20–7.22) and the tumbling count (137 of 144 pairs turn once). f2 mirrors f1.
 fit two_filaments_f1_contraction $TF L,K,Kb Kb f1_contraction 9,9,9
