@@ -95,13 +95,35 @@ pub fn fluid_step(nx: usize, ny: usize, min_seconds: f64) -> FluidBench {
     }
 }
 
+/// One calibration run: a grid, N points per filament, and the kernel — `sigma` = 0 is the
+/// 4-point kernel, > 0 a Gaussian of that width.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CalibrationRun {
+    pub nx: usize,
+    pub ny: usize,
+    pub n: usize,
+    pub sigma: f64,
+}
+
+const fn run(nx: usize, ny: usize, n: usize, sigma: f64) -> CalibrationRun {
+    CalibrationRun { nx, ny, n, sigma }
+}
+
 /// The calibration runs of `ibsweep bench --calibrate`: per scheme, the two-filament shear
-/// scene (its default physics, L = 0.3) on two grids × two point counts, so that the cell,
-/// point and point² terms of [`crate::campaign::cost::StepCost`] are each seen. (nx, ny, N):
-/// N = 20 and 60 at 128×32, 26 and 100 at 256×64 — 40 … 200 points, all inside the
-/// scene's spacing bounds.
-pub const CALIBRATION_RUNS: [(usize, usize, usize); 4] =
-    [(128, 32, 20), (128, 32, 60), (256, 64, 26), (256, 64, 100)];
+/// scene (its default physics, L = 0.3) with the 4-point kernel on two grids × two point
+/// counts, so that the cell, point and point² terms of [`crate::campaign::cost::StepCost`]
+/// are each seen (N = 20 and 60 at 128×32, 26 and 100 at 256×64 — 40 … 200 points, all
+/// inside the scene's spacing bounds), and with the Gaussian of the fixed-width defaults
+/// (σ = h: 6.25× the 4-point stencil) on both grids, σ = 1/64 at 128×32 as in quick.toml and
+/// the scene's σ = 1/128 at 256×64, so that the stencil term is told from the point term.
+pub const CALIBRATION_RUNS: [CalibrationRun; 6] = [
+    run(128, 32, 20, 0.0),
+    run(128, 32, 60, 0.0),
+    run(256, 64, 26, 0.0),
+    run(256, 64, 100, 0.0),
+    run(128, 32, 26, 1.0 / 64.0),
+    run(256, 64, 26, 1.0 / 128.0),
+];
 
 /// Schemes calibrated, with the dt each is timed at: the scene's own for the implicit ones;
 /// the explicit scheme needs a far smaller one to stay finite (its step cost does not
@@ -127,26 +149,68 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
-    (nx, ny, n): (usize, usize, usize),
+    CalibrationRun { nx, ny, n, sigma }: CalibrationRun,
     warmup: usize,
     seconds: f64,
     whole_run: bool,
 ) -> anyhow::Result<crate::campaign::cost::Sample> {
     let scene = "two_filaments_shear";
     let mut p = crate::scene::scene(scene)?.defaults;
+    let kernel = if sigma > 0.0 {
+        // the fixed-width defaults' filter, in kernel widths, and a contact range outside
+        // the Gaussian's 5σ reach: the scene's 0.05 at σ = 1/128, quick.toml's 0.08 at 1/64
+        vec![
+            "kernel=gaussian".into(),
+            format!("kernel_sigma={sigma}"),
+            "spacing_filter=4".into(),
+            format!("contact_range={}", (5.12 * sigma).max(0.05)),
+        ]
+    } else {
+        // the 4-point kernels the cost model's stencil factor is relative to
+        vec![
+            "kernel=peskin".into(),
+            "kernel_sigma=0".into(),
+            "spacing_filter=8".into(),
+        ]
+    };
     p.apply_text(&[
         format!("nx={nx}"),
         format!("ny={ny}"),
         format!("N={n}"),
         "L=0.3".into(),
-        // the 4-point kernels the cost model's stencil factor is relative to
-        "kernel=peskin".into(),
-        "kernel_sigma=0".into(),
         format!("scheme={scheme}"),
         format!("dt={dt}"),
     ])?;
-    let t_end = p.f64("t_end")?;
-    let mut sim = crate::scene::build(scene, &p)?.sim;
+    p.apply_text(&kernel)?;
+    timed_run(scene, &p, warmup, seconds, whole_run)
+}
+
+/// The scenes whose own default case `bench --calibrate` also times, whole, at its default
+/// scheme: the GMRES iterations per step follow a scene's physics (a pinned membrane needs
+/// fewer than two flipping filaments), which no model of cells and points sees, so each of
+/// these gets a factor, its default case's time over the model's (README, "How `plan`
+/// estimates"). These are the scenes of the default campaigns.
+pub const CALIBRATION_SCENES: [&str; 3] =
+    ["free_filament_shear", "two_filaments_shear", "membrane"];
+
+/// Time the default case of `scene` over its whole `t_end`, single thread (CPU time).
+pub fn scene_sample(scene: &str) -> anyhow::Result<crate::campaign::cost::Sample> {
+    let p = crate::scene::scene(scene)?.defaults;
+    timed_run(scene, &p, 0, 0.0, true)
+}
+
+fn timed_run(
+    scene: &str,
+    p: &crate::scene::Params,
+    warmup: usize,
+    seconds: f64,
+    whole_run: bool,
+) -> anyhow::Result<crate::campaign::cost::Sample> {
+    let (t_end, dt) = (p.f64("t_end")?, p.f64("dt")?);
+    let scheme = p.str("scheme")?.to_string();
+    let (nx, ny) = (p.usize("nx")?, p.usize("ny")?);
+    let stencil = crate::scene::kernel_stencil(p)?;
+    let mut sim = crate::scene::build(scene, p)?.sim;
     let points = sim.bodies.iter().map(|b| b.n_points()).sum();
     if !whole_run {
         for _ in 0..warmup {
@@ -170,13 +234,14 @@ pub fn calibration_sample(
     }
     anyhow::ensure!(
         steps > 0,
-        "calibration run {scheme} {nx}×{ny} N = {n}: no step could be timed"
+        "calibration run {scene} {scheme} {nx}×{ny} ({points} points): no step could be timed"
     );
     Ok(crate::campaign::cost::Sample {
-        scheme: scheme.into(),
+        scheme,
         nx,
         ny,
         points,
+        stencil,
         steps,
         seconds_per_step: (crate::accuracy::thread_cpu_seconds() - cpu0) / steps as f64,
     })

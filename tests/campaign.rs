@@ -346,10 +346,11 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
     let per_cell = StepCost {
         a: 1e-6,
         b: 0.0,
+        s: 0.0,
         c: 0.0,
     };
     let cal = Calibration {
-        what: "test calibration".into(),
+        what: ibsweep::campaign::cost::WHAT.into(),
         machine: Machine::this(),
         created_unix: 0.0,
         schemes: ["explicit", "implicit", "implicit_cn", "stokes"]
@@ -357,6 +358,7 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
             .map(|k| (k.to_string(), per_cell))
             .collect(),
         samples: vec![],
+        scenes: Default::default(),
     };
     cal.save(&cache).unwrap();
     let calibrated = plan(&[]);

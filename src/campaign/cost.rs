@@ -1,16 +1,22 @@
 //! The cost model of a case and its per-machine calibration (`ibsweep bench --calibrate`):
 //! * a case's [`Work`]: its scheme, grid cells, Lagrangian points and steps;
-//! * [`StepCost`]: seconds per step = a·cells + b·points·stencil + c·points², one set per
-//!   scheme — `a` is the fluid solves (one per stage explicitly, one per GMRES iteration
-//!   implicitly), `b` spreading, interpolation and the elastic forces, scaled by the kernel's
-//!   stencil relative to the 4-point kernels' 4×4 nodes (the calibration runs those; a
-//!   Gaussian with σ = h touches 6.25× as many), `c` the dense preconditioner's solves (its
-//!   (2P)² back-substitution each iteration, its builds amortised). The elastic forces in `b`
-//!   do not grow with the stencil, so a Gaussian case is slightly over-estimated;
+//! * [`StepCost`]: seconds per step = a·cells + b·points + s·points·stencil + c·points², one
+//!   set per scheme — `a` is the fluid solves (one per stage explicitly, one per GMRES
+//!   iteration implicitly), `b` what a point costs whatever its kernel (elastic forces,
+//!   GMRES vector work), `s` spreading and interpolation, which grow with the kernel's
+//!   stencil (relative to the 4-point kernels' 4×4 nodes; a Gaussian with σ = h touches
+//!   6.25× as many), `c` the dense preconditioner's solves (its (2P)² back-substitution each
+//!   iteration, its builds amortised). The calibration times both kernels, so `b` and `s`
+//!   are told apart;
 //! * [`fit`]: non-negative least squares of the coefficients on timed samples, in relative
 //!   error (a 0.3 ms and a 20 ms step count alike);
+//! * [`SceneFactor`]: a scene's default case timed whole, over what the model predicts for
+//!   it — the GMRES iterations per step follow the physics (a pinned membrane needs fewer
+//!   than two flipping filaments), so the model of cells and points is scaled per scene, in
+//!   that scene's default scheme only;
 //! * [`Calibration`]: the fitted model of one machine, cached as JSON and refused (with a
-//!   message, never a crash) when corrupt or made on another machine or ibsweep version.
+//!   message, never a crash) when corrupt, made for another cost model, or on another
+//!   machine or ibsweep version.
 
 use crate::case::CaseSpec;
 use anyhow::{Context, bail};
@@ -22,6 +28,8 @@ use std::path::{Path, PathBuf};
 /// What one case costs, in the model's terms.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Work {
+    /// The scene, for the calibration's per-scene factor.
+    pub scene: String,
     pub scheme: String,
     pub cells: f64,
     /// Lagrangian points of all bodies (satellites of thick filaments and wall points too).
@@ -47,6 +55,7 @@ pub fn work_of(spec: &CaseSpec) -> Work {
     let cells = (p.usize("nx").unwrap_or(0) * p.usize("ny").unwrap_or(0)) as f64;
     let points = crate::scene::body_points(&spec.scene, p).unwrap_or(0) as f64;
     Work {
+        scene: spec.scene.clone(),
         scheme: p.str("scheme").unwrap_or("").to_string(),
         cells,
         points,
@@ -55,25 +64,31 @@ pub fn work_of(spec: &CaseSpec) -> Work {
     }
 }
 
-/// Seconds per step of one scheme: `a·cells + b·points·stencil + c·points²`.
+/// Seconds per step of one scheme: `a·cells + b·points + s·points·stencil + c·points²`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepCost {
     pub a: f64,
     pub b: f64,
+    pub s: f64,
     pub c: f64,
 }
 
 impl StepCost {
     pub fn seconds_per_step(&self, cells: f64, points: f64, stencil: f64) -> f64 {
-        self.a * cells + self.b * points * stencil + self.c * points * points
+        self.a * cells + self.b * points + self.s * points * stencil + self.c * points * points
     }
 
     fn from_vec(x: &[f64]) -> StepCost {
         StepCost {
             a: x[0],
             b: x[1],
-            c: x[2],
+            s: x[2],
+            c: x[3],
         }
+    }
+
+    fn coefficients(&self) -> [f64; 4] {
+        [self.a, self.b, self.s, self.c]
     }
 }
 
@@ -84,21 +99,31 @@ pub struct Sample {
     pub nx: usize,
     pub ny: usize,
     pub points: usize,
+    /// The run's kernel stencil relative to the 4-point kernels' 16 nodes ([`Work::stencil`]).
+    pub stencil: f64,
     pub steps: u64,
     pub seconds_per_step: f64,
 }
 
 impl Sample {
-    fn features(&self) -> [f64; 3] {
+    fn features(&self) -> [f64; 4] {
         let (n, p) = ((self.nx * self.ny) as f64, self.points as f64);
-        [n, p, p * p]
+        [n, p, p * self.stencil, p * p]
+    }
+
+    /// What `m` predicts for this run, relative to what it took, minus one.
+    pub fn misfit(&self, m: &StepCost) -> f64 {
+        let p = m.seconds_per_step((self.nx * self.ny) as f64, self.points as f64, self.stencil);
+        p / self.seconds_per_step - 1.0
     }
 }
 
-/// Fit `a, b, c ≥ 0` to samples of one scheme, minimising the relative residuals. The
-/// non-negativity is exact: every subset of the three terms is solved by least squares and
-/// the best one with no negative coefficient kept (3 terms: 7 subsets), so a term the
-/// samples cannot see is 0 rather than a negative cost that would cancel another.
+/// Fit `a, b, s, c ≥ 0` to samples of one scheme, minimising the relative residuals. The
+/// non-negativity is exact: every subset of the four terms is solved by least squares and
+/// the best one with no negative coefficient kept (15 subsets), so a term the samples
+/// cannot see is 0 rather than a negative cost that would cancel another. Where two terms
+/// are indistinguishable (`b` and `s` when every sample has the 4-point stencil) the
+/// subset with fewer terms, tried first, is kept.
 pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
     let rows: Vec<&Sample> = samples
         .iter()
@@ -107,9 +132,12 @@ pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
     if rows.is_empty() {
         bail!("no timed sample to fit a cost model to");
     }
-    let mut best: Option<(f64, [f64; 3])> = None;
-    for mask in 1u8..8 {
-        let cols: Vec<usize> = (0..3).filter(|k| mask & (1 << k) != 0).collect();
+    let mut best: Option<(f64, [f64; 4])> = None;
+    // fewer terms first, so a tie keeps the smaller model
+    let mut masks: Vec<u8> = (1u8..16).collect();
+    masks.sort_by_key(|m| (m.count_ones(), *m));
+    for mask in masks {
+        let cols: Vec<usize> = (0..4).filter(|k| mask & (1 << k) != 0).collect();
         if cols.len() > rows.len() {
             continue;
         }
@@ -132,7 +160,7 @@ pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
         let Ok(y) = m.clone().svd(true, true).solve(&ones, 1e-12) else {
             continue;
         };
-        let mut x = [0.0; 3];
+        let mut x = [0.0; 4];
         for (j, &k) in cols.iter().enumerate() {
             x[k] = y[j] / norms[j];
         }
@@ -176,8 +204,9 @@ impl Machine {
     }
 }
 
-/// What the cache file says it is (its first field).
-const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)";
+/// What the cache file says it is (its first field); a file that says otherwise was made for
+/// another cost model and is refused.
+pub const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + s·points·stencil + c·points² per scheme, times a factor per scene in its default scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)";
 
 /// A machine's fitted cost model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -187,6 +216,15 @@ pub struct Calibration {
     pub created_unix: f64,
     pub schemes: BTreeMap<String, StepCost>,
     pub samples: Vec<Sample>,
+    /// Per scene: its default case's measured time over the model's.
+    pub scenes: BTreeMap<String, SceneFactor>,
+}
+
+/// How much a scene's default case took against the model, in its scheme.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneFactor {
+    pub factor: f64,
+    pub sample: Sample,
 }
 
 impl Calibration {
@@ -212,13 +250,37 @@ impl Calibration {
             created_unix: crate::provenance::unix_now(),
             schemes,
             samples,
+            scenes: BTreeMap::new(),
         })
     }
 
-    /// Seconds of `work` by this model, if it knows the scheme.
+    /// Record the timed default case of `scene`: its factor is the sample's time over the
+    /// fitted model's for the sample's scheme (which must have been fitted).
+    pub fn add_scene(&mut self, scene: &str, sample: Sample) -> anyhow::Result<f64> {
+        let m = self.schemes.get(&sample.scheme).with_context(|| {
+            format!("scene {scene}: scheme {} was not calibrated", sample.scheme)
+        })?;
+        let factor = sample.misfit(m) + 1.0;
+        anyhow::ensure!(
+            factor.is_finite() && factor > 0.0,
+            "scene {scene}: no usable timing"
+        );
+        let factor = 1.0 / factor;
+        self.scenes
+            .insert(scene.to_string(), SceneFactor { factor, sample });
+        Ok(factor)
+    }
+
+    /// Seconds of `work` by this model, if it knows the scheme: the cells-and-points model,
+    /// times the scene's factor when the work is in the scheme that factor was timed in.
     pub fn seconds(&self, work: &Work) -> Option<f64> {
         let m = self.schemes.get(&work.scheme)?;
-        Some(work.steps * m.seconds_per_step(work.cells, work.points, work.stencil))
+        let factor = self
+            .scenes
+            .get(&work.scene)
+            .filter(|f| f.sample.scheme == work.scheme)
+            .map_or(1.0, |f| f.factor);
+        Some(factor * work.steps * m.seconds_per_step(work.cells, work.points, work.stencil))
     }
 
     /// Where the cache lives: `$IBSWEEP_CALIBRATION` if set, else
@@ -256,6 +318,13 @@ impl Calibration {
                 path.display()
             )
         })?;
+        if c.what != WHAT {
+            bail!(
+                "calibration {} was made for another cost model ({:?}); rerun `ibsweep bench --calibrate`",
+                path.display(),
+                c.what
+            );
+        }
         if &c.machine != machine {
             bail!(
                 "calibration {} was made on {} ({}, ibsweep {}), not this machine {} ({}, ibsweep {}); rerun `ibsweep bench --calibrate`",
@@ -269,9 +338,17 @@ impl Calibration {
             );
         }
         for (name, m) in &c.schemes {
-            if ![m.a, m.b, m.c].iter().all(|v| v.is_finite() && *v >= 0.0) {
+            if !m.coefficients().iter().all(|v| v.is_finite() && *v >= 0.0) {
                 bail!(
                     "calibration {}: scheme {name} has a negative or non-finite coefficient; rerun `ibsweep bench --calibrate`",
+                    path.display()
+                );
+            }
+        }
+        for (name, f) in &c.scenes {
+            if !(f.factor.is_finite() && f.factor > 0.0) {
+                bail!(
+                    "calibration {}: scene {name} has a non-positive or non-finite factor; rerun `ibsweep bench --calibrate`",
                     path.display()
                 );
             }
@@ -297,23 +374,30 @@ impl Calibration {
 mod tests {
     use super::*;
 
-    fn sample(scheme: &str, nx: usize, ny: usize, points: usize, m: &StepCost) -> Sample {
+    fn sample(
+        scheme: &str,
+        (nx, ny, points, stencil): (usize, usize, usize, f64),
+        m: &StepCost,
+    ) -> Sample {
         Sample {
             scheme: scheme.into(),
             nx,
             ny,
             points,
+            stencil,
             steps: 100,
-            seconds_per_step: m.seconds_per_step((nx * ny) as f64, points as f64, 1.0),
+            seconds_per_step: m.seconds_per_step((nx * ny) as f64, points as f64, stencil),
         }
     }
 
+    /// Two grids × three point counts with the 4-point stencil, and two Gaussian runs.
     fn grid_of_samples(m: &StepCost) -> Vec<Sample> {
         let mut v = Vec::new();
         for (nx, ny) in [(128, 32), (256, 64)] {
             for p in [40, 120, 200] {
-                v.push(sample("implicit", nx, ny, p, m));
+                v.push(sample("implicit", (nx, ny, p, 1.0), m));
             }
+            v.push(sample("implicit", (nx, ny, 52, 6.25), m));
         }
         v
     }
@@ -322,11 +406,12 @@ mod tests {
     fn the_fit_recovers_known_coefficients_from_synthetic_timings() {
         let truth = StepCost {
             a: 8e-8,
-            b: 6e-6,
+            b: 2e-6,
+            s: 6e-6,
             c: 4e-9,
         };
         let got = fit(&grid_of_samples(&truth)).unwrap();
-        for (g, t) in [(got.a, truth.a), (got.b, truth.b), (got.c, truth.c)] {
+        for (g, t) in got.coefficients().iter().zip(truth.coefficients()) {
             assert!((g - t).abs() <= 1e-6 * t, "{got:?} against {truth:?}");
         }
         // with 5 % noise the fitted model still predicts every sample within 10 %
@@ -336,33 +421,107 @@ mod tests {
         }
         let m = fit(&noisy).unwrap();
         for s in &grid_of_samples(&truth) {
-            let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64, 1.0);
-            assert!((p / s.seconds_per_step - 1.0).abs() < 0.1, "{m:?}");
+            assert!(s.misfit(&m).abs() < 0.1, "{m:?}");
         }
     }
 
     #[test]
-    fn a_term_the_timings_do_not_need_is_zero_not_negative() {
-        // no point cost at all: an unconstrained fit would be free to make b or c negative
+    fn the_stencil_term_is_told_from_the_point_term_only_by_a_wider_kernel() {
+        // all the point cost is the kernel's: the Gaussian samples must put it in s, not b
         let truth = StepCost {
             a: 1e-7,
             b: 0.0,
+            s: 5e-6,
+            c: 0.0,
+        };
+        let m = fit(&grid_of_samples(&truth)).unwrap();
+        assert!(
+            m.b < 1e-3 * truth.s && (m.s / truth.s - 1.0).abs() < 1e-6,
+            "{m:?}"
+        );
+        // and none of it: a Gaussian costs what a 4-point run of as many points does
+        let flat = StepCost {
+            a: 1e-7,
+            b: 5e-6,
+            s: 0.0,
+            c: 0.0,
+        };
+        let m = fit(&grid_of_samples(&flat)).unwrap();
+        assert!(
+            m.s < 1e-3 * flat.b && (m.b / flat.b - 1.0).abs() < 1e-6,
+            "{m:?}"
+        );
+        // with only 4-point samples the two cannot be told apart: the smaller model is kept
+        let four: Vec<Sample> = grid_of_samples(&truth)
+            .into_iter()
+            .filter(|x| x.stencil == 1.0)
+            .collect();
+        let m = fit(&four).unwrap();
+        assert!(m.b == 0.0 || m.s == 0.0, "{m:?}");
+    }
+
+    #[test]
+    fn a_term_the_timings_do_not_need_is_zero_not_negative() {
+        // no point cost at all: an unconstrained fit would be free to make b, s or c negative
+        let truth = StepCost {
+            a: 1e-7,
+            b: 0.0,
+            s: 0.0,
             c: 0.0,
         };
         let mut s = grid_of_samples(&truth);
         s[0].seconds_per_step *= 1.1;
         let m = fit(&s).unwrap();
-        assert!(m.a > 0.0 && m.b >= 0.0 && m.c >= 0.0, "{m:?}");
+        assert!(
+            m.coefficients().iter().all(|&v| v >= 0.0) && m.a > 0.0,
+            "{m:?}"
+        );
         assert!(fit(&[]).is_err());
     }
 
     fn calibration() -> Calibration {
         let truth = StepCost {
             a: 8e-8,
-            b: 6e-6,
+            b: 2e-6,
+            s: 6e-6,
             c: 4e-9,
         };
         Calibration::fit(grid_of_samples(&truth)).unwrap()
+    }
+
+    #[test]
+    fn a_scene_factor_scales_only_that_scene_in_its_own_scheme() {
+        let mut c = calibration();
+        let m = c.schemes["implicit"];
+        // the membrane's default case took half what the model says
+        let mut timed = sample("implicit", (256, 64, 51, 25.0), &m);
+        timed.seconds_per_step *= 0.5;
+        let f = c.add_scene("membrane", timed.clone()).unwrap();
+        assert!((f - 0.5).abs() < 1e-12, "{f}");
+        let work = |scene: &str, scheme: &str| Work {
+            scene: scene.into(),
+            scheme: scheme.into(),
+            cells: 256.0 * 64.0,
+            points: 51.0,
+            stencil: 25.0,
+            steps: 100.0,
+        };
+        let plain = 100.0 * m.seconds_per_step(256.0 * 64.0, 51.0, 25.0);
+        let got = c.seconds(&work("membrane", "implicit")).unwrap();
+        assert!(
+            (got - 0.5 * plain).abs() < 1e-12 * plain,
+            "{got} vs {plain}"
+        );
+        // another scene, or the membrane in a scheme its factor was not timed in: unscaled
+        assert_eq!(
+            c.seconds(&work("two_filaments_shear", "implicit")),
+            Some(plain)
+        );
+        c.schemes.insert("stokes".into(), m);
+        assert_eq!(c.seconds(&work("membrane", "stokes")), Some(plain));
+        // a scheme that was not fitted cannot give a factor
+        timed.scheme = "explicit".into();
+        assert!(c.add_scene("membrane", timed).is_err());
     }
 
     #[test]
@@ -391,11 +550,25 @@ mod tests {
             "{e}"
         );
 
+        let mut old = c.clone();
+        old.what = "ibsweep cost-model calibration: a·cells + b·points + c·points²".into();
+        old.save(&path).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("another cost model"), "{e}");
+
         let mut bad = c.clone();
-        bad.schemes.get_mut("implicit").unwrap().b = -1.0;
+        bad.schemes.get_mut("implicit").unwrap().s = -1.0;
         bad.save(&path).unwrap();
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
         assert!(e.contains("negative"), "{e}");
+
+        let mut bad = c.clone();
+        let s = bad.samples[0].clone();
+        bad.add_scene("membrane", s).unwrap();
+        bad.scenes.get_mut("membrane").unwrap().factor = -1.0;
+        bad.save(&path).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("scene membrane"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -420,7 +593,7 @@ mod tests {
         let s = c.seconds(&w).unwrap();
         let m = c.schemes["implicit"];
         assert!((s - 10.0 * m.seconds_per_step(w.cells, 60.0, 6.25)).abs() < 1e-12);
-        assert!(s > 10.0 * m.seconds_per_step(w.cells, 60.0, 1.0) || m.b == 0.0);
+        assert!(s > 10.0 * m.seconds_per_step(w.cells, 60.0, 1.0));
         // a 4-point line's stencil is the calibration's own
         let mut q = crate::scene::scene("two_filaments_shear").unwrap().defaults;
         q.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])

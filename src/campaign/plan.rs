@@ -375,6 +375,7 @@ mod tests {
 
     fn work(scheme: &str, cells: f64, points: f64, steps: f64) -> Work {
         Work {
+            scene: "two_filaments_shear".into(),
             scheme: scheme.into(),
             cells,
             points,
@@ -385,7 +386,12 @@ mod tests {
 
     fn calibration() -> Calibration {
         use crate::campaign::cost::{Machine, StepCost};
-        let cost = |a| StepCost { a, b: 1e-5, c: 0.0 };
+        let cost = |a| StepCost {
+            a,
+            b: 1e-5,
+            s: 0.0,
+            c: 0.0,
+        };
         Calibration {
             what: "test".into(),
             machine: Machine::this(),
@@ -396,6 +402,7 @@ mod tests {
             ]
             .into(),
             samples: vec![],
+            scenes: Default::default(),
         }
     }
 

@@ -146,6 +146,7 @@ impl CampaignStatus {
             .flatten()
             .map(|r| r.dt);
         let nan = Work {
+            scene: String::new(),
             scheme: String::new(),
             cells: f64::NAN,
             points: 0.0,

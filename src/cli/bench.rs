@@ -18,7 +18,9 @@ pub struct Args {
     #[arg(long, default_value_t = 1.0, value_parser = super::check::bench_seconds)]
     pub seconds: f64,
     /// Fit the cost model of `ibsweep plan` (seconds per step = a·cells + b·points +
-    /// c·points², per scheme) on 16 runs of the two-filament scene (about 3 minutes) and
+    /// s·points·stencil + c·points², per scheme) on 24 runs of the two-filament scene, with
+    /// the 4-point and the Gaussian kernels, then time the default case of the free-filament,
+    /// two-filament and membrane scenes for a factor per scene (about 6 minutes), and
     /// cache it for this machine: $IBSWEEP_CALIBRATION, else
     /// $XDG_CACHE_HOME/ibsweep/calibration.json, else ~/.cache/ibsweep/calibration.json.
     #[arg(long)]
@@ -79,9 +81,10 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     };
     eprintln!(
         "calibrating: {} schemes × {} runs, single thread: explicit ≥ {seconds} s each, the \
-         implicit and Stokes schemes over the scene's whole t_end (about 3 minutes in all)",
+         implicit and Stokes schemes over the scene's whole t_end, then the default cases of {} scenes (about 6 minutes in all)",
         bench::CALIBRATION_SCHEMES.len(),
-        bench::CALIBRATION_RUNS.len()
+        bench::CALIBRATION_RUNS.len(),
+        bench::CALIBRATION_SCENES.len()
     );
     let mut samples = Vec::new();
     for (scheme, dt) in bench::CALIBRATION_SCHEMES {
@@ -89,36 +92,47 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             let whole = scheme != "explicit";
             let s = bench::calibration_sample(scheme, dt, run, 20, seconds, whole)?;
             eprintln!(
-                "  {scheme:<12} {:>4}×{:<4} {:>4} points: {:>8.3} ms/step ({} steps)",
+                "  {scheme:<12} {:>4}×{:<4} {:>4} points, stencil {:>5.2}: {:>8.3} ms/step ({} steps)",
                 s.nx,
                 s.ny,
                 s.points,
+                s.stencil,
                 s.seconds_per_step * 1e3,
                 s.steps
             );
             samples.push(s);
         }
     }
-    let cal = Calibration::fit(samples)?;
-    println!("seconds per step = a·cells + b·points + c·points²");
+    let mut cal = Calibration::fit(samples)?;
+    for scene in bench::CALIBRATION_SCENES {
+        let s = bench::scene_sample(scene)?;
+        let factor = cal.add_scene(scene, s.clone())?;
+        eprintln!(
+            "  {scene:<20} default ({}, {}×{}, {} points): {:>8.3} ms/step, {factor:.2}× the model",
+            s.scheme,
+            s.nx,
+            s.ny,
+            s.points,
+            s.seconds_per_step * 1e3
+        );
+    }
+    println!("seconds per step = a·cells + b·points + s·points·stencil + c·points²");
     println!(
-        "{:<12} {:>11} {:>11} {:>11}   worst fit",
-        "scheme", "a", "b", "c"
+        "{:<12} {:>11} {:>11} {:>11} {:>11}   worst fit",
+        "scheme", "a", "b", "s", "c"
     );
     for (name, m) in &cal.schemes {
         let worst = cal
             .samples
             .iter()
             .filter(|s| &s.scheme == name)
-            .map(|s| {
-                let p = m.seconds_per_step((s.nx * s.ny) as f64, s.points as f64, 1.0);
-                p / s.seconds_per_step - 1.0
-            })
+            .map(|s| s.misfit(m))
             .fold(0.0f64, |w, e| if e.abs() > w.abs() { e } else { w });
         println!(
-            "{name:<12} {:>11.3e} {:>11.3e} {:>11.3e}   {:+.1} %",
+            "{name:<12} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3e}   {:+.1} %",
             m.a,
             m.b,
+            m.s,
             m.c,
             100.0 * worst
         );
