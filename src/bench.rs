@@ -246,3 +246,37 @@ fn timed_run(
         seconds_per_step: (crate::accuracy::thread_cpu_seconds() - cpu0) / steps as f64,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_calibrated_scene_runs_in_a_calibrated_scheme_and_every_run_builds() {
+        // a scene whose default scheme is not fitted would make `bench --calibrate` fail
+        // after minutes of timing; a run outside the scene's bounds likewise
+        let schemes: Vec<&str> = CALIBRATION_SCHEMES.iter().map(|(s, _)| *s).collect();
+        for scene in CALIBRATION_SCENES {
+            let p = crate::scene::scene(scene).unwrap().defaults;
+            let scheme = p.str("scheme").unwrap();
+            assert!(schemes.contains(&scheme), "{scene}: {scheme}");
+            crate::scene::body_points(scene, &p).unwrap();
+        }
+        let mut stencils = Vec::new();
+        for CalibrationRun { nx, ny, n, sigma } in CALIBRATION_RUNS {
+            let mut p = crate::scene::scene("two_filaments_shear").unwrap().defaults;
+            p.apply_text(&[format!("nx={nx}"), format!("ny={ny}"), format!("N={n}")])
+                .unwrap();
+            if sigma > 0.0 {
+                p.apply_text(&[format!("kernel_sigma={sigma}")]).unwrap();
+            } else {
+                p.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])
+                    .unwrap();
+            }
+            crate::scene::body_points("two_filaments_shear", &p).unwrap();
+            stencils.push(crate::scene::kernel_stencil(&p).unwrap());
+        }
+        // both stencils are timed, or the point and stencil terms cannot be told apart
+        assert!(stencils.contains(&1.0) && stencils.iter().any(|&s| s > 2.0));
+    }
+}
