@@ -149,13 +149,25 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
-    CalibrationRun { nx, ny, n, sigma }: CalibrationRun,
+    run: CalibrationRun,
     warmup: usize,
     seconds: f64,
     whole_run: bool,
 ) -> anyhow::Result<crate::campaign::cost::Sample> {
-    let scene = "two_filaments_shear";
-    let mut p = crate::scene::scene(scene)?.defaults;
+    let p = calibration_params(scheme, dt, run)?;
+    timed_run(CALIBRATION_SCENE, &p, warmup, seconds, whole_run)
+}
+
+/// The scene the calibration runs are made of.
+pub const CALIBRATION_SCENE: &str = "two_filaments_shear";
+
+/// The parameters of one calibration run of [`CALIBRATION_SCENE`].
+pub fn calibration_params(
+    scheme: &str,
+    dt: f64,
+    CalibrationRun { nx, ny, n, sigma }: CalibrationRun,
+) -> anyhow::Result<crate::scene::Params> {
+    let mut p = crate::scene::scene(CALIBRATION_SCENE)?.defaults;
     let kernel = if sigma > 0.0 {
         // the fixed-width defaults' filter, in kernel widths, and a contact range outside
         // the Gaussian's 5σ reach: the scene's 0.05 at σ = 1/128, quick.toml's 0.08 at 1/64
@@ -182,7 +194,7 @@ pub fn calibration_sample(
         format!("dt={dt}"),
     ])?;
     p.apply_text(&kernel)?;
-    timed_run(scene, &p, warmup, seconds, whole_run)
+    Ok(p)
 }
 
 /// The scenes whose own default case `bench --calibrate` also times, whole, at its default
@@ -252,29 +264,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_calibrated_scene_runs_in_a_calibrated_scheme_and_every_run_builds() {
-        // a scene whose default scheme is not fitted would make `bench --calibrate` fail
-        // after minutes of timing; a run outside the scene's bounds likewise
+    fn every_calibration_run_and_scene_default_builds_in_a_calibrated_scheme() {
+        // a run the scene refuses, or a scene whose default scheme is not fitted, would make
+        // `bench --calibrate` fail after minutes of timing
         let schemes: Vec<&str> = CALIBRATION_SCHEMES.iter().map(|(s, _)| *s).collect();
         for scene in CALIBRATION_SCENES {
             let p = crate::scene::scene(scene).unwrap().defaults;
             let scheme = p.str("scheme").unwrap();
             assert!(schemes.contains(&scheme), "{scene}: {scheme}");
-            crate::scene::body_points(scene, &p).unwrap();
+            crate::scene::build(scene, &p).unwrap_or_else(|e| panic!("{scene}: {e:#}"));
         }
         let mut stencils = Vec::new();
-        for CalibrationRun { nx, ny, n, sigma } in CALIBRATION_RUNS {
-            let mut p = crate::scene::scene("two_filaments_shear").unwrap().defaults;
-            p.apply_text(&[format!("nx={nx}"), format!("ny={ny}"), format!("N={n}")])
-                .unwrap();
-            if sigma > 0.0 {
-                p.apply_text(&[format!("kernel_sigma={sigma}")]).unwrap();
-            } else {
-                p.apply_text(&["kernel=peskin".into(), "kernel_sigma=0".into()])
-                    .unwrap();
+        for (scheme, dt) in CALIBRATION_SCHEMES {
+            for run in CALIBRATION_RUNS {
+                let p = calibration_params(scheme, dt, run).unwrap();
+                crate::scene::build(CALIBRATION_SCENE, &p)
+                    .unwrap_or_else(|e| panic!("{scheme} {run:?}: {e:#}"));
+                stencils.push(crate::scene::kernel_stencil(&p).unwrap());
             }
-            crate::scene::body_points("two_filaments_shear", &p).unwrap();
-            stencils.push(crate::scene::kernel_stencil(&p).unwrap());
         }
         // both stencils are timed, or the point and stencil terms cannot be told apart
         assert!(stencils.contains(&1.0) && stencils.iter().any(|&s| s > 2.0));

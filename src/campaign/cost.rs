@@ -168,7 +168,9 @@ pub fn fit(samples: &[Sample]) -> anyhow::Result<StepCost> {
             continue;
         }
         let residual = (&m * &y - &ones).norm_squared();
-        if best.is_none_or(|(r, _)| residual < r * (1.0 - 1e-12)) {
+        // strictly better by more than rounding (an exact fit's residual is ~1e-30), so a
+        // tie keeps the smaller model tried first
+        if best.is_none_or(|(r, _)| residual < r - 1e-12 * (1.0 + r)) {
             best = Some((residual, x));
         }
     }
@@ -260,12 +262,17 @@ impl Calibration {
         let m = self.schemes.get(&sample.scheme).with_context(|| {
             format!("scene {scene}: scheme {} was not calibrated", sample.scheme)
         })?;
-        let factor = sample.misfit(m) + 1.0;
+        let model = m.seconds_per_step(
+            (sample.nx * sample.ny) as f64,
+            sample.points as f64,
+            sample.stencil,
+        );
+        let factor = sample.seconds_per_step / model;
         anyhow::ensure!(
             factor.is_finite() && factor > 0.0,
-            "scene {scene}: no usable timing"
+            "scene {scene}: the model gives {model} s per step against {} s timed; no factor can be formed",
+            sample.seconds_per_step
         );
-        let factor = 1.0 / factor;
         self.scenes
             .insert(scene.to_string(), SceneFactor { factor, sample });
         Ok(factor)
@@ -304,27 +311,32 @@ impl Calibration {
     }
 
     /// The calibration at `path` if it is this machine's: `Ok(None)` if there is none, an
-    /// error saying why if it cannot be used (unreadable, corrupt, another machine or
-    /// version, a non-finite or negative coefficient).
+    /// error saying why if it cannot be used (unreadable, corrupt, made for another form of
+    /// the cost model, another machine or version, a non-finite or negative coefficient).
     pub fn load(path: &Path, machine: &Machine) -> anyhow::Result<Option<Calibration>> {
         let text = match std::fs::read_to_string(path) {
             Ok(t) => t,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(e) => bail!("calibration {}: cannot read it: {e}", path.display()),
         };
-        let c: Calibration = serde_json::from_str(&text).with_context(|| {
+        let not_one = || {
             format!(
                 "calibration {} is not a calibration file (rerun `ibsweep bench --calibrate`)",
                 path.display()
             )
-        })?;
-        if c.what != WHAT {
-            bail!(
-                "calibration {} was made for another cost model ({:?}); rerun `ibsweep bench --calibrate`",
-                path.display(),
-                c.what
-            );
+        };
+        // what the file says it is comes first: one made for an earlier form of the model
+        // would not parse as this one, and deserves to be told so
+        let value: serde_json::Value = serde_json::from_str(&text).with_context(not_one)?;
+        match value.get("what").and_then(|w| w.as_str()) {
+            Some(w) if w == WHAT => {}
+            Some(w) if w.starts_with("ibsweep cost-model calibration") => bail!(
+                "calibration {} was made for another cost model ({w:?}); rerun `ibsweep bench --calibrate`",
+                path.display()
+            ),
+            _ => return Err(anyhow::anyhow!(not_one())),
         }
+        let c: Calibration = serde_json::from_value(value).with_context(not_one)?;
         if &c.machine != machine {
             bail!(
                 "calibration {} was made on {} ({}, ibsweep {}), not this machine {} ({}, ibsweep {}); rerun `ibsweep bench --calibrate`",
@@ -550,11 +562,21 @@ mod tests {
             "{e}"
         );
 
-        let mut old = c.clone();
-        old.what = "ibsweep cost-model calibration: a·cells + b·points + c·points²".into();
-        old.save(&path).unwrap();
+        // a cache of the earlier three-term model, as `bench --calibrate` wrote it
+        let old = serde_json::json!({
+            "what": "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)",
+            "machine": me,
+            "created_unix": 0.0,
+            "schemes": {"implicit": {"a": 1e-7, "b": 0.0, "c": 4e-8}},
+            "samples": [{"scheme": "implicit", "nx": 128, "ny": 32, "points": 40, "steps": 10, "seconds_per_step": 1e-3}],
+        });
+        std::fs::write(&path, old.to_string()).unwrap();
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
         assert!(e.contains("another cost model"), "{e}");
+        // a JSON file that is not a calibration at all
+        std::fs::write(&path, r#"{"what": "something else"}"#).unwrap();
+        let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
+        assert!(e.contains("not a calibration file"), "{e}");
 
         let mut bad = c.clone();
         bad.schemes.get_mut("implicit").unwrap().s = -1.0;

@@ -1,11 +1,12 @@
 //! What a campaign will do and what it costs, one definition each for `run`, `plan`,
 //! `status` and `slurm`:
 //! * the shard map: cases sorted by id, case k belongs to shard `k % N`;
-//! * the cost of a case: its [`Work`] (scheme, cells, points, steps by the case runner's
-//!   rule), and cells × steps for the old single-number cost;
+//! * the cost of a case: its [`Work`] (scene, scheme, cells, points, kernel stencil, steps
+//!   by the case runner's rule), and cells × steps for the old single-number cost;
 //! * the seconds of a case ([`Rate`]): at a given cell·steps/s; else the cost model — the
-//!   machine's calibration ([`super::cost`]) per scheme, or [`ASSUMED_RATE`] without one —
-//!   scaled per scheme by what the campaign's finished cases measured against it;
+//!   machine's calibration ([`super::cost`]) per scheme and its factor per scene, or
+//!   [`ASSUMED_RATE`] without one — scaled per scheme by what the campaign's finished cases
+//!   measured against it;
 //! * the wall time of a set of cases on some workers, longest first
 //!   ([`super::progress::makespan`]).
 //!

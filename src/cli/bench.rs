@@ -20,7 +20,7 @@ pub struct Args {
     /// Fit the cost model of `ibsweep plan` (seconds per step = a·cells + b·points +
     /// s·points·stencil + c·points², per scheme) on 24 runs of the two-filament scene, with
     /// the 4-point and the Gaussian kernels, then time the default case of the free-filament,
-    /// two-filament and membrane scenes for a factor per scene (about 6 minutes), and
+    /// two-filament and membrane scenes for a factor per scene (about 5 minutes), and
     /// cache it for this machine: $IBSWEEP_CALIBRATION, else
     /// $XDG_CACHE_HOME/ibsweep/calibration.json, else ~/.cache/ibsweep/calibration.json.
     #[arg(long)]
@@ -81,7 +81,7 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     };
     eprintln!(
         "calibrating: {} schemes × {} runs, single thread: explicit ≥ {seconds} s each, the \
-         implicit and Stokes schemes over the scene's whole t_end, then the default cases of {} scenes (about 6 minutes in all)",
+         implicit and Stokes schemes over the scene's whole t_end, then the default cases of {} scenes (about 5 minutes in all)",
         bench::CALIBRATION_SCHEMES.len(),
         bench::CALIBRATION_RUNS.len(),
         bench::CALIBRATION_SCENES.len()
