@@ -17,7 +17,7 @@ from pathlib import Path
 
 import polars as pl
 
-OBSERVABLES = ["tumbling_half_turns", "orbit_class", "t_sb", "full_rotations",
+OBSERVABLES = ["flow_rate_ratio", "tumbling_half_turns", "orbit_class", "t_sb", "full_rotations",
                "min_beta_deg", "contraction"]
 
 
