@@ -111,10 +111,14 @@ impl Sample {
         [n, p, p * self.stencil, p * p]
     }
 
+    /// Seconds per step `m` predicts for this run.
+    pub fn modelled(&self, m: &StepCost) -> f64 {
+        m.seconds_per_step((self.nx * self.ny) as f64, self.points as f64, self.stencil)
+    }
+
     /// What `m` predicts for this run, relative to what it took, minus one.
     pub fn misfit(&self, m: &StepCost) -> f64 {
-        let p = m.seconds_per_step((self.nx * self.ny) as f64, self.points as f64, self.stencil);
-        p / self.seconds_per_step - 1.0
+        self.modelled(m) / self.seconds_per_step - 1.0
     }
 }
 
@@ -262,11 +266,7 @@ impl Calibration {
         let m = self.schemes.get(&sample.scheme).with_context(|| {
             format!("scene {scene}: scheme {} was not calibrated", sample.scheme)
         })?;
-        let model = m.seconds_per_step(
-            (sample.nx * sample.ny) as f64,
-            sample.points as f64,
-            sample.stencil,
-        );
+        let model = sample.modelled(m);
         let factor = sample.seconds_per_step / model;
         anyhow::ensure!(
             factor.is_finite() && factor > 0.0,
