@@ -30,5 +30,5 @@ done
   echo "| Ks | dt | kernel | thesis ε % | ibsweep max ε % | ibsweep ε(t=1) % | θ(0.6) ° | status | wall s |"
   echo "|---|---|---|---|---|---|---|---|---|"
   printf '%s\n' "${rows[@]}"
-} > results/table_4_1.md
-cat results/table_4_1.md
+} > results/thesis/ch4/table_4_1.md
+cat results/thesis/ch4/table_4_1.md

@@ -52,7 +52,7 @@ for g in "128 32 13 1e-3" "256 64 26 1e-3" "512 128 51 1e-3" "1024 256 101 5e-4"
   own_dirs+=("$dir:-")
 done
 
-python3 - "$("$bin" --version | cut -d' ' -f2)" "${thesis_dirs[@]}" -- "${imp_dirs[@]}" -- "${own_dirs[@]}" <<'PY' > results/table_4_2.md
+python3 - "$("$bin" --version | cut -d' ' -f2)" "${thesis_dirs[@]}" -- "${imp_dirs[@]}" -- "${own_dirs[@]}" <<'PY' > results/thesis/ch4/table_4_2.md
 import math, sys
 import pyarrow.parquet as pq
 
@@ -114,4 +114,4 @@ for name, e in series:
         print(f"\nObserved order of max ε between successive grids, part {name}: "
               + ", ".join(f"{p:.2f}" for p in orders))
 PY
-cat results/table_4_2.md
+cat results/thesis/ch4/table_4_2.md

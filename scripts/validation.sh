@@ -3,24 +3,26 @@
 # that already exist. Plotting and table extraction only: it runs no simulation.
 #
 # Usage: scripts/validation.sh [path/to/ibsweep]
-#   TF=runs/two_filaments_coarse  MB=runs/membrane_coarse  OUT=results/validation (overridable)
+#   TF=runs/two_filaments  MB=runs/membrane  OUT=DIR (default: filed by chapter under
+#   results/thesis/ch4, ch6, ch7 by scripts/thesis_place.py)
 #   Single-resolution extras (section 3), each skipped if its folder is missing or set empty:
 #   JF=runs/jeffery  OC=runs/orbit_classes  OCC=runs/orbit_classes_cosine  MO=runs/membrane_osc
 # Writes $OUT/{*.png,*.svg,*.md,data/*.csv}.
 #
 # The two report folders are made by
-#   JF= OC= OCC= MO= scripts/validation.sh                      # coarse 128×32 → results/validation
-#   TF=runs/two_filaments MB=runs/membrane OUT=results/validation_defaults scripts/validation.sh
-#                                                                 # 256×64 defaults + extras
+#   scripts/validation.sh                          # 256×64 defaults + extras → results/thesis/chN
+#   TF=runs/two_filaments_coarse MB=runs/membrane_coarse OUT=results/thesis/coarse_128x32 \
+#     JF= OC= OCC= MO= scripts/validation.sh       # coarse 128×32
 #
 # The "not yet run" items of VALIDATION.md are filled in by running their sweeps first
 # (commands in VALIDATION.md); this script then needs only new blocks like the ones below.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-target/release/ibsweep}
-tf=${TF:-runs/two_filaments_coarse}
-mb=${MB:-runs/membrane_coarse}
-out=${OUT:-results/validation}
+tf=${TF:-runs/two_filaments}
+mb=${MB:-runs/membrane}
+# Without OUT the files are written to a scratch folder, then filed by chapter.
+if [[ -n ${OUT:-} ]]; then out=$OUT; place=; else out=$(mktemp -d); place=1; fi
 jf=${JF-runs/jeffery}
 oc=${OC-runs/orbit_classes}
 occ=${OCC-runs/orbit_classes_cosine}
@@ -635,3 +637,4 @@ PY
   --y2 q_ratio_L0.75,q_ratio_L1.0,q_ratio_L1.25 -o "$out/membrane_bump.png" >/dev/null
 fi
 find "$out" -maxdepth 1 \( -name '*.png' -o -name '*.svg' \) | sort | sed 's/^/  /'
+if [[ -n $place ]]; then python3 scripts/thesis_place.py "$out" results/thesis; fi

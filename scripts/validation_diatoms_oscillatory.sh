@@ -5,7 +5,7 @@
 #
 # Usage: scripts/validation_diatoms_oscillatory.sh [path/to/ibsweep]
 #   DI=runs/diatoms  DIF=runs/diatoms_fine  OS=runs/oscillatory  OSC=runs/oscillatory_checks
-#   OUT=results/validation_defaults
+#   OUT=DIR (default: filed by chapter under results/thesis/ch4, ch5)
 # The campaigns are made by
 #   ibsweep run sweeps/diatoms.toml --out runs/diatoms
 #   ibsweep run sweeps/diatoms_fine.toml --out runs/diatoms_fine
@@ -19,7 +19,8 @@ di=${DI-runs/diatoms}
 dif=${DIF-runs/diatoms_fine}
 os=${OS-runs/oscillatory}
 osc=${OSC-runs/oscillatory_checks}
-out=${OUT:-results/validation_defaults}
+# Without OUT the files are written to a scratch folder, then filed by chapter.
+if [[ -n ${OUT:-} ]]; then out=$OUT; place=; else out=$(mktemp -d); place=1; fi
 mkdir -p "$out/data/osc_tips"
 have() { [[ -f $1/summary.parquet ]]; }
 
@@ -335,3 +336,4 @@ if ls "$out"/data/osc_tips/tip_St2_L*.csv >/dev/null 2>&1; then
     --title "Tip trajectories, SOF at St = 2 (period 1), Re = 50, Kb = 1e-4, t ≤ 3" -o "$out/oscillatory_tips_St2.png" >/dev/null
 fi
 fi
+if [[ -n $place ]]; then python3 scripts/thesis_place.py "$out" results/thesis; fi

@@ -7,7 +7,7 @@
 #   MBF=runs/membrane_fine MB=runs/membrane MBC=runs/membrane_coarse
 #   TFF=runs/two_filaments_fine TF=runs/two_filaments TFC=runs/two_filaments_coarse
 #   OCF=runs/orbit_classes_fine OC=runs/orbit_classes JFF=runs/jeffery_fine JF=runs/jeffery
-#   OUT=results/validation_defaults
+#   OUT=DIR (default: filed by chapter under results/thesis/ch4, ch6, ch7)
 # The subsets are made by
 #   ibsweep run sweeps/membrane_fine.toml --out runs/membrane_fine
 #   ibsweep run sweeps/two_filaments_fine.toml --out runs/two_filaments_fine
@@ -15,7 +15,8 @@
 #   ibsweep run sweeps/jeffery_fine.toml --out runs/jeffery_fine
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${OUT:-results/validation_defaults}
+# Without OUT the files are written to a scratch folder, then filed by chapter.
+if [[ -n ${OUT:-} ]]; then out=$OUT; place=; else out=$(mktemp -d); place=1; fi
 mkdir -p "$out"
 python3 - "${MBF:-runs/membrane_fine}" "${MB:-runs/membrane}" "${MBC:-runs/membrane_coarse}" \
   "${TFF:-runs/two_filaments_fine}" "${TF:-runs/two_filaments}" "${TFC:-runs/two_filaments_coarse}" \
@@ -114,3 +115,4 @@ if load(ocf):
         fh.write("\n".join(lines) + "\n")
     print("single_filament_two_resolutions.md written")
 PY
+if [[ -n $place ]]; then python3 scripts/thesis_place.py "$out" results/thesis; fi

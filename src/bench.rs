@@ -145,7 +145,7 @@ pub const CALIBRATION_SCHEMES: [(&str, f64); 4] = [
 /// Why whole runs for the implicit and Stokes schemes: their step cost follows the GMRES
 /// iterations, which are highest while the filaments flip and bend early in a run. A 2.5 s
 /// window timed only that phase: quick.toml, whose cases are like the calibration's, came
-/// out 44 % high (README, "How `plan` estimates", for all three campaigns measured).
+/// out 44 % high (docs/campaigns.md, "How `plan` estimates", for all three campaigns measured).
 pub fn calibration_sample(
     scheme: &str,
     dt: f64,
@@ -200,7 +200,7 @@ pub fn calibration_params(
 /// The scenes whose own default case `bench --calibrate` also times, whole, at its default
 /// scheme: the GMRES iterations per step follow a scene's physics (a pinned membrane needs
 /// fewer than two flipping filaments), which no model of cells and points sees, so each of
-/// these gets a factor, its default case's time over the model's (README, "How `plan`
+/// these gets a factor, its default case's time over the model's (docs/campaigns.md, "How `plan`
 /// estimates"). These are the scenes of the default campaigns.
 pub const CALIBRATION_SCENES: [&str; 3] =
     ["free_filament_shear", "two_filaments_shear", "membrane"];

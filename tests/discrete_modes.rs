@@ -155,7 +155,7 @@ fn rod_strain_estimate(k: f64, l: f64, re: f64, ks: f64) -> f64 {
 fn free_rod_strain_stays_within_twice_the_rod_estimate_through_a_flip() {
     // the 4-point line this was measured on (the scene's default until the fixed-width
     // Gaussian; with it, σ = 1/128, ε reaches 1.47 % at the 4σ filter, 1.03 % at 6σ and
-    // 0.79 % at 8σ, whatever N or the scheme: README "Converged answers")
+    // 0.79 % at 8σ, whatever N or the scheme: docs/convergence.md)
     let mut b = built("free_filament_shear", &["K=32", "Kb=0.1", "t_end=0.5"]);
     let p = scene("free_filament_shear").unwrap().defaults;
     let estimate = rod_strain_estimate(32.0, 0.1, p.f64("Re").unwrap(), p.f64("Ks").unwrap());

@@ -42,7 +42,8 @@ fn thick_filament_has_a_grid_independent_jeffery_period() {
 /// measured 0.48726 / 0.48647 / 0.48644 on ny = 16 / 24 / 32 (σ/h = 1, 1.5, 2), an
 /// observed order of 7.9 on these h ratios, and then a plateau: past σ/h = 1.5 every change
 /// measured (to ny = 96) is below 6.5e-5 of the period and they stop shrinking regularly
-/// (results/jeffery_placement.md). So the order holds over these three grids, from σ = h to
+/// (results/convergence/jeffery_placement.md). So the order holds over these three grids,
+/// from σ = h to
 /// the plateau, not as an asymptotic rate. The band: order ≥ 2, the first change above 10×
 /// the second, the second below 2e-4 of the period (relative), and r the body's, 1.9–2.05.
 #[test]
@@ -81,7 +82,8 @@ fn observed_order_recovers_a_known_expansion_on_unequal_ratios() {
 /// A thick rod's Jeffery period must be a property of the rod, not of where it sits in its
 /// cell. With Peskin's 4-point kernel a quarter- or half-cell shift moves it by about 1 %
 /// (0.95 % measured over these three placements), as much as a grid level; with the Gaussian
-/// kernel of σ = h it moves by 0.05 % (results/jeffery_placement.md). L = 0.125, thickness
+/// kernel of σ = h it moves by 0.05 % (results/convergence/jeffery_placement.md).
+/// L = 0.125, thickness
 /// 0.0625, c = 16, `stokes` at dt = 2.5e-4, ny = 32.
 #[test]
 fn gaussian_kernel_makes_the_thick_rod_period_independent_of_its_placement() {
@@ -120,7 +122,7 @@ fn gaussian_kernel_makes_the_thick_rod_period_independent_of_its_placement() {
 /// so a thick filament runs at 10× the explicit coupling's limit: on ny = 32 (thickness 0.04,
 /// the Jeffery rod) `implicit` at dt = 1e-3 gives the period of `implicit` at 1e-4 within
 /// 0.5 % (measured 0.4859 against 0.4862). With the springs explicit inside the implicit
-/// schemes, the free scene at its defaults (dt = 5e-4) blew up at step 3 (README).
+/// schemes, the free scene at its defaults (dt = 5e-4) blew up at step 3 (docs/numerics.md).
 #[test]
 fn implicit_satellites_run_ten_times_past_the_explicit_limit() {
     let sets = |scheme: &str, dt: &str| {
@@ -227,7 +229,7 @@ fn bad_scene_input_is_refused_naming_the_field() {
 
 /// At a fixed thickness (0.04, L/thickness = 2.5) the free rod keeps tumbling on a Jeffery
 /// orbit, and its count does not depend on the grid: K = 10, Kb = 1 turns 4 half-turns on
-/// 128×32 and on 256×64 (512×128 too: `results/converge/orbit_classes_thick/`), and its full
+/// 128×32 and on 256×64 (512×128 too: `results/convergence/orbit_classes_thick/`), and its full
 /// rotations over t = 3 move by 1.4 % (2.0055 → 1.9766), held to 3 %. A thin line of points
 /// flips once and then aligns, so a thickness that did nothing would give 1 here.
 #[test]

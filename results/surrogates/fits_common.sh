@@ -1,5 +1,5 @@
-# Shared by run_fits_round3.sh and run_fits_converged.sh (sourced, not run): the cross-
-# validated fit both use, and the membrane's two ratio fits with their within-Hy scores.
+# Sourced by run_fits_converged.sh (not run on its own): the cross-
+# validated fit it uses, and the membrane's two ratio fits with their within-Hy scores.
 # Needs IB (the ibsweep binary) and OUT (the output folder) set by the caller.
 
 fit() { # name table inputs log-inputs target arch [extra…]

@@ -4,8 +4,9 @@
 #   target/release/ibsweep run sweeps/membrane_coarse.toml --out runs/membrane_coarse --jobs 1
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-IB=target/release/ibsweep
-OUT=results/surrogates
+IB=${IB:-target/release/ibsweep}
+OUT=results/surrogates/coarse
+mkdir -p $OUT
 
 # Membrane: flow-rate ratio from L, Hy, ln Kb with the thesis's 3-10-1 network.
 $IB fit --table runs/membrane_coarse/summary.parquet --inputs L,Hy,Kb --log-inputs Kb \

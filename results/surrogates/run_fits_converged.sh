@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Issue 19 item 5: the fits of run_fits_round3.sh on the campaigns at the converged scene
+# The surrogate fits on the campaigns at the converged scene
 # defaults (issue 13; result_version 3): each body's width fixed in length units (Gaussian
 # kernel), 256×64, on which `ibsweep converge` meets every campaign tolerance against 512×128
-# but the t_sb of a few two-filament cases (results/converge/*_gaussian*; README "Converged
+# but the t_sb of a few two-filament cases (results/convergence/*_gaussian*; README "Converged
 # answers"):
 #   results/campaigns/membrane.parquet        81 membranes, σ = 1/32, implicit
 #   results/campaigns/two_filaments_thin.parquet   144 pairs, σ = 1/128 (the thesis's width by the orbit map), stokes

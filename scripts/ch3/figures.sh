@@ -4,7 +4,7 @@
 set -e
 cd "$(dirname "$0")/../.."
 B=${IBSWEEP:-target/release/ibsweep}
-O=results/validation_defaults; D=$O/ch3/data
+O=results/thesis/ch3; D=$O/data
 python3 scripts/ch3/steadiness.py > /dev/null
 python3 scripts/ch3/tables.py > /dev/null
 id() { grep "^$1 A=$2 WL=$3 Re=$4 " $D/case_ids_long.txt | cut -d' ' -f5; }

@@ -1,7 +1,7 @@
 #!/bin/sh
-# Chapter 3 simulations for results/validation_defaults/ch3_section.md, one process at a time.
+# Chapter 3 simulations behind results/thesis/ch3/, one process at a time.
 # Each case is skipped if its summary exists, so a rerun only does what is missing.
-# Wall times (2 cores shared with other runs): about 25 min in all.
+# About 25 min in all (wall times in runs/wavy_steady/wall_times.txt).
 set -e
 cd "$(dirname "$0")/../.."          # the repository root
 B=${IBSWEEP:-target/release/ibsweep}

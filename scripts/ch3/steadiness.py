@@ -1,5 +1,5 @@
 """Steadiness of the wavy-channel max velocities: t = 2 (runs/wavy_channel) against
-t = 10 and 20 (runs/wavy_steady). Writes results/validation_defaults/wavy_steadiness.md and
+t = 10 and 20 (runs/wavy_steady). Writes results/thesis/ch3/wavy_steadiness.md and
 ch3/data/steady_<case>.csv (t, max_u) for the series figure."""
 import glob, math, os, sys
 import pyarrow.parquet as pq
@@ -10,7 +10,7 @@ def key(r):
     return (r["geometry"], round(r["A"], 3), round(r["WL"], 3), round(r["Re"], 3))
 base = {key(r): r for r in camp}
 rows = []
-os.makedirs("results/validation_defaults/ch3/data", exist_ok=True)
+os.makedirs("results/thesis/ch3/data", exist_ok=True)
 for d in sorted(glob.glob("runs/wavy_steady/*/summary.parquet")):
     r = pq.read_table(d).to_pylist()[0]
     name = d.split("/")[-2]
@@ -20,7 +20,7 @@ for d in sorted(glob.glob("runs/wavy_steady/*/summary.parquet")):
         return ts["max_u"][i]
     b = base.get(key(r)) if r["wall_points"] == 501 else None
     rows.append((name, r, b, at(2.0), at(5.0), ts))
-    with open(f"results/validation_defaults/ch3/data/steady_{name}.csv", "w") as f:
+    with open(f"results/thesis/ch3/data/steady_{name}.csv", "w") as f:
         f.write("t,max_u\n")
         for t, u in zip(ts["t"], ts["max_u"]):
             f.write(f"{t:.4f},{u:.8f}\n")
@@ -32,7 +32,7 @@ for name, r, b, u2, u5, ts in rows:
     cr = f"{b['max_u_crest']:.5f} → {r['max_u_crest']:.5f}" if b else f"— → {r['max_u_crest']:.5f}"
     tr = f"{b['max_u_trough']:.5f} → {r['max_u_trough']:.5f}" if b else f"— → {r['max_u_trough']:.5f}"
     out.append(f"| {name} | {r['t_end']:g} | {u2:.5f} | {bc} | {u5:.5f} | {ue:.5f} | {100*(ue-u2)/u2:+.2f} % | {cr} | {tr} |")
-open("results/validation_defaults/wavy_steadiness.md", "w").write(
+open("results/thesis/ch3/wavy_steadiness.md", "w").write(
     "Steadiness of max u (250×100, dt = 1e-3, from rest). Source: `runs/wavy_steady/*/summary.parquet` and\n"
     "`timeseries.parquet` (max u over the whole grid every 0.05), campaign values from `runs/wavy_channel/summary.parquet`.\n\n"
     + "\n".join(out) + "\n")
@@ -67,7 +67,7 @@ for run in ["CC_A0.1_WL1_Re1_t30", "CC_A0.1_WL1_Re1_t10_wp251", "CC_A0.1_WL1_Re2
 extra = ("\n\nWall points against their targets, CC A = 0.1 WL = 1 (`runs/wavy_steady/<run>/fields/bodies_t*.vtp`;"
          " h = 0.016 in x, 0.01 in y). The mean streamwise offset is the force balance's (≈ 0.375·(12/Re)/S = 4.5e-4/Re for"
          " straight walls) and does not change; the point-to-point zig-zag grows.\n\n" + "\n".join(wl) + "\n")
-with open("results/validation_defaults/wavy_steadiness.md", "a") as f:
+with open("results/thesis/ch3/wavy_steadiness.md", "a") as f:
     f.write(extra)
 print("\n".join(out))
 print(extra)

@@ -1,20 +1,20 @@
 """Chapter 3 tables and plot inputs from the runs of run_ch3.sh (no simulation).
 
-Writes, under results/validation_defaults/:
+Writes, under results/thesis/ch3/:
   wavy_max_velocity_long.md  max u at t = 5 (runs/wavy_channel_long) next to t = 2 (runs/wavy_channel)
   wavy_trends.md             the thesis's qualitative claims, tested on the t = 5 campaign
   wavy_straight.md           straight walls: Re sweep against the exact 0.375, three grids
   wavy_grid.md               grid convergence of max u (125×50, 250×100, 500×200)
   wavy_steadiness.md         (by steadiness.py)
-  ch3/data/*.csv             inputs of the figures (figures.sh)
+  data/*.csv                 inputs of the figures (figures.sh)
 """
 import glob, json, math, os
 
 import pyarrow.parquet as pq
 
 os.chdir(os.path.join(os.path.dirname(os.path.abspath(__file__)), "../.."))
-OUT = "results/validation_defaults"
-DATA = f"{OUT}/ch3/data"
+OUT = "results/thesis/ch3"
+DATA = f"{OUT}/data"
 os.makedirs(DATA, exist_ok=True)
 SHAPES = [(0.1, 0.5), (0.1, 1.0), (0.1, 2.0), (0.06, 1.0), (0.14, 1.0)]
 RES = [1.0, 5.0, 10.0, 15.0, 20.0]

@@ -10,7 +10,7 @@
 //! kernel, whose width σ is physical: there the Lagrangian points are part of the body, not
 //! of the discretisation, and stay as they are, so the ladder refines the fluid grid alone
 //! towards one continuum problem (a moving ds/h gives the period a body that changes with
-//! h: results/jeffery_placement.md); dt scales with h for every
+//! h: results/convergence/jeffery_placement.md); dt scales with h for every
 //! scheme but the explicit one (the implicit and Stokes schemes' dt is set by a CFL number,
 //! ∝ h) and with h² for the explicit scheme (its elastic-force
 //! limit shrinks faster than h; the runner's halving retries catch what h² does not).
@@ -343,7 +343,7 @@ pub fn unchanged_fractions(labels: &[Vec<String>]) -> Vec<f64> {
 }
 
 /// How far an observable may move between a level and the next finer one for the coarser
-/// level to count as converged (issue 13's tolerances; the README lists them).
+/// level to count as converged (issue 13's tolerances; docs/convergence.md lists them).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tolerance {
     /// |finer − coarser| ≤ this, in the observable's units.

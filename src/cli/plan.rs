@@ -19,7 +19,7 @@ pub struct Args {
     /// Throughput for the estimate, cell·steps per second per job. Default: the cost model
     /// scaled per scheme to the finished cases in `--out` if there are any, else this
     /// machine's calibration (`ibsweep bench --calibrate`), else an assumed 1.2e7 (explicit
-    /// scheme at 512×128; implicit cases measured 2e6–9e6, see the README).
+    /// scheme at 512×128; implicit cases measured 2e6–9e6, see docs/campaigns.md).
     #[arg(long, value_parser = super::check::rate)]
     pub rate: Option<f64>,
     /// Cases listed one per line in text output; a larger sweep is summarised (its axes,

@@ -18,7 +18,8 @@
 //!   Why: a 4-point kernel's footprint is tied to h, and its lattice sums (Σφ(r−j)φ(r'−j),
 //!   the pair mobility) depend on where a point sits in its cell by about a percent. A
 //!   thick rod's Jeffery period moved 0.8–1.7 % with a sub-cell shift on every grid from
-//!   ny = 24 to 72 (results/jeffery_placement.md). A Gaussian with s ≥ 1 has lattice sums
+//!   ny = 24 to 72 (results/convergence/jeffery_placement.md). A Gaussian with s ≥ 1 has
+//!   lattice sums
 //!   that are placement-independent to `~exp(−π²s²)` (Poisson summation; ≈ 5e-5 at s = 1),
 //!   and its smearing is a physical length that refining h resolves instead of shrinking —
 //!   the force-coupling method's envelope (Maxey & Patel 2001), used here only as the

@@ -394,7 +394,8 @@ fn pair_coupling_spread(grid: &Grid, kernel: Kernel, d: [f64; 2]) -> f64 {
 /// on how far apart they are, not on where they sit in their cells. With σ ≥ h the
 /// Gaussian's lattice sums are placement-independent up to its 5σ cut (measured 3.9e-6 at
 /// σ = 1.25 h); Peskin's 4-point kernel varies by 6 % (measured), which is what
-/// moved a thick rod's Jeffery period with a sub-cell shift (results/jeffery_placement.md).
+/// moved a thick rod's Jeffery period with a sub-cell shift
+/// (results/convergence/jeffery_placement.md).
 #[test]
 fn gaussian_pair_coupling_does_not_depend_on_placement() {
     let grid = Grid::new(64, 32, 2.0, 1.0).unwrap();

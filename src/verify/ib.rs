@@ -389,7 +389,8 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
 /// thickness=0.03125 thickness_stiffness=256 scheme=stokes dt=2.5e-4 kernel=gaussian
 /// kernel_sigma=0.03125`): periods 0.48726 / 0.48647 / 0.48644 / 0.48641 on ny = 16 / 24 /
 /// 32 / 48 (σ/h = 1, 1.5, 2, 3), r = 1.975 → 1.9695; the change falls 26-fold from the first
-/// step to the second and then stays at 6e-5 of the period (results/jeffery_placement.md).
+/// step to the second and then stays at 6e-5 of the period
+/// (results/convergence/jeffery_placement.md).
 /// With ds = h/2 and rows that follow it, the same kernel wanders by ±0.5 %.
 pub fn jeffery_fixed_width(nys: &[usize]) -> (Check, Vec<JefferyFit>) {
     let sets: Vec<String> = FIXED_WIDTH_ROD.iter().map(|s| s.to_string()).collect();
@@ -437,7 +438,7 @@ pub const FIXED_WIDTH_ROD: &[&str] = &[
 /// The rod of [`jeffery_run`] on an `ny` grid (Lx = 1, t = 0.4) moved by `f·h` in x and y for
 /// each `f` in `fractions`, with extra settings `sets`: its Jeffery fit at each placement. A
 /// model whose answer is a property of the rod, not of the grid, gives the same period at
-/// every placement (results/jeffery_placement.md).
+/// every placement (results/convergence/jeffery_placement.md).
 pub fn jeffery_placements(ny: usize, fractions: &[f64], sets: &[&str]) -> Vec<JefferyFit> {
     let h = jeffery_h(ny);
     fractions

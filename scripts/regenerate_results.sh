@@ -1,0 +1,186 @@
+#!/usr/bin/env bash
+# Regenerates results/ from the committed sweeps and scripts, one topic at a time.
+#
+# Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
+#   TOPIC: campaigns thesis convergence speed surrogates figures verification
+#   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
+# Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
+# recomputes nothing); their tables and figures are written over the files in results/.
+# --dry-run prints the commands instead of running them.
+# Cost per topic (2 cores): results/README.md. The topics thesis and surrogates read campaign
+# folders that the campaigns topic makes (they run the campaigns they need themselves).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+topic=${1:?usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]}
+dry=${2:-}
+B=${IBSWEEP:-target/release/ibsweep}
+J=${JOBS:-2}
+if [[ -z $dry && ! -x $B ]]; then cargo build --release; fi
+export IBSWEEP=$B
+
+x() { # run (or print) one command
+  if [[ -n $dry ]]; then printf '%q ' "$@"; echo; else nice -n 10 "$@"; fi
+}
+campaign() { # NAME SWEEP [--set K=V …]: run the campaign into runs/NAME
+  local name=$1 sweep=$2
+  shift 2
+  x "$B" run "$sweep" --out "runs/$name" --jobs "$J" --allow-failures "$@"
+}
+table() { # NAME SWEEP [--set …]: the campaign, then its summary as results/campaigns/NAME.parquet
+  campaign "$@"
+  x cp "runs/$1/summary.parquet" "results/campaigns/$1.parquet"
+}
+ladder() { # NAME SWEEP LADDER SUBSET [--set …]: a converge ladder into results/convergence/NAME
+  local name=$1 sweep=$2 levels=$3 subset=$4
+  shift 4
+  x "$B" converge "$sweep" --ladder "$levels" --subset "$subset" --jobs "$J" \
+    --out "runs/converge_$name" "$@"
+  x mkdir -p "results/convergence/$name"
+  x cp -r "runs/converge_$name/converge.md" "runs/converge_$name/converge.parquet" \
+    "runs/converge_$name/charts" "results/convergence/$name/"
+}
+# The 4-point line of points that the free scenes defaulted to before the fixed width.
+LINE=(--set kernel=peskin --set kernel_sigma=0 --set spacing_filter=8)
+G64=(--set kernel=gaussian --set kernel_sigma=0.015625)
+G128=(--set kernel=gaussian --set kernel_sigma=0.0078125)
+
+campaigns() {
+  table orbit_classes sweeps/orbit_classes.toml
+  table orbit_classes_wide sweeps/orbit_classes_wide.toml
+  table orbit_classes_cosine sweeps/orbit_classes_cosine.toml
+  table orbit_classes_fine sweeps/orbit_classes_fine.toml
+  table two_filaments sweeps/two_filaments.toml
+  table two_filaments_thin sweeps/two_filaments_thin.toml
+  table two_filaments_converged sweeps/two_filaments_converged.toml
+  table two_filaments_coarse sweeps/two_filaments_coarse.toml
+  table two_filaments_fine sweeps/two_filaments_fine.toml
+  table membrane sweeps/membrane.toml
+  table membrane_coarse sweeps/membrane_coarse.toml
+  table membrane_fine sweeps/membrane_fine.toml
+  table jeffery sweeps/jeffery.toml
+  table jeffery_fine sweeps/jeffery_fine.toml
+  table diatoms sweeps/diatoms.toml
+  table diatoms_fine sweeps/diatoms_fine.toml
+  table diatoms_gaussian_neg10 sweeps/diatoms.toml "${G64[@]}" --set angle=-10
+  table oscillatory sweeps/oscillatory.toml
+  table wavy_channel sweeps/wavy_channel.toml
+  table wavy_channel_long sweeps/wavy_channel_long.toml
+}
+
+thesis() {
+  for c in two_filaments membrane two_filaments_coarse membrane_coarse jeffery orbit_classes \
+    orbit_classes_cosine diatoms diatoms_fine oscillatory membrane_fine two_filaments_fine \
+    orbit_classes_fine jeffery_fine; do
+    campaign "$c" "sweeps/$c.toml"
+  done
+  campaign oscillatory_checks sweeps/oscillatory_checks.toml
+  campaign diatoms_neg10 sweeps/diatoms.toml "${G64[@]}" --set angle=-10
+  campaign orbit_line sweeps/orbit_classes.toml "${LINE[@]}"
+  for L in 0.75 1.0 1.25; do
+    x "$B" case membrane --set L=$L --set Hy=0.5 --set Kb=0.1 --set bump=0.01 \
+      --out runs/membrane_osc/L$L
+  done
+  x scripts/ch3/run_ch3.sh
+  x scripts/ch3/figures.sh
+  x scripts/table_4_1.sh "$B"
+  x scripts/table_4_2.sh "$B"
+  x scripts/validation.sh "$B"
+  x env TF=runs/two_filaments_coarse MB=runs/membrane_coarse OUT=results/thesis/coarse_128x32 \
+    JF= OC= OCC= MO= scripts/validation.sh "$B"
+  x scripts/validation_diatoms_oscillatory.sh "$B"
+  x env DI=runs/diatoms_neg10 DIF= OS= OSC= OUT=results/thesis/ch4/converged/diatoms_neg10 \
+    scripts/validation_diatoms_oscillatory.sh "$B"
+  x scripts/validation_fine.sh
+  if [[ -n $dry ]]; then
+    echo "python3 scripts/orbit_readings.py line=runs/orbit_line" \
+      "sigma128=runs/orbit_classes sigma64=runs/orbit_classes_wide > results/thesis/ch4/converged/orbit_map.md"
+  else
+    campaign orbit_classes_wide sweeps/orbit_classes_wide.toml
+    python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes \
+      sigma64=runs/orbit_classes_wide > results/thesis/ch4/converged/orbit_map.md
+  fi
+}
+
+convergence() {
+  ladder orbit_classes_gaussian_thin sweeps/orbit_classes.toml 256x64,512x128 6 "${G128[@]}" \
+    --set spacing_filter=4
+  ladder orbit_classes_gaussian sweeps/orbit_classes.toml 128x32,256x64,512x128 10 "${G64[@]}" \
+    --set spacing_filter=4
+  ladder two_filaments_ns_default sweeps/two_filaments.toml 256x64,512x128 8
+  ladder two_filaments_gaussian_thin sweeps/two_filaments.toml 256x64,512x128 8 \
+    --set scheme=stokes "${G128[@]}" --set spacing_filter=4
+  ladder two_filaments_gaussian sweeps/two_filaments.toml 128x32,256x64,512x128 8 \
+    --set scheme=stokes "${G64[@]}" --set spacing_filter=4
+  ladder membrane_gaussian sweeps/membrane.toml 128x32,256x64,512x128 6 \
+    --set kernel=gaussian --set kernel_sigma=0.03125
+  ladder diatoms_gaussian sweeps/diatoms.toml 128x64,256x128 3 "${G64[@]}"
+  ladder diatoms_gaussian_seeded sweeps/diatoms.toml 128x64,256x128 3 "${G64[@]}" \
+    --set seed_c=1e-3
+  # the line of points, as it was the default when these ladders ran
+  ladder orbit_classes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}" \
+    --set scheme=implicit_cn
+  ladder orbit_classes_stokes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}"
+  ladder two_filaments sweeps/two_filaments.toml 128x32,256x64,512x128 8 "${LINE[@]}"
+  ladder two_filaments_4level sweeps/two_filaments.toml 128x32,256x64,512x128,1024x256 2 \
+    "${LINE[@]}"
+  ladder two_filaments_tumbler sweeps/two_filaments_tumbler.toml 128x32,256x64,512x128 1
+  ladder membrane sweeps/membrane.toml 128x32,256x64,512x128 6 --set kernel=peskin \
+    --set kernel_sigma=0
+  ladder orbit_classes_thick sweeps/orbit_classes_thick.toml 128x32,256x64,512x128 3
+  ladder orbit_classes_thick_stokes sweeps/orbit_classes_thick.toml 128x32,256x64 3 \
+    --set scheme=stokes
+  ladder orbit_classes_thick_gaussian sweeps/orbit_classes_thick.toml 128x32,256x64 3 \
+    --set scheme=stokes "${G64[@]}"
+  ladder two_filaments_thick sweeps/two_filaments_thick.toml 128x32,256x64 8
+}
+
+speed() {
+  x "$B" bench --seconds 3
+  x scripts/stability_maps.sh "$B"
+  x scripts/stability_implicit.sh "$B"
+  x scripts/accuracy.sh "$B"
+  # Time to accuracy: the tables from the committed per-case summaries (printed; the prose
+  # around them in each .md is written by hand). SLOW=1 first reruns the thesis-settings
+  # cases of the orbit map (about 2 CPU-hours, one job); the others are listed in each .md.
+  if [[ -n ${SLOW:-} ]]; then
+    J=1 campaign tta_thesis results/speed/time_to_accuracy/thesis_settings.toml
+    J=1 campaign tta_defaults results/speed/time_to_accuracy/defaults.toml
+  fi
+  local t=results/speed/time_to_accuracy c=results/convergence
+  x python3 scripts/time_to_accuracy.py $t/thesis_settings_summary.parquet \
+    results/campaigns/orbit_classes.parquet $c/orbit_classes_gaussian_thin/converge.parquet
+  x python3 scripts/time_to_accuracy.py $t/two_filaments_thesis_settings_summary.parquet \
+    $t/two_filaments_defaults_idle_summary.parquet $c/two_filaments_ns_default/converge.parquet
+  x python3 scripts/time_to_accuracy.py $t/membrane_thesis_settings_summary.parquet \
+    $t/membrane_defaults_idle_summary.parquet $c/membrane_gaussian/converge.parquet
+}
+
+surrogates() {
+  campaign two_filaments_coarse sweeps/two_filaments_coarse.toml
+  campaign membrane_coarse sweeps/membrane_coarse.toml
+  x env IB="$B" results/surrogates/run_fits.sh
+  x env IB="$B" results/surrogates/run_fits_converged.sh
+}
+
+figures() {
+  campaign quick sweeps/quick.toml
+  x "$B" plot regime runs/quick/summary.parquet --x VFF --class f1_orbit_class --by L --logx \
+    -o results/figures/quick_regime.png
+  x "$B" plot surface runs/quick/summary.parquet --x Kb --y L --z f1_min_beta_deg --logx \
+    -o results/figures/quick_surface.png
+  x "$B" report runs/quick --out results/figures/report_quick.html
+  x "$B" case wavy_channel --set geometry=CT --set t_end=1 --out runs/wavy_ct --fields png
+  x cp runs/wavy_ct/fields/vorticity_t001.000000.png results/figures/wavy_channel_CT_vorticity.png
+}
+
+verification() {
+  if [[ -n $dry ]]; then echo "$B verify > results/verification/verify.txt"; return; fi
+  nice -n 10 "$B" verify > results/verification/verify.txt
+}
+
+all=(campaigns thesis convergence speed surrogates figures verification)
+case $topic in
+  all) for t in "${all[@]}"; do "$t"; done ;;
+  campaigns | thesis | convergence | speed | surrogates | figures | verification) "$topic" ;;
+  *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
+esac
