@@ -91,13 +91,15 @@ thesis() {
   x env DI=runs/diatoms_neg10 DIF= OS= OSC= OUT=results/thesis/ch4/converged/diatoms_neg10 \
     scripts/validation_diatoms_oscillatory.sh "$B"
   x scripts/validation_fine.sh
+  # the orbit map's table (its header in results/thesis/ch4/converged/orbit_map.md is
+  # written by hand, so the table goes to runs/ to be compared and copied)
+  campaign orbit_classes_wide sweeps/orbit_classes_wide.toml
   if [[ -n $dry ]]; then
-    echo "python3 scripts/orbit_readings.py line=runs/orbit_line" \
-      "sigma128=runs/orbit_classes sigma64=runs/orbit_classes_wide > results/thesis/ch4/converged/orbit_map.md"
+    echo "python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes" \
+      "sigma64=runs/orbit_classes_wide > runs/orbit_map.md"
   else
-    campaign orbit_classes_wide sweeps/orbit_classes_wide.toml
     python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes \
-      sigma64=runs/orbit_classes_wide > results/thesis/ch4/converged/orbit_map.md
+      sigma64=runs/orbit_classes_wide > runs/orbit_map.md
   fi
 }
 
