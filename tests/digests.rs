@@ -8,8 +8,10 @@
 //! A resumed run (stopped on request, resumed from its checkpoint) must give the same digests
 //! as the whole run, so it is checked against the same stored lines.
 //!
-//! To re-record after an intended change of numbers: `IBSWEEP_WRITE_DIGESTS=1 cargo test
-//! --test digests`, and say in the commit which numbers changed and why.
+//! `cargo test` only compares: it never writes the golden file. To re-record after an
+//! intended change of numbers, run the ignored test on its own,
+//! `cargo test --test digests record_digests -- --ignored --exact`, and say in the commit which
+//! numbers changed and why (docs/validation.md, "Bitwise digests").
 
 mod common;
 
@@ -382,18 +384,68 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
+/// Re-records `tests/data/digests.txt` from this build (one thread). Ignored, so `cargo test`
+/// never rewrites the file it compares against; run it by name with `-- --ignored --exact`.
+#[test]
+#[ignore = "writes tests/data/digests.txt; run explicitly to re-record the digests"]
+fn record_digests() {
+    let all = in_pool(1, all_digests);
+    let head = "# label | table column | type/rows digest — see tests/digests.rs\n";
+    std::fs::create_dir_all("tests/data").unwrap();
+    std::fs::write(DIGESTS, format!("{head}{}", format_lines(&all))).unwrap();
+    eprintln!("wrote {DIGESTS}");
+}
+
+/// Every way two digest maps of one case differ, over the union of their columns: a column
+/// only one side has is a difference too.
+fn differences(
+    label: &str,
+    a: &BTreeMap<String, String>,
+    b: &BTreeMap<String, String>,
+) -> Vec<String> {
+    let cols: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    cols.into_iter()
+        .filter_map(|col| match (a.get(col), b.get(col)) {
+            (Some(x), Some(y)) if x == y => None,
+            (Some(x), Some(y)) => Some(format!("{label}: {col} differs ({x} → {y})")),
+            (Some(_), None) => Some(format!("{label}: {col} only in the first")),
+            (None, _) => Some(format!("{label}: {col} only in the second")),
+        })
+        .collect()
+}
+
+#[test]
+fn differences_cover_the_union_of_columns() {
+    let m = |kv: &[(&str, &str)]| -> BTreeMap<String, String> {
+        kv.iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    };
+    let a = m(&[("summary x", "F64 1"), ("summary y", "F64 2")]);
+    assert!(differences("c", &a, &a).is_empty());
+    // a column the second run has and the first lacks must not pass unseen
+    let b = m(&[
+        ("summary x", "F64 1"),
+        ("summary y", "F64 2"),
+        ("summary z", "F64 3"),
+    ]);
+    assert_eq!(
+        differences("c", &a, &b),
+        ["c: summary z only in the second"]
+    );
+    assert_eq!(differences("c", &b, &a), ["c: summary z only in the first"]);
+    let c = m(&[("summary x", "F64 1"), ("summary y", "F64 9")]);
+    assert_eq!(
+        differences("c", &a, &c),
+        ["c: summary y differs (F64 2 → F64 9)"]
+    );
+}
+
 #[test]
 fn every_scene_is_bitwise_unchanged() {
     // two threads, so the parallel parts of each step really run on two (the stored digests
     // were recorded before any of them existed, on one)
     let all = in_pool(2, all_digests);
-    if std::env::var_os("IBSWEEP_WRITE_DIGESTS").is_some() {
-        let head = "# label | table column | type/rows digest — see tests/digests.rs\n";
-        std::fs::create_dir_all("tests/data").unwrap();
-        std::fs::write(DIGESTS, format!("{head}{}", format_lines(&all))).unwrap();
-        eprintln!("wrote {DIGESTS}");
-        return;
-    }
     let stored = parse(&std::fs::read_to_string(DIGESTS).expect("tests/data/digests.txt"));
     let mut problems = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
@@ -404,16 +456,8 @@ fn every_scene_is_bitwise_unchanged() {
             problems.push(format!("{label}: no stored digests"));
             continue;
         };
-        for (col, v) in d {
-            match want.get(col) {
-                Some(w) if w == v => {}
-                Some(w) => problems.push(format!("{label}: {col} changed ({w} → {v})")),
-                None => problems.push(format!("{label}: new column {col}")),
-            }
-        }
-        for col in want.keys().filter(|c| !d.contains_key(*c)) {
-            problems.push(format!("{label}: column {col} is gone"));
-        }
+        // first = stored, second = this run
+        problems.extend(differences(label, want, d));
     }
     for key in stored.keys().filter(|k| !seen.contains(*k)) {
         problems.push(format!("{key}: stored but not run"));
@@ -432,14 +476,20 @@ fn every_scene_is_bitwise_unchanged() {
 fn one_and_three_threads_are_bitwise_equal() {
     let one = in_pool(1, all_digests);
     let three = in_pool(3, all_digests);
-    assert_eq!(one.len(), three.len());
-    for ((label, a), (_, b)) in one.iter().zip(&three) {
-        for (col, v) in a {
-            assert_eq!(
-                b.get(col),
-                Some(v),
-                "{label}: {col} differs between 1 and 3 threads"
-            );
-        }
-    }
+    let labels = |r: &[(String, BTreeMap<String, String>)]| -> Vec<String> {
+        r.iter().map(|(l, _)| l.clone()).collect()
+    };
+    assert_eq!(labels(&one), labels(&three));
+    // first = one thread, second = three
+    let problems: Vec<String> = one
+        .iter()
+        .zip(&three)
+        .flat_map(|((label, a), (_, b))| differences(label, a, b))
+        .collect();
+    assert!(
+        problems.is_empty(),
+        "{} differences between 1 and 3 threads:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
 }
