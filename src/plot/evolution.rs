@@ -9,13 +9,15 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::axis::{Axis, extent, format_value};
-use super::charts::render_line_plot_sized;
-use super::colormap::{body_color, time_ramp};
-use super::{
-    FOOTER_HEIGHT, Image, LEGEND_SIZE, Layout, Result, Series, blit, build_chart, draw_err,
-    draw_footer, draw_text, draw_title, input_err, render, render_onto,
-};
+use super::kit::axis::{Axis, extent, format_value};
+use super::kit::canvas::{Image, Root, blit, draw_err, render_onto};
+use super::kit::colormap::{body_color, time_ramp};
+use super::kit::layout::{FOOTER_HEIGHT, Frame, Layout, chart_figure, draw_footer, draw_title};
+use super::kit::marks::{draw_body, finite_runs};
+use super::kit::text::{LEGEND_SIZE, TITLE_SIZE, draw_text, text_width};
+use super::line::render_line_plot_sized;
+use super::shapes::{check_channel, draw_walls};
+use super::{Result, Series};
 
 /// What the evolution figure shows.
 #[derive(Debug, Clone)]
@@ -63,7 +65,7 @@ fn chosen_frames(n: usize) -> Vec<usize> {
 /// The window `[x0, x1] × [y0, y1]` shown: the bodies' extent over all frames with a
 /// margin of a quarter of the larger span (at least 5 % of the channel height), kept within
 /// the channel and its walls; the whole channel when there are no bodies.
-pub(super) fn zoom_window(
+pub(crate) fn zoom_window(
     lx: f64,
     ly: f64,
     frames: &[(f64, Vec<Vec<[f64; 2]>>)],
@@ -103,117 +105,104 @@ fn panel_grid(n: usize, aspect: f64) -> (usize, u32, u32) {
     (cols, pw, ph)
 }
 
-pub(super) fn render_evolution(path: &Path, spec: &Evolution<'_>) -> Result<Image> {
-    let (lx, ly) = (spec.lx, spec.ly);
-    if !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0) {
-        return Err(input_err(
-            path,
-            format!("channel size must be positive, got {lx} × {ly}"),
-        ));
-    }
-    let shown = chosen_frames(spec.frames.len());
-    let ((x0, x1), (y0, y1)) = zoom_window(lx, ly, spec.frames);
-    let aspect = (x1 - x0) / (y1 - y0);
-    let (cols, pw, ph) = panel_grid(shown.len(), aspect);
-    // Equal scales: widen whichever range is short for the panel's pixel shape.
-    let scale = (f64::from(pw) / (x1 - x0)).min(f64::from(ph) / (y1 - y0));
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (hx, hy) = (0.5 * f64::from(pw) / scale, 0.5 * f64::from(ph) / scale);
-    let x_axis = Axis::new(cx - hx, cx + hx, false, ((pw / 110) as usize).clamp(2, 6));
-    let y_axis = Axis::new(cy - hy, cy + hy, false, ((ph / 60) as usize).clamp(2, 6));
-    let mut layout = Layout::new(None, &y_axis, 0);
-    layout.title = (PANEL_LABEL * 1.6) as u32;
-    layout.right = 16;
-    let panel_size = layout.size_for_plot(pw, ph);
+/// The frame panels' common geometry: columns, rows, axes and layout, and a panel's size.
+struct Panels {
+    cols: usize,
+    rows: usize,
+    x: Axis,
+    y: Axis,
+    layout: Layout,
+    size: (u32, u32),
+}
 
-    let mut panels = Vec::new();
-    let rows = shown.len().div_ceil(cols).max(1);
-    for (i, &k) in shown.iter().enumerate() {
-        let (t, bodies) = &spec.frames[k];
+impl Panels {
+    fn new(spec: &Evolution<'_>, n: usize) -> Panels {
+        let ((x0, x1), (y0, y1)) = zoom_window(spec.lx, spec.ly, spec.frames);
+        let aspect = (x1 - x0) / (y1 - y0);
+        let (cols, pw, ph) = panel_grid(n, aspect);
+        // Equal scales: widen whichever range is short for the panel's pixel shape.
+        let scale = (f64::from(pw) / (x1 - x0)).min(f64::from(ph) / (y1 - y0));
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let (hx, hy) = (0.5 * f64::from(pw) / scale, 0.5 * f64::from(ph) / scale);
+        let x = Axis::new(cx - hx, cx + hx, false, ((pw / 110) as usize).clamp(2, 6));
+        let y = Axis::new(cy - hy, cy + hy, false, ((ph / 60) as usize).clamp(2, 6));
+        let mut layout = Layout::new(None, &y, 0);
+        layout.title = (PANEL_LABEL * 1.6) as u32;
+        layout.right = 16;
+        let size = layout.size_for_plot(pw, ph);
+        Panels {
+            cols,
+            rows: n.div_ceil(cols).max(1),
+            x,
+            y,
+            layout,
+            size,
+        }
+    }
+
+    /// Panel `i` of `n` drawn: frame `(t, bodies)` in the channel `lx × ly`.
+    fn render(
+        &self,
+        path: &Path,
+        (i, n): (usize, usize),
+        (t, bodies): &(f64, Vec<Vec<[f64; 2]>>),
+        (lx, ly): (f64, f64),
+    ) -> Result<Image> {
+        let cols = self.cols;
         // Axis names once: x under the bottom row, y left of the first column.
-        let x_name = if i / cols + 1 == rows || i + cols >= shown.len() {
-            "x (dimensionless)"
-        } else {
-            ""
-        };
-        let y_name = if i % cols == 0 {
-            "y (dimensionless)"
-        } else {
-            ""
+        let bottom = i / cols + 1 == self.rows || i + cols >= n;
+        let frame = Frame {
+            size: self.size,
+            title: "",
+            subtitle: None,
+            layout: self.layout,
+            x: self.x.clone(),
+            y: self.y.clone(),
+            x_label: if bottom { "x (dimensionless)" } else { "" },
+            y_label: if i % cols == 0 {
+                "y (dimensionless)"
+            } else {
+                ""
+            },
+            grid: true,
         };
         let label = format!("t = {}", format_value(*t));
-        let img = render(path, panel_size, |root| {
-            draw_text(
-                root,
-                path,
-                &label,
-                ((layout.left + layout.y_area) as i32 + 4, 6),
-                PANEL_LABEL,
-                BLACK,
-                (HPos::Left, VPos::Top),
-                true,
-            )?;
-            let mut chart = build_chart(
-                root,
-                path,
-                &layout,
-                x_axis.clone(),
-                y_axis.clone(),
-                x_name,
-                y_name,
-                true,
-            )?;
-            draw_walls(&mut chart, path, lx, ly)?;
+        let at = ((self.layout.left + self.layout.y_area) as i32 + 4, 6);
+        chart_figure(path, &frame, |root, chart| {
+            let anchor = (HPos::Left, VPos::Top);
+            draw_text(root, path, &label, at, PANEL_LABEL, BLACK, anchor, true)?;
+            draw_walls(chart, path, lx, ly, false)?;
             for (b, body) in bodies.iter().enumerate() {
                 let color = body_color(b);
-                let runs = super::fields::finite_runs(body);
-                for run in &runs {
-                    chart
-                        .draw_series(std::iter::once(PathElement::new(
-                            run.clone(),
-                            color.stroke_width(3),
-                        )))
-                        .map_err(|e| draw_err(path, e))?;
-                }
-                if let Some(first) = runs.first().and_then(|r| r.first()) {
+                draw_body(chart, path, body, color, (3, None))?;
+                if let Some(first) = finite_runs(body).first().and_then(|r| r.first()) {
                     chart
                         .draw_series(std::iter::once(Circle::new(*first, 5, color.filled())))
                         .map_err(|e| draw_err(path, e))?;
                 }
             }
             Ok(())
-        })?;
-        panels.push(img);
+        })
     }
+}
 
+pub(crate) fn render_evolution(path: &Path, spec: &Evolution<'_>) -> Result<Image> {
+    let (lx, ly) = (spec.lx, spec.ly);
+    check_channel(path, lx, ly)?;
+    let shown = chosen_frames(spec.frames.len());
+    let geometry = Panels::new(spec, shown.len());
+    let panels = shown
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| geometry.render(path, (i, shown.len()), &spec.frames[k], (lx, ly)))
+        .collect::<Result<Vec<Image>>>()?;
     let deflection = deflection_panel(path, spec)?;
-    let grid_w = cols as u32 * panel_size.0;
-    let width = grid_w.max(deflection.as_ref().map_or(0, |d| d.width));
-    let grid_h = if panels.is_empty() {
-        0
-    } else {
-        rows as u32 * panel_size.1
-    };
-    let height = HEADER + grid_h + deflection.as_ref().map_or(0, |d| d.height + 10) + FOOTER_HEIGHT;
-    let mut image = Image::blank(width, height);
-    let left = (width - grid_w) / 2;
-    for (i, p) in panels.iter().enumerate() {
-        let (r, c) = ((i / cols) as u32, (i % cols) as u32);
-        blit(
-            &mut image,
-            p,
-            (left + c * panel_size.0, HEADER + r * panel_size.1),
-        );
-    }
-    if let Some(d) = &deflection {
-        blit(&mut image, d, ((width - d.width) / 2, HEADER + grid_h + 10));
-    }
+    let mut image = compose(&geometry, &panels, deflection.as_ref());
+    let width = image.width;
     render_onto(path, &mut image, |root| {
         // A title too long for one line goes on two, split at its " · " (physics, numerics).
         let (title, sub) = match spec.title.split_once(" · ") {
-            Some((a, b)) if super::text::text_width(spec.title, super::TITLE_SIZE) + 40 > width => {
-                (a, Some(b))
-            }
+            Some((a, b)) if text_width(spec.title, TITLE_SIZE) + 40 > width => (a, Some(b)),
             _ => (spec.title, None),
         };
         draw_title(root, path, title, sub)?;
@@ -226,36 +215,34 @@ pub(super) fn render_evolution(path: &Path, spec: &Evolution<'_>) -> Result<Imag
     Ok(image)
 }
 
-/// Grey wall bands below y = 0 and above y = ly with a solid wall line; dashed periodic ends.
-fn draw_walls(chart: &mut super::Chart<'_, '_>, path: &Path, lx: f64, ly: f64) -> Result<()> {
-    let de = |e| draw_err(path, e);
-    let wall = 0.05 * ly;
-    let band = RGBColor(215, 215, 215).filled();
-    for (lo, hi) in [(-wall, 0.0), (ly, ly + wall)] {
-        chart
-            .draw_series(std::iter::once(Rectangle::new([(0.0, lo), (lx, hi)], band)))
-            .map_err(de)?;
+/// The panels on their grid under the header, the deflection panel below, room for the
+/// footer.
+fn compose(geometry: &Panels, panels: &[Image], deflection: Option<&Image>) -> Image {
+    let (cols, panel_size) = (geometry.cols, geometry.size);
+    let grid_w = cols as u32 * panel_size.0;
+    let width = grid_w.max(deflection.map_or(0, |d| d.width));
+    let grid_h = if panels.is_empty() {
+        0
+    } else {
+        geometry.rows as u32 * panel_size.1
+    };
+    let height = HEADER + grid_h + deflection.map_or(0, |d| d.height + 10) + FOOTER_HEIGHT;
+    let mut image = Image::blank(width, height);
+    let left = (width - grid_w) / 2;
+    for (i, p) in panels.iter().enumerate() {
+        let (r, c) = ((i / cols) as u32, (i % cols) as u32);
+        let at = (left + c * panel_size.0, HEADER + r * panel_size.1);
+        blit(&mut image, p, at);
     }
-    for yw in [0.0, ly] {
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(0.0, yw), (lx, yw)],
-                BLACK.stroke_width(3),
-            )))
-            .map_err(de)?;
+    if let Some(d) = deflection {
+        blit(&mut image, d, ((width - d.width) / 2, HEADER + grid_h + 10));
     }
-    let end = BLACK.mix(0.45).stroke_width(1);
-    for xe in [0.0, lx] {
-        chart
-            .draw_series(DashedLineSeries::new(vec![(xe, 0.0), (xe, ly)], 8, 6, end))
-            .map_err(de)?;
-    }
-    Ok(())
+    image
 }
 
 /// A legend row under the title: each body's line sample and name, and how to read the dot.
 fn draw_body_legend(
-    root: &super::Root<'_>,
+    root: &Root<'_>,
     path: &Path,
     width: u32,
     names: &[String],
@@ -277,7 +264,7 @@ fn draw_body_legend(
     entries.push((RGBColor(90, 90, 90), "(dot: first point)".into()));
     let widths: Vec<i32> = entries
         .iter()
-        .map(|e| 44 + super::text::text_width(&e.1, LEGEND_SIZE) as i32 + 28)
+        .map(|e| 44 + text_width(&e.1, LEGEND_SIZE) as i32 + 28)
         .collect();
     let total: i32 = widths.iter().sum();
     let mut x = (width as i32 - total).max(0) / 2;

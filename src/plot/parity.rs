@@ -8,14 +8,19 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::axis::{Axis, extent, format_value, padded};
-use super::charts::r_squared;
-use super::colormap::palette;
-use super::{
-    Corner, FOOTER_HEIGHT, Image, Layout, LegendEntry, Marker, Result, blit, build_chart,
-    corner_origin, draw_err, draw_footer, draw_legend, draw_title, input_err, legend_size, no_data,
-    render, render_onto,
+use plotters::style::text_anchor::{HPos, VPos};
+
+use super::kit::axis::{Axis, extent, format_value, padded};
+use super::kit::canvas::{Image, Root, blit, draw_err, render_onto};
+use super::kit::colormap::palette;
+use super::kit::layout::{
+    Chart, FOOTER_HEIGHT, Frame, Layout, chart_figure, draw_footer, draw_title,
 };
+use super::kit::legend::{Corner, LegendEntry, corner_origin, draw_legend, legend_size};
+use super::kit::marks::Marker;
+use super::kit::text::draw_text;
+use super::scatter::r_squared;
+use super::{Result, input_err, no_data};
 
 /// What a parity figure shows.
 #[derive(Debug, Clone)]
@@ -90,19 +95,12 @@ pub fn parity_figure(path: &Path, spec: &Parity<'_>) -> Result<()> {
     render_parity(path, spec)?.save_png(path)
 }
 
-pub(super) fn render_parity(path: &Path, spec: &Parity<'_>) -> Result<Image> {
-    let n = spec.targets.len();
-    if spec.held_out.len() != n
-        || spec.training.is_some_and(|t| t.len() != n)
-        || spec.levels.as_ref().is_some_and(|l| l.1.len() != n)
-    {
-        return Err(input_err(
-            path,
-            format!("{n} targets but a different number of predictions or levels"),
-        ));
-    }
-    // Panels: all rows, or one per level in first-seen order.
-    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+/// Rows of one panel, with its label (empty for the single panel of all rows).
+type Group = (String, Vec<usize>);
+
+/// Panels: all rows, or one per level in first-seen order.
+fn groups_of(spec: &Parity<'_>) -> Vec<Group> {
+    let mut groups: Vec<Group> = Vec::new();
     match &spec.levels {
         Some((name, levels)) => {
             for (i, l) in levels.iter().enumerate() {
@@ -112,16 +110,18 @@ pub(super) fn render_parity(path: &Path, spec: &Parity<'_>) -> Result<Image> {
                 }
             }
         }
-        None => groups.push((String::new(), (0..n).collect())),
+        None => groups.push((String::new(), (0..spec.targets.len()).collect())),
     }
-    let all_var = variance(
-        &spec
-            .targets
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect::<Vec<_>>(),
-    );
+    groups
+}
+
+/// The overall held-out R² and RMSE, and each level's R² when there are levels.
+fn parity_subtitle(
+    path: &Path,
+    spec: &Parity<'_>,
+    groups: &[Group],
+    all_var: f64,
+) -> Result<String> {
     let overall = r2_text(spec.targets, spec.held_out, 0.0);
     let finite = spec
         .targets
@@ -147,15 +147,51 @@ pub(super) fn render_parity(path: &Path, spec: &Parity<'_>) -> Result<Image> {
             .collect();
         subtitle.push_str(&format!("; within levels {}", within.join(", ")));
     }
+    Ok(subtitle)
+}
+
+pub(crate) fn render_parity(path: &Path, spec: &Parity<'_>) -> Result<Image> {
+    let n = spec.targets.len();
+    if spec.held_out.len() != n
+        || spec.training.is_some_and(|t| t.len() != n)
+        || spec.levels.as_ref().is_some_and(|l| l.1.len() != n)
+    {
+        return Err(input_err(
+            path,
+            format!("{n} targets but a different number of predictions or levels"),
+        ));
+    }
+    let groups = groups_of(spec);
+    let finite_targets: Vec<f64> = spec
+        .targets
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let all_var = variance(&finite_targets);
+    let subtitle = parity_subtitle(path, spec, &groups, all_var)?;
     let plot_px = if groups.len() > 1 {
         PANEL_PLOT
     } else {
         SINGLE_PLOT
     };
-    let mut panels = Vec::new();
-    for (label, rows) in &groups {
-        panels.push(render_panel(path, spec, label, rows, plot_px, all_var)?);
-    }
+    let panels = groups
+        .iter()
+        .map(|(label, rows)| render_panel(path, spec, label, rows, plot_px, all_var))
+        .collect::<Result<Vec<Image>>>()?;
+    let mut image = compose(&panels);
+    render_onto(path, &mut image, |root| {
+        draw_title(root, path, spec.title, Some(&subtitle))?;
+        if let Some(f) = spec.footer {
+            draw_footer(root, path, f)?;
+        }
+        Ok(())
+    })?;
+    Ok(image)
+}
+
+/// The panels in rows of up to three under the header, with room for the footer.
+fn compose(panels: &[Image]) -> Image {
     let header = 100;
     let pw = panels.iter().map(|p| p.width).max().unwrap_or(0);
     let ph = panels.iter().map(|p| p.height).max().unwrap_or(0);
@@ -169,14 +205,34 @@ pub(super) fn render_parity(path: &Path, spec: &Parity<'_>) -> Result<Image> {
         let (r, c) = (k as u32 / cols, k as u32 % cols);
         blit(&mut image, p, (left + c * pw, header + r * ph));
     }
-    render_onto(path, &mut image, |root| {
-        draw_title(root, path, spec.title, Some(&subtitle))?;
-        if let Some(f) = spec.footer {
-            draw_footer(root, path, f)?;
+    image
+}
+
+/// The values of one panel: its rows' targets, held-out and training predictions.
+struct PanelData {
+    targets: Vec<f64>,
+    held: Vec<f64>,
+    training: Option<Vec<f64>>,
+}
+
+impl PanelData {
+    /// The panel's title: its level's R², RMSE and count (empty for a single panel).
+    fn title(&self, label: &str, all_var: f64) -> String {
+        if label.is_empty() {
+            return String::new();
         }
-        Ok(())
-    })?;
-    Ok(image)
+        let n = self
+            .targets
+            .iter()
+            .zip(&self.held)
+            .filter(|(t, p)| t.is_finite() && p.is_finite())
+            .count();
+        format!(
+            "{label}: {}, RMSE {}, n = {n}",
+            r2_text(&self.targets, &self.held, all_var),
+            format_value(rmse(&self.targets, &self.held))
+        )
+    }
 }
 
 /// One square panel of the rows `rows`.
@@ -189,59 +245,39 @@ fn render_panel(
     all_var: f64,
 ) -> Result<Image> {
     let pick = |v: &[f64]| -> Vec<f64> { rows.iter().map(|&i| v[i]).collect() };
-    let targets = pick(spec.targets);
-    let held = pick(spec.held_out);
-    let training = spec.training.map(pick);
-    let mut all: Vec<f64> = targets.iter().chain(&held).copied().collect();
-    if let Some(t) = &training {
+    let data = PanelData {
+        targets: pick(spec.targets),
+        held: pick(spec.held_out),
+        training: spec.training.map(pick),
+    };
+    let mut all: Vec<f64> = data.targets.iter().chain(&data.held).copied().collect();
+    if let Some(t) = &data.training {
         all.extend(t.iter().copied());
     }
     let log = spans_decades(&all) && all.iter().all(|v| !v.is_finite() || *v > 0.0);
     let (lo, hi) = extent(&all, log).ok_or_else(|| no_data(path, "no finite value"))?;
     let (lo, hi) = padded(lo, hi, log, 0.05);
     let axis = Axis::new(lo, hi, log, (plot_px / 100).clamp(3, 8) as usize);
-    let panel_title = if label.is_empty() {
-        String::new()
-    } else {
-        let n = targets
-            .iter()
-            .zip(&held)
-            .filter(|(t, p)| t.is_finite() && p.is_finite())
-            .count();
-        format!(
-            "{label}: {}, RMSE {}, n = {n}",
-            r2_text(&targets, &held, all_var),
-            format_value(rmse(&targets, &held))
-        )
-    };
+    let panel_title = data.title(label, all_var);
     let layout = Layout::new(None, &axis, 0);
     let size = layout.size_for_plot(plot_px, plot_px);
     let x_label = format!("{} — simulated", spec.quantity);
     let y_label = format!("{} — surrogate", spec.quantity);
-    render(path, size, |root| {
-        super::text::draw_text(
-            root,
-            path,
-            &panel_title,
-            ((size.0 / 2) as i32, 16),
-            20.0,
-            BLACK,
-            (
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Top,
-            ),
-            true,
-        )?;
-        let mut chart = build_chart(
-            root,
-            path,
-            &layout,
-            axis.clone(),
-            axis.clone(),
-            &x_label,
-            &y_label,
-            true,
-        )?;
+    let frame = Frame {
+        size,
+        title: "",
+        subtitle: None,
+        layout,
+        x: axis.clone(),
+        y: axis,
+        x_label: &x_label,
+        y_label: &y_label,
+        grid: true,
+    };
+    chart_figure(path, &frame, |root, chart| {
+        let anchor = (HPos::Center, VPos::Top);
+        let at = ((size.0 / 2) as i32, 16);
+        draw_text(root, path, &panel_title, at, 20.0, BLACK, anchor, true)?;
         let plot = chart.plotting_area().get_pixel_range();
         let ideal = RGBColor(90, 90, 90);
         chart
@@ -252,55 +288,60 @@ fn render_panel(
                 ideal.stroke_width(2),
             ))
             .map_err(|e| draw_err(path, e))?;
-        let ring = RGBColor(120, 120, 120);
-        if let Some(t) = &training {
-            for (a, b) in targets.iter().zip(t) {
-                if axis.accepts(*a) && axis.accepts(*b) {
-                    let at = chart.backend_coord(&(*a, *b));
-                    root.draw(&Circle::new(at, 7, ring.stroke_width(2)))
-                        .map_err(|e| draw_err(path, e))?;
-                }
-            }
-        }
-        let dot = palette(0);
-        for (a, b) in targets.iter().zip(&held) {
-            if axis.accepts(*a) && axis.accepts(*b) {
-                root.draw(&Circle::new(
-                    chart.backend_coord(&(*a, *b)),
-                    4,
-                    dot.mix(0.8).filled(),
-                ))
-                .map_err(|e| draw_err(path, e))?;
-            }
-        }
-        let mut legend = vec![
-            LegendEntry {
-                label: "y = x".into(),
-                color: ideal,
-                line: Some(2),
-                dashed: true,
-                marker: None,
-            },
-            LegendEntry {
-                label: "held out (out-of-fold)".into(),
-                color: dot,
-                line: None,
-                dashed: false,
-                marker: Some((Marker::Circle, 4)),
-            },
-        ];
-        if training.is_some() {
-            legend.push(LegendEntry {
-                label: "training rows (final model)".into(),
-                color: ring,
-                line: None,
-                dashed: false,
-                marker: Some((Marker::Ring, 5)),
-            });
-        }
+        draw_panel_points(root, path, chart, &frame.x, &data)?;
+        let legend = panel_legend(ideal, data.training.is_some());
         let (dx, dy) = corner_origin((plot_px, plot_px), Corner::LowerRight, legend_size(&legend));
         draw_legend(root, path, (plot.0.start + dx, plot.1.start + dy), &legend)
     })
+}
+
+/// Training-row predictions as open grey rings, then held-out ones as filled discs.
+fn draw_panel_points(
+    root: &Root<'_>,
+    path: &Path,
+    chart: &Chart<'_, '_>,
+    axis: &Axis,
+    data: &PanelData,
+) -> Result<()> {
+    let de = |e| draw_err(path, e);
+    let ok = |a: f64, b: f64| axis.accepts(a) && axis.accepts(b);
+    if let Some(t) = &data.training {
+        for (a, b) in data.targets.iter().zip(t).filter(|(a, b)| ok(**a, **b)) {
+            let at = chart.backend_coord(&(*a, *b));
+            root.draw(&Circle::new(at, 7, RING.stroke_width(2)))
+                .map_err(de)?;
+        }
+    }
+    let dot = palette(0).mix(0.8).filled();
+    for (a, b) in data
+        .targets
+        .iter()
+        .zip(&data.held)
+        .filter(|(a, b)| ok(**a, **b))
+    {
+        root.draw(&Circle::new(chart.backend_coord(&(*a, *b)), 4, dot))
+            .map_err(de)?;
+    }
+    Ok(())
+}
+
+/// Grey of the training-row rings.
+const RING: RGBColor = RGBColor(120, 120, 120);
+
+/// The y = x line, the held-out discs and, if drawn, the training rings.
+fn panel_legend(ideal: RGBColor, training: bool) -> Vec<LegendEntry> {
+    let mut legend = vec![
+        LegendEntry::identity(ideal),
+        LegendEntry::marker("held out (out-of-fold)", palette(0), (Marker::Circle, 4)),
+    ];
+    if training {
+        legend.push(LegendEntry::marker(
+            "training rows (final model)",
+            RING,
+            (Marker::Ring, 5),
+        ));
+    }
+    legend
 }
 
 /// The categorical input that dominates `targets`, if any: among `candidates` (name and

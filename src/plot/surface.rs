@@ -8,13 +8,13 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::axis::{Axis, extent, padded};
-use super::colormap::{MISSING, diverging, sequential};
-use super::fields::draw_colorbar;
-use super::text::{draw_text, text_width};
-use super::{
-    Image, LEGEND_SIZE, Layout, Result, build_chart, draw_err, draw_title, no_data, render,
-};
+use super::kit::axis::{Axis, extent, format_value, padded};
+use super::kit::canvas::{Image, Root, draw_err};
+use super::kit::colorbar::draw_colorbar;
+use super::kit::colormap::{MISSING, diverging, sequential};
+use super::kit::layout::{Chart, Frame, Layout, chart_figure};
+use super::kit::text::{LEGEND_SIZE, draw_text, text_width};
+use super::{Result, no_data};
 
 const SIZE: (u32, u32) = (1200, 860);
 /// Smallest width of the colour-bar panel.
@@ -67,27 +67,23 @@ pub fn response_surface(
         .save_png(path)
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(super) fn render_response_surface(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    z_label: &str,
-    points: &[(f64, f64, f64)],
-    log_x: bool,
-    log_y: bool,
-) -> Result<Image> {
+/// One (x, y) of the surface with the mean of its finite z (NaN if none).
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+/// The points with a drawable x and y merged by (x, y): the cells, how many points were
+/// kept and how many repeated an earlier (x, y).
+fn merge_cells(points: &[(f64, f64, f64)], log_x: bool, log_y: bool) -> (Vec<Cell>, usize, usize) {
     let ok = |v: f64, log: bool| v.is_finite() && (!log || v > 0.0);
     let kept: Vec<(f64, f64, f64)> = points
         .iter()
         .copied()
         .filter(|p| ok(p.0, log_x) && ok(p.1, log_y))
         .collect();
-    if kept.is_empty() {
-        return Err(no_data(path, "no point with drawable x and y"));
-    }
-    // Merge repeated (x, y): mean of finite z.
     let mut cells: Vec<(f64, f64, f64, usize)> = Vec::new();
     let mut repeated = 0;
     for &(x, y, z) in &kept {
@@ -102,188 +98,311 @@ pub(super) fn render_response_surface(
             None => cells.push((x, y, if z.is_finite() { z } else { f64::NAN }, 1)),
         }
     }
-    for c in &mut cells {
-        if c.2.is_finite() {
-            c.2 /= c.3 as f64;
+    let cells = cells
+        .into_iter()
+        .map(|(x, y, z, n)| Cell {
+            x,
+            y,
+            z: if z.is_finite() { z / n as f64 } else { z },
+        })
+        .collect();
+    (cells, kept.len(), repeated)
+}
+
+/// How z maps to colour. Signed values: a diverging map centred on 0; positive values
+/// over two decades or more: viridis over log10; otherwise viridis.
+#[derive(Debug, Clone, Copy)]
+struct ZScale {
+    signed: bool,
+    logz: bool,
+    /// Largest |z|.
+    lim: f64,
+    /// Colour-bar range (in log10 for `logz`).
+    c0: f64,
+    c1: f64,
+}
+
+impl ZScale {
+    fn new(zs: &[f64]) -> ZScale {
+        let (z0, z1) = extent(zs, false).unwrap_or((0.0, 1.0));
+        let (z0, z1) = if z1 > z0 {
+            (z0, z1)
+        } else {
+            (z0 - 0.5, z1 + 0.5)
+        };
+        let signed = z0 < 0.0 && z1 > 0.0;
+        let logz = !signed && z0 > 0.0 && z1 / z0 >= 100.0;
+        let lim = z0.abs().max(z1.abs());
+        let (c0, c1) = if signed {
+            (-lim, lim)
+        } else if logz {
+            (z0.log10(), z1.log10())
+        } else {
+            (z0, z1)
+        };
+        ZScale {
+            signed,
+            logz,
+            lim,
+            c0,
+            c1,
         }
     }
-    let ux = distinct(cells.iter().map(|c| c.0));
-    let uy = distinct(cells.iter().map(|c| c.1));
-    let lattice = ux.len() * uy.len() <= 4 * cells.len();
-    let zs: Vec<f64> = cells.iter().map(|c| c.2).collect();
-    let (z0, z1) = extent(&zs, false).unwrap_or((0.0, 1.0));
-    let (z0, z1) = if z1 > z0 {
-        (z0, z1)
-    } else {
-        (z0 - 0.5, z1 + 0.5)
-    };
-    // Signed values: a diverging map centred on 0; positive values over two decades or
-    // more: viridis over log10; otherwise viridis.
-    let signed = z0 < 0.0 && z1 > 0.0;
-    let logz = !signed && z0 > 0.0 && z1 / z0 >= 100.0;
-    let lim = z0.abs().max(z1.abs());
-    let (c0, c1) = if signed {
-        (-lim, lim)
-    } else if logz {
-        (z0.log10(), z1.log10())
-    } else {
-        (z0, z1)
-    };
-    let scale = move |v: f64| -> RGBColor {
-        if signed {
-            diverging(0.5 + 0.5 * v / lim)
+
+    /// Colour of a colour-bar value.
+    fn scale(&self, v: f64) -> RGBColor {
+        if self.signed {
+            diverging(0.5 + 0.5 * v / self.lim)
         } else {
-            sequential((v - c0) / (c1 - c0))
+            sequential((v - self.c0) / (self.c1 - self.c0))
         }
-    };
-    let color = |z: f64| {
+    }
+
+    /// Colour of a z value (grey when missing).
+    fn color(&self, z: f64) -> RGBColor {
         if z.is_finite() {
-            scale(if logz { z.log10() } else { z })
+            self.scale(if self.logz { z.log10() } else { z })
         } else {
             MISSING
         }
-    };
-    let z_title = if logz {
-        format!("log₁₀ {z_label}")
-    } else {
-        z_label.to_string()
-    };
-    let z_label = z_title.as_str();
-    let (ex, ey) = (edges(&ux, log_x), edges(&uy, log_y));
-    let range = |u: &[f64], e: &[f64], log: bool| {
-        if lattice {
-            (e[0], e[e.len() - 1])
+    }
+
+    /// The colour bar's title.
+    fn title(&self, z_label: &str) -> String {
+        if self.logz {
+            format!("log₁₀ {z_label}")
         } else {
-            let (a, b) = extent(u, log).expect("non-empty");
-            padded(a, b, log, 0.06)
+            z_label.to_string()
         }
-    };
-    let (x0, x1) = range(&ux, &ex, log_x);
-    let (y0, y1) = range(&uy, &ey, log_y);
-    let mut subtitle = format!("{} points", kept.len());
+    }
+}
+
+/// Points, repeats and missing z, for the subtitle.
+fn surface_subtitle(kept: usize, repeated: usize, missing: usize, z_label: &str) -> String {
+    let mut subtitle = format!("{kept} points");
     if repeated > 0 {
         subtitle.push_str(&format!(
             "; {repeated} share (x, y) with another: the mean is shown"
         ));
     }
-    let missing = zs.iter().filter(|z| !z.is_finite()).count();
     if missing > 0 {
         subtitle.push_str(&format!("; {missing} without {z_label} (grey)"));
     }
-    let probe_y = Axis::new(y0, y1, log_y, 8);
-    // wide enough for the colour bar's title
-    let side = SIDE.max(text_width(z_label, LEGEND_SIZE) + 24);
-    let layout = Layout::new(Some(&subtitle), &probe_y, side);
-    let plot_px = layout.plot_for_size(SIZE);
-    let mut x = Axis::new(x0, x1, log_x, (plot_px.0 / 130).clamp(3, 10) as usize);
-    let mut y = Axis::new(y0, y1, log_y, (plot_px.1 / 80).clamp(2, 8) as usize);
-    // A lattice is labelled at its own values (tile centres), not at round numbers between.
-    if lattice {
-        for (axis, u) in [(&mut x, &ux), (&mut y, &uy)] {
-            if u.len() <= 12 {
-                axis.bold = u.clone();
-                axis.light.clear();
-            }
+    subtitle
+}
+
+/// The cells' grid: distinct x and y values, tile edges, and whether they form a lattice.
+struct Grid {
+    ux: Vec<f64>,
+    uy: Vec<f64>,
+    ex: Vec<f64>,
+    ey: Vec<f64>,
+    lattice: bool,
+    log_x: bool,
+    log_y: bool,
+}
+
+impl Grid {
+    fn new(cells: &[Cell], log_x: bool, log_y: bool) -> Grid {
+        let ux = distinct(cells.iter().map(|c| c.x));
+        let uy = distinct(cells.iter().map(|c| c.y));
+        let lattice = ux.len() * uy.len() <= 4 * cells.len();
+        let (ex, ey) = (edges(&ux, log_x), edges(&uy, log_y));
+        Grid {
+            ux,
+            uy,
+            ex,
+            ey,
+            lattice,
+            log_x,
+            log_y,
         }
     }
-    let index = |u: &[f64], v: f64| u.iter().position(|&w| w == v).expect("distinct value");
 
-    render(path, SIZE, |root| {
-        draw_title(root, path, title, Some(&subtitle))?;
-        let mut chart = build_chart(
-            root,
-            path,
-            &layout,
-            x.clone(),
-            y.clone(),
-            x_label,
-            y_label,
-            !lattice,
-        )?;
-        let de = |e| draw_err(path, e);
-        if lattice {
-            chart
-                .draw_series(cells.iter().map(|c| {
-                    let (i, j) = (index(&ux, c.0), index(&uy, c.1));
-                    Rectangle::new(
-                        [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
-                        color(c.2).filled(),
-                    )
-                }))
-                .map_err(de)?;
-            // The value in each tile, when there are few enough to read.
-            if cells.len() <= 64 {
-                for c in cells.iter().filter(|c| c.2.is_finite()) {
-                    let (i, j) = (index(&ux, c.0), index(&uy, c.1));
-                    let mid = chart.backend_coord(&(
-                        mid_of(ex[i], ex[i + 1], log_x),
-                        mid_of(ey[j], ey[j + 1], log_y),
-                    ));
-                    let text = if c.2.abs() <= 1e-12 * z0.abs().max(z1.abs()) {
-                        "0".to_string()
-                    } else {
-                        super::axis::format_value(c.2)
-                    };
-                    // Only where the tile is wide enough for its value.
-                    let left = chart.backend_coord(&(ex[i], ey[j])).0;
-                    let right = chart.backend_coord(&(ex[i + 1], ey[j])).0;
-                    if (right - left).abs() < text_width(&text, LEGEND_SIZE - 2.0) as i32 + 8 {
-                        continue;
-                    }
-                    let bg = color(c.2);
-                    let light =
-                        0.299 * f64::from(bg.0) + 0.587 * f64::from(bg.1) + 0.114 * f64::from(bg.2)
-                            < 128.0;
-                    let ink = if light { WHITE } else { BLACK };
-                    draw_text(
-                        root,
-                        path,
-                        &text,
-                        mid,
-                        LEGEND_SIZE - 2.0,
-                        ink,
-                        (HPos::Center, VPos::Center),
-                        true,
-                    )?;
+    /// An axis's range: the outer tile edges on a lattice, else the padded extent.
+    fn range(&self, u: &[f64], e: &[f64], log: bool) -> (f64, f64) {
+        if self.lattice {
+            (e[0], e[e.len() - 1])
+        } else {
+            let (a, b) = extent(u, log).expect("non-empty");
+            padded(a, b, log, 0.06)
+        }
+    }
+
+    /// Tile indices of a cell.
+    fn index(&self, c: &Cell) -> (usize, usize) {
+        let at = |u: &[f64], v: f64| u.iter().position(|&w| w == v).expect("distinct value");
+        (at(&self.ux, c.x), at(&self.uy, c.y))
+    }
+
+    /// The axes for a plot of `plot_px`; a lattice is labelled at its own values (tile
+    /// centres), not at round numbers between.
+    fn axes(&self, plot_px: (u32, u32)) -> (Axis, Axis) {
+        let (x0, x1) = self.range(&self.ux, &self.ex, self.log_x);
+        let (y0, y1) = self.range(&self.uy, &self.ey, self.log_y);
+        let mut x = Axis::new(x0, x1, self.log_x, (plot_px.0 / 130).clamp(3, 10) as usize);
+        let mut y = Axis::new(y0, y1, self.log_y, (plot_px.1 / 80).clamp(2, 8) as usize);
+        if self.lattice {
+            for (axis, u) in [(&mut x, &self.ux), (&mut y, &self.uy)] {
+                if u.len() <= 12 {
+                    axis.bold = u.clone();
+                    axis.light.clear();
                 }
             }
-        } else {
-            for c in &cells {
-                let at = chart.backend_coord(&(c.0, c.1));
-                root.draw(&Circle::new(at, 9, color(c.2).filled()))
-                    .map_err(de)?;
-                root.draw(&Circle::new(at, 9, BLACK.mix(0.6).stroke_width(1)))
-                    .map_err(de)?;
-            }
         }
-        let (xr, yr) = chart.plotting_area().get_pixel_range();
-        draw_text(
-            root,
-            path,
-            z_label,
-            (SIZE.0 as i32 - 12, yr.start + 18),
-            LEGEND_SIZE,
-            BLACK,
-            (HPos::Right, VPos::Bottom),
-            true,
-        )?;
-        root.draw(&Rectangle::new(
-            [(xr.start, yr.start), (xr.end - 1, yr.end - 1)],
-            BLACK.stroke_width(1),
-        ))
-        .map_err(de)?;
-        draw_colorbar(
-            root,
-            path,
-            SIZE.0 as i32 - side as i32 + 12,
-            (yr.start + 30, yr.end - 30),
-            (c0, c1),
-            &scale,
-            "",
-            &[],
-            None,
-        )
+        (x, y)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn render_response_surface(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    z_label: &str,
+    points: &[(f64, f64, f64)],
+    log_x: bool,
+    log_y: bool,
+) -> Result<Image> {
+    let (cells, kept, repeated) = merge_cells(points, log_x, log_y);
+    if kept == 0 {
+        return Err(no_data(path, "no point with drawable x and y"));
+    }
+    let grid = Grid::new(&cells, log_x, log_y);
+    let zs: Vec<f64> = cells.iter().map(|c| c.z).collect();
+    let z = ZScale::new(&zs);
+    let z_title = z.title(z_label);
+    let missing = zs.iter().filter(|z| !z.is_finite()).count();
+    let subtitle = surface_subtitle(kept, repeated, missing, &z_title);
+    let (y0, y1) = grid.range(&grid.uy, &grid.ey, log_y);
+    // wide enough for the colour bar's title
+    let side = SIDE.max(text_width(&z_title, LEGEND_SIZE) + 24);
+    let layout = Layout::new(Some(&subtitle), &Axis::new(y0, y1, log_y, 8), side);
+    let (x, y) = grid.axes(layout.plot_for_size(SIZE));
+    let frame = Frame {
+        size: SIZE,
+        title,
+        subtitle: Some(&subtitle),
+        layout,
+        x,
+        y,
+        x_label,
+        y_label,
+        grid: !grid.lattice,
+    };
+    chart_figure(path, &frame, |root, chart| {
+        if grid.lattice {
+            draw_tiles(root, path, chart, &grid, &cells, &z)?;
+        } else {
+            draw_discs(root, path, chart, &cells, &z)?;
+        }
+        draw_scale(root, path, chart, &z, &z_title, side)
     })
+}
+
+/// A tile per cell, and its value in it when there are few enough tiles to read.
+fn draw_tiles(
+    root: &Root<'_>,
+    path: &Path,
+    chart: &mut Chart<'_, '_>,
+    grid: &Grid,
+    cells: &[Cell],
+    z: &ZScale,
+) -> Result<()> {
+    let (ex, ey) = (&grid.ex, &grid.ey);
+    chart
+        .draw_series(cells.iter().map(|c| {
+            let (i, j) = grid.index(c);
+            Rectangle::new(
+                [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                z.color(c.z).filled(),
+            )
+        }))
+        .map_err(|e| draw_err(path, e))?;
+    if cells.len() > 64 {
+        return Ok(());
+    }
+    for c in cells.iter().filter(|c| c.z.is_finite()) {
+        draw_tile_value(root, path, chart, grid, c, z)?;
+    }
+    Ok(())
+}
+
+/// The value of cell `c` in the middle of its tile, where the tile is wide enough for it;
+/// white on dark tiles, black on light ones.
+fn draw_tile_value(
+    root: &Root<'_>,
+    path: &Path,
+    chart: &Chart<'_, '_>,
+    grid: &Grid,
+    c: &Cell,
+    z: &ZScale,
+) -> Result<()> {
+    let (ex, ey) = (&grid.ex, &grid.ey);
+    let (i, j) = grid.index(c);
+    let mid = chart.backend_coord(&(
+        mid_of(ex[i], ex[i + 1], grid.log_x),
+        mid_of(ey[j], ey[j + 1], grid.log_y),
+    ));
+    let text = if c.z.abs() <= 1e-12 * z.lim {
+        "0".to_string()
+    } else {
+        format_value(c.z)
+    };
+    let left = chart.backend_coord(&(ex[i], ey[j])).0;
+    let right = chart.backend_coord(&(ex[i + 1], ey[j])).0;
+    if (right - left).abs() < text_width(&text, LEGEND_SIZE - 2.0) as i32 + 8 {
+        return Ok(());
+    }
+    let bg = z.color(c.z);
+    let luma = 0.299 * f64::from(bg.0) + 0.587 * f64::from(bg.1) + 0.114 * f64::from(bg.2);
+    let ink = if luma < 128.0 { WHITE } else { BLACK };
+    let anchor = (HPos::Center, VPos::Center);
+    draw_text(root, path, &text, mid, LEGEND_SIZE - 2.0, ink, anchor, true)
+}
+
+/// A disc per cell (scattered points), outlined.
+fn draw_discs(
+    root: &Root<'_>,
+    path: &Path,
+    chart: &Chart<'_, '_>,
+    cells: &[Cell],
+    z: &ZScale,
+) -> Result<()> {
+    let de = |e| draw_err(path, e);
+    for c in cells {
+        let at = chart.backend_coord(&(c.x, c.y));
+        root.draw(&Circle::new(at, 9, z.color(c.z).filled()))
+            .map_err(de)?;
+        root.draw(&Circle::new(at, 9, BLACK.mix(0.6).stroke_width(1)))
+            .map_err(de)?;
+    }
+    Ok(())
+}
+
+/// The colour bar's title, the plot's frame redrawn over the tiles, and the colour bar.
+fn draw_scale(
+    root: &Root<'_>,
+    path: &Path,
+    chart: &Chart<'_, '_>,
+    z: &ZScale,
+    z_title: &str,
+    side: u32,
+) -> Result<()> {
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let anchor = (HPos::Right, VPos::Bottom);
+    let at = (SIZE.0 as i32 - 12, yr.start + 18);
+    draw_text(root, path, z_title, at, LEGEND_SIZE, BLACK, anchor, true)?;
+    root.draw(&Rectangle::new(
+        [(xr.start, yr.start), (xr.end - 1, yr.end - 1)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(|e| draw_err(path, e))?;
+    let x0 = SIZE.0 as i32 - side as i32 + 12;
+    let span = (yr.start + 30, yr.end - 30);
+    let cmap = |v| z.scale(v);
+    draw_colorbar(root, path, x0, span, (z.c0, z.c1), &cmap, "", &[], None)
 }
 
 /// Middle of a tile edge pair (geometric on a log axis).

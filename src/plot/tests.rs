@@ -4,9 +4,17 @@
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-use super::charts::{r_squared, render_category_map, render_line_plot, render_scatter_parity};
-use super::fields::{render_field_heatmap, render_shapes_on_channel};
+use super::category::render_category_map;
+use super::field::render_field_heatmap;
+use super::kit::axis::Axis;
+use super::kit::canvas::{Image, render};
+use super::kit::colormap;
+use super::kit::layout::{Frame, Layout, build_chart};
+use super::line::render_line_plot;
+use super::scatter::{r_squared, render_scatter_parity};
+use super::shapes::render_shapes_on_channel;
 use super::*;
+use plotters::prelude::*;
 
 /// Where the test figures go (kept, and overwritten by the next run, for a look).
 fn out_dir() -> PathBuf {
@@ -412,20 +420,22 @@ fn field_heatmap_diverging_with_colorbar() {
 #[test]
 fn layout_matches_the_chart_plotting_area() {
     let path = out_dir().join("layout.png");
-    let y = axis::Axis::new(0.0, 1.0, false, 5);
+    let y = Axis::new(0.0, 1.0, false, 5);
     let layout = Layout::new(Some("sub"), &y, 120);
     let size = layout.size_for_plot(500, 300);
+    let frame = Frame {
+        size,
+        title: "t",
+        subtitle: Some("sub"),
+        layout,
+        x: Axis::new(0.0, 2.0, false, 5),
+        y,
+        x_label: "x",
+        y_label: "y",
+        grid: true,
+    };
     render(&path, size, |root| {
-        let chart = build_chart(
-            root,
-            &path,
-            &layout,
-            axis::Axis::new(0.0, 2.0, false, 5),
-            y.clone(),
-            "x",
-            "y",
-            true,
-        )?;
+        let chart = build_chart(root, &path, &frame)?;
         assert_eq!(chart.plotting_area().dim_in_pixel(), (500, 300));
         let (xr, yr) = chart.plotting_area().get_pixel_range();
         assert_eq!(
@@ -462,13 +472,13 @@ fn field_picture_draws_contour_lines_of_the_node_field() {
         overlays: &[],
     };
     let path = out_dir().join("contours.png");
-    let plain = fields::render_field_picture(&path, &picture).unwrap();
+    let plain = field::render_field_picture(&path, &picture).unwrap();
     picture.contours = Some(contour::NodeField {
         xs: &xs,
         ys: &ys,
         values: &psi,
     });
-    let lined = fields::render_field_picture(&path, &picture).unwrap();
+    let lined = field::render_field_picture(&path, &picture).unwrap();
     field_picture(&path, &picture).unwrap();
     check_saved(&path, &lined);
     assert_eq!((plain.width, plain.height), (lined.width, lined.height));
@@ -534,7 +544,7 @@ fn line_plot_panels_stack_vertically() {
         ("theta".to_string(), vec![a]),
         ("d_ee".to_string(), vec![b]),
     ];
-    let img = charts::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
+    let img = line::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
     line_plot_panels(&path, "series", "t", &panels, false).unwrap();
     check_saved(&path, &img);
     assert_eq!((img.width, img.height), (1200, 1120));
@@ -551,7 +561,7 @@ fn line_plot_panels_stack_vertically() {
         ("big".to_string(), vec![wide]),
         ("small".to_string(), vec![narrow]),
     ];
-    let img = charts::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
+    let img = line::render_line_plot_panels(&path, "series", "t", &panels, false).unwrap();
     let frame_left = |row: u32| {
         (0..600u32)
             .rev()
@@ -570,7 +580,7 @@ fn pixels_of(image: &Image, c: RGBColor) -> usize {
 
 #[test]
 fn category_colours_are_equal_across_figures_that_share_a_category() {
-    use super::colormap::{CategoryKind, category_color};
+    use super::kit::colormap::{CategoryKind, category_color};
     let path = out_dir().join("classes.png");
     let points = |classes: &[&str]| -> Vec<(f64, f64, String)> {
         (0..30)
@@ -612,8 +622,8 @@ fn category_colours_are_equal_across_figures_that_share_a_category() {
 
 #[test]
 fn evolution_zooms_to_the_bodies_and_colours_each_body() {
-    use super::colormap::body_color;
     use super::evolution::{render_evolution, zoom_window};
+    use super::kit::colormap::body_color;
     // Two short filaments near the middle of a 4 × 1 channel, seven frames.
     let frames: Vec<(f64, Vec<Vec<[f64; 2]>>)> = (0..7)
         .map(|k| {

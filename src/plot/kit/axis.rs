@@ -7,7 +7,7 @@ use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 
 /// One axis of a chart: range, scale and tick positions (bold = labelled, light = grid).
 #[derive(Debug, Clone)]
-pub(super) struct Axis {
+pub(crate) struct Axis {
     pub lo: f64,
     pub hi: f64,
     pub log: bool,
@@ -91,7 +91,7 @@ impl Ranged for Axis {
 }
 
 /// Finite (and, for `log`, positive) extent of `values`, or `None` if there is none.
-pub(super) fn extent<'a>(
+pub(crate) fn extent<'a>(
     values: impl IntoIterator<Item = &'a f64>,
     log: bool,
 ) -> Option<(f64, f64)> {
@@ -108,7 +108,7 @@ pub(super) fn extent<'a>(
 
 /// Extent padded by `frac` of its span on each side (in log10 space for `log`); a
 /// zero-width extent is widened around its value.
-pub(super) fn padded(lo: f64, hi: f64, log: bool, frac: f64) -> (f64, f64) {
+pub(crate) fn padded(lo: f64, hi: f64, log: bool, frac: f64) -> (f64, f64) {
     if log {
         let (a, b) = (lo.log10(), hi.log10());
         let (a, b) = if b - a < 1e-12 {
@@ -127,7 +127,7 @@ pub(super) fn padded(lo: f64, hi: f64, log: bool, frac: f64) -> (f64, f64) {
 }
 
 /// A step of 1, 2 or 5 times a power of ten close to `raw`.
-pub(super) fn nice_step(raw: f64) -> f64 {
+pub(crate) fn nice_step(raw: f64) -> f64 {
     if !(raw.is_finite() && raw > 0.0) {
         return 1.0;
     }
@@ -146,7 +146,7 @@ pub(super) fn nice_step(raw: f64) -> f64 {
 }
 
 /// Labelled and grid ticks for a linear axis.
-pub(super) fn linear_ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn linear_ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
     if !(lo.is_finite() && hi.is_finite() && hi > lo) {
         return (vec![], vec![]);
     }
@@ -174,7 +174,7 @@ fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
 }
 
 /// Labelled and grid ticks for a log10 axis over positive `[lo, hi]`.
-pub(super) fn log_ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn log_ticks(lo: f64, hi: f64, n: usize) -> (Vec<f64>, Vec<f64>) {
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return (vec![], vec![]);
     }
@@ -280,7 +280,7 @@ fn tick_step(ticks: &[f64]) -> f64 {
 
 /// Format a tick value `v` given the tick spacing `step` and the largest magnitude on the
 /// axis: plain decimals with just enough digits, or "1.5×10⁻⁴" for extreme magnitudes.
-pub(super) fn format_tick(v: f64, step: f64, max_abs: f64) -> String {
+pub(crate) fn format_tick(v: f64, step: f64, max_abs: f64) -> String {
     let scientific = !(1e-3..1e5).contains(&max_abs);
     let is_zero = v == 0.0 || (step > 0.0 && v.abs() < 1e-9 * step);
     if is_zero && (scientific || step <= 0.0) {
@@ -320,7 +320,7 @@ pub(super) fn format_tick(v: f64, step: f64, max_abs: f64) -> String {
 }
 
 /// A general-purpose short number format for annotations (colour bars, legends).
-pub(super) fn format_value(v: f64) -> String {
+pub(crate) fn format_value(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }

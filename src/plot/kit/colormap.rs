@@ -1,13 +1,14 @@
 //! Colours: the categorical palette (Okabe–Ito, colour-blind safe), fixed colours for the
 //! categories that recur across figures (orbit class, scheme, body, case status), a
-//! sequential ramp (viridis) for magnitudes and time and a diverging map (ColorBrewer
-//! RdBu, blue = negative, red = positive) for signed fields.
+//! sequential ramp (plotters' viridis) for magnitudes and time and a diverging map
+//! (ColorBrewer RdBu, blue = negative, red = positive; plotters has none) for signed fields.
 
 use plotters::style::RGBColor;
+use plotters::style::colors::colormaps::ViridisRGB;
 
 /// Okabe & Ito's colour-blind-safe palette, reordered so that the first colours are the
 /// most distinct on white (their yellow is replaced by a dark grey: yellow lines vanish).
-pub(super) const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 114, 178),   // blue
     RGBColor(230, 159, 0),   // orange
     RGBColor(0, 158, 115),   // bluish green
@@ -18,7 +19,7 @@ pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(160, 120, 20),  // ochre
 ];
 
-pub(super) fn palette(i: usize) -> RGBColor {
+pub(crate) fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
@@ -134,18 +135,6 @@ pub fn body_color(k: usize) -> RGBColor {
     PALETTE[k % PALETTE.len()]
 }
 
-const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 44, 122),
-    (59, 81, 139),
-    (44, 113, 142),
-    (33, 144, 141),
-    (39, 173, 129),
-    (92, 200, 99),
-    (170, 220, 50),
-    (253, 231, 37),
-];
-
 const RDBU: [(u8, u8, u8); 11] = [
     (5, 48, 97),
     (33, 102, 172),
@@ -160,9 +149,13 @@ const RDBU: [(u8, u8, u8); 11] = [
     (103, 0, 31),
 ];
 
+/// `t` clamped to [0, 1], NaN taken as the middle.
+fn unit(t: f64) -> f64 {
+    if t.is_nan() { 0.5 } else { t.clamp(0.0, 1.0) }
+}
+
 fn interpolate(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
-    let t = if t.is_nan() { 0.5 } else { t.clamp(0.0, 1.0) };
-    let x = t * (stops.len() - 1) as f64;
+    let x = unit(t) * (stops.len() - 1) as f64;
     let i = (x.floor() as usize).min(stops.len() - 2);
     let f = x - i as f64;
     let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
@@ -170,24 +163,29 @@ fn interpolate(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
+/// plotters' viridis at `t` (NaN-safe: plotters' own clamp does not take NaN).
+fn viridis(t: f64) -> RGBColor {
+    ViridisRGB::get_color(unit(t))
+}
+
 /// Viridis over t in [0, 1], stopping short of the pale yellow end so that the last
 /// colour stays visible on white.
-pub(super) fn time_ramp(t: f64) -> RGBColor {
-    interpolate(&VIRIDIS, 0.9 * t)
+pub(crate) fn time_ramp(t: f64) -> RGBColor {
+    viridis(0.9 * unit(t))
 }
 
 /// Full viridis over t in [0, 1] (dark purple → yellow), for magnitudes.
-pub(super) fn sequential(t: f64) -> RGBColor {
-    interpolate(&VIRIDIS, t)
+pub(crate) fn sequential(t: f64) -> RGBColor {
+    viridis(t)
 }
 
 /// Diverging RdBu over t in [0, 1]: 0 deep blue, 0.5 white-grey, 1 deep red.
-pub(super) fn diverging(t: f64) -> RGBColor {
+pub(crate) fn diverging(t: f64) -> RGBColor {
     interpolate(&RDBU, t)
 }
 
 /// Colour for NaN cells of a field.
-pub(super) const MISSING: RGBColor = RGBColor(150, 150, 150);
+pub(crate) const MISSING: RGBColor = RGBColor(150, 150, 150);
 
 #[cfg(test)]
 mod tests {
