@@ -112,19 +112,7 @@ impl Dataset {
         targets: &[String],
         drop_missing: bool,
     ) -> Result<Dataset, SurrogateError> {
-        if inputs.is_empty() {
-            return Err(SurrogateError::Config("no input columns given".into()));
-        }
-        if targets.is_empty() {
-            return Err(SurrogateError::Config("no target column given".into()));
-        }
-        for t in targets {
-            if inputs.iter().any(|i| &i.name == t) {
-                return Err(SurrogateError::Config(format!(
-                    "column `{t}` is both an input and a target"
-                )));
-            }
-        }
+        check_columns(inputs, targets)?;
         let input_cols = inputs
             .iter()
             .map(|s| numeric_column(table, source, &s.name))
@@ -133,66 +121,15 @@ impl Dataset {
             .iter()
             .map(|t| numeric_column(table, source, t))
             .collect::<Result<Vec<_>, _>>()?;
-        let rows = table.height();
-        let mut keep = Vec::with_capacity(rows);
-        let mut dropped = Vec::new();
-        for row in 0..rows {
-            let bad_target = targets
-                .iter()
-                .zip(&target_cols)
-                .find(|(_, col)| !col[row].is_finite());
-            match bad_target {
-                Some((name, col)) if !drop_missing => {
-                    return Err(SurrogateError::BadValue {
-                        file: source.to_string(),
-                        column: name.clone(),
-                        row,
-                        message: format!(
-                            "target is {} (a failed or unfinished case?); pass --drop-missing to leave such rows out",
-                            if col[row].is_nan() {
-                                "missing (NaN/null)".to_string()
-                            } else {
-                                col[row].to_string()
-                            }
-                        ),
-                    });
-                }
-                Some(_) => dropped.push(row),
-                None => keep.push(row),
-            }
-        }
-        let mut x = DMatrix::zeros(keep.len(), inputs.len());
-        for (j, (spec, col)) in inputs.iter().zip(&input_cols).enumerate() {
-            for (i, &row) in keep.iter().enumerate() {
-                x[(i, j)] = spec
-                    .feature(col[row])
-                    .map_err(|message| SurrogateError::BadValue {
-                        file: source.to_string(),
-                        column: spec.name.clone(),
-                        row,
-                        message,
-                    })?;
-            }
-        }
+        let (keep, dropped) = kept_rows(source, targets, &target_cols, drop_missing)?;
+        let x = feature_matrix(source, inputs, &input_cols, &keep)?;
         let mut y = DMatrix::zeros(keep.len(), targets.len());
         for (j, col) in target_cols.iter().enumerate() {
             for (i, &row) in keep.iter().enumerate() {
                 y[(i, j)] = col[row];
             }
         }
-        for (j, name) in targets.iter().enumerate() {
-            let col = y.column(j);
-            if let Some(&first) = col.iter().next()
-                && col.iter().all(|&v| v == first)
-            {
-                return Err(SurrogateError::ConstantTarget {
-                    file: source.to_string(),
-                    column: name.clone(),
-                    value: first,
-                    rows: keep.len(),
-                });
-            }
-        }
+        check_not_constant(source, targets, &y)?;
         let input_ranges = input_cols
             .iter()
             .map(|col| {
@@ -284,4 +221,108 @@ impl Dataset {
         }
         Ok(())
     }
+}
+
+/// At least one input and one target, and no column both.
+fn check_columns(inputs: &[InputSpec], targets: &[String]) -> Result<(), SurrogateError> {
+    if inputs.is_empty() {
+        return Err(SurrogateError::Config("no input columns given".into()));
+    }
+    if targets.is_empty() {
+        return Err(SurrogateError::Config("no target column given".into()));
+    }
+    for t in targets {
+        if inputs.iter().any(|i| &i.name == t) {
+            return Err(SurrogateError::Config(format!(
+                "column `{t}` is both an input and a target"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The rows kept and the rows dropped: a row with a non-finite target is an error naming
+/// it, or dropped with `drop_missing`.
+fn kept_rows(
+    source: &str,
+    targets: &[String],
+    target_cols: &[Vec<f64>],
+    drop_missing: bool,
+) -> Result<(Vec<usize>, Vec<usize>), SurrogateError> {
+    let rows = target_cols.first().map_or(0, Vec::len);
+    let mut keep = Vec::with_capacity(rows);
+    let mut dropped = Vec::new();
+    for row in 0..rows {
+        let bad_target = targets
+            .iter()
+            .zip(target_cols)
+            .find(|(_, col)| !col[row].is_finite());
+        match bad_target {
+            Some((name, col)) if !drop_missing => {
+                let value = if col[row].is_nan() {
+                    "missing (NaN/null)".to_string()
+                } else {
+                    col[row].to_string()
+                };
+                return Err(SurrogateError::BadValue {
+                    file: source.to_string(),
+                    column: name.clone(),
+                    row,
+                    message: format!(
+                        "target is {value} (a failed or unfinished case?); \
+                         pass --drop-missing to leave such rows out"
+                    ),
+                });
+            }
+            Some(_) => dropped.push(row),
+            None => keep.push(row),
+        }
+    }
+    Ok((keep, dropped))
+}
+
+/// The feature matrix of the kept rows (inputs transformed by their spec); a bad input
+/// value is an error naming its column and row.
+fn feature_matrix(
+    source: &str,
+    inputs: &[InputSpec],
+    input_cols: &[Vec<f64>],
+    keep: &[usize],
+) -> Result<DMatrix<f64>, SurrogateError> {
+    let mut x = DMatrix::zeros(keep.len(), inputs.len());
+    for (j, (spec, col)) in inputs.iter().zip(input_cols).enumerate() {
+        for (i, &row) in keep.iter().enumerate() {
+            x[(i, j)] = spec
+                .feature(col[row])
+                .map_err(|message| SurrogateError::BadValue {
+                    file: source.to_string(),
+                    column: spec.name.clone(),
+                    row,
+                    message,
+                })?;
+        }
+    }
+    Ok(x)
+}
+
+/// A target with one value on every kept row cannot be fitted.
+fn check_not_constant(
+    source: &str,
+    targets: &[String],
+    y: &DMatrix<f64>,
+) -> Result<(), SurrogateError> {
+    for (j, name) in targets.iter().enumerate() {
+        let col = y.column(j);
+        if let Some(&first) = col.iter().next()
+            && col.iter().all(|&v| v == first)
+        {
+            return Err(SurrogateError::ConstantTarget {
+                file: source.to_string(),
+                column: name.clone(),
+                value: first,
+                rows: y.nrows(),
+            });
+        }
+    }
+    Ok(())
 }

@@ -264,6 +264,36 @@ pub fn fit_and_cross_validate(
     ds: &Dataset,
     opts: &FitOptions,
 ) -> Result<FitOutcome, SurrogateError> {
+    validate(ds, opts)?;
+    let splits = repeated_kfold(ds.rows(), opts.folds, opts.repeats, opts.seed);
+    let network = cross_validate_network(ds, opts, &splits);
+    let interval = calibrate_interval(ds, &splits, &network, opts.interval_level);
+    let network_label = match &opts.architecture {
+        ArchitectureChoice::Fixed(h) => architecture_label(h),
+        ArchitectureChoice::Select(_) => "mlp (nested CV)".to_string(),
+    };
+    let network_cv = collect_cv(network_label, ds, &splits, &network.predictions);
+    let chosen_per_split = match opts.architecture {
+        ArchitectureChoice::Fixed(_) => Vec::new(),
+        ArchitectureChoice::Select(_) => network.chosen,
+    };
+    let baselines_cv = cross_validate_baselines(ds, opts, &splits)?;
+    let cross_validation = cv_summaries(&network_cv, &baselines_cv);
+    let model = final_model(ds, opts, cross_validation).with_ensemble(network.members, interval);
+    let (count_cv, count_classifiers) = super::counts::cross_validate_counts(ds, &splits)?;
+    Ok(FitOutcome {
+        model,
+        network_cv,
+        baselines_cv,
+        chosen_per_split,
+        count_cv,
+        count_classifiers,
+    })
+}
+
+/// The options' errors, before any fitting: folds for the rows, repeats, candidates and
+/// the interval's nominal coverage.
+fn validate(ds: &Dataset, opts: &FitOptions) -> Result<(), SurrogateError> {
     ds.check_folds(opts.folds)?;
     if opts.repeats == 0 {
         return Err(SurrogateError::Config(
@@ -277,15 +307,26 @@ pub fn fit_and_cross_validate(
             "no candidate architectures to choose from".into(),
         ));
     }
-    let splits = repeated_kfold(ds.rows(), opts.folds, opts.repeats, opts.seed);
-
     if !(opts.interval_level > 0.0 && opts.interval_level < 1.0) {
         return Err(SurrogateError::Config(format!(
             "--interval {}: the nominal coverage must lie strictly between 0 and 1, e.g. 0.9",
             opts.interval_level
         )));
     }
-    // The network, one split per task; each split's seed depends only on its position.
+    Ok(())
+}
+
+/// The network's cross-validation: held-out predictions and the architecture of each
+/// split, and the first repeat's fold models (the ensemble kept in the model file).
+struct NetworkCv {
+    predictions: Vec<DMatrix<f64>>,
+    chosen: Vec<Vec<usize>>,
+    members: Vec<ScaledNetwork>,
+}
+
+/// The network on every split, one split per task; each split's seed depends only on its
+/// position.
+fn cross_validate_network(ds: &Dataset, opts: &FitOptions, splits: &[Split]) -> NetworkCv {
     let per_split: Vec<(DMatrix<f64>, Vec<usize>, ScaledNetwork)> = splits
         .par_iter()
         .map(|s| {
@@ -301,44 +342,51 @@ pub fn fit_and_cross_validate(
             (net.predict(&ds.x.select_rows(&s.test)), hidden, net)
         })
         .collect();
-    let mut predictions = Vec::with_capacity(splits.len());
-    let mut chosen = Vec::with_capacity(splits.len());
-    let mut members = Vec::new();
-    for ((pred, hidden, net), s) in per_split.into_iter().zip(&splits) {
-        predictions.push(pred);
-        chosen.push(hidden);
-        // the first repeat's fold models are the ensemble kept in the model file
+    let mut cv = NetworkCv {
+        predictions: Vec::with_capacity(splits.len()),
+        chosen: Vec::with_capacity(splits.len()),
+        members: Vec::new(),
+    };
+    for ((pred, hidden, net), s) in per_split.into_iter().zip(splits) {
+        cv.predictions.push(pred);
+        cv.chosen.push(hidden);
         if s.repeat == 0 {
-            members.push(net);
+            cv.members.push(net);
         }
     }
-    let interval = {
-        let mut oof = DMatrix::from_element(ds.rows(), ds.targets.len(), f64::NAN);
-        let mut fold_of = vec![0usize; ds.rows()];
-        for (s, pred) in splits
-            .iter()
-            .zip(&predictions)
-            .filter(|(s, _)| s.repeat == 0)
-        {
-            for (k, &i) in s.test.iter().enumerate() {
-                fold_of[i] = s.fold;
-                oof.row_mut(i).copy_from(&pred.row(k));
-            }
-        }
-        let (_, spread) = super::ensemble::mean_sd(&members, &ds.x);
-        super::ensemble::calibrate(&ds.y, &oof, &spread, &fold_of, opts.interval_level)
-    };
-    let network_label = match &opts.architecture {
-        ArchitectureChoice::Fixed(h) => architecture_label(h),
-        ArchitectureChoice::Select(_) => "mlp (nested CV)".to_string(),
-    };
-    let network_cv = collect_cv(network_label, ds, &splits, &predictions);
-    let chosen_per_split = match opts.architecture {
-        ArchitectureChoice::Fixed(_) => Vec::new(),
-        ArchitectureChoice::Select(_) => chosen,
-    };
+    cv
+}
 
-    // Baselines on the same splits, inputs and target scaled on each training fold.
+/// The prediction interval calibrated on the first repeat's out-of-fold predictions
+/// against the ensemble's spread.
+fn calibrate_interval(
+    ds: &Dataset,
+    splits: &[Split],
+    network: &NetworkCv,
+    level: f64,
+) -> super::ensemble::IntervalCalibration {
+    let mut oof = DMatrix::from_element(ds.rows(), ds.targets.len(), f64::NAN);
+    let mut fold_of = vec![0usize; ds.rows()];
+    for (s, pred) in splits
+        .iter()
+        .zip(&network.predictions)
+        .filter(|(s, _)| s.repeat == 0)
+    {
+        for (k, &i) in s.test.iter().enumerate() {
+            fold_of[i] = s.fold;
+            oof.row_mut(i).copy_from(&pred.row(k));
+        }
+    }
+    let (_, spread) = super::ensemble::mean_sd(&network.members, &ds.x);
+    super::ensemble::calibrate(&ds.y, &oof, &spread, &fold_of, level)
+}
+
+/// Baselines on the same splits, inputs and target scaled on each training fold.
+fn cross_validate_baselines(
+    ds: &Dataset,
+    opts: &FitOptions,
+    splits: &[Split],
+) -> Result<Vec<ModelCv>, SurrogateError> {
     let mut baselines_cv = Vec::with_capacity(opts.baselines.len());
     for &baseline in &opts.baselines {
         let predictions = splits
@@ -348,12 +396,39 @@ pub fn fit_and_cross_validate(
         baselines_cv.push(collect_cv(
             baseline.name().to_string(),
             ds,
-            &splits,
+            splits,
             &predictions,
         ));
     }
+    Ok(baselines_cv)
+}
 
-    // The final model: architecture chosen by CV on all rows if asked, trained on all rows.
+/// One summary row per model and target: overall metrics and the folds' R² mean and sd.
+fn cv_summaries(network_cv: &ModelCv, baselines_cv: &[ModelCv]) -> Vec<CvSummary> {
+    std::iter::once(network_cv)
+        .chain(baselines_cv)
+        .flat_map(|m| {
+            m.targets.iter().map(|t| {
+                let ms = t.fold_r2_mean_sd();
+                CvSummary {
+                    model: m.model.clone(),
+                    target: t.target.clone(),
+                    overall: t.overall,
+                    fold_r2_mean: ms.map(|v| v.0),
+                    fold_r2_sd: ms.map(|v| v.1),
+                }
+            })
+        })
+        .collect()
+}
+
+/// The final model: architecture chosen by CV on all rows if asked, trained on all rows,
+/// with its training metadata (`cross_validation` included).
+fn final_model(
+    ds: &Dataset,
+    opts: &FitOptions,
+    cross_validation: Vec<CvSummary>,
+) -> SurrogateModel {
     let all: Vec<usize> = (0..ds.rows()).collect();
     let final_seed = derive_seed(opts.seed, &[STREAM_FINAL]);
     let (hidden, selection) = match &opts.architecture {
@@ -369,34 +444,7 @@ pub fn fit_and_cross_validate(
         ..opts.train.clone()
     };
     let fitted = ScaledNetwork::fit(&ds.x, &ds.y, opts.scaling, &config);
-    let in_sample_pred = fitted.predict(&ds.x);
-    let in_sample = (0..ds.targets.len())
-        .map(|j| {
-            let t: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
-            let p: Vec<f64> = in_sample_pred
-                .column(j)
-                .iter()
-                .map(|&v| ds.to_original(j, v))
-                .collect();
-            Metrics::compute(&t, &p)
-        })
-        .collect();
-    let cross_validation = std::iter::once(&network_cv)
-        .chain(&baselines_cv)
-        .flat_map(|m| {
-            m.targets.iter().map(|t| {
-                let ms = t.fold_r2_mean_sd();
-                CvSummary {
-                    model: m.model.clone(),
-                    target: t.target.clone(),
-                    overall: t.overall,
-                    fold_r2_mean: ms.map(|v| v.0),
-                    fold_r2_sd: ms.map(|v| v.1),
-                }
-            })
-        })
-        .collect();
-    let input_ranges = ds.input_ranges.clone();
+    let in_sample = in_sample_metrics(ds, &fitted);
     let training = TrainingMetadata {
         source: ds.source.clone(),
         rows: ds.rows(),
@@ -413,24 +461,30 @@ pub fn fit_and_cross_validate(
         git_commit: crate::provenance::git_commit().to_string(),
         created_unix: crate::provenance::unix_now(),
     };
-    let model = SurrogateModel::new(
+    SurrogateModel::new(
         ds.inputs.clone(),
         ds.targets.clone(),
         ds.log_targets.clone(),
-        input_ranges,
+        ds.input_ranges.clone(),
         fitted,
         training,
     )
-    .with_ensemble(members, interval);
-    let (count_cv, count_classifiers) = super::counts::cross_validate_counts(ds, &splits)?;
-    Ok(FitOutcome {
-        model,
-        network_cv,
-        baselines_cv,
-        chosen_per_split,
-        count_cv,
-        count_classifiers,
-    })
+}
+
+/// The fitted model's metrics on its own training rows, per target, in original units.
+fn in_sample_metrics(ds: &Dataset, fitted: &ScaledNetwork) -> Vec<Metrics> {
+    let pred = fitted.predict(&ds.x);
+    (0..ds.targets.len())
+        .map(|j| {
+            let t: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
+            let p: Vec<f64> = pred
+                .column(j)
+                .iter()
+                .map(|&v| ds.to_original(j, v))
+                .collect();
+            Metrics::compute(&t, &p)
+        })
+        .collect()
 }
 
 /// One baseline on one split: every target separately, scaled like the network's data.

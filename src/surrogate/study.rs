@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::{Context, bail};
 use polars::prelude::DataFrame;
 
+use super::model::SurrogateModel;
 use super::pipeline::architecture_label;
 use super::report::{count_notes, cv_table};
 use super::{Dataset, FitOutcome, InputSpec};
@@ -55,8 +56,20 @@ pub struct StudySetup<'a> {
 /// choice and the final model's in-sample metrics (labelled as such).
 pub fn fit_report(ds: &Dataset, setup: &StudySetup, outcome: &FitOutcome) -> String {
     use std::fmt::Write;
-    let model = &outcome.model;
-    let report = &model.training.report;
+    let mut s = setup_lines(ds, setup);
+    let _ = writeln!(s);
+    s.push_str(&cv_table(outcome));
+    let _ = writeln!(s);
+    s.push_str(&count_notes(outcome));
+    s.push_str(&interval_lines(&outcome.model));
+    s.push_str(&architecture_lines(outcome));
+    s.push_str(&final_model_lines(&outcome.model));
+    s
+}
+
+/// The data and CV setup, and which targets were fitted on a log scale.
+fn setup_lines(ds: &Dataset, setup: &StudySetup) -> String {
+    use std::fmt::Write;
     let mut s = String::new();
     let inputs: Vec<String> = setup
         .inputs
@@ -94,16 +107,19 @@ pub fn fit_report(ds: &Dataset, setup: &StudySetup, outcome: &FitOutcome) -> Str
             fitted_as.join("), ln(")
         );
     }
-    let _ = writeln!(s);
-    s.push_str(&cv_table(outcome));
-    let _ = writeln!(s);
-    s.push_str(&count_notes(outcome));
+    s
+}
+
+/// The prediction interval of each target: nominal and measured out-of-fold coverage.
+fn interval_lines(model: &SurrogateModel) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
     if let Some(iv) = &model.interval {
         for (j, t) in model.targets.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "prediction interval {t}: nominal {:.0} %, measured out-of-fold coverage {:.1} % of {} rows \
-                 ({}-fold ensemble mean ± {:.3} × (spread + {:.3e}){})",
+                "prediction interval {t}: nominal {:.0} %, measured out-of-fold coverage \
+                 {:.1} % of {} rows ({}-fold ensemble mean ± {:.3} × (spread + {:.3e}){})",
                 100.0 * iv.level,
                 100.0 * iv.oof_coverage[j],
                 iv.rows,
@@ -114,6 +130,14 @@ pub fn fit_report(ds: &Dataset, setup: &StudySetup, outcome: &FitOutcome) -> Str
             );
         }
     }
+    s
+}
+
+/// The architecture chosen in each outer fold (nested CV) and for the final model.
+fn architecture_lines(outcome: &FitOutcome) -> String {
+    use std::fmt::Write;
+    let model = &outcome.model;
+    let mut s = String::new();
     if !outcome.chosen_per_split.is_empty() {
         let labels: Vec<String> = outcome
             .chosen_per_split
@@ -140,9 +164,18 @@ pub fn fit_report(ds: &Dataset, setup: &StudySetup, outcome: &FitOutcome) -> Str
             architecture_label(&sel.chosen)
         );
     }
+    s
+}
+
+/// The final model's training and its in-sample metrics (labelled as such).
+fn final_model_lines(model: &SurrogateModel) -> String {
+    use std::fmt::Write;
+    let report = &model.training.report;
+    let mut s = String::new();
     let _ = writeln!(
         s,
-        "final model: {} {} ({} parameters), {} on {} rows + {} validation rows, {} epochs (kept {}), stop: {}",
+        "final model: {} {} ({} parameters), {} on {} rows + {} validation rows, \
+         {} epochs (kept {}), stop: {}",
         architecture_label(&model.architecture.hidden),
         model.architecture.hidden_activation.name(),
         report.parameters,
@@ -156,7 +189,8 @@ pub fn fit_report(ds: &Dataset, setup: &StudySetup, outcome: &FitOutcome) -> Str
     for (t, m) in model.targets.iter().zip(&model.training.in_sample) {
         let _ = writeln!(
             s,
-            "  in-sample (its own training rows, not a test score) {t}: R² {} · thesis R² {} · MSE {:.4e}",
+            "  in-sample (its own training rows, not a test score) {t}: \
+             R² {} · thesis R² {} · MSE {:.4e}",
             m.r2.map_or("n/a".into(), |v| format!("{v:.4}")),
             m.r2_thesis.map_or("n/a".into(), |v| format!("{v:.4}")),
             m.mse
@@ -220,7 +254,7 @@ pub fn write_parity_figures(
         );
         let training: Vec<f64> = in_sample.column(j).iter().copied().collect();
         let dominant = crate::plot::dominant_level(&targets, &level_candidates);
-        let quantity = crate::plot::tables::quantity_label(target);
+        let quantity = crate::plot::data::quantity_label(target);
         let figure = crate::plot::Parity {
             title: &title,
             quantity: &quantity,

@@ -247,76 +247,46 @@ fn levenberg_marquardt(
     validation: Option<&(DMatrix<f64>, DMatrix<f64>)>,
     config: &TrainConfig,
 ) -> TrainReport {
-    const MU_MAX: f64 = 1e10;
     let val_mse = |net: &Mlp| validation.map(|(xv, yv)| mse(net, xv, yv));
-    let mut mu = 1e-3;
-    let mut theta = net.parameters();
-    let (mut r, mut jac) = net.residuals_and_jacobian(x, y);
-    let mut sse = r.norm_squared();
+    let mut lm = LmState::new(net, x, y);
     let mut stopper = EarlyStopping::new(
-        theta.clone(),
-        val_mse(net).unwrap_or(sse),
+        lm.theta.clone(),
+        val_mse(net).unwrap_or(lm.sse),
         config.patience,
         config.min_relative_improvement,
     );
     let mut epochs = 0;
     let mut stop_reason = "max_epochs".to_string();
-    'outer: for epoch in 1..=config.max_epochs {
-        let gradient = jac.transpose() * &r;
+    for epoch in 1..=config.max_epochs {
+        let gradient = lm.jac.transpose() * &lm.r;
         if gradient.amax() < 1e-12 {
             stop_reason = "gradient below 1e-12".into();
             break;
         }
-        loop {
-            let Some(step) = lm_step(&jac, &r, mu) else {
-                mu *= 10.0;
-                if mu > MU_MAX {
-                    stop_reason = "mu above 1e10".into();
-                    break 'outer;
-                }
-                continue;
-            };
-            let trial = &theta - &step;
-            net.set_parameters(&trial);
-            let trial_sse = (net.predict(x) - y).norm_squared();
-            if trial_sse < sse {
-                theta = trial;
-                mu = (mu * 0.1).max(1e-20);
-                break;
-            }
-            mu *= 10.0;
-            if mu > MU_MAX {
-                net.set_parameters(&theta);
-                stop_reason = "mu above 1e10".into();
-                break 'outer;
-            }
+        if !lm.advance(net, x, y) {
+            stop_reason = "mu above 1e10".into();
+            break;
         }
         epochs = epoch;
-        (r, jac) = net.residuals_and_jacobian(x, y);
-        sse = r.norm_squared();
-        let score = val_mse(net).unwrap_or(sse);
-        if stopper.update(epoch, &theta, score) && validation.is_some() {
+        lm.refresh(net, x, y);
+        let score = val_mse(net).unwrap_or(lm.sse);
+        if stopper.update(epoch, &lm.theta, score) && validation.is_some() {
             stop_reason = format!(
                 "validation error not 1 % lower for {} epochs",
                 config.patience
             );
             break;
         }
-        if sse / r.len() as f64 <= config.mse_goal {
+        if lm.sse / lm.r.len() as f64 <= config.mse_goal {
             stop_reason = format!("training MSE below the goal {:e}", config.mse_goal);
             break;
         }
     }
-    if validation.is_some() {
-        net.set_parameters(&stopper.best_theta);
-    } else {
-        net.set_parameters(&theta);
-    }
-    let best_epoch = if validation.is_some() {
-        stopper.best_epoch
-    } else {
-        epochs
+    let (best, best_epoch) = match validation {
+        Some(_) => (&stopper.best_theta, stopper.best_epoch),
+        None => (&lm.theta, epochs),
     };
+    net.set_parameters(best);
     TrainReport {
         optimizer: Optimizer::LevenbergMarquardt,
         parameters: net.parameter_count(),
@@ -328,6 +298,64 @@ fn levenberg_marquardt(
         validation_mse: val_mse(net),
         stop_reason,
         restart: 0,
+    }
+}
+
+/// Levenberg–Marquardt's state: the accepted parameters, the damping μ, and the residuals,
+/// Jacobian and squared error at the accepted parameters.
+struct LmState {
+    theta: DVector<f64>,
+    mu: f64,
+    r: DVector<f64>,
+    jac: DMatrix<f64>,
+    sse: f64,
+}
+
+impl LmState {
+    const MU_MAX: f64 = 1e10;
+
+    fn new(net: &Mlp, x: &DMatrix<f64>, y: &DMatrix<f64>) -> LmState {
+        let (r, jac) = net.residuals_and_jacobian(x, y);
+        LmState {
+            theta: net.parameters(),
+            mu: 1e-3,
+            sse: r.norm_squared(),
+            r,
+            jac,
+        }
+    }
+
+    /// Residuals, Jacobian and squared error at the network's parameters.
+    fn refresh(&mut self, net: &Mlp, x: &DMatrix<f64>, y: &DMatrix<f64>) {
+        (self.r, self.jac) = net.residuals_and_jacobian(x, y);
+        self.sse = self.r.norm_squared();
+    }
+
+    /// Raise μ until a step lowers the error, take it and lower μ; `false` when μ passes
+    /// its ceiling first.
+    fn advance(&mut self, net: &mut Mlp, x: &DMatrix<f64>, y: &DMatrix<f64>) -> bool {
+        loop {
+            let Some(step) = lm_step(&self.jac, &self.r, self.mu) else {
+                self.mu *= 10.0;
+                if self.mu > Self::MU_MAX {
+                    return false;
+                }
+                continue;
+            };
+            let trial = &self.theta - &step;
+            net.set_parameters(&trial);
+            let trial_sse = (net.predict(x) - y).norm_squared();
+            if trial_sse < self.sse {
+                self.theta = trial;
+                self.mu = (self.mu * 0.1).max(1e-20);
+                return true;
+            }
+            self.mu *= 10.0;
+            if self.mu > Self::MU_MAX {
+                net.set_parameters(&self.theta);
+                return false;
+            }
+        }
     }
 }
 
