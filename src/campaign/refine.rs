@@ -253,83 +253,173 @@ pub fn propose(
     varying: &[String],
     opts: &RefineOptions,
 ) -> Result<Vec<Proposal>> {
-    if points.len() != labels.len() {
-        bail!("{} points but {} labels", points.len(), labels.len());
-    }
-    let usable: Vec<bool> = labels
-        .iter()
-        .map(|l| !matches!(l, Label::Missing))
-        .collect();
-    let axes = axes_of(points, varying, opts.axes.as_deref());
-    if axes.is_empty() {
-        bail!(
-            "no numeric swept parameter to refine along{}",
-            opts.axes
-                .as_ref()
-                .map(|a| format!(" among --axes {}", a.join(",")))
-                .unwrap_or_default()
-        );
-    }
-    let pairs = neighbour_pairs(points, &usable, &axes, varying);
-    let coord = |p: &Pair, i: usize| {
-        axes[p.axis].coord(num(&points[i].values[&axes[p.axis].name]).unwrap())
-    };
-    let width = |p: &Pair| coord(p, p.b) - coord(p, p.a);
-    let numbers: Vec<f64> = labels
-        .iter()
-        .filter_map(|l| match l {
-            Label::Number(x) => Some(*x),
-            _ => None,
-        })
-        .collect();
-    let range = numbers.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
-        - numbers.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-
-    // Boundary brackets and their weight (what makes one more interior point worth it).
-    let mut brackets: Vec<(usize, f64, Reason)> = Vec::new();
-    for (k, p) in pairs.iter().enumerate() {
-        match (&labels[p.a], &labels[p.b]) {
-            (Label::Class(x), Label::Class(y)) if x != y => brackets.push((
-                k,
-                1.0,
-                Reason::Boundary {
-                    below: x.clone(),
-                    above: y.clone(),
-                },
-            )),
-            (Label::Number(x), Label::Number(y)) if range > 0.0 => {
-                let jump = (x - y).abs() / range;
-                if jump > 0.0 {
-                    brackets.push((k, jump, Reason::Jump { jump }));
-                }
-            }
-            _ => {}
-        }
-    }
-    let ensemble_budget = if points.len() >= 2 * opts.folds.max(2) {
-        ((opts.budget as f64) * opts.ensemble_share.clamp(0.0, 1.0)).round() as usize
-    } else {
-        0
-    };
-    let mut interior = vec![0usize; pairs.len()];
+    let refiner = Refiner::new(points, labels, varying, opts)?;
+    let brackets = refiner.brackets();
+    let ensemble_budget = refiner.ensemble_budget();
+    let mut interior = vec![0usize; refiner.pairs.len()];
     let mut boundary_picks = 0usize;
     let boundary_budget = opts.budget - ensemble_budget.min(opts.budget);
-    // Greedy: the bracket whose widest sub-gap (relative to the axis span) times its weight
-    // is largest gets one more interior point, while its sub-gaps are wider than the precision.
-    let pick_boundary = |interior: &mut Vec<usize>, limit: usize, picked: &mut usize| {
+    refiner.pick_boundary(
+        &brackets,
+        &mut interior,
+        boundary_budget,
+        &mut boundary_picks,
+    );
+    let room = opts.budget - boundary_picks;
+    let ensemble_picks = if room > 0 && ensemble_budget > 0 {
+        refiner.ensemble_picks(&interior, room)?
+    } else {
+        Vec::new()
+    };
+    // Boundaries take what the ensemble could not use.
+    let limit = opts.budget - ensemble_picks.len();
+    refiner.pick_boundary(&brackets, &mut interior, limit, &mut boundary_picks);
+    let mut proposals = Vec::new();
+    let mut taken: std::collections::BTreeSet<String> =
+        points.iter().map(|p| key_of(&p.values)).collect();
+    for (k, _, reason) in &brackets {
+        if interior[*k] > 0 {
+            refiner.emit(*k, interior[*k], reason, &mut proposals, &mut taken);
+        }
+    }
+    for (k, spread) in ensemble_picks {
+        let reason = Reason::Disagreement { spread };
+        refiner.emit(k, 1, &reason, &mut proposals, &mut taken);
+    }
+    proposals.truncate(opts.budget);
+    Ok(proposals)
+}
+
+/// A boundary bracket: the pair's index, its weight (what makes one more interior point
+/// worth it) and why.
+type Bracket = (usize, f64, Reason);
+
+/// One refinement's inputs: the points, their labels, which are usable, and the axes and
+/// neighbour pairs to refine along.
+struct Refiner<'a> {
+    points: &'a [Point],
+    labels: &'a [Label],
+    usable: Vec<bool>,
+    axes: Vec<AxisInfo>,
+    pairs: Vec<Pair>,
+    opts: &'a RefineOptions,
+}
+
+impl<'a> Refiner<'a> {
+    fn new(
+        points: &'a [Point],
+        labels: &'a [Label],
+        varying: &[String],
+        opts: &'a RefineOptions,
+    ) -> Result<Refiner<'a>> {
+        if points.len() != labels.len() {
+            bail!("{} points but {} labels", points.len(), labels.len());
+        }
+        let usable: Vec<bool> = labels
+            .iter()
+            .map(|l| !matches!(l, Label::Missing))
+            .collect();
+        let axes = axes_of(points, varying, opts.axes.as_deref());
+        if axes.is_empty() {
+            bail!(
+                "no numeric swept parameter to refine along{}",
+                opts.axes
+                    .as_ref()
+                    .map(|a| format!(" among --axes {}", a.join(",")))
+                    .unwrap_or_default()
+            );
+        }
+        let pairs = neighbour_pairs(points, &usable, &axes, varying);
+        Ok(Refiner {
+            points,
+            labels,
+            usable,
+            axes,
+            pairs,
+            opts,
+        })
+    }
+
+    /// Point `i`'s coordinate along pair `p`'s axis (log10 on a log axis).
+    fn coord(&self, p: &Pair, i: usize) -> f64 {
+        let ax = &self.axes[p.axis];
+        ax.coord(num(&self.points[i].values[&ax.name]).unwrap())
+    }
+
+    /// Pair `p`'s width in axis coordinates.
+    fn width(&self, p: &Pair) -> f64 {
+        self.coord(p, p.b) - self.coord(p, p.a)
+    }
+
+    /// Pairs whose labels differ: a class boundary (weight 1) or a jump of a number
+    /// (weight the jump relative to the numbers' range).
+    fn brackets(&self) -> Vec<Bracket> {
+        let numbers: Vec<f64> = self
+            .labels
+            .iter()
+            .filter_map(|l| match l {
+                Label::Number(x) => Some(*x),
+                _ => None,
+            })
+            .collect();
+        let range = numbers.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            - numbers.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        let mut brackets: Vec<Bracket> = Vec::new();
+        for (k, p) in self.pairs.iter().enumerate() {
+            match (&self.labels[p.a], &self.labels[p.b]) {
+                (Label::Class(x), Label::Class(y)) if x != y => brackets.push((
+                    k,
+                    1.0,
+                    Reason::Boundary {
+                        below: x.clone(),
+                        above: y.clone(),
+                    },
+                )),
+                (Label::Number(x), Label::Number(y)) if range > 0.0 => {
+                    let jump = (x - y).abs() / range;
+                    if jump > 0.0 {
+                        brackets.push((k, jump, Reason::Jump { jump }));
+                    }
+                }
+                _ => {}
+            }
+        }
+        brackets
+    }
+
+    /// The share of the budget for ensemble disagreement (none with too few points).
+    fn ensemble_budget(&self) -> usize {
+        let opts = self.opts;
+        if self.points.len() >= 2 * opts.folds.max(2) {
+            ((opts.budget as f64) * opts.ensemble_share.clamp(0.0, 1.0)).round() as usize
+        } else {
+            0
+        }
+    }
+
+    /// Greedy: the bracket whose widest sub-gap (relative to the axis span) times its
+    /// weight is largest gets one more interior point, while its sub-gaps are wider than
+    /// the precision, until `picked` reaches `limit`.
+    fn pick_boundary(
+        &self,
+        brackets: &[Bracket],
+        interior: &mut [usize],
+        limit: usize,
+        picked: &mut usize,
+    ) {
+        let (axes, pairs) = (&self.axes, &self.pairs);
         while *picked < limit {
             let best = brackets
                 .iter()
                 .filter(|(k, _, _)| {
                     let p = &pairs[*k];
-                    axes[p.axis].wider_than(width(p) / (interior[*k] + 1) as f64, opts.precision)
+                    let gap = self.width(p) / (interior[*k] + 1) as f64;
+                    axes[p.axis].wider_than(gap, self.opts.precision)
                 })
                 .map(|(k, w, _)| {
                     let p = &pairs[*k];
-                    (
-                        *k,
-                        w * width(p) / axes[p.axis].span / (interior[*k] + 1) as f64,
-                    )
+                    let share = self.width(p) / axes[p.axis].span / (interior[*k] + 1) as f64;
+                    (*k, w * share)
                 })
                 .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
             match best {
@@ -340,22 +430,50 @@ pub fn propose(
                 None => break,
             }
         }
-    };
-    pick_boundary(&mut interior, boundary_budget, &mut boundary_picks);
+    }
 
-    let mut proposals = Vec::new();
-    let mut taken: std::collections::BTreeSet<String> =
-        points.iter().map(|p| key_of(&p.values)).collect();
-    let emit = |k: usize,
-                n: usize,
-                reason: &Reason,
-                out: &mut Vec<Proposal>,
-                taken: &mut std::collections::BTreeSet<String>| {
-        let p = &pairs[k];
-        let ax = &axes[p.axis];
+    /// Disagreement: up to `room` midpoints of pairs without boundary points, where the
+    /// ensemble's members spread most, with their spread.
+    fn ensemble_picks(&self, interior: &[usize], room: usize) -> Result<Vec<(usize, f64)>> {
+        let candidates: Vec<usize> = (0..self.pairs.len())
+            .filter(|&k| {
+                let p = &self.pairs[k];
+                interior[k] == 0
+                    && self.axes[p.axis].wider_than(self.width(p) / 2.0, self.opts.precision)
+            })
+            .collect();
+        if candidates.is_empty() {
+            return Ok(Vec::new());
+        }
+        let spreads = ensemble_spread(
+            self.points,
+            self.labels,
+            &self.usable,
+            &self.axes,
+            &self.pairs,
+            &candidates,
+            self.opts,
+        )?;
+        let mut order: Vec<(usize, f64)> = candidates.into_iter().zip(spreads).collect();
+        order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        Ok(order.into_iter().take(room).collect())
+    }
+
+    /// `n` evenly spaced new points inside pair `k` (tidied to the axis), each new one
+    /// (not in `taken`) pushed to `out` with `reason`.
+    fn emit(
+        &self,
+        k: usize,
+        n: usize,
+        reason: &Reason,
+        out: &mut Vec<Proposal>,
+        taken: &mut std::collections::BTreeSet<String>,
+    ) {
+        let p = &self.pairs[k];
+        let ax = &self.axes[p.axis];
         let (lo, hi) = (
-            num(&points[p.a].values[&ax.name]).unwrap(),
-            num(&points[p.b].values[&ax.name]).unwrap(),
+            num(&self.points[p.a].values[&ax.name]).unwrap(),
+            num(&self.points[p.b].values[&ax.name]).unwrap(),
         );
         let (ua, ub) = (ax.coord(lo), ax.coord(hi));
         for j in 1..=n {
@@ -363,7 +481,7 @@ pub fn propose(
             let Some(v) = tidy(ax, u, lo, hi) else {
                 continue;
             };
-            let mut values = points[p.a].values.clone();
+            let mut values = self.points[p.a].values.clone();
             values.insert(ax.name.clone(), v);
             if taken.insert(key_of(&values)) {
                 out.push(Proposal {
@@ -374,45 +492,7 @@ pub fn propose(
                 });
             }
         }
-    };
-
-    // Disagreement: midpoints of pairs without boundary points, where the members spread most.
-    let room = opts.budget - boundary_picks;
-    let mut ensemble_picks: Vec<(usize, f64)> = Vec::new();
-    if room > 0 && ensemble_budget > 0 {
-        let candidates: Vec<usize> = (0..pairs.len())
-            .filter(|&k| {
-                interior[k] == 0
-                    && axes[pairs[k].axis].wider_than(width(&pairs[k]) / 2.0, opts.precision)
-            })
-            .collect();
-        if !candidates.is_empty() {
-            let spreads =
-                ensemble_spread(points, labels, &usable, &axes, &pairs, &candidates, opts)?;
-            let mut order: Vec<(usize, f64)> = candidates.into_iter().zip(spreads).collect();
-            order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-            ensemble_picks = order.into_iter().take(room).collect();
-        }
     }
-    // Boundaries take what the ensemble could not use.
-    let limit = opts.budget - ensemble_picks.len();
-    pick_boundary(&mut interior, limit, &mut boundary_picks);
-    for (k, _, reason) in &brackets {
-        if interior[*k] > 0 {
-            emit(*k, interior[*k], reason, &mut proposals, &mut taken);
-        }
-    }
-    for (k, spread) in ensemble_picks {
-        emit(
-            k,
-            1,
-            &Reason::Disagreement { spread },
-            &mut proposals,
-            &mut taken,
-        );
-    }
-    proposals.truncate(opts.budget);
-    Ok(proposals)
 }
 
 /// The k-fold ensemble's spread at the midpoint of each candidate pair. A categorical target

@@ -162,67 +162,54 @@ fn raw_axis_values(
                 .iter()
                 .next()
                 .ok_or_else(|| err(origin, at(), key, "empty table"))?;
-            let nums: Vec<f64> = spec
-                .as_array()
-                .map(|a| a.iter().filter_map(number).collect())
-                .filter(|a: &Vec<f64>| a.len() == 3)
-                .ok_or_else(|| {
-                    err(
-                        origin,
-                        at(),
-                        key,
-                        format!("`{kind}` needs [start, end, count]"),
-                    )
-                })?;
-            let n = nums[2];
-            if !(1.0..=MAX_GENERATED).contains(&n) || n.fract() != 0.0 {
-                return Err(err(
-                    origin,
-                    at(),
-                    key,
-                    format!("count must be an integer from 1 to {MAX_GENERATED:e}, got {n}"),
-                ));
-            }
-            if !(nums[0].is_finite() && nums[1].is_finite()) {
-                return Err(err(
-                    origin,
-                    at(),
-                    key,
-                    "start and end must be finite numbers",
-                ));
-            }
-            let n = n as usize;
-            let lin = |a: f64, b: f64| -> Vec<f64> {
-                if n == 1 {
-                    vec![a]
-                } else {
-                    (0..n)
-                        .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
-                        .collect()
-                }
-            };
-            let xs = match kind.as_str() {
-                "linspace" => lin(nums[0], nums[1]),
-                "logspace" => lin(nums[0], nums[1])
-                    .into_iter()
-                    .map(|e| 10f64.powf(e))
-                    .collect(),
-                other => {
-                    return Err(err(
-                        origin,
-                        at(),
-                        key,
-                        format!("unknown generator `{other}`; use a list, linspace or logspace"),
-                    ));
-                }
-            };
-            Ok(xs.into_iter().map(Value::Float).collect())
+            generated_values(kind, spec)
+                .map(|xs| xs.into_iter().map(Value::Float).collect())
+                .map_err(|message| err(origin, at(), key, message))
         }
         _ => Err(err(
             origin,
             at(),
             key,
             "expected a list of values or { linspace | logspace = [start, end, count] }",
+        )),
+    }
+}
+
+/// The values of a generator `kind = [start, end, count]` (linspace, or logspace of the
+/// exponents), or what is wrong with it.
+fn generated_values(kind: &str, spec: &toml::Value) -> Result<Vec<f64>, String> {
+    let nums: Vec<f64> = spec
+        .as_array()
+        .map(|a| a.iter().filter_map(number).collect())
+        .filter(|a: &Vec<f64>| a.len() == 3)
+        .ok_or_else(|| format!("`{kind}` needs [start, end, count]"))?;
+    let n = nums[2];
+    if !(1.0..=MAX_GENERATED).contains(&n) || n.fract() != 0.0 {
+        return Err(format!(
+            "count must be an integer from 1 to {MAX_GENERATED:e}, got {n}"
+        ));
+    }
+    if !(nums[0].is_finite() && nums[1].is_finite()) {
+        return Err("start and end must be finite numbers".into());
+    }
+    let n = n as usize;
+    let lin = |a: f64, b: f64| -> Vec<f64> {
+        if n == 1 {
+            vec![a]
+        } else {
+            (0..n)
+                .map(|i| a + (b - a) * i as f64 / (n - 1) as f64)
+                .collect()
+        }
+    };
+    match kind {
+        "linspace" => Ok(lin(nums[0], nums[1])),
+        "logspace" => Ok(lin(nums[0], nums[1])
+            .into_iter()
+            .map(|e| 10f64.powf(e))
+            .collect()),
+        other => Err(format!(
+            "unknown generator `{other}`; use a list, linspace or logspace"
         )),
     }
 }
@@ -252,7 +239,8 @@ fn check_sections(table: &toml::Table, text: &str, origin: &str) -> Result<(), C
                     origin,
                     locate(text, "", k),
                     k,
-                    "unknown key; a sweep has scene, description, [params], [axes], [zip.<name>], [[cases]]",
+                    "unknown key; a sweep has scene, description, [params], [axes], \
+                     [zip.<name>], [[cases]]",
                 ));
             }
         };
@@ -288,7 +276,8 @@ impl Axis {
                     at.to_string(),
                     &self.name,
                     format!(
-                        "values {} and {} are the same ({key}); each case runs once: remove the repeat",
+                        "values {} and {} are the same ({key}); each case runs once: \
+                         remove the repeat",
                         j + 1,
                         i + 1,
                     ),
@@ -297,6 +286,139 @@ impl Axis {
             first.insert(key, i);
         }
         Ok(())
+    }
+}
+
+/// The parameter sections of one sweep file being parsed: the scene's defaults (a key's
+/// type) and where each parameter was set, so that a second setting is refused with both
+/// places.
+struct SweepParser<'a> {
+    text: &'a str,
+    origin: &'a str,
+    scene_name: &'a str,
+    defaults: &'a Params,
+    seen: BTreeMap<String, (String, String)>,
+}
+
+impl SweepParser<'_> {
+    /// The default of a known key (its type), or an error listing the scene's keys.
+    fn known(&self, section: &str, k: &str) -> Result<&Value, ConfigError> {
+        self.defaults.get(k).ok_or_else(|| {
+            err(
+                self.origin,
+                locate(self.text, section, k),
+                k,
+                format!(
+                    "`{}` has no parameter `{k}`; it has: {}",
+                    self.scene_name,
+                    self.defaults.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            )
+        })
+    }
+
+    /// Record that `k` is set in `section`; an error if it was set before.
+    fn claim(&mut self, section: &str, k: &str) -> Result<(), ConfigError> {
+        let here = locate(self.text, section, k);
+        if let Some((sec0, at0)) = self.seen.get(k) {
+            return Err(err(
+                self.origin,
+                here,
+                k,
+                format!(
+                    "`{k}` is already set in [{sec0}] at {at0}; a parameter may be set once \
+                     (in [params], [axes] or one zip group): remove one of them"
+                ),
+            ));
+        }
+        self.seen.insert(k.to_string(), (section.to_string(), here));
+        Ok(())
+    }
+
+    /// The fixed parameters of `[params]`, each of its default's type.
+    fn params(&mut self, table: &toml::Table) -> Result<BTreeMap<String, Value>, ConfigError> {
+        let mut fixed = BTreeMap::new();
+        let Some(p) = table.get("params").and_then(|v| v.as_table()) else {
+            return Ok(fixed);
+        };
+        for (k, v) in p {
+            let default = self.known("params", k)?.clone();
+            self.claim("params", k)?;
+            let val = Value::from_toml(k, v)
+                .and_then(|val| val.coerce_like(k, &default))
+                .map_err(|e| err(self.origin, locate(self.text, "params", k), k, e.message))?;
+            fixed.insert(k.clone(), val);
+        }
+        Ok(fixed)
+    }
+
+    /// One axis per key of `[axes]`.
+    fn axes(&mut self, table: &toml::Table) -> Result<Vec<Axis>, ConfigError> {
+        let mut axes = Vec::new();
+        let Some(a) = table.get("axes").and_then(|v| v.as_table()) else {
+            return Ok(axes);
+        };
+        for (k, v) in a {
+            let default = self.known("axes", k)?.clone();
+            self.claim("axes", k)?;
+            let vals = axis_values(self.origin, self.text, "axes", k, v, &default)?;
+            let axis = Axis {
+                name: k.clone(),
+                columns: vec![(k.clone(), vals)],
+            };
+            axis.refuse_repeats(self.origin, &locate(self.text, "axes", k))?;
+            axes.push(axis);
+        }
+        Ok(axes)
+    }
+
+    /// The axis of zip group `group`: its equal-length lists, zipped.
+    fn zip_group(&mut self, group: &str, cols: &toml::Value) -> Result<Axis, ConfigError> {
+        let (origin, text) = (self.origin, self.text);
+        let cols = cols.as_table().ok_or_else(|| {
+            err(
+                origin,
+                locate(text, "zip", group),
+                group,
+                "a zip group is a table of equal-length lists",
+            )
+        })?;
+        let section = format!("zip.{group}");
+        if cols.is_empty() {
+            return Err(err(
+                origin,
+                locate(text, "zip", group),
+                group,
+                format!("zip group `{group}` is empty: give it lists, or remove it"),
+            ));
+        }
+        let mut columns = Vec::new();
+        for (k, v) in cols {
+            let default = self.known(&section, k)?.clone();
+            self.claim(&section, k)?;
+            columns.push((
+                k.clone(),
+                axis_values(origin, text, &section, k, v, &default)?,
+            ));
+        }
+        let n = columns.first().map_or(0, |c| c.1.len());
+        if let Some((k, c)) = columns.iter().find(|c| c.1.len() != n) {
+            return Err(err(
+                origin,
+                locate(text, &section, k),
+                k,
+                format!(
+                    "zip group `{group}`: {} values where the group's first axis has {n}",
+                    c.len()
+                ),
+            ));
+        }
+        let axis = Axis {
+            name: group.to_string(),
+            columns,
+        };
+        axis.refuse_repeats(origin, &locate(text, "zip", group))?;
+        Ok(axis)
     }
 }
 
@@ -322,112 +444,19 @@ impl Sweep {
             .to_string();
         let def = scene(&scene_name)
             .map_err(|e| ConfigError::invalid(format!("{origin}: scene"), e.message))?;
-        // the default of a known key (its type), or an error listing the scene's keys
-        let known = |section: &str, k: &str| -> Result<&Value, ConfigError> {
-            if let Some(default) = def.defaults.get(k) {
-                Ok(default)
-            } else {
-                Err(err(
-                    origin,
-                    locate(text, section, k),
-                    k,
-                    format!(
-                        "`{scene_name}` has no parameter `{k}`; it has: {}",
-                        def.defaults.keys().cloned().collect::<Vec<_>>().join(", ")
-                    ),
-                ))
-            }
-        };
         check_sections(&table, text, origin)?;
-        // Where each parameter was set, so a second setting is refused with both places.
-        let mut seen: BTreeMap<String, (String, String)> = BTreeMap::new();
-        let mut claim = |section: &str, k: &str| -> Result<(), ConfigError> {
-            let here = locate(text, section, k);
-            if let Some((sec0, at0)) = seen.get(k) {
-                return Err(err(
-                    origin,
-                    here,
-                    k,
-                    format!(
-                        "`{k}` is already set in [{sec0}] at {at0}; a parameter may be set once \
-                         (in [params], [axes] or one zip group): remove one of them"
-                    ),
-                ));
-            }
-            seen.insert(k.to_string(), (section.to_string(), here));
-            Ok(())
+        let mut parser = SweepParser {
+            text,
+            origin,
+            scene_name: &scene_name,
+            defaults: &def.defaults,
+            seen: BTreeMap::new(),
         };
-        let mut fixed = BTreeMap::new();
-        if let Some(p) = table.get("params").and_then(|v| v.as_table()) {
-            for (k, v) in p {
-                let default = known("params", k)?;
-                claim("params", k)?;
-                let val = Value::from_toml(k, v)
-                    .and_then(|val| val.coerce_like(k, default))
-                    .map_err(|e| err(origin, locate(text, "params", k), k, e.message))?;
-                fixed.insert(k.clone(), val);
-            }
-        }
-        let mut axes = Vec::new();
-        if let Some(a) = table.get("axes").and_then(|v| v.as_table()) {
-            for (k, v) in a {
-                let default = known("axes", k)?;
-                claim("axes", k)?;
-                let vals = axis_values(origin, text, "axes", k, v, default)?;
-                let axis = Axis {
-                    name: k.clone(),
-                    columns: vec![(k.clone(), vals)],
-                };
-                axis.refuse_repeats(origin, &locate(text, "axes", k))?;
-                axes.push(axis);
-            }
-        }
+        let fixed = parser.params(&table)?;
+        let mut axes = parser.axes(&table)?;
         if let Some(z) = table.get("zip").and_then(|v| v.as_table()) {
             for (group, cols) in z {
-                let cols = cols.as_table().ok_or_else(|| {
-                    err(
-                        origin,
-                        locate(text, "zip", group),
-                        group,
-                        "a zip group is a table of equal-length lists",
-                    )
-                })?;
-                let section = format!("zip.{group}");
-                if cols.is_empty() {
-                    return Err(err(
-                        origin,
-                        locate(text, "zip", group),
-                        group,
-                        format!("zip group `{group}` is empty: give it lists, or remove it"),
-                    ));
-                }
-                let mut columns = Vec::new();
-                for (k, v) in cols {
-                    let default = known(&section, k)?;
-                    claim(&section, k)?;
-                    columns.push((
-                        k.clone(),
-                        axis_values(origin, text, &section, k, v, default)?,
-                    ));
-                }
-                let n = columns.first().map_or(0, |c| c.1.len());
-                if let Some((k, c)) = columns.iter().find(|c| c.1.len() != n) {
-                    return Err(err(
-                        origin,
-                        locate(text, &section, k),
-                        k,
-                        format!(
-                            "zip group `{group}`: {} values where the group's first axis has {n}",
-                            c.len()
-                        ),
-                    ));
-                }
-                let axis = Axis {
-                    name: group.clone(),
-                    columns,
-                };
-                axis.refuse_repeats(origin, &locate(text, "zip", group))?;
-                axes.push(axis);
+                axes.push(parser.zip_group(group, cols)?);
             }
         }
         let name = Path::new(origin)
@@ -754,7 +783,9 @@ pub use crate::case::vff;
 mod tests {
     use super::*;
 
-    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\n[axes]\nL = [0.2, 0.3]\nKb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
+    const TEXT: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
+        kernel = \"peskin\"\nkernel_sigma = 0.0\n[axes]\nL = [0.2, 0.3]\n\
+        Kb = { logspace = [-3, -1, 3] }\n[zip.flow]\nK = [10, 16]\nRe = [0.1, 0.2]\n";
 
     #[test]
     fn axes_multiply_and_zip_groups_vary_together() {
@@ -795,7 +826,8 @@ mod tests {
     #[test]
     fn explicit_cases_follow_the_product_keep_rounds_and_refuse_repeats() {
         let text = format!(
-            "{TEXT}[[cases]]\nL = 0.25\nKb = 0.002\nK = 10\nRe = 0.1\nround = 2\n\n[[cases]]\nL = 0.2\nKb = 0.001\nK = 10.0\nRe = 0.1\n"
+            "{TEXT}[[cases]]\nL = 0.25\nKb = 0.002\nK = 10\nRe = 0.1\nround = 2\n\n\
+             [[cases]]\nL = 0.2\nKb = 0.001\nK = 10.0\nRe = 0.1\n"
         );
         // the second entry repeats product case (L=0.2, Kb=1e-3, K=10, Re=0.1)
         let e = Sweep::parse(&text, "t.toml").unwrap().expand().unwrap_err();
@@ -823,7 +855,8 @@ mod tests {
         assert_eq!(rounds.len(), 1);
         assert_eq!(rounds[&added.id()], 2);
         // only explicit cases: no base case from the empty product
-        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\n[[cases]]\nKb = 0.5\n";
+        let only = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
+            kernel = \"peskin\"\nkernel_sigma = 0.0\n[[cases]]\nKb = 0.5\n";
         let s = Sweep::parse(only, "o.toml").unwrap();
         assert_eq!(s.expand().unwrap().len(), 1);
         assert_eq!(s.varying(), vec!["Kb".to_string()]);
