@@ -21,7 +21,7 @@ pub mod report;
 
 use crate::case::CaseSpec;
 use crate::observe::shape::point_at_arc_fraction;
-use crate::scene::Params;
+use crate::scene::{Built, Params};
 use crate::sim::{Action, Context, End, Run, Schedule, Simulation, from_fn};
 use rayon::prelude::*;
 
@@ -144,6 +144,35 @@ pub fn scaled_points(n_base: i64, ny_base: i64, ny: usize, factor: f64) -> i64 {
 
 /// Run one setting to `t_end`, sampling shapes at `samples` (increasing times ≤ t_end).
 pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> RunResult {
+    let (p, applied, n_points) = setting_params(base, s);
+    let mut out = RunResult {
+        setting: s.clone(),
+        n_points,
+        status: String::new(),
+        cpu_seconds: 0.0,
+        steps: 0,
+        samples: Vec::new(),
+        lengths: Vec::new(),
+        max_length_error: 0.0,
+        mean_gmres_iterations: f64::NAN,
+    };
+    let spec = CaseSpec {
+        scene: scene.into(),
+        params: p,
+    };
+    match applied.and_then(|_| spec.build()) {
+        Ok(mut built) => sample_run(&mut built, samples, &mut out),
+        Err(e) => out.status = format!("config: {e}"),
+    }
+    out
+}
+
+/// The scene's parameters with the setting's grid, step, scheme, advection and (scaled)
+/// points, whether they all applied, and the number of points.
+fn setting_params(
+    base: &Params,
+    s: &Setting,
+) -> (Params, Result<(), crate::error::ConfigError>, usize) {
     let mut p = base.clone();
     let (n_base, ny_base) = (
         p.usize("N").map_or(0, |n| n as i64),
@@ -167,28 +196,12 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     };
     let n_points = n.map_or(0, |n| n as usize);
     let applied = set(&mut p);
-    let mut out = RunResult {
-        setting: s.clone(),
-        n_points,
-        status: String::new(),
-        cpu_seconds: 0.0,
-        steps: 0,
-        samples: Vec::new(),
-        lengths: Vec::new(),
-        max_length_error: 0.0,
-        mean_gmres_iterations: f64::NAN,
-    };
-    let spec = CaseSpec {
-        scene: scene.into(),
-        params: p,
-    };
-    let mut built = match applied.and_then(|_| spec.build()) {
-        Ok(b) => b,
-        Err(e) => {
-            out.status = format!("config: {e}");
-            return out;
-        }
-    };
+    (p, applied, n_points)
+}
+
+/// Run the built case to the last sample time, sampling the filaments' shapes; fills in
+/// `out`'s lengths, samples, status, cost and solver statistics.
+fn sample_run(built: &mut Built, samples: &[f64], out: &mut RunResult) {
     let t_end = samples.last().copied().unwrap_or(0.0);
     let filaments: Vec<usize> = (0..built.sim.bodies.len())
         .filter(|&k| built.sim.bodies[k].as_filament().is_some())
@@ -232,7 +245,6 @@ pub fn run_setting(base: &Params, scene: &str, s: &Setting, samples: &[f64]) -> 
     if st.solves > 0 {
         out.mean_gmres_iterations = st.iterations as f64 / st.solves as f64;
     }
-    out
 }
 
 /// The accuracy run's state: the filaments' shapes at the sample times, each interpolated

@@ -1,7 +1,7 @@
 //! `ibsweep case`: run one case of a scene (or a case file) into a folder.
 
 use crate::case::snapshots::FieldOptions;
-use crate::case::{CaseSpec, Outcome, RunOptions, run_case};
+use crate::case::{CaseSpec, CostInfo, Outcome, RunOptions, run_case};
 use crate::scene::{case_file, scene};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -131,14 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let stop = stop.clone();
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let total = spec.total_steps()?;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} steps  {per_sec}  eta {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(format!("{} {}", spec.scene, spec.id()));
+    let bar = progress_bar(&spec)?;
     let opts = RunOptions {
         checkpoint_every: Duration::from_secs_f64(args.checkpoint_seconds),
         fields,
@@ -158,6 +151,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         })
     })?;
     bar.finish_and_clear();
+    Ok(report(&args, outcome, &cost))
+}
+
+/// A progress bar over the case's steps, prefixed with its scene and id.
+fn progress_bar(spec: &CaseSpec) -> anyhow::Result<ProgressBar> {
+    let bar = ProgressBar::new(spec.total_steps()?);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} steps  {per_sec}  eta {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("{} {}", spec.scene, spec.id()));
+    Ok(bar)
+}
+
+/// Say how the case ended and where its outputs are; the exit code: 0 finished,
+/// 3 unstable, 130 interrupted.
+fn report(args: &Args, outcome: Outcome, cost: &CostInfo) -> ExitCode {
     match outcome {
         Outcome::Finished(_) => {
             println!(
@@ -169,7 +180,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if args.fields.is_some() {
                 println!("field snapshots → {}", args.out.join("fields").display());
             }
-            Ok(ExitCode::SUCCESS)
+            ExitCode::SUCCESS
         }
         Outcome::Unstable(e, _) => {
             println!(
@@ -177,28 +188,36 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 e.remedy(),
                 args.out.display()
             );
-            Ok(ExitCode::from(3))
+            ExitCode::from(3)
         }
         Outcome::Interrupted => {
             println!(
-                "interrupted: checkpoint written; run the same command again to resume:\n  ibsweep case {} {} --out {}{}",
-                match (&args.from, &args.scene) {
-                    (Some(d), _) => format!("--from {}", d.display()),
-                    (None, s) => s.clone().unwrap_or_default(),
-                },
-                args.sets
-                    .iter()
-                    .map(|s| format!("--set {s}"))
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                args.out.display(),
-                match (&args.fields, args.field_interval) {
-                    (Some(f), Some(t)) => format!(" --fields {f} --field-interval {t}"),
-                    (Some(f), None) => format!(" --fields {f}"),
-                    _ => String::new(),
-                }
+                "interrupted: checkpoint written; run the same command again to resume:\n  {}",
+                resume_command(args)
             );
-            Ok(ExitCode::from(130))
+            ExitCode::from(130)
         }
     }
+}
+
+/// The command that resumes an interrupted case.
+fn resume_command(args: &Args) -> String {
+    format!(
+        "ibsweep case {} {} --out {}{}",
+        match (&args.from, &args.scene) {
+            (Some(d), _) => format!("--from {}", d.display()),
+            (None, s) => s.clone().unwrap_or_default(),
+        },
+        args.sets
+            .iter()
+            .map(|s| format!("--set {s}"))
+            .collect::<Vec<_>>()
+            .join(" "),
+        args.out.display(),
+        match (&args.fields, args.field_interval) {
+            (Some(f), Some(t)) => format!(" --fields {f} --field-interval {t}"),
+            (Some(f), None) => format!(" --fields {f}"),
+            _ => String::new(),
+        }
+    )
 }

@@ -3,7 +3,7 @@
 
 use crate::output::{Table, write_parquet};
 use crate::scene::scene;
-use crate::stability::{boundary, run_map};
+use crate::stability::{Point, boundary, run_map};
 use anyhow::Context;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -66,6 +66,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
+    write_parquet(&point_table(&pts)?, &args.out.join("stability.parquet"))?;
+    write_maps(&args, &kbs, &pts)?;
+    print_boundary(&pts);
+    println!("→ {}", args.out.join("stability.parquet").display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// One row per point: scheme, dt, Ks, Kb, whether stable, the failure mode and when, and
+/// the time-step estimate.
+fn point_table(pts: &[Point]) -> anyhow::Result<Table> {
     let mut t = Table::new();
     t.add_column(
         "scheme",
@@ -103,9 +113,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "dt_estimate_c1",
         pts.iter().map(|p| p.dt_estimate_c1).collect::<Vec<_>>(),
     )?;
-    write_parquet(&t, &args.out.join("stability.parquet"))?;
+    Ok(t)
+}
+
+/// One category map of stable/unstable (with the mode) over dt × Ks per scheme and Kb.
+fn write_maps(args: &Args, kbs: &[f64], pts: &[Point]) -> anyhow::Result<()> {
     for s in &args.scheme {
-        for &kb in &kbs {
+        for &kb in kbs {
             let cat: Vec<(f64, f64, String)> = pts
                 .iter()
                 .filter(|p| &p.scheme == s && p.kb == kb)
@@ -133,11 +147,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
+    Ok(())
+}
+
+/// The largest stable dt of each scheme, Ks and Kb against the estimate.
+fn print_boundary(pts: &[Point]) {
     println!(
         "{:<10} {:>10} {:>10} {:>14} {:>14} {:>8}",
         "scheme", "Ks", "Kb", "largest dt", "μ/(4Ks/ds+16Kb/ds³)", "C"
     );
-    for (s, ks, kb, best, est) in boundary(&pts) {
+    for (s, ks, kb, best, est) in boundary(pts) {
         let c = best.map(|b| b / est);
         println!(
             "{s:<10} {ks:>10} {kb:>10} {:>14} {est:>14.3e} {:>8}",
@@ -146,6 +165,4 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             c.map(|c| format!("{c:.0}")).unwrap_or_default()
         );
     }
-    println!("→ {}", args.out.join("stability.parquet").display());
-    Ok(ExitCode::SUCCESS)
 }
