@@ -212,6 +212,9 @@ pub struct RegimeSpec {
     pub title: Option<String>,
 }
 
+/// A point of a category map: x, y and its category.
+pub type LabelledPoint = (f64, f64, String);
+
 /// The points of a regime map (x, row, class) and the y-axis label: one row per value of
 /// `spec.by` (numeric values at their value, text ones at their first-seen index), or a
 /// single row at 0.
@@ -219,7 +222,7 @@ pub fn regime_points(
     table: &DataFrame,
     source: &str,
     spec: &RegimeSpec,
-) -> Result<(Vec<(f64, f64, String)>, String)> {
+) -> Result<(Vec<LabelledPoint>, String)> {
     let xs = numeric_column(table, source, &spec.x)?;
     let classes = label_column(table, source, &spec.class)?;
     let (ys, y_label) = match &spec.by {
