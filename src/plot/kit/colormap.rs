@@ -202,6 +202,18 @@ mod tests {
     }
 
     #[test]
+    fn viridis_is_plotters_and_takes_nan() {
+        // plotters' stops at both ends; the time ramp stops at 0.9 of the way.
+        assert_eq!(sequential(0.0), RGBColor(68, 1, 84));
+        assert_eq!(sequential(1.0), RGBColor(254, 232, 37));
+        assert_eq!(time_ramp(1.0), ViridisRGB::get_color(0.9));
+        // Out of range clamps; NaN (which plotters' clamp would panic on) is the middle.
+        assert_eq!(sequential(3.0), sequential(1.0));
+        assert_eq!(sequential(-1.0), sequential(0.0));
+        assert_eq!(sequential(f64::NAN), sequential(0.5));
+    }
+
+    #[test]
     fn fixed_categories_have_distinct_colours() {
         let classes = ["rigid", "springy", "C", "S", "complex"];
         let colours: Vec<RGBColor> = classes
