@@ -16,8 +16,9 @@
 //! | [`sim`] | the run loop: [`sim::Run`] (stop rule, wall-time limit, stop request), scheduled callbacks, the stability guard, [`sim::snapshot`] (all solver state, named) |
 //! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation, construction |
 //! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
-//! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder, checkpointer, field snapshots, progress), summary row, evolution figure, done marker |
+//! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder, checkpointer, field snapshots, progress), summary row, evolution figure |
 //! | [`campaign`] | sweep files, scheduler, store, SLURM arrays, adaptive refinement (case ids and checkpoints re-exported from `case`) |
+//! | [`folder`] | the campaign folder's layout: every path, the manifest, case record, retry and failure records, the done marker |
 //! | [`output`] | tables: the recorder's column store, polars DataFrames for every Parquet/CSV file, merging and `--filter`; atomic writes; VTK files |
 //! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
 //! | [`report`] | the self-contained HTML campaign report |
@@ -30,6 +31,7 @@
 //! | [`error`] | configuration and instability errors |
 //! | [`rng`] | a small seeded random-number generator |
 //! | [`cli`] | argument parsing and printing, one file per subcommand |
+//! | [`console`] | lines to stdout and stderr that never panic |
 
 pub mod accuracy;
 pub mod bench;
@@ -37,8 +39,10 @@ pub mod body;
 pub mod campaign;
 pub mod case;
 pub mod cli;
+pub mod console;
 pub mod error;
 pub mod fluid;
+pub mod folder;
 pub mod grid;
 pub mod ib;
 pub mod observe;

@@ -1,7 +1,7 @@
 //! `ibsweep report`: one self-contained HTML page per campaign. Every figure is a PNG
 //! embedded as base64 (the file can be mailed on its own); links to each case's own
 //! figures are relative to the page. The summary is read through
-//! [`store::campaign_table`], the code `ibsweep export` uses, so the page shows what an
+//! [`audit::campaign_table`], the code `ibsweep export` uses, so the page shows what an
 //! export would contain.
 //!
 //! Sections (each says "not present" when its data do not exist): the sweep and its axes,
@@ -15,6 +15,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
+use crate::campaign::audit;
+use crate::campaign::folder::{self, Manifest};
 use crate::campaign::store::{self, CaseState};
 use crate::output::{Table, Value, read_table};
 use crate::plot::tables::{
@@ -81,11 +83,11 @@ pub fn write_report(dir: &Path, out: &Path) -> Result<ReportInfo> {
 /// The page for campaign `dir`, with case links relative to folder `link_base`; also the
 /// number of cases and of embedded figures.
 pub fn render_report(dir: &Path, link_base: &Path) -> Result<(String, usize, usize)> {
-    let manifest = store::read_manifest(dir)?;
-    let (ids, table) = store::campaign_table(dir)?;
+    let manifest = folder::read_manifest(dir)?;
+    let (ids, table) = audit::campaign_table(dir)?;
     let scratch = Scratch::new()?;
     let mut page = Page::default();
-    let name = manifest["sweep"].as_str().unwrap_or("campaign").to_string();
+    let name = manifest.sweep.clone();
     let axes = sweep_axes(&manifest);
 
     page.sweep_section(dir, &manifest, &axes, ids.len());
@@ -110,28 +112,27 @@ pub fn render_report(dir: &Path, link_base: &Path) -> Result<(String, usize, usi
 type AxisValues = (String, Vec<String>);
 
 /// The varying parameters of the manifest, each with its distinct values (manifest order).
-fn sweep_axes(manifest: &serde_json::Value) -> Vec<AxisValues> {
-    let names: Vec<String> = manifest["varying"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
-        })
-        .unwrap_or_default();
-    names
-        .into_iter()
+fn sweep_axes(manifest: &Manifest) -> Vec<AxisValues> {
+    manifest
+        .varying
+        .iter()
         .map(|n| {
             let mut values: Vec<String> = Vec::new();
-            for c in manifest["cases"].as_array().into_iter().flatten() {
-                let v = json_text(&c["varying"][&n]);
+            for c in &manifest.cases {
+                let v = value_text(c.varying.get(n));
                 if !values.contains(&v) {
                     values.push(v);
                 }
             }
-            (n, values)
+            (n.clone(), values)
         })
         .collect()
+}
+
+/// A manifest value as text ("" when absent).
+fn value_text(v: Option<&crate::scene::Value>) -> String {
+    v.and_then(|v| serde_json::to_value(v).ok())
+        .map_or(String::new(), |v| json_text(&v))
 }
 
 fn json_text(v: &serde_json::Value) -> String {
@@ -161,7 +162,8 @@ fn spans_decades(table: &Table, column: &str) -> bool {
     lo > 0.0 && hi / lo >= 10.0
 }
 
-/// A folder for the figures while the page is built, removed afterwards.
+/// A private folder for the figures while the page is built, removed afterwards: created
+/// exclusively (never an existing folder or symlink) with mode 0700, under the temp dir.
 struct Scratch {
     dir: PathBuf,
     next: std::cell::Cell<usize>,
@@ -169,16 +171,36 @@ struct Scratch {
 
 impl Scratch {
     fn new() -> Result<Scratch> {
-        let dir = std::env::temp_dir().join(format!(
-            "ibsweep-report-{}-{}",
-            std::process::id(),
-            crate::provenance::unix_now().to_bits()
-        ));
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        Ok(Scratch {
-            dir,
-            next: std::cell::Cell::new(0),
-        })
+        Self::new_in(&std::env::temp_dir())
+    }
+
+    fn new_in(parent: &Path) -> Result<Scratch> {
+        use std::os::unix::fs::DirBuilderExt;
+        let mut builder = std::fs::DirBuilder::new();
+        builder.mode(0o700);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        for attempt in 0..100u32 {
+            let dir = parent.join(format!(
+                "ibsweep-report-{}-{nanos:x}-{attempt}",
+                std::process::id()
+            ));
+            match builder.create(&dir) {
+                Ok(()) => {
+                    return Ok(Scratch {
+                        dir,
+                        next: std::cell::Cell::new(0),
+                    });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(e).with_context(|| format!("creating {}", dir.display())),
+            }
+        }
+        anyhow::bail!(
+            "{}: no fresh scratch folder name in 100 tries",
+            parent.display()
+        )
     }
 
     /// A fresh PNG path.
@@ -283,7 +305,8 @@ impl Page {
         let bytes = std::fs::read(png).with_context(|| format!("reading {}", png.display()))?;
         let _ = writeln!(
             self.body,
-            "<figure><img src=\"data:image/png;base64,{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
+            "<figure><img src=\"data:image/png;base64,{}\" alt=\"{}\"><figcaption>{}\
+             </figcaption></figure>",
             base64(&bytes),
             esc(caption),
             esc(caption)
@@ -292,37 +315,21 @@ impl Page {
         Ok(())
     }
 
-    fn sweep_section(
-        &mut self,
-        dir: &Path,
-        manifest: &serde_json::Value,
-        axes: &[AxisValues],
-        n: usize,
-    ) {
+    fn sweep_section(&mut self, dir: &Path, manifest: &Manifest, axes: &[AxisValues], n: usize) {
         self.open("sweep", "Sweep");
         let mut rows = vec![
-            vec![
-                "sweep".into(),
-                esc(manifest["sweep"].as_str().unwrap_or("?")),
-            ],
-            vec![
-                "scene".into(),
-                esc(manifest["scene"].as_str().unwrap_or("?")),
-            ],
-            vec![
-                "description".into(),
-                esc(manifest["description"].as_str().unwrap_or("")),
-            ],
+            vec!["sweep".into(), esc(&manifest.sweep)],
+            vec!["scene".into(), esc(&manifest.scene)],
+            vec!["description".into(), esc(&manifest.description)],
             vec!["campaign folder".into(), esc(&dir.display().to_string())],
             vec!["cases".into(), n.to_string()],
         ];
-        if let Some(fixed) = manifest["fixed"].as_object() {
-            let text: Vec<String> = fixed
-                .iter()
-                .map(|(k, v)| format!("{k} = {}", json_text(v)))
-                .collect();
-            rows.push(vec!["fixed parameters".into(), esc(&text.join(", "))]);
-        }
+        let text: Vec<String> = manifest
+            .fixed
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", value_text(Some(v))))
+            .collect();
+        rows.push(vec!["fixed parameters".into(), esc(&text.join(", "))]);
         self.table(&["", ""], &rows);
         if axes.is_empty() {
             self.para("No parameter varies: a single case.");
@@ -364,7 +371,7 @@ impl Page {
         self.close();
     }
 
-    fn time_section(&mut self, manifest: &serde_json::Value, table: &Table) {
+    fn time_section(&mut self, manifest: &Manifest, table: &Table) {
         self.open("time", "Wall and CPU time");
         let col = |name: &str| -> Vec<f64> {
             table
@@ -395,7 +402,7 @@ impl Page {
         ];
         let finished = col("finished_unix");
         if let (Some(start), Some(end)) = (
-            manifest["started_unix"].as_f64(),
+            manifest.started_unix,
             finished.iter().copied().reduce(f64::max),
         ) && end > start
         {
@@ -680,16 +687,15 @@ impl Page {
         &mut self,
         dir: &Path,
         link_base: &Path,
-        manifest: &serde_json::Value,
+        manifest: &Manifest,
         axes: &[AxisValues],
         states: &[(String, CaseState)],
     ) {
         self.open("cases", "Cases and their figures");
-        let varying: BTreeMap<String, &serde_json::Value> = manifest["cases"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .filter_map(|c| Some((c["case_id"].as_str()?.to_string(), &c["varying"])))
+        let varying: BTreeMap<&str, &BTreeMap<String, crate::scene::Value>> = manifest
+            .cases
+            .iter()
+            .map(|c| (c.case_id.as_str(), &c.varying))
             .collect();
         let mut header: Vec<&str> = vec!["case"];
         header.extend(axes.iter().map(|a| a.0.as_str()));
@@ -700,27 +706,21 @@ impl Page {
                 let case = store::case_dir(dir, id);
                 let mut row = vec![esc(id)];
                 for (a, _) in axes {
-                    row.push(esc(&varying
-                        .get(id)
-                        .map_or(String::new(), |v| json_text(&v[a]))));
+                    row.push(esc(&value_text(
+                        varying.get(id.as_str()).and_then(|v| v.get(a)),
+                    )));
                 }
                 row.push(format!("<span class=\"st-{0}\">{0}</span>", s.name()));
-                let mut links = Vec::new();
-                for f in [
-                    "evolution.png",
-                    "timeseries.parquet",
-                    "summary.parquet",
-                    "fields",
-                ] {
-                    let p = case.join(f);
-                    if p.exists() {
-                        links.push(format!(
+                let links: Vec<String> = folder::linked_files(&case)
+                    .into_iter()
+                    .map(|(f, p)| {
+                        format!(
                             "<a href=\"{}\">{}</a>",
                             esc(&relative(link_base, &p)),
                             esc(f)
-                        ));
-                    }
-                }
+                        )
+                    })
+                    .collect();
                 row.push(if links.is_empty() {
                     "(none yet)".into()
                 } else {
@@ -733,7 +733,7 @@ impl Page {
         self.close();
     }
 
-    fn finish(&self, name: &str, manifest: &serde_json::Value) -> String {
+    fn finish(&self, name: &str, manifest: &Manifest) -> String {
         let mut html = String::new();
         let _ = write!(
             html,
@@ -750,11 +750,12 @@ impl Page {
         html.push_str(&self.body);
         let _ = write!(
             html,
-            "<footer>ibsweep {} · campaign commit {} · host {} · report made at unix time {:.0}</footer>\n\
+            "<footer>ibsweep {} · campaign commit {} · host {} · report made at unix time \
+             {:.0}</footer>\n\
              </body>\n</html>\n",
             env!("CARGO_PKG_VERSION"),
-            esc(manifest["git_commit"].as_str().unwrap_or("?")),
-            esc(manifest["host"].as_str().unwrap_or("?")),
+            esc(manifest.git_commit.as_deref().unwrap_or("?")),
+            esc(manifest.host.as_deref().unwrap_or("?")),
             crate::provenance::unix_now()
         );
         html
@@ -765,8 +766,8 @@ const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1300px;
 padding:0 1em;color:#222}h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;margin-top:2em}\
 nav a{margin-right:.8em}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;\
 padding:.25em .6em;text-align:left;vertical-align:top}th{background:#f2f2f2}figure{margin:1em 0}\
-img{max-width:min(100%,1000px);height:auto;border:1px solid #eee}figcaption{color:#555;font-size:.9em}\
-.absent{color:#8a5a00;font-style:italic}.st-done{color:#007a55}.st-unstable{color:#b06e00}\
+img{max-width:min(100%,1000px);height:auto;border:1px solid #eee}\
+figcaption{color:#555;font-size:.9em}.absent{color:#8a5a00;font-style:italic}.st-done{color:#007a55}.st-unstable{color:#b06e00}\
 .st-failed{color:#c04000}footer{margin-top:3em;color:#777;font-size:.85em}";
 
 fn cell_text(v: Value) -> String {
@@ -849,6 +850,31 @@ fn relative(from: &Path, to: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scratch folder is private (0700), fresh each time, and never an existing folder
+    /// or a symlink planted under one of its names.
+    #[test]
+    fn scratch_folder_is_private_and_created_exclusively() {
+        use std::os::unix::fs::PermissionsExt;
+        let parent = std::env::temp_dir().join(format!("ibsweep-scratch-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&parent);
+        std::fs::create_dir_all(&parent).unwrap();
+        let a = Scratch::new_in(&parent).unwrap();
+        let b = Scratch::new_in(&parent).unwrap();
+        assert_ne!(a.dir, b.dir);
+        for s in [&a, &b] {
+            let meta = std::fs::symlink_metadata(&s.dir).unwrap();
+            assert!(meta.is_dir() && !meta.file_type().is_symlink());
+            assert_eq!(
+                meta.permissions().mode() & 0o777,
+                0o700,
+                "{}",
+                s.dir.display()
+            );
+        }
+        drop((a, b));
+        let _ = std::fs::remove_dir_all(&parent);
+    }
 
     #[test]
     fn base64_matches_rfc_4648_vectors() {

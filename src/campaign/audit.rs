@@ -4,23 +4,29 @@
 //! of its own (resumed and cached like any). The merged summary then carries `audited` and,
 //! for audited cases, `audit_<observable>` = fine − coarse (for classes: `same` or
 //! `coarse→fine`), and [`verdict`] sums them up in one paragraph for `status` and `export`.
+//! [`campaign_frame`] is the merged summary with those columns, as `export` and the report
+//! read it, and [`run_audited`] runs a campaign, then its audit, then writes the merged summary
+//! once with the audit's columns (what `ibsweep run` does; the runner itself knows nothing of
+//! audits, so the campaign modules import one another one way).
 
 use super::converge::{self, Level};
-use super::runner::{Report, RunConfig, run_campaign};
-use super::store::{case_dir, case_summary};
+use super::folder;
+use super::runner::{Report, RunConfig, run_campaign, run_cases};
+use super::store::{self, case_dir, case_summary};
 use super::sweep::{ExplicitCase, Sweep};
 use crate::case::CaseSpec;
 use crate::error::ConfigError;
 use crate::output::{Table, Value as Cell};
-use anyhow::{Context, Result};
+use anyhow::Result;
+use polars::prelude::DataFrame;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
-/// The audit's campaign folder inside a campaign folder, and its case map.
+/// The audit's campaign folder inside a campaign folder.
 pub fn audit_dir(out: &Path) -> PathBuf {
-    out.join("audit")
+    folder::audit_dir(out)
 }
-const MAP_FILE: &str = "audit.json";
 
 /// Checks `--audit F`: a fraction in (0, 1].
 pub fn check_fraction(f: f64) -> Result<f64, ConfigError> {
@@ -65,46 +71,83 @@ pub fn audit_sweep(sweep: &Sweep, fraction: f64) -> Result<(Vec<CaseSpec>, Sweep
     Ok((chosen.into_iter().map(|(c, _)| c).collect(), fine))
 }
 
-/// Runs the audit of `sweep` into `out/audit` and records which case each audit run refines.
-pub fn run_audit(
-    sweep: &Sweep,
-    fraction: f64,
-    out: &Path,
-    cfg: &RunConfig,
-    stop: &std::sync::atomic::AtomicBool,
-) -> Result<Report> {
+/// The audit of `sweep` into `out/audit`: records which case each audit run refines and
+/// returns the finer sweep and its campaign folder, for the runner to run.
+pub fn prepare(sweep: &Sweep, fraction: f64, out: &Path) -> Result<(Sweep, PathBuf)> {
     let (coarse, fine) = audit_sweep(sweep, fraction)?;
-    let dir = audit_dir(out);
     let map: BTreeMap<String, String> = coarse
         .iter()
         .zip(fine.expand()?)
         .map(|(c, f)| (c.id(), f.id()))
         .collect();
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    super::checkpoint::atomic_write(
-        &dir.join(MAP_FILE),
-        serde_json::to_string_pretty(&map)?.as_bytes(),
-    )?;
+    folder::write_audit_map(out, &map)?;
+    Ok((fine, audit_dir(out)))
+}
+
+/// Run the audit of `sweep` (a `fraction` of its cases one level finer) into `out/audit`, a
+/// campaign of its own.
+pub fn run_audit(
+    sweep: &Sweep,
+    fraction: f64,
+    out: &Path,
+    cfg: &RunConfig,
+    stop: &AtomicBool,
+) -> Result<Report> {
+    let (fine, dir) = prepare(sweep, fraction, out)?;
     run_campaign(&fine, &dir, cfg, stop)
 }
 
-/// The audit's case map (coarse id → fine id), if the campaign has an audit.
-fn read_map(out: &Path) -> Result<Option<BTreeMap<String, String>>> {
-    let p = audit_dir(out).join(MAP_FILE);
-    match std::fs::read_to_string(&p) {
-        Ok(text) => Ok(Some(
-            serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?,
-        )),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(e).with_context(|| format!("reading {}", p.display())),
+/// Run a campaign and, with `audit = Some(F)` and unless interrupted, its audit; then write
+/// the campaign's merged summary once, with the audit's columns (also those of an earlier
+/// audit). Returns both reports.
+pub fn run_audited(
+    sweep: &Sweep,
+    out: &Path,
+    cfg: &RunConfig,
+    audit: Option<f64>,
+    stop: &AtomicBool,
+) -> Result<(Report, Option<Report>)> {
+    let mut report = run_cases(sweep, out, cfg, stop)?;
+    let audited = match audit.filter(|_| !report.interrupted) {
+        Some(f) => Some(run_audit(sweep, f, out, cfg, stop)?),
+        None => None,
+    };
+    if !report.ids.is_empty() {
+        report.summary_rows = write_summary(out, &report.ids)?;
     }
+    Ok((report, audited))
+}
+
+/// Write the merged `out/summary.parquet` of cases `ids`, with the audit's columns when the
+/// campaign has an audit. Returns the number of rows.
+pub fn write_summary(out: &Path, ids: &[String]) -> Result<usize> {
+    store::write_summary_frame(out, &merged_frame(out, ids)?)
+}
+
+/// The merged summary of campaign folder `out` (the manifest's case ids, those with a
+/// verified summary), with the audit columns if it was audited; and the manifest's ids.
+pub fn campaign_frame(out: &Path) -> Result<(Vec<String>, DataFrame)> {
+    let ids = folder::read_manifest(out)?.ids();
+    let df = merged_frame(out, &ids)?;
+    Ok((ids, df))
+}
+
+/// The merged summary of cases `ids` of `out`, with the audit columns if it was audited.
+pub fn merged_frame(out: &Path, ids: &[String]) -> Result<DataFrame> {
+    attach(out, store::merged_summary(out, ids)?)
+}
+
+/// [`campaign_frame`] as a [`Table`] (for the report and the audit verdict).
+pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
+    let (ids, df) = campaign_frame(out)?;
+    Ok((ids, Table::from_frame(&df)?))
 }
 
 /// `table` (a campaign's merged summary) with `audited` and the `audit_<observable>` columns
 /// added, if the campaign folder `out` has an audit; unchanged otherwise. A case counts as
 /// audited once its finer run finished (status `done`).
 pub fn attach(out: &Path, df: polars::prelude::DataFrame) -> Result<polars::prelude::DataFrame> {
-    let Some(map) = read_map(out)? else {
+    let Some(map) = folder::read_audit_map(out)? else {
         return Ok(df);
     };
     if df.height() == 0 || df.column("case_id").is_err() {
@@ -169,7 +212,8 @@ pub fn verdict(table: &Table) -> Option<String> {
     let n = audited.iter().filter(|&&a| a).count();
     if n == 0 {
         return Some(format!(
-            "Audit: none of the {} cases has a finished finer run yet (`ibsweep run … --audit F` runs them).",
+            "Audit: none of the {} cases has a finished finer run yet (`ibsweep run … --audit F` \
+             runs them).",
             audited.len()
         ));
     }
@@ -233,7 +277,8 @@ pub fn verdict(table: &Table) -> Option<String> {
         )
     };
     Some(format!(
-        "Audit: {n} of {} cases rerun at twice the resolution (same physics and scheme; ds/h kept, or N with the Gaussian). {}. Verdict: {tail}",
+        "Audit: {n} of {} cases rerun at twice the resolution (same physics and scheme; ds/h \
+         kept, or N with the Gaussian). {}. Verdict: {tail}",
         audited.len(),
         parts.join("; ")
     ))

@@ -1,8 +1,8 @@
 //! How far unfinished cases are and how long the rest takes: a case's step and time from its
-//! newest checkpoint, and the wall-clock time a set of remaining cases takes on `jobs`
-//! workers (what `status` reports).
+//! newest checkpoint that passes its checksum (the one a resume would use), and the
+//! wall-clock time a set of remaining cases takes on `jobs` workers (what `status` reports).
 
-use super::checkpoint;
+use super::{checkpoint, folder};
 use std::path::Path;
 
 /// Where an unfinished case stands, as its newest checkpoint says.
@@ -25,9 +25,10 @@ impl CaseProgress {
 }
 
 /// The progress of the case in folder `dir` (with end time `t_end`) from its newest
-/// checkpoint; `None` without one.
+/// checkpoint that passes its checksum (a truncated or corrupted newer one is skipped, as a
+/// resume skips it); `None` without one.
 pub fn case_progress(dir: &Path, t_end: f64) -> Option<CaseProgress> {
-    let h = checkpoint::latest_header(&dir.join("checkpoints"))?;
+    let (h, _) = checkpoint::load_latest(&folder::checkpoints_dir(dir)).0?;
     Some(CaseProgress {
         step: h["steps"].as_u64()?,
         t: h["time"].as_f64()?,
@@ -70,7 +71,7 @@ mod tests {
     fn progress_is_read_from_the_newest_checkpoint_header() {
         let dir = std::env::temp_dir().join(format!("ibsweep-progress-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let ck = dir.join("checkpoints");
+        let ck = folder::checkpoints_dir(&dir);
         let a = [1.0, 2.0];
         checkpoint::save(
             &ck,
@@ -91,6 +92,11 @@ mod tests {
         assert_eq!(p.t, 0.025);
         assert!((p.fraction() - 0.25).abs() < 1e-12);
         assert!(case_progress(&dir.join("nothing"), 0.1).is_none());
+        // a truncated newest checkpoint is not progress: the previous one is
+        let newest = ck.join("ckpt-000000000250.bin");
+        let bytes = std::fs::read(&newest).unwrap();
+        std::fs::write(&newest, &bytes[..bytes.len() - 3]).unwrap();
+        assert_eq!(case_progress(&dir, 0.1).unwrap().step, 100);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -488,55 +488,30 @@ pub struct Campaign {
     pub points: Vec<Point>,
 }
 
-fn json_value(path: &Path, what: &str, v: &serde_json::Value) -> Result<Value> {
-    serde_json::from_value(v.clone())
-        .with_context(|| format!("{}: {what}: `{v}` is not a parameter value", path.display()))
-}
-
-/// Read `dir/manifest.json`.
+/// Read the campaign's manifest ([`super::folder::read_manifest`]).
 pub fn load_campaign(dir: &Path) -> Result<Campaign> {
-    let m = super::store::read_manifest(dir)?;
-    let path = dir.join("manifest.json");
-    let scene = m["scene"]
-        .as_str()
-        .with_context(|| format!("{}: no `scene`", path.display()))?
-        .to_string();
-    let mut fixed = BTreeMap::new();
-    if let Some(f) = m["fixed"].as_object() {
-        for (k, v) in f {
-            fixed.insert(k.clone(), json_value(&path, &format!("fixed.{k}"), v)?);
-        }
-    }
-    let varying: Vec<String> = m["varying"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|v| v.as_str().map(String::from))
-                .collect()
+    let m = super::folder::read_manifest(dir)?;
+    let points: Vec<Point> = m
+        .cases
+        .into_iter()
+        .map(|c| Point {
+            id: c.case_id,
+            values: c.varying,
+            round: c.round.unwrap_or(0),
         })
-        .unwrap_or_default();
-    let mut points = Vec::new();
-    for c in m["cases"].as_array().into_iter().flatten() {
-        let id = c["case_id"]
-            .as_str()
-            .with_context(|| format!("{}: a case without `case_id`", path.display()))?
-            .to_string();
-        let mut values = BTreeMap::new();
-        for (k, v) in c["varying"].as_object().into_iter().flatten() {
-            values.insert(k.clone(), json_value(&path, &format!("case {id}: {k}"), v)?);
-        }
-        let round = c["round"].as_u64().unwrap_or(0) as u32;
-        points.push(Point { id, values, round });
-    }
+        .collect();
     if points.is_empty() {
-        bail!("{}: lists no cases", path.display());
+        bail!(
+            "{}: lists no cases",
+            super::folder::manifest_path(dir).display()
+        );
     }
     Ok(Campaign {
-        sweep: m["sweep"].as_str().unwrap_or("campaign").to_string(),
-        description: m["description"].as_str().unwrap_or("").to_string(),
-        scene,
-        fixed,
-        varying,
+        sweep: m.sweep,
+        description: m.description,
+        scene: m.scene,
+        fixed: m.fixed,
+        varying: m.varying,
         points,
     })
 }
@@ -550,7 +525,7 @@ pub fn labels(
     column: &str,
     threshold: Option<f64>,
 ) -> Result<Vec<Label>> {
-    let path = dir.join("summary.parquet");
+    let path = super::folder::merged_summary_path(dir);
     let table = read_parquet(&path).with_context(|| {
         format!(
             "{}: no merged summary; run the campaign first",

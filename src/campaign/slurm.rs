@@ -552,9 +552,7 @@ pub fn status_json(out: &Path, ids: &[String], states: &[&str]) -> serde_json::V
 
 /// The case ids of a campaign folder's `manifest.json`.
 pub fn manifest_case_ids(out: &Path) -> Result<Vec<String>> {
-    Ok(super::store::manifest_ids(&super::store::read_manifest(
-        out,
-    )?))
+    Ok(super::folder::read_manifest(out)?.ids())
 }
 
 /// What `ibsweep merge` did.
@@ -588,7 +586,7 @@ impl MergeReport {
 /// `out/summary.parquet` (atomically), and report what is missing.
 pub fn merge(out: &Path) -> Result<MergeReport> {
     let ids = manifest_case_ids(out)?;
-    let merged = store::write_merged_summary(out, &ids)?;
+    let merged = super::audit::write_summary(out, &ids)?;
     let mut report = MergeReport {
         cases: ids.len(),
         merged,

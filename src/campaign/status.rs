@@ -1,9 +1,10 @@
 //! The state of a campaign folder, what `ibsweep status` prints: counts by state, running and
 //! partial cases with their progress, failures with reasons, damaged and stale folders, and
 //! the time left by the one cost estimate of [`super::plan`] at the throughput the finished
-//! cases measured.
+//! cases measured, and whether the merged summary is there and readable.
 
 use super::cost::{Calibration, Work, work_of};
+use super::folder::{self, Manifest};
 use super::plan::{Rate, RateSource, Throughput, json_case};
 use super::progress::{self, CaseProgress};
 use super::store::{self, CaseState, case_dir};
@@ -14,7 +15,7 @@ use std::path::Path;
 #[derive(Clone, Debug)]
 pub struct CampaignStatus {
     /// The manifest (sweep name, scene, cases).
-    pub manifest: serde_json::Value,
+    pub manifest: Manifest,
     /// Case ids in manifest order, and each one's state name.
     pub ids: Vec<String>,
     pub states: Vec<&'static str>,
@@ -38,43 +39,69 @@ pub struct CampaignStatus {
     pub work_left: bool,
     /// The audit's one-paragraph verdict, if the campaign has an audit.
     pub audit_verdict: Option<String>,
+    /// What is wrong with the merged `summary.parquet`, if anything (missing while cases are
+    /// finished, unreadable, or not matching the finished cases).
+    pub summary_problem: Option<String>,
 }
 
 /// A case's parameters: `case.json` once it has started; before that (folders are made
 /// lazily) the manifest's scene defaults, fixed and varying values (JSON, like case.json's).
-fn case_params(manifest: &serde_json::Value, dir: &Path, id: &str) -> Option<serde_json::Value> {
-    std::fs::read_to_string(dir.join("case.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .map(|v| v["params"].clone())
-        .or_else(|| manifest_params(manifest, id))
+fn case_params(manifest: &Manifest, dir: &Path, id: &str) -> Option<serde_json::Value> {
+    folder::case_record_params_json(dir).or_else(|| manifest_params(manifest, id))
 }
 
 /// A case's parameters from the manifest: the scene's defaults, the sweep's fixed values and
 /// the case's varying values.
-fn manifest_params(manifest: &serde_json::Value, id: &str) -> Option<serde_json::Value> {
-    let def = crate::scene::scene(manifest["scene"].as_str()?).ok()?;
+fn manifest_params(manifest: &Manifest, id: &str) -> Option<serde_json::Value> {
+    let def = crate::scene::scene(&manifest.scene).ok()?;
     let mut p = serde_json::to_value(&def.defaults).ok()?;
     let obj = p.as_object_mut()?;
-    for (k, v) in manifest["fixed"].as_object()? {
-        obj.insert(k.clone(), v.clone());
-    }
-    let case = manifest["cases"]
-        .as_array()?
-        .iter()
-        .find(|c| c["case_id"].as_str() == Some(id))?;
-    for (k, v) in case["varying"].as_object()? {
-        obj.insert(k.clone(), v.clone());
+    let case = manifest.case(id)?;
+    for (k, v) in manifest.fixed.iter().chain(&case.varying) {
+        obj.insert(k.clone(), serde_json::to_value(v).ok()?);
     }
     Some(p)
+}
+
+/// What is wrong with the merged summary of `dir`, given the ids of its finished cases.
+fn summary_problem(dir: &Path, finished: &[&str]) -> Option<String> {
+    let path = folder::merged_summary_path(dir);
+    if !path.exists() {
+        return (!finished.is_empty()).then(|| {
+            format!(
+                "{} is missing although {} case(s) are finished (`ibsweep merge {}` writes it)",
+                path.display(),
+                finished.len(),
+                dir.display()
+            )
+        });
+    }
+    let df = match crate::output::frame::read_parquet_frame(&path) {
+        Ok(df) => df,
+        Err(e) => return Some(format!("{} is unreadable: {e:#}", path.display())),
+    };
+    let ids: std::collections::BTreeSet<String> = crate::output::frame::str_values(&df, "case_id")
+        .map(|v| v.into_iter().flatten().collect())
+        .unwrap_or_default();
+    let want: std::collections::BTreeSet<String> = finished.iter().map(|s| s.to_string()).collect();
+    (ids != want || df.height() != want.len()).then(|| {
+        format!(
+            "{} has {} row(s) but {} case(s) are finished: it is out of date (`ibsweep merge {}` \
+             rewrites it)",
+            path.display(),
+            df.height(),
+            want.len(),
+            dir.display()
+        )
+    })
 }
 
 impl CampaignStatus {
     /// Read the campaign folder `dir`; the time left is for `jobs` workers.
     pub fn read(dir: &Path, jobs: usize) -> anyhow::Result<CampaignStatus> {
-        let manifest = store::read_manifest(dir)?;
-        let ids = store::manifest_ids(&manifest);
-        let scene = manifest["scene"].as_str().unwrap_or("").to_string();
+        let manifest = folder::read_manifest(dir)?;
+        let ids = manifest.ids();
+        let scene = manifest.scene.clone();
         let mut s = CampaignStatus {
             manifest,
             ids: Vec::new(),
@@ -90,13 +117,14 @@ impl CampaignStatus {
             jobs,
             work_left: false,
             audit_verdict: None,
+            summary_problem: None,
         };
         let mut done = Throughput::default();
         let mut left_costs = Vec::new();
         for id in &ids {
             s.add_case(dir, &scene, id, &mut done, &mut left_costs);
         }
-        s.stale = store::case_ids_on_disk(dir)
+        s.stale = folder::case_ids_on_disk(dir)
             .into_iter()
             .filter(|i| !ids.contains(i))
             .collect();
@@ -114,9 +142,16 @@ impl CampaignStatus {
                 s.wall_seconds_left = Some(rate.wall_seconds(&left_costs, jobs));
             }
         }
-        s.audit_verdict = store::campaign_table(dir)
+        s.audit_verdict = super::audit::campaign_table(dir)
             .ok()
             .and_then(|(_, t)| super::audit::verdict(&t));
+        let finished: Vec<&str> = ids
+            .iter()
+            .zip(&s.states)
+            .filter(|(_, st)| matches!(**st, "done" | "unstable"))
+            .map(|(id, _)| id.as_str())
+            .collect();
+        s.summary_problem = summary_problem(dir, &finished);
         s.ids = ids;
         Ok(s)
     }
@@ -141,10 +176,7 @@ impl CampaignStatus {
             .and_then(|p| p["t_end"].as_f64())
             .unwrap_or(f64::NAN);
         // a retry runs at its own (smaller) dt: its cost follows that dt
-        let retry_dt = super::runner::read_retry(&case)
-            .ok()
-            .flatten()
-            .map(|r| r.dt);
+        let retry_dt = folder::read_retry(&case).ok().flatten().map(|r| r.dt);
         let nan = Work {
             scene: String::new(),
             scheme: String::new(),

@@ -1,6 +1,6 @@
 //! The case's callbacks on the run loop ([`crate::sim::Run`]), peers of the stability guard:
 //! gap tracking and sampling into the [`Recorder`], evolution frames, field snapshots,
-//! progress reports and the checkpointer. They fill the [`CaseState`].
+//! progress reports and the checkpointer. They fill the [`CaseRecording`].
 
 use super::recorder::Recorder;
 use super::snapshots::FieldWriter;
@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// What a case's callbacks fill while it runs.
-pub struct CaseState {
+pub struct CaseRecording {
     pub rec: Recorder,
     pub cost: CostInfo,
 }
@@ -21,8 +21,8 @@ pub struct CaseState {
 /// The smallest gaps since the last sample, after every step.
 pub struct TrackGaps<'l>(pub &'l SceneLayout);
 
-impl Callback<CaseState> for TrackGaps<'_> {
-    fn call(&mut self, sim: &Simulation, s: &mut CaseState, _: &mut Context) -> Result<Action> {
+impl Callback<CaseRecording> for TrackGaps<'_> {
+    fn call(&mut self, sim: &Simulation, s: &mut CaseRecording, _: &mut Context) -> Result<Action> {
         s.rec.track(sim, self.0);
         Ok(Action::Continue)
     }
@@ -31,13 +31,13 @@ impl Callback<CaseState> for TrackGaps<'_> {
 /// One sample of every observable (and the initial state).
 pub struct Sample<'l>(pub &'l SceneLayout);
 
-impl Callback<CaseState> for Sample<'_> {
-    fn initialize(&mut self, sim: &Simulation, s: &mut CaseState) -> Result<Action> {
+impl Callback<CaseRecording> for Sample<'_> {
+    fn initialize(&mut self, sim: &Simulation, s: &mut CaseRecording) -> Result<Action> {
         s.rec.sample(sim, self.0);
         Ok(Action::Continue)
     }
 
-    fn call(&mut self, sim: &Simulation, s: &mut CaseState, _: &mut Context) -> Result<Action> {
+    fn call(&mut self, sim: &Simulation, s: &mut CaseRecording, _: &mut Context) -> Result<Action> {
         s.rec.sample(sim, self.0);
         Ok(Action::Continue)
     }
@@ -46,13 +46,13 @@ impl Callback<CaseState> for Sample<'_> {
 /// The bodies' shapes for the evolution figure (and the initial shapes).
 pub struct Frame;
 
-impl Callback<CaseState> for Frame {
-    fn initialize(&mut self, sim: &Simulation, s: &mut CaseState) -> Result<Action> {
+impl Callback<CaseRecording> for Frame {
+    fn initialize(&mut self, sim: &Simulation, s: &mut CaseRecording) -> Result<Action> {
         s.rec.frame(sim);
         Ok(Action::Continue)
     }
 
-    fn call(&mut self, sim: &Simulation, s: &mut CaseState, _: &mut Context) -> Result<Action> {
+    fn call(&mut self, sim: &Simulation, s: &mut CaseRecording, _: &mut Context) -> Result<Action> {
         s.rec.frame(sim);
         Ok(Action::Continue)
     }
@@ -73,12 +73,17 @@ impl Fields<'_> {
     }
 }
 
-impl Callback<CaseState> for Fields<'_> {
-    fn initialize(&mut self, sim: &Simulation, _: &mut CaseState) -> Result<Action> {
+impl Callback<CaseRecording> for Fields<'_> {
+    fn initialize(&mut self, sim: &Simulation, _: &mut CaseRecording) -> Result<Action> {
         self.write(sim)
     }
 
-    fn call(&mut self, sim: &Simulation, _: &mut CaseState, ctx: &mut Context) -> Result<Action> {
+    fn call(
+        &mut self,
+        sim: &Simulation,
+        _: &mut CaseRecording,
+        ctx: &mut Context,
+    ) -> Result<Action> {
         if self.writer.due(ctx.step, self.total) {
             self.write(sim)?;
         }
@@ -92,13 +97,13 @@ pub struct Progress<F: FnMut(u64, u64)> {
     pub total: u64,
 }
 
-impl<F: FnMut(u64, u64)> Callback<CaseState> for Progress<F> {
-    fn call(&mut self, sim: &Simulation, _: &mut CaseState, _: &mut Context) -> Result<Action> {
+impl<F: FnMut(u64, u64)> Callback<CaseRecording> for Progress<F> {
+    fn call(&mut self, sim: &Simulation, _: &mut CaseRecording, _: &mut Context) -> Result<Action> {
         (self.report)(sim.steps, self.total);
         Ok(Action::Continue)
     }
 
-    fn finalize(&mut self, sim: &Simulation, _: &mut CaseState, end: &End) -> Result<()> {
+    fn finalize(&mut self, sim: &Simulation, _: &mut CaseRecording, end: &End) -> Result<()> {
         if matches!(end, End::Finished | End::Unstable(_)) {
             (self.report)(sim.steps, self.total);
         }
@@ -117,7 +122,7 @@ pub struct Checkpointer<'d> {
 }
 
 impl Checkpointer<'_> {
-    fn save(&self, sim: &Simulation, s: &mut CaseState) -> Result<()> {
+    fn save(&self, sim: &Simulation, s: &mut CaseRecording) -> Result<()> {
         let t0 = Instant::now();
         save(&self.dir, self.key, sim, &s.rec)?;
         s.cost.checkpoint_seconds += t0.elapsed().as_secs_f64();
@@ -125,8 +130,8 @@ impl Checkpointer<'_> {
     }
 }
 
-impl Callback<CaseState> for Checkpointer<'_> {
-    fn call(&mut self, sim: &Simulation, s: &mut CaseState, _: &mut Context) -> Result<Action> {
+impl Callback<CaseRecording> for Checkpointer<'_> {
+    fn call(&mut self, sim: &Simulation, s: &mut CaseRecording, _: &mut Context) -> Result<Action> {
         if self.last.elapsed() >= self.every {
             self.save(sim, s)?;
             s.cost.checkpoints_written += 1;
@@ -135,7 +140,7 @@ impl Callback<CaseState> for Checkpointer<'_> {
         Ok(Action::Continue)
     }
 
-    fn finalize(&mut self, sim: &Simulation, s: &mut CaseState, end: &End) -> Result<()> {
+    fn finalize(&mut self, sim: &Simulation, s: &mut CaseRecording, end: &End) -> Result<()> {
         if matches!(end, End::Requested | End::WallTime) {
             self.save(sim, s)?;
         }

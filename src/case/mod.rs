@@ -3,13 +3,14 @@
 //! it to `t_end` on the run loop ([`crate::sim::Run`]) with the case's [`callbacks`] — the
 //! recorder samples, the checkpointer saves every few wall-clock seconds, optional field
 //! snapshots ([`snapshots::FieldWriter`], read-only) — and writes the time series, the one-row
-//! summary and the evolution figure. `summary.parquet` is written last, then the done marker
-//! ([`folder`]): its presence means the case is done.
+//! summary and the evolution figure. The summary is written last, then the done marker
+//! ([`folder`], which owns every file name of a case and campaign folder): a valid marker
+//! means the case is done.
 
 pub mod callbacks;
 pub mod checkpoint;
 pub mod figure;
-pub mod folder;
+pub use crate::folder;
 pub mod id;
 pub mod recorder;
 pub mod snapshots;
@@ -20,7 +21,7 @@ use crate::scene::{Built, Params, build};
 use crate::sim::snapshot::Snapshot;
 use crate::sim::{End, Run, Schedule, Simulation, steps_to};
 use anyhow::{Context, Result};
-use callbacks::CaseState;
+use callbacks::CaseRecording;
 use id::{RESULT_VERSION, case_id};
 use recorder::Recorder;
 use std::path::{Path, PathBuf};
@@ -109,7 +110,7 @@ pub struct CostInfo {
 }
 
 fn ckpt_dir(dir: &Path) -> PathBuf {
-    dir.join("checkpoints")
+    folder::checkpoints_dir(dir)
 }
 
 /// Restore from the newest valid checkpoint of this case, if any. Returns the step resumed
@@ -171,7 +172,7 @@ fn case_run<'a, P: FnMut(u64, u64) + 'a>(
     key: &'a str,
     dir: &Path,
     stop: &'a AtomicBool,
-) -> Run<'a, CaseState> {
+) -> Run<'a, CaseRecording> {
     let CaseSchedule {
         total,
         sample_every,
@@ -234,7 +235,7 @@ pub fn run_case(
     let dt = built.sim.dt;
     let layout = built.layout.clone();
     let sample_every = ((layout.sample_dt / dt).round() as u64).max(1);
-    let mut state = CaseState {
+    let mut state = CaseRecording {
         rec: Recorder::new(layout.filaments.len()),
         cost: CostInfo::default(),
     };
@@ -244,7 +245,7 @@ pub fn run_case(
     });
     let (resumed_from, rejected) = restore(dir, &key, &mut built.sim, &mut state.rec);
     for r in &rejected {
-        eprintln!("note: {r}");
+        crate::note!("note: {r}");
     }
     state.cost.resumed_from_step = resumed_from;
 
@@ -279,7 +280,7 @@ pub fn run_case(
     write_series_and_figure(dir, &id, spec, &built, &rec, opts)?;
     let row = summary_row(spec, &id, &built, &rec, failure.as_ref(), &cost, opts);
     let table = Table::from_rows(std::slice::from_ref(&row))?;
-    write_parquet(&table, &dir.join("summary.parquet"))?;
+    write_parquet(&table, &folder::summary_path(dir))?;
     folder::write_done_marker(dir, &id)?;
     let _ = std::fs::remove_dir_all(ckpt_dir(dir));
     Ok((
@@ -304,17 +305,17 @@ fn write_series_and_figure(
     let mut series = rec.table(&built.layout)?;
     // the key to join a case's series with the summary or to stack all cases' series
     series.insert_column(0, "case_id", vec![id.to_string(); series.num_rows()])?;
-    write_parquet(&series, &dir.join("timeseries.parquet"))?;
+    write_parquet(&series, &folder::timeseries_path(dir))?;
     if let Some(t) = rec.angle_distribution()? {
-        write_parquet(&t, &dir.join("angle_distribution.parquet"))?;
+        write_parquet(&t, &folder::angle_distribution_path(dir))?;
     }
     if let Some(t) = recorder::profiles(&built.sim, &built.layout)? {
-        write_parquet(&t, &dir.join("profiles.parquet"))?;
+        write_parquet(&t, &folder::profiles_path(dir))?;
     }
     if opts.figures
-        && let Err(e) = figure::evolution(&dir.join("evolution.png"), spec, built, rec)
+        && let Err(e) = figure::evolution(&folder::evolution_path(dir), spec, built, rec)
     {
-        eprintln!("warning: evolution figure for case {id} not written: {e:#}");
+        crate::note!("warning: evolution figure for case {id} not written: {e:#}");
     }
     Ok(())
 }

@@ -78,7 +78,7 @@ pub fn resolve(scene_or_file: &str, sets: &[String]) -> anyhow::Result<CaseSpec>
 
 /// The case a campaign case folder's `case.json` describes, checked to give the folder's id.
 pub fn from_case_dir(dir: &std::path::Path, sets: &[String]) -> anyhow::Result<CaseSpec> {
-    let path = dir.join("case.json");
+    let path = crate::campaign::folder::case_record_path(dir);
     let text = std::fs::read_to_string(&path).with_context(|| {
         format!(
             "reading {} (--from takes a case folder of a campaign, runs/<campaign>/cases/<id>)",
@@ -147,7 +147,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let id = spec.id();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    crate::campaign::store::write_case_json(&args.out, &id, &spec)?;
+    crate::campaign::folder::write_case_record(&args.out, &id, &spec.scene, &spec.params)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or_else(super::cores))
         .build()

@@ -158,7 +158,8 @@ pub struct Limits {
     /// Refuse a sweep of more cases than this (unless --force).
     #[arg(long, default_value_t = 10_000, value_parser = count)]
     pub max_cases: usize,
-    /// Accept a sweep larger than --max-cases.
+    /// Accept a sweep larger than --max-cases (`run`: also run into a folder that holds
+    /// another campaign, replacing its manifest and summary).
     #[arg(long)]
     pub force: bool,
     #[command(flatten)]

@@ -42,7 +42,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (ids, table) = if args.timeseries {
         store::campaign_timeseries(&args.dir)?
     } else {
-        store::campaign_frame(&args.dir)?
+        crate::campaign::audit::campaign_frame(&args.dir)?
     };
     if table.height() == 0 {
         bail!(
@@ -61,7 +61,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     if !conditions.is_empty() {
-        eprintln!(
+        crate::note!(
             "--filter {}: kept {} of {before} rows",
             args.filters.join(" --filter "),
             table.height()
@@ -69,14 +69,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     write(&table, &args.out)?;
     if args.timeseries {
-        eprintln!(
+        crate::note!(
             "{} rows of {} cases → {}",
             table.height(),
             ids.len(),
             args.out.display()
         );
     } else {
-        eprintln!(
+        crate::note!(
             "{} of {} cases → {}",
             table.height(),
             ids.len(),
@@ -86,7 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !args.timeseries
         && let Some(v) = crate::campaign::audit::verdict(&crate::output::Table::from_frame(&table)?)
     {
-        eprintln!("{v}");
+        crate::note!("{v}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -26,7 +26,8 @@ use std::process::ExitCode;
 #[command(
     name = "ibsweep",
     version,
-    about = "Campaigns of 2D immersed-boundary simulations of filaments, membranes and walls in channel flow",
+    about = "Campaigns of 2D immersed-boundary simulations of filaments, membranes and walls \
+             in channel flow",
     long_about = "ibsweep runs, resumes and analyses campaigns of 2D immersed-boundary \
 simulations (Kanchan 2020's scenes: tethered and free filaments, diatom chains, membranes, \
 wavy channels) and checks its own solver against exact solutions (`ibsweep verify`)."
@@ -44,7 +45,8 @@ enum Command {
     Scenes(scenes::Args),
     /// Run one case of a scene into a folder (time series, summary, evolution figure).
     Case(case::Args),
-    /// Run (or resume) a campaign from a sweep file.
+    /// Run (or resume) a campaign from a sweep file (exit 0 only when every case is done; 5:
+    /// cases still running in another process).
     Run(run::Args),
     /// Show what a sweep expands to, which cases are done, and a cost estimate.
     Plan(plan::Args),
@@ -110,7 +112,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            crate::note!("error: {e:#}");
             ExitCode::from(2)
         }
     }
@@ -136,7 +138,7 @@ pub(crate) fn stop_on_ctrl_c() -> std::sync::Arc<std::sync::atomic::AtomicBool> 
         if flag.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!(
+        crate::note!(
             "\nstopping: running cases write a checkpoint first (Ctrl-C again to quit at once)"
         );
     });

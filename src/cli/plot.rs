@@ -151,19 +151,16 @@ fn mark_refined(
     path: &std::path::Path,
     class: &str,
 ) -> anyhow::Result<DataFrame> {
-    let manifest = path.with_file_name("manifest.json");
-    let Ok(text) = std::fs::read_to_string(&manifest) else {
+    let campaign = path.parent().unwrap_or(std::path::Path::new("."));
+    let manifest = crate::campaign::folder::manifest_path(campaign);
+    let Ok(m) = crate::campaign::folder::read_manifest(campaign) else {
         return Ok(table);
     };
-    let Ok(m) = serde_json::from_str::<serde_json::Value>(&text) else {
-        return Ok(table);
-    };
-    let refined: std::collections::BTreeSet<&str> = m["cases"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter(|c| c["round"].as_u64().is_some_and(|r| r > 0))
-        .filter_map(|c| c["case_id"].as_str())
+    let refined: std::collections::BTreeSet<&str> = m
+        .cases
+        .iter()
+        .filter(|c| c.round.is_some_and(|r| r > 0))
+        .map(|c| c.case_id.as_str())
         .collect();
     if !frame::is_text(&table, "case_id") {
         return Ok(table);

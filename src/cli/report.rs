@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Campaign folder (with manifest.json), e.g. runs/quick.
+    /// Campaign folder (made by `ibsweep run`), e.g. runs/quick.
     pub dir: PathBuf,
     /// Output HTML file, e.g. report.html (links to the cases' figures are relative to it).
     #[arg(long)]
@@ -17,12 +17,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--out {}: use a .html file name", args.out.display());
     }
     let info = crate::report::write_report(&args.dir, &args.out)?;
-    println!(
+    crate::say!(
         "report of {} cases, {} figures embedded ({} KB) → {}",
         info.cases,
         info.figures,
         info.bytes / 1024,
         args.out.display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,16 +1,28 @@
 //! `ibsweep run`: run or resume a campaign from a sweep file.
 //!
 //! Exit codes: 0 every case done; 3 a case ended unstable (after its retries); 4 a case
-//! failed (an error, see `failed.json`); 130 interrupted; 2 bad input or another error.
+//! failed (an error, see `failed.json`); 5 cases left running in another process (run again,
+//! or `ibsweep status`, once it ends); 130 interrupted; 2 bad input or another error.
 //! `--allow-failures` makes 3 and 4 into 0 (the counts are still printed).
 
-use crate::campaign::runner::{RunConfig, run_campaign};
+use crate::campaign::audit::run_audited;
+use crate::campaign::folder;
+use crate::campaign::runner::{Report, RunConfig};
+use crate::campaign::store::{self, CaseState};
 use crate::campaign::sweep::Sweep;
+use crate::note;
 use anyhow::bail;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Exit code when cases are still running in another process.
+pub const EXIT_RUNNING_ELSEWHERE: u8 = 5;
+
 #[derive(clap::Args, Debug)]
+#[command(
+    after_help = "Exit codes: 0 every case done; 3 a case unstable; 4 a case failed; \
+5 cases still running in another process; 130 interrupted; 2 bad input or another error."
+)]
 pub struct Args {
     /// Sweep file (e.g. sweeps/quick.toml).
     pub sweep: PathBuf,
@@ -84,6 +96,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             bail!("--audit runs in the unsharded campaign only (run it after the shards merge)");
         }
     }
+    // --force (of the limits) also replaces a folder of another campaign
+    if !args.limits.force {
+        folder::check_same_campaign(&args.out, &sweep.name, &sweep.scene)?;
+    }
     let jobs = args.jobs.unwrap_or_else(super::cores);
     let stop = super::stop_on_ctrl_c();
     let cfg = RunConfig {
@@ -96,7 +112,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         progress_every: args.progress_seconds,
         serial_cases: args.serial_cases,
     };
-    eprintln!(
+    note!(
         "campaign `{}` ({} cases{}) → {} with {jobs} jobs",
         sweep.name,
         sweep.len(),
@@ -105,44 +121,46 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .unwrap_or_default(),
         args.out.display()
     );
-    let mut r = run_campaign(&sweep, &args.out, &cfg, &stop)?;
-    // the main campaign's unstable cases finished before this run (the audit's are counted
-    // on their own below)
-    let earlier_unstable = previously_unstable(&args.out, &r);
-    let (mut audit_unstable, mut audit_failed) = (0, 0);
-    if let Some(f) = args.audit.filter(|_| !r.interrupted) {
-        eprintln!(
+    if let Some(f) = args.audit {
+        note!(
             "audit: {:.0} % of the cases at twice the resolution → {}",
             100.0 * f,
             crate::campaign::audit::audit_dir(&args.out).display()
         );
-        let a = crate::campaign::audit::run_audit(&sweep, f, &args.out, &cfg, &stop)?;
+    }
+    let (mut r, audit) = run_audited(&sweep, &args.out, &cfg, args.audit, &stop)?;
+    // the main campaign's unstable cases finished before this run (the audit's are counted
+    // on their own below)
+    let earlier_unstable = previously_unstable(&args.out, &r);
+    let (mut audit_unstable, mut audit_failed) = (0, 0);
+    if let Some(a) = audit {
         r.interrupted |= a.interrupted;
-        audit_unstable = a.unstable;
-        audit_failed = a.failed;
+        (audit_unstable, audit_failed) = (a.unstable, a.failed);
         if a.unstable + a.failed > 0 {
-            eprintln!(
+            note!(
                 "audit: {} unstable, {} failed at the finer level",
-                a.unstable, a.failed
+                a.unstable,
+                a.failed
             );
         }
-        // the campaign's summary again, now with the audit columns
-        crate::campaign::store::write_merged_summary(
-            &args.out,
-            &crate::campaign::store::manifest_ids(&crate::campaign::store::read_manifest(
-                &args.out,
-            )?),
-        )?;
-        let (_, table) = crate::campaign::store::campaign_table(&args.out)?;
+        let (_, table) = crate::campaign::audit::campaign_table(&args.out)?;
         if let Some(v) = crate::campaign::audit::verdict(&table) {
-            eprintln!("{v}");
+            note!("{v}");
         }
     }
+    print_report(&args, &r);
+    let unstable = r.unstable + earlier_unstable + audit_unstable;
+    let failed = r.failed + audit_failed;
+    Ok(exit_code(&args, &r, unstable, failed))
+}
+
+/// The run's notes and counts on stderr (every case of the run in exactly one count).
+fn print_report(args: &Args, r: &Report) {
     for id in &r.stale {
-        eprintln!("note: stale case folder {id} is not part of this sweep (kept, not merged)");
+        note!("note: stale case folder {id} is not part of this sweep (kept, not merged)");
     }
     if !r.other_code.is_empty() {
-        eprintln!(
+        note!(
             "warning: {} case folder(s) were made by other code than this binary ({}): {}",
             r.other_code.len(),
             crate::provenance::code_hash(),
@@ -153,58 +171,76 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    eprintln!(
-        "{} cases: {} already done, {} finished now, {} unstable, {} failed, {} running elsewhere — {:.1} s",
-        r.total, r.already_done, r.finished, r.unstable, r.failed, r.skipped_locked, r.wall_seconds
+    note!(
+        "{} cases: {} already done, {} finished now, {} unstable, {} failed, {} running \
+         elsewhere, {} not run — {:.1} s",
+        r.total,
+        r.already_done,
+        r.finished,
+        r.unstable,
+        r.failed,
+        r.skipped_locked,
+        r.not_run,
+        r.wall_seconds
     );
     if r.summary_rows > 0 {
-        eprintln!("summary: {}", args.out.join("summary.parquet").display());
+        note!(
+            "summary: {}",
+            folder::merged_summary_path(&args.out).display()
+        );
     } else {
-        eprintln!("summary: none yet (no case has finished)");
+        note!("summary: none yet (no case has finished)");
     }
+}
+
+/// 0 only when every case is done (unstable and failed cases allowed by --allow-failures).
+fn exit_code(args: &Args, r: &Report, unstable: usize, failed: usize) -> ExitCode {
     if r.interrupted {
-        eprintln!(
+        note!(
             "interrupted; resume with the same command:\n  ibsweep run {} --out {}{}",
             args.sweep.display(),
             args.out.display(),
             args.shard
+                .as_ref()
                 .map(|s| format!(" --shard {s}"))
                 .unwrap_or_default()
         );
-        return Ok(ExitCode::from(130));
+        return ExitCode::from(130);
     }
-    let unstable = r.unstable + earlier_unstable + audit_unstable;
-    let failed = r.failed + audit_failed;
-    Ok(if args.allow_failures || (failed == 0 && unstable == 0) {
-        ExitCode::SUCCESS
-    } else {
-        eprintln!(
-            "exit {}: {} case(s) unstable, {} failed (`ibsweep status {}` gives the reasons; \
-             --allow-failures exits 0)",
-            if failed > 0 { 4 } else { 3 },
-            unstable,
-            failed,
+    if !args.allow_failures && failed + unstable > 0 {
+        let code = if failed > 0 { 4 } else { 3 };
+        note!(
+            "exit {code}: {unstable} case(s) unstable, {failed} failed (`ibsweep status {}` gives \
+             the reasons; --allow-failures exits 0)",
             args.out.display()
         );
-        ExitCode::from(if failed > 0 { 4 } else { 3 })
-    })
+        return ExitCode::from(code);
+    }
+    if r.skipped_locked > 0 || r.not_run > 0 {
+        note!(
+            "exit {EXIT_RUNNING_ELSEWHERE}: {} case(s) are running in another process; run \
+             again (or `ibsweep status {}`) once it ends",
+            r.skipped_locked + r.not_run,
+            args.out.display()
+        );
+        return ExitCode::from(EXIT_RUNNING_ELSEWHERE);
+    }
+    ExitCode::SUCCESS
 }
 
 /// Unstable cases among those already finished before this run (so that running a
 /// finished campaign again gives the same exit code as the run that finished it).
-fn previously_unstable(out: &std::path::Path, r: &crate::campaign::runner::Report) -> usize {
+fn previously_unstable(out: &std::path::Path, r: &Report) -> usize {
     if r.already_done == 0 {
         return 0;
     }
-    let Ok(manifest) = crate::campaign::store::read_manifest(out) else {
+    let Ok(manifest) = folder::read_manifest(out) else {
         return 0;
     };
-    let unstable = crate::campaign::store::manifest_ids(&manifest)
+    let unstable = manifest
+        .ids()
         .iter()
-        .filter(|id| {
-            crate::campaign::store::case_state(&crate::campaign::store::case_dir(out, id))
-                == crate::campaign::store::CaseState::Unstable
-        })
+        .filter(|id| store::case_state(&store::case_dir(out, id)) == CaseState::Unstable)
         .count();
     unstable.saturating_sub(r.unstable)
 }

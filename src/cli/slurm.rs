@@ -200,34 +200,34 @@ pub struct MergeArgs {
 /// some cases (failed, interrupted or never run).
 pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     let r = slurm::merge(&args.dir)?;
-    let summary = args.dir.join("summary.parquet");
-    println!(
+    let summary = crate::campaign::folder::merged_summary_path(&args.dir);
+    crate::say!(
         "merged {} of {} cases → {}",
         r.merged,
         r.cases,
         summary.display()
-    );
+    )?;
     for (k, n) in &r.counts {
-        println!("  {k:<9} {n}");
+        crate::say!("  {k:<9} {n}")?;
     }
     for (id, reason) in &r.failures {
-        println!("  failed {id}: {reason}");
+        crate::say!("  failed {id}: {reason}")?;
     }
     for p in &r.shards {
-        println!("  {}", p.describe());
+        crate::say!("  {}", p.describe())?;
     }
     let unfinished = r.unfinished_shards();
     if !unfinished.is_empty() {
         let list: Vec<String> = unfinished.iter().map(|i| i.to_string()).collect();
         let script = args.dir.join(slurm::SLURM_DIR).join(slurm::ARRAY_SCRIPT);
-        println!(
+        crate::say!(
             "shards with cases left: {}; resubmit them (finished cases are skipped) with\n  \
              sbatch --array={} {}\nand merge again with `ibsweep merge {}`",
             list.join(", "),
             list.join(","),
             quoted(&script),
             quoted(&args.dir)
-        );
+        )?;
     }
     Ok(if r.complete() {
         ExitCode::SUCCESS

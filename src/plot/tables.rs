@@ -241,7 +241,7 @@ pub fn resolve_series_column(table: &DataFrame, source: &str, name: &str) -> Res
 /// `case` is a file (Parquet or CSV). Returns the table and the name of its source.
 pub fn read_case_series(case: &Path) -> Result<(DataFrame, String)> {
     let file = if case.is_dir() {
-        case.join("timeseries.parquet")
+        crate::folder::timeseries_path(case)
     } else {
         case.to_path_buf()
     };
@@ -351,7 +351,7 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
         .unwrap_or_default();
     let scene = case
         .is_dir()
-        .then(|| read_table(&case.join("summary.parquet")).ok())
+        .then(|| read_table(&crate::folder::summary_path(case)).ok())
         .flatten()
         .and_then(|s| label_column(&s, "", "scene").ok())
         .and_then(|v| v.into_iter().next());
@@ -359,7 +359,7 @@ pub fn case_series(case: &Path, y: &[String], y2: &[String], out: &Path) -> Resu
     // only when there is nothing better.
     let spec = case
         .is_dir()
-        .then(|| std::fs::read_to_string(case.join("case.json")).ok())
+        .then(|| std::fs::read_to_string(crate::folder::case_record_path(case)).ok())
         .flatten()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| {

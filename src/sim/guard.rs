@@ -6,13 +6,14 @@
 use super::Simulation;
 use super::callback::{Action, Callback, Context};
 use super::run::End;
-use anyhow::{Result, bail};
+use anyhow::Result;
 
 /// The guard callback; [`super::Run::new`] installs it first, on every step.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StabilityGuard {
     /// Also check the state before the first step (an error, not an unstable end: a case
-    /// that is unstable as built is a configuration problem).
+    /// that is unstable as built has no summary row). The error holds the
+    /// [`crate::error::Instability`] (`downcast_ref`), so a campaign retries it at a smaller dt.
     pub check_initial: bool,
 }
 
@@ -21,7 +22,7 @@ impl<S> Callback<S> for StabilityGuard {
         if self.check_initial
             && let Err(e) = sim.check()
         {
-            bail!("unstable before the first step: {e}");
+            return Err(anyhow::Error::new(e).context("unstable before the first step"));
         }
         Ok(Action::Continue)
     }
