@@ -245,19 +245,31 @@ pub fn write_manifest(out: &Path, m: &Manifest) -> Result<()> {
 }
 
 /// Refuse to run sweep `sweep` of scene `scene` into `out` when its manifest names another
-/// sweep or scene (it would replace that campaign's manifest and summary). A folder without a
+/// scene, or another sweep that this one does not extend (it would replace that campaign's
+/// manifest and summary). A sweep extends the folder's campaign when its cases (`ids`, asked
+/// only then) include all of the manifest's, as `refine`'s sweeps do. A folder without a
 /// manifest is new; an unreadable one is refused too.
-pub fn check_same_campaign(out: &Path, sweep: &str, scene: &str) -> Result<()> {
+pub fn check_same_campaign(
+    out: &Path,
+    sweep: &str,
+    scene: &str,
+    ids: impl FnOnce() -> Result<Vec<String>>,
+) -> Result<()> {
     let path = manifest_path(out);
     if !path.is_file() {
         return Ok(());
     }
     let m = read_manifest(out)
         .with_context(|| format!("{} holds a manifest this run would replace", out.display()))?;
-    if m.sweep != sweep || m.scene != scene {
+    let extends = |ids: Vec<String>| {
+        let ids: std::collections::HashSet<String> = ids.into_iter().collect();
+        m.cases.iter().all(|c| ids.contains(&c.case_id))
+    };
+    if m.scene != scene || (m.sweep != sweep && !extends(ids()?)) {
         bail!(
             "{} holds campaign `{}` (scene {}), not `{sweep}` (scene {scene}); running into it \
-             would replace its manifest and summary. Use another --out, or --force to replace it",
+             would replace its manifest and summary (its cases are not all in this sweep). Use \
+             another --out, or --force to replace it",
             out.display(),
             m.sweep,
             m.scene

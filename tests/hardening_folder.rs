@@ -172,11 +172,13 @@ fn a_kill_inside_the_done_marker_window_is_recomputed_never_trusted() {
     );
     assert!(t.contains("no done marker"), "{t}");
     let e = ibsweep(&["export", s(&out), "--out", s(&dir.join("e.csv"))], &[]);
-    assert!(!text(&e).contains("1234.5"), "{}", text(&e));
-    if e.status.success() {
-        let csv = std::fs::read_to_string(dir.join("e.csv")).unwrap();
-        assert!(!csv.contains("1234.5"), "{csv}");
-    }
+    assert!(text(&e).contains("no finished case yet"), "{}", text(&e));
+
+    // the unverified case is the only one with outputs: nothing is exported
+    let ts = dir.join("ts.csv");
+    let e = ibsweep(&["export", s(&out), "--timeseries", "--out", s(&ts)], &[]);
+    assert!(text(&e).contains("no finished case yet"), "{}", text(&e));
+    assert!(!ts.exists());
 
     let o = ibsweep(&run_args(&sweep, &out), &[]);
     assert!(o.status.success(), "{}", text(&o));

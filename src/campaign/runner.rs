@@ -2,7 +2,7 @@
 //! them on a rayon pool, longest expected first, each case in its own folder under its own
 //! lock ([`work_case`]), with one [`Progress`] reporter for bars or plain lines. An unstable
 //! case (also one unstable before its first step) is retried with half the dt, up to a limit;
-//! a case that errors is recorded in `failed.json` and the campaign goes on. Ctrl-C asks
+//! a case that errors gets a failure record and the campaign goes on. Ctrl-C asks
 //! running cases to checkpoint and stop. [`run_campaign`] then writes the merged summary;
 //! `ibsweep run` goes through [`super::audit::run_audited`], which also runs the audit and
 //! writes the summary once, with the audit's columns.
@@ -490,7 +490,7 @@ fn run_one(
         state.retries += 1;
         state.dt = dt;
         attempt.params.set("dt", dt)?;
-        // Drop the failed attempt's done marker first: a kill before retry.json is written
+        // Drop the failed attempt's done marker first: a kill before the retry state is written
         // then reruns the first attempt, which fails the same way.
         folder::clear_outputs(&dir);
         folder::clear_checkpoints(&dir);

@@ -550,7 +550,7 @@ pub fn status_json(out: &Path, ids: &[String], states: &[&str]) -> serde_json::V
     })
 }
 
-/// The case ids of a campaign folder's `manifest.json`.
+/// The case ids of a campaign folder's manifest.
 pub fn manifest_case_ids(out: &Path) -> Result<Vec<String>> {
     Ok(super::folder::read_manifest(out)?.ids())
 }

@@ -69,9 +69,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     write(&table, &args.out)?;
     if args.timeseries {
+        // the cases written, not the manifest's: unfinished ones have no series
+        let written: std::collections::BTreeSet<String> = frame::str_values(&table, "case_id")?
+            .into_iter()
+            .flatten()
+            .collect();
         crate::note!(
-            "{} rows of {} cases → {}",
+            "{} rows of {} of {} cases → {}",
             table.height(),
+            written.len(),
             ids.len(),
             args.out.display()
         );

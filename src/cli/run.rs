@@ -1,7 +1,7 @@
 //! `ibsweep run`: run or resume a campaign from a sweep file.
 //!
 //! Exit codes: 0 every case done; 3 a case ended unstable (after its retries); 4 a case
-//! failed (an error, see `failed.json`); 5 cases left running in another process (run again,
+//! failed (an error, see `ibsweep status`); 5 cases left running in another process (run again,
 //! or `ibsweep status`, once it ends); 130 interrupted; 2 bad input or another error.
 //! `--allow-failures` makes 3 and 4 into 0 (the counts are still printed).
 
@@ -98,7 +98,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     // --force (of the limits) also replaces a folder of another campaign
     if !args.limits.force {
-        folder::check_same_campaign(&args.out, &sweep.name, &sweep.scene)?;
+        let ids = || Ok(sweep.expand()?.iter().map(|c| c.id()).collect());
+        folder::check_same_campaign(&args.out, &sweep.name, &sweep.scene, ids)?;
     }
     let jobs = args.jobs.unwrap_or_else(super::cores);
     let stop = super::stop_on_ctrl_c();
