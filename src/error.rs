@@ -59,6 +59,17 @@ pub enum Instability {
         time: f64,
         dt: f64,
     },
+    #[error(
+        "filaments frozen: the implicit force solve moved them by {ratio:.1e} of the displacement \
+         the flow asks for (below the solve's tolerance) at step {step}, t = {time:.6}, dt = {dt:e}; \
+         the elastic moduli are too stiff for this grid and dt"
+    )]
+    Frozen {
+        ratio: f64,
+        step: u64,
+        time: f64,
+        dt: f64,
+    },
 }
 
 impl Instability {
@@ -69,6 +80,7 @@ impl Instability {
             Instability::Cfl { .. } => "cfl".into(),
             Instability::LengthError { .. } => "length_error".into(),
             Instability::LinearSolve { .. } => "linear_solve".into(),
+            Instability::Frozen { .. } => "frozen".into(),
         }
     }
 
@@ -79,9 +91,14 @@ impl Instability {
             Instability::NonFinite { dt, .. }
             | Instability::Cfl { dt, .. }
             | Instability::LengthError { dt, .. }
-            | Instability::LinearSolve { dt, .. } => *dt,
+            | Instability::LinearSolve { dt, .. }
+            | Instability::Frozen { dt, .. } => *dt,
         };
         match self {
+            Instability::Frozen { .. } => format!(
+                "lower Ks or Kb, or take a smaller time step (e.g. --set dt={:e})",
+                dt / 2.0
+            ),
             Instability::Cfl { .. } | Instability::LinearSolve { .. } => {
                 format!("try a smaller time step, e.g. --set dt={:e}", dt / 2.0)
             }
@@ -99,7 +116,8 @@ impl Instability {
             Instability::NonFinite { time, .. }
             | Instability::Cfl { time, .. }
             | Instability::LengthError { time, .. }
-            | Instability::LinearSolve { time, .. } => *time,
+            | Instability::LinearSolve { time, .. }
+            | Instability::Frozen { time, .. } => *time,
         }
     }
 }

@@ -48,6 +48,13 @@ pub const TOLERANCE: f64 = 1e-6;
 const RESTART: usize = 40;
 const MAX_ITER: usize = 200;
 
+/// A solved displacement `|ΔX|` below this fraction of the explicit one `|b|` is within the
+/// solve's own tolerance of zero: the filaments do not move although the flow asks them to.
+/// Stiff moduli (Kb = 3e5 at 128×32, 1e6 at 256×64, `stokes`) reach 1e-8 there, their
+/// linearisation about `Xⁿ` holding the body in place (issue 36); every scene in the
+/// accepted moduli range stays above 2e-3.
+pub const FROZEN_RATIO: f64 = TOLERANCE;
+
 /// Counters of the implicit solves, for cost reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ImplicitStats {
@@ -386,6 +393,7 @@ pub(crate) fn force_solve(
             });
         }
     }
+    check_moved(sim, b, &dx)?;
     let stats = &mut sim.implicit_stats;
     stats.solves += 1;
     stats.iterations += outcome.iterations as u64;
@@ -425,6 +433,29 @@ pub(crate) fn force_solve(
     }
     sim.work.implicit = Some(cache);
     Ok(())
+}
+
+/// [`FROZEN_RATIO`]: an error when the solved displacement `dx` is within the solve's
+/// tolerance of zero although the explicit one `b` is not round-off: the points' r.m.s.
+/// speed it asks for, `|b|/(dt·√(n/2))`, above 1e-9 of the fluid's largest speed and 1e-12.
+fn check_moved(sim: &Simulation, b: &[f64], dx: &[f64]) -> Result<(), Instability> {
+    let (dt, time) = (sim.dt, sim.fluid_state.time);
+    let (b_norm, dx_norm) = (l2(b), l2(dx));
+    let speed = b_norm / (dt * (0.5 * b.len() as f64).sqrt());
+    let asked = speed > 1e-12 && speed > 1e-9 * sim.fluid_state.vel.max_abs();
+    if asked && dx_norm <= FROZEN_RATIO * b_norm {
+        return Err(Instability::Frozen {
+            ratio: dx_norm / b_norm,
+            step: sim.steps + 1,
+            time,
+            dt,
+        });
+    }
+    Ok(())
+}
+
+fn l2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 #[allow(clippy::too_many_arguments)]
