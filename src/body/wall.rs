@@ -130,7 +130,9 @@ impl TargetWall {
             return Ok(self);
         }
         // Mode m has x-wavelength lx/m; keep m ≤ lx/cutoff (at least the mean, m = 0).
-        let keep = (lx / cutoff).floor() as usize;
+        // (capped at the target count: a cut-off of 1e-308 keeps every mode, and 2·keep + 1
+        // must not overflow)
+        let keep = (lx / cutoff).floor().min(self.targets.len() as f64) as usize;
         self.filter_modes = (2 * keep + 1 < self.targets.len()).then_some(keep);
         Ok(self)
     }

@@ -64,7 +64,9 @@ fn count(p: &Params, key: &str) -> Result<u128, ConfigError> {
 
 /// Estimated peak bytes of one case (u128: no product of sizes can overflow it).
 pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
-    let cells = count(p, "nx")? * count(p, "ny")?;
+    // saturating: N = 2^63 − 1 squared overflows even u128 (an estimate past the limit is
+    // all that matters)
+    let cells = count(p, "nx")?.saturating_mul(count(p, "ny")?);
     // a thick filament carries 2m satellite points per centre-line point, m = ⌈a/ds⌉
     // (body/ribbon.rs); the dense matrices are built over all of them
     let n = count(p, "N")?;
@@ -73,23 +75,27 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
             let (thickness, length) = (p.f64("thickness")?, p.f64("L")?);
             let ds = length / (n - 1) as f64;
             if thickness > 0.0 && ds > 0.0 {
-                1 + 2 * (0.5 * thickness / ds - 1e-9).ceil().max(1.0) as u128
+                let m = (0.5 * thickness / ds - 1e-9).ceil().max(1.0) as u128;
+                m.saturating_mul(2).saturating_add(1)
             } else {
                 1
             }
         }
         _ => 1,
     };
-    let fil_points = filaments(scene) * n * per_point;
-    let points = fil_points + 2 * count(p, "wall_points")?;
+    let fil_points = filaments(scene).saturating_mul(n).saturating_mul(per_point);
+    let points = fil_points.saturating_add(count(p, "wall_points")?.saturating_mul(2));
     let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
     let dense = if implicit {
-        let n2 = 2 * fil_points;
-        3 * n2 * n2 * 8
+        let n2 = fil_points.saturating_mul(2);
+        n2.saturating_mul(n2).saturating_mul(24)
     } else {
         0
     };
-    Ok(BASE_BYTES + BYTES_PER_CELL * cells + BYTES_PER_POINT * points + dense)
+    Ok(BASE_BYTES
+        .saturating_add(BYTES_PER_CELL.saturating_mul(cells))
+        .saturating_add(BYTES_PER_POINT.saturating_mul(points))
+        .saturating_add(dense))
 }
 
 /// Human-readable bytes (binary units).
@@ -118,7 +124,7 @@ pub fn check(scene: &str, p: &Params) -> Result<u128, ConfigError> {
             q.set("scheme", "explicit")?;
             est - estimate(scene, &q)?
         };
-        let why = if implicit_part * 2 > est {
+        let why = if implicit_part > est / 2 {
             format!(
                 "{} of it the implicit scheme's dense matrices for N = {} points; use fewer \
                  points or --set scheme=explicit",

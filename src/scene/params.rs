@@ -169,6 +169,145 @@ pub fn non_negative(key: &str, x: f64) -> Result<f64, ConfigError> {
     }
 }
 
+/// A number's accepted range, checked whenever a scene reads it ([`check_range`]): values
+/// outside it are refused at validation, naming the key, instead of running into a solver
+/// breakdown (Re = 1e200 made the Stokes factorisation singular), a meaningless result
+/// (angle = 1e300) or a filament the implicit solve cannot move (issue 36).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    pub key: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// Why, for the message.
+    pub why: &'static str,
+}
+
+/// The checked ranges (inclusive). Keys not listed need only be finite and within
+/// ±[`NUMBER_MAX`]; the scenes' own checks (positive lengths, seeds …) still apply.
+pub const RANGES: &[Range] = &[
+    Range {
+        key: "Re",
+        min: 1e-6,
+        max: 1e6,
+        why: "the direct Stokes and Navier–Stokes solves are checked for ν = 1/Re within \
+              1e-6 … 1e6; at Re = 1e200 the Stokes factorisation is singular",
+    },
+    Range {
+        key: "angle",
+        min: -360.0,
+        max: 360.0,
+        why: "an angle in degrees",
+    },
+    Range {
+        key: "K",
+        min: -1e6,
+        max: 1e6,
+        why: "a shear rate",
+    },
+    Range {
+        key: "Ks",
+        min: 0.0,
+        max: 1e6,
+        why: "stiffer links turn a free filament wrongly at 128×32: θ = −26° at t = 0.3 for \
+              Ks = 1e7 against −8° for Ks ≤ 1e6",
+    },
+    Range {
+        key: "Kb",
+        min: 0.0,
+        max: 1e3,
+        why: "stiffer filaments freeze, θ staying at its initial value, or turn the wrong \
+              way under the implicit and stokes schemes' linearisation: Kb = 1e4 at 128×32, \
+              1e5 at 256×64",
+    },
+    Range {
+        key: "dt",
+        min: 1e-9,
+        max: 1e3,
+        why: "a time step",
+    },
+    Range {
+        key: "t_end",
+        min: 0.0,
+        max: 1e5,
+        why: "an end time (at most 1e14 steps at the smallest dt)",
+    },
+    Range {
+        key: "sample_dt",
+        min: 0.0,
+        max: 1e5,
+        why: "a sampling interval",
+    },
+    Range {
+        key: "cfl_max",
+        min: 0.0,
+        max: 10.0,
+        why: "a CFL bound",
+    },
+    Range {
+        key: "length_error_max",
+        min: 0.0,
+        max: 10.0,
+        why: "a relative length error",
+    },
+];
+
+/// Largest magnitude of a number without a [`Range`] of its own.
+pub const NUMBER_MAX: f64 = 1e12;
+
+/// Largest whole-number values (`frames` is a count of figure panels).
+const COUNT_MAX: &[(&str, usize)] = &[("frames", 1000)];
+
+/// `x` if it is finite and within the range of `key` ([`RANGES`], else ±[`NUMBER_MAX`]).
+pub fn check_range(key: &str, x: f64) -> Result<f64, ConfigError> {
+    if !x.is_finite() {
+        return Err(ConfigError::invalid(
+            key,
+            format!("must be a finite number, got {x}"),
+        ));
+    }
+    match RANGES.iter().find(|r| r.key == key) {
+        Some(r) if !(r.min..=r.max).contains(&x) => Err(ConfigError::invalid(
+            key,
+            format!(
+                "{} is outside the accepted range {} … {}: {}",
+                short(x),
+                short(r.min),
+                short(r.max),
+                r.why
+            ),
+        )),
+        None if x.abs() > NUMBER_MAX => Err(ConfigError::invalid(
+            key,
+            format!(
+                "{} is beyond ±{}, the largest magnitude accepted",
+                short(x),
+                short(NUMBER_MAX)
+            ),
+        )),
+        _ => Ok(x),
+    }
+}
+
+/// `x` as written by a person: plainly between 1e-3 and 1e4 (and 0), else as `1e6`.
+fn short(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `n` if it is within the limit of `key`, if it has one.
+pub fn check_count(key: &str, n: usize) -> Result<usize, ConfigError> {
+    match COUNT_MAX.iter().find(|(k, _)| *k == key) {
+        Some((_, max)) if n > *max => Err(ConfigError::invalid(
+            key,
+            format!("{n} is more than the {max} accepted"),
+        )),
+        _ => Ok(n),
+    }
+}
+
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -11,15 +11,16 @@ pub trait ParamValue: Sized {
     fn read(p: &Params, key: &str) -> Result<Self, ConfigError>;
 }
 
+/// A number is read within its accepted range ([`super::params::check_range`]).
 impl ParamValue for f64 {
     fn read(p: &Params, key: &str) -> Result<Self, ConfigError> {
-        p.f64(key)
+        super::params::check_range(key, p.f64(key)?)
     }
 }
 
 impl ParamValue for usize {
     fn read(p: &Params, key: &str) -> Result<Self, ConfigError> {
-        p.usize(key)
+        super::params::check_count(key, p.usize(key)?)
     }
 }
 
