@@ -93,8 +93,41 @@ fn checkpoint_files(dir: &Path) -> Vec<(u64, PathBuf)> {
     v
 }
 
+/// The checkpoint folder is ibsweep's own: a regular file (or a dangling link) in its place
+/// cannot hold a checkpoint, and left there it would fail every rerun with "File exists". It
+/// is renamed to `<dir>.not-a-folder-<unix seconds>` (kept, not deleted) with a note.
+fn move_aside_if_not_a_folder(dir: &Path) -> Result<()> {
+    let Ok(meta) = fs::symlink_metadata(dir) else {
+        return Ok(());
+    };
+    if meta.is_dir() || (meta.file_type().is_symlink() && dir.is_dir()) {
+        return Ok(());
+    }
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut aside = dir.as_os_str().to_owned();
+    aside.push(format!(".not-a-folder-{secs}"));
+    let aside = PathBuf::from(aside);
+    fs::rename(dir, &aside).with_context(|| {
+        format!(
+            "{} is not a folder and could not be moved aside to {} (remove it: ibsweep keeps \
+             this case's checkpoints there)",
+            dir.display(),
+            aside.display()
+        )
+    })?;
+    eprintln!(
+        "note: {} was not a folder; moved it to {} and writing checkpoints in a new folder",
+        dir.display(),
+        aside.display()
+    );
+    Ok(())
+}
+
 /// Save a checkpoint for `step` into `dir` and prune all but the two newest.
 pub fn save(dir: &Path, step: u64, header: &serde_json::Value, arrays: &[&[f64]]) -> Result<()> {
+    move_aside_if_not_a_folder(dir)?;
     fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     atomic_write(
         &dir.join(format!("ckpt-{step:012}.bin")),

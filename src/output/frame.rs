@@ -45,14 +45,61 @@ pub fn write_parquet_frame(df: &DataFrame, path: &Path) -> Result<()> {
     let mut df = to_file_types(df).map_err(|e| with_path(e, path))?;
     let tmp = temp_path(path);
     atomic_write(path, |out| {
-        ParquetWriter::new(out)
+        let mut out = IoRecorder::new(out);
+        let written = ParquetWriter::new(&mut out)
             .with_compression(ParquetCompression::Snappy)
             .set_parallel(false)
             .with_key_value_metadata(Some(KeyValueMetadata::Static(vec![arrow_schema(&df)])))
-            .finish(&mut df)
-            .map_err(|e| polars_error(&tmp, e))?;
-        Ok(())
+            .finish(&mut df);
+        out.result(&tmp, written)
     })
+}
+
+/// A writer that keeps the first I/O error it passes on: polars' Parquet writer reports a
+/// failed write as "Invalid thrift: transport error", losing the reason (a full disk must
+/// say "No space left on device", naming the file).
+struct IoRecorder<'a, W: std::io::Write> {
+    inner: &'a mut W,
+    error: Option<std::io::Error>,
+}
+
+impl<'a, W: std::io::Write> IoRecorder<'a, W> {
+    fn new(inner: &'a mut W) -> Self {
+        IoRecorder { inner, error: None }
+    }
+
+    fn keep<T>(&mut self, r: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &r
+            && self.error.is_none()
+        {
+            self.error = Some(match e.raw_os_error() {
+                Some(code) => std::io::Error::from_raw_os_error(code),
+                None => std::io::Error::new(e.kind(), e.to_string()),
+            });
+        }
+        r
+    }
+
+    /// The writer's outcome: the recorded I/O error (naming `tmp`) before polars' own.
+    fn result<T>(self, tmp: &Path, written: PolarsResult<T>) -> Result<()> {
+        match (written, self.error) {
+            (_, Some(e)) => Err(OutputError::io(tmp, e)),
+            (Err(e), None) => Err(polars_error(tmp, e)),
+            (Ok(_), None) => Ok(()),
+        }
+    }
+}
+
+impl<W: std::io::Write> std::io::Write for IoRecorder<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.inner.write(buf);
+        self.keep(r)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.inner.flush();
+        self.keep(r)
+    }
 }
 
 /// The `ARROW:schema` footer entry for a frame of table types: every field nullable,
@@ -80,10 +127,11 @@ pub fn write_csv_frame(df: &DataFrame, path: &Path) -> Result<()> {
     let mut df = to_file_types(df).map_err(|e| with_path(e, path))?;
     let tmp = temp_path(path);
     atomic_write(path, |out| {
-        CsvWriter::new(out)
+        let mut out = IoRecorder::new(out);
+        let written = CsvWriter::new(&mut out)
             .include_header(true)
-            .finish(&mut df)
-            .map_err(|e| polars_error(&tmp, e))
+            .finish(&mut df);
+        out.result(&tmp, written)
     })
 }
 
