@@ -139,42 +139,8 @@ fn plot_path(args: &Args, target: &str) -> PathBuf {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // checked before the fit, which can take minutes
-    if let Some(path) = &args.oof_out
-        && !matches!(
-            path.extension().and_then(|e| e.to_str()),
-            Some("parquet" | "csv")
-        )
-    {
-        bail!(
-            "--oof-out {}: use a .parquet or .csv file name",
-            path.display()
-        );
-    }
-    for name in &args.log_inputs {
-        if !args.inputs.contains(name) {
-            anyhow::bail!(
-                "--log-inputs: `{name}` is not one of --inputs ({})",
-                args.inputs.join(",")
-            );
-        }
-    }
-    if let Some(arch) = &args.arch
-        && (arch.is_empty() || arch.contains(&0))
-    {
-        anyhow::bail!("--arch: widths must be positive, e.g. --arch 10 or --arch 9,9,9");
-    }
-    let mut source = args.table.display().to_string();
-    let mut table = frame::read_frame(&args.table)?;
-    if !args.filters.is_empty() {
-        let before = table.height();
-        table = filter_rows(&table, &source, &args.filters)?;
-        eprintln!(
-            "--filter {}: kept {} of {before} rows",
-            args.filters.join(" --filter "),
-            table.height()
-        );
-        source = format!("{source} [{}]", args.filters.join(", "));
-    }
+    check_args(&args)?;
+    let (table, source) = load_table(&args)?;
     let inputs: Vec<InputSpec> = args
         .inputs
         .iter()
@@ -198,31 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ds.dropped_rows
         );
     }
-    let architecture = match (&args.arch, &args.candidates) {
-        (Some(arch), _) => ArchitectureChoice::Fixed(arch.clone()),
-        (None, Some(text)) => ArchitectureChoice::Select(parse_candidates(text)?),
-        (None, None) => ArchitectureChoice::Select(default_candidates()),
-    };
-    let opts = FitOptions {
-        train: TrainConfig {
-            activation: args.activation,
-            optimizer: args.optimizer,
-            restarts: args.restarts,
-            ..TrainConfig::default()
-        },
-        architecture,
-        scaling: args.scaling,
-        folds: args.folds,
-        repeats: args.repeats,
-        inner_folds: args.inner_folds,
-        seed: args.seed,
-        baselines: if args.no_baselines {
-            Vec::new()
-        } else {
-            ALL_BASELINES.to_vec()
-        },
-        interval_level: args.interval,
-    };
+    let opts = fit_options(&args)?;
     let started = std::time::Instant::now();
     let outcome = fit_and_cross_validate(&ds, &opts)?;
     let seconds = started.elapsed().as_secs_f64();
@@ -247,6 +189,91 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("out-of-fold predictions → {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The options' consistency: output names, log inputs among the inputs, positive widths,
+/// no column given twice or as both an input and a target.
+fn check_args(args: &Args) -> anyhow::Result<()> {
+    if let Some(path) = &args.oof_out
+        && !matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("parquet" | "csv")
+        )
+    {
+        bail!(
+            "--oof-out {}: use a .parquet or .csv file name",
+            path.display()
+        );
+    }
+    for name in &args.log_inputs {
+        if !args.inputs.contains(name) {
+            bail!(
+                "--log-inputs: `{name}` is not one of --inputs ({})",
+                args.inputs.join(",")
+            );
+        }
+    }
+    for (option, names) in [("--inputs", &args.inputs), ("--target", &args.target)] {
+        for (i, name) in names.iter().enumerate() {
+            if names[..i].contains(name) {
+                bail!("{option}: `{name}` is given twice ({}); give it once", names.join(","));
+            }
+        }
+    }
+    if let Some(name) = args.target.iter().find(|t| args.inputs.contains(t)) {
+        bail!("`{name}` is both an input (--inputs) and a target (--target)");
+    }
+    if let Some(arch) = &args.arch
+        && (arch.is_empty() || arch.contains(&0))
+    {
+        bail!("--arch: widths must be positive, e.g. --arch 10 or --arch 9,9,9");
+    }
+    Ok(())
+}
+
+/// The table, its `--filter` rows kept, and its name for messages.
+fn load_table(args: &Args) -> anyhow::Result<(DataFrame, String)> {
+    let mut source = args.table.display().to_string();
+    let mut table = frame::read_frame(&args.table)?;
+    if !args.filters.is_empty() {
+        let before = table.height();
+        table = filter_rows(&table, &source, &args.filters)?;
+        eprintln!(
+            "--filter {}: kept {} of {before} rows",
+            args.filters.join(" --filter "),
+            table.height()
+        );
+        source = format!("{source} [{}]", args.filters.join(", "));
+    }
+    Ok((table, source))
+}
+
+fn fit_options(args: &Args) -> anyhow::Result<FitOptions> {
+    let architecture = match (&args.arch, &args.candidates) {
+        (Some(arch), _) => ArchitectureChoice::Fixed(arch.clone()),
+        (None, Some(text)) => ArchitectureChoice::Select(parse_candidates(text)?),
+        (None, None) => ArchitectureChoice::Select(default_candidates()),
+    };
+    Ok(FitOptions {
+        train: TrainConfig {
+            activation: args.activation,
+            optimizer: args.optimizer,
+            restarts: args.restarts,
+            ..TrainConfig::default()
+        },
+        architecture,
+        scaling: args.scaling,
+        folds: args.folds,
+        repeats: args.repeats,
+        inner_folds: args.inner_folds,
+        seed: args.seed,
+        baselines: if args.no_baselines {
+            Vec::new()
+        } else {
+            ALL_BASELINES.to_vec()
+        },
+        interval_level: args.interval,
+    })
 }
 
 /// The rows of `table` where every `COLUMN OP VALUE` holds (text compared as text, numbers

@@ -176,6 +176,40 @@ pub struct IntervalPrediction {
     pub upper: f64,
 }
 
+/// An edited interval calibration that would print an inverted or meaningless interval
+/// (a negative quantile, a NaN floor, a level outside (0, 1)) is refused, naming the entry.
+fn check_interval(iv: &IntervalCalibration, targets: &[String]) -> Result<(), String> {
+    if !(iv.level > 0.0 && iv.level < 1.0) {
+        return Err(format!(
+            "interval.level is {}; it must be within (0, 1)",
+            iv.level
+        ));
+    }
+    for (j, target) in targets.iter().enumerate() {
+        for (what, v) in [("quantile", iv.quantile[j]), ("floor", iv.floor[j])] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "interval.{what}[{j}] (`{target}`) is {v}; it must be a finite number ≥ 0"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The training ranges must be finite with min ≤ max (they decide what is extrapolation).
+fn check_ranges(model: &SurrogateModel) -> Result<(), String> {
+    for (spec, (lo, hi)) in model.inputs.iter().zip(&model.input_ranges) {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(format!(
+                "input_ranges of `{}` is [{lo}, {hi}]; it must be finite with min ≤ max",
+                spec.name
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl SurrogateModel {
     /// Wrap a trained network with its names, ranges and metadata.
     pub fn new(
@@ -288,7 +322,9 @@ impl SurrogateModel {
                         .into(),
                 ));
             }
+            check_interval(iv, &model.targets).map_err(err)?;
         }
+        check_ranges(&model).map_err(err)?;
         Ok(model)
     }
 
