@@ -33,6 +33,7 @@ fn job(out: &Path, shards: usize, max_parallel: Option<usize>) -> SlurmJob {
         partition: Some("short".into()),
         max_parallel,
         extra: vec!["--account=proj1".into()],
+        max_cases: None,
     }
 }
 

@@ -47,6 +47,9 @@ pub struct SlurmJob {
     pub max_parallel: Option<usize>,
     /// Further `#SBATCH` options for both scripts, e.g. `--account=proj1`.
     pub extra: Vec<String>,
+    /// `--max-cases` of the tasks' `ibsweep run`, for a sweep larger than its default that
+    /// `ibsweep slurm` accepted (`--force` or a larger `--max-cases`); `None`: the default.
+    pub max_cases: Option<usize>,
 }
 
 /// `s` as one word for bash: single-quoted, with `'` written as `'\''`.
@@ -270,8 +273,12 @@ impl SlurmJob {
             ))
         ));
         s.push_str("set -euo pipefail\n");
+        let limit = self
+            .max_cases
+            .map(|m| format!(" --max-cases {m}"))
+            .unwrap_or_default();
         s.push_str(&format!(
-            "exec {} run {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --jobs {c}\n",
+            "exec {} run {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --jobs {c}{limit}\n",
             shell_quote(&self.exe.display().to_string()),
             shell_quote(&self.sweep.display().to_string()),
             shell_quote(&self.out.display().to_string()),

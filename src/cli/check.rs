@@ -152,11 +152,14 @@ impl Memory {
     }
 }
 
+/// The default of `--max-cases`.
+pub const DEFAULT_MAX_CASES: usize = 10_000;
+
 /// Size limits of commands that expand a sweep.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Limits {
     /// Refuse a sweep of more cases than this (unless --force).
-    #[arg(long, default_value_t = 10_000, value_parser = count)]
+    #[arg(long, default_value_t = DEFAULT_MAX_CASES, value_parser = count)]
     pub max_cases: usize,
     /// Accept a sweep larger than --max-cases.
     #[arg(long)]

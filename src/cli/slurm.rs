@@ -43,6 +43,9 @@ pub struct Args {
     /// Submit both jobs with sbatch and print their ids.
     #[arg(long)]
     pub submit: bool,
+    /// --max-cases and --force as `run` has them (the tasks run with the accepted size).
+    #[command(flatten)]
+    pub limits: super::check::Limits,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -50,40 +53,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("sweep file {} not found", args.sweep.display());
     }
     let sweep = Sweep::load(&args.sweep)?;
-    let sweep_path = args
-        .sweep
-        .canonicalize()
-        .with_context(|| format!("resolving {}", args.sweep.display()))?;
-    let exe = std::env::current_exe().context("finding the ibsweep binary")?;
-    if !exe.is_file() {
-        bail!(
-            "the running ibsweep binary {} no longer exists (rebuilt?); run the new one",
-            exe.display()
-        );
-    }
-    let mut job = SlurmJob {
-        exe,
-        sweep: sweep_path,
-        out: PathBuf::new(),
-        name: sweep.name.clone(),
-        shards: args.shards,
-        cpus_per_task: args.cpus_per_task,
-        time: args.time.clone(),
-        merge_time: Some(args.merge_time.clone()),
-        partition: args.partition.clone(),
-        max_parallel: args.max_parallel,
-        extra: args.sbatch_options.clone(),
-    };
-    // check the options before creating anything
-    job.out = std::path::absolute(&args.out)
-        .with_context(|| format!("resolving {}", args.out.display()))?;
-    job.validate()?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    job.out = args
-        .out
-        .canonicalize()
-        .with_context(|| format!("resolving {}", args.out.display()))?;
+    // refused before anything is written, as `run` and `plan` refuse it
+    args.limits.check(&sweep)?;
+    let job = job_of(&args, &sweep)?;
     let sbatch = if args.submit {
         Some(slurm::find_on_path("sbatch").with_context(|| {
             "--submit: `sbatch` is not on PATH (run on a machine with SLURM's client \
@@ -136,6 +108,48 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The job of `args` (options validated; `--out` created and resolved).
+fn job_of(args: &Args, sweep: &Sweep) -> anyhow::Result<SlurmJob> {
+    let sweep_path = args
+        .sweep
+        .canonicalize()
+        .with_context(|| format!("resolving {}", args.sweep.display()))?;
+    let exe = std::env::current_exe().context("finding the ibsweep binary")?;
+    if !exe.is_file() {
+        bail!(
+            "the running ibsweep binary {} no longer exists (rebuilt?); run the new one",
+            exe.display()
+        );
+    }
+    let mut job = SlurmJob {
+        exe,
+        sweep: sweep_path,
+        out: PathBuf::new(),
+        name: sweep.name.clone(),
+        shards: args.shards,
+        cpus_per_task: args.cpus_per_task,
+        time: args.time.clone(),
+        merge_time: Some(args.merge_time.clone()),
+        partition: args.partition.clone(),
+        max_parallel: args.max_parallel,
+        extra: args.sbatch_options.clone(),
+        // the tasks must accept the size this command accepted (`--force` or a larger
+        // `--max-cases`); within `run`'s default limit they need no option
+        max_cases: (sweep.len() > super::check::DEFAULT_MAX_CASES).then_some(sweep.len()),
+    };
+    // check the options before creating anything
+    job.out = std::path::absolute(&args.out)
+        .with_context(|| format!("resolving {}", args.out.display()))?;
+    job.validate()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    job.out = args
+        .out
+        .canonicalize()
+        .with_context(|| format!("resolving {}", args.out.display()))?;
+    Ok(job)
 }
 
 /// How the cases spread over the shards, and the longest shard's duration.
