@@ -98,7 +98,8 @@ for i in $(seq 1 "$KILLS"); do
     for _ in $(seq 1 $kills); do
         run "$d" >"$d.log" 2>&1 &
         pid=$!
-        sleep "$(python3 -c "import random; random.seed($RANDOM); print(random.uniform(0.2, $REF_SECONDS))")"
+        t=$(python3 -c "import random as r; r.seed($RANDOM); print(r.uniform(0.2, $REF_SECONDS))")
+        sleep "$t"
         kill -KILL $pid 2>/dev/null
         wait $pid 2>/dev/null
     done
@@ -143,7 +144,8 @@ if [ "$(id -u)" -eq 0 ] && mount -t tmpfs -o size=64k tmpfs "$WORK/mnt" 2>/dev/n
         if panicked "$log" || [ $rc -eq 101 ] || [ $rc -gt 128 ]; then
             defect disk_full "tmpfs $size: crash (exit $rc)"
         elif [ $rc -ne 0 ] && ! grep -q "No space left on device" "$log"; then
-            defect disk_full "tmpfs $size: exit $rc without saying 'No space left on device': $(grep -m1 -i error "$log")"
+            defect disk_full "tmpfs $size: exit $rc without 'No space left on device': \
+$(grep -m1 -i error "$log")"
         elif grep -q "Invalid thrift" "$log"; then
             defect disk_full "tmpfs $size: 'Invalid thrift' reported"
         fi
@@ -268,7 +270,9 @@ surrogate() { # what, expected exit, expected text, command...
 edit_model() { python3 -c "
 import json, sys; m = json.load(open('$M')); $1; json.dump(m, open('$2', 'w'))"; }
 surrogate "predict --set inside" 0 "interval" predict --model "$M" --set L=0.2 --set Kb=0.01
-surrogate "predict --set outside warns" 0 "extrapolating" predict --model "$M" --set L=5 --set Kb=100
+IN=(--set L=0.2 --set Kb=0.01)
+surrogate "predict --set outside warns" 0 "extrapolating" predict --model "$M" \
+    --set L=5 --set Kb=100
 surrogate "predict --table outside warns" 0 "extrapolating in 1 of 2" predict --model "$M" \
     --table "$WORK/rows.parquet" --out "$WORK/pred.parquet"
 try surrogate
@@ -277,16 +281,16 @@ import pyarrow.parquet as pq; t = pq.read_table('$WORK/pred.parquet').to_pydict(
 assert t['extrapolated'] == [False, True], t.get('extrapolated')" 2>/dev/null \
     || defect surrogate "predict --table: no 'extrapolated' column [False, True]"
 edit_model "m['interval']['quantile'][0] = -1" "$WORK/q.json"
-surrogate "interval.quantile = -1" 2 "interval.quantile" predict --model "$WORK/q.json" --set L=0.2 --set Kb=0.01
+surrogate "interval.quantile = -1" 2 "interval.quantile" predict --model "$WORK/q.json" "${IN[@]}"
 edit_model "m['interval']['level'] = 2" "$WORK/l.json"
-surrogate "interval.level = 2" 2 "interval.level" predict --model "$WORK/l.json" --set L=0.2 --set Kb=0.01
+surrogate "interval.level = 2" 2 "interval.level" predict --model "$WORK/l.json" "${IN[@]}"
 edit_model "m['input_scaling']['scale'][0] = 0" "$WORK/s.json"
-surrogate "scale 0" 2 "scale" predict --model "$WORK/s.json" --set L=0.2 --set Kb=0.01
+surrogate "scale 0" 2 "scale" predict --model "$WORK/s.json" "${IN[@]}"
 edit_model "m['layers'] = m['layers'][:1]" "$WORK/ly.json"
-surrogate "a layer removed" 2 "layers" predict --model "$WORK/ly.json" --set L=0.2 --set Kb=0.01
+surrogate "a layer removed" 2 "layers" predict --model "$WORK/ly.json" "${IN[@]}"
 surrogate "predict --set Kb=-1 (log input)" 2 "error" predict --model "$M" --set L=0.2 --set Kb=-1
 surrogate "predict missing input" 2 "missing input" predict --model "$M" --set L=0.2
-surrogate "predict unknown input" 2 "not an input" predict --model "$M" --set L=0.2 --set Kb=1 --set Q=1
+surrogate "predict unknown input" 2 "not an input" predict --model "$M" "${IN[@]}" --set Q=1
 surrogate "fit --inputs L,L" 2 "given twice" fit --table "$WORK/train.parquet" --inputs L,L \
     --target y --out "$WORK/dup.json"
 surrogate "fit unknown column" 2 "error" fit --table "$WORK/train.parquet" --inputs L,Q \

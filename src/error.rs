@@ -60,9 +60,9 @@ pub enum Instability {
         dt: f64,
     },
     #[error(
-        "filaments frozen: the implicit force solve moved them by {ratio:.1e} of the displacement \
-         the flow asks for (below the solve's tolerance) at step {step}, t = {time:.6}, dt = {dt:e}; \
-         the elastic moduli are too stiff for this grid and dt"
+        "filaments frozen: the implicit force solve moved them by {ratio:.1e} of the \
+         displacement the flow asks for (below the solve's tolerance) at step {step}, \
+         t = {time:.6}, dt = {dt:e}; the elastic moduli are too stiff for this grid and dt"
     )]
     Frozen {
         ratio: f64,

@@ -277,7 +277,15 @@ fn predict_table_flags_extrapolation_and_bad_intervals_are_refused() {
     json["interval"]["quantile"][0] = serde_json::json!(-1.0);
     let edited = dir.join("edited.json");
     std::fs::write(&edited, serde_json::to_string(&json).unwrap()).unwrap();
-    let o = ibsweep(&["predict", "--model", s(&edited), "--set", "a=0.2", "--set", "b=2"]);
+    let o = ibsweep(&[
+        "predict",
+        "--model",
+        s(&edited),
+        "--set",
+        "a=0.2",
+        "--set",
+        "b=2",
+    ]);
     let t = assert_refused(&o, "quantile -1");
     assert!(
         t.contains("edited.json") && t.contains("interval.quantile[0]"),
@@ -306,20 +314,34 @@ fn a_full_disk_names_the_file_and_says_no_space() {
     let mut rng = SplitMix64::new(9);
     let big: Vec<f64> = (0..200_000).map(|_| rng.normal()).collect();
     let t = Table::new().with_column("x", big).unwrap();
-    let target = mnt.join("summary.parquet");
-    let r = write_parquet(&t, &target);
+    let long = write_parquet(&t, &mnt.join("timeseries.parquet"));
     let csv = ibsweep::output::write_csv(&t, &mnt.join("summary.csv"));
+    // A wide one-row table on a full disk fails in the footer, which polars reported as
+    // "Invalid thrift: transport error" (a case's summary.parquet).
+    let filler = std::fs::write(mnt.join("filler"), vec![0u8; 1 << 20]);
+    let mut wide = Table::new();
+    for k in 0..120 {
+        wide = wide
+            .with_column(&format!("column_{k}"), vec![k as f64])
+            .unwrap();
+    }
+    let footer = write_parquet(&wide, &mnt.join("summary.parquet"));
     let _ = Command::new("umount").arg(&mnt).status();
-    let e = r.expect_err("200k random f64 cannot fit in 64 KiB").to_string();
-    assert!(
-        e.contains("No space left on device") && e.contains("summary.parquet"),
-        "{e}"
-    );
-    let e = csv.expect_err("nor as CSV").to_string();
-    assert!(
-        e.contains("No space left on device") && e.contains("summary.csv"),
-        "{e}"
-    );
+    assert!(filler.is_err(), "1 MiB cannot fit in 64 KiB");
+    for (r, name) in [
+        (long, "timeseries.parquet"),
+        (csv, "summary.csv"),
+        (footer, "summary.parquet"),
+    ] {
+        let e = r.expect_err("the disk is full").to_string();
+        assert!(
+            e.contains("No space left on device")
+                && e.contains(name)
+                && !e.contains("thrift")
+                && !e.contains("specification"),
+            "{e}"
+        );
+    }
 }
 
 // ---- item 14: small acceptance gaps ------------------------------------------------------
@@ -372,10 +394,7 @@ fn progress_seconds_zero_is_accepted() {
         "1",
     ]);
     let t = assert_refused(&o, "max-cases 1");
-    assert!(
-        t.contains("--max-cases") && !t.contains("progress"),
-        "{t}"
-    );
+    assert!(t.contains("--max-cases") && !t.contains("progress"), "{t}");
 }
 
 /// A regular file where a case keeps its checkpoints is moved aside (kept) and the case
@@ -469,9 +488,33 @@ fn slurm_has_max_cases_and_force() {
 /// long, not a number.
 fn extreme_texts() -> Vec<String> {
     let mut v: Vec<String> = [
-        "0", "-0", "1", "-1", "1e308", "-1e308", "1e-308", "4.9e-324", "1e400", "nan", "NaN",
-        "-nan", "inf", "-inf", "infinity", "", " ", "0x10", "1_000", "18446744073709551616",
-        "9223372036854775807", "-9223372036854775808", "1e15", "2.5", "3e5", "1,5", "abc",
+        "0",
+        "-0",
+        "1",
+        "-1",
+        "1e308",
+        "-1e308",
+        "1e-308",
+        "4.9e-324",
+        "1e400",
+        "nan",
+        "NaN",
+        "-nan",
+        "inf",
+        "-inf",
+        "infinity",
+        "",
+        " ",
+        "0x10",
+        "1_000",
+        "18446744073709551616",
+        "9223372036854775807",
+        "-9223372036854775808",
+        "1e15",
+        "2.5",
+        "3e5",
+        "1,5",
+        "abc",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -496,7 +539,10 @@ fn random_texts(rng: &mut SplitMix64, n: usize) -> Vec<String> {
                 let sign = if rng.next_u64() % 2 == 0 { "" } else { "-" };
                 format!("{sign}{}e{e}", 1.0 + (rng.next_u64() % 9) as f64)
             }
-            _ => format!("{}", rng.normal() * 10f64.powi((rng.next_u64() % 20) as i32)),
+            _ => format!(
+                "{}",
+                rng.normal() * 10f64.powi((rng.next_u64() % 20) as i32)
+            ),
         })
         .collect()
 }
@@ -555,7 +601,9 @@ fn random_sweep_files_never_panic() {
     use ibsweep::campaign::sweep::Sweep;
     ibsweep::scene::memory::set_limit(256 << 20);
     let mut rng = SplitMix64::new(7);
-    let keys = ["L", "Kb", "Ks", "Re", "K", "angle", "dt", "t_end", "nx", "N", "frames"];
+    let keys = [
+        "L", "Kb", "Ks", "Re", "K", "angle", "dt", "t_end", "nx", "N", "frames",
+    ];
     let mut texts: Vec<String> = Vec::new();
     for _ in 0..40 {
         let len = (rng.next_u64() % 200) as usize;
@@ -563,8 +611,21 @@ fn random_sweep_files_never_panic() {
         texts.push(String::from_utf8_lossy(&bytes).into_owned());
     }
     let values = [
-        "nan", "inf", "-inf", "1e308", "-1e308", "0", "-1", "1e-320", "9223372036854775807",
-        "\"x\"", "[]", "[1e300, -1e300]", "{}", "true", "1e15",
+        "nan",
+        "inf",
+        "-inf",
+        "1e308",
+        "-1e308",
+        "0",
+        "-1",
+        "1e-320",
+        "9223372036854775807",
+        "\"x\"",
+        "[]",
+        "[1e300, -1e300]",
+        "{}",
+        "true",
+        "1e15",
     ];
     for key in keys {
         for v in values {
@@ -572,7 +633,8 @@ fn random_sweep_files_never_panic() {
                 "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\n{key} = {v}\n"
             ));
             texts.push(format!(
-                "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\n[axes]\n{key} = [{v}, 1]\n"
+                "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\n\
+                 [axes]\n{key} = [{v}, 1]\n"
             ));
         }
     }
@@ -607,16 +669,46 @@ fn random_and_extreme_cli_options_never_panic() {
         (vec!["run", &m, "--out", &o], "--shard"),
         (vec!["plan", &m], "--top"),
         (vec!["plan", &m], "--rate"),
-        (vec!["slurm", &m, "--out", &o, "--shards", "2"], "--cpus-per-task"),
+        (
+            vec!["slurm", &m, "--out", &o, "--shards", "2"],
+            "--cpus-per-task",
+        ),
         (vec!["slurm", &m, "--out", &o], "--shards"),
-        (vec!["slurm", &m, "--out", &o, "--shards", "2"], "--max-parallel"),
-        (vec!["slurm", &m, "--out", &o, "--shards", "2"], "--max-cases"),
-        (vec!["fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o], "--folds"),
-        (vec!["fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o], "--interval"),
-        (vec!["fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o], "--seed"),
-        (vec!["case", "nonexistent_scene", "--out", &o], "--checkpoint-seconds"),
+        (
+            vec!["slurm", &m, "--out", &o, "--shards", "2"],
+            "--max-parallel",
+        ),
+        (
+            vec!["slurm", &m, "--out", &o, "--shards", "2"],
+            "--max-cases",
+        ),
+        (
+            vec![
+                "fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o,
+            ],
+            "--folds",
+        ),
+        (
+            vec![
+                "fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o,
+            ],
+            "--interval",
+        ),
+        (
+            vec![
+                "fit", "--table", &m, "--inputs", "a", "--target", "y", "--out", &o,
+            ],
+            "--seed",
+        ),
+        (
+            vec!["case", "nonexistent_scene", "--out", &o],
+            "--checkpoint-seconds",
+        ),
         (vec!["case", "nonexistent_scene", "--out", &o], "--threads"),
-        (vec!["case", "nonexistent_scene", "--out", &o], "--field-interval"),
+        (
+            vec!["case", "nonexistent_scene", "--out", &o],
+            "--field-interval",
+        ),
     ];
     let mut rng = SplitMix64::new(11);
     let mut tries = 0;

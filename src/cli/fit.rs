@@ -216,7 +216,10 @@ fn check_args(args: &Args) -> anyhow::Result<()> {
     for (option, names) in [("--inputs", &args.inputs), ("--target", &args.target)] {
         for (i, name) in names.iter().enumerate() {
             if names[..i].contains(name) {
-                bail!("{option}: `{name}` is given twice ({}); give it once", names.join(","));
+                bail!(
+                    "{option}: `{name}` is given twice ({}); give it once",
+                    names.join(",")
+                );
             }
         }
     }

@@ -51,10 +51,18 @@ fn predict_table(model: &SurrogateModel, input: &Path, output: &Path) -> anyhow:
     let mut columns = prediction_columns(model, &table, &raw, &source)?;
     let (flags, names) = extrapolation_columns(model, &raw, &source);
     for (name, values) in columns.drain(..) {
-        add_column(&mut table, input, Series::new(PlSmallStr::from_str(&name), values))?;
+        add_column(
+            &mut table,
+            input,
+            Series::new(PlSmallStr::from_str(&name), values),
+        )?;
     }
     add_column(&mut table, input, Series::new("extrapolated".into(), flags))?;
-    add_column(&mut table, input, Series::new("extrapolated_inputs".into(), names))?;
+    add_column(
+        &mut table,
+        input,
+        Series::new("extrapolated_inputs".into(), names),
+    )?;
     match output.extension().and_then(|e| e.to_str()) {
         Some("parquet") => frame::write_parquet_frame(&table, output)?,
         Some("csv") => frame::write_csv_frame(&table, output)?,
@@ -149,7 +157,11 @@ fn add_column(
     column: Series,
 ) -> anyhow::Result<()> {
     if table.column(column.name().as_str()).is_ok() {
-        bail!("{}: already has a column `{}`", input.display(), column.name());
+        bail!(
+            "{}: already has a column `{}`",
+            input.display(),
+            column.name()
+        );
     }
     table.with_column(column.into_column())?;
     Ok(())

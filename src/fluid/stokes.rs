@@ -597,7 +597,9 @@ mod tests {
             residual_check(Grid::new(32, 16, 2.0, 0.5).unwrap(), nu);
         }
         let g = grid();
-        let why = StokesSolver::try_new(g, 1e-200).err().expect("ν = 1e-200 is singular");
+        let why = StokesSolver::try_new(g, 1e-200)
+            .err()
+            .expect("ν = 1e-200 is singular");
         assert!(why.contains("singular"), "{why}");
         let mut s = StokesSolver::new(g, 1e-200);
         assert!(s.singular().is_some());

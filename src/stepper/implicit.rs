@@ -405,9 +405,23 @@ pub(crate) fn force_solve(
         > build_cost + cache.iterations_since_build as f64;
     cache.last_dx.clone_from(&dx);
 
-    // Advance the fluid by the response to the implicit part of the force, θ K ΔX.
+    add_implicit_response(sim, ids, theta, xn, mid_pts, &dx, &mut cache);
+    sim.work.implicit = Some(cache);
+    Ok(())
+}
+
+/// Advance the fluid by the response to the implicit part of the force, θ K ΔX.
+fn add_implicit_response(
+    sim: &mut Simulation,
+    ids: &[usize],
+    theta: f64,
+    xn: &[f64],
+    mid_pts: &[[f64; 2]],
+    dx: &[f64],
+    cache: &mut ImplicitCache,
+) {
     let mut kdx = vec![0.0; dx.len()];
-    jacobian_times(sim, ids, xn, &dx, &mut kdx);
+    jacobian_times(sim, ids, xn, dx, &mut kdx);
     for v in kdx.iter_mut() {
         *v *= theta;
     }
@@ -431,8 +445,6 @@ pub(crate) fn force_solve(
     for (a, d) in sim.fluid_state.p.iter_mut().zip(&r.p) {
         *a += d;
     }
-    sim.work.implicit = Some(cache);
-    Ok(())
 }
 
 /// [`FROZEN_RATIO`]: an error when the solved displacement `dx` is within the solve's
