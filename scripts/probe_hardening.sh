@@ -58,6 +58,9 @@ Kb = [0.01, 1.0]
 EOF
 
 run() { $NICE "$BIN" run "$SWEEP" --out "$1" --jobs 2 --no-figures "${@:2}"; }
+# In the background: `exec`, so that $! is ibsweep itself (nice execs it), which the kill
+# and signal trials must reach, not a subshell.
+run_bg() { exec $NICE "$BIN" run "$SWEEP" --out "$1" --jobs 2 --no-figures "${@:2}"; }
 
 # Physics columns of two campaign summaries equal (timing and provenance left out).
 same_physics() {
@@ -96,7 +99,7 @@ for i in $(seq 1 "$KILLS"); do
     d=$WORK/kill$i
     kills=$((1 + RANDOM % 2))
     for _ in $(seq 1 $kills); do
-        run "$d" >"$d.log" 2>&1 &
+        run_bg "$d" >"$d.log" 2>&1 &
         pid=$!
         t=$(python3 -c "import random as r; r.seed($RANDOM); print(r.uniform(0.2, $REF_SECONDS))")
         sleep "$t"
@@ -114,11 +117,11 @@ done
 for sig in TERM INT HUP; do
     try signals
     d=$WORK/sig$sig
-    IBSWEEP_CHECKPOINT_SECONDS=1000 run "$d" >"$d.log" 2>&1 &
+    IBSWEEP_CHECKPOINT_SECONDS=1000 run_bg "$d" >"$d.log" 2>&1 &
     pid=$!
     sleep 1.0
     kill -$sig $pid
-    wait $pid
+    wait $pid 2>/dev/null
     rc=$?
     n=$(find "$d/cases" -name 'ckpt-*.bin' 2>/dev/null | wc -l)
     done_n=$(find "$d/cases" -name done.json 2>/dev/null | wc -l)
@@ -160,7 +163,7 @@ for i in $(seq 1 "$CONC"); do
     pids=()
     for r in 1 2 3; do
         [ $r -eq 3 ] && [ $((i % 2)) -eq 0 ] && continue
-        run "$d" >"$d.$r.log" 2>&1 &
+        run_bg "$d" >"$d.$r.log" 2>&1 &
         pids+=($!)
     done
     bad=0
@@ -190,11 +193,21 @@ damage() { # variant folder
         empty_manifest) : >"$2/manifest.json" ;;
         checkpoints_file) rm -rf "$2/cases/$c/checkpoints"; rm -f "$2/cases/$c/done.json";
             echo x >"$2/cases/$c/checkpoints" ;;
+        no_done_no_timeseries) rm -f "$2/cases/$c/done.json"
+            rm -f "$2/cases/$c/timeseries.parquet" ;;
+        no_done_edited) rm -f "$2/cases/$c/done.json"; python3 - "$2/cases/$c/summary.parquet" <<'PY'
+import sys, pyarrow as pa, pyarrow.parquet as pq
+t = pq.read_table(sys.argv[1]); c = "final_theta_deg" if "final_theta_deg" in t.column_names \
+    else [n for n in t.column_names if n.startswith("f1_")][0]
+i = t.column_names.index(c)
+pq.write_table(t.set_column(i, c, pa.array([12345.0] * t.num_rows)), sys.argv[1])
+PY
+            ;;
     esac
 }
 for v in trunc_summary garbage_summary no_summary trunc_case_summary garbage_timeseries \
     no_timeseries no_done garbage_done garbage_case_json garbage_manifest empty_manifest \
-    checkpoints_file; do
+    checkpoints_file no_done_no_timeseries no_done_edited; do
     try damaged_state
     d=$WORK/dmg_$v
     cp -r "$REF" "$d"
@@ -209,9 +222,12 @@ for v in trunc_summary garbage_summary no_summary trunc_case_summary garbage_tim
         defect damaged_state "$v: run crashed"
     elif [ $rc -eq 0 ] && ! why=$(same_physics "$REF" "$d"); then
         defect damaged_state "$v: run exited 0 but $why"
-    elif [ $rc -eq 0 ] && [ "$v" = no_timeseries ] && \
+    elif [ $rc -eq 0 ] && [[ $v == *no_timeseries ]] && \
         [ ! -f "$d/cases/$(first_case "$d")/timeseries.parquet" ]; then
         defect damaged_state "$v: run exited 0 without regenerating timeseries.parquet"
+    elif [[ $v == *summary && $v != trunc_case_summary ]] && \
+        ! grep -qi "summary" "$d.status.log"; then
+        defect damaged_state "$v: status does not report the campaign summary's state"
     fi
 done
 

@@ -536,7 +536,11 @@ fn random_texts(rng: &mut SplitMix64, n: usize) -> Vec<String> {
             }
             1 => {
                 let e = (rng.next_u64() % 700) as i32 - 350;
-                let sign = if rng.next_u64() % 2 == 0 { "" } else { "-" };
+                let sign = if rng.next_u64().is_multiple_of(2) {
+                    ""
+                } else {
+                    "-"
+                };
                 format!("{sign}{}e{e}", 1.0 + (rng.next_u64() % 9) as f64)
             }
             _ => format!(
