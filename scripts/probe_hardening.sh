@@ -195,7 +195,8 @@ damage() { # variant folder
             echo x >"$2/cases/$c/checkpoints" ;;
         no_done_no_timeseries) rm -f "$2/cases/$c/done.json"
             rm -f "$2/cases/$c/timeseries.parquet" ;;
-        no_done_edited) rm -f "$2/cases/$c/done.json"; python3 - "$2/cases/$c/summary.parquet" <<'PY'
+        no_done_edited) rm -f "$2/cases/$c/done.json"
+            python3 - "$2/cases/$c/summary.parquet" <<'PY'
 import sys, pyarrow as pa, pyarrow.parquet as pq
 t = pq.read_table(sys.argv[1]); c = "final_theta_deg" if "final_theta_deg" in t.column_names \
     else [n for n in t.column_names if n.startswith("f1_")][0]
