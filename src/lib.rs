@@ -13,6 +13,7 @@
 //! | [`ib`] | delta kernels, spreading and interpolation (adjoint) |
 //! | [`body`] | filament/membrane energy, forces and Jacobian, tethers, target-point walls, even spacing |
 //! | [`stepper`] | the model ([`stepper::model`]: grid + fluid + bodies + scheme) and the fluid–structure schemes that step it (explicit, implicit with GMRES, Stokes) |
+//! | [`stokeslet`] | the grid-free second method: the Gaussian blob's regularized Stokeslet in closed form, dense mobilities, rigid-body rates |
 //! | [`sim`] | the run loop: [`sim::Run`] (stop rule, wall-time limit, stop request), scheduled callbacks, the stability guard, [`sim::snapshot`] (all solver state, named) |
 //! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation, construction |
 //! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
@@ -51,5 +52,6 @@ pub mod scene;
 pub mod sim;
 pub mod stability;
 pub mod stepper;
+pub mod stokeslet;
 pub mod surrogate;
 pub mod verify;

@@ -68,6 +68,7 @@ pub fn category_color(kind: CategoryKind, name: &str) -> Option<RGBColor> {
             "implicit" => 2,
             "implicit_cn" => 4,
             "stokes" => 5,
+            "stokeslet" => 7,
             _ => return None,
         },
         CategoryKind::Body => body_index(name)? % PALETTE.len(),
@@ -105,7 +106,7 @@ pub fn category_or_palette(kind: Option<CategoryKind>, name: &str, k: usize) -> 
 pub fn known_names(kind: CategoryKind) -> &'static [&'static str] {
     match kind {
         CategoryKind::OrbitClass => &["rigid", "springy", "C", "S", "complex"],
-        CategoryKind::Scheme => &["explicit", "implicit", "implicit_cn", "stokes"],
+        CategoryKind::Scheme => &["explicit", "implicit", "implicit_cn", "stokes", "stokeslet"],
         CategoryKind::Body => &[],
         CategoryKind::Status => &[
             "done", "unstable", "failed", "running", "partial", "pending",

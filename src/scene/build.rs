@@ -185,6 +185,9 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     for b in &parts.bodies {
         b.validate(&grid, kernel)?;
     }
+    if scheme == Scheme::Stokeslet {
+        crate::stepper::stokeslet::check_scene(kernel, &parts.bodies)?;
+    }
     let layout = SceneLayout {
         scene: scene.to_string(),
         filaments: parts

@@ -82,7 +82,7 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     };
     let fil_points = filaments(scene) * n * per_point;
     let points = fil_points + 2 * count(p, "wall_points")?;
-    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
+    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s.starts_with("stokes"));
     let dense = if implicit {
         let n2 = 2 * fil_points;
         3 * n2 * n2 * 8

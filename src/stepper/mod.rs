@@ -18,11 +18,16 @@
 //!
 //! `Stokes` drops the fluid's inertia (creeping-flow scenes): each step solves steady Stokes
 //! with the bodies' force and moves the points with implicit elastic forces ([`stokes`]).
+//!
+//! `Stokeslet` is the grid-free second method for creeping flow: regularized Stokeslets of
+//! the Gaussian blob the `stokes` scheme converges to, with the same implicit step
+//! ([`stokeslet`], [`crate::stokeslet`]).
 
 pub mod gmres;
 pub mod implicit;
 pub mod model;
 pub mod stokes;
+pub mod stokeslet;
 
 use crate::error::{ConfigError, Instability};
 use model::Simulation;
@@ -40,6 +45,8 @@ pub enum Scheme {
     ImplicitCn,
     /// Steady Stokes fluid each step, filament forces at `X^{n+1}` (linearised backward Euler).
     Stokes,
+    /// Grid-free regularized Stokeslets (Re → 0), filament forces at `X^{n+1}`.
+    Stokeslet,
 }
 
 impl Scheme {
@@ -49,6 +56,7 @@ impl Scheme {
             Scheme::Implicit => "implicit",
             Scheme::ImplicitCn => "implicit_cn",
             Scheme::Stokes => "stokes",
+            Scheme::Stokeslet => "stokeslet",
         }
     }
 }
@@ -67,10 +75,12 @@ impl FromStr for Scheme {
             "implicit" => Ok(Scheme::Implicit),
             "implicit_cn" => Ok(Scheme::ImplicitCn),
             "stokes" => Ok(Scheme::Stokes),
+            "stokeslet" => Ok(Scheme::Stokeslet),
             other => Err(ConfigError::invalid(
                 "scheme",
                 format!(
-                    "`{other}` is not a scheme; known: explicit, implicit, implicit_cn, stokes"
+                    "`{other}` is not a scheme; known: explicit, implicit, implicit_cn, stokes, \
+                     stokeslet"
                 ),
             )),
         }
@@ -88,6 +98,7 @@ pub fn advance(sim: &mut Simulation) -> Result<(), Instability> {
         Scheme::Implicit => implicit::step(sim, 1.0),
         Scheme::ImplicitCn => implicit::step(sim, 0.5),
         Scheme::Stokes => stokes::step(sim),
+        Scheme::Stokeslet => stokeslet::step(sim),
     }
 }
 

@@ -124,10 +124,13 @@ impl Simulation {
     /// filaments): the one place the length error is computed for the guard and its record.
     pub fn check_measuring(&self) -> Result<f64, Instability> {
         let (step, time, dt) = (self.steps, self.time(), self.dt);
-        if self.scheme == Scheme::Stokes {
+        if matches!(self.scheme, Scheme::Stokes | Scheme::Stokeslet) {
             // Steady Stokes has no fluid CFL limit; what dt must resolve is how far the points
-            // move per step (in cells), from the velocities of the last move.
-            check_fluid(&self.grid, &self.fluid_state, dt, step, f64::INFINITY)?;
+            // move per step (in cells), from the velocities of the last move. The grid-free
+            // scheme never touches the fluid state, so only the points are checked.
+            if self.scheme == Scheme::Stokes {
+                check_fluid(&self.grid, &self.fluid_state, dt, step, f64::INFINITY)?;
+            }
             let (hx, hy) = (self.grid.hx, self.grid.hy);
             let c = self.work.velocities.iter().flatten().fold(0.0f64, |m, u| {
                 m.max(dt * (u[0].abs() / hx + u[1].abs() / hy))
@@ -175,8 +178,9 @@ impl Simulation {
         Ok(max_length_error)
     }
 
-    fn spread_all(&mut self, use_mid: bool) {
-        self.work.force_field.fill_zero();
+    /// The bodies' point forces, contact included, at the current or mid points, into
+    /// `work.forces` (no spreading: the grid-free `stokeslet` scheme uses them as they are).
+    pub(crate) fn compute_forces(&mut self, use_mid: bool) {
         for (k, b) in self.bodies.iter().enumerate() {
             let pts = if use_mid {
                 &self.work.mid_points[k]
@@ -186,6 +190,11 @@ impl Simulation {
             b.forces(pts, &mut self.work.forces[k]);
         }
         self.add_contact_forces(use_mid);
+    }
+
+    fn spread_all(&mut self, use_mid: bool) {
+        self.work.force_field.fill_zero();
+        self.compute_forces(use_mid);
         for (k, b) in self.bodies.iter().enumerate() {
             let pts = if use_mid {
                 &self.work.mid_points[k]
