@@ -98,3 +98,176 @@ fn closed_form_stokeslet_matches_quadrature_of_the_regularized_equations() {
         }
     }
 }
+
+/// Steps `b` to `t_end`, recording every 0.01: (t, θ in degrees unwrapped, β in degrees).
+fn history(b: &mut Built, t_end: f64) -> Vec<(f64, f64, f64)> {
+    let every = (0.01 / b.sim.dt).round() as u64;
+    let mut out = Vec::new();
+    let mut last = f64::NAN;
+    let mut offset = 0.0;
+    loop {
+        if b.sim.steps % every == 0 {
+            let pts = b.sim.bodies[0].shape();
+            let mut th = orientation(pts).to_degrees() + offset;
+            if last.is_finite() && (th - last).abs() > 180.0 {
+                offset -= 360.0 * (th - last).signum();
+                th -= 360.0 * (th - last).signum();
+            }
+            last = th;
+            out.push((b.sim.time(), th, exterior_angle_mid(pts)));
+        }
+        if b.sim.time() >= t_end - 1e-12 {
+            return out;
+        }
+        b.sim.step().expect("stable");
+    }
+}
+
+/// Largest distance of a point from the line through the two ends, over the length.
+fn max_bow(pts: &[[f64; 2]]) -> f64 {
+    let (a, z) = (pts[0], pts[pts.len() - 1]);
+    let d = [z[0] - a[0], z[1] - a[1]];
+    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    pts.iter()
+        .map(|p| ((p[0] - a[0]) * d[1] - (p[1] - a[1]) * d[0]).abs() / l)
+        .fold(0.0, f64::max)
+        / l
+}
+
+/// A straight, unseeded filament at VFF = 1000 (K = 16, L = 0.1, Re = 0.1, Kb = 1.6e-4)
+/// through its compressional quarter-turn (t = 0.8): the forces of a straight line of blobs
+/// are along it, so the flow keeps it straight. Its bow is round-off grown by the buckling
+/// instability: measured 5.9e-12 of L (8e-10 without the spacing filter), against 1.5e-2
+/// before the step was made rotation-covariant (src/stepper/stokeslet.rs) and a
+/// min β of 60–70° from the default 1e-3 seed.
+#[test]
+fn straight_filament_stays_straight_at_vff_1000() {
+    let mut b = built(
+        "free_filament_shear",
+        &["scheme=stokeslet", "seed_c=0", "Kb=1.6e-4", "t_end=0.8"],
+    );
+    let mut worst = 0.0f64;
+    let every = 20;
+    for s in 1..=1600u32 {
+        b.sim.step().expect("stable");
+        if s % every == 0 {
+            worst = worst.max(max_bow(b.sim.bodies[0].shape()));
+        }
+    }
+    let th = orientation(b.sim.bodies[0].shape()).to_degrees();
+    eprintln!("straight at VFF 1000: max bow / L = {worst:e}, θ(0.8) = {th:.2}°");
+    assert!(
+        th < -60.0,
+        "the filament did not turn through compression: θ = {th:.1}°"
+    );
+    assert!(worst < 1e-10, "bow / L reached {worst:e}");
+}
+
+/// min β (degrees) of a seeded filament (the scene's 1e-3 C seed, β₀ = 179.77°) at K = 16
+/// through the compressional quarter-turn (t = 0.8), for bending modulus `kb`.
+fn seeded_min_beta(kb: &str) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &["scheme=stokeslet", &format!("Kb={kb}"), "t_end=0.8"],
+    );
+    history(&mut b, 0.8)
+        .iter()
+        .map(|h| h.2)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Buckling has a threshold: at VFF = 6.4 (Kb = 0.025) the seed does not grow (min β stays
+/// within 0.05° of β₀; measured 179.77°), at VFF = 21.3 (Kb = 0.0075) it buckles past the
+/// rigid class (min β < 175°; measured 169.3° over the whole t = 3 case).
+#[test]
+fn seeded_filament_buckles_above_a_threshold_and_not_below() {
+    let below = seeded_min_beta("0.025");
+    let above = seeded_min_beta("0.0075");
+    eprintln!("min β: {below:.3}° at VFF 6.4, {above:.3}° at VFF 21.3");
+    assert!(below > 179.72, "VFF 6.4 bent to {below:.3}°");
+    assert!(above < 175.0, "VFF 21.3 only reached {above:.3}°");
+}
+
+/// A rigid line of blobs in shear turns at the thin-rod Jeffery rate −K sin²θ (its forces
+/// are along it, so they cannot turn it), and a rigid three-row rod (a thick section, like
+/// the scenes' `thickness`) follows Jeffery's form for the effective aspect ratio read from
+/// its rates at 0° and 90°, at 30°, 45° and 60°. Eight points (spacing 0.014 ≈ ε): the
+/// resistance solve inverts `M`, which finer, overlapping blobs make nearly singular.
+#[test]
+fn rigid_rods_rotate_at_the_jeffery_rate_of_their_aspect_ratio() {
+    let blob = Blob { eps: 2.0 / 128.0 };
+    let (mu, k) = (10.0, 16.0);
+    for deg in [0.0f64, 30.0, 60.0, 90.0, 135.0] {
+        let th = deg.to_radians();
+        let got = rotation_rate(blob, mu, &rod(8, 0.1, th), k);
+        let want = jeffery_rate(f64::INFINITY.min(1e12), k, th);
+        assert!(
+            (got - want).abs() < 1e-9 * k,
+            "line at {deg}°: {got} vs {want}"
+        );
+    }
+    let thick = |th: f64| -> Vec<f64> {
+        let (s, c) = th.sin_cos();
+        let mut pts = Vec::new();
+        for off in [-0.015, 0.0, 0.015] {
+            for p in rod(8, 0.1, th).chunks(2) {
+                pts.extend([p[0] - s * off, p[1] + c * off]);
+            }
+        }
+        pts
+    };
+    let rate = |deg: f64| rotation_rate(blob, mu, &thick(deg.to_radians()), k);
+    let r = aspect_from_rates(rate(0.0), rate(90.0));
+    eprintln!("three-row rod (L = 0.1, rows 0.015 apart, ε = 1/64): aspect ratio {r:.3}");
+    assert!(r > 2.0 && r < 20.0, "effective aspect ratio {r}");
+    for deg in [30.0f64, 45.0, 60.0] {
+        let (got, want) = (rate(deg), jeffery_rate(r, k, deg.to_radians()));
+        assert!(
+            ((got - want) / want).abs() < 1e-8,
+            "{deg}°: {got} vs Jeffery {want}"
+        );
+    }
+}
+
+/// max |θ − θ_Jeffery| (degrees) of a stiff free filament (Kb = 1, VFF 0.16, unseeded)
+/// against the thin-rod solution `cot θ = cot θ₀ + K t` from θ₀ = −5° to t = 1.2.
+fn jeffery_gap(dt: &str) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "Kb=1.0",
+            "seed_c=0",
+            "t_end=1.2",
+            &format!("dt={dt}"),
+        ],
+    );
+    let k = 16.0;
+    let cot0 = 1.0 / (-5f64).to_radians().tan();
+    let mut worst = 0.0f64;
+    for (t, th, _) in history(&mut b, 1.2) {
+        // θ in (−180°, 0): θ = −arccot(·), continued through −90°
+        let want = -(90.0 + (cot0 + k * t).atan().to_degrees());
+        worst = worst.max((th - want).abs());
+    }
+    worst
+}
+
+/// A straight filament turns exactly with the shear's rotation of its line (its forces are
+/// along it), so the time-stepped stiff filament follows the thin-rod Jeffery solution
+/// through the vertical (t ≈ 0.71) to θ ≈ −150° up to the step's first-order error in the
+/// rotation: measured 1.11° at dt = 5e-4 and 0.56° at 2.5e-4 (ratio 2.0).
+#[test]
+fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
+    let (coarse, fine) = (jeffery_gap("5e-4"), jeffery_gap("2.5e-4"));
+    eprintln!("stiff filament vs thin-rod Jeffery: max |Δθ| = {coarse:.4}°, {fine:.4}° at dt/2");
+    assert!(
+        coarse < 1.5,
+        "max |θ − θ_Jeffery| = {coarse:.3}° at dt = 5e-4"
+    );
+    let ratio = coarse / fine;
+    assert!(
+        (1.8..2.2).contains(&ratio),
+        "error ratio {ratio:.3} under dt/2, not first order"
+    );
+}

@@ -1,22 +1,40 @@
 //! The `stokeslet` scheme: creeping flow without a grid. A filament point moves with the
 //! imposed flow at it plus the regularized-Stokeslet sum of every point's force
 //! ([`crate::stokeslet`]), the blob being the Gaussian the IB `stokes` scheme converges to
-//! (ε = 2σ of the Gaussian kernel). One step, as in [`super::stokes`]:
+//! (ε = 2σ of the Gaussian kernel). One step, backward Euler in the force as in
+//! [`super::stokes`]:
 //!
-//! 1. `U⁰ = U_bg(Xⁿ) + M(Xⁿ) F(Xⁿ)`; `X^{n+½} = Xⁿ + ½dt·U⁰` (where the mobility is evaluated);
-//! 2. `(I − dt·M(X^{n+½}) K(Xⁿ)) ΔX = dt·(U_bg(X^{n+½}) + M(X^{n+½}) F(Xⁿ))`, `K = ∂F/∂X`
-//!    exact, solved densely (LU); `X^{n+1} = Xⁿ + ΔX`.
+//! ```text
+//! (I − dt·M(Xⁿ) K(Xⁿ) P) ΔX = dt·(U_bg(Xⁿ) + M(Xⁿ) F(Xⁿ)),      X^{n+1} = Xⁿ + ΔX,
+//! ```
 //!
-//! Backward Euler in the force, so Ks and Kb do not limit dt. The fluid state is not
-//! touched (only its clock advances): the scheme has no grid, and the scene's grid only
-//! fixes the guard's cell size. Contact forces, if on, are explicit (at Xⁿ), as in `stokes`.
+//! `M` the dense regularized-Stokeslet mobility, `K = ∂F/∂X` the exact Jacobian and `P` the
+//! projection that removes each body's rigid rotation (about its centroid) from ΔX, solved
+//! densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
+//!
+//! Why `P`, the mobility at Xⁿ and a co-rotational update: a straight filament in shear
+//! stays straight (its forces are along it, and so are the velocities they induce), and a
+//! linearised implicit Euler step is not rotation-covariant. Three O(dt²)-per-step defects
+//! bowed it, and at VFF = 1000 buckling grew the bow to 1.5 % of L in a quarter-turn:
+//! `K` applied to a rigid rotation ω gives `ω ẑ×F`, the prestress turning with the body,
+//! normal to the filament and not linear along it (`P` drops it, an O(dt) change to the
+//! force, the order of the step); `M` at `X^{n+½}` maps forces along the filament to
+//! velocities off it (so `M(Xⁿ)`); and adding a rotation's displacement linearly to points
+//! that also slide unevenly along the filament bends the line (so the rotation is applied as
+//! a finite rotation, [`scatter`]). With the three, the bow is round-off, amplified by the
+//! buckling instability (tests/stokeslet.rs). Ks and Kb still do not limit dt: the stiff
+//! modes are deformations, which `P` leaves implicit.
+//!
+//! The fluid state is not touched (only its clock advances): the scheme has no grid, and the
+//! scene's grid only fixes the guard's cell size. Contact forces, if on, are explicit (at
+//! Xⁿ), as in `stokes`.
 
 use super::implicit::implicit_bodies;
 use super::model::Simulation;
 use crate::error::{ConfigError, Instability};
 use crate::fluid::{Driving, exact};
 use crate::ib::Kernel;
-use crate::stokeslet::{Blob, matrix, velocities};
+use crate::stokeslet::{Blob, matrix};
 use nalgebra::DMatrix;
 
 /// The blob of `kernel` (the Gaussian's ε = 2σ); `None` for the 4-point kernels, which the
@@ -38,15 +56,12 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
     let xn = gather(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
     let fxn = gather(ids.iter().map(|&k| sim.work.forces[k].as_slice()));
     let n2 = xn.len();
-    let mut u0 = vec![0.0; n2];
-    velocities(blob, mu, &xn, &fxn, &mut u0);
-    add_background(sim, &xn, t, &mut u0);
-    let mid: Vec<f64> = xn.iter().zip(&u0).map(|(x, u)| x + 0.5 * dt * u).collect();
-    let m = matrix(blob, mu, &mid);
-    let k = dense_jacobian(sim, &ids, &xn);
+    let m = matrix(blob, mu, &xn);
+    let mut k = dense_jacobian(sim, &ids, &xn);
+    project_rotations(sim, &ids, &xn, &mut k);
     let mut rhs = &m * nalgebra::DVector::from_column_slice(&fxn);
     let mut bg = vec![0.0; n2];
-    add_background(sim, &mid, t + 0.5 * dt, &mut bg);
+    add_background(sim, &xn, t, &mut bg);
     for (r, b) in rhs.iter_mut().zip(&bg) {
         *r = dt * (*r + b);
     }
@@ -63,7 +78,7 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
         dt,
     })?;
     sim.implicit_stats.solves += 1;
-    scatter(sim, &ids, &mid, dx.as_slice(), dt);
+    scatter(sim, &ids, &xn, dx.as_slice(), dt);
     sim.fluid_state.time = t + dt;
     Ok(())
 }
@@ -74,18 +89,43 @@ fn gather<'a>(parts: impl Iterator<Item = &'a [[f64; 2]]>) -> Vec<f64> {
         .collect()
 }
 
-/// `X += ΔX`, the step's mean velocity `ΔX/dt` (the guard's) and `X^{n+½}` into the work
-/// arrays.
-fn scatter(sim: &mut Simulation, ids: &[usize], mid: &[f64], dx: &[f64], dt: f64) {
+/// `X^{n+1}` from ΔX, co-rotationally: each body's ΔX is split into its mean `V`, its
+/// least-squares rotation `ω = Σ r×ΔX / Σ|r|²` about the centroid `c` and the rest `D`, and
+/// `X^{n+1} = c + V + R(ω)(r + D)` with `R(ω)` the finite rotation (`= Xⁿ + ΔX + O(ω²)`,
+/// so the step's order is kept). Adding a rotation's displacement linearly would bow a
+/// straight filament whose points also slide along it unevenly (module docs). Into the
+/// work arrays: the step's velocity `(X^{n+1} − Xⁿ)/dt` (the guard's) and the points the
+/// mobility was evaluated at.
+fn scatter(sim: &mut Simulation, ids: &[usize], xn: &[f64], dx: &[f64], dt: f64) {
     let mut off = 0;
     for &k in ids {
         let n = sim.bodies[k].n_points();
+        let (x, d) = (&xn[2 * off..2 * (off + n)], &dx[2 * off..2 * (off + n)]);
+        let mean = |v: &[f64], a: usize| v.iter().skip(a).step_by(2).sum::<f64>() / n as f64;
+        let (c, v) = ([mean(x, 0), mean(x, 1)], [mean(d, 0), mean(d, 1)]);
+        let (mut torque, mut inertia) = (0.0, 0.0);
         for i in 0..n {
-            let (p, q) = (2 * (off + i), 2 * (off + i) + 1);
-            sim.bodies[k].points[i][0] += dx[p];
-            sim.bodies[k].points[i][1] += dx[q];
-            sim.work.velocities[k][i] = [dx[p] / dt, dx[q] / dt];
-            sim.work.mid_points[k][i] = [mid[p], mid[q]];
+            let r = [x[2 * i] - c[0], x[2 * i + 1] - c[1]];
+            torque += r[0] * d[2 * i + 1] - r[1] * d[2 * i];
+            inertia += r[0] * r[0] + r[1] * r[1];
+        }
+        let w = if inertia > 0.0 { torque / inertia } else { 0.0 };
+        let (sw, cw) = w.sin_cos();
+        for i in 0..n {
+            let r = [x[2 * i] - c[0], x[2 * i + 1] - c[1]];
+            // the rest D = ΔX − V − ω ẑ×r, added before the finite rotation
+            let q = [
+                r[0] + d[2 * i] - v[0] + w * r[1],
+                r[1] + d[2 * i + 1] - v[1] - w * r[0],
+            ];
+            let new = [
+                c[0] + v[0] + cw * q[0] - sw * q[1],
+                c[1] + v[1] + sw * q[0] + cw * q[1],
+            ];
+            let p = &mut sim.bodies[k].points[i];
+            sim.work.velocities[k][i] = [(new[0] - p[0]) / dt, (new[1] - p[1]) / dt];
+            *p = new;
+            sim.work.mid_points[k][i] = [x[2 * i], x[2 * i + 1]];
         }
         off += n;
     }
@@ -104,6 +144,33 @@ fn add_background(sim: &Simulation, pts: &[f64], t: f64, out: &mut [f64]) {
         let y = p[1];
         o[0] += exact::couette(y, ly, flow.wall_bottom, flow.wall_top)
             + exact::poiseuille(y, ly, g, flow.nu());
+    }
+}
+
+/// `K ← K P`: each body's rigid rotation about its centroid, `R_k = ẑ×(X_k − c)`, removed
+/// from the displacement before `K` acts, `P = I − R Rᵀ/(RᵀR)` per body (module docs).
+fn project_rotations(sim: &Simulation, ids: &[usize], xn: &[f64], k: &mut DMatrix<f64>) {
+    let n2 = xn.len();
+    let mut off = 0;
+    for &b in ids {
+        let n = sim.bodies[b].n_points();
+        let block = &xn[2 * off..2 * (off + n)];
+        let c = [
+            block.iter().step_by(2).sum::<f64>() / n as f64,
+            block.iter().skip(1).step_by(2).sum::<f64>() / n as f64,
+        ];
+        let mut r = nalgebra::DVector::<f64>::zeros(n2);
+        for i in 0..n {
+            r[2 * (off + i)] = -(block[2 * i + 1] - c[1]);
+            r[2 * (off + i) + 1] = block[2 * i] - c[0];
+        }
+        let rr = r.norm_squared();
+        if rr > 0.0 {
+            // K P = K − (K R) Rᵀ / RᵀR
+            let kr = &*k * &r;
+            *k -= kr * r.transpose() / rr;
+        }
+        off += n;
     }
 }
 

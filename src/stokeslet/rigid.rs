@@ -7,7 +7,9 @@ use super::{Blob, matrix};
 use nalgebra::{DMatrix, DVector};
 
 /// Rotation rate Ω of a rigid, force- and torque-free body of blobs at `points` (flattened)
-/// in the simple shear `u = (K·(y − y_c), 0)`, with `c` the points' centroid.
+/// in the simple shear `u = (K·(y − y_c), 0)`, with `c` the points' centroid. The blobs
+/// should not overlap much (spacing ≳ ε): `M` of a finely sampled Gaussian blob is nearly
+/// singular (eigenvalues ~ exp(−(πε/2ds)²)), and this solve inverts it.
 pub fn rotation_rate(blob: Blob, mu: f64, points: &[f64], shear: f64) -> f64 {
     let n = points.len() / 2;
     let (cx, cy) = centroid(points);
@@ -19,12 +21,12 @@ pub fn rotation_rate(blob: Blob, mu: f64, points: &[f64], shear: f64) -> f64 {
     a.view_mut((0, 0), (2 * n, 2 * n)).copy_from(&m);
     for i in 0..n {
         let (rx, ry) = (points[2 * i] - cx, points[2 * i + 1] - cy);
-        // M F − V − Ω ẑ×r = u_bg
+        // the body moves with u_bg + M F: M F − V − Ω ẑ×r = −u_bg
         a[(2 * i, 2 * n)] = -1.0;
         a[(2 * i + 1, 2 * n + 1)] = -1.0;
         a[(2 * i, 2 * n + 2)] = ry;
         a[(2 * i + 1, 2 * n + 2)] = -rx;
-        rhs[2 * i] = shear * ry;
+        rhs[2 * i] = -shear * ry;
         // Σ F = 0 and Σ r×F = 0 (the transposed rows keep the system symmetric)
         a[(2 * n, 2 * i)] = -1.0;
         a[(2 * n + 1, 2 * i + 1)] = -1.0;
