@@ -271,3 +271,49 @@ fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
         "error ratio {ratio:.3} under dt/2, not first order"
     );
 }
+
+/// (max |Δθ| in degrees over t ≤ 0.75, min β of each) between the IB `stokes` scheme and
+/// `stokeslet` for a wide filament (σ = 1/64, σ/h = 1 on 128×64, Ly = 1) at VFF 32.
+fn ib_vs_stokeslet() -> (f64, f64, f64) {
+    let common = [
+        "kernel_sigma=0.015625",
+        "nx=128",
+        "ny=64",
+        "Ly=1.0",
+        "Kb=0.005",
+        "t_end=0.75",
+    ];
+    let run = |scheme: &str| {
+        let mut sets = common.to_vec();
+        let s = format!("scheme={scheme}");
+        sets.push(&s);
+        history(&mut built("free_filament_shear", &sets), 0.75)
+    };
+    let (ib, sk) = (run("stokes"), run("stokeslet"));
+    let gap = ib
+        .iter()
+        .zip(&sk)
+        .map(|(a, b)| (a.1 - b.1).abs())
+        .fold(0.0, f64::max);
+    let min_beta = |h: &[(f64, f64, f64)]| h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min);
+    (gap, min_beta(&ib), min_beta(&sk))
+}
+
+/// The two methods agree on one case, the IB channel at Ly = 1 (walls 5 L from the
+/// filament) against free space: θ(t) within 2° and min β within 5°. Measured 1.22° and
+/// 121.35° (IB) vs 124.87°: the walls' share, which the Ly ladder in results/stokeslet/
+/// measures (min β +12.8° from Ly = 0.5 to 2 at σ = 1/128, +0.5° from 2 to 4).
+#[test]
+fn stokeslet_and_ib_stokes_agree_on_one_case() {
+    let (gap, b_ib, b_sk) = ib_vs_stokeslet();
+    eprintln!("IB stokes vs stokeslet: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs {b_sk:.2}°");
+    assert!(
+        b_sk < 170.0,
+        "the case did not buckle (min β {b_sk:.1}°): nothing compared"
+    );
+    assert!(gap < 2.0, "max |Δθ| = {gap:.3}°");
+    assert!(
+        (b_ib - b_sk).abs() < 5.0,
+        "min β {b_ib:.2}° (IB) vs {b_sk:.2}° (stokeslet)"
+    );
+}

@@ -51,7 +51,9 @@ pub struct RegimeArgs {
     #[arg(long)]
     pub class: String,
     /// Group column: one row of points per value (numeric values at their value on the
-    /// y axis), e.g. L.
+    /// y axis), e.g. L. `L_over_a` is derived when the table lacks it: the aspect ratio
+    /// L/a with a = 2σ·e^{−γ/2} the hydrodynamic radius of the Gaussian blob of width
+    /// `kernel_sigma` (docs/stokeslet.md).
     #[arg(long)]
     pub by: Option<String>,
     /// Log10 x axis.
@@ -146,6 +148,36 @@ pub struct ProfileArgs {
 
 /// Cases that `ibsweep refine` added (the campaign's manifest next to the table says which)
 /// get their own class label "<class> (refined)", so the map shows them apart from the grid.
+/// The derived group column of `--by` (see [`RegimeArgs::by`]).
+const ASPECT: &str = "L_over_a";
+
+/// Adds `L_over_a = L / a`, `a` the Gaussian blob's hydrodynamic radius
+/// ([`crate::stokeslet::Blob::hydrodynamic_radius`]), unless the table has it already.
+fn with_aspect_ratio(mut table: DataFrame) -> anyhow::Result<DataFrame> {
+    if frame::column_names(&table).iter().any(|c| c == ASPECT) {
+        return Ok(table);
+    }
+    let (l, sigma) = (
+        frame::f64_values(&table, "L")?,
+        frame::f64_values(&table, "kernel_sigma")?,
+    );
+    let ratio: Vec<f64> = l
+        .iter()
+        .zip(&sigma)
+        .map(|(l, &s)| {
+            anyhow::ensure!(
+                s > 0.0,
+                "--by {ASPECT} needs kernel_sigma > 0 (the Gaussian kernel); a row has {s}"
+            );
+            let a = crate::stokeslet::Blob::from_kernel_sigma(s).hydrodynamic_radius();
+            // rounded so that one σ gives one row of the map
+            Ok((l / a * 100.0).round() / 100.0)
+        })
+        .collect::<anyhow::Result<_>>()?;
+    table.with_column(Series::new(PlSmallStr::from_str(ASPECT), ratio).into_column())?;
+    Ok(table)
+}
+
 fn mark_refined(
     mut table: DataFrame,
     path: &std::path::Path,
@@ -196,7 +228,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = match args.kind {
         Kind::Regime(a) => {
             let source = a.table.display().to_string();
-            let table = mark_refined(read_table(&a.table)?, &a.table, &a.class)?;
+            let mut table = mark_refined(read_table(&a.table)?, &a.table, &a.class)?;
+            if a.by.as_deref() == Some(ASPECT) {
+                table = with_aspect_ratio(table)?;
+            }
             let spec = RegimeSpec {
                 x: a.x,
                 class: a.class,
