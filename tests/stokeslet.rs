@@ -106,7 +106,7 @@ fn history(b: &mut Built, t_end: f64) -> Vec<(f64, f64, f64)> {
     let mut last = f64::NAN;
     let mut offset = 0.0;
     loop {
-        if b.sim.steps % every == 0 {
+        if b.sim.steps.is_multiple_of(every) {
             let pts = b.sim.bodies[0].shape();
             let mut th = orientation(pts).to_degrees() + offset;
             if last.is_finite() && (th - last).abs() > 180.0 {
