@@ -85,7 +85,7 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     };
     let fil_points = filaments(scene).saturating_mul(n).saturating_mul(per_point);
     let points = fil_points.saturating_add(count(p, "wall_points")?.saturating_mul(2));
-    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s == "stokes");
+    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s.starts_with("stokes"));
     let dense = if implicit {
         let n2 = fil_points.saturating_mul(2);
         n2.saturating_mul(n2).saturating_mul(24)

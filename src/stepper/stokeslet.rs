@@ -1,0 +1,230 @@
+//! The `stokeslet` scheme: creeping flow without a grid. A filament point moves with the
+//! imposed flow at it plus the regularized-Stokeslet sum of every point's force
+//! ([`crate::stokeslet`]), the blob being the Gaussian the IB `stokes` scheme converges to
+//! (ε = 2σ of the Gaussian kernel). One step, backward Euler in the force as in
+//! [`super::stokes`]:
+//!
+//! ```text
+//! (I − dt·M(Xⁿ) K(Xⁿ) P) ΔX = dt·(U_bg(Xⁿ) + M(Xⁿ) F(Xⁿ)),      X^{n+1} = Xⁿ + ΔX,
+//! ```
+//!
+//! `M` the dense regularized-Stokeslet mobility, `K = ∂F/∂X` the exact Jacobian and `P` the
+//! projection that removes each body's rigid rotation (about its centroid) from ΔX, solved
+//! densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
+//!
+//! Why `P`, the mobility at Xⁿ and a co-rotational update: a straight filament in shear
+//! stays straight (its forces are along it, and so are the velocities they induce), and a
+//! linearised implicit Euler step is not rotation-covariant. Three O(dt²)-per-step defects
+//! bowed it, and at VFF = 1000 buckling grew the bow to 1.5 % of L in a quarter-turn:
+//! `K` applied to a rigid rotation ω gives `ω ẑ×F`, the prestress turning with the body,
+//! normal to the filament and not linear along it (`P` drops it, an O(dt) change to the
+//! force, the order of the step); `M` at `X^{n+½}` maps forces along the filament to
+//! velocities off it (so `M(Xⁿ)`); and adding a rotation's displacement linearly to points
+//! that also slide unevenly along the filament bends the line (so the rotation is applied as
+//! a finite rotation, [`scatter`]). With the three, the bow is round-off, amplified by the
+//! buckling instability (tests/stokeslet.rs). Ks and Kb still do not limit dt: the stiff
+//! modes are deformations, which `P` leaves implicit.
+//!
+//! The fluid state is not touched (only its clock advances): the scheme has no grid, and the
+//! scene's grid only fixes the guard's cell size. Contact forces, if on, are explicit (at
+//! Xⁿ), as in `stokes`.
+
+use super::implicit::implicit_bodies;
+use super::model::Simulation;
+use crate::error::{ConfigError, Instability};
+use crate::fluid::{Driving, exact};
+use crate::ib::Kernel;
+use crate::stokeslet::{Blob, matrix};
+use nalgebra::DMatrix;
+
+/// The blob of `kernel` (the Gaussian's ε = 2σ); `None` for the 4-point kernels, which the
+/// scene build refuses with this scheme.
+pub fn blob_of(kernel: Kernel) -> Option<Blob> {
+    match kernel {
+        Kernel::Gaussian { sigma } => Some(Blob::from_kernel_sigma(sigma)),
+        _ => None,
+    }
+}
+
+/// One `stokeslet` step (module docs).
+pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
+    let (dt, t) = (sim.dt, sim.fluid_state.time);
+    let blob = blob_of(sim.kernel).expect("scheme stokeslet needs the Gaussian kernel");
+    let mu = sim.fluid.flow.nu();
+    let ids = implicit_bodies(sim);
+    sim.compute_forces(false);
+    let xn = gather(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
+    let fxn = gather(ids.iter().map(|&k| sim.work.forces[k].as_slice()));
+    let n2 = xn.len();
+    let m = matrix(blob, mu, &xn);
+    let mut k = dense_jacobian(sim, &ids, &xn);
+    project_rotations(sim, &ids, &xn, &mut k);
+    let mut rhs = &m * nalgebra::DVector::from_column_slice(&fxn);
+    let mut bg = vec![0.0; n2];
+    add_background(sim, &xn, t, &mut bg);
+    for (r, b) in rhs.iter_mut().zip(&bg) {
+        *r = dt * (*r + b);
+    }
+    let mut a = m * k;
+    a *= -dt;
+    for i in 0..n2 {
+        a[(i, i)] += 1.0;
+    }
+    let dx = a.lu().solve(&rhs).ok_or(Instability::LinearSolve {
+        iterations: 0,
+        residual: f64::INFINITY,
+        step: sim.steps + 1,
+        time: t + dt,
+        dt,
+    })?;
+    sim.implicit_stats.solves += 1;
+    scatter(sim, &ids, &xn, dx.as_slice(), dt);
+    sim.fluid_state.time = t + dt;
+    Ok(())
+}
+
+fn gather<'a>(parts: impl Iterator<Item = &'a [[f64; 2]]>) -> Vec<f64> {
+    parts
+        .flat_map(|p| p.iter().flat_map(|q| [q[0], q[1]]))
+        .collect()
+}
+
+/// `X^{n+1}` from ΔX, co-rotationally: each body's ΔX is split into its mean `V`, its
+/// least-squares rotation `ω = Σ r×ΔX / Σ|r|²` about the centroid `c` and the rest `D`, and
+/// `X^{n+1} = c + V + R(ω)(r + D)` with `R(ω)` the finite rotation (`= Xⁿ + ΔX + O(ω²)`,
+/// so the step's order is kept). Adding a rotation's displacement linearly would bow a
+/// straight filament whose points also slide along it unevenly (module docs). Into the
+/// work arrays: the step's velocity `(X^{n+1} − Xⁿ)/dt` (the guard's) and the points the
+/// mobility was evaluated at.
+fn scatter(sim: &mut Simulation, ids: &[usize], xn: &[f64], dx: &[f64], dt: f64) {
+    let mut off = 0;
+    for &k in ids {
+        let n = sim.bodies[k].n_points();
+        let (x, d) = (&xn[2 * off..2 * (off + n)], &dx[2 * off..2 * (off + n)]);
+        let mean = |v: &[f64], a: usize| v.iter().skip(a).step_by(2).sum::<f64>() / n as f64;
+        let (c, v) = ([mean(x, 0), mean(x, 1)], [mean(d, 0), mean(d, 1)]);
+        let (mut torque, mut inertia) = (0.0, 0.0);
+        for i in 0..n {
+            let r = [x[2 * i] - c[0], x[2 * i + 1] - c[1]];
+            torque += r[0] * d[2 * i + 1] - r[1] * d[2 * i];
+            inertia += r[0] * r[0] + r[1] * r[1];
+        }
+        let w = if inertia > 0.0 { torque / inertia } else { 0.0 };
+        let (sw, cw) = w.sin_cos();
+        for i in 0..n {
+            let r = [x[2 * i] - c[0], x[2 * i + 1] - c[1]];
+            // the rest D = ΔX − V − ω ẑ×r, added before the finite rotation
+            let q = [
+                r[0] + d[2 * i] - v[0] + w * r[1],
+                r[1] + d[2 * i + 1] - v[1] - w * r[0],
+            ];
+            let new = [
+                c[0] + v[0] + cw * q[0] - sw * q[1],
+                c[1] + v[1] + sw * q[0] + cw * q[1],
+            ];
+            let p = &mut sim.bodies[k].points[i];
+            sim.work.velocities[k][i] = [(new[0] - p[0]) / dt, (new[1] - p[1]) / dt];
+            *p = new;
+            sim.work.mid_points[k][i] = [x[2 * i], x[2 * i + 1]];
+        }
+        off += n;
+    }
+}
+
+/// The imposed flow at the points: the channel's undisturbed Couette + Poiseuille profile
+/// (linear shear for the shear scenes), added at each point as in free space.
+fn add_background(sim: &Simulation, pts: &[f64], t: f64, out: &mut [f64]) {
+    let flow = &sim.fluid.flow;
+    let g = match flow.driving {
+        Driving::Constant(g) => g,
+        Driving::Oscillatory { .. } => flow.driving.at(t),
+    };
+    let ly = sim.grid.ly;
+    for (o, p) in out.chunks_exact_mut(2).zip(pts.chunks_exact(2)) {
+        let y = p[1];
+        o[0] += exact::couette(y, ly, flow.wall_bottom, flow.wall_top)
+            + exact::poiseuille(y, ly, g, flow.nu());
+    }
+}
+
+/// `K ← K P`: each body's rigid rotation about its centroid, `R_k = ẑ×(X_k − c)`, removed
+/// from the displacement before `K` acts, `P = I − R Rᵀ/(RᵀR)` per body (module docs).
+fn project_rotations(sim: &Simulation, ids: &[usize], xn: &[f64], k: &mut DMatrix<f64>) {
+    let n2 = xn.len();
+    let mut off = 0;
+    for &b in ids {
+        let n = sim.bodies[b].n_points();
+        let block = &xn[2 * off..2 * (off + n)];
+        let c = [
+            block.iter().step_by(2).sum::<f64>() / n as f64,
+            block.iter().skip(1).step_by(2).sum::<f64>() / n as f64,
+        ];
+        let mut r = nalgebra::DVector::<f64>::zeros(n2);
+        for i in 0..n {
+            r[2 * (off + i)] = -(block[2 * i + 1] - c[1]);
+            r[2 * (off + i) + 1] = block[2 * i] - c[0];
+        }
+        let rr = r.norm_squared();
+        if rr > 0.0 {
+            // K P = K − (K R) Rᵀ / RᵀR
+            let kr = &*k * &r;
+            *k -= kr * r.transpose() / rr;
+        }
+        off += n;
+    }
+}
+
+/// The filaments' force Jacobian `K = ∂F/∂X` at `xn`, dense (block diagonal per body).
+fn dense_jacobian(sim: &Simulation, ids: &[usize], xn: &[f64]) -> DMatrix<f64> {
+    let n2 = xn.len();
+    let mut kmat = DMatrix::<f64>::zeros(n2, n2);
+    let mut off = 0;
+    for &k in ids {
+        let body = &sim.bodies[k];
+        let n = body.n_points();
+        let pts: Vec<[f64; 2]> = xn[2 * off..2 * (off + n)]
+            .chunks_exact(2)
+            .map(|c| [c[0], c[1]])
+            .collect();
+        let mut e = vec![[0.0; 2]; n];
+        let mut col = vec![[0.0; 2]; n];
+        for c in 0..2 * n {
+            e[c / 2][c % 2] = 1.0;
+            body.force_jacobian_times(&pts, &e, &mut col);
+            e[c / 2][c % 2] = 0.0;
+            for (i, v) in col.iter().enumerate() {
+                kmat[(2 * (off + i), 2 * off + c)] = v[0];
+                kmat[(2 * (off + i) + 1, 2 * off + c)] = v[1];
+            }
+        }
+        off += n;
+    }
+    kmat
+}
+
+/// What the scheme needs of a scene, checked before the run: the Gaussian kernel (its σ is
+/// the blob's width) and no target-point walls (free space: the walls' penalty points would
+/// need the channel's Green's function).
+pub fn check_scene(kernel: Kernel, bodies: &[crate::body::Body]) -> Result<(), ConfigError> {
+    if blob_of(kernel).is_none() {
+        return Err(ConfigError::invalid(
+            "kernel",
+            format!(
+                "scheme = \"stokeslet\" needs kernel = \"gaussian\" (its kernel_sigma σ sets \
+                 the blob width ε = 2σ); got kernel = \"{}\"",
+                kernel.name()
+            ),
+        ));
+    }
+    if let Some(w) = bodies.iter().find(|b| b.is_wall()) {
+        return Err(ConfigError::invalid(
+            "scheme",
+            format!(
+                "scheme = \"stokeslet\" is free space and takes filaments only; this scene has \
+                 the wall `{}` (use scheme = \"stokes\")",
+                w.name
+            ),
+        ));
+    }
+    Ok(())
+}

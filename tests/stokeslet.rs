@@ -1,0 +1,319 @@
+//! The `stokeslet` scheme (issue 34): the Gaussian blob's closed-form Stokeslet against a
+//! direct quadrature of the regularized Stokes equations, straightness and buckling of a
+//! free filament, Jeffery rotation of a rigid rod and of a stiff filament, and agreement with
+//! the IB `stokes` scheme on one case.
+
+use ibsweep::observe::shape::{exterior_angle_mid, orientation};
+use ibsweep::scene::{Built, Params, build, scene};
+use ibsweep::stokeslet::Blob;
+use ibsweep::stokeslet::rigid::{aspect_from_rates, jeffery_rate, rod, rotation_rate};
+use std::f64::consts::PI;
+
+fn built(name: &str, sets: &[&str]) -> Built {
+    let mut p: Params = scene(name).unwrap().defaults;
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    p.apply_text(&sets).unwrap();
+    build(name, &p).unwrap()
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guess).
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut dp = 0.0;
+            for _ in 0..100 {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let step = p1 / dp;
+                x -= step;
+                if step.abs() < 1e-16 {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+/// `u_i(x) − u_i(0)` for a unit force along `f` (μ = 1), from the Fourier solution of
+/// `Δu − ∇p + f φ_ε = 0`, `∇·u = 0`: `û = φ̂(k)(I − k̂k̂) f / k²` with `φ̂ = exp(−k²ε²/4)`,
+/// integrated in polar coordinates (trapezoid in the angle — periodic, so spectrally
+/// accurate — and composite Gauss–Legendre in k up to kε = 14, where φ̂ < 1e-21).
+fn fourier_difference(eps: f64, x: [f64; 2], f: [f64; 2], i: usize) -> f64 {
+    let gl = gauss_legendre(16);
+    let m = 512;
+    let (panels, width) = (28, 0.5);
+    let mut total = 0.0;
+    for p in 0..panels {
+        for &(node, w) in &gl {
+            let t = width * (p as f64 + 0.5 * (node + 1.0));
+            let k = t / eps;
+            let mut inner = 0.0;
+            for j in 0..m {
+                let th = 2.0 * PI * j as f64 / m as f64;
+                let kh = [th.cos(), th.sin()];
+                let proj =
+                    (if i == 0 { f[0] } else { f[1] }) - kh[i] * (kh[0] * f[0] + kh[1] * f[1]);
+                inner += ((k * (kh[0] * x[0] + kh[1] * x[1])).cos() - 1.0) * proj;
+            }
+            inner *= 2.0 * PI / m as f64;
+            // d²k/k² = dk dθ / k = dt dθ / t
+            total += 0.5 * width * w * inner * (-0.25 * t * t).exp() / t;
+        }
+    }
+    total / (4.0 * PI * PI)
+}
+
+/// The closed form (E₁ / Ein, `src/stokeslet/blob.rs`) against the quadrature at r/ε = 0.1,
+/// 1 and 10, for the three independent parts: along the force, across it, and the
+/// off-diagonal x x term. Relative error ≤ 1e-8.
+#[test]
+fn closed_form_stokeslet_matches_quadrature_of_the_regularized_equations() {
+    let eps = 0.03;
+    let blob = Blob { eps };
+    let s0 = blob.tensor([0.0, 0.0]);
+    for ratio in [0.1, 1.0, 10.0] {
+        let r = ratio * eps;
+        let cases = [
+            ([r, 0.0], [1.0, 0.0], 0, 0, 0),
+            ([r, 0.0], [0.0, 1.0], 1, 1, 1),
+            ([r / 2f64.sqrt(), r / 2f64.sqrt()], [1.0, 0.0], 1, 1, 0),
+        ];
+        for (x, f, i, row, col) in cases {
+            let want = fourier_difference(eps, x, f, i);
+            let got = blob.tensor(x)[row][col] - s0[row][col];
+            let rel = ((got - want) / want).abs();
+            eprintln!("r/ε = {ratio}, S{row}{col}: {got:.15e} vs {want:.15e}, rel {rel:.1e}");
+            assert!(
+                rel < 1e-8,
+                "r/ε = {ratio}, component {row}{col}: closed form {got:e}, quadrature {want:e}, \
+                 rel. error {rel:e}"
+            );
+        }
+    }
+}
+
+/// Steps `b` to `t_end`, recording every 0.01: (t, θ in degrees unwrapped, β in degrees).
+fn history(b: &mut Built, t_end: f64) -> Vec<(f64, f64, f64)> {
+    let every = (0.01 / b.sim.dt).round() as u64;
+    let mut out = Vec::new();
+    let mut last = f64::NAN;
+    let mut offset = 0.0;
+    loop {
+        if b.sim.steps.is_multiple_of(every) {
+            let pts = b.sim.bodies[0].shape();
+            let mut th = orientation(pts).to_degrees() + offset;
+            if last.is_finite() && (th - last).abs() > 180.0 {
+                offset -= 360.0 * (th - last).signum();
+                th -= 360.0 * (th - last).signum();
+            }
+            last = th;
+            out.push((b.sim.time(), th, exterior_angle_mid(pts)));
+        }
+        if b.sim.time() >= t_end - 1e-12 {
+            return out;
+        }
+        b.sim.step().expect("stable");
+    }
+}
+
+/// Largest distance of a point from the line through the two ends, over the length.
+fn max_bow(pts: &[[f64; 2]]) -> f64 {
+    let (a, z) = (pts[0], pts[pts.len() - 1]);
+    let d = [z[0] - a[0], z[1] - a[1]];
+    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    pts.iter()
+        .map(|p| ((p[0] - a[0]) * d[1] - (p[1] - a[1]) * d[0]).abs() / l)
+        .fold(0.0, f64::max)
+        / l
+}
+
+/// A straight, unseeded filament at VFF = 1000 (K = 16, L = 0.1, Re = 0.1, Kb = 1.6e-4)
+/// through its compressional quarter-turn (t = 0.8): the forces of a straight line of blobs
+/// are along it, so the flow keeps it straight. Its bow is round-off grown by the buckling
+/// instability: measured 5.9e-12 of L (8e-10 without the spacing filter), against 1.5e-2
+/// before the step was made rotation-covariant (src/stepper/stokeslet.rs) and a
+/// min β of 60–70° from the default 1e-3 seed.
+#[test]
+fn straight_filament_stays_straight_at_vff_1000() {
+    let mut b = built(
+        "free_filament_shear",
+        &["scheme=stokeslet", "seed_c=0", "Kb=1.6e-4", "t_end=0.8"],
+    );
+    let mut worst = 0.0f64;
+    let every = 20;
+    for s in 1..=1600u32 {
+        b.sim.step().expect("stable");
+        if s % every == 0 {
+            worst = worst.max(max_bow(b.sim.bodies[0].shape()));
+        }
+    }
+    let th = orientation(b.sim.bodies[0].shape()).to_degrees();
+    eprintln!("straight at VFF 1000: max bow / L = {worst:e}, θ(0.8) = {th:.2}°");
+    assert!(
+        th < -60.0,
+        "the filament did not turn through compression: θ = {th:.1}°"
+    );
+    assert!(worst < 1e-10, "bow / L reached {worst:e}");
+}
+
+/// min β (degrees) of a seeded filament (the scene's 1e-3 C seed, β₀ = 179.77°) at K = 16
+/// through the compressional quarter-turn (t = 0.8), for bending modulus `kb`.
+fn seeded_min_beta(kb: &str) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &["scheme=stokeslet", &format!("Kb={kb}"), "t_end=0.8"],
+    );
+    history(&mut b, 0.8)
+        .iter()
+        .map(|h| h.2)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Buckling has a threshold: at VFF = 6.4 (Kb = 0.025) the seed does not grow (min β stays
+/// within 0.05° of β₀; measured 179.77°), at VFF = 21.3 (Kb = 0.0075) it buckles past the
+/// rigid class (min β < 175°; measured 169.3° over the whole t = 3 case).
+#[test]
+fn seeded_filament_buckles_above_a_threshold_and_not_below() {
+    let below = seeded_min_beta("0.025");
+    let above = seeded_min_beta("0.0075");
+    eprintln!("min β: {below:.3}° at VFF 6.4, {above:.3}° at VFF 21.3");
+    assert!(below > 179.72, "VFF 6.4 bent to {below:.3}°");
+    assert!(above < 175.0, "VFF 21.3 only reached {above:.3}°");
+}
+
+/// A rigid line of blobs in shear turns at the thin-rod Jeffery rate −K sin²θ (its forces
+/// are along it, so they cannot turn it), and a rigid three-row rod (a thick section, like
+/// the scenes' `thickness`) follows Jeffery's form for the effective aspect ratio read from
+/// its rates at 0° and 90°, at 30°, 45° and 60°. Eight points (spacing 0.014 ≈ ε): the
+/// resistance solve inverts `M`, which finer, overlapping blobs make nearly singular.
+#[test]
+fn rigid_rods_rotate_at_the_jeffery_rate_of_their_aspect_ratio() {
+    let blob = Blob { eps: 2.0 / 128.0 };
+    let (mu, k) = (10.0, 16.0);
+    for deg in [0.0f64, 30.0, 60.0, 90.0, 135.0] {
+        let th = deg.to_radians();
+        let got = rotation_rate(blob, mu, &rod(8, 0.1, th), k);
+        let want = jeffery_rate(f64::INFINITY.min(1e12), k, th);
+        assert!(
+            (got - want).abs() < 1e-9 * k,
+            "line at {deg}°: {got} vs {want}"
+        );
+    }
+    let thick = |th: f64| -> Vec<f64> {
+        let (s, c) = th.sin_cos();
+        let mut pts = Vec::new();
+        for off in [-0.015, 0.0, 0.015] {
+            for p in rod(8, 0.1, th).chunks(2) {
+                pts.extend([p[0] - s * off, p[1] + c * off]);
+            }
+        }
+        pts
+    };
+    let rate = |deg: f64| rotation_rate(blob, mu, &thick(deg.to_radians()), k);
+    let r = aspect_from_rates(rate(0.0), rate(90.0));
+    eprintln!("three-row rod (L = 0.1, rows 0.015 apart, ε = 1/64): aspect ratio {r:.3}");
+    assert!(r > 2.0 && r < 20.0, "effective aspect ratio {r}");
+    for deg in [30.0f64, 45.0, 60.0] {
+        let (got, want) = (rate(deg), jeffery_rate(r, k, deg.to_radians()));
+        assert!(
+            ((got - want) / want).abs() < 1e-8,
+            "{deg}°: {got} vs Jeffery {want}"
+        );
+    }
+}
+
+/// max |θ − θ_Jeffery| (degrees) of a stiff free filament (Kb = 1, VFF 0.16, unseeded)
+/// against the thin-rod solution `cot θ = cot θ₀ + K t` from θ₀ = −5° to t = 1.2.
+fn jeffery_gap(dt: &str) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "Kb=1.0",
+            "seed_c=0",
+            "t_end=1.2",
+            &format!("dt={dt}"),
+        ],
+    );
+    let k = 16.0;
+    let cot0 = 1.0 / (-5f64).to_radians().tan();
+    let mut worst = 0.0f64;
+    for (t, th, _) in history(&mut b, 1.2) {
+        // θ in (−180°, 0): θ = −arccot(·), continued through −90°
+        let want = -(90.0 + (cot0 + k * t).atan().to_degrees());
+        worst = worst.max((th - want).abs());
+    }
+    worst
+}
+
+/// A straight filament turns exactly with the shear's rotation of its line (its forces are
+/// along it), so the time-stepped stiff filament follows the thin-rod Jeffery solution
+/// through the vertical (t ≈ 0.71) to θ ≈ −150° up to the step's first-order error in the
+/// rotation: measured 1.11° at dt = 5e-4 and 0.56° at 2.5e-4 (ratio 2.0).
+#[test]
+fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
+    let (coarse, fine) = (jeffery_gap("5e-4"), jeffery_gap("2.5e-4"));
+    eprintln!("stiff filament vs thin-rod Jeffery: max |Δθ| = {coarse:.4}°, {fine:.4}° at dt/2");
+    assert!(
+        coarse < 1.5,
+        "max |θ − θ_Jeffery| = {coarse:.3}° at dt = 5e-4"
+    );
+    let ratio = coarse / fine;
+    assert!(
+        (1.8..2.2).contains(&ratio),
+        "error ratio {ratio:.3} under dt/2, not first order"
+    );
+}
+
+/// (max |Δθ| in degrees over t ≤ 0.75, min β of each) between the IB `stokes` scheme and
+/// `stokeslet` for a wide filament (σ = 1/64, σ/h = 1 on 128×64, Ly = 1) at VFF 32.
+fn ib_vs_stokeslet() -> (f64, f64, f64) {
+    let common = [
+        "kernel_sigma=0.015625",
+        "nx=128",
+        "ny=64",
+        "Ly=1.0",
+        "Kb=0.005",
+        "t_end=0.75",
+    ];
+    let run = |scheme: &str| {
+        let mut sets = common.to_vec();
+        let s = format!("scheme={scheme}");
+        sets.push(&s);
+        history(&mut built("free_filament_shear", &sets), 0.75)
+    };
+    let (ib, sk) = (run("stokes"), run("stokeslet"));
+    let gap = ib
+        .iter()
+        .zip(&sk)
+        .map(|(a, b)| (a.1 - b.1).abs())
+        .fold(0.0, f64::max);
+    let min_beta = |h: &[(f64, f64, f64)]| h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min);
+    (gap, min_beta(&ib), min_beta(&sk))
+}
+
+/// The two methods agree on one case, the IB channel at Ly = 1 (walls 5 L from the
+/// filament) against free space: θ(t) within 2° and min β within 5°. Measured 1.22° and
+/// 121.35° (IB) vs 124.87°: the walls' share, which the Ly ladder in results/stokeslet/
+/// measures (min β +12.8° from Ly = 0.5 to 2 at σ = 1/128, +0.5° from 2 to 4).
+#[test]
+fn stokeslet_and_ib_stokes_agree_on_one_case() {
+    let (gap, b_ib, b_sk) = ib_vs_stokeslet();
+    eprintln!("IB stokes vs stokeslet: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs {b_sk:.2}°");
+    assert!(
+        b_sk < 170.0,
+        "the case did not buckle (min β {b_sk:.1}°): nothing compared"
+    );
+    assert!(gap < 2.0, "max |Δθ| = {gap:.3}°");
+    assert!(
+        (b_ib - b_sk).abs() < 5.0,
+        "min β {b_ib:.2}° (IB) vs {b_sk:.2}° (stokeslet)"
+    );
+}
