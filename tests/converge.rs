@@ -255,3 +255,71 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
         .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("Verdict:"));
 }
+
+#[test]
+fn refine_n_writes_the_knob_column_and_a_budget_row_per_observable() {
+    let d = tmp("refine");
+    let sweep = d.join("s.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let out = d.join("conv");
+    ibsweep(&[
+        "converge",
+        sweep.to_str().unwrap(),
+        "--ladder",
+        "32x8,64x16",
+        "--refine",
+        "N=6,9",
+        "--subset",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+        "--no-figures",
+    ]);
+    let t = read_parquet(&out.join("converge.parquet")).unwrap();
+    let knob = t.get_str("knob").unwrap();
+    let setting = t.get_str("setting").unwrap();
+    assert!(knob.iter().any(|k| k == "h") && knob.iter().any(|k| k == "N"));
+    // the N knob's rows ran at the sweep's grid with N as given, both cases at both values
+    let ids = t.get_str("case_id").unwrap();
+    let nx = t.get_i64("nx").unwrap();
+    for (s, n) in [("N=6", 2), ("N=9", 2)] {
+        let mut c: Vec<&String> = (0..t.num_rows())
+            .filter(|&i| setting[i] == s)
+            .map(|i| &ids[i])
+            .collect();
+        c.sort();
+        c.dedup();
+        assert_eq!(c.len(), n, "{s}");
+        assert!((0..t.num_rows()).all(|i| setting[i] != s || nx[i] == 32));
+    }
+    // the N=6 level is the ladder's 32x8 level: copied, not rerun, so the values agree
+    let obs = t.get_str("observable").unwrap();
+    let value = t.to_f64_vec("value").unwrap();
+    for i in (0..t.num_rows()).filter(|&i| setting[i] == "N=6") {
+        let j = (0..t.num_rows())
+            .find(|&j| setting[j] == "32x8" && ids[j] == ids[i] && obs[j] == obs[i])
+            .unwrap();
+        assert!(value[i].to_bits() == value[j].to_bits() || value[i].is_nan());
+    }
+    let md = std::fs::read_to_string(out.join("converge.md")).unwrap();
+    assert!(md.contains("## Error budget"), "{md}");
+    assert!(md.contains("| observable | h | N | dominant |"), "{md}");
+    let budget = &md[md.find("## Error budget").unwrap()..md.find("# Knob `h`").unwrap()];
+    let mut columns: Vec<&String> = obs.iter().collect();
+    columns.sort();
+    columns.dedup();
+    for c in columns {
+        let row = budget
+            .lines()
+            .find(|l| l.starts_with(&format!("| {c} |")))
+            .unwrap_or_else(|| panic!("no budget row for {c}:\n{budget}"));
+        // one cell per knob and the dominant knob
+        assert_eq!(row.matches('|').count(), 5, "{row}");
+    }
+    assert!(
+        md.contains("# Knob `N`") && md.contains("### f1_min_beta_deg"),
+        "{md}"
+    );
+}

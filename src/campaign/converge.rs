@@ -462,10 +462,17 @@ pub struct Measured {
     pub case_id: String,
     /// The varying parameters of the case, `L=0.2 Kb=0.01`.
     pub label: String,
+    /// The knob this level refines: `h` for the grid ladder, else the `--refine` key.
+    pub knob: String,
+    /// The knob's setting at this level (`256x64`, `N=39`).
+    pub setting: String,
     pub level: usize,
     pub nx: usize,
     pub ny: usize,
     pub h: f64,
+    /// The knob's resolution variable, which the observed order uses: h for the grid, the
+    /// value for a refined key (1/(N − 1) for N).
+    pub step: f64,
     pub observable: String,
     pub value: f64,
     /// The class name of a categorical observable (empty for numbers).
@@ -520,41 +527,14 @@ pub fn run_ladder(
         if interrupted {
             break;
         }
-        let mut wall = Vec::new();
-        for ((base, label), spec) in cases.iter().zip(ls.expand()?) {
-            let Some(t) = super::store::case_summary(&super::store::case_dir(&dir, &spec.id()))
-            else {
-                continue;
-            };
-            // an unstable case's observables cover only part of the run
-            if t.get_str("status")
-                .ok()
-                .and_then(|s| s.first().cloned())
-                .as_deref()
-                != Some("done")
-            {
-                eprintln!("note: {label} at {} did not finish; left out", level.name());
-                continue;
-            }
-            if let Ok(w) = t.to_f64_vec("wall_seconds") {
-                wall.extend(w);
-            }
-            let h = spacing(&spec.params)?;
-            for col in observable_columns(&t) {
-                let (value, class) = cell_value(&t.value(&col, 0)?);
-                measured.push(Measured {
-                    case_id: base.id(),
-                    label: label.clone(),
-                    level: li,
-                    nx: level.nx,
-                    ny: level.ny,
-                    h,
-                    observable: col,
-                    value,
-                    class,
-                });
-            }
-        }
+        let at = LevelTag {
+            knob: "h",
+            setting: level.name(),
+            level: li,
+            step: None,
+        };
+        let (m, wall) = measure_level(&dir, cases, &ls.expand()?, &at)?;
+        measured.extend(m);
         seconds.push(wall.iter().sum::<f64>() / wall.len().max(1) as f64);
     }
     Ok(LadderRun {
@@ -562,6 +542,64 @@ pub fn run_ladder(
         seconds,
         reports,
     })
+}
+
+/// Which level of which knob a folder holds, for [`measure_level`].
+pub struct LevelTag<'a> {
+    pub knob: &'a str,
+    pub setting: String,
+    pub level: usize,
+    /// The knob's resolution variable; `None`: the case's grid spacing h.
+    pub step: Option<f64>,
+}
+
+/// Every observable of the finished cases of one level folder `dir` (`specs[i]` is `cases[i]`
+/// at that level; unfinished cases are left out with a note), and their wall seconds.
+pub fn measure_level(
+    dir: &std::path::Path,
+    cases: &[(CaseSpec, String)],
+    specs: &[CaseSpec],
+    at: &LevelTag,
+) -> anyhow::Result<(Vec<Measured>, Vec<f64>)> {
+    let mut measured = Vec::new();
+    let mut wall = Vec::new();
+    for ((base, label), spec) in cases.iter().zip(specs) {
+        let Some(t) = super::store::case_summary(&super::store::case_dir(dir, &spec.id())) else {
+            continue;
+        };
+        // an unstable case's observables cover only part of the run
+        if t.get_str("status")
+            .ok()
+            .and_then(|s| s.first().cloned())
+            .as_deref()
+            != Some("done")
+        {
+            eprintln!("note: {label} at {} did not finish; left out", at.setting);
+            continue;
+        }
+        if let Ok(w) = t.to_f64_vec("wall_seconds") {
+            wall.extend(w);
+        }
+        let h = spacing(&spec.params)?;
+        for col in observable_columns(&t) {
+            let (value, class) = cell_value(&t.value(&col, 0)?);
+            measured.push(Measured {
+                case_id: base.id(),
+                label: label.clone(),
+                knob: at.knob.to_string(),
+                setting: at.setting.clone(),
+                level: at.level,
+                nx: spec.params.usize("nx")?,
+                ny: spec.params.usize("ny")?,
+                h,
+                step: at.step.unwrap_or(h),
+                observable: col,
+                value,
+                class,
+            });
+        }
+    }
+    Ok((measured, wall))
 }
 
 /// What [`run_ladder`] ran and measured.
@@ -588,7 +626,8 @@ pub fn write_outputs(
     charts(&out.join("charts"), &run.measured)
 }
 
-/// The long table: `case_id, label, level, nx, ny, h, observable, value, class`.
+/// The long table: `case_id, label, knob, setting, level, nx, ny, h, step, observable, value,
+/// class`.
 pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     let mut t = Table::new();
     t.add_column(
@@ -599,6 +638,11 @@ pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
         "label",
         m.iter().map(|r| r.label.clone()).collect::<Vec<_>>(),
     )?;
+    t.add_column("knob", m.iter().map(|r| r.knob.clone()).collect::<Vec<_>>())?;
+    t.add_column(
+        "setting",
+        m.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
+    )?;
     t.add_column(
         "level",
         m.iter().map(|r| r.level as i64).collect::<Vec<_>>(),
@@ -606,6 +650,7 @@ pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     t.add_column("nx", m.iter().map(|r| r.nx as i64).collect::<Vec<_>>())?;
     t.add_column("ny", m.iter().map(|r| r.ny as i64).collect::<Vec<_>>())?;
     t.add_column("h", m.iter().map(|r| r.h).collect::<Vec<_>>())?;
+    t.add_column("step", m.iter().map(|r| r.step).collect::<Vec<_>>())?;
     t.add_column(
         "observable",
         m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>(),
@@ -647,6 +692,18 @@ fn grouped(m: &[Measured]) -> Vec<(String, Vec<CaseRuns<'_>>)> {
     out
 }
 
+/// Rows per observable, observables in first-seen order.
+pub fn grouped_by_observable(m: &[Measured]) -> Vec<(String, Vec<&Measured>)> {
+    let mut out: Vec<(String, Vec<&Measured>)> = Vec::new();
+    for r in m {
+        match out.iter_mut().find(|(o, _)| *o == r.observable) {
+            Some((_, v)) => v.push(r),
+            None => out.push((r.observable.clone(), vec![r])),
+        }
+    }
+    out
+}
+
 fn fmt(x: f64) -> String {
     if x.is_nan() {
         "–".into()
@@ -664,14 +721,27 @@ fn fmt(x: f64) -> String {
 pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) -> String {
     let mut s = format!("# {title}\n\n");
     let names: Vec<String> = levels.iter().map(Level::name).collect();
-    s += &format!(
+    s += &grid_intro(&names);
+    s += &knob_markdown(&names, m, seconds);
+    s
+}
+
+/// What the grid ladder holds fixed and how the order and Richardson columns are made.
+pub fn grid_intro(names: &[String]) -> String {
+    format!(
         "Levels (coarse → fine): {}. The scheme and the physical parameters are fixed; with the \
          4-point kernels so is ds/h (N − 1 ∝ 1/h), with the Gaussian N and σ (the points are the \
          body's); dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
          finest levels where their changes share a sign; Richardson from the two finest at p \
          (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
         names.join(", ")
-    );
+    )
+}
+
+/// One knob's sections of `converge.md` (levels `names`, coarse to fine): wall seconds, the
+/// tolerance verdict and per observable the values per level.
+pub fn knob_markdown(names: &[String], m: &[Measured], seconds: &[f64]) -> String {
+    let mut s = String::new();
     if !seconds.is_empty() {
         s += "| level | wall seconds per case (mean) |\n|---|---|\n";
         for (n, w) in names.iter().zip(seconds) {
@@ -679,7 +749,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         }
         s += "\n";
     }
-    s += &verdict_markdown(&names, m);
+    s += &verdict_markdown(names, m);
     for (obs, cases) in grouped(m) {
         s += &format!("## {obs}\n\n");
         if is_categorical(&obs) {
@@ -690,7 +760,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
             );
             let mut labels = Vec::new();
             for (case, v) in &cases {
-                let row: Vec<String> = (0..levels.len())
+                let row: Vec<String> = (0..names.len())
                     .map(|l| {
                         v.iter()
                             .find(|r| r.level == l)
@@ -719,15 +789,15 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         );
         let mut finest_changes = Vec::new();
         for (case, v) in &cases {
-            let row: Vec<f64> = (0..levels.len())
+            let row: Vec<f64> = (0..names.len())
                 .map(|l| {
                     v.iter()
                         .find(|r| r.level == l)
                         .map_or(f64::NAN, |r| r.value)
                 })
                 .collect();
-            let h: Vec<f64> = (0..levels.len())
-                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.h))
+            let h: Vec<f64> = (0..names.len())
+                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.step))
                 .collect();
             let ladder = Ladder {
                 h,
@@ -818,6 +888,15 @@ fn verdict_markdown(names: &[String], m: &[Measured]) -> String {
 /// One PNG per observable: value against h, one line per case (classes by their index in
 /// [`CLASSES`]). Returns the files written.
 pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    charts_against(dir, m, "h")
+}
+
+/// [`charts`] against the knob's resolution variable `x` ([`Measured::step`]).
+pub fn charts_against(
+    dir: &std::path::Path,
+    m: &[Measured],
+    x: &str,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let mut files = Vec::new();
     for (obs, cases) in grouped(m) {
@@ -826,7 +905,7 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
             .map(|(case, v)| {
                 crate::plot::Series::line_points(
                     case,
-                    v.iter().map(|r| r.h).collect(),
+                    v.iter().map(|r| r.step).collect(),
                     v.iter().map(|r| r.value).collect(),
                 )
             })
@@ -839,8 +918,8 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
         let path = dir.join(format!("{obs}.png"));
         match crate::plot::line_plot(
             &path,
-            &format!("{obs} against h"),
-            "h",
+            &format!("{obs} against {x}"),
+            x,
             &y,
             &series,
             true,
@@ -862,10 +941,13 @@ mod tests {
         Measured {
             case_id: label.into(),
             label: label.into(),
+            knob: "h".into(),
+            setting: format!("{}x{}", 64 << level, 16 << level),
             level,
             nx: 64 << level,
             ny: 16 << level,
             h: 1.0 / (16 << level) as f64,
+            step: 1.0 / (16 << level) as f64,
             observable: obs.into(),
             value,
             class: class.into(),

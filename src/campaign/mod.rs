@@ -10,6 +10,7 @@
 pub use crate::case::{checkpoint, id};
 
 pub mod audit;
+pub mod budget;
 pub mod converge;
 pub mod cost;
 pub mod plan;

@@ -1,7 +1,11 @@
-//! `ibsweep converge`: a spanning subset of a campaign on a resolution ladder, and the table,
-//! notes and charts of how its observables change with h.
+//! `ibsweep converge`: a spanning subset of a campaign on a resolution ladder and/or with
+//! refined knobs (`--refine`), and the table, notes, error budget and charts of how its
+//! observables change.
 
-use crate::campaign::converge::{chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs};
+use crate::campaign::budget::{Knob, parse_refine, run_knob, write_budget_outputs};
+use crate::campaign::converge::{
+    Level, chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs,
+};
 use crate::campaign::runner::RunConfig;
 use crate::campaign::sweep::Sweep;
 use std::path::PathBuf;
@@ -11,9 +15,14 @@ use std::process::ExitCode;
 pub struct Args {
     /// Sweep file of the campaign (e.g. sweeps/two_filaments.toml).
     pub sweep: PathBuf,
-    /// Grids, coarse to fine, e.g. 128x32,256x64,512x128.
+    /// Grids, coarse to fine, e.g. 128x32,256x64,512x128 (the knob `h`; optional with
+    /// --refine).
     #[arg(long)]
-    pub ladder: String,
+    pub ladder: Option<String>,
+    /// Refine one knob with everything else at the case's value, values coarse to fine, e.g.
+    /// N=26,39,52 or spacing_filter=6,4,3 (repeatable; each a column of the error budget).
+    #[arg(long = "refine", value_name = "KEY=V1,V2,…")]
+    pub refine: Vec<String>,
     /// Cases of the campaign to run (chosen to span every axis, corners first).
     #[arg(long, default_value_t = 6, value_parser = super::check::count)]
     pub subset: usize,
@@ -47,7 +56,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut sweep = Sweep::load(&args.sweep)?;
     sweep.apply_sets(&args.sets)?;
     args.limits.check(&sweep)?;
-    let levels = parse_ladder(&args.ladder)?;
+    let levels = args.ladder.as_deref().map(parse_ladder).transpose()?;
+    let knobs: Vec<Knob> = args
+        .refine
+        .iter()
+        .map(|r| parse_refine(r, &sweep))
+        .collect::<Result<_, _>>()?;
+    if levels.is_none() && knobs.is_empty() {
+        anyhow::bail!("converge needs --ladder, --refine KEY=v1,v2,… or both");
+    }
     let stop = super::stop_on_ctrl_c();
     let cfg = RunConfig {
         jobs: args.jobs.unwrap_or_else(super::cores),
@@ -60,36 +77,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         serial_cases: false,
     };
     let cases = chosen_cases(&sweep, args.subset)?;
+    let mut plan: Vec<String> = levels.iter().flatten().map(Level::name).collect::<Vec<_>>();
+    plan.extend(knobs.iter().map(|k| {
+        (0..k.values.len())
+            .map(|i| k.setting(i))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }));
     eprintln!(
         "converge `{}`: {} of {} cases on {}",
         sweep.name,
         cases.len(),
         sweep.len(),
-        levels
-            .iter()
-            .map(|l| l.name())
-            .collect::<Vec<_>>()
-            .join(", ")
+        plan.join("; ")
     );
     for (_, label) in &cases {
         eprintln!("  {label}");
-    }
-    let run = run_ladder(&sweep, &cases, &levels, &args.out, &cfg, &stop)?;
-    if run.reports.iter().any(|r| r.interrupted) {
-        eprintln!("interrupted; resume with the same command");
-        return Ok(ExitCode::from(130));
-    }
-    for (l, r) in levels.iter().zip(&run.reports) {
-        eprintln!(
-            "{}: {} cases, {} done before, {} finished now, {} unstable, {} failed ({})",
-            l.name(),
-            r.total,
-            r.already_done,
-            r.finished,
-            r.unstable,
-            r.failed,
-            level_dir(&args.out, *l).display()
-        );
     }
     let sets = if args.sets.is_empty() {
         String::new()
@@ -101,13 +104,60 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         sweep.name,
         args.sweep.display()
     );
-    let files = write_outputs(&args.out, &title, &levels, &run)?;
+    let mut runs = Vec::new();
+    if let Some(levels) = &levels {
+        let run = run_ladder(&sweep, &cases, levels, &args.out, &cfg, &stop)?;
+        if run.reports.iter().any(|r| r.interrupted) {
+            eprintln!("interrupted; resume with the same command");
+            return Ok(ExitCode::from(130));
+        }
+        for (l, r) in levels.iter().zip(&run.reports) {
+            report_level(&l.name(), r, &level_dir(&args.out, *l));
+        }
+        if knobs.is_empty() {
+            let files = write_outputs(&args.out, &title, levels, &run)?;
+            return Ok(wrote(&args.out, files.len()));
+        }
+        runs.push(("h".to_string(), plan_names(levels), run));
+    }
+    for k in &knobs {
+        let run = run_knob(&sweep, &cases, k, &args.out, &cfg, &stop)?;
+        if run.reports.iter().any(|r| r.interrupted) {
+            eprintln!("interrupted; resume with the same command");
+            return Ok(ExitCode::from(130));
+        }
+        for (i, r) in run.reports.iter().enumerate() {
+            report_level(&k.setting(i), r, &args.out.join(k.setting(i)));
+        }
+        let names = (0..k.values.len()).map(|i| k.setting(i)).collect();
+        runs.push((k.key.clone(), names, run));
+    }
+    let files = write_budget_outputs(&args.out, &title, &runs)?;
+    Ok(wrote(&args.out, files.len()))
+}
+
+fn plan_names(levels: &[Level]) -> Vec<String> {
+    levels.iter().map(Level::name).collect()
+}
+
+fn report_level(name: &str, r: &crate::campaign::runner::Report, dir: &std::path::Path) {
     eprintln!(
-        "wrote {} (long table), {} and {} charts in {}",
-        args.out.join("converge.parquet").display(),
-        args.out.join("converge.md").display(),
-        files.len(),
-        args.out.join("charts").display()
+        "{name}: {} cases, {} done before, {} finished now, {} unstable, {} failed ({})",
+        r.total,
+        r.already_done,
+        r.finished,
+        r.unstable,
+        r.failed,
+        dir.display()
     );
-    Ok(ExitCode::SUCCESS)
+}
+
+fn wrote(out: &std::path::Path, charts: usize) -> ExitCode {
+    eprintln!(
+        "wrote {} (long table), {} and {charts} charts in {}",
+        out.join("converge.parquet").display(),
+        out.join("converge.md").display(),
+        out.join("charts").display()
+    );
+    ExitCode::SUCCESS
 }
