@@ -178,6 +178,97 @@ pub fn spanning_subset(cases: &[CaseSpec], varying: &[String], n: usize) -> Vec<
     chosen
 }
 
+/// The row of `table` with the varying values of `case` (numbers equal to 1e-9 relative).
+fn table_row(table: &Table, varying: &[String], case: &CaseSpec) -> Option<usize> {
+    let cols: Vec<(Vec<f64>, f64)> = varying
+        .iter()
+        .map(|k| {
+            let want = case.params.f64(k).ok()?;
+            Some((table.to_f64_vec(k).ok()?, want))
+        })
+        .collect::<Option<_>>()?;
+    (0..table.num_rows()).find(|&i| {
+        cols.iter()
+            .all(|(v, want)| (v[i] - want).abs() <= 1e-9 * want.abs().max(1e-300))
+    })
+}
+
+/// Indices of up to `n` of `cases` that can fail a ladder (issue 33): judged from a summary
+/// `table` of the campaign (matched by the varying values), in turn the largest tumbling
+/// count, the min β nearest a class boundary (175°, 90°, 30°), the earliest and the latest
+/// t_sb, per filament column; then [`spanning_subset`]'s order for the rest. Corners alone
+/// pick rigid cases, whose counts (one half-turn) cannot fail a ±1 tolerance.
+pub fn informative_subset(
+    cases: &[CaseSpec],
+    varying: &[String],
+    table: &Table,
+    n: usize,
+) -> Vec<usize> {
+    let rows: Vec<Option<usize>> = cases.iter().map(|c| table_row(table, varying, c)).collect();
+    // value of column `col` for case i (NaN where unmatched or not numeric)
+    let value = |col: &str, i: usize| -> f64 {
+        let Some(r) = rows[i] else { return f64::NAN };
+        table.value(col, r).map_or(f64::NAN, |v| cell_value(&v).0)
+    };
+    let pick_by = |col: &str, score: &dyn Fn(f64) -> f64| -> Option<usize> {
+        (0..cases.len())
+            .map(|i| (i, value(col, i)))
+            .filter(|(_, v)| v.is_finite())
+            .max_by(|a, b| score(a.1).total_cmp(&score(b.1)).then(b.0.cmp(&a.0)))
+            .map(|(i, _)| i)
+    };
+    let names = table.column_names();
+    let cols = |base: &str| -> Vec<String> {
+        names
+            .iter()
+            .filter(|c| base_name(c) == base)
+            .map(|c| c.to_string())
+            .collect()
+    };
+    let boundaries = [
+        crate::observe::classify::RIGID_MIN_BETA_DEG,
+        crate::observe::classify::SPRINGY_MIN_BETA_DEG,
+        crate::observe::classify::C_SHAPE_MIN_BETA_DEG,
+    ];
+    let mut wanted: Vec<Option<usize>> = Vec::new();
+    for c in cols("tumbling_half_turns") {
+        wanted.push(pick_by(&c, &|v| v));
+    }
+    for c in cols("min_beta_deg") {
+        let nearest = |v: f64| {
+            -boundaries
+                .iter()
+                .map(|b| (v - b).abs())
+                .fold(f64::MAX, f64::min)
+        };
+        wanted.push(pick_by(&c, &nearest));
+    }
+    for c in cols("t_sb") {
+        wanted.push(pick_by(&c, &|v| -v));
+        wanted.push(pick_by(&c, &|v| v));
+    }
+    for c in cols("min_beta_deg") {
+        for b in boundaries {
+            wanted.push(pick_by(&c, &|v| -(v - b).abs()));
+        }
+    }
+    let mut out: Vec<usize> = Vec::new();
+    for i in wanted.into_iter().flatten() {
+        if out.len() < n && !out.contains(&i) {
+            out.push(i);
+        }
+    }
+    for i in spanning_subset(cases, varying, cases.len()) {
+        if out.len() >= n {
+            break;
+        }
+        if !out.contains(&i) {
+            out.push(i);
+        }
+    }
+    out
+}
+
 /// A text that sorts like the value (numbers by magnitude, then strings).
 fn sort_key(v: &Value) -> String {
     match v {
@@ -481,9 +572,22 @@ pub struct Measured {
 
 /// The chosen cases of `sweep` (`subset` of them, spanning its axes), with their labels.
 pub fn chosen_cases(sweep: &Sweep, subset: usize) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
+    chosen_cases_from(sweep, subset, None)
+}
+
+/// [`chosen_cases`]; with a summary table of the campaign (`from`), the cases that can fail
+/// come first ([`informative_subset`]).
+pub fn chosen_cases_from(
+    sweep: &Sweep,
+    subset: usize,
+    from: Option<&Table>,
+) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
     let cases = sweep.expand()?;
     let varying = sweep.varying();
-    let picks = spanning_subset(&cases, &varying, subset);
+    let picks = match from {
+        Some(t) => informative_subset(&cases, &varying, t, subset),
+        None => spanning_subset(&cases, &varying, subset),
+    };
     Ok(picks
         .into_iter()
         .map(|i| {
@@ -1130,5 +1234,51 @@ mod tests {
         assert!(!o.contains_key("N"), "{o:?}");
         assert_eq!(o["ny"], Value::Int(64));
         assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));
+    }
+
+    #[test]
+    fn the_informative_subset_takes_the_largest_count_and_the_boundary_cases() {
+        let sweep = Sweep::load(std::path::Path::new("sweeps/orbit_classes.toml")).unwrap();
+        let cases = sweep.expand().unwrap();
+        let varying = sweep.varying();
+        // a made-up summary: one soft case tumbles 7 times, one sits at β = 91° (1° from the
+        // springy/C boundary), t_sb spans 0.2 … 2.9; every other case is a rigid one-turner
+        let (mut k, mut kb, mut turns, mut beta, mut tsb) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        for (i, c) in cases.iter().enumerate() {
+            k.push(c.params.f64("K").unwrap());
+            kb.push(c.params.f64("Kb").unwrap());
+            turns.push(if i == 17 { 7i64 } else { 1 });
+            beta.push(if i == 23 {
+                91.0
+            } else {
+                178.0 + 0.01 * i as f64
+            });
+            tsb.push(if i == 5 {
+                0.2
+            } else if i == 31 {
+                2.9
+            } else {
+                1.0
+            });
+        }
+        let mut t = Table::new();
+        t.add_column("K", k).unwrap();
+        t.add_column("Kb", kb).unwrap();
+        t.add_column("tumbling_half_turns", turns).unwrap();
+        t.add_column("min_beta_deg", beta).unwrap();
+        t.add_column("t_sb", tsb).unwrap();
+        let picks = informative_subset(&cases, &varying, &t, 4);
+        assert_eq!(picks, vec![17, 23, 5, 31], "{picks:?}");
+        // corners alone would not take the 7-turn case
+        assert!(!spanning_subset(&cases, &varying, 4).contains(&17));
+        // more than the informative ones: the spanning order fills the rest, no repeats
+        let more = informative_subset(&cases, &varying, &t, 10);
+        assert_eq!(more.len(), 10);
+        assert_eq!(&more[..4], &[17, 23, 5, 31]);
+        let mut d = more.clone();
+        d.sort();
+        d.dedup();
+        assert_eq!(d.len(), 10);
     }
 }

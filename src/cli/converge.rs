@@ -4,7 +4,7 @@
 
 use crate::campaign::budget::{Knob, parse_refine, run_knob, write_budget_outputs};
 use crate::campaign::converge::{
-    Level, chosen_cases, level_dir, parse_ladder, run_ladder, write_outputs,
+    Level, chosen_cases_from, level_dir, parse_ladder, run_ladder, write_outputs,
 };
 use crate::campaign::runner::RunConfig;
 use crate::campaign::sweep::Sweep;
@@ -23,9 +23,15 @@ pub struct Args {
     /// N=26,39,52 or spacing_filter=6,4,3 (repeatable; each a column of the error budget).
     #[arg(long = "refine", value_name = "KEY=V1,V2,…")]
     pub refine: Vec<String>,
-    /// Cases of the campaign to run (chosen to span every axis, corners first).
+    /// Cases of the campaign to run (chosen to span every axis, corners first; with --from,
+    /// the cases that can fail first).
     #[arg(long, default_value_t = 6, value_parser = super::check::count)]
     pub subset: usize,
+    /// A summary table of the campaign (results/campaigns/<name>.parquet or a campaign
+    /// folder's summary.parquet): the subset then starts with the largest tumbling count, the
+    /// min β nearest a class boundary and the earliest and latest t_sb.
+    #[arg(long)]
+    pub from: Option<PathBuf>,
     /// Folder (one campaign folder per level inside; an existing one is resumed).
     #[arg(long)]
     pub out: PathBuf,
@@ -76,7 +82,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         progress_every: 30.0,
         serial_cases: false,
     };
-    let cases = chosen_cases(&sweep, args.subset)?;
+    let from = match &args.from {
+        Some(p) => Some(
+            crate::output::read_parquet(p)
+                .map_err(|e| anyhow::anyhow!("--from {}: {e:#}", p.display()))?,
+        ),
+        None => None,
+    };
+    let cases = chosen_cases_from(&sweep, args.subset, from.as_ref())?;
     let mut plan: Vec<String> = levels.iter().flatten().map(Level::name).collect::<Vec<_>>();
     plan.extend(knobs.iter().map(|k| {
         (0..k.values.len())

@@ -108,14 +108,21 @@ pub fn complete_rotations(theta: &[f64]) -> u32 {
     full_rotations(theta).floor() as u32
 }
 
-/// Symmetry-breakage time t_sb: the first sample time at which β < 175°
-/// ([`SYMMETRY_BREAK_BETA_DEG`]); `None` if β never drops below it (a rigid orbit).
+/// Symmetry-breakage time t_sb: when β first crosses 175° ([`SYMMETRY_BREAK_BETA_DEG`]) going
+/// down, interpolated linearly between the last sample above and the first below, so it moves
+/// continuously with the run instead of by whole sample intervals (issue 33); the first
+/// sample's time if β starts below; `None` if β never drops below it (a rigid orbit).
 pub fn symmetry_break_time(times: &[f64], beta_deg: &[f64]) -> Option<f64> {
-    times
-        .iter()
-        .zip(beta_deg)
-        .find(|&(_, &b)| b < SYMMETRY_BREAK_BETA_DEG)
-        .map(|(&t, _)| t)
+    let thr = SYMMETRY_BREAK_BETA_DEG;
+    let k = beta_deg.iter().position(|&b| b < thr)?;
+    if k == 0 {
+        return times.first().copied();
+    }
+    let (t0, t1, b0, b1) = (times[k - 1], times[k], beta_deg[k - 1], beta_deg[k]);
+    if !(b0.is_finite() && b0 > b1) {
+        return Some(t1);
+    }
+    Some(t0 + (t1 - t0) * (b0 - thr) / (b0 - b1))
 }
 
 /// Turning-point time t_p: the time of the global minimum of d_ee over the whole series
@@ -575,12 +582,31 @@ mod tests {
             })
             .collect();
         let t_sb = symmetry_break_time(&times, &beta).unwrap();
-        // β < 175 first when 10(t − 2) > 5, i.e. the first sample after t = 2.5.
-        assert!((t_sb - 2.51).abs() < 1e-9, "t_sb = {t_sb}");
+        // β crosses 175 at t = 2.5 exactly (linear β: the interpolation is exact), not at
+        // the first sample after it (2.51)
+        assert!((t_sb - 2.5).abs() < 1e-9, "t_sb = {t_sb}");
+        // between samples 0.1 apart: still the crossing, not a sample time
+        let coarse: Vec<f64> = times.iter().step_by(10).copied().collect();
+        let cb: Vec<f64> = beta.iter().step_by(10).copied().collect();
+        let t = symmetry_break_time(&coarse, &cb).unwrap();
+        assert!((t - 2.5).abs() < 1e-9, "t_sb = {t}");
+        let off: Vec<f64> = coarse.iter().map(|t| t + 0.03).collect();
+        let ob: Vec<f64> = off
+            .iter()
+            .map(|&t| {
+                if t < 2.0 {
+                    180.0
+                } else {
+                    180.0 - 10.0 * (t - 2.0)
+                }
+            })
+            .collect();
+        let t = symmetry_break_time(&off, &ob).unwrap();
+        assert!((t - 2.5).abs() < 1e-9, "t_sb = {t}");
         let d_ee: Vec<f64> = times.iter().map(|&t| 1.0 + (t - 6.0).powi(2)).collect();
         let t_p = turning_point_time(&times, &d_ee).unwrap();
         assert!((t_p - 6.0).abs() < 1e-9);
-        assert!((deformation_time(Some(t_sb), Some(t_p)).unwrap() - 3.49).abs() < 1e-9);
+        assert!((deformation_time(Some(t_sb), Some(t_p)).unwrap() - 3.5).abs() < 1e-9);
         assert_eq!(deformation_time(None, Some(t_p)), None);
         assert_eq!(symmetry_break_time(&times, &vec![180.0; times.len()]), None);
     }
