@@ -37,6 +37,9 @@ pub struct Body {
     pub name: String,
     pub kind: BodyKind,
     pub points: Vec<[f64; 2]>,
+    /// What the spacing filter did at the last step (zero when it did not act); not part of
+    /// the state: a restored body starts from zero.
+    pub filtered: spacing::Filtered,
 }
 
 impl Body {
@@ -66,6 +69,7 @@ impl Body {
             name,
             kind: BodyKind::Filament(filament),
             points,
+            filtered: Default::default(),
         })
     }
 
@@ -76,6 +80,7 @@ impl Body {
             name: name.into(),
             kind: BodyKind::Wall(wall),
             points,
+            filtered: Default::default(),
         }
     }
 
@@ -105,6 +110,16 @@ impl Body {
     /// ends and tethered points stay), a wall's short displacement modes (its own
     /// [`TargetWall::with_filter`] setting).
     pub fn filter_unresolved(&mut self, filament_cutoff: Option<f64>) {
+        self.filtered = Default::default();
+        // measured before the filter acts (issue 33): the guard and the reported length
+        // error see this state, and what the filter removes is on record
+        let before = match (&self.kind, filament_cutoff) {
+            (BodyKind::Filament(f), Some(_)) => {
+                let shape = self.points[..f.n_points].to_vec();
+                Some((f.length_error(&shape), self.current_energy(), shape))
+            }
+            _ => None,
+        };
         let Body { kind, points, .. } = self;
         match kind {
             BodyKind::Filament(f) => {
@@ -125,6 +140,13 @@ impl Body {
                 }
             }
             BodyKind::Wall(w) => w.filter_displacement(points),
+        }
+        if let (Some((length_error, energy, shape)), BodyKind::Filament(f)) = (before, &self.kind) {
+            self.filtered = spacing::Filtered {
+                length_error_before: length_error,
+                link_norm: spacing::link_change_norm(&shape, &self.points[..f.n_points], f.ds),
+                energy: energy - self.current_energy(),
+            };
         }
     }
 

@@ -15,7 +15,46 @@
 //! held points (ends, tethers) do not move. A slide along the tangent changes the shape only at
 //! second order in the slide, which is a small fraction of Δs per step.
 
+//!
+//! Accountability (issue 33, SPEC §11 "filters are accountable"): the body records, per step,
+//! the length error of the state before the filter, the RMS change of the link lengths and the
+//! elastic energy the filter removed ([`Filtered`]); the stability guard and the recorder use
+//! the state before the filter, and a case whose filter removes more than
+//! [`FLAG_ENERGY_FRACTION`] of its elastic energy is flagged. This is tangential
+//! redistribution, exact only where the dynamics do not depend on the parametrisation
+//! (Hou, Lowengrub & Shelley 1994); the energy it removes is the measure of how far that is
+//! from true here.
+
 use std::f64::consts::PI;
+
+/// A case whose spacing filter removes, over the run, more than this fraction of the
+/// largest elastic energy its filaments reach is flagged (`filter_flagged`).
+pub const FLAG_ENERGY_FRACTION: f64 = 0.1;
+
+/// What the spacing filter did to one body at one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Filtered {
+    /// Length error ε (largest |l²/ds² − 1| over the links) before the filter.
+    pub length_error_before: f64,
+    /// RMS over the links of the change of the link length, in units of ds.
+    pub link_norm: f64,
+    /// Elastic energy before minus after the filter (positive: removed).
+    pub energy: f64,
+}
+
+/// RMS over the links of `(|after link| − |before link|)/ds`.
+pub fn link_change_norm(before: &[[f64; 2]], after: &[[f64; 2]], ds: f64) -> f64 {
+    let m = before.len().saturating_sub(1);
+    if m == 0 {
+        return 0.0;
+    }
+    let sum: f64 = before
+        .windows(2)
+        .zip(after.windows(2))
+        .map(|(b, a)| ((dist(a[0], a[1]) - dist(b[0], b[1])) / ds).powi(2))
+        .sum();
+    (sum / m as f64).sqrt()
+}
 
 /// Removes link-length modes of wavelength below `cutoff` (in length units) from the points
 /// `first..=last` of `points`, keeping `points[first]` and `points[last]` where they are.
@@ -183,5 +222,55 @@ mod tests {
         let held = [p[0], p[1], p[2]];
         filter_spacing(&mut p, 2, 20, 0.03);
         assert_eq!([p[0], p[1], p[2]], held);
+    }
+
+    /// Issue 33: the guard and the reported length error see the state before the filter. An
+    /// aligned filament whose links carry a short stretch pattern (±10 %, wavelength ≈ 2.4
+    /// links, far below the 4-cell cutoff) is filtered back to even links within the step, yet
+    /// the run still reports its stretch, and the body records the energy the filter took.
+    #[test]
+    fn a_stretched_filament_with_the_filter_on_still_reports_its_stretch() {
+        let mut p = crate::scene::scene("free_filament_shear").unwrap().defaults;
+        p.apply_text(
+            &[
+                "nx=64",
+                "ny=16",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "L=0.4",
+                "N=21",
+                "spacing_filter=4",
+                "scheme=implicit_cn",
+                "seed_c=0",
+                "angle=0",
+            ]
+            .map(String::from),
+        )
+        .unwrap();
+        let mut built = crate::scene::build("free_filament_shear", &p).unwrap();
+        let sim = &mut built.sim;
+        let m = 20;
+        let ds = 0.4 / m as f64;
+        let stretched = line_with_mode(m, ds, 16, 0.1);
+        let x0 = 1.0 - 0.5 * stretched[m][0];
+        for (q, s) in sim.bodies[0].points.iter_mut().zip(&stretched) {
+            *q = [x0 + s[0], 0.25];
+        }
+        let before = sim.bodies[0]
+            .as_filament()
+            .unwrap()
+            .length_error(&sim.bodies[0].points);
+        assert!(before > 0.19, "{before}");
+        let report = crate::sim::Run::new(1).run(sim, &mut ()).unwrap();
+        let body = &sim.bodies[0];
+        let after = body.as_filament().unwrap().length_error(body.shape());
+        assert!(after < 0.05, "the filter evened the links: {after}");
+        assert!(
+            report.max_length_error > 0.15,
+            "reported {} (the filtered state's is {after})",
+            report.max_length_error
+        );
+        assert!(body.filtered.length_error_before > 0.15);
+        assert!(body.filtered.energy > 0.0 && body.filtered.link_norm > 0.05);
     }
 }

@@ -4,6 +4,7 @@
 
 use crate::body::BodyKind;
 use crate::body::contact::{self, TOUCH_FRACTION};
+use crate::body::spacing::FLAG_ENERGY_FRACTION;
 use crate::observe::flow::{flow_rate_split, u_profile_at_x};
 use crate::observe::series::{OscillationCriteria, mean_over_last_fraction, oscillation_report};
 use crate::observe::shape::percent_length_change;
@@ -41,7 +42,23 @@ pub struct Recorder {
     pub gaps: Vec<[f64; 2]>,
     /// The same minima over the steps since the last sample.
     pub pending_gaps: [f64; 2],
+    /// Per observed filament, per sample: what the spacing filter did over the steps since
+    /// the previous sample ([`FILTER_NAMED`]: energy removed in sum and in the worst step,
+    /// worst link-length change, worst length error before the filter) and the elastic
+    /// energy at the sample.
+    pub filter: Vec<Vec<[f64; 5]>>,
+    /// The same over the steps since the last sample (the energy slot unused).
+    pub pending_filter: Vec<[f64; 5]>,
 }
+
+/// Names of the [`Recorder::filter`] slots (time-series columns and checkpoint fields).
+pub const FILTER_NAMED: [&str; 5] = [
+    "filter_energy",
+    "filter_step_energy",
+    "filter_link_norm",
+    "length_error_before_filter",
+    "elastic_energy",
+];
 
 /// A checkpointed field of a sample: its name, how to read it and how to write it back
 /// (one table, so a field cannot be saved without being restored).
@@ -89,6 +106,8 @@ impl Recorder {
         Recorder {
             shapes: vec![Vec::new(); n_filaments],
             pending_gaps: [f64::NAN; 2],
+            filter: vec![Vec::new(); n_filaments],
+            pending_filter: vec![[0.0; 5]; n_filaments],
             ..Default::default()
         }
     }
@@ -100,6 +119,13 @@ impl Recorder {
             self.pending_gaps[0].min(g[0]),
             self.pending_gaps[1].min(g[1]),
         ];
+        for (p, &b) in self.pending_filter.iter_mut().zip(&layout.filaments) {
+            let f = sim.bodies[b].filtered;
+            p[0] += f.energy;
+            p[1] = p[1].max(f.energy.abs());
+            p[2] = p[2].max(f.link_norm);
+            p[3] = p[3].max(f.length_error_before);
+        }
     }
 
     /// Record one sample of `sim`.
@@ -110,13 +136,17 @@ impl Recorder {
         self.gaps.push([p[0].min(g[0]), p[1].min(g[1])]);
         self.times.push(t);
         self.steps.push(sim.steps);
-        for (series, &b) in self.shapes.iter_mut().zip(&layout.filaments) {
+        for (k, (series, &b)) in self.shapes.iter_mut().zip(&layout.filaments).enumerate() {
             let body = &sim.bodies[b];
-            series.push(ShapeObservations::from_points(
-                t,
-                body.shape(),
-                body.spacing(),
-            ));
+            let mut o = ShapeObservations::from_points(t, body.shape(), body.spacing());
+            // the length error of the state before this step's spacing filter (issue 33)
+            o.length_error = o.length_error.max(body.filtered.length_error_before);
+            series.push(o);
+            if let (Some(fs), Some(p)) = (self.filter.get_mut(k), self.pending_filter.get_mut(k)) {
+                let mut done = std::mem::take(p);
+                done[4] = body.current_energy();
+                fs.push(done);
+            }
         }
         let grid = &sim.grid;
         let mut f = FlowSample {
@@ -181,6 +211,15 @@ impl Recorder {
         put("gaps.body", self.gaps.iter().map(|g| g[0]).collect());
         put("gaps.wall", self.gaps.iter().map(|g| g[1]).collect());
         put("pending_gaps", self.pending_gaps.to_vec());
+        for (k, (series, pending)) in self.filter.iter().zip(&self.pending_filter).enumerate() {
+            for (j, name) in FILTER_NAMED.iter().enumerate() {
+                put(
+                    &format!("f{k}.{name}"),
+                    series.iter().map(|x| x[j]).collect(),
+                );
+            }
+            put(&format!("f{k}.pending_filter"), pending.to_vec());
+        }
     }
 
     /// Inverse of [`Self::to_named`] for a case with `n_filaments`; on error, what is missing
@@ -228,6 +267,20 @@ impl Recorder {
         r.gaps = body.iter().zip(wall).map(|(&b, &w)| [b, w]).collect();
         let pending = sized("pending_gaps", 2)?;
         r.pending_gaps = [pending[0], pending[1]];
+        for k in 0..n_filaments {
+            // checkpoints from before the filter's record: NaN (not measured) for the past
+            r.filter[k] = vec![[f64::NAN; 5]; n];
+            for (j, name) in FILTER_NAMED.iter().enumerate() {
+                if let Ok(v) = sized(&format!("f{k}.{name}"), n) {
+                    for (x, &y) in r.filter[k].iter_mut().zip(v) {
+                        x[j] = y;
+                    }
+                }
+            }
+            if let Ok(p) = sized(&format!("f{k}.pending_filter"), 5) {
+                r.pending_filter[k].copy_from_slice(p);
+            }
+        }
         let mut frames = get("frames")?.iter().copied();
         let short = || "its field rec.frames ends early".to_string();
         while let Some(t) = frames.next() {
@@ -294,6 +347,14 @@ impl Recorder {
             t.add_column(&format!("{p}centroid_y"), col(&|o| o.centroid_y))?;
             t.add_column(&format!("{p}tip_x"), col(&|o| o.tip_x))?;
             t.add_column(&format!("{p}tip_y"), col(&|o| o.tip_y))?;
+            if let Some(fs) = self.filter.get(k).filter(|fs| fs.len() == s.len()) {
+                for (j, name) in FILTER_NAMED.iter().enumerate() {
+                    t.add_column(
+                        &format!("{p}{name}"),
+                        fs.iter().map(|x| x[j]).collect::<Vec<_>>(),
+                    )?;
+                }
+            }
         }
         if n == 2 {
             let sep: Vec<f64> = self.shapes[0]
@@ -368,6 +429,7 @@ impl Recorder {
                 &format!("{p}max_length_error_pct"),
                 100.0 * fs.max_length_error,
             );
+            self.filter_summary(k, &p, row);
             row.set(
                 &format!("{p}final_length_error_pct"),
                 100.0 * s.last().map_or(f64::NAN, |o| o.length_error),
@@ -397,6 +459,8 @@ impl Recorder {
                 series::time_weighted_mean(&self.times, &d_ee),
             );
         }
+        let flagged = (0..n).any(|k| self.filter_fraction(k) > FLAG_ENERGY_FRACTION);
+        row.set("filter_flagged", flagged);
         if n == 2 {
             let a = sim.bodies[layout.filaments[0]].shape();
             let b = sim.bodies[layout.filaments[1]].shape();
@@ -491,6 +555,49 @@ pub fn membrane_height_at(points: &[[f64; 2]], x: f64) -> f64 {
 }
 
 impl Recorder {
+    /// Elastic energy the spacing filter removed from filament `k` over the run, as a
+    /// fraction of the largest elastic energy it had at a sample (0 without filtering, NaN
+    /// with no energy).
+    pub fn filter_fraction(&self, k: usize) -> f64 {
+        let Some(fs) = self.filter.get(k) else {
+            return 0.0;
+        };
+        let removed: f64 = fs.iter().map(|x| x[0]).filter(|x| x.is_finite()).sum();
+        let top = fs.iter().map(|x| x[4]).fold(0.0f64, f64::max);
+        if removed == 0.0 { 0.0 } else { removed / top }
+    }
+
+    /// The summary maxima of what the spacing filter did to filament `k` (prefix `p`), and
+    /// the length error before it: `max_length_error_pct` is the larger of the samples' (also
+    /// before the filter) and the worst step's.
+    fn filter_summary(&self, k: usize, p: &str, row: &mut Row) {
+        let Some(fs) = self.filter.get(k) else {
+            return;
+        };
+        let max = |j: usize| fs.iter().map(|x| x[j]).fold(0.0f64, f64::max);
+        row.set(&format!("{p}max_filter_step_energy"), max(1));
+        row.set(&format!("{p}max_filter_link_norm"), max(2));
+        row.set(
+            &format!("{p}filter_energy_total"),
+            fs.iter()
+                .map(|x| x[0])
+                .filter(|x| x.is_finite())
+                .sum::<f64>(),
+        );
+        row.set(
+            &format!("{p}filter_energy_fraction"),
+            self.filter_fraction(k),
+        );
+        let sampled = self.shapes[k]
+            .iter()
+            .map(|o| o.length_error)
+            .fold(0.0f64, f64::max);
+        row.set(
+            &format!("{p}max_length_error_pct"),
+            100.0 * sampled.max(max(3)),
+        );
+    }
+
     /// Time-at-angle distribution φ(θ) of every filament's unwrapped orientation, in 5° bins
     /// spanning the range all filaments visited (fraction of the run's time per bin).
     pub fn angle_distribution(&self) -> anyhow::Result<Option<Table>> {

@@ -27,12 +27,36 @@ impl<S> Callback<S> for StabilityGuard {
     }
 
     fn call(&mut self, sim: &Simulation, _state: &mut S, ctx: &mut Context) -> Result<Action> {
-        Ok(match sim.check_measuring() {
-            Ok(e) => {
-                ctx.max_length_error = ctx.max_length_error.max(e);
-                Action::Continue
-            }
-            Err(e) => Action::Stop(End::Unstable(e)),
-        })
+        Ok(
+            match sim.check_measuring().and_then(|e| before_filter(sim, e)) {
+                Ok(e) => {
+                    ctx.max_length_error = ctx.max_length_error.max(e);
+                    Action::Continue
+                }
+                Err(e) => Action::Stop(End::Unstable(e)),
+            },
+        )
     }
+}
+
+/// The larger of `after` (the length error of the filtered state) and the bodies' length
+/// errors before this step's spacing filter, checked against the bound: the guard judges the
+/// state the scheme produced, not what the filter made of it (issue 33).
+fn before_filter(sim: &Simulation, after: f64) -> Result<f64, crate::error::Instability> {
+    let mut worst = after;
+    for b in &sim.bodies {
+        let e = b.filtered.length_error_before;
+        if e > sim.guard.length_error_max {
+            return Err(crate::error::Instability::LengthError {
+                body: b.name.clone(),
+                value: e,
+                bound: sim.guard.length_error_max,
+                step: sim.steps,
+                time: sim.time(),
+                dt: sim.dt,
+            });
+        }
+        worst = worst.max(e);
+    }
+    Ok(worst)
 }
