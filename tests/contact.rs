@@ -115,3 +115,42 @@ fn a_contact_range_inside_the_gaussian_reach_is_refused() {
     assert!(!out.join("summary.parquet").exists());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Contact only at contact: with the range in radii (contact_range = 0), a pair whose tips
+/// start closer than 3a (inside the range) is refused naming the gap, an overlapping pair
+/// (closer than 2a) names D, and a pair 3a apart builds.
+#[test]
+fn filaments_starting_inside_the_contact_range_are_refused() {
+    use ibsweep::scene::{build, scene};
+    let a = 2.0 * (-0.5f64 * 0.577_215_664_901_532_9).exp() / 128.0;
+    let at = |d: f64| {
+        let mut p = scene("two_filaments_shear").unwrap().defaults;
+        p.apply_text(&["contact_range=0", "angle=0", "seed_c=0", "L=0.2"].map(String::from))
+            .unwrap();
+        p.set("D", d).unwrap();
+        build("two_filaments_shear", &p).map(|_| ())
+    };
+    let e = at(0.2 + 2.5 * a).unwrap_err();
+    assert_eq!(e.field, "contact_gap", "{e}");
+    let text = e.to_string();
+    assert!(text.contains("0.5") && text.contains("radii"), "{text}");
+    let e = at(0.2 + 1.5 * a).unwrap_err();
+    assert_eq!(e.field, "D", "{e}");
+    assert!(e.to_string().contains("overlap"), "{e}");
+    at(0.2 + 3.01 * a).unwrap();
+    // with the repulsion off, only an overlap is refused
+    let mut p = scene("two_filaments_shear").unwrap().defaults;
+    p.apply_text(
+        &[
+            "contact_range=0",
+            "contact=false",
+            "angle=0",
+            "seed_c=0",
+            "L=0.2",
+            "D=0.225",
+        ]
+        .map(String::from),
+    )
+    .unwrap();
+    build("two_filaments_shear", &p).unwrap();
+}

@@ -46,6 +46,9 @@ pub struct Contact {
     pub range: f64,
     /// Force per unit length of each, per unit length of the other, at zero distance.
     pub strength: f64,
+    /// The bodies' hydrodynamic radius a when the range is given in it
+    /// ([`Contact::in_radii`]); `None` for a range given as a length (the round-5 law).
+    pub radius: Option<f64>,
 }
 
 impl Contact {
@@ -63,7 +66,66 @@ impl Contact {
                 format!("{strength} must be finite and ≥ 0"),
             ));
         }
-        Ok(Contact { range, strength })
+        Ok(Contact {
+            range,
+            strength,
+            radius: None,
+        })
+    }
+
+    /// Contact only at contact (issue 33, SPEC §11): bodies of hydrodynamic radius `radius`
+    /// ([`crate::ib::Kernel::hydrodynamic_radius`]) repel once their surfaces are closer than
+    /// `gap` radii, i.e. centre lines closer than `(2 + gap)·a`; apart, no force. Such a law
+    /// also refuses bodies that start inside it ([`Contact::check_start`]).
+    pub fn in_radii(gap: f64, radius: f64, strength: f64) -> Result<Self, ConfigError> {
+        if !(gap.is_finite() && gap >= 0.0) {
+            return Err(ConfigError::invalid(
+                "contact_gap",
+                format!("{gap} must be a finite number of radii ≥ 0"),
+            ));
+        }
+        let mut c = Contact::new((2.0 + gap) * radius, strength)?;
+        c.radius = Some(radius);
+        Ok(c)
+    }
+
+    /// A law given in radii refuses bodies (`shapes`, centre lines) that start overlapping
+    /// (centre lines closer than 2a) or, with the repulsion on, inside its range: the force
+    /// would act from t = 0, pushing them apart before the flow does. The error names the gap.
+    pub fn check_start(
+        &self,
+        shapes: &[&[[f64; 2]]],
+        lx: f64,
+        on: bool,
+    ) -> Result<(), ConfigError> {
+        let Some(a) = self.radius else {
+            return Ok(());
+        };
+        let gap = min_pair_gap(shapes, lx);
+        let surface = gap - 2.0 * a;
+        if surface < 0.0 {
+            return Err(ConfigError::invalid(
+                "D",
+                format!(
+                    "the bodies start with centre lines {gap:.4} apart, closer than two                      hydrodynamic radii (2a = {:.4}, a = {a:.4}): they overlap by {:.4}; place                      them further apart",
+                    2.0 * a,
+                    -surface
+                ),
+            ));
+        }
+        if on && gap < self.range {
+            return Err(ConfigError::invalid(
+                "contact_gap",
+                format!(
+                    "the bodies start with surfaces {surface:.4} apart ({:.2} radii, centre                      lines {gap:.4}), inside the contact range of {:.2} radii ({:.4}): the                      repulsion would act from t = 0; place them further apart, lower                      contact_gap below {:.2} or set contact = false",
+                    surface / a,
+                    self.range / a - 2.0,
+                    self.range,
+                    surface / a
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Adds the repulsion between every pair of the given polylines to their forces.
@@ -327,5 +389,29 @@ mod tests {
                 .to_string()
                 .contains("contact_strength")
         );
+    }
+
+    /// Contact only at contact: with the range in radii, two parallel filaments whose
+    /// surfaces are one radius apart (centre lines 3a) feel no force at all; a tenth of a
+    /// radius closer they do.
+    #[test]
+    fn filaments_one_radius_apart_feel_no_force() {
+        let a = crate::ib::Kernel::Gaussian { sigma: 1.0 / 128.0 }.hydrodynamic_radius(1.0);
+        let c = Contact::in_radii(1.0, a, 1.0e6).unwrap();
+        assert!((c.range - 3.0 * a).abs() < 1e-15);
+        let push = |d: f64| {
+            let p = line(0.0, 0.0, 0.2, 0.0, 26);
+            let q = line(0.0, d, 0.2, d, 26);
+            let (mut fp, mut fq) = (vec![[0.0; 2]; 26], vec![[0.0; 2]; 26]);
+            let mut bodies: Vec<ContactBody> = vec![(&p, 0.008, &mut fp), (&q, 0.008, &mut fq)];
+            c.add_forces(&mut bodies, f64::INFINITY);
+            fq.iter().map(|f| f[1]).sum::<f64>()
+        };
+        assert_eq!(push(3.0 * a), 0.0);
+        assert_eq!(push(3.5 * a), 0.0);
+        assert!(push(2.9 * a) > 0.0, "closer than one radius: a push apart");
+        // the length law (round 5) acts at 0.05 = 4.3a
+        let old = Contact::new(0.05, 1.0e6).unwrap();
+        assert!(old.range > 4.0 * a && old.radius.is_none());
     }
 }

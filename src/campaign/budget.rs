@@ -63,6 +63,15 @@ pub fn parse_refine(text: &str, sweep: &Sweep) -> Result<Knob, ConfigError> {
     let default = defaults
         .get(key)
         .ok_or_else(|| bad(format!("`{key}` is not a parameter of {}", sweep.scene)))?;
+    if key == "point_spacing" {
+        let mut base = defaults.clone();
+        base.apply_values(&sweep.fixed)?;
+        if base.usize("N").is_ok_and(|n| n > 0) {
+            return Err(bad(
+                "point_spacing sets N only where N = 0; add --set N=0 (the spacing rule)".into(),
+            ));
+        }
+    }
     let mut values: Vec<Value> = Vec::new();
     for part in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let v = Value::parse_like(key, part, default)?;

@@ -614,6 +614,7 @@ impl Sweep {
                 }
             }
             p.apply_values(&overrides)?;
+            crate::scene::parts::resolve_points(&mut p)?;
             let spec = CaseSpec {
                 scene: self.scene.clone(),
                 params: p,
@@ -652,6 +653,7 @@ impl Sweep {
         for (k, c) in self.cases.iter().enumerate() {
             let mut p = base.clone();
             p.apply_values(&c.values)?;
+            crate::scene::parts::resolve_points(&mut p)?;
             let spec = CaseSpec {
                 scene: self.scene.clone(),
                 params: p,

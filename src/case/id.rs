@@ -23,6 +23,18 @@ pub fn case_id(scene: &str, params: &Params) -> String {
     // Parameters added after campaigns already existed are left out at their neutral value,
     // so those campaigns keep their ids (and results) when the definition has not changed.
     let mut params = params.clone();
+    // `point_spacing` only chooses N when N = 0 (scene::parts::resolve_points); with N given
+    // the points are N, so cases that pin N keep the ids they had before the rule existed
+    if params.get("N").is_none_or(|n| *n != Value::Int(0)) {
+        params = params.without("point_spacing");
+    }
+    // likewise `contact_gap` only sets the range when `contact_range = 0`
+    if params
+        .get("contact_range")
+        .is_none_or(|r| *r != Value::Float(0.0))
+    {
+        params = params.without("contact_gap");
+    }
     for (key, neutral) in NEUTRAL_LATER {
         if params.get(key) == Some(&Value::Float(neutral)) {
             params = params.without(key);

@@ -236,3 +236,152 @@ impl FromStr for Kernel {
         }
     }
 }
+
+/// Euler–Mascheroni constant γ.
+const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+
+/// Hasimoto's (1959) constant for a square array of cylinders of radius a, period L:
+/// `4πμU/F = −½ ln c − 0.738 + c + O(c²)`, c = πa²/L².
+const HASIMOTO_SQUARE: f64 = 0.738;
+
+/// The Gaussian's hydrodynamic radius in units of σ, `2·e^{−γ/2}` ≈ 1.4986.
+///
+/// Derivation: spreading with a Gaussian of width σ and interpolating with it again makes the
+/// point a Gaussian blob of variance 2σ² (the convolution of the two), whose 2D Stokes
+/// self-mobility is `(1/2μ)∫ e^{−σ²k²} d²k/((2π)² k²)`. A rigid cylinder of radius a moves
+/// with the Stokeslet's velocity averaged over its surface, `(1/2μ)∫ J0(ka) d²k/((2π)² k²)`.
+/// Both diverge alike at small k (the 2D Stokes paradox); equal mobility means
+/// `∫₀^∞ (e^{−σ²k²} − J0(ka)) dk/k = 0`, and with `∫₀^∞ (e^{−pk²} − 1_{k<1}) dk/k =
+/// −(γ + ln p)/2` and `∫₀^∞ (J0(ka) − 1_{k<1}) dk/k = ln(2/a) − γ`, `a = 2e^{−γ/2}σ`.
+pub fn gaussian_radius_in_sigma() -> f64 {
+    2.0 * (-0.5 * EULER_GAMMA).exp()
+}
+
+/// Peskin's 4-point kernel's hydrodynamic radius in grid spacings, measured with
+/// [`lattice_radius`] (placement-averaged mobility on 64², 128² and 256² periodic MAC
+/// lattices: 1.0429, 1.0428, 1.0428). This is the 2D (cylinder) value; Bringley & Peskin's
+/// (2008) ≈ 1.255h is the radius of the equivalent sphere in 3D. The unit test recomputes it.
+pub const PESKIN4_RADIUS_CELLS: f64 = 1.043;
+
+/// The cosine 4-point kernel's, measured the same way (1.0423 on 128²).
+pub const COSINE4_RADIUS_CELLS: f64 = 1.042;
+
+impl Kernel {
+    /// The hydrodynamic radius `a` of an IB point spread and interpolated with this kernel, in
+    /// length units, on a grid of spacing `h`: the radius of the rigid cylinder with the same
+    /// 2D self-mobility (the Gaussian: [`gaussian_radius_in_sigma`]·σ, whatever h; the 4-point
+    /// kernels: the measured constant × h). A filament of such points is a rod of thickness
+    /// 2a; contact ranges are measured in it (`body::contact`).
+    pub fn hydrodynamic_radius(self, h: f64) -> f64 {
+        match self {
+            Kernel::Gaussian { sigma } => gaussian_radius_in_sigma() * sigma,
+            Kernel::Peskin4 => PESKIN4_RADIUS_CELLS * h,
+            Kernel::Cosine4 => COSINE4_RADIUS_CELLS * h,
+        }
+    }
+}
+
+/// The nodes (index, weight) along one axis of a point at `r` grid units; `s = σ/h` for the
+/// Gaussian.
+fn axis_weights(kernel: Kernel, s: f64, r: f64) -> Vec<(i64, f64)> {
+    match kernel {
+        Kernel::Gaussian { .. } => {
+            let mut w = [0.0; GAUSSIAN_MAX_NODES];
+            let (first, count) = gaussian_weights(r, s, &mut w);
+            (0..count).map(|k| (first + k as i64, w[k])).collect()
+        }
+        _ => {
+            let b = r.floor();
+            let w = kernel.weights(r - b);
+            (0..4).map(|k| (b as i64 - 1 + k as i64, w[k])).collect()
+        }
+    }
+}
+
+/// |Σ_j w_j e^{−i k (j + shift)}|² of one axis.
+fn axis_power(w: &[(i64, f64)], k: f64, shift: f64) -> f64 {
+    let (mut re, mut im) = (0.0, 0.0);
+    for &(j, wj) in w {
+        let x = k * (j as f64 + shift);
+        re += wj * x.cos();
+        im -= wj * x.sin();
+    }
+    re * re + im * im
+}
+
+/// Measured hydrodynamic radius (in grid spacings) of a point spread and interpolated with
+/// `kernel` (`s = σ/h` for the Gaussian) on a doubly periodic `n × n` MAC lattice with the
+/// discrete Stokes operator (the scheme's staggered differences): the x-mobility, the
+/// k = 0 mode left out and averaged over 4 × 4 placements in the cell, is matched to
+/// Hasimoto's square array of cylinders. This is Bringley & Peskin's (2008) construction.
+pub fn lattice_radius(kernel: Kernel, s: f64, n: usize) -> f64 {
+    let nf = n as f64;
+    let ks: Vec<f64> = (0..n)
+        .map(|m| 2.0 * std::f64::consts::PI * m as f64 / nf)
+        .collect();
+    let mut mobility = 0.0;
+    let offsets = [0.0, 0.25, 0.5, 0.75];
+    for &ox in &offsets {
+        for &oy in &offsets {
+            // u lives at (i, j + ½): its x nodes are integers, its y nodes half-integers
+            let (x, y) = (0.5 * nf + ox, 0.5 * nf + oy);
+            let wx = axis_weights(kernel, s, x);
+            let wy = axis_weights(kernel, s, y - 0.5);
+            let px: Vec<f64> = ks.iter().map(|&k| axis_power(&wx, k, 0.0)).collect();
+            let py: Vec<f64> = ks.iter().map(|&k| axis_power(&wy, k, 0.5)).collect();
+            let mut u = 0.0;
+            for (a, &kx) in ks.iter().enumerate() {
+                let gx2 = (2.0 * (0.5 * kx).sin()).powi(2);
+                for (b, &ky) in ks.iter().enumerate() {
+                    if a == 0 && b == 0 {
+                        continue;
+                    }
+                    let gy2 = (2.0 * (0.5 * ky).sin()).powi(2);
+                    let lambda = gx2 + gy2;
+                    u += px[a] * py[b] * (1.0 - gx2 / lambda) / lambda;
+                }
+            }
+            mobility += u / (nf * nf);
+        }
+    }
+    mobility /= (offsets.len() * offsets.len()) as f64;
+    // 4πM = −½ ln c − 0.738 + c, c = πa²/n²: solve for c by fixed point (c ≪ 1)
+    let lhs = 4.0 * std::f64::consts::PI * mobility + HASIMOTO_SQUARE;
+    let mut c = 0.0;
+    for _ in 0..50 {
+        c = (-2.0 * (lhs - c)).exp();
+    }
+    nf * (c / std::f64::consts::PI).sqrt()
+}
+
+#[cfg(test)]
+mod radius_tests {
+    use super::*;
+
+    /// The lattice measurement reproduces the Gaussian's closed form to 1 % at σ = 2h (the
+    /// discrete operator makes it 0.75 % smaller there, 3 % at σ = h), and the 4-point
+    /// constants the model uses are the measured ones.
+    #[test]
+    fn hydrodynamic_radii_match_the_lattice_measurement() {
+        assert!((gaussian_radius_in_sigma() - 1.4986).abs() < 1e-4);
+        let g = lattice_radius(Kernel::Gaussian { sigma: 2.0 }, 2.0, 128) / 2.0;
+        assert!(
+            (g / gaussian_radius_in_sigma() - 1.0).abs() < 0.01,
+            "Gaussian on the lattice: {g}σ"
+        );
+        let p = lattice_radius(Kernel::Peskin4, 0.0, 128);
+        assert!((p - PESKIN4_RADIUS_CELLS).abs() < 0.005, "Peskin: {p}h");
+        let c = lattice_radius(Kernel::Cosine4, 0.0, 128);
+        assert!((c - COSINE4_RADIUS_CELLS).abs() < 0.005, "cosine: {c}h");
+        // the model's radius: σ-based for the Gaussian (h-independent), h-based otherwise
+        let k = Kernel::Gaussian { sigma: 1.0 / 128.0 };
+        assert_eq!(
+            k.hydrodynamic_radius(1.0 / 128.0),
+            k.hydrodynamic_radius(1.0 / 256.0)
+        );
+        assert_eq!(
+            Kernel::Peskin4.hydrodynamic_radius(0.5),
+            0.5 * PESKIN4_RADIUS_CELLS
+        );
+    }
+}

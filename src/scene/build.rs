@@ -162,6 +162,11 @@ fn initial_state(c: &Common, grid: &Grid, flow: &FlowParams) -> Result<FluidStat
 /// Build the named scene from resolved parameters.
 pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     let entry = super::registry::entry(scene)?;
+    // N = 0: the points follow the body (a sweep resolves this already; a case built from
+    // the scene defaults directly is resolved here)
+    let mut resolved = p.clone();
+    super::parts::resolve_points(&mut resolved)?;
+    let p = &resolved;
     // before any allocation: a mistyped size must be an error, not an abort
     super::memory::check(scene, p)?;
     let c = Common::from_params(p)?;
@@ -202,7 +207,8 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         contact_range: parts.contact.as_ref().map(|(law, _)| law.range),
     };
     let contact = parts.contact.and_then(|(law, on)| on.then_some(law));
-    if let Some(law) = &contact {
+    // a range in radii acts only at contact by design; the reach check is the length law's
+    if let Some(law) = contact.as_ref().filter(|l| l.radius.is_none()) {
         check_contact_reach(law.range, kernel, &grid)?;
     }
     let initial = initial_state(&c, &grid, &parts.flow)?;

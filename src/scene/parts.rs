@@ -3,7 +3,7 @@
 //! filament ([`Placement`]), and the two driving flows. Each scene file in
 //! [`super::kinds`] combines them with its own keys.
 
-use super::params::{non_negative, positive};
+use super::params::{Params, non_negative, positive};
 use crate::body::{Contact, Filament, RIBBON_STIFFNESS};
 use crate::error::ConfigError;
 use crate::fluid::{Driving, FlowParams};
@@ -99,14 +99,34 @@ typed_params! {
         on: bool = "contact",
         range: f64 = "contact_range",
         strength: f64 = "contact_strength",
+        /// Absent in case files older than it; used only with `contact_range = 0`.
+        gap: Option<f64> = "contact_gap",
     }
 }
 
 impl ContactParams {
-    /// The checked law (built even when it is off: its range still flags touching bodies).
-    pub fn law(&self) -> Result<Contact, ConfigError> {
-        Contact::new(self.range, self.strength)
+    /// The checked law (built even when it is off: its range still flags touching bodies):
+    /// `contact_range > 0` is a length (the round-5 law); `contact_range = 0` measures the
+    /// range in the bodies' hydrodynamic radius `radius`, acting below `contact_gap` radii
+    /// of surface gap ([`Contact::in_radii`]).
+    pub fn law(&self, radius: f64) -> Result<Contact, ConfigError> {
+        if self.range == 0.0 {
+            Contact::in_radii(self.gap.unwrap_or(1.0), radius, self.strength)
+        } else {
+            Contact::new(self.range, self.strength)
+        }
     }
+}
+
+/// The hydrodynamic radius a of the scene's IB points on `grid` (the Gaussian: 1.4986σ;
+/// the 4-point kernels: ≈ 1.04h; [`crate::ib::Kernel::hydrodynamic_radius`]).
+pub fn hydrodynamic_radius(c: &Common, grid: &crate::grid::Grid) -> Result<f64, ConfigError> {
+    let kernel: crate::ib::Kernel = c
+        .kernel
+        .parse()
+        .map_err(|_| ConfigError::invalid("kernel", format!("`{}` is not a kernel", c.kernel)))?;
+    let kernel = kernel.with_sigma(c.kernel_sigma.unwrap_or(0.0));
+    Ok(kernel.hydrodynamic_radius(grid.hx.max(grid.hy)))
 }
 
 /// Stiffness of the springs holding a tethered end: `tether_S`, or 0 for the filament's own
@@ -203,4 +223,92 @@ pub fn poiseuille_flow(c: &Common) -> Result<FlowParams, ConfigError> {
         wall_top: 0.0,
         advection: c.advection,
     })
+}
+
+/// The points of a body of length `length` at spacing at most `ds_max`: the fewest N with
+/// `length/(N − 1) ≤ ds_max` (at least 3).
+pub fn points_for(length: f64, ds_max: f64) -> usize {
+    // a ratio that is an integer up to round-off must not gain a point
+    let links = (length / ds_max * (1.0 - 1e-9)).ceil();
+    (links as usize + 1).max(3)
+}
+
+/// The kernel width the spacing rule measures ds in: σ with the Gaussian, the grid spacing
+/// max(Lx/nx, Ly/ny) with the 4-point kernels.
+pub fn kernel_width(p: &Params) -> Result<f64, ConfigError> {
+    let gaussian = crate::ib::Kernel::names_gaussian(p.str("kernel")?);
+    let sigma = if p.contains("kernel_sigma") {
+        p.f64("kernel_sigma")?
+    } else {
+        0.0
+    };
+    if gaussian {
+        return positive("kernel_sigma", sigma);
+    }
+    Ok((p.positive("Lx")? / p.usize("nx")? as f64).max(p.positive("Ly")? / p.usize("ny")? as f64))
+}
+
+/// Resolves the spacing rule (issue 33, SPEC §11 "resolution follows the body"): a scene
+/// with `N = 0` gets `N = points_for(L, point_spacing × kernel width)`, so every length of a
+/// campaign is resolved alike. An explicit N > 0 is kept (and `point_spacing` is then not
+/// part of the case id: [`crate::case::id`]). Returns whether N was set.
+pub fn resolve_points(p: &mut Params) -> Result<bool, ConfigError> {
+    if !(p.contains("N") && p.contains("point_spacing") && p.contains("L")) {
+        return Ok(false);
+    }
+    if p.usize("N")? != 0 {
+        return Ok(false);
+    }
+    let c = p.positive("point_spacing")?;
+    let width = kernel_width(p)?;
+    let n = points_for(p.positive("L")?, c * width);
+    p.set("N", n)?;
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The spacing rule resolves every filament length to the same ds/σ (within one link's
+    /// rounding), never coarser than point_spacing·σ; an explicit N stays, and its case id
+    /// does not depend on point_spacing.
+    #[test]
+    fn the_spacing_rule_gives_one_ds_over_sigma_for_every_length() {
+        let base = crate::scene::scene("two_filaments_shear").unwrap().defaults;
+        let sigma = base.f64("kernel_sigma").unwrap();
+        let c = base.f64("point_spacing").unwrap();
+        let mut ratios = Vec::new();
+        for l in [0.1, 0.2, 0.3] {
+            let mut p = base.clone();
+            p.set("L", l).unwrap();
+            p.set("N", 0usize).unwrap();
+            assert!(resolve_points(&mut p).unwrap());
+            let n = p.usize("N").unwrap();
+            let r = l / (n - 1) as f64 / sigma;
+            assert!(
+                r <= c * (1.0 + 1e-12) && r > c * (1.0 - 1.0 / (n - 1) as f64),
+                "{l}: {r}"
+            );
+            ratios.push(r);
+        }
+        let (lo, hi) = ratios
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(hi / lo < 1.01, "{ratios:?}");
+        // 4-point kernels: ds in cells
+        let mut p = base.clone();
+        p.apply_text(&["kernel=peskin", "kernel_sigma=0", "N=0"].map(String::from))
+            .unwrap();
+        resolve_points(&mut p).unwrap();
+        assert_eq!(p.usize("N").unwrap(), points_for(0.2, c / 128.0));
+        // an explicit N is kept, and point_spacing is not part of its id
+        let mut q = base.clone();
+        assert!(!resolve_points(&mut q).unwrap());
+        assert_eq!(q.usize("N").unwrap(), 26);
+        let id = crate::case::id::case_id("two_filaments_shear", &q);
+        q.set("point_spacing", 0.5).unwrap();
+        assert_eq!(id, crate::case::id::case_id("two_filaments_shear", &q));
+        assert_eq!(points_for(0.2, 0.01), 21, "an exact ratio gains no point");
+    }
 }

@@ -7,7 +7,7 @@ use crate::error::ConfigError;
 use crate::grid::Grid;
 use crate::scene::params::positive;
 use crate::scene::parts::{
-    Common, ContactParams, Elastic, Placement, centred_filament, shear_flow,
+    Common, ContactParams, Elastic, Placement, centred_filament, hydrodynamic_radius, shear_flow,
 };
 use crate::typed_params;
 
@@ -47,8 +47,11 @@ impl Scene for TwoFilamentsShear {
             let (f, pts) = centred_filament(&self.filament, &self.placement, [xc, 0.5 * grid.ly])?;
             bodies.push(Body::filament(name, self.filament.thick(f)?, pts)?);
         }
+        let law = self.contact.law(hydrodynamic_radius(c, grid)?)?;
+        let shapes: Vec<&[[f64; 2]]> = bodies.iter().map(|b| b.shape()).collect();
+        law.check_start(&shapes, grid.lx, self.contact.on)?;
         let mut parts = Parts::new(bodies, shear_flow(c, self.k, grid.ly)?);
-        parts.contact = Some((self.contact.law()?, self.contact.on));
+        parts.contact = Some((law, self.contact.on));
         Ok(parts)
     }
 }
