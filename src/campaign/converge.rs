@@ -178,6 +178,97 @@ pub fn spanning_subset(cases: &[CaseSpec], varying: &[String], n: usize) -> Vec<
     chosen
 }
 
+/// The row of `table` with the varying values of `case` (numbers equal to 1e-9 relative).
+fn table_row(table: &Table, varying: &[String], case: &CaseSpec) -> Option<usize> {
+    let cols: Vec<(Vec<f64>, f64)> = varying
+        .iter()
+        .map(|k| {
+            let want = case.params.f64(k).ok()?;
+            Some((table.to_f64_vec(k).ok()?, want))
+        })
+        .collect::<Option<_>>()?;
+    (0..table.num_rows()).find(|&i| {
+        cols.iter()
+            .all(|(v, want)| (v[i] - want).abs() <= 1e-9 * want.abs().max(1e-300))
+    })
+}
+
+/// Indices of up to `n` of `cases` that can fail a ladder (issue 33): judged from a summary
+/// `table` of the campaign (matched by the varying values), in turn the largest tumbling
+/// count, the min β nearest a class boundary (175°, 90°, 30°), the earliest and the latest
+/// t_sb, per filament column; then [`spanning_subset`]'s order for the rest. Corners alone
+/// pick rigid cases, whose counts (one half-turn) cannot fail a ±1 tolerance.
+pub fn informative_subset(
+    cases: &[CaseSpec],
+    varying: &[String],
+    table: &Table,
+    n: usize,
+) -> Vec<usize> {
+    let rows: Vec<Option<usize>> = cases.iter().map(|c| table_row(table, varying, c)).collect();
+    // value of column `col` for case i (NaN where unmatched or not numeric)
+    let value = |col: &str, i: usize| -> f64 {
+        let Some(r) = rows[i] else { return f64::NAN };
+        table.value(col, r).map_or(f64::NAN, |v| cell_value(&v).0)
+    };
+    let pick_by = |col: &str, score: &dyn Fn(f64) -> f64| -> Option<usize> {
+        (0..cases.len())
+            .map(|i| (i, value(col, i)))
+            .filter(|(_, v)| v.is_finite())
+            .max_by(|a, b| score(a.1).total_cmp(&score(b.1)).then(b.0.cmp(&a.0)))
+            .map(|(i, _)| i)
+    };
+    let names = table.column_names();
+    let cols = |base: &str| -> Vec<String> {
+        names
+            .iter()
+            .filter(|c| base_name(c) == base)
+            .map(|c| c.to_string())
+            .collect()
+    };
+    let boundaries = [
+        crate::observe::classify::RIGID_MIN_BETA_DEG,
+        crate::observe::classify::SPRINGY_MIN_BETA_DEG,
+        crate::observe::classify::C_SHAPE_MIN_BETA_DEG,
+    ];
+    let mut wanted: Vec<Option<usize>> = Vec::new();
+    for c in cols("tumbling_half_turns") {
+        wanted.push(pick_by(&c, &|v| v));
+    }
+    for c in cols("min_beta_deg") {
+        let nearest = |v: f64| {
+            -boundaries
+                .iter()
+                .map(|b| (v - b).abs())
+                .fold(f64::MAX, f64::min)
+        };
+        wanted.push(pick_by(&c, &nearest));
+    }
+    for c in cols("t_sb") {
+        wanted.push(pick_by(&c, &|v| -v));
+        wanted.push(pick_by(&c, &|v| v));
+    }
+    for c in cols("min_beta_deg") {
+        for b in boundaries {
+            wanted.push(pick_by(&c, &|v| -(v - b).abs()));
+        }
+    }
+    let mut out: Vec<usize> = Vec::new();
+    for i in wanted.into_iter().flatten() {
+        if out.len() < n && !out.contains(&i) {
+            out.push(i);
+        }
+    }
+    for i in spanning_subset(cases, varying, cases.len()) {
+        if out.len() >= n {
+            break;
+        }
+        if !out.contains(&i) {
+            out.push(i);
+        }
+    }
+    out
+}
+
 /// A text that sorts like the value (numbers by magnitude, then strings).
 fn sort_key(v: &Value) -> String {
     match v {
@@ -462,10 +553,17 @@ pub struct Measured {
     pub case_id: String,
     /// The varying parameters of the case, `L=0.2 Kb=0.01`.
     pub label: String,
+    /// The knob this level refines: `h` for the grid ladder, else the `--refine` key.
+    pub knob: String,
+    /// The knob's setting at this level (`256x64`, `N=39`).
+    pub setting: String,
     pub level: usize,
     pub nx: usize,
     pub ny: usize,
     pub h: f64,
+    /// The knob's resolution variable, which the observed order uses: h for the grid, the
+    /// value for a refined key (1/(N − 1) for N).
+    pub step: f64,
     pub observable: String,
     pub value: f64,
     /// The class name of a categorical observable (empty for numbers).
@@ -474,9 +572,22 @@ pub struct Measured {
 
 /// The chosen cases of `sweep` (`subset` of them, spanning its axes), with their labels.
 pub fn chosen_cases(sweep: &Sweep, subset: usize) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
+    chosen_cases_from(sweep, subset, None)
+}
+
+/// [`chosen_cases`]; with a summary table of the campaign (`from`), the cases that can fail
+/// come first ([`informative_subset`]).
+pub fn chosen_cases_from(
+    sweep: &Sweep,
+    subset: usize,
+    from: Option<&Table>,
+) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
     let cases = sweep.expand()?;
     let varying = sweep.varying();
-    let picks = spanning_subset(&cases, &varying, subset);
+    let picks = match from {
+        Some(t) => informative_subset(&cases, &varying, t, subset),
+        None => spanning_subset(&cases, &varying, subset),
+    };
     Ok(picks
         .into_iter()
         .map(|i| {
@@ -520,41 +631,14 @@ pub fn run_ladder(
         if interrupted {
             break;
         }
-        let mut wall = Vec::new();
-        for ((base, label), spec) in cases.iter().zip(ls.expand()?) {
-            let Some(t) = super::store::case_summary(&super::store::case_dir(&dir, &spec.id()))
-            else {
-                continue;
-            };
-            // an unstable case's observables cover only part of the run
-            if t.get_str("status")
-                .ok()
-                .and_then(|s| s.first().cloned())
-                .as_deref()
-                != Some("done")
-            {
-                eprintln!("note: {label} at {} did not finish; left out", level.name());
-                continue;
-            }
-            if let Ok(w) = t.to_f64_vec("wall_seconds") {
-                wall.extend(w);
-            }
-            let h = spacing(&spec.params)?;
-            for col in observable_columns(&t) {
-                let (value, class) = cell_value(&t.value(&col, 0)?);
-                measured.push(Measured {
-                    case_id: base.id(),
-                    label: label.clone(),
-                    level: li,
-                    nx: level.nx,
-                    ny: level.ny,
-                    h,
-                    observable: col,
-                    value,
-                    class,
-                });
-            }
-        }
+        let at = LevelTag {
+            knob: "h",
+            setting: level.name(),
+            level: li,
+            step: None,
+        };
+        let (m, wall) = measure_level(&dir, cases, &ls.expand()?, &at)?;
+        measured.extend(m);
         seconds.push(wall.iter().sum::<f64>() / wall.len().max(1) as f64);
     }
     Ok(LadderRun {
@@ -562,6 +646,64 @@ pub fn run_ladder(
         seconds,
         reports,
     })
+}
+
+/// Which level of which knob a folder holds, for [`measure_level`].
+pub struct LevelTag<'a> {
+    pub knob: &'a str,
+    pub setting: String,
+    pub level: usize,
+    /// The knob's resolution variable; `None`: the case's grid spacing h.
+    pub step: Option<f64>,
+}
+
+/// Every observable of the finished cases of one level folder `dir` (`specs[i]` is `cases[i]`
+/// at that level; unfinished cases are left out with a note), and their wall seconds.
+pub fn measure_level(
+    dir: &std::path::Path,
+    cases: &[(CaseSpec, String)],
+    specs: &[CaseSpec],
+    at: &LevelTag,
+) -> anyhow::Result<(Vec<Measured>, Vec<f64>)> {
+    let mut measured = Vec::new();
+    let mut wall = Vec::new();
+    for ((base, label), spec) in cases.iter().zip(specs) {
+        let Some(t) = super::store::case_summary(&super::store::case_dir(dir, &spec.id())) else {
+            continue;
+        };
+        // an unstable case's observables cover only part of the run
+        if t.get_str("status")
+            .ok()
+            .and_then(|s| s.first().cloned())
+            .as_deref()
+            != Some("done")
+        {
+            eprintln!("note: {label} at {} did not finish; left out", at.setting);
+            continue;
+        }
+        if let Ok(w) = t.to_f64_vec("wall_seconds") {
+            wall.extend(w);
+        }
+        let h = spacing(&spec.params)?;
+        for col in observable_columns(&t) {
+            let (value, class) = cell_value(&t.value(&col, 0)?);
+            measured.push(Measured {
+                case_id: base.id(),
+                label: label.clone(),
+                knob: at.knob.to_string(),
+                setting: at.setting.clone(),
+                level: at.level,
+                nx: spec.params.usize("nx")?,
+                ny: spec.params.usize("ny")?,
+                h,
+                step: at.step.unwrap_or(h),
+                observable: col,
+                value,
+                class,
+            });
+        }
+    }
+    Ok((measured, wall))
 }
 
 /// What [`run_ladder`] ran and measured.
@@ -588,7 +730,8 @@ pub fn write_outputs(
     charts(&out.join("charts"), &run.measured)
 }
 
-/// The long table: `case_id, label, level, nx, ny, h, observable, value, class`.
+/// The long table: `case_id, label, knob, setting, level, nx, ny, h, step, observable, value,
+/// class`.
 pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     let mut t = Table::new();
     t.add_column(
@@ -599,6 +742,11 @@ pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
         "label",
         m.iter().map(|r| r.label.clone()).collect::<Vec<_>>(),
     )?;
+    t.add_column("knob", m.iter().map(|r| r.knob.clone()).collect::<Vec<_>>())?;
+    t.add_column(
+        "setting",
+        m.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
+    )?;
     t.add_column(
         "level",
         m.iter().map(|r| r.level as i64).collect::<Vec<_>>(),
@@ -606,6 +754,7 @@ pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
     t.add_column("nx", m.iter().map(|r| r.nx as i64).collect::<Vec<_>>())?;
     t.add_column("ny", m.iter().map(|r| r.ny as i64).collect::<Vec<_>>())?;
     t.add_column("h", m.iter().map(|r| r.h).collect::<Vec<_>>())?;
+    t.add_column("step", m.iter().map(|r| r.step).collect::<Vec<_>>())?;
     t.add_column(
         "observable",
         m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>(),
@@ -647,6 +796,18 @@ fn grouped(m: &[Measured]) -> Vec<(String, Vec<CaseRuns<'_>>)> {
     out
 }
 
+/// Rows per observable, observables in first-seen order.
+pub fn grouped_by_observable(m: &[Measured]) -> Vec<(String, Vec<&Measured>)> {
+    let mut out: Vec<(String, Vec<&Measured>)> = Vec::new();
+    for r in m {
+        match out.iter_mut().find(|(o, _)| *o == r.observable) {
+            Some((_, v)) => v.push(r),
+            None => out.push((r.observable.clone(), vec![r])),
+        }
+    }
+    out
+}
+
 fn fmt(x: f64) -> String {
     if x.is_nan() {
         "–".into()
@@ -664,14 +825,27 @@ fn fmt(x: f64) -> String {
 pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) -> String {
     let mut s = format!("# {title}\n\n");
     let names: Vec<String> = levels.iter().map(Level::name).collect();
-    s += &format!(
+    s += &grid_intro(&names);
+    s += &knob_markdown(&names, m, seconds);
+    s
+}
+
+/// What the grid ladder holds fixed and how the order and Richardson columns are made.
+pub fn grid_intro(names: &[String]) -> String {
+    format!(
         "Levels (coarse → fine): {}. The scheme and the physical parameters are fixed; with the \
          4-point kernels so is ds/h (N − 1 ∝ 1/h), with the Gaussian N and σ (the points are the \
          body's); dt ∝ h (implicit, Stokes) or h² (explicit). Observed order p from the three \
          finest levels where their changes share a sign; Richardson from the two finest at p \
          (p = 1 where p is undefined), error = |estimate − finest|.\n\n",
         names.join(", ")
-    );
+    )
+}
+
+/// One knob's sections of `converge.md` (levels `names`, coarse to fine): wall seconds, the
+/// tolerance verdict and per observable the values per level.
+pub fn knob_markdown(names: &[String], m: &[Measured], seconds: &[f64]) -> String {
+    let mut s = String::new();
     if !seconds.is_empty() {
         s += "| level | wall seconds per case (mean) |\n|---|---|\n";
         for (n, w) in names.iter().zip(seconds) {
@@ -679,7 +853,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         }
         s += "\n";
     }
-    s += &verdict_markdown(&names, m);
+    s += &verdict_markdown(names, m);
     for (obs, cases) in grouped(m) {
         s += &format!("## {obs}\n\n");
         if is_categorical(&obs) {
@@ -690,7 +864,7 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
             );
             let mut labels = Vec::new();
             for (case, v) in &cases {
-                let row: Vec<String> = (0..levels.len())
+                let row: Vec<String> = (0..names.len())
                     .map(|l| {
                         v.iter()
                             .find(|r| r.level == l)
@@ -719,15 +893,15 @@ pub fn markdown(title: &str, levels: &[Level], m: &[Measured], seconds: &[f64]) 
         );
         let mut finest_changes = Vec::new();
         for (case, v) in &cases {
-            let row: Vec<f64> = (0..levels.len())
+            let row: Vec<f64> = (0..names.len())
                 .map(|l| {
                     v.iter()
                         .find(|r| r.level == l)
                         .map_or(f64::NAN, |r| r.value)
                 })
                 .collect();
-            let h: Vec<f64> = (0..levels.len())
-                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.h))
+            let h: Vec<f64> = (0..names.len())
+                .map(|l| v.iter().find(|r| r.level == l).map_or(f64::NAN, |r| r.step))
                 .collect();
             let ladder = Ladder {
                 h,
@@ -818,6 +992,15 @@ fn verdict_markdown(names: &[String], m: &[Measured]) -> String {
 /// One PNG per observable: value against h, one line per case (classes by their index in
 /// [`CLASSES`]). Returns the files written.
 pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    charts_against(dir, m, "h")
+}
+
+/// [`charts`] against the knob's resolution variable `x` ([`Measured::step`]).
+pub fn charts_against(
+    dir: &std::path::Path,
+    m: &[Measured],
+    x: &str,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let mut files = Vec::new();
     for (obs, cases) in grouped(m) {
@@ -826,7 +1009,7 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
             .map(|(case, v)| {
                 crate::plot::Series::line_points(
                     case,
-                    v.iter().map(|r| r.h).collect(),
+                    v.iter().map(|r| r.step).collect(),
                     v.iter().map(|r| r.value).collect(),
                 )
             })
@@ -839,8 +1022,8 @@ pub fn charts(dir: &std::path::Path, m: &[Measured]) -> anyhow::Result<Vec<std::
         let path = dir.join(format!("{obs}.png"));
         match crate::plot::line_plot(
             &path,
-            &format!("{obs} against h"),
-            "h",
+            &format!("{obs} against {x}"),
+            x,
             &y,
             &series,
             true,
@@ -862,10 +1045,13 @@ mod tests {
         Measured {
             case_id: label.into(),
             label: label.into(),
+            knob: "h".into(),
+            setting: format!("{}x{}", 64 << level, 16 << level),
             level,
             nx: 64 << level,
             ny: 16 << level,
             h: 1.0 / (16 << level) as f64,
+            step: 1.0 / (16 << level) as f64,
             observable: obs.into(),
             value,
             class: class.into(),
@@ -1048,5 +1234,51 @@ mod tests {
         assert!(!o.contains_key("N"), "{o:?}");
         assert_eq!(o["ny"], Value::Int(64));
         assert_eq!(o["dt"], Value::Float(spec.params.f64("dt").unwrap() / 2.0));
+    }
+
+    #[test]
+    fn the_informative_subset_takes_the_largest_count_and_the_boundary_cases() {
+        let sweep = Sweep::load(std::path::Path::new("sweeps/orbit_classes.toml")).unwrap();
+        let cases = sweep.expand().unwrap();
+        let varying = sweep.varying();
+        // a made-up summary: one soft case tumbles 7 times, one sits at β = 91° (1° from the
+        // springy/C boundary), t_sb spans 0.2 … 2.9; every other case is a rigid one-turner
+        let (mut k, mut kb, mut turns, mut beta, mut tsb) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        for (i, c) in cases.iter().enumerate() {
+            k.push(c.params.f64("K").unwrap());
+            kb.push(c.params.f64("Kb").unwrap());
+            turns.push(if i == 17 { 7i64 } else { 1 });
+            beta.push(if i == 23 {
+                91.0
+            } else {
+                178.0 + 0.01 * i as f64
+            });
+            tsb.push(if i == 5 {
+                0.2
+            } else if i == 31 {
+                2.9
+            } else {
+                1.0
+            });
+        }
+        let mut t = Table::new();
+        t.add_column("K", k).unwrap();
+        t.add_column("Kb", kb).unwrap();
+        t.add_column("tumbling_half_turns", turns).unwrap();
+        t.add_column("min_beta_deg", beta).unwrap();
+        t.add_column("t_sb", tsb).unwrap();
+        let picks = informative_subset(&cases, &varying, &t, 4);
+        assert_eq!(picks, vec![17, 23, 5, 31], "{picks:?}");
+        // corners alone would not take the 7-turn case
+        assert!(!spanning_subset(&cases, &varying, 4).contains(&17));
+        // more than the informative ones: the spanning order fills the rest, no repeats
+        let more = informative_subset(&cases, &varying, &t, 10);
+        assert_eq!(more.len(), 10);
+        assert_eq!(&more[..4], &[17, 23, 5, 31]);
+        let mut d = more.clone();
+        d.sort();
+        d.dedup();
+        assert_eq!(d.len(), 10);
     }
 }

@@ -12,6 +12,7 @@ pub use crate::case::{checkpoint, id};
 pub use crate::folder;
 
 pub mod audit;
+pub mod budget;
 pub mod converge;
 pub mod cost;
 pub mod plan;
