@@ -1,11 +1,12 @@
 // Two jobs. The scene registry: `scene_list` pairs src/scene/kinds/<name>.rs with
-// scenes/<name>.toml into the generated list the crate includes. Provenance compiled into the binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work
-// tree had uncommitted changes (IBSWEEP_GIT_DIRTY) and a SHA-256 over the sources that make a
-// case's results (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables, the case
-// runner and its tables under src/, the campaign's retry rule, and the compiled-in
-// scenes/*.toml), so that results made by different
-// solver code are told apart even when the commit is the same (a dirty tree), while an edit
-// to the CLI, plots, surrogates or campaign tooling does not make finished cases stale.
+// scenes/<name>.toml into the generated list the crate includes. Provenance compiled into the
+// binary: the git commit (IBSWEEP_GIT_COMMIT), whether the work tree had uncommitted changes
+// (IBSWEEP_GIT_DIRTY) and a SHA-256 over the sources that make a case's results
+// (IBSWEEP_SOURCE_HASH: the solver, bodies, scenes, observables, the case runner and its
+// tables under src/, the campaign's retry rule, and the compiled-in scenes/*.toml without
+// their comments), so that results made by different solver code are told apart even when
+// the commit is the same (a dirty tree), while an edit to the CLI, plots, surrogates,
+// campaign tooling or a scene parameter's description does not make finished cases stale.
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
@@ -86,6 +87,32 @@ fn scene_list() {
     std::fs::write(dest, out).expect("writing scene_list.rs");
 }
 
+/// The lines of a scene's TOML without their comments (a `#` outside a string starts one),
+/// and without the lines left empty.
+fn toml_values(text: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let mut in_string = false;
+        let mut end = line.len();
+        for (i, c) in line.char_indices() {
+            match c {
+                '"' => in_string = !in_string,
+                '#' if !in_string => {
+                    end = i;
+                    break;
+                }
+                _ => {}
+            }
+        }
+        let kept = line[..end].trim_end();
+        if !kept.is_empty() {
+            out.push_str(kept);
+            out.push('\n');
+        }
+    }
+    out
+}
+
 fn main() {
     scene_list();
     let commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
@@ -113,7 +140,14 @@ fn main() {
     for p in &paths {
         h.update(p.to_string_lossy().as_bytes());
         h.update([0]);
-        h.update(std::fs::read(p).expect("reading a source file"));
+        let bytes = std::fs::read(p).expect("reading a source file");
+        if p.extension().is_some_and(|x| x == "toml") {
+            // a scene's values, not its descriptions: rewording a `# …` comment (the help
+            // `ibsweep scenes` shows) changes no result
+            h.update(toml_values(&String::from_utf8_lossy(&bytes)).as_bytes());
+        } else {
+            h.update(bytes);
+        }
         h.update([0]);
     }
     let digest = h.finalize();

@@ -205,10 +205,11 @@ pub fn calibration_params(
 pub const CALIBRATION_SCENES: [&str; 3] =
     ["free_filament_shear", "two_filaments_shear", "membrane"];
 
-/// Time the default case of `scene` over its whole `t_end`, single thread (CPU time).
-pub fn scene_sample(scene: &str) -> anyhow::Result<crate::campaign::cost::Sample> {
+/// Time the default case of `scene` over its whole `t_end` (else its first 10 steps), single
+/// thread (CPU time).
+pub fn scene_sample(scene: &str, whole: bool) -> anyhow::Result<crate::campaign::cost::Sample> {
     let p = crate::scene::scene(scene)?.defaults;
-    timed_run(scene, &p, 0, 0.0, true)
+    timed_run(scene, &p, 0, 0.0, whole)
 }
 
 fn timed_run(
@@ -256,6 +257,69 @@ fn timed_run(
         stencil,
         steps,
         seconds_per_step: (crate::accuracy::thread_cpu_seconds() - cpu0) / steps as f64,
+    })
+}
+
+/// One part of the probe `plan` times on a machine without a calibration of its own: a
+/// scheme, its dt, a calibration run and a fixed number of steps (the same work on every
+/// machine, so its time over the reference machine's scales the shipped calibration).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbePart {
+    pub scheme: &'static str,
+    pub dt: f64,
+    pub run: CalibrationRun,
+    pub steps: u64,
+}
+
+/// The probe: the three schemes of the default campaigns on the quick campaign's grid and
+/// Gaussian (128×32, σ = 1/64, 52 points), each from the start for a fixed number of steps,
+/// about 1.5 s of CPU on the reference machine in all (README "How `plan` estimates").
+pub const PROBE: [ProbePart; 3] = [
+    ProbePart {
+        scheme: "stokes",
+        dt: 5e-4,
+        run: run(128, 32, 26, 1.0 / 64.0),
+        steps: 400,
+    },
+    ProbePart {
+        scheme: "implicit_cn",
+        dt: 5e-4,
+        run: run(128, 32, 26, 1.0 / 64.0),
+        steps: 150,
+    },
+    ProbePart {
+        scheme: "implicit",
+        dt: 5e-4,
+        run: run(128, 32, 26, 1.0 / 64.0),
+        steps: 150,
+    },
+];
+
+/// What the probe took here: the thread's CPU seconds (what the calibration times) and the
+/// wall seconds (which a loaded machine stretches).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProbeTiming {
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+}
+
+/// Time [`PROBE`] on this thread. A part whose step fails is an error: its time would not
+/// be the same work as the reference's.
+pub fn probe() -> anyhow::Result<ProbeTiming> {
+    let (start, cpu0) = (Instant::now(), crate::accuracy::thread_cpu_seconds());
+    for part in PROBE {
+        let p = calibration_params(part.scheme, part.dt, part.run)?;
+        let mut sim = crate::scene::build(CALIBRATION_SCENE, &p)?.sim;
+        for k in 0..part.steps {
+            sim.step()
+                .map_err(|e| anyhow::anyhow!("probe {} step {}: {e}", part.scheme, k + 1))?;
+        }
+    }
+    let cpu = crate::accuracy::thread_cpu_seconds() - cpu0;
+    anyhow::ensure!(cpu.is_finite() && cpu > 0.0, "probe: no CPU time measured");
+    Ok(ProbeTiming {
+        cpu_seconds: cpu,
+        wall_seconds: start.elapsed().as_secs_f64(),
     })
 }
 

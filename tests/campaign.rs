@@ -306,7 +306,7 @@ fn plan_counts_the_thesis_campaigns() {
 }
 
 #[test]
-fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
+fn plan_estimates_at_the_measured_else_calibrated_else_probed_throughput() {
     use ibsweep::campaign::cost::{Calibration, Machine, StepCost};
     let dir = tmp("plan-rate");
     let small = SWEEP.replace("t_end = 1.6", "t_end = 0.2");
@@ -329,18 +329,18 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
         (v, String::from_utf8_lossy(&o.stderr).into_owned())
     };
     let plan = |extra: &[&str]| plan_with_stderr(extra).0;
-    // Nothing measured or calibrated: the assumed throughput, and it says how to calibrate.
+    // Nothing measured or calibrated: the reference scaled by the probe, and it says how to
+    // calibrate.
     let before = plan(&[]);
-    let rate = before["rate_cell_steps_per_second"].as_f64().unwrap();
-    assert!((rate - 1.2e7).abs() < 1e-6 * rate, "{rate}");
-    let source = before["rate_source"].as_str().unwrap();
-    assert!(source.starts_with("assumed") && source.contains("ibsweep bench --calibrate"));
+    assert_eq!(before["rate_source"], "reference scaled by probe");
+    let detail = before["rate_detail"].as_str().unwrap();
+    assert!(detail.contains("ibsweep bench --calibrate"), "{detail}");
 
     // A corrupt cache is refused with a message and ignored.
     std::fs::write(&cache, "{\"what\": \"half a file").unwrap();
     let (v, err) = plan_with_stderr(&[]);
     assert!(err.contains("not a calibration file"), "{err}");
-    assert!(v["rate_source"].as_str().unwrap().starts_with("assumed"));
+    assert_eq!(v["rate_source"], "reference scaled by probe");
 
     // This machine's calibration: 1e-6 s per cell per step (no point cost) in every scheme.
     let per_cell = StepCost {
@@ -362,12 +362,7 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
     };
     cal.save(&cache).unwrap();
     let calibrated = plan(&[]);
-    assert!(
-        calibrated["rate_source"]
-            .as_str()
-            .unwrap()
-            .starts_with("this machine's calibration")
-    );
+    assert_eq!(calibrated["rate_source"], "local calibration");
     let cost = calibrated["cost_cell_steps_left"].as_f64().unwrap();
     let cpu = calibrated["cpu_seconds_left_estimate"].as_f64().unwrap();
     assert!((cpu - 1e-6 * cost).abs() < 1e-9 * cpu, "{cpu} vs {cost}");
@@ -377,15 +372,17 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
     foreign.save(&cache).unwrap();
     let (v, err) = plan_with_stderr(&[]);
     assert!(err.contains("another-host"), "{err}");
-    assert!(v["rate_source"].as_str().unwrap().starts_with("assumed"));
+    assert_eq!(v["rate_source"], "reference scaled by probe");
     std::fs::remove_file(&cache).unwrap();
 
     assert!(run(&two, &out, &[]).status.success());
     let after = plan(&["--out", out.to_str().unwrap()]);
     assert_eq!(after["done"], 2);
-    assert_eq!(
-        after["rate_source"],
-        "measured on the 2 finished cases, per scheme, scaling the assumed rate"
+    assert_eq!(after["rate_source"], "finished cases");
+    let detail = after["rate_detail"].as_str().unwrap();
+    assert!(
+        detail.starts_with("measured on the 2 finished cases, per scheme, scaling the reference"),
+        "{detail}"
     );
     // One scheme, one grid: the rate is the finished cases' cell·steps over their wall seconds.
     let s = sorted_summary(&out);
@@ -406,8 +403,9 @@ fn plan_estimates_at_the_measured_else_calibrated_else_assumed_throughput() {
     // here all cases are alike, so the estimate is the same).
     cal.save(&cache).unwrap();
     let both = plan(&["--out", out.to_str().unwrap()]);
+    assert_eq!(both["rate_source"], "finished cases");
     assert!(
-        both["rate_source"]
+        both["rate_detail"]
             .as_str()
             .unwrap()
             .ends_with("scaling this machine's calibration")

@@ -349,23 +349,39 @@ impl Calibration {
                 machine.ibsweep_version
             );
         }
-        for (name, m) in &c.schemes {
+        c.check_values(&path.display().to_string())?;
+        Ok(Some(c))
+    }
+
+    /// Refuse a negative or non-finite coefficient or scene factor (`origin` names the file).
+    fn check_values(&self, origin: &str) -> anyhow::Result<()> {
+        for (name, m) in &self.schemes {
             if !m.coefficients().iter().all(|v| v.is_finite() && *v >= 0.0) {
                 bail!(
-                    "calibration {}: scheme {name} has a negative or non-finite coefficient; rerun `ibsweep bench --calibrate`",
-                    path.display()
+                    "calibration {origin}: scheme {name} has a negative or non-finite \
+                     coefficient; rerun `ibsweep bench --calibrate`"
                 );
             }
         }
-        for (name, f) in &c.scenes {
+        for (name, f) in &self.scenes {
             if !(f.factor.is_finite() && f.factor > 0.0) {
                 bail!(
-                    "calibration {}: scene {name} has a non-positive or non-finite factor; rerun `ibsweep bench --calibrate`",
-                    path.display()
+                    "calibration {origin}: scene {name} has a non-positive or non-finite \
+                     factor; rerun `ibsweep bench --calibrate`"
                 );
             }
         }
-        Ok(Some(c))
+        Ok(())
+    }
+
+    /// This model with every coefficient times `ratio` (the scene factors, relative to the
+    /// model, stay): the same machine `ratio` times slower.
+    pub fn scaled(&self, ratio: f64) -> Calibration {
+        let mut c = self.clone();
+        for m in c.schemes.values_mut() {
+            *m = StepCost::from_vec(&m.coefficients().map(|v| v * ratio));
+        }
+        c
     }
 
     /// This machine's cached calibration, or `None` with the reason on stderr when the cache
@@ -379,6 +395,66 @@ impl Calibration {
                 None
             }
         }
+    }
+}
+
+/// What the shipped reference file says it is (its first field).
+pub const REFERENCE_WHAT: &str = concat!(
+    "ibsweep reference calibration: a calibration made by `ibsweep bench --calibrate ",
+    "--write-reference` on the machine below, with the CPU seconds of `plan`'s probe there; ",
+    "on a machine without its own calibration, `plan` scales it by the probe's time there ",
+    "over this one"
+);
+
+/// The reference calibration in the repository, compiled in.
+const REFERENCE_JSON: &str = include_str!("../../assets/reference_calibration.json");
+
+/// A calibration of a stated machine, shipped with ibsweep, and what the probe took there.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    pub what: String,
+    /// Where, when and under what load it was measured, for people.
+    pub note: String,
+    /// The probe ([`crate::bench::PROBE`]) on that machine, single thread.
+    pub probe: crate::bench::ProbeTiming,
+    pub calibration: Calibration,
+}
+
+impl Reference {
+    /// The reference compiled into this binary (assets/reference_calibration.json).
+    pub fn shipped() -> anyhow::Result<Reference> {
+        Self::parse(REFERENCE_JSON, "assets/reference_calibration.json")
+    }
+
+    /// A reference from its JSON text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> anyhow::Result<Reference> {
+        let r: Reference = serde_json::from_str(text)
+            .with_context(|| format!("reference calibration {origin} does not parse"))?;
+        anyhow::ensure!(
+            r.what == REFERENCE_WHAT && r.calibration.what == WHAT,
+            "reference calibration {origin} was made for another cost model"
+        );
+        anyhow::ensure!(
+            r.probe.cpu_seconds.is_finite() && r.probe.cpu_seconds > 0.0,
+            "reference calibration {origin}: its probe time is not a positive number"
+        );
+        r.calibration.check_values(origin)?;
+        Ok(r)
+    }
+
+    /// The reference for a machine whose probe took `probe_cpu_seconds`: every coefficient
+    /// times that over the reference machine's probe.
+    pub fn scaled(&self, probe_cpu_seconds: f64) -> Calibration {
+        let mut c = self
+            .calibration
+            .scaled(probe_cpu_seconds / self.probe.cpu_seconds);
+        c.machine = Machine::this();
+        c
+    }
+
+    /// The file's text.
+    pub fn to_json(&self) -> anyhow::Result<String> {
+        Ok(serde_json::to_string_pretty(self)? + "\n")
     }
 }
 
@@ -592,6 +668,50 @@ mod tests {
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
         assert!(e.contains("scene membrane"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_shipped_reference_covers_every_calibrated_scheme_and_scene_and_scales_exactly() {
+        let r = Reference::shipped().unwrap();
+        for (scheme, _) in crate::bench::CALIBRATION_SCHEMES {
+            assert!(r.calibration.schemes.contains_key(scheme), "{scheme}");
+        }
+        for scene in crate::bench::CALIBRATION_SCENES {
+            assert!(r.calibration.scenes.contains_key(scene), "{scene}");
+        }
+        // the note says where and when it was measured
+        assert!(
+            r.note.contains("2026") && r.note.contains("load"),
+            "{}",
+            r.note
+        );
+        // a machine whose probe took twice the reference's is modelled twice as slow
+        let twice = r.scaled(2.0 * r.probe.cpu_seconds);
+        let w = Work {
+            scene: "membrane".into(),
+            scheme: "implicit".into(),
+            cells: 256.0 * 64.0,
+            points: 51.0,
+            stencil: 25.0,
+            steps: 100.0,
+        };
+        let (one, two) = (
+            r.calibration.seconds(&w).unwrap(),
+            twice.seconds(&w).unwrap(),
+        );
+        assert!(
+            one > 0.0 && (two - 2.0 * one).abs() < 1e-12 * two,
+            "{one} {two}"
+        );
+        assert_eq!(twice.machine, Machine::this());
+        // a reference made for another model, or with no probe time, is refused
+        let mut bad = r.clone();
+        bad.probe.cpu_seconds = 0.0;
+        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
+        let mut bad = r.clone();
+        bad.what = "something else".into();
+        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
+        assert!(Reference::parse("{", "x").is_err());
     }
 
     #[test]

@@ -67,6 +67,25 @@ pub fn json_case(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Op
     })
 }
 
+/// Record the finished case `id` of the campaign `out` in `measured`: the steps it took (an
+/// unstable case stopped early, a retry ran at its own dt) and its wall seconds.
+fn measured_case(measured: &mut Throughput, out: &Path, id: &str, work: &Work) {
+    let summary = store::case_summary(&case_dir(out, id));
+    let first_f64 = |k: &str| {
+        summary
+            .as_ref()
+            .and_then(|t| t.get_f64(k).ok()?.first().copied())
+    };
+    let mut timed = work.clone();
+    let steps = summary
+        .as_ref()
+        .and_then(|t| t.get_i64("steps").ok()?.first().copied());
+    if let Some(n) = steps.filter(|n| *n > 0) {
+        timed.steps = n as f64;
+    }
+    measured.record(timed, first_f64("wall_seconds").unwrap_or(0.0));
+}
+
 /// The finished cases' work and wall seconds, for a measured throughput.
 #[derive(Clone, Debug, Default)]
 pub struct Throughput {
@@ -97,7 +116,81 @@ pub enum RateSource {
     Given,
     Measured,
     Calibrated,
+    /// The shipped reference calibration, scaled by this machine's probe.
+    Probed,
     Assumed,
+}
+
+impl RateSource {
+    /// Its name in `plan`'s output (`rate_source`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RateSource::Given => "given",
+            RateSource::Measured => "finished cases",
+            RateSource::Calibrated => "local calibration",
+            RateSource::Probed => "reference scaled by probe",
+            RateSource::Assumed => "assumed",
+        }
+    }
+}
+
+/// Where a cost model comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelOrigin {
+    /// This machine's own `bench --calibrate`.
+    Local,
+    /// The reference calibration in the repository, times `ratio`: this machine's probe
+    /// CPU seconds over the reference machine's.
+    Probed {
+        ratio: f64,
+        probe: crate::bench::ProbeTiming,
+        reference_cpu_seconds: f64,
+        reference_note: String,
+    },
+}
+
+/// A cost model of this machine and where it comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CostModel {
+    pub calibration: Calibration,
+    pub origin: ModelOrigin,
+}
+
+impl CostModel {
+    /// This machine's cached calibration if it has a usable one, else the shipped reference
+    /// scaled by the probe timed now (a second or two), else `None` with the reason on
+    /// stderr (the estimate then falls back to [`ASSUMED_RATE`]).
+    pub fn for_this_machine() -> Option<CostModel> {
+        if let Some(c) = Calibration::cached() {
+            return Some(CostModel {
+                calibration: c,
+                origin: ModelOrigin::Local,
+            });
+        }
+        match Self::probed() {
+            Ok(m) => Some(m),
+            Err(e) => {
+                eprintln!("warning: {e:#}; the estimate assumes {ASSUMED_RATE:.1e} cell·steps/s");
+                None
+            }
+        }
+    }
+
+    /// The shipped reference scaled by the probe, timed now.
+    pub fn probed() -> anyhow::Result<CostModel> {
+        let reference = super::cost::Reference::shipped()?;
+        let probe = crate::bench::probe()?;
+        let ratio = probe.cpu_seconds / reference.probe.cpu_seconds;
+        Ok(CostModel {
+            calibration: reference.scaled(probe.cpu_seconds),
+            origin: ModelOrigin::Probed {
+                ratio,
+                probe,
+                reference_cpu_seconds: reference.probe.cpu_seconds,
+                reference_note: reference.note,
+            },
+        })
+    }
 }
 
 /// How an estimate turns a case's [`Work`] into seconds of one job.
@@ -105,7 +198,7 @@ pub enum RateSource {
 pub struct Rate {
     pub source: RateSource,
     given: Option<f64>,
-    calibration: Option<Calibration>,
+    model: Option<CostModel>,
     /// Measured over modelled seconds of the finished cases, per scheme and over all.
     factors: BTreeMap<String, f64>,
     pooled: Option<f64>,
@@ -114,12 +207,21 @@ pub struct Rate {
 
 impl Rate {
     /// `given` (cell·steps/s), else measured on the finished cases `done` (the model scaled
-    /// per scheme to them), else the `calibration`, else [`ASSUMED_RATE`].
+    /// per scheme to them), else the `calibration` (this machine's), else [`ASSUMED_RATE`].
     pub fn choose(given: Option<f64>, calibration: Option<Calibration>, done: &Throughput) -> Rate {
+        let model = calibration.map(|c| CostModel {
+            calibration: c,
+            origin: ModelOrigin::Local,
+        });
+        Rate::with_model(given, model, done)
+    }
+
+    /// [`Rate::choose`] with a cost model of either origin.
+    pub fn with_model(given: Option<f64>, model: Option<CostModel>, done: &Throughput) -> Rate {
         let mut r = Rate {
             source: RateSource::Assumed,
             given,
-            calibration,
+            model,
             factors: BTreeMap::new(),
             pooled: None,
             measured_cases: done.cases.len(),
@@ -144,10 +246,12 @@ impl Rate {
             RateSource::Given
         } else if r.pooled.is_some() {
             RateSource::Measured
-        } else if r.calibration.is_some() {
-            RateSource::Calibrated
         } else {
-            RateSource::Assumed
+            match r.model.as_ref().map(|m| &m.origin) {
+                Some(ModelOrigin::Local) => RateSource::Calibrated,
+                Some(ModelOrigin::Probed { .. }) => RateSource::Probed,
+                None => RateSource::Assumed,
+            }
         };
         r
     }
@@ -157,20 +261,27 @@ impl Rate {
         Rate::choose(None, None, &Throughput::default())
     }
 
-    /// Seconds of `w` by the calibration when it knows the scheme, else at [`ASSUMED_RATE`].
+    /// The cost model's origin, if the estimate has one.
+    pub fn model_origin(&self) -> Option<&ModelOrigin> {
+        self.model.as_ref().map(|m| &m.origin)
+    }
+
+    /// Seconds of `w` by the cost model when it knows the scheme, else at [`ASSUMED_RATE`].
     fn model_seconds(&self, w: &Work) -> f64 {
-        self.calibration
+        self.model
             .as_ref()
-            .and_then(|c| c.seconds(w))
+            .and_then(|m| m.calibration.seconds(w))
             .unwrap_or_else(|| w.cell_steps() / ASSUMED_RATE)
     }
 
     /// Where it came from, for people.
     pub fn describe(&self) -> String {
-        let base = if self.calibration.is_some() {
-            "this machine's calibration"
-        } else {
-            "the assumed rate"
+        let base = match self.model_origin() {
+            Some(ModelOrigin::Local) => "this machine's calibration".to_string(),
+            Some(ModelOrigin::Probed { ratio, .. }) => {
+                format!("the reference calibration × {ratio:.2} by the probe")
+            }
+            None => "the assumed rate".into(),
         };
         match self.source {
             RateSource::Given => "given".into(),
@@ -181,6 +292,14 @@ impl Rate {
             RateSource::Calibrated => {
                 "this machine's calibration (bench --calibrate), per scheme".into()
             }
+            RateSource::Probed => format!(
+                "{base}: this machine took {ratio_text} the reference machine's time on a \
+                 fixed probe; `ibsweep bench --calibrate` (~5 min) fits this machine's own",
+                ratio_text = match self.model_origin() {
+                    Some(ModelOrigin::Probed { ratio, .. }) => format!("{ratio:.2}×"),
+                    _ => "?".into(),
+                }
+            ),
             RateSource::Assumed => {
                 "assumed; run `ibsweep bench --calibrate` once for a per-scheme estimate, or --out with finished cases measures it".into()
             }
@@ -257,11 +376,25 @@ pub fn shard_estimate(
     est
 }
 
+/// A sweep of up to this many cases has every case built (so validated) by `plan`, as `run`
+/// does; a larger one (past `--max-cases`, with `--force`) has [`VALIDATE_SAMPLE`] cases
+/// built, evenly spread over it, and the others costed from their parameters alone, which
+/// is what makes `plan` on a million cases take seconds rather than most of an hour.
+pub const VALIDATE_ALL: usize = 10_000;
+
+/// Cases of a sweep larger than [`VALIDATE_ALL`] that `plan` builds.
+pub const VALIDATE_SAMPLE: usize = 1_000;
+
+/// Most cases `plan` lists (far past any campaign; a typo of an axis length past it is
+/// refused rather than looped over).
+pub const MAX_PLANNED: usize = 50_000_000;
+
 /// One case of a plan.
 #[derive(Clone, Debug)]
 pub struct PlannedCase {
     pub id: String,
-    pub spec: CaseSpec,
+    /// The values of the sweep's varying parameters ([`Sweep::varying`]), in that order.
+    pub values: Vec<Option<crate::scene::Value>>,
     /// The state name in the campaign folder ("pending" without one).
     pub state: &'static str,
     pub cell_steps: f64,
@@ -278,26 +411,100 @@ pub struct Plan {
     pub rate: Rate,
     /// The largest memory estimate of one case, and that case's id.
     pub peak_memory: (u128, String),
+    /// How many cases were built (validated): all, or a sample of a very large sweep.
+    pub built: usize,
+}
+
+/// Call `f` on every case of `sweep` in expansion order, fully resolved; the number of cases
+/// built on the way (see [`VALIDATE_ALL`]). A case that does not build is an error naming it,
+/// as in [`Sweep::expand`].
+pub fn for_each_case(
+    sweep: &Sweep,
+    mut f: impl FnMut(CaseSpec) -> anyhow::Result<()>,
+) -> anyhow::Result<usize> {
+    let n = sweep.len();
+    if n <= VALIDATE_ALL {
+        for spec in sweep.expand()? {
+            f(spec)?;
+        }
+        return Ok(n);
+    }
+    anyhow::ensure!(
+        n <= MAX_PLANNED,
+        "sweep `{}` has {} cases, more than the {MAX_PLANNED} `plan` lists",
+        sweep.name,
+        if n == usize::MAX {
+            "more than 2^64".into()
+        } else {
+            n.to_string()
+        }
+    );
+    let mut base = crate::scene::scene(&sweep.scene)?.defaults;
+    base.apply_values(&sweep.fixed)?;
+    let product = n - sweep.cases.len();
+    let stride = (product / VALIDATE_SAMPLE).max(1);
+    let mut built = 0;
+    let mut overrides = BTreeMap::new();
+    for index in 0..product {
+        // last axis varies fastest, as in `Sweep::expand`
+        let mut rest = index;
+        for a in sweep.axes.iter().rev() {
+            let i = rest % a.len();
+            rest /= a.len();
+            for (k, vals) in &a.columns {
+                overrides.insert(k.clone(), vals[i].clone());
+            }
+        }
+        let mut p = base.clone();
+        p.apply_values(&overrides)?;
+        let spec = CaseSpec {
+            scene: sweep.scene.clone(),
+            params: p,
+        };
+        if index % stride == 0 || index + 1 == product {
+            spec.build().map_err(|e| {
+                let at: Vec<String> = overrides.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                anyhow::anyhow!("case {} ({}): {e}", index + 1, at.join(", "))
+            })?;
+            built += 1;
+        }
+        f(spec)?;
+    }
+    for (k, c) in sweep.cases.iter().enumerate() {
+        let mut p = base.clone();
+        p.apply_values(&c.values)?;
+        let spec = CaseSpec {
+            scene: sweep.scene.clone(),
+            params: p,
+        };
+        spec.build()
+            .map_err(|e| anyhow::anyhow!("[[cases]] entry {}: {e}", k + 1))?;
+        built += 1;
+        f(spec)?;
+    }
+    Ok(built)
 }
 
 impl Plan {
     /// The plan of `sweep`, compared with the campaign folder `out` if given; `rate`
-    /// overrides the throughput, `calibration` is the machine's cost model if it has one.
+    /// overrides the throughput, `model` gives the machine's cost model if it has one (asked
+    /// once the cases are known good: it may time a probe).
     pub fn of(
         sweep: &Sweep,
         out: Option<&Path>,
         rate: Option<f64>,
-        calibration: Option<Calibration>,
+        model: impl FnOnce() -> Option<CostModel>,
     ) -> anyhow::Result<Plan> {
-        let specs = shard_cases(sweep.expand()?, None);
+        let varying = sweep.varying();
         let mut peak = (0u128, String::new());
-        let mut cases = Vec::with_capacity(specs.len());
+        let mut cases = Vec::with_capacity(sweep.len().min(MAX_PLANNED));
         let (mut done, mut left) = (0, 0.0);
         let mut measured = Throughput::default();
-        for (id, spec) in specs {
-            // every case passed the memory check while expanding; keep the largest estimate
+        let built = for_each_case(sweep, |spec| {
+            let id = spec.id();
             let m = crate::scene::memory::estimate(&spec.scene, &spec.params)?;
-            if m > peak.0 {
+            // equal estimates: the smallest id, whatever the expansion order
+            if m > peak.0 || (m == peak.0 && (peak.1.is_empty() || id < peak.1)) {
                 peak = (m, id.clone());
             }
             let state = out.map_or("pending", |o| store::case_state(&case_dir(o, &id)).name());
@@ -305,38 +512,33 @@ impl Plan {
             let cost = work.cell_steps();
             if state == "done" || state == "unstable" {
                 done += 1;
-                let summary = out.and_then(|o| store::case_summary(&case_dir(o, &id)));
-                let first = |k: &str| {
-                    summary
-                        .as_ref()
-                        .and_then(|t| t.get_f64(k).ok()?.first().copied())
-                };
-                // the steps it took: an unstable case stopped early, a retry ran at its own dt
-                let mut timed = work.clone();
-                let steps = summary
-                    .as_ref()
-                    .and_then(|t| t.get_i64("steps").ok()?.first().copied());
-                if let Some(n) = steps.filter(|n| *n > 0) {
-                    timed.steps = n as f64;
+                if let Some(o) = out {
+                    measured_case(&mut measured, o, &id, &work);
                 }
-                measured.record(timed, first("wall_seconds").unwrap_or(0.0));
             } else {
                 left += cost;
             }
+            let values = varying
+                .iter()
+                .map(|k| spec.params.get(k).cloned())
+                .collect();
             cases.push(PlannedCase {
                 id,
-                spec,
+                values,
                 state,
                 cell_steps: cost,
                 work,
             });
-        }
+            Ok(())
+        })?;
+        cases.sort_by(|a, b| a.id.cmp(&b.id));
         Ok(Plan {
             cases,
             done,
             cell_steps_left: left,
-            rate: Rate::choose(rate, calibration, &measured),
+            rate: Rate::with_model(rate, model(), &measured),
             peak_memory: peak,
+            built,
         })
     }
 
@@ -477,6 +679,35 @@ mod tests {
         assert_eq!((r.source, r.seconds(&imp)), (RateSource::Given, 2.0));
         // 3 cases of 2 s on 2 workers: 2 s + 2 s in two rounds
         assert_eq!(r.wall_seconds(&[imp.clone(), imp.clone(), imp], 2), 4.0);
+    }
+
+    #[test]
+    fn a_probe_scaled_model_is_named_as_such_and_finished_cases_still_win() {
+        let probed = || CostModel {
+            calibration: calibration(),
+            origin: ModelOrigin::Probed {
+                ratio: 1.5,
+                probe: crate::bench::ProbeTiming {
+                    cpu_seconds: 3.0,
+                    wall_seconds: 3.1,
+                },
+                reference_cpu_seconds: 2.0,
+                reference_note: "test".into(),
+            },
+        };
+        let mut t = Throughput::default();
+        let r = Rate::with_model(None, Some(probed()), &t);
+        assert_eq!(r.source, RateSource::Probed);
+        assert_eq!(r.source.name(), "reference scaled by probe");
+        assert!(r.describe().contains("1.50"), "{}", r.describe());
+        let imp = work("implicit", 1e4, 100.0, 1000.0);
+        assert!((r.seconds(&imp) - 2.0).abs() < 1e-12);
+        t.record(imp.clone(), 4.0);
+        let r = Rate::with_model(None, Some(probed()), &t);
+        assert_eq!(r.source.name(), "finished cases");
+        assert!((r.seconds(&imp) - 4.0).abs() < 1e-12);
+        let local = Rate::choose(None, Some(calibration()), &Throughput::default());
+        assert_eq!(local.source.name(), "local calibration");
     }
 
     #[test]

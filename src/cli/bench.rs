@@ -3,6 +3,7 @@
 
 use crate::bench;
 use crate::campaign::cost::Calibration;
+use std::path::Path;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -25,11 +26,38 @@ pub struct Args {
     /// $XDG_CACHE_HOME/ibsweep/calibration.json, else ~/.cache/ibsweep/calibration.json.
     #[arg(long)]
     pub calibrate: bool,
+    /// With --calibrate: also time `plan`'s probe and write the calibration with it as a
+    /// reference file (assets/reference_calibration.json is the one ibsweep ships), with
+    /// this note on the machine, date and load.
+    #[arg(long, requires = "calibrate", value_names = ["FILE", "NOTE"], num_args = 2)]
+    pub write_reference: Option<Vec<String>>,
+    /// With --calibrate: time 10 steps per run instead (seconds, not minutes), to check that
+    /// it runs; the fit is not worth keeping (scripts/readme_examples.sh uses it).
+    #[arg(long, requires = "calibrate", hide = true)]
+    pub smoke: bool,
+    /// Time `plan`'s probe (about 2 s, single thread) and print it against the shipped
+    /// reference machine's.
+    #[arg(long, conflicts_with = "calibrate")]
+    pub probe: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
     if args.calibrate {
         return calibrate(&args);
+    }
+    if args.probe {
+        let reference = crate::campaign::cost::Reference::shipped()?;
+        let p = bench::probe()?;
+        println!(
+            "probe: {:.3} s CPU, {:.3} s wall here; {:.3} s CPU on the reference machine \
+             ({}): {:.2}×",
+            p.cpu_seconds,
+            p.wall_seconds,
+            reference.probe.cpu_seconds,
+            reference.note,
+            p.cpu_seconds / reference.probe.cpu_seconds
+        );
+        return Ok(std::process::ExitCode::SUCCESS);
     }
     println!(
         "fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread; \"6 solves\" times those direct solves alone"
@@ -89,8 +117,9 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     let mut samples = Vec::new();
     for (scheme, dt) in bench::CALIBRATION_SCHEMES {
         for run in bench::CALIBRATION_RUNS {
-            let whole = scheme != "explicit";
-            let s = bench::calibration_sample(scheme, dt, run, 20, seconds, whole)?;
+            let whole = scheme != "explicit" && !args.smoke;
+            let (warmup, seconds) = if args.smoke { (0, 0.0) } else { (20, seconds) };
+            let s = bench::calibration_sample(scheme, dt, run, warmup, seconds, whole)?;
             eprintln!(
                 "  {scheme:<12} {:>4}×{:<4} {:>4} points, stencil {:>5.2}: {:>8.3} ms/step ({} steps)",
                 s.nx,
@@ -105,7 +134,7 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     }
     let mut cal = Calibration::fit(samples)?;
     for scene in bench::CALIBRATION_SCENES {
-        let s = bench::scene_sample(scene)?;
+        let s = bench::scene_sample(scene, !args.smoke)?;
         let factor = cal.add_scene(scene, s.clone())?;
         eprintln!(
             "  {scene:<20} default ({}, {}×{}, {} points): {:>8.3} ms/step, {factor:.2}× the model",
@@ -138,6 +167,20 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
         );
     }
     cal.save(&path)?;
+    if let Some([file, note]) = args.write_reference.as_deref() {
+        let probe = bench::probe()?;
+        let reference = crate::campaign::cost::Reference {
+            what: crate::campaign::cost::REFERENCE_WHAT.into(),
+            note: note.clone(),
+            probe,
+            calibration: cal.clone(),
+        };
+        crate::output::atomic_write_bytes(Path::new(file), reference.to_json()?.as_bytes())?;
+        println!(
+            "reference written to {file} (probe {:.3} s CPU)",
+            probe.cpu_seconds
+        );
+    }
     println!(
         "cached for {} ({}, ibsweep {}) in {}",
         cal.machine.host,

@@ -2,7 +2,7 @@
 //! of a campaign) and `ibsweep merge` (merge every shard's finished cases into
 //! `DIR/summary.parquet`; what the aggregation job runs). Thin over `campaign::slurm`.
 
-use crate::campaign::plan::{Rate, ShardEstimate, shard_estimate};
+use crate::campaign::plan::{CostModel, Rate, ShardEstimate, shard_estimate};
 use crate::campaign::slurm::{self, SlurmJob};
 use crate::campaign::sweep::Sweep;
 use anyhow::{Context, bail};
@@ -98,11 +98,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // `ibsweep plan` estimates it before anything is measured (calibrated or assumed)
     let cases = sweep.expand()?;
     let total = cases.len();
-    let rate = Rate::choose(
-        None,
-        crate::campaign::cost::Calibration::cached(),
-        &Default::default(),
-    );
+    // the estimate `plan` gives: this machine's calibration, else the reference scaled by
+    // a probe (on a login node that never calibrates)
+    let rate = Rate::with_model(None, CostModel::for_this_machine(), &Default::default());
     let est = shard_estimate(cases, job.shards, job.cpus_per_task, &rate);
     print_shards(&job, &sweep.name, total, &est, &rate);
     eprintln!(
@@ -166,6 +164,16 @@ fn print_shards(job: &SlurmJob, name: &str, total: usize, est: &ShardEstimate, r
             .map(|t| format!(" (--time {t})"))
             .unwrap_or_default()
     );
+    if job.time.is_none() && longest.1 > 0.0 {
+        // twice the estimate, in whole minutes: the estimate is ±30 % on an idle node
+        let minutes = (2.0 * longest.1 / 60.0).ceil().max(1.0) as u64;
+        eprintln!(
+            "no --time given (the partition's default applies): --time {}:{:02}:00 is twice \
+             that estimate",
+            minutes / 60,
+            minutes % 60
+        );
+    }
 }
 
 /// A path as one shell word (for the commands we print).

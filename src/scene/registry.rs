@@ -57,17 +57,43 @@ pub fn is_common(key: &str) -> bool {
     common_keys().iter().any(|k| k == key)
 }
 
-/// `key = value  # description` comments of a TOML text.
+/// `key = value  # description` comments of a TOML text. A description may go on over the
+/// following comment lines that are indented (`   # …`, as the comment column is): they are
+/// joined to it, so a long one is read whole. A comment line at the start of a line is a
+/// note of the file, not a description; an indented one under a key without a comment of its
+/// own describes that key.
 fn comment_docs(text: &str) -> BTreeMap<String, String> {
-    let mut docs = BTreeMap::new();
-    for line in text.lines() {
-        let line = line.trim();
-        if line.starts_with('#') || line.starts_with('[') {
+    let mut docs: BTreeMap<String, String> = BTreeMap::new();
+    let mut last: Option<String> = None;
+    for raw in text.lines() {
+        let line = raw.trim();
+        if line.starts_with('#') {
+            // an indented comment line continues the key above it
+            match (&last, raw.starts_with(char::is_whitespace)) {
+                (Some(key), true) => {
+                    let more = line.trim_start_matches('#').trim();
+                    let doc = docs.entry(key.clone()).or_default();
+                    if !doc.is_empty() && !more.is_empty() {
+                        doc.push(' ');
+                    }
+                    doc.push_str(more);
+                }
+                _ => last = None,
+            }
             continue;
         }
-        if let (Some((key, _)), Some((_, comment))) = (line.split_once('='), line.split_once('#')) {
-            docs.insert(key.trim().to_string(), comment.trim().to_string());
+        last = None;
+        if line.starts_with('[') || line.is_empty() {
+            continue;
         }
+        let Some((key, rest)) = line.split_once('=') else {
+            continue;
+        };
+        let key = key.trim().to_string();
+        if let Some((_, comment)) = rest.split_once('#') {
+            docs.insert(key.clone(), comment.trim().to_string());
+        }
+        last = Some(key);
     }
     docs
 }
