@@ -421,9 +421,19 @@ pub struct Reference {
 }
 
 impl Reference {
-    /// The reference compiled into this binary (assets/reference_calibration.json).
+    /// The reference compiled into this binary (assets/reference_calibration.json), or the
+    /// file `$IBSWEEP_REFERENCE_CALIBRATION` names (a site's own reference machine).
     pub fn shipped() -> anyhow::Result<Reference> {
-        Self::parse(REFERENCE_JSON, "assets/reference_calibration.json")
+        match std::env::var_os("IBSWEEP_REFERENCE_CALIBRATION").filter(|v| !v.is_empty()) {
+            Some(path) => {
+                let path = PathBuf::from(path);
+                let text = std::fs::read_to_string(&path).with_context(|| {
+                    format!("reading $IBSWEEP_REFERENCE_CALIBRATION {}", path.display())
+                })?;
+                Self::parse(&text, &path.display().to_string())
+            }
+            None => Self::parse(REFERENCE_JSON, "assets/reference_calibration.json"),
+        }
     }
 
     /// A reference from its JSON text; `origin` names it in errors.

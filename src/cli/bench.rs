@@ -29,8 +29,16 @@ pub struct Args {
     /// With --calibrate: also time `plan`'s probe and write the calibration with it as a
     /// reference file (assets/reference_calibration.json is the one ibsweep ships), with
     /// this note on the machine, date and load.
-    #[arg(long, requires = "calibrate", value_names = ["FILE", "NOTE"], num_args = 2)]
+    #[arg(long, value_names = ["FILE", "NOTE"], num_args = 2)]
     pub write_reference: Option<Vec<String>>,
+    /// With --calibrate: time only these schemes and scenes (comma-separated), to run the
+    /// parts of a calibration in parallel; their files are combined with --merge.
+    #[arg(long, requires = "calibrate", value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Combine the calibration files of parts run with --only (same machine) into one: all
+    /// their samples refitted, the scene factors formed again; cached like --calibrate.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["calibrate", "probe"])]
+    pub merge: Vec<std::path::PathBuf>,
     /// With --calibrate: time 10 steps per run instead (seconds, not minutes), to check that
     /// it runs; the fit is not worth keeping (scripts/readme_examples.sh uses it).
     #[arg(long, requires = "calibrate", hide = true)]
@@ -44,6 +52,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
     if args.calibrate {
         return calibrate(&args);
+    }
+    if !args.merge.is_empty() {
+        return merge(&args);
     }
     if args.probe {
         let reference = crate::campaign::cost::Reference::shipped()?;
@@ -114,8 +125,12 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
         bench::CALIBRATION_RUNS.len(),
         bench::CALIBRATION_SCENES.len()
     );
+    let wanted = |name: &str| args.only.is_empty() || args.only.iter().any(|o| o == name);
     let mut samples = Vec::new();
     for (scheme, dt) in bench::CALIBRATION_SCHEMES {
+        if !wanted(scheme) {
+            continue;
+        }
         for run in bench::CALIBRATION_RUNS {
             let whole = scheme != "explicit" && !args.smoke;
             let (warmup, seconds) = if args.smoke { (0, 0.0) } else { (20, seconds) };
@@ -134,7 +149,19 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     }
     let mut cal = Calibration::fit(samples)?;
     for scene in bench::CALIBRATION_SCENES {
+        if !wanted(scene) {
+            continue;
+        }
         let s = bench::scene_sample(scene, !args.smoke)?;
+        if !cal.schemes.contains_key(&s.scheme) {
+            // a part run without the scene's scheme: its factor is formed by --merge
+            let factor = 0.0;
+            cal.scenes.insert(
+                scene.to_string(),
+                crate::campaign::cost::SceneFactor { factor, sample: s },
+            );
+            continue;
+        }
         let factor = cal.add_scene(scene, s.clone())?;
         eprintln!(
             "  {scene:<20} default ({}, {}×{}, {} points): {:>8.3} ms/step, {factor:.2}× the model",
@@ -145,6 +172,40 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             s.seconds_per_step * 1e3
         );
     }
+    finish(args, &cal, &path)
+}
+
+/// Combine the part files of a calibration run in parallel (`--only`).
+fn merge(args: &Args) -> anyhow::Result<std::process::ExitCode> {
+    let path = Calibration::default_path().ok_or_else(|| {
+        anyhow::anyhow!("no cache folder: set IBSWEEP_CALIBRATION, XDG_CACHE_HOME or HOME")
+    })?;
+    let (mut samples, mut scenes) = (Vec::new(), Vec::new());
+    let this = crate::campaign::cost::Machine::this();
+    for file in &args.merge {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| anyhow::anyhow!("--merge {}: {e}", file.display()))?;
+        let part: Calibration = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("--merge {}: not a calibration: {e}", file.display()))?;
+        anyhow::ensure!(
+            part.machine == this,
+            "--merge {}: made on {} ({}), not this machine",
+            file.display(),
+            part.machine.host,
+            part.machine.cpu
+        );
+        samples.extend(part.samples);
+        scenes.extend(part.scenes);
+    }
+    let mut cal = Calibration::fit(samples)?;
+    for (scene, f) in scenes {
+        cal.add_scene(&scene, f.sample)?;
+    }
+    finish(args, &cal, &path)
+}
+
+/// Print the fit against every run, cache it at `path`, and write the reference if asked.
+fn finish(args: &Args, cal: &Calibration, path: &Path) -> anyhow::Result<std::process::ExitCode> {
     println!("seconds per step = a·cells + b·points + s·points·stencil + c·points²");
     println!(
         "{:<12} {:>11} {:>11} {:>11} {:>11}   worst fit",
@@ -166,7 +227,7 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             100.0 * worst
         );
     }
-    cal.save(&path)?;
+    cal.save(path)?;
     if let Some([file, note]) = args.write_reference.as_deref() {
         let probe = bench::probe()?;
         let reference = crate::campaign::cost::Reference {
