@@ -90,6 +90,7 @@ scene = "membrane"
 [params]
 nx = 64
 ny = 16
+N = 20
 kernel = "peskin"
 kernel_sigma = 0.0
 t_end = 0.1

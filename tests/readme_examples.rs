@@ -47,7 +47,8 @@ fn the_readme_commands_are_listed_run_tiny_and_a_failing_one_fails_the_script() 
     let lines: Vec<&str> = list.lines().collect();
     assert_eq!(lines.len(), 3, "{list}");
     assert!(lines[0].starts_with("cargo run --release -- run sweeps/quick.toml"));
-    assert_eq!(lines[2], "ibsweep scenes   membrane");
+    let joined: Vec<&str> = lines[2].split_whitespace().collect();
+    assert_eq!(joined, ["ibsweep", "scenes", "membrane"]);
     // run tiny: quick.toml cut to 4 cases of 40 steps, then its status
     let o = script(&readme, &[]);
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
