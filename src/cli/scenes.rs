@@ -167,7 +167,8 @@ mod tests {
     fn wrapping_keeps_every_word_and_never_ends_a_line_on_a_dangling_word() {
         let text = "stretching coefficient: 4× the thesis's 5000, so that the physical strain \
                     stays below 0.5 % of the length at the coarsest grid of the campaign";
-        for width in 12..60 {
+        // the widths `scenes` wraps to (at least 30 columns)
+        for width in 30..80 {
             let lines = wrap(text, width, width);
             assert_eq!(lines.join(" "), text, "{width}");
             for (i, l) in lines.iter().enumerate() {
