@@ -241,6 +241,7 @@ impl FromStr for Kernel {
 /// Euler–Mascheroni constant γ.
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
+#[cfg(test)]
 /// Hasimoto's (1959) constant for a square array of cylinders of radius a, period L:
 /// `4πμU/F = −½ ln c − 0.738 + c + O(c²)`, c = πa²/L².
 const HASIMOTO_SQUARE: f64 = 0.738;
@@ -282,6 +283,7 @@ impl Kernel {
     }
 }
 
+#[cfg(test)]
 /// The nodes (index, weight) along one axis of a point at `r` grid units; `s = σ/h` for the
 /// Gaussian.
 fn axis_weights(kernel: Kernel, s: f64, r: f64) -> Vec<(i64, f64)> {
@@ -299,6 +301,7 @@ fn axis_weights(kernel: Kernel, s: f64, r: f64) -> Vec<(i64, f64)> {
     }
 }
 
+#[cfg(test)]
 /// |Σ_j w_j e^{−i k (j + shift)}|² of one axis.
 fn axis_power(w: &[(i64, f64)], k: f64, shift: f64) -> f64 {
     let (mut re, mut im) = (0.0, 0.0);
@@ -310,6 +313,7 @@ fn axis_power(w: &[(i64, f64)], k: f64, shift: f64) -> f64 {
     re * re + im * im
 }
 
+#[cfg(test)]
 /// Measured hydrodynamic radius (in grid spacings) of a point spread and interpolated with
 /// `kernel` (`s = σ/h` for the Gaussian) on a doubly periodic `n × n` MAC lattice with the
 /// discrete Stokes operator (the scheme's staggered differences): the x-mobility, the

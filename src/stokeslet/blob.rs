@@ -147,6 +147,21 @@ impl Blob {
 mod tests {
     use super::*;
 
+    /// The radius read off the closed form's self-mobility (in this gauge the far field is
+    /// `−(ln r + ½)/(4π)`, where a cylinder of radius a moves at `−ln a/(4π)`), against the
+    /// radius `ib::Kernel` derives independently from the Fourier integral of the blob.
+    #[test]
+    fn radius_from_self_mobility_matches_the_kernels() {
+        for sigma in [1.0 / 256.0, 1.0 / 128.0, 1.0 / 32.0] {
+            let blob = Blob::from_kernel_sigma(sigma);
+            let (a0, _) = blob.coefficients(0.0);
+            let from_mobility = (-4.0 * PI * a0).exp();
+            let kernel = crate::ib::Kernel::Gaussian { sigma }.hydrodynamic_radius(1.0);
+            assert!((from_mobility / kernel - 1.0).abs() < 1e-12, "{from_mobility} {kernel}");
+            assert!((blob.hydrodynamic_radius() / kernel - 1.0).abs() < 1e-12);
+        }
+    }
+
     /// Tabulated E₁ (Abramowitz & Stegun Table 5.1; DLMF): 0.1, 1, 2, 10.
     #[test]
     fn e1_matches_tables() {
