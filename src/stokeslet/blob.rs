@@ -157,7 +157,10 @@ mod tests {
             let (a0, _) = blob.coefficients(0.0);
             let from_mobility = (-4.0 * PI * a0).exp();
             let kernel = crate::ib::Kernel::Gaussian { sigma }.hydrodynamic_radius(1.0);
-            assert!((from_mobility / kernel - 1.0).abs() < 1e-12, "{from_mobility} {kernel}");
+            assert!(
+                (from_mobility / kernel - 1.0).abs() < 1e-12,
+                "{from_mobility} {kernel}"
+            );
             assert!((blob.hydrodynamic_radius() / kernel - 1.0).abs() < 1e-12);
         }
     }
