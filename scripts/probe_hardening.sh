@@ -57,6 +57,10 @@ L = [0.2, 0.3]
 Kb = [0.01, 1.0]
 EOF
 
+# The signal trials need a run still going after a second, whatever the machine's speed.
+SWEEP_LONG=$WORK/probe_long.toml
+sed 's/^t_end = 0.2$/t_end = 4.0/' "$SWEEP" >"$SWEEP_LONG"
+
 run() { $NICE "$BIN" run "$SWEEP" --out "$1" --jobs 2 --no-figures "${@:2}"; }
 # In the background: `exec`, so that $! is ibsweep itself (nice execs it), which the kill
 # and signal trials must reach, not a subshell.
@@ -117,7 +121,7 @@ done
 for sig in TERM INT HUP; do
     try signals
     d=$WORK/sig$sig
-    IBSWEEP_CHECKPOINT_SECONDS=1000 run_bg "$d" >"$d.log" 2>&1 &
+    IBSWEEP_CHECKPOINT_SECONDS=1000 SWEEP=$SWEEP_LONG run_bg "$d" >"$d.log" 2>&1 &
     pid=$!
     sleep 1.0
     kill -$sig $pid
@@ -244,7 +248,7 @@ bad() { # description, then the command's arguments
 }
 B=$WORK/bad
 for set in Re=1e200 Re=0 Re=-1 angle=1e300 Kb=3e5 Kb=-1 Ks=1e7 Ks=nan t_end=1e300 t_end=0 \
-    dt=1e-300 dt=-1 K=inf L=0 L=1e300 N=0 N=10000000000 nx=0 nx=1e30 frames=1000000000000 \
+    dt=1e-300 dt=-1 K=inf L=0 L=1e300 N=1 N=10000000000 nx=0 nx=1e30 frames=1000000000000 \
     sample_dt=0 cfl_max=-1 seed_c=1 kernel=nope scheme=nope Kb= Kb=abc; do
     bad "case --set $set" case two_filaments_shear --set "$set" --set scheme=stokes --out "$B"
 done

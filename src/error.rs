@@ -39,7 +39,8 @@ pub enum Instability {
         dt: f64,
     },
     #[error(
-        "length error {value:.3e} of body `{body}` exceeds bound {bound} at step {step}, t = {time:.6}, dt = {dt:e}"
+        "length error {value:.3e} of body `{body}` exceeds bound {bound} at step {step}, t = \
+            {time:.6}, dt = {dt:e}"
     )]
     LengthError {
         body: String,
@@ -50,7 +51,8 @@ pub enum Instability {
         dt: f64,
     },
     #[error(
-        "implicit force solve did not converge: residual {residual:.3e} after {iterations} GMRES iterations at step {step}, t = {time:.6}, dt = {dt:e}"
+        "implicit force solve did not converge: residual {residual:.3e} after {iterations} GMRES \
+            iterations at step {step}, t = {time:.6}, dt = {dt:e}"
     )]
     LinearSolve {
         iterations: usize,

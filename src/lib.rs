@@ -9,18 +9,29 @@
 //! | module | owns |
 //! |---|---|
 //! | [`grid`] | MAC grid geometry and staggered field storage |
-//! | [`fluid`] | FFT × tridiagonal Poisson/Helmholtz solves, the Navier–Stokes stage, exact channel flows |
+//! | [`fluid`] | FFT × tridiagonal Poisson/Helmholtz solves, the Navier–Stokes stage, exact channel
+//! flows |
 //! | [`ib`] | delta kernels, spreading and interpolation (adjoint) |
-//! | [`body`] | filament/membrane energy, forces and Jacobian, tethers, target-point walls, even spacing |
-//! | [`stepper`] | the model ([`stepper::model`]: grid + fluid + bodies + scheme) and the fluid–structure schemes that step it (explicit, implicit with GMRES, Stokes) |
-//! | [`stokeslet`] | the grid-free second method: the Gaussian blob's regularized Stokeslet in closed form, dense mobilities, rigid-body rates |
-//! | [`sim`] | the run loop: [`sim::Run`] (stop rule, wall-time limit, stop request), scheduled callbacks, the stability guard, [`sim::snapshot`] (all solver state, named) |
-//! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation, construction |
-//! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes, vorticity |
-//! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder, checkpointer, field snapshots, progress), summary row, evolution figure |
-//! | [`campaign`] | sweep files, scheduler, store, SLURM arrays, adaptive refinement (case ids and checkpoints re-exported from `case`) |
-//! | [`folder`] | the campaign folder's layout: every path, the manifest, case record, retry and failure records, the done marker |
-//! | [`output`] | tables: the recorder's column store, polars DataFrames for every Parquet/CSV file, merging and `--filter`; atomic writes; VTK files |
+//! | [`body`] | filament/membrane energy, forces and Jacobian, tethers, target-point walls, even
+//! spacing |
+//! | [`stepper`] | the model ([`stepper::model`]: grid + fluid + bodies + scheme) and the
+//! fluid–structure schemes that step it (explicit, implicit with GMRES, Stokes) |
+//! | [`stokeslet`] | the grid-free second method: the Gaussian blob's regularized Stokeslet in
+//! closed form, dense mobilities, rigid-body rates |
+//! | [`sim`] | the run loop: [`sim::Run`] (stop rule, wall-time limit, stop request), scheduled
+//! callbacks, the stability guard, [`sim::snapshot`] (all solver state, named) |
+//! | [`scene`] | the thesis's scenes: parameters, defaults, `--set` overrides, validation,
+//! construction |
+//! | [`observe`] | observables: shapes, time-series reductions, flow rates, orbit classes,
+//! vorticity |
+//! | [`case`] | one case: its id, the checkpoint format, the run's callbacks (recorder,
+//! checkpointer, field snapshots, progress), summary row, evolution figure |
+//! | [`campaign`] | sweep files, scheduler, store, SLURM arrays, adaptive refinement (case ids and
+//! checkpoints re-exported from `case`) |
+//! | [`folder`] | the campaign folder's layout: every path, the manifest, case record, retry and
+//! failure records, the done marker |
+//! | [`output`] | tables: the recorder's column store, polars DataFrames for every Parquet/CSV
+//! file, merging and `--filter`; atomic writes; VTK files |
 //! | [`plot`] | PNG figures: line charts, parity, regime maps, body shapes, fields |
 //! | [`report`] | the self-contained HTML campaign report |
 //! | [`surrogate`] | the network, smartcore baselines, cross-validation, intervals, count models |

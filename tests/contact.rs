@@ -1,7 +1,8 @@
 //! Contact between the two filaments of sweeps/quick.toml's L = 0.3, D = 0.3, Kb = 0.01 case
 //! (128×32, Gaussian σ = 1/64, N = 26, stokes at dt = 5e-4, to t = 3, contact_range 0.08 as
 //! quick.toml sets it): with the repulsion their gap stays above 0.3 of the scene's default
-//! range (0.05 = 3.2σ; 0.3 of it is about 1σ) at every sample, in the quick.toml tilt (−5°) and in the +5°
+//! range (0.05 = 3.2σ; 0.3 of it is about 1σ) at every sample, in the quick.toml tilt (−5°) and in
+//! the +5°
 //! reading; without it (+5°) they end up stacked closer than the touch threshold and the
 //! summary flags them. A range inside the Gaussian's 5σ reach is refused.
 

@@ -164,7 +164,10 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     assert!(md.contains("f1_orbit_class | ≥ 90 % unchanged"), "{md}");
     assert!(
         md.contains("Cheapest level from which every level meets every tolerance")
-            || md.contains("No level of this ladder meets every tolerance against the next finer one at every step"),
+            || md.contains(
+                "No level of this ladder meets every tolerance against the next finer \
+                one at every step"
+            ),
         "{md}"
     );
     assert!(out.join("charts").join("f1_min_beta_deg.png").exists());

@@ -1,6 +1,7 @@
 //! Figures and the campaign report (issue 18), through the command line: every
 //! figure-writing command writes a PNG that decodes, at the size its header states (and the
-//! plot module's 1200 × 800 for charts, 1200 × 860 for response surfaces); the report has each section, with its data when they
+//! plot module's 1200 × 800 for charts, 1200 × 860 for response surfaces); the report has each
+//! section, with its data when they
 //! exist and a "not present" sentence when they do not.
 
 use std::path::{Path, PathBuf};

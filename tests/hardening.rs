@@ -119,7 +119,9 @@ fn case_folders(out: &Path) -> Vec<String> {
     v
 }
 
-const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n";
+const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel \
+    = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = \
+        2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n";
 
 // ---- item 1: repeated keys and values ----------------------------------------------------
 
@@ -181,7 +183,9 @@ fn repeated_sweep_values_and_keys_are_refused_with_key_and_line() {
     let ok = write(
         &dir,
         "ok.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[zip.g]\nL = [0.2, 0.3]\nKb = [1, 1]\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \
+            \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \
+                \"implicit_cn\"\n[zip.g]\nL = [0.2, 0.3]\nKb = [1, 1]\n",
     );
     let o = ibsweep(&["plan", s(&ok)], &[], Duration::from_secs(30));
     assert!(o.status.success(), "{}", text(&o));
@@ -548,7 +552,8 @@ fn memory_is_estimated_in_plan_and_checked_before_allocation() {
     let huge = dir.join("huge.toml");
     std::fs::write(
         &huge,
-        "scene = \"two_filaments_shear\"\n[params]\nLx = 0.6\nLy = 0.05\nnx = 7680\nny = 640\nN = 10000\nL = 0.1\nD = 0.3\n",
+        "scene = \"two_filaments_shear\"\n[params]\nLx = 0.6\nLy = 0.05\nnx = 7680\nny = 640\nN \
+            = 10000\nL = 0.1\nD = 0.3\n",
     )
     .unwrap();
     let o = ibsweep(
@@ -593,7 +598,10 @@ fn sweeps_over_max_cases_are_refused_without_force_and_plan_summarises() {
     let sweep = write(
         &dir,
         "big.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 10] }\nK = { linspace = [1, 20, 30] }\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \
+            \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \
+                \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 10] }\nK = { linspace = [1, \
+                    20, 30] }\n",
     );
     for cmd in ["plan", "run"] {
         let mut args = vec![cmd, s(&sweep), "--max-cases", "100"];
@@ -612,7 +620,8 @@ fn sweeps_over_max_cases_are_refused_without_force_and_plan_summarises() {
     let many = write(
         &dir,
         "many.toml",
-        "scene = \"two_filaments_shear\"\n[axes]\nKb = { logspace = [-3, 0, 101] }\nK = { linspace = [1, 20, 100] }\n",
+        "scene = \"two_filaments_shear\"\n[axes]\nKb = { logspace = [-3, 0, 101] }\nK = { \
+            linspace = [1, 20, 100] }\n",
     );
     let t = assert_refused(
         &ibsweep(&["plan", s(&many)], &[], Duration::from_secs(30)),
@@ -638,7 +647,9 @@ fn case_folders_are_created_when_each_case_starts() {
     let sweep = write(
         &dir,
         "three.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\nt_end = 1.0\nsample_dt = 0.02\n[axes]\nKb = [0.1, 0.5, 1.0]\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \
+            \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = \
+                2.0e-4\nt_end = 1.0\nsample_dt = 0.02\n[axes]\nKb = [0.1, 0.5, 1.0]\n",
     );
     let out = dir.join("o");
     let mut child = Command::new(BIN)
@@ -686,7 +697,10 @@ fn one_ctrl_c_stops_the_setup_of_a_large_campaign() {
     let sweep = write(
         &dir,
         "huge.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 400] }\nK = { linspace = [1, 20, 500] }\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \
+            \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \
+                \"implicit_cn\"\n[axes]\nKb = { logspace = [-3, 0, 400] }\nK = { linspace = [1, \
+                    20, 500] }\n",
     );
     let out = dir.join("o");
     let child = Command::new(BIN)
@@ -758,7 +772,9 @@ fn empty_products_and_non_table_sections_are_errors() {
     let sweep = write(
         &dir,
         "c.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n[[cases]]\nL = 0.2\n",
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \
+            \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \
+                \"implicit_cn\"\n[[cases]]\nL = 0.2\n",
     );
     let o = ibsweep(&["plan", s(&sweep)], &[], Duration::from_secs(30));
     assert!(!text(&o).contains("unknown key"), "{}", text(&o));

@@ -159,7 +159,8 @@ fn count_models_beat_a_constant_out_of_fold_on_zero_inflated_counts() {
     };
     let (constant, poisson, hurdle) = (mse("constant"), mse("poisson"), mse("hurdle"));
     eprintln!(
-        "out-of-fold MSE: constant {constant:.3}, poisson {poisson:.3}, hurdle {hurdle:.3}, network {:.3}",
+        "out-of-fold MSE: constant {constant:.3}, poisson {poisson:.3}, hurdle {hurdle:.3}, \
+            network {:.3}",
         outcome.network_cv.targets[0].overall.mse
     );
     assert!(

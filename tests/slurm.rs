@@ -215,7 +215,8 @@ fn generated_scripts_pass_awkward_paths_intact() {
         &bin.join("sbatch"),
         &format!(
             "#!/bin/bash\nprintf '%s|' \"$@\" >> '{c}'; echo >> '{c}'\n\
-             if grep -q afterany <<<\"$*\"; then echo '902;clusterA'; else echo '901;clusterA'; fi\n",
+             if grep -q afterany <<<\"$*\"; then echo '902;clusterA'; else echo '901;clusterA'; \
+                 fi\n",
             c = calls.display()
         ),
     );
@@ -443,7 +444,8 @@ fn submit_merge_and_status_of_a_partly_run_campaign() {
     assert_eq!(
         calls,
         format!(
-            "--parsable {d}/slurm/array.sbatch\n--parsable --dependency=afterany:11 {d}/slurm/merge.sbatch\n",
+            "--parsable {d}/slurm/array.sbatch\n--parsable --dependency=afterany:11 \
+                {d}/slurm/merge.sbatch\n",
             d = real_out.display()
         )
     );

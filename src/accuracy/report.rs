@@ -29,7 +29,8 @@ pub fn parse_setting(text: &str) -> anyhow::Result<Setting> {
     let parts: Vec<&str> = text.split(':').collect();
     let usage = || {
         format!(
-            "setting `{text}`: expected NXxNY:dt:scheme[:noadv][:nF], e.g. 256x64:1e-4:implicit:n0.5"
+            "setting `{text}`: expected NXxNY:dt:scheme[:noadv][:nF], e.g. \
+                256x64:1e-4:implicit:n0.5"
         )
     };
     if parts.len() < 3 {

@@ -134,7 +134,8 @@ impl Filament {
             return Err(ConfigError::invalid(
                 "thickness",
                 format!(
-                    "thickness {thickness} must be finite, ≥ 0 and below the filament's length {length}"
+                    "thickness {thickness} must be finite, ≥ 0 and below the filament's length \
+                        {length}"
                 ),
             ));
         }

@@ -11,7 +11,8 @@
 //! are ordinary IB points (they spread and follow the fluid); each is tied to its target by
 //!
 //! ```text
-//! E_r = ½ S Σ_{k,j} |Y_kj − X_k − o_j n_k(X)|²,      S = c·Ks/(2a)  (c = `thickness_stiffness`, default RIBBON_STIFFNESS)
+//! E_r = ½ S Σ_{k,j} |Y_kj − X_k − o_j n_k(X)|²,      S = c·Ks/(2a)  (c = `thickness_stiffness`,
+//! default RIBBON_STIFFNESS)
 //! ```
 //!
 //! whose exact gradient gives the forces on both the satellites and the centre line. The
@@ -314,7 +315,8 @@ mod tests {
         assert!(err < 1e-5 * kmax, "{err:e} against {kmax:e}");
     }
 
-    /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and span ±a.
+    /// Satellites on their targets feel nothing (to round-off); rows are at most `ds` apart and
+    /// span ±a.
     #[test]
     fn rows_fill_the_section() {
         let ds = 0.004;

@@ -980,10 +980,12 @@ fn verdict_markdown(names: &[String], m: &[Measured]) -> String {
     }
     s += &match cheapest_converged(&judged, names.len()) {
         Some(l) => format!(
-            "\nCheapest level from which every level meets every tolerance against the next finer: **{}**.\n\n",
+            "\nCheapest level from which every level meets every tolerance against the next \
+                finer: **{}**.\n\n",
             names[l]
         ),
-        None => "\nNo level of this ladder meets every tolerance against the next finer one at every step up to the finest.\n\n"
+        None => "\nNo level of this ladder meets every tolerance against the next finer one at \
+            every step up to the finest.\n\n"
             .to_string(),
     };
     s
@@ -1115,7 +1117,8 @@ mod tests {
         );
         assert!(
             md.contains(
-                "Cheapest level from which every level meets every tolerance against the next finer: **128x32**"
+                "Cheapest level from which every level meets every tolerance against the next \
+                    finer: **128x32**"
             ),
             "{md}"
         );

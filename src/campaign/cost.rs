@@ -270,7 +270,8 @@ impl Calibration {
         let factor = sample.seconds_per_step / model;
         anyhow::ensure!(
             factor.is_finite() && factor > 0.0,
-            "scene {scene}: the model gives {model} s per step against {} s timed; no factor can be formed",
+            "scene {scene}: the model gives {model} s per step against {} s timed; no factor can \
+                be formed",
             sample.seconds_per_step
         );
         self.scenes
@@ -331,7 +332,8 @@ impl Calibration {
         match value.get("what").and_then(|w| w.as_str()) {
             Some(w) if w == WHAT => {}
             Some(w) if w.starts_with("ibsweep cost-model calibration") => bail!(
-                "calibration {} was made for another cost model ({w:?}); rerun `ibsweep bench --calibrate`",
+                "calibration {} was made for another cost model ({w:?}); rerun `ibsweep bench \
+                    --calibrate`",
                 path.display()
             ),
             _ => return Err(anyhow::anyhow!(not_one())),
@@ -339,7 +341,8 @@ impl Calibration {
         let c: Calibration = serde_json::from_value(value).with_context(not_one)?;
         if &c.machine != machine {
             bail!(
-                "calibration {} was made on {} ({}, ibsweep {}), not this machine {} ({}, ibsweep {}); rerun `ibsweep bench --calibrate`",
+                "calibration {} was made on {} ({}, ibsweep {}), not this machine {} ({}, \
+                    ibsweep {}); rerun `ibsweep bench --calibrate`",
                 path.display(),
                 c.machine.host,
                 c.machine.cpu,

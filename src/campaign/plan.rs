@@ -301,7 +301,9 @@ impl Rate {
                 }
             ),
             RateSource::Assumed => {
-                "assumed; run `ibsweep bench --calibrate` once for a per-scheme estimate, or --out with finished cases measures it".into()
+                "assumed; run `ibsweep bench --calibrate` once for a per-scheme estimate, or \
+                    --out with finished cases measures it"
+                    .into()
             }
         }
     }

@@ -181,7 +181,8 @@ impl SlurmJob {
                     .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | ',')))
         {
             bail!(
-                "--partition `{p}`: partition names are letters, digits, `-`, `_`, `.` (several separated by `,`)"
+                "--partition `{p}`: partition names are letters, digits, `-`, `_`, `.` (several \
+                    separated by `,`)"
             );
         }
         for o in &self.extra {

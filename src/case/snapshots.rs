@@ -55,7 +55,8 @@ impl FieldOptions {
                 "png" => opts.png = true,
                 "vtk" => opts.vtk = true,
                 _ => bail!(
-                    "--fields: unknown field format `{f}`; accepted: {} (comma-separated, e.g. png,vtk)",
+                    "--fields: unknown field format `{f}`; accepted: {} (comma-separated, e.g. \
+                        png,vtk)",
                     FIELD_FORMATS.join(", ")
                 ),
             }

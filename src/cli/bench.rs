@@ -71,7 +71,8 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
         return Ok(std::process::ExitCode::SUCCESS);
     }
     println!(
-        "fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread; \"6 solves\" times those direct solves alone"
+        "fluid step (two stages: 2 Helmholtz pairs + 2 Poisson solves), single thread; \"6 \
+            solves\" times those direct solves alone"
     );
     println!(
         "{:>10} {:>10} {:>12} {:>14} {:>12} {:>12} {:>14}",
@@ -136,7 +137,8 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             let (warmup, seconds) = if args.smoke { (0, 0.0) } else { (20, seconds) };
             let s = bench::calibration_sample(scheme, dt, run, warmup, seconds, whole)?;
             eprintln!(
-                "  {scheme:<12} {:>4}×{:<4} {:>4} points, stencil {:>5.2}: {:>8.3} ms/step ({} steps)",
+                "  {scheme:<12} {:>4}×{:<4} {:>4} points, stencil {:>5.2}: {:>8.3} ms/step ({} \
+                    steps)",
                 s.nx,
                 s.ny,
                 s.points,

@@ -21,12 +21,14 @@ pub enum Kind {
     /// Regime map: a categorical column (colour and marker) over a numeric column, one
     /// row of points per value of --by.
     ///
-    /// Example: ibsweep plot regime runs/tf/summary.parquet --x VFF --class f1_orbit_class --by L --logx -o regime.png
+    /// Example: ibsweep plot regime runs/tf/summary.parquet --x VFF --class f1_orbit_class --by L
+    /// --logx -o regime.png
     Regime(RegimeArgs),
     /// Response surface: a numeric column coloured over two others (tiles for a sweep's
     /// lattice of values, discs for scattered points), with a colour bar.
     ///
-    /// Example: ibsweep plot surface runs/tf/summary.parquet --x Kb --y K --z f1_tumbling_half_turns --logx -o surface.png
+    /// Example: ibsweep plot surface runs/tf/summary.parquet --x Kb --y K --z
+    /// f1_tumbling_half_turns --logx -o surface.png
     Surface(SurfaceArgs),
     /// Time series of one case (CASE_DIR/timeseries.parquet, or a time-series file).
     ///
@@ -35,7 +37,8 @@ pub enum Kind {
     /// x–y profile: columns against another column (not t) from one or more tables, one
     /// legend label per file; e.g. velocity profiles u(y) of wavy-channel cases.
     ///
-    /// Example: ibsweep plot profile runs/w/cases/<id>/profiles.parquet --x y --y u_crest,u_trough --label CC -o profile.png
+    /// Example: ibsweep plot profile runs/w/cases/<id>/profiles.parquet --x y --y u_crest,u_trough
+    /// --label CC -o profile.png
     #[command(alias = "xy")]
     Profile(ProfileArgs),
 }

@@ -206,7 +206,8 @@ fn predict_point(model: &SurrogateModel, args: &Args) -> anyhow::Result<()> {
             (Some(rows), Some(iv)) => {
                 let p = rows[0][j];
                 println!(
-                    "{target}: ensemble mean {} · {:.0} % interval [{}, {}] (out-of-fold coverage {:.1} %)",
+                    "{target}: ensemble mean {} · {:.0} % interval [{}, {}] (out-of-fold \
+                        coverage {:.1} %)",
                     p.mean,
                     100.0 * iv.level,
                     p.lower,
@@ -215,7 +216,8 @@ fn predict_point(model: &SurrogateModel, args: &Args) -> anyhow::Result<()> {
                 );
             }
             _ => eprintln!(
-                "note: {} has no k-fold ensemble (written before intervals); refit with `ibsweep fit` for one",
+                "note: {} has no k-fold ensemble (written before intervals); refit with `ibsweep \
+                    fit` for one",
                 args.model.display()
             ),
         }

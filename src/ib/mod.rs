@@ -63,7 +63,8 @@ impl Stencil<4> {
 }
 
 impl Stencil<GAUSSIAN_MAX_NODES> {
-    /// Gaussian stencil (σ in length units) of the point `(x, y)`, nodes as [`Stencil::four_point`].
+    /// Gaussian stencil (σ in length units) of the point `(x, y)`, nodes as
+    /// [`Stencil::four_point`].
     #[inline]
     fn gaussian(grid: &Grid, sigma: f64, x: f64, y: f64, ox: f64, oy: f64) -> Self {
         let mut wx = [0.0; GAUSSIAN_MAX_NODES];

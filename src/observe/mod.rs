@@ -5,12 +5,17 @@
 //!
 //! | submodule | owns |
 //! |---|---|
-//! | [`shape`] | per-instant quantities of one set of Lagrangian points (ε, d_ee, θ, β, curvature, centroid) |
-//! | [`series`] | reductions over time (unwrapping, tumbling counts, t_sb/t_p/t_d/t_r, time averages, oscillation test, time-at-angle) |
+//! | [`shape`] | per-instant quantities of one set of Lagrangian points (ε, d_ee, θ, β, curvature,
+//! centroid) |
+//! | [`series`] | reductions over time (unwrapping, tumbling counts, t_sb/t_p/t_d/t_r, time
+//! averages, oscillation test, time-at-angle) |
 //! | [`flow`] | flow rates through a channel cross-section and velocity profiles |
-//! | [`fields`] | vorticity, stream function and cell-centre velocity of a MAC field (for pictures) |
-//! | [`classify`] | the orbit class (rigid / springy / C / S / complex) from the minimum exterior angle |
-//! | [`summary`] | the per-instant record [`ShapeObservations`] and its reduction [`FilamentSummary`] |
+//! | [`fields`] | vorticity, stream function and cell-centre velocity of a MAC field (for pictures)
+//! |
+//! | [`classify`] | the orbit class (rigid / springy / C / S / complex) from the minimum exterior
+//! angle |
+//! | [`summary`] | the per-instant record [`ShapeObservations`] and its reduction
+//! [`FilamentSummary`] |
 //!
 //! Conventions: shapes are `&[[f64; 2]]`, the points `X_0 … X_{N−1}` of one filament in
 //! arc-length order. Per-instant angles are radians (θ) except the exterior angle β, which is

@@ -79,7 +79,8 @@ fn push_array(s: &mut String, array: &VtkArray<'_>) {
         VtkArray::Vector(name, a, b) => {
             let _ = write!(
                 s,
-                "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\" format=\"ascii\">",
+                "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\" \
+                    format=\"ascii\">",
                 xml_escape(name)
             );
             push_values(s, a.iter().zip(b.iter()).flat_map(|(&x, &y)| [x, y, 0.0]));
@@ -107,7 +108,8 @@ fn push_data(s: &mut String, tag: &str, arrays: &[VtkArray<'_>]) {
 fn push_time(s: &mut String, time: f64) {
     let _ = writeln!(
         s,
-        "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time:e}</DataArray>\n    </FieldData>"
+        "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" \
+            NumberOfTuples=\"1\" format=\"ascii\">{time:e}</DataArray>\n    </FieldData>"
     );
 }
 
@@ -170,7 +172,8 @@ pub fn write_polylines_vtp(path: &Path, time: f64, lines: &[Vec<[f64; 2]>]) -> R
     push_time(&mut s, time);
     let _ = writeln!(
         s,
-        "    <Piece NumberOfPoints=\"{n_points}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
+        "    <Piece NumberOfPoints=\"{n_points}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" \
+            NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
         lines.len()
     );
     s.push_str("      <Points>\n");

@@ -99,7 +99,8 @@ fn as_points(flat: &[f64]) -> Vec<[f64; 2]> {
     flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
-/// `K v` for every implicit body at `x` (flattened), exactly ([`crate::body::Body::force_jacobian_times`]).
+/// `K v` for every implicit body at `x` (flattened), exactly
+/// ([`crate::body::Body::force_jacobian_times`]).
 fn jacobian_times(sim: &Simulation, ids: &[usize], x: &[f64], v: &[f64], out: &mut [f64]) {
     let mut off = 0;
     for &k in ids {

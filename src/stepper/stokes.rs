@@ -11,7 +11,8 @@
 //!
 //! Backward Euler in the force (first order in dt) damps the stiff stretching modes, so dt
 //! is limited by how far the points move, not by viscosity or the stiffness: the guard
-//! ([`crate::stepper::model::Simulation::check`]) bounds `dt·max(|U_x|/hx + |U_y|/hy)` over the points
+//! ([`crate::stepper::model::Simulation::check`]) bounds `dt·max(|U_x|/hx + |U_y|/hy)` over the
+//! points
 //! by `cfl_max`. Target walls keep their explicit penalty force (stiff walls need small dt).
 //!
 //! [`FluidSolver::stokes`]: crate::fluid::FluidSolver::stokes

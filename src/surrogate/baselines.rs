@@ -69,7 +69,8 @@ impl Baseline {
             }
             Baseline::Knn => format!("k-NN, k = {KNN_K}, inverse-distance weights"),
             Baseline::Svr => format!(
-                "epsilon-SVR, RBF kernel, gamma = 1/(inputs · var), C = {SVR_C}, eps = {SVR_EPS} (scaled target)"
+                "epsilon-SVR, RBF kernel, gamma = 1/(inputs · var), C = {SVR_C}, eps = {SVR_EPS} \
+                    (scaled target)"
             ),
         }
     }

@@ -15,9 +15,11 @@
 //! | `pipeline.rs` | cross-validation (nested for the architecture), final fit |
 //! | `model.rs` | the model file (save, load, predict, prediction intervals) |
 //! | `ensemble.rs` | the k-fold networks, their spread, split-conformal calibration |
-//! | `counts.rs` | constant, Poisson and hurdle models and a zero/non-zero classifier for mostly-zero counts |
+//! | `counts.rs` | constant, Poisson and hurdle models and a zero/non-zero classifier for
+//! mostly-zero counts |
 //! | `report.rs` | the CV table printed by `ibsweep fit` |
-//! | `study.rs` | a fit study as `ibsweep fit` runs it: checked dataset, report text, parity figures, out-of-fold table |
+//! | `study.rs` | a fit study as `ibsweep fit` runs it: checked dataset, report text, parity
+//! figures, out-of-fold table |
 
 pub mod baselines;
 pub mod counts;
@@ -67,7 +69,8 @@ pub enum SurrogateError {
         message: String,
     },
     #[error(
-        "{file}: {rows} usable rows are too few for {folds}-fold cross-validation (need at least {needed})"
+        "{file}: {rows} usable rows are too few for {folds}-fold cross-validation (need at least \
+            {needed})"
     )]
     TooFewRows {
         file: String,

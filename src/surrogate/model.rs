@@ -362,7 +362,8 @@ impl SurrogateModel {
                 let name = names.get(j).map(|n| n.as_str()).unwrap_or("?");
                 if !(sc.scale[j].is_finite() && sc.scale[j] > 0.0) {
                     return Err(format!(
-                        "{what}.scale[{j}] (`{name}`) is {}; a scale must be a positive finite number",
+                        "{what}.scale[{j}] (`{name}`) is {}; a scale must be a positive finite \
+                            number",
                         sc.scale[j]
                     ));
                 }

@@ -46,7 +46,8 @@ fn row(model: &ModelCv, out: &mut String) {
 /// The Markdown table of every model's CV metrics, network first.
 pub fn cv_table(outcome: &FitOutcome) -> String {
     let mut out = String::from(
-        "| model | target | R² (out-of-fold) | R² per fold (mean ± sd) | thesis R² (eq. 6.4) | MSE | MAE |\n|---|---|---|---|---|---|---|\n",
+        "| model | target | R² (out-of-fold) | R² per fold (mean ± sd) | thesis R² (eq. 6.4) | \
+            MSE | MAE |\n|---|---|---|---|---|---|---|\n",
     );
     row(&outcome.network_cv, &mut out);
     for b in &outcome.baselines_cv {

@@ -197,7 +197,8 @@ pub struct JefferyFit {
 /// Shear rate of the Jeffery runs.
 pub const JEFFERY_K: f64 = 32.0;
 
-/// The rigid filament of [`jeffery_fit`] (L = 0.1 unless `sets` gives one, Kb = 1, from 45°, K = 32, Re = 0.1, explicit,
+/// The rigid filament of [`jeffery_fit`] (L = 0.1 unless `sets` gives one, Kb = 1, from 45°, K =
+/// 32, Re = 0.1, explicit,
 /// ds = h/2, dt = 6.4e-3·h, Ks = 5000 and the 4-cell spacing filter) in a channel `lx` long and
 /// 0.5 high with square cells, with extra `key=value` settings (`thickness=…`,
 /// `spacing_filter=…`); θ sampled every 0.01. Ks and the filter are pinned rather than taken
@@ -308,7 +309,8 @@ pub fn thin_rod_rotation_deg(theta0_deg: f64, k: f64, t: f64) -> f64 {
 /// also at dt/2), since the explicit bending limit falls as h³. With `scheme=implicit` at the
 /// same dt (`… 32,64,128 kernel=peskin scheme=implicit`, 33 min on a loaded machine) the
 /// rotation is 41.7° / 43.2° / 42.9° (one decimal printed; fitted r 403 / 403 / 40.3), so the
-/// error keeps falling, to ≈ 0.05° at ny = 128: the bands are not tighter than convergence. A rod with a finite r (bunched
+/// error keeps falling, to ≈ 0.05° at ny = 128: the bands are not tighter than convergence. A rod
+/// with a finite r (bunched
 /// points, r ≈ 7–10) stalls short of the thin rod by several degrees and fails either band.
 pub fn jeffery_rotation_band_deg(ny: usize) -> f64 {
     match ny {
@@ -343,7 +345,8 @@ pub fn jeffery_rigid_filament(grids: &[usize]) -> Check {
         (rot_fine - thin).abs(),
         jeffery_rotation_band_deg(ny_fine),
         format!(
-            "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8, thin rod {thin:.2}°; rotation (fitted r) per ny: {}",
+            "peskin, L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, t = 0.8, thin rod {thin:.2}°; \
+                rotation (fitted r) per ny: {}",
             fits.iter()
                 .map(|(n, r, rot)| format!("{n}: {rot:.2}° ({r:.1})"))
                 .collect::<Vec<_>>()
@@ -370,7 +373,8 @@ pub fn jeffery_thickness_spread(nys: &[usize], thickness: f64) -> (Check, Vec<Je
         0.0,
         0.03,
         format!(
-            "thickness {thickness} (L/thickness = {:.2}), L = 0.1 from 45°, Kb = 1, K = 32, Re = 0.1, Lx = 1, t = 0.4; r (period) per ny: {}",
+            "thickness {thickness} (L/thickness = {:.2}), L = 0.1 from 45°, Kb = 1, K = 32, Re = \
+                0.1, Lx = 1, t = 0.4; r (period) per ny: {}",
             0.1 / thickness,
             fits_per_grid(nys, &fits, 3, 4)
         ),
@@ -416,7 +420,8 @@ pub fn jeffery_fixed_width(nys: &[usize]) -> (Check, Vec<JefferyFit>) {
         2.0,
         f64::INFINITY,
         format!(
-            "rod L = 0.125, thickness 0.03125 (17 × 5 points), Gaussian σ = 0.03125; r (period) per ny: {}",
+            "rod L = 0.125, thickness 0.03125 (17 × 5 points), Gaussian σ = 0.03125; r (period) \
+                per ny: {}",
             fits_per_grid(nys, &fits, 4, 5)
         ),
     );
@@ -520,7 +525,8 @@ pub fn tethered_length_error() -> Check {
         "ib_tethered_max_length_error_pct",
         err,
         TETHERED_LENGTH_ERROR_BOUND_PCT,
-        "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin, to t = 0.6 (thesis 1.86 % at 512×128)",
+        "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin, to t = 0.6 (thesis 1.86 % at \
+            512×128)",
     )
 }
 
@@ -533,7 +539,8 @@ pub fn tethered_aligns() -> Check {
         0.0,
         15.0,
         format!(
-            "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin: θ(0.6) from 45°; max length error {err:.2} % (thesis 1.86 % at 512×128)"
+            "128×32 (ds ≈ h/2), dt = 1e-4, Ks = 5000, Kb = 1, peskin: θ(0.6) from 45°; max \
+                length error {err:.2} % (thesis 1.86 % at 512×128)"
         ),
     )
 }
