@@ -295,13 +295,7 @@ pub const PROBE: [ProbePart; 3] = [
     },
 ];
 
-/// What the probe took here: the thread's CPU seconds (what the calibration times) and the
-/// wall seconds (which a loaded machine stretches).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ProbeTiming {
-    pub cpu_seconds: f64,
-    pub wall_seconds: f64,
-}
+pub use crate::campaign::cost::ProbeTiming;
 
 /// Time [`PROBE`] on this thread. A part whose step fails is an error: its time would not
 /// be the same work as the reference's.
@@ -326,6 +320,54 @@ pub fn probe() -> anyhow::Result<ProbeTiming> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::campaign::cost::{Machine, Reference, Work};
+
+    #[test]
+    fn the_shipped_reference_covers_every_calibrated_scheme_and_scene_and_scales_exactly() {
+        let r = crate::campaign::cost::Reference::shipped().unwrap();
+        for (scheme, _) in CALIBRATION_SCHEMES {
+            assert!(r.calibration.schemes.contains_key(scheme), "{scheme}");
+        }
+        // the shipped reference lacks the scene factors (its scene cases did not finish under
+        // load; results/speed/plan_accuracy.md): every factor it has must be one of them
+        for (scene, f) in &r.calibration.scenes {
+            assert!(CALIBRATION_SCENES.contains(&scene.as_str()), "{scene}");
+            assert!(f.factor > 0.0, "{scene}");
+        }
+        // the note says where and when it was measured
+        assert!(
+            r.note.contains("2026") && r.note.contains("load"),
+            "{}",
+            r.note
+        );
+        // a machine whose probe took twice the reference's is modelled twice as slow
+        let twice = r.scaled(2.0 * r.probe.cpu_seconds);
+        let w = Work {
+            scene: "membrane".into(),
+            scheme: "implicit".into(),
+            cells: 256.0 * 64.0,
+            points: 51.0,
+            stencil: 25.0,
+            steps: 100.0,
+        };
+        let (one, two) = (
+            r.calibration.seconds(&w).unwrap(),
+            twice.seconds(&w).unwrap(),
+        );
+        assert!(
+            one > 0.0 && (two - 2.0 * one).abs() < 1e-12 * two,
+            "{one} {two}"
+        );
+        assert_eq!(twice.machine, Machine::this());
+        // a reference made for another model, or with no probe time, is refused
+        let mut bad = r.clone();
+        bad.probe.cpu_seconds = 0.0;
+        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
+        let mut bad = r.clone();
+        bad.what = "something else".into();
+        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
+        assert!(Reference::parse("{", "x").is_err());
+    }
 
     #[test]
     fn every_calibration_run_and_scene_default_builds_in_a_calibrated_scheme() {

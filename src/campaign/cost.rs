@@ -412,6 +412,14 @@ pub const REFERENCE_WHAT: &str = concat!(
 /// The reference calibration in the repository, compiled in.
 const REFERENCE_JSON: &str = include_str!("../../assets/reference_calibration.json");
 
+/// What the probe took here: the thread's CPU seconds (what the calibration times) and the
+/// wall seconds (which a loaded machine stretches).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProbeTiming {
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+}
+
 /// A calibration of a stated machine, shipped with ibsweep, and what the probe took there.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Reference {
@@ -419,7 +427,7 @@ pub struct Reference {
     /// Where, when and under what load it was measured, for people.
     pub note: String,
     /// The probe ([`crate::bench::PROBE`]) on that machine, single thread.
-    pub probe: crate::bench::ProbeTiming,
+    pub probe: ProbeTiming,
     pub calibration: Calibration,
 }
 
@@ -681,56 +689,6 @@ mod tests {
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());
         assert!(e.contains("scene membrane"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn the_shipped_reference_covers_every_calibrated_scheme_and_scene_and_scales_exactly() {
-        let r = Reference::shipped().unwrap();
-        for (scheme, _) in crate::bench::CALIBRATION_SCHEMES {
-            assert!(r.calibration.schemes.contains_key(scheme), "{scheme}");
-        }
-        // the shipped reference lacks the scene factors (its scene cases did not finish under
-        // load; results/speed/plan_accuracy.md): every factor it has must be one of them
-        for (scene, f) in &r.calibration.scenes {
-            assert!(
-                crate::bench::CALIBRATION_SCENES.contains(&scene.as_str()),
-                "{scene}"
-            );
-            assert!(f.factor > 0.0, "{scene}");
-        }
-        // the note says where and when it was measured
-        assert!(
-            r.note.contains("2026") && r.note.contains("load"),
-            "{}",
-            r.note
-        );
-        // a machine whose probe took twice the reference's is modelled twice as slow
-        let twice = r.scaled(2.0 * r.probe.cpu_seconds);
-        let w = Work {
-            scene: "membrane".into(),
-            scheme: "implicit".into(),
-            cells: 256.0 * 64.0,
-            points: 51.0,
-            stencil: 25.0,
-            steps: 100.0,
-        };
-        let (one, two) = (
-            r.calibration.seconds(&w).unwrap(),
-            twice.seconds(&w).unwrap(),
-        );
-        assert!(
-            one > 0.0 && (two - 2.0 * one).abs() < 1e-12 * two,
-            "{one} {two}"
-        );
-        assert_eq!(twice.machine, Machine::this());
-        // a reference made for another model, or with no probe time, is refused
-        let mut bad = r.clone();
-        bad.probe.cpu_seconds = 0.0;
-        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
-        let mut bad = r.clone();
-        bad.what = "something else".into();
-        assert!(Reference::parse(&bad.to_json().unwrap(), "x").is_err());
-        assert!(Reference::parse("{", "x").is_err());
     }
 
     #[test]

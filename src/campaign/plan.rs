@@ -143,7 +143,7 @@ pub enum ModelOrigin {
     /// CPU seconds over the reference machine's.
     Probed {
         ratio: f64,
-        probe: crate::bench::ProbeTiming,
+        probe: super::cost::ProbeTiming,
         reference_cpu_seconds: f64,
         reference_note: String,
     },
@@ -160,14 +160,16 @@ impl CostModel {
     /// This machine's cached calibration if it has a usable one, else the shipped reference
     /// scaled by the probe timed now (a second or two), else `None` with the reason on
     /// stderr (the estimate then falls back to [`ASSUMED_RATE`]).
-    pub fn for_this_machine() -> Option<CostModel> {
+    pub fn for_this_machine(
+        probe: impl FnOnce() -> anyhow::Result<super::cost::ProbeTiming>,
+    ) -> Option<CostModel> {
         if let Some(c) = Calibration::cached() {
             return Some(CostModel {
                 calibration: c,
                 origin: ModelOrigin::Local,
             });
         }
-        match Self::probed() {
+        match Self::probed(probe) {
             Ok(m) => Some(m),
             Err(e) => {
                 eprintln!("warning: {e:#}; the estimate assumes {ASSUMED_RATE:.1e} cell·steps/s");
@@ -176,10 +178,13 @@ impl CostModel {
         }
     }
 
-    /// The shipped reference scaled by the probe, timed now.
-    pub fn probed() -> anyhow::Result<CostModel> {
+    /// The shipped reference scaled by the probe, timed now (`crate::bench::probe`, passed in
+    /// so that the campaign layer does not depend on the benchmark).
+    pub fn probed(
+        probe: impl FnOnce() -> anyhow::Result<super::cost::ProbeTiming>,
+    ) -> anyhow::Result<CostModel> {
         let reference = super::cost::Reference::shipped()?;
-        let probe = crate::bench::probe()?;
+        let probe = probe()?;
         let ratio = probe.cpu_seconds / reference.probe.cpu_seconds;
         Ok(CostModel {
             calibration: reference.scaled(probe.cpu_seconds),
@@ -689,7 +694,7 @@ mod tests {
             calibration: calibration(),
             origin: ModelOrigin::Probed {
                 ratio: 1.5,
-                probe: crate::bench::ProbeTiming {
+                probe: crate::campaign::cost::ProbeTiming {
                     cpu_seconds: 3.0,
                     wall_seconds: 3.1,
                 },

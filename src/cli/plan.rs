@@ -38,7 +38,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let model = || {
         args.rate
             .is_none()
-            .then(CostModel::for_this_machine)
+            .then(|| CostModel::for_this_machine(crate::bench::probe))
             .flatten()
     };
     let plan = Plan::of(&sweep, args.out.as_deref(), args.rate, model)?;

@@ -72,7 +72,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let total = cases.len();
     // the estimate `plan` gives: this machine's calibration, else the reference scaled by
     // a probe (on a login node that never calibrates)
-    let rate = Rate::with_model(None, CostModel::for_this_machine(), &Default::default());
+    let rate = Rate::with_model(
+        None,
+        CostModel::for_this_machine(crate::bench::probe),
+        &Default::default(),
+    );
     let est = shard_estimate(cases, job.shards, job.cpus_per_task, &rate);
     print_shards(&job, &sweep.name, total, &est, &rate);
     eprintln!(
