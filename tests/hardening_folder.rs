@@ -22,21 +22,11 @@ const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\
 kernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n\
 dt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n[axes]\nKb = [0.1, 1.0]\n";
 
+mod common;
+use common::{arg as s, write_file as write};
+
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ibsweep-hf-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, body).unwrap();
-    p
+    common::fresh_dir("hf", name)
 }
 
 /// Run the binary with `stdout`/`stderr` (piped when `None`), at most `limit`.

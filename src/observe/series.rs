@@ -571,16 +571,19 @@ mod tests {
     #[test]
     fn characteristic_times_of_a_synthetic_run() {
         let times = linspace(0.0, 10.0, 1001);
-        let beta: Vec<f64> = times
-            .iter()
-            .map(|&t| {
-                if t < 2.0 {
-                    180.0
-                } else {
-                    180.0 - 10.0 * (t - 2.0)
-                }
-            })
-            .collect();
+        // β stays at 180° until t = 2, then falls 10° per unit time
+        let ramp = |ts: &[f64]| -> Vec<f64> {
+            ts.iter()
+                .map(|&t| {
+                    if t < 2.0 {
+                        180.0
+                    } else {
+                        180.0 - 10.0 * (t - 2.0)
+                    }
+                })
+                .collect()
+        };
+        let beta = ramp(&times);
         let t_sb = symmetry_break_time(&times, &beta).unwrap();
         // β crosses 175 at t = 2.5 exactly (linear β: the interpolation is exact), not at
         // the first sample after it (2.51)
@@ -591,16 +594,7 @@ mod tests {
         let t = symmetry_break_time(&coarse, &cb).unwrap();
         assert!((t - 2.5).abs() < 1e-9, "t_sb = {t}");
         let off: Vec<f64> = coarse.iter().map(|t| t + 0.03).collect();
-        let ob: Vec<f64> = off
-            .iter()
-            .map(|&t| {
-                if t < 2.0 {
-                    180.0
-                } else {
-                    180.0 - 10.0 * (t - 2.0)
-                }
-            })
-            .collect();
+        let ob = ramp(&off);
         let t = symmetry_break_time(&off, &ob).unwrap();
         assert!((t - 2.5).abs() < 1e-9, "t_sb = {t}");
         let d_ee: Vec<f64> = times.iter().map(|&t| 1.0 + (t - 6.0).powi(2)).collect();

@@ -28,6 +28,27 @@ impl Drop for ScratchDir {
     }
 }
 
+/// A fresh, empty folder `ibsweep-<prefix>-<name>-<pid>` under the temp dir, kept after the
+/// test (the CLI tests leave their folders for a look when one fails).
+pub fn fresh_dir(prefix: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ibsweep-{prefix}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A path as the `&str` a command line takes.
+pub fn arg(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Writes `body` to `dir/name` and returns the path.
+pub fn write_file(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
 /// Runs `spec` once whole and once stopped on request at step `stop_at` and resumed; asserts
 /// the stop, the resume point and bitwise-equal time series; returns both summaries
 /// (whole, resumed) for the caller's own column checks.
