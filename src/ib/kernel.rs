@@ -239,7 +239,7 @@ impl FromStr for Kernel {
 }
 
 /// Euler–Mascheroni constant γ.
-const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+pub const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
 #[cfg(test)]
 /// Hasimoto's (1959) constant for a square array of cylinders of radius a, period L:

@@ -18,8 +18,8 @@
 mod kernel;
 
 pub use kernel::{
-    GAUSSIAN_CUTOFF, GAUSSIAN_MAX_CELLS, GAUSSIAN_MAX_NODES, GAUSSIAN_MIN_CELLS, Kernel,
-    SUPPORT_HALF_WIDTH, gaussian_weights,
+    EULER_GAMMA, GAUSSIAN_CUTOFF, GAUSSIAN_MAX_CELLS, GAUSSIAN_MAX_NODES, GAUSSIAN_MIN_CELLS,
+    Kernel, SUPPORT_HALF_WIDTH, gaussian_weights,
 };
 
 use crate::grid::{Grid, MacVector};

@@ -18,8 +18,7 @@ use std::f64::consts::PI;
 /// Beyond this z = r²/ε² the exponentially small terms are dropped ([`Blob::coefficients`]).
 pub const FAR_Z: f64 = 44.0;
 
-/// Euler–Mascheroni constant γ.
-pub const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+pub use crate::ib::EULER_GAMMA;
 
 /// `Ein(z) = ∫₀^z (1 − e^{−t})/t dt` for `z ≥ 0`: its power series where it converges
 /// with little cancellation (z ≤ 6: the largest term is ≈ 9 against a sum ≥ 2.4, so at
