@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# plan (no local calibration) against measured wall time, idle machine, dev/test binary.
+# plan (no local calibration) against measured wall time on an idle machine.
+# Usage: scripts/plan_accuracy.sh [SWEEP.toml ...]   (default: quick, membrane, two_filaments)
+# B=path/to/ibsweep picks the binary (default: the release build, as the README runs it).
 cd "$(dirname "$0")/.."; mkdir -p "${OUT:-/tmp/plan_accuracy}"
-B=./target/debug/ibsweep
+B=${B:-./target/release/ibsweep}
+SWEEPS=("$@")
+[ ${#SWEEPS[@]} -gt 0 ] || SWEEPS=(sweeps/quick.toml sweeps/membrane.toml sweeps/two_filaments.toml)
 # Prints one Markdown row per sweep (results/speed/plan_accuracy.md).
-for s in sweeps/quick.toml sweeps/membrane_corners.toml sweeps/two_filaments_corners.toml; do
+for s in "${SWEEPS[@]}"; do
   n=$(basename $s .toml)
   t0=$(date +%s.%N)
   IBSWEEP_CALIBRATION=/none $B plan $s --format json 2>/dev/null > ${OUT:-/tmp/plan_accuracy}/plan_$n.json
