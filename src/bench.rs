@@ -212,6 +212,40 @@ pub fn scene_sample(scene: &str, whole: bool) -> anyhow::Result<crate::campaign:
     timed_run(scene, &p, 0, 0.0, whole)
 }
 
+/// Each calibrated scene's default case on `workers` threads at once, against its time alone
+/// in `cal` (its scene factor's sample): the slowdown a campaign of one case per core sees.
+pub fn concurrency(
+    cal: &crate::campaign::cost::Calibration,
+    workers: usize,
+    whole: bool,
+) -> anyhow::Result<crate::campaign::cost::Concurrency> {
+    let mut ratios = Vec::new();
+    for (scene, alone) in &cal.scenes {
+        let together: Vec<anyhow::Result<crate::campaign::cost::Sample>> =
+            std::thread::scope(|scope| {
+                let runs: Vec<_> = (0..workers)
+                    .map(|_| scope.spawn(|| scene_sample(scene, whole)))
+                    .collect();
+                runs.into_iter()
+                    .map(|r| {
+                        r.join()
+                            .unwrap_or_else(|_| anyhow::bail!("{scene}: panicked"))
+                    })
+                    .collect()
+            });
+        for s in together {
+            ratios.push(s?.seconds_per_step / alone.sample.seconds_per_step);
+        }
+    }
+    anyhow::ensure!(!ratios.is_empty(), "concurrency: no scene case to time");
+    let slowdown = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    anyhow::ensure!(
+        slowdown.is_finite() && slowdown > 0.0,
+        "concurrency: slowdown {slowdown} is not a positive number"
+    );
+    Ok(crate::campaign::cost::Concurrency { workers, slowdown })
+}
+
 fn timed_run(
     scene: &str,
     p: &crate::scene::Params,
@@ -273,43 +307,63 @@ pub struct ProbePart {
 
 /// The probe: the three schemes of the default campaigns on the quick campaign's grid and
 /// Gaussian (128×32, σ = 1/64, 52 points), each from the start for a fixed number of steps,
-/// about 1.5 s of CPU on the reference machine in all (README "How `plan` estimates").
+/// about 0.5 s of CPU per repetition on the reference machine (docs/plan_estimates.md).
 pub const PROBE: [ProbePart; 3] = [
     ProbePart {
         scheme: "stokes",
         dt: 5e-4,
         run: run(128, 32, 26, 1.0 / 64.0),
-        steps: 400,
+        steps: 200,
     },
     ProbePart {
         scheme: "implicit_cn",
         dt: 5e-4,
         run: run(128, 32, 26, 1.0 / 64.0),
-        steps: 150,
+        steps: 75,
     },
     ProbePart {
         scheme: "implicit",
         dt: 5e-4,
         run: run(128, 32, 26, 1.0 / 64.0),
-        steps: 150,
+        steps: 75,
     },
 ];
 
 pub use crate::campaign::cost::ProbeTiming;
 
-/// Time [`PROBE`] on this thread. A part whose step fails is an error: its time would not
-/// be the same work as the reference's.
+/// Repetitions of each probe part; the fastest counts. A one-off stall (another process, the
+/// host) only ever adds time, so the minimum is the stable figure.
+pub const PROBE_REPEATS: u32 = 3;
+
+/// Untimed steps of each part before its repetitions: page faults, FFT plans and caches.
+const PROBE_WARMUP_STEPS: u64 = 10;
+
+/// Time [`PROBE`] on this thread: each part warmed up, then run [`PROBE_REPEATS`] times from
+/// its start, the fastest repetition's CPU seconds summed over the parts. A part whose step
+/// fails is an error: its time would not be the same work as the reference's.
 pub fn probe() -> anyhow::Result<ProbeTiming> {
-    let (start, cpu0) = (Instant::now(), crate::accuracy::thread_cpu_seconds());
+    let start = Instant::now();
+    let mut cpu = 0.0;
     for part in PROBE {
         let p = calibration_params(part.scheme, part.dt, part.run)?;
-        let mut sim = crate::scene::build(CALIBRATION_SCENE, &p)?.sim;
-        for k in 0..part.steps {
-            sim.step()
-                .map_err(|e| anyhow::anyhow!("probe {} step {}: {e}", part.scheme, k + 1))?;
+        let build = || crate::scene::build(CALIBRATION_SCENE, &p).map(|b| b.sim);
+        let run = |sim: &mut crate::sim::Simulation, steps: u64| -> anyhow::Result<()> {
+            for k in 0..steps {
+                sim.step()
+                    .map_err(|e| anyhow::anyhow!("probe {} step {}: {e}", part.scheme, k + 1))?;
+            }
+            Ok(())
+        };
+        run(&mut build()?, PROBE_WARMUP_STEPS)?;
+        let mut fastest = f64::INFINITY;
+        for _ in 0..PROBE_REPEATS {
+            let mut sim = build()?;
+            let cpu0 = crate::accuracy::thread_cpu_seconds();
+            run(&mut sim, part.steps)?;
+            fastest = fastest.min(crate::accuracy::thread_cpu_seconds() - cpu0);
         }
+        cpu += fastest;
     }
-    let cpu = crate::accuracy::thread_cpu_seconds() - cpu0;
     anyhow::ensure!(cpu.is_finite() && cpu > 0.0, "probe: no CPU time measured");
     Ok(ProbeTiming {
         cpu_seconds: cpu,

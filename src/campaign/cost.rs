@@ -224,6 +224,30 @@ pub struct Calibration {
     pub samples: Vec<Sample>,
     /// Per scene: its default case's measured time over the model's.
     pub scenes: BTreeMap<String, SceneFactor>,
+    /// How much slower a case runs when every core runs one (absent in older files: none).
+    #[serde(default)]
+    pub concurrency: Option<Concurrency>,
+}
+
+/// A campaign runs one case per core, and cases sharing the caches and memory bandwidth each
+/// run slower than one alone: the scene cases timed on `workers` threads at once, over alone.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Concurrency {
+    pub workers: usize,
+    /// Mean seconds per step with `workers` cases at once over one case alone.
+    pub slowdown: f64,
+}
+
+impl Concurrency {
+    /// The factor for `jobs` cases at once: 1 alone, the measured slowdown from `workers` on,
+    /// linear between.
+    pub fn factor(&self, jobs: usize) -> f64 {
+        if jobs <= 1 || self.workers <= 1 {
+            return 1.0;
+        }
+        let f = ((jobs - 1) as f64 / (self.workers - 1) as f64).min(1.0);
+        1.0 + f * (self.slowdown - 1.0)
+    }
 }
 
 /// How much a scene's default case took against the model, in its scheme.
@@ -257,6 +281,7 @@ impl Calibration {
             schemes,
             samples,
             scenes: BTreeMap::new(),
+            concurrency: None,
         })
     }
 

@@ -327,10 +327,25 @@ impl Rate {
         factor * self.model_seconds(w)
     }
 
-    /// Wall seconds of cases `work` on `jobs` workers, longest first.
+    /// Wall seconds of cases `work` on `jobs` workers, longest first. A model timed one case
+    /// at a time is stretched by its calibration's measured [`Concurrency`] slowdown; finished
+    /// cases and a given rate already include it.
+    ///
+    /// [`Concurrency`]: crate::campaign::cost::Concurrency
     pub fn wall_seconds(&self, work: &[Work], jobs: usize) -> f64 {
-        let durations: Vec<f64> = work.iter().map(|w| self.seconds(w)).collect();
+        let together = self.concurrency_factor(jobs.min(work.len()));
+        let durations: Vec<f64> = work.iter().map(|w| together * self.seconds(w)).collect();
         makespan(&durations, jobs)
+    }
+
+    /// How much slower each case runs with `jobs` at once, by the model's calibration.
+    pub fn concurrency_factor(&self, jobs: usize) -> f64 {
+        match (&self.source, &self.model) {
+            (RateSource::Calibrated | RateSource::Probed, Some(m)) => {
+                m.calibration.concurrency.map_or(1.0, |c| c.factor(jobs))
+            }
+            _ => 1.0,
+        }
     }
 }
 
@@ -613,7 +628,41 @@ mod tests {
             .into(),
             samples: vec![],
             scenes: Default::default(),
+            concurrency: None,
         }
+    }
+
+    #[test]
+    fn the_calibrated_concurrency_slowdown_stretches_model_estimates_of_parallel_jobs_only() {
+        use crate::campaign::cost::Concurrency;
+        let cases = vec![work("implicit", 1e4, 50.0, 1000.0); 4];
+        let plain = Rate::choose(None, Some(calibration()), &Throughput::default());
+        let mut c = calibration();
+        c.concurrency = Some(Concurrency {
+            workers: 2,
+            slowdown: 1.3,
+        });
+        let slowed = Rate::choose(None, Some(c.clone()), &Throughput::default());
+        // one job alone: as timed; two at once: each 1.3× slower
+        assert_eq!(
+            slowed.wall_seconds(&cases, 1),
+            plain.wall_seconds(&cases, 1)
+        );
+        let ratio = slowed.wall_seconds(&cases, 2) / plain.wall_seconds(&cases, 2);
+        assert!((ratio - 1.3).abs() < 1e-12, "{ratio}");
+        // finished cases measured their own (parallel) wall time: no second stretch
+        let mut t = Throughput::default();
+        t.record(cases[0].clone(), 0.5);
+        let measured = Rate::choose(None, Some(c), &t);
+        assert_eq!(measured.concurrency_factor(2), 1.0);
+        // a lone case of a 2-job campaign runs alone
+        assert_eq!(slowed.concurrency_factor(1), 1.0);
+        let four = Concurrency {
+            workers: 4,
+            slowdown: 1.6,
+        };
+        assert!((four.factor(3) - 1.4).abs() < 1e-12);
+        assert_eq!(four.factor(8), 1.6);
     }
 
     #[test]

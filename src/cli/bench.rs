@@ -126,6 +126,13 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
         bench::CALIBRATION_RUNS.len(),
         bench::CALIBRATION_SCENES.len()
     );
+    // The reference's probe is timed first, in a fresh process as `plan` times it: after five
+    // minutes of runs the same probe took 1.32 s where a fresh `plan` took 0.94-1.05 s.
+    let probe = args
+        .write_reference
+        .is_some()
+        .then(bench::probe)
+        .transpose()?;
     let wanted = |name: &str| args.only.is_empty() || args.only.iter().any(|o| o == name);
     let mut samples = Vec::new();
     for (scheme, dt) in bench::CALIBRATION_SCHEMES {
@@ -174,7 +181,16 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             s.seconds_per_step * 1e3
         );
     }
-    finish(args, &cal, &path)
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if workers > 1 && args.only.is_empty() {
+        let c = bench::concurrency(&cal, workers, !args.smoke)?;
+        eprintln!(
+            "  the scene cases {workers} at once: {:.2}× their time alone",
+            c.slowdown
+        );
+        cal.concurrency = Some(c);
+    }
+    finish(args, &cal, &path, probe)
 }
 
 /// Combine the part files of a calibration run in parallel (`--only`).
@@ -203,11 +219,17 @@ fn merge(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     for (scene, f) in scenes {
         cal.add_scene(&scene, f.sample)?;
     }
-    finish(args, &cal, &path)
+    finish(args, &cal, &path, None)
 }
 
-/// Print the fit against every run, cache it at `path`, and write the reference if asked.
-fn finish(args: &Args, cal: &Calibration, path: &Path) -> anyhow::Result<std::process::ExitCode> {
+/// Print the fit, cache it, and write the reference file when asked (with `probe`, timed at
+/// the start of the calibration).
+fn finish(
+    args: &Args,
+    cal: &Calibration,
+    path: &Path,
+    probe: Option<bench::ProbeTiming>,
+) -> anyhow::Result<std::process::ExitCode> {
     println!("seconds per step = a·cells + b·points + s·points·stencil + c·points²");
     println!(
         "{:<12} {:>11} {:>11} {:>11} {:>11}   worst fit",
@@ -230,8 +252,7 @@ fn finish(args: &Args, cal: &Calibration, path: &Path) -> anyhow::Result<std::pr
         );
     }
     cal.save(path)?;
-    if let Some([file, note]) = args.write_reference.as_deref() {
-        let probe = bench::probe()?;
+    if let (Some([file, note]), Some(probe)) = (args.write_reference.as_deref(), probe) {
         let reference = crate::campaign::cost::Reference {
             what: crate::campaign::cost::REFERENCE_WHAT.into(),
             note: note.clone(),
