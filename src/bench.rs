@@ -5,6 +5,7 @@
 use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
 use crate::grid::{Grid, MacVector};
 use crate::verify::fluid::perturbed_poiseuille;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// Timing of one grid.
@@ -212,38 +213,47 @@ pub fn scene_sample(scene: &str, whole: bool) -> anyhow::Result<crate::campaign:
     timed_run(scene, &p, 0, 0.0, whole)
 }
 
-/// Each calibrated scene's default case on `workers` threads at once, against its time alone
-/// in `cal` (its scene factor's sample): the slowdown a campaign of one case per core sees.
+/// Each calibrated scene's default case on `workers` threads at once: its wall seconds per
+/// step there over its CPU seconds per step alone (`cal`'s scene sample), per scene. That is
+/// what a campaign of one case per core sees: shared caches and memory bandwidth, and the
+/// time a thread waits for a core.
 pub fn concurrency(
     cal: &crate::campaign::cost::Calibration,
     workers: usize,
     whole: bool,
 ) -> anyhow::Result<crate::campaign::cost::Concurrency> {
-    let mut ratios = Vec::new();
+    let mut scenes = BTreeMap::new();
     for (scene, alone) in &cal.scenes {
-        let together: Vec<anyhow::Result<crate::campaign::cost::Sample>> =
-            std::thread::scope(|scope| {
-                let runs: Vec<_> = (0..workers)
-                    .map(|_| scope.spawn(|| scene_sample(scene, whole)))
-                    .collect();
-                runs.into_iter()
-                    .map(|r| {
-                        r.join()
-                            .unwrap_or_else(|_| anyhow::bail!("{scene}: panicked"))
+        let walls: Vec<anyhow::Result<f64>> = std::thread::scope(|scope| {
+            let runs: Vec<_> = (0..workers)
+                .map(|_| {
+                    scope.spawn(|| {
+                        let start = Instant::now();
+                        let s = scene_sample(scene, whole)?;
+                        Ok(start.elapsed().as_secs_f64() / s.steps as f64)
                     })
-                    .collect()
-            });
-        for s in together {
-            ratios.push(s?.seconds_per_step / alone.sample.seconds_per_step);
+                })
+                .collect();
+            runs.into_iter()
+                .map(|r| {
+                    r.join()
+                        .unwrap_or_else(|_| anyhow::bail!("{scene}: panicked"))
+                })
+                .collect()
+        });
+        let mut sum = 0.0;
+        for w in walls {
+            sum += w? / alone.sample.seconds_per_step;
         }
+        let slowdown = sum / workers as f64;
+        anyhow::ensure!(
+            slowdown.is_finite() && slowdown > 0.0,
+            "concurrency {scene}: slowdown {slowdown} is not a positive number"
+        );
+        scenes.insert(scene.clone(), slowdown);
     }
-    anyhow::ensure!(!ratios.is_empty(), "concurrency: no scene case to time");
-    let slowdown = ratios.iter().sum::<f64>() / ratios.len() as f64;
-    anyhow::ensure!(
-        slowdown.is_finite() && slowdown > 0.0,
-        "concurrency: slowdown {slowdown} is not a positive number"
-    );
-    Ok(crate::campaign::cost::Concurrency { workers, slowdown })
+    anyhow::ensure!(!scenes.is_empty(), "concurrency: no scene case to time");
+    Ok(crate::campaign::cost::Concurrency { workers, scenes })
 }
 
 fn timed_run(

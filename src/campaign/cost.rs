@@ -230,23 +230,26 @@ pub struct Calibration {
 }
 
 /// A campaign runs one case per core, and cases sharing the caches and memory bandwidth each
-/// run slower than one alone: the scene cases timed on `workers` threads at once, over alone.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// run slower than one alone: each scene's default case timed on `workers` threads at once
+/// (wall seconds per step) over alone (CPU seconds per step).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Concurrency {
     pub workers: usize,
-    /// Mean seconds per step with `workers` cases at once over one case alone.
-    pub slowdown: f64,
+    /// Per scene: seconds per step with `workers` cases at once over one case alone.
+    pub scenes: BTreeMap<String, f64>,
 }
 
 impl Concurrency {
-    /// The factor for `jobs` cases at once: 1 alone, the measured slowdown from `workers` on,
-    /// linear between.
-    pub fn factor(&self, jobs: usize) -> f64 {
-        if jobs <= 1 || self.workers <= 1 {
+    /// The factor for `jobs` cases of `scene` at once: 1 alone, the scene's measured slowdown
+    /// (the mean over scenes for one not timed) from `workers` on, linear between.
+    pub fn factor(&self, scene: &str, jobs: usize) -> f64 {
+        if jobs <= 1 || self.workers <= 1 || self.scenes.is_empty() {
             return 1.0;
         }
+        let mean = self.scenes.values().sum::<f64>() / self.scenes.len() as f64;
+        let slowdown = self.scenes.get(scene).copied().unwrap_or(mean);
         let f = ((jobs - 1) as f64 / (self.workers - 1) as f64).min(1.0);
-        1.0 + f * (self.slowdown - 1.0)
+        1.0 + f * (slowdown - 1.0)
     }
 }
 

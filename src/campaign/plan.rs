@@ -333,17 +333,22 @@ impl Rate {
     ///
     /// [`Concurrency`]: crate::campaign::cost::Concurrency
     pub fn wall_seconds(&self, work: &[Work], jobs: usize) -> f64 {
-        let together = self.concurrency_factor(jobs.min(work.len()));
-        let durations: Vec<f64> = work.iter().map(|w| together * self.seconds(w)).collect();
+        let together = jobs.min(work.len());
+        let durations: Vec<f64> = work
+            .iter()
+            .map(|w| self.concurrency_factor(&w.scene, together) * self.seconds(w))
+            .collect();
         makespan(&durations, jobs)
     }
 
-    /// How much slower each case runs with `jobs` at once, by the model's calibration.
-    pub fn concurrency_factor(&self, jobs: usize) -> f64 {
+    /// How much slower a case of `scene` runs with `jobs` at once, by the model's calibration.
+    pub fn concurrency_factor(&self, scene: &str, jobs: usize) -> f64 {
         match (&self.source, &self.model) {
-            (RateSource::Calibrated | RateSource::Probed, Some(m)) => {
-                m.calibration.concurrency.map_or(1.0, |c| c.factor(jobs))
-            }
+            (RateSource::Calibrated | RateSource::Probed, Some(m)) => m
+                .calibration
+                .concurrency
+                .as_ref()
+                .map_or(1.0, |c| c.factor(scene, jobs)),
             _ => 1.0,
         }
     }
@@ -640,10 +645,14 @@ mod tests {
         let mut c = calibration();
         c.concurrency = Some(Concurrency {
             workers: 2,
-            slowdown: 1.3,
+            scenes: [
+                ("two_filaments_shear".into(), 1.3),
+                ("membrane".into(), 1.1),
+            ]
+            .into(),
         });
         let slowed = Rate::choose(None, Some(c.clone()), &Throughput::default());
-        // one job alone: as timed; two at once: each 1.3× slower
+        // one job alone: as timed; two at once: each 1.3× slower (the scene's own factor)
         assert_eq!(
             slowed.wall_seconds(&cases, 1),
             plain.wall_seconds(&cases, 1)
@@ -653,16 +662,18 @@ mod tests {
         // finished cases measured their own (parallel) wall time: no second stretch
         let mut t = Throughput::default();
         t.record(cases[0].clone(), 0.5);
-        let measured = Rate::choose(None, Some(c), &t);
-        assert_eq!(measured.concurrency_factor(2), 1.0);
+        let measured = Rate::choose(None, Some(c.clone()), &t);
+        assert_eq!(measured.concurrency_factor("membrane", 2), 1.0);
         // a lone case of a 2-job campaign runs alone
-        assert_eq!(slowed.concurrency_factor(1), 1.0);
+        assert_eq!(slowed.concurrency_factor("membrane", 1), 1.0);
         let four = Concurrency {
             workers: 4,
-            slowdown: 1.6,
+            scenes: [("a".into(), 1.6), ("b".into(), 1.2)].into(),
         };
-        assert!((four.factor(3) - 1.4).abs() < 1e-12);
-        assert_eq!(four.factor(8), 1.6);
+        assert!((four.factor("a", 3) - 1.4).abs() < 1e-12);
+        assert_eq!(four.factor("a", 8), 1.6);
+        // a scene not timed: the mean over the timed ones
+        assert!((four.factor("c", 4) - 1.4).abs() < 1e-12);
     }
 
     #[test]

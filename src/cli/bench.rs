@@ -184,10 +184,9 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
     if workers > 1 && args.only.is_empty() {
         let c = bench::concurrency(&cal, workers, !args.smoke)?;
-        eprintln!(
-            "  the scene cases {workers} at once: {:.2}× their time alone",
-            c.slowdown
-        );
+        for (scene, f) in &c.scenes {
+            eprintln!("  {scene:<20} default, {workers} at once: {f:.2}× its time alone");
+        }
         cal.concurrency = Some(c);
     }
     finish(args, &cal, &path, probe)
