@@ -359,6 +359,7 @@ fn plan_estimates_at_the_measured_else_calibrated_else_probed_throughput() {
             .collect(),
         samples: vec![],
         scenes: Default::default(),
+        concurrency: None,
     };
     cal.save(&cache).unwrap();
     let calibrated = plan(&[]);
