@@ -10,10 +10,10 @@
 //!
 //! `cargo test` only compares: it never writes the golden file. To re-record after an
 //! intended change of numbers, run the ignored test on its own,
-//! `cargo test --test digests record_digests -- --ignored --exact`, and say in the commit which
+//! `cargo test --test suite digests::record_digests -- --ignored --exact`, and say in the commit which
 //! numbers changed and why (docs/validation.md, "Bitwise digests").
 
-mod common;
+use crate::common;
 
 use common::ScratchDir;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};

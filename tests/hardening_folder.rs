@@ -22,7 +22,7 @@ const TINY: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\
 kernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n\
 dt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.02\n[axes]\nKb = [0.1, 1.0]\n";
 
-mod common;
+use crate::common;
 use common::{arg as s, write_file as write};
 
 fn tmp(name: &str) -> PathBuf {

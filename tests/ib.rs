@@ -1,7 +1,7 @@
 //! Immersed-boundary physics checks (the `ibsweep verify --suite ib` checks) and the
 //! refusal of bad scene input before a run.
 
-mod common;
+use crate::common;
 use ibsweep::scene::{build, scene};
 use ibsweep::verify::ib;
 

@@ -1,8 +1,8 @@
 //! The implicit-force schemes: stable far past the explicit limit, converging at their
 //! design order in dt, and resumable bit for bit.
 
+use crate::common;
 use ibsweep::accuracy::{Setting, run_setting, shape_error};
-mod common;
 
 use ibsweep::case::CaseSpec;
 use ibsweep::scene::{Params, build, scene};

@@ -4,7 +4,7 @@
 //! Jeffery rotation rate in shear, the symmetry of centred placements, the flow-rate split
 //! past a membrane, the oscillatory driving, the tethered filament's alignment.
 
-mod common;
+use crate::common;
 
 use common::ScratchDir;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};

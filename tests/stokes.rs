@@ -2,7 +2,7 @@
 //! difference shrinking like Re, the background shear is an exact steady state, and a
 //! resumed run is bitwise the uninterrupted one.
 
-mod common;
+use crate::common;
 
 use ibsweep::case::CaseSpec;
 use ibsweep::observe::shape::orientation;
