@@ -176,18 +176,17 @@ fn setting_params(
     let mut p = base.clone();
     let (n_base, ny_base) = (
         p.usize("N").map_or(0, |n| n as i64),
-        p.usize("ny").map_or(1, |n| n as i64),
+        p.grid().map_or(1, |g| g.ny as i64),
     );
     // A Gaussian kernel's width is physical, and so is its body: its points stay as the
     // scene has them (times the setting's factor); a 4-point line's points follow the grid.
-    let gaussian = p.str("kernel").is_ok_and(crate::ib::Kernel::names_gaussian);
+    let gaussian = p.kernel_spec().is_ok_and(|k| k.is_gaussian());
     let ny_of_points = if gaussian { ny_base as usize } else { s.ny };
     let n = (n_base > 0).then(|| scaled_points(n_base, ny_base, ny_of_points, s.n_factor));
     let set = |p: &mut Params| -> Result<(), crate::error::ConfigError> {
-        p.set("nx", s.nx)?;
-        p.set("ny", s.ny)?;
-        p.set("dt", s.dt)?;
-        p.set("scheme", s.scheme.as_str())?;
+        p.set_grid(s.nx, s.ny)?;
+        p.set_dt(s.dt)?;
+        p.set(crate::scene::key::SCHEME, s.scheme.as_str())?;
         p.set("advection", s.advection)?;
         if let Some(n) = n {
             p.set("N", n)?;

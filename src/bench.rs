@@ -219,9 +219,10 @@ fn timed_run(
     seconds: f64,
     whole_run: bool,
 ) -> anyhow::Result<crate::campaign::cost::Sample> {
-    let (t_end, dt) = (p.f64("t_end")?, p.f64("dt")?);
-    let scheme = p.str("scheme")?.to_string();
-    let (nx, ny) = (p.usize("nx")?, p.usize("ny")?);
+    let n = p.numerics()?;
+    let (t_end, dt) = (p.f64("t_end")?, n.dt);
+    let scheme = n.scheme;
+    let (nx, ny) = (n.grid.nx, n.grid.ny);
     let stencil = crate::scene::kernel_stencil(p)?;
     let mut sim = crate::scene::build(scene, p)?.sim;
     let points = sim.bodies.iter().map(|b| b.n_points()).sum();

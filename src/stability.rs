@@ -64,7 +64,7 @@ pub fn run_point(
     let mut p = base.clone();
     let t_end = p.f64("t_end").unwrap_or(1.0).min(steps as f64 * dt);
     let applied = (|| {
-        p.set("dt", dt)?;
+        p.set_dt(dt)?;
         p.set("Ks", ks)?;
         p.set("Kb", kb)?;
         p.set("scheme", scheme)?;

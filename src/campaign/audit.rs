@@ -49,9 +49,10 @@ pub fn audit_sweep(sweep: &Sweep, fraction: f64) -> Result<(Vec<CaseSpec>, Sweep
     let varying = sweep.varying();
     let mut cases = Vec::new();
     for (c, _) in &chosen {
+        let grid = c.params.grid()?;
         let level = Level {
-            nx: 2 * c.params.usize("nx")?,
-            ny: 2 * c.params.usize("ny")?,
+            nx: 2 * grid.nx,
+            ny: 2 * grid.ny,
         };
         let mut values: BTreeMap<_, _> = varying
             .iter()

@@ -13,12 +13,12 @@ use super::converge::{
 use super::sweep::{ExplicitCase, Sweep};
 use crate::case::CaseSpec;
 use crate::error::ConfigError;
-use crate::scene::Value;
+use crate::scene::{Value, key};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Keys `--refine` does not take: the grid belongs to `--ladder`.
-const NOT_REFINED: &[&str] = &["nx", "ny"];
+const NOT_REFINED: &[&str] = &[key::NX, key::NY];
 
 /// One refined knob: a parameter and its values, coarse to fine as given.
 #[derive(Clone, Debug, PartialEq)]

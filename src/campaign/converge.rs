@@ -19,7 +19,8 @@ use super::sweep::{ExplicitCase, Sweep};
 use crate::case::CaseSpec;
 use crate::error::ConfigError;
 use crate::output::{Table, Value as Cell};
-use crate::scene::Value;
+use crate::scene::params::positive;
+use crate::scene::{Value, key};
 use std::collections::BTreeMap;
 
 /// Campaign observables (summary columns, also with a filament prefix `f1_`, `f2_`, …).
@@ -96,36 +97,30 @@ pub fn parse_ladder(text: &str) -> Result<Vec<Level>, ConfigError> {
     Ok(out)
 }
 
-/// Grid spacing max(hx, hy) of a case's parameters.
-pub fn spacing(p: &crate::scene::Params) -> Result<f64, ConfigError> {
-    Ok((p.positive("Lx")? / p.usize("nx")? as f64).max(p.positive("Ly")? / p.usize("ny")? as f64))
-}
-
 /// The parameter overrides that move `spec` to `level` by the refinement rule (module docs).
 pub fn at_level(spec: &CaseSpec, level: Level) -> Result<BTreeMap<String, Value>, ConfigError> {
     let p = &spec.params;
-    let h0 = spacing(p)?;
+    let num = p.numerics()?;
+    let h0 = num.grid.spacing()?;
     let mut q = p.clone();
-    q.set("nx", level.nx)?;
-    q.set("ny", level.ny)?;
-    let r = h0 / spacing(&q)?;
+    q.set_grid(level.nx, level.ny)?;
+    let r = h0 / q.grid()?.spacing()?;
     let mut out = BTreeMap::new();
-    out.insert("nx".to_string(), Value::Int(level.nx as i64));
-    out.insert("ny".to_string(), Value::Int(level.ny as i64));
+    out.insert(key::NX.to_string(), Value::Int(level.nx as i64));
+    out.insert(key::NY.to_string(), Value::Int(level.ny as i64));
     // a filament's N points have N − 1 links; a periodic wall's n points have n gaps; with
     // the Gaussian kernel the points are physical (module docs) and stay
-    let physical_points =
-        p.contains("kernel") && crate::ib::Kernel::names_gaussian(p.str("kernel")?);
-    for (key, links) in [("N", 1.0), ("wall_points", 0.0)] {
-        if p.contains(key) && !physical_points {
-            let n = p.usize(key)? as f64;
+    let physical_points = num.kernel.is_gaussian();
+    for (k, links) in [("N", 1.0), ("wall_points", 0.0)] {
+        if p.contains(k) && !physical_points {
+            let n = p.usize(k)? as f64;
             let scaled = ((n - links) * r).round() + links;
-            out.insert(key.into(), Value::Int(scaled as i64));
+            out.insert(k.into(), Value::Int(scaled as i64));
         }
     }
-    let dt = p.positive("dt")?;
-    let power = if p.str("scheme")? == "explicit" { 2 } else { 1 };
-    out.insert("dt".into(), Value::Float(dt / r.powi(power)));
+    let dt = positive(key::DT, num.dt)?;
+    let power = if num.scheme == "explicit" { 2 } else { 1 };
+    out.insert(key::DT.into(), Value::Float(dt / r.powi(power)));
     Ok(out)
 }
 
@@ -684,7 +679,8 @@ pub fn measure_level(
         if let Ok(w) = t.to_f64_vec("wall_seconds") {
             wall.extend(w);
         }
-        let h = spacing(&spec.params)?;
+        let grid = spec.params.grid()?;
+        let h = grid.spacing()?;
         for col in observable_columns(&t) {
             let (value, class) = cell_value(&t.value(&col, 0)?);
             measured.push(Measured {
@@ -693,8 +689,8 @@ pub fn measure_level(
                 knob: at.knob.to_string(),
                 setting: at.setting.clone(),
                 level: at.level,
-                nx: spec.params.usize("nx")?,
-                ny: spec.params.usize("ny")?,
+                nx: grid.nx,
+                ny: grid.ny,
                 h,
                 step: at.step.unwrap_or(h),
                 observable: col,

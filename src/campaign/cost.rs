@@ -52,11 +52,11 @@ impl Work {
 /// at once) counts 0 points.
 pub fn work_of(spec: &CaseSpec) -> Work {
     let p = &spec.params;
-    let cells = (p.usize("nx").unwrap_or(0) * p.usize("ny").unwrap_or(0)) as f64;
+    let cells = p.grid().map_or(0, |g| g.cells()) as f64;
     let points = crate::scene::body_points(&spec.scene, p).unwrap_or(0) as f64;
     Work {
         scene: spec.scene.clone(),
-        scheme: p.str("scheme").unwrap_or("").to_string(),
+        scheme: p.str(crate::scene::key::SCHEME).unwrap_or("").to_string(),
         cells,
         points,
         stencil: crate::scene::kernel_stencil(p).unwrap_or(1.0),
@@ -212,7 +212,10 @@ impl Machine {
 
 /// What the cache file says it is (its first field); a file that says otherwise was made for
 /// another cost model and is refused.
-pub const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + s·points·stencil + c·points² per scheme, times a factor per scene in its default scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)";
+pub const WHAT: &str = "ibsweep cost-model calibration: seconds per step = a·cells + b·points + \
+                        s·points·stencil + c·points² per scheme, times a factor per scene in its \
+                        default scheme, fitted by `ibsweep bench --calibrate` on the machine below \
+                        (single thread, CPU time)";
 
 /// A machine's fitted cost model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -661,11 +664,16 @@ mod tests {
 
         // a cache of the earlier three-term model, as `bench --calibrate` wrote it
         let old = serde_json::json!({
-            "what": "ibsweep cost-model calibration: seconds per step = a·cells + b·points + c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine below (single thread, CPU time)",
+            "what": "ibsweep cost-model calibration: seconds per step = a·cells + b·points + \
+                     c·points² per scheme, fitted by `ibsweep bench --calibrate` on the machine \
+                     below (single thread, CPU time)",
             "machine": me,
             "created_unix": 0.0,
             "schemes": {"implicit": {"a": 1e-7, "b": 0.0, "c": 4e-8}},
-            "samples": [{"scheme": "implicit", "nx": 128, "ny": 32, "points": 40, "steps": 10, "seconds_per_step": 1e-3}],
+            "samples": [{
+                "scheme": "implicit", "nx": 128, "ny": 32, "points": 40, "steps": 10,
+                "seconds_per_step": 1e-3
+            }],
         });
         std::fs::write(&path, old.to_string()).unwrap();
         let e = format!("{:#}", Calibration::load(&path, &me).unwrap_err());

@@ -50,7 +50,7 @@ pub fn shard_cases(cases: Vec<CaseSpec>, shard: Option<(usize, usize)>) -> Vec<(
 /// Cost of a case in cell·steps: nx·ny × its steps to `t_end` (0 if they cannot be read).
 pub fn cell_steps(spec: &CaseSpec) -> f64 {
     let p = &spec.params;
-    let cells = p.usize("nx").unwrap_or(0) * p.usize("ny").unwrap_or(0);
+    let cells = p.grid().map_or(0, |g| g.cells());
     cells as f64 * spec.total_steps().unwrap_or(0) as f64
 }
 
@@ -59,7 +59,7 @@ pub fn cell_steps(spec: &CaseSpec) -> f64 {
 pub fn json_case(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Option<CaseSpec> {
     let mut p: crate::scene::Params = serde_json::from_value(params.clone()).ok()?;
     if let Some(dt) = dt {
-        p.set("dt", dt).ok()?;
+        p.set_dt(dt).ok()?;
     }
     Some(CaseSpec {
         scene: scene.to_string(),

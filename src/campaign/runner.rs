@@ -390,8 +390,8 @@ fn run_attempt(
         // (smaller after a retry)
         extra_columns: vec![
             ("retries".into(), Cell::I64(retry.retries as i64)),
-            ("dt".into(), Cell::F64(dt0)),
-            ("dt_used".into(), Cell::F64(attempt.params.f64("dt")?)),
+            (crate::scene::key::DT.into(), Cell::F64(dt0)),
+            ("dt_used".into(), Cell::F64(attempt.params.dt()?)),
         ],
         fields: None,
         // a retry's checkpoints belong to its own dt: tag them so that one attempt never
@@ -458,11 +458,11 @@ fn run_one(
     p: &Progress,
 ) -> Result<CaseState> {
     let dir = case_dir(out, id);
-    let dt0 = spec.params.f64("dt")?;
+    let dt0 = spec.params.dt()?;
     let mut state = prepare_case(&dir, id, spec, dt0, p)?;
     let mut attempt = spec.clone();
     if state.retries > 0 {
-        attempt.params.set("dt", state.dt)?;
+        attempt.params.set_dt(state.dt)?;
     }
     loop {
         let (e, initial) = match run_attempt((id, &attempt), &dir, cfg, &state, dt0, stop, bar)? {
@@ -481,7 +481,7 @@ fn run_one(
             ));
             return Ok(CaseState::Unstable);
         }
-        let dt = attempt.params.f64("dt")? * 0.5;
+        let dt = attempt.params.dt()? * 0.5;
         p.line(&format!("case {id}: {e}; retrying with dt = {dt:e}"));
         state.history.push(RetryRecord {
             dt: state.dt,
@@ -489,7 +489,7 @@ fn run_one(
         });
         state.retries += 1;
         state.dt = dt;
-        attempt.params.set("dt", dt)?;
+        attempt.params.set_dt(dt)?;
         // Drop the failed attempt's done marker first: a kill before the retry state is written
         // then reruns the first attempt, which fails the same way.
         folder::clear_outputs(&dir);

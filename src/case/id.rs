@@ -1,7 +1,8 @@
 //! Case identity: a stable hash of the scene name, its fully resolved parameters and the
 //! solver's result-affecting version, so a changed definition never reuses old results.
 
-use crate::scene::{Params, Value};
+use crate::scene::numerics::SIGMA_ABSENT;
+use crate::scene::{Params, Value, key};
 
 /// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
 /// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
@@ -10,7 +11,7 @@ use crate::scene::{Params, Value};
 const NEUTRAL_LATER: [(&str, f64); 3] = [
     ("thickness", 0.0),
     ("thickness_stiffness", 0.25),
-    ("kernel_sigma", 0.0),
+    (key::KERNEL_SIGMA, SIGMA_ABSENT),
 ];
 use sha2::{Digest, Sha256};
 
@@ -64,6 +65,18 @@ mod tests {
         q.set("Kb", 0.25).unwrap();
         assert_ne!(a, case_id("membrane", &q));
         assert_ne!(a, case_id("tethered_filament", &p));
+    }
+
+    /// With N given, `point_spacing` (which only chooses N when N = 0) is not part of the id.
+    #[test]
+    fn point_spacing_is_not_part_of_an_explicit_n_id() {
+        let mut q = scene("two_filaments_shear").unwrap().defaults;
+        assert_eq!(q.usize("N").unwrap(), 26);
+        let id = case_id("two_filaments_shear", &q);
+        q.set("point_spacing", 0.5).unwrap();
+        assert_eq!(id, case_id("two_filaments_shear", &q));
+        q.set("N", 0usize).unwrap();
+        assert_ne!(id, case_id("two_filaments_shear", &q));
     }
 
     /// `thickness = 0` hashes as if the key did not exist (ids from before it stay valid);

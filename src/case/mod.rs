@@ -54,7 +54,7 @@ impl CaseSpec {
     /// Number of steps to `t_end` at the case's dt (the last step lands on `t_end` to
     /// within one step; dt is not changed).
     pub fn total_steps(&self) -> Result<u64, ConfigError> {
-        let dt = self.params.positive("dt")?;
+        let dt = crate::scene::params::positive(crate::scene::key::DT, self.params.dt()?)?;
         let t_end = self.params.positive("t_end")?;
         Ok(steps_to(t_end, dt))
     }

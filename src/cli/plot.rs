@@ -162,7 +162,7 @@ fn with_aspect_ratio(mut table: DataFrame) -> anyhow::Result<DataFrame> {
     }
     let (l, sigma) = (
         frame::f64_values(&table, "L")?,
-        frame::f64_values(&table, "kernel_sigma")?,
+        frame::f64_values(&table, crate::scene::key::KERNEL_SIGMA)?,
     );
     let ratio: Vec<f64> = l
         .iter()

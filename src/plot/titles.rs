@@ -1,11 +1,11 @@
 //! Figure titles of a case: its scene and the parameters a reader compares cases by.
 
-use crate::scene::Params;
 use crate::scene::params::Value;
+use crate::scene::{Params, key};
 
 /// Scene parameters left out of titles: the channel size and the point count are
 /// geometry and resolution, not what a reader compares cases by.
-const NOT_PHYSICS: [&str; 3] = ["Lx", "Ly", "N"];
+const NOT_PHYSICS: [&str; 3] = [key::LX, key::LY, "N"];
 /// At most this many physical parameters in a title.
 const MAX_PHYSICS: usize = 7;
 
@@ -38,10 +38,10 @@ pub fn case_title(scene: &str, params: &Params) -> String {
         .map(|(k, v)| format!("{k} = {}", short(v)))
         .collect();
     let mut numerics = Vec::new();
-    if let (Some(nx), Some(ny)) = (params.get("nx"), params.get("ny")) {
+    if let (Some(nx), Some(ny)) = (params.get(key::NX), params.get(key::NY)) {
         numerics.push(format!("{nx}×{ny}"));
     }
-    for k in ["dt", "scheme"] {
+    for k in [key::DT, key::SCHEME] {
         if let Some(v) = params.get(k) {
             numerics.push(format!("{k} = {}", short(v)));
         }

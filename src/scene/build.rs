@@ -3,6 +3,8 @@
 //! every scene shares (grid, scheme, kernel, guard, initial flow, spacing filter) here, the
 //! bodies and flow by the scene's own [`super::kinds::Scene`] impl.
 
+use super::key;
+use super::numerics::{GridSpec, KernelSpec};
 use super::params::{Params, non_negative, positive};
 use super::parts::Common;
 use super::typed::FromParams;
@@ -40,14 +42,14 @@ pub struct Built {
 /// Largest grid accepted (cells), to refuse runs that cannot fit in memory by mistake.
 const MAX_CELLS: usize = 1 << 24;
 
-fn grid_from(c: &Common) -> Result<Grid, ConfigError> {
-    let (nx, ny) = (c.nx, c.ny);
-    let lx = positive("Lx", c.lx)?;
-    let ly = positive("Ly", c.ly)?;
+fn grid_from(g: &GridSpec) -> Result<Grid, ConfigError> {
+    let (nx, ny) = (g.nx, g.ny);
+    let lx = positive(key::LX, g.lx)?;
+    let ly = positive(key::LY, g.ly)?;
     // checked: 8589934592 × 2147483648 wraps to 0 in usize
     if nx.checked_mul(ny).is_none_or(|c| c > MAX_CELLS) {
         return Err(ConfigError::invalid(
-            "nx",
+            key::NX,
             format!("{nx}×{ny} cells is more than the {MAX_CELLS} allowed"),
         ));
     }
@@ -55,9 +57,10 @@ fn grid_from(c: &Common) -> Result<Grid, ConfigError> {
     let aspect = grid.hx / grid.hy;
     if !(0.25..=4.0).contains(&aspect) {
         return Err(ConfigError::invalid(
-            "nx",
+            key::NX,
             format!(
-                "cells are {:.4}×{:.4} (aspect {aspect:.2}); the IB kernel needs hx/hy within [0.25, 4]: \
+                "cells are {:.4}×{:.4} (aspect {aspect:.2}); the IB kernel needs hx/hy within \
+                 [0.25, 4]: \
                  choose nx ≈ {} for ny = {ny}",
                 grid.hx,
                 grid.hy,
@@ -69,21 +72,13 @@ fn grid_from(c: &Common) -> Result<Grid, ConfigError> {
 }
 
 /// The delta kernel, with the Gaussian's width checked against the grid.
-fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
-    let kernel: Kernel = c.kernel.parse().map_err(|_| {
-        ConfigError::invalid(
-            "kernel",
-            format!(
-                "`{}` is not a kernel; known: cosine, peskin, gaussian",
-                c.kernel
-            ),
-        )
-    })?;
-    let sigma = c.kernel_sigma.unwrap_or(0.0);
+fn kernel_from(k: &KernelSpec, grid: &Grid) -> Result<Kernel, ConfigError> {
+    let kernel = k.kernel()?;
+    let sigma = k.sigma();
     if !kernel.is_gaussian() {
         if sigma != 0.0 {
             return Err(ConfigError::invalid(
-                "kernel_sigma",
+                key::KERNEL_SIGMA,
                 format!(
                     "kernel_sigma = {sigma} is a width of the Gaussian kernel only; set \
                      kernel = \"gaussian\" or leave it at 0 with `{}`",
@@ -97,7 +92,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
     let h_min = grid.hx.min(grid.hy);
     if !(sigma.is_finite() && sigma >= GAUSSIAN_MIN_CELLS * h_max * (1.0 - 1e-12)) {
         return Err(ConfigError::invalid(
-            "kernel_sigma",
+            key::KERNEL_SIGMA,
             format!(
                 "the Gaussian kernel needs σ ≥ one grid spacing ({h_max:.4e}) for its lattice \
                  sums to be placement-independent; got kernel_sigma = {sigma} (refine the grid \
@@ -107,7 +102,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
     }
     if sigma > GAUSSIAN_MAX_CELLS * h_min * (1.0 + 1e-12) {
         return Err(ConfigError::invalid(
-            "kernel_sigma",
+            key::KERNEL_SIGMA,
             format!(
                 "kernel_sigma = {sigma} is {:.2} grid spacings ({h_min:.4e}); the Gaussian \
                  stencil allows at most {GAUSSIAN_MAX_CELLS}: coarsen the grid or narrow σ",
@@ -117,7 +112,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
     }
     if 2.0 * GAUSSIAN_CUTOFF * sigma >= grid.lx {
         return Err(ConfigError::invalid(
-            "kernel_sigma",
+            key::KERNEL_SIGMA,
             format!(
                 "kernel_sigma = {sigma}: the Gaussian's {GAUSSIAN_CUTOFF}σ reach on both \
                  sides would wrap round the periodic channel (Lx = {})",
@@ -125,7 +120,7 @@ fn kernel_from(c: &Common, grid: &Grid) -> Result<Kernel, ConfigError> {
             ),
         ));
     }
-    Ok(kernel.with_sigma(sigma))
+    Ok(kernel)
 }
 
 /// The fluid's initial state: at rest, or the developed profile of the flow.
@@ -170,19 +165,19 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     // before any allocation: a mistyped size must be an error, not an abort
     super::memory::check(scene, p)?;
     let c = Common::from_params(p)?;
-    let grid = grid_from(&c)?;
-    let dt = positive("dt", c.dt)?;
+    let grid = grid_from(&c.numerics.grid)?;
+    let dt = positive(key::DT, c.numerics.dt)?;
     let t_end = positive("t_end", c.t_end)?;
     let sample_dt = positive("sample_dt", c.sample_dt)?;
-    let kernel = kernel_from(&c, &grid)?;
-    let scheme: Scheme = c.scheme.parse()?;
+    let kernel = kernel_from(&c.numerics.kernel, &grid)?;
+    let scheme: Scheme = c.numerics.scheme.parse()?;
     let guard = Guard {
         cfl_max: positive("cfl_max", c.cfl_max)?,
         length_error_max: positive("length_error_max", c.length_error_max)?,
     };
     if dt > t_end {
         return Err(ConfigError::invalid(
-            "dt",
+            key::DT,
             format!("dt = {dt} is larger than t_end = {t_end}"),
         ));
     }
@@ -257,8 +252,8 @@ fn check_contact_reach(range: f64, kernel: Kernel, grid: &Grid) -> Result<(), Co
 /// for a Gaussian with σ = h), for cost estimates: spreading and interpolation scale with it.
 pub fn kernel_stencil(p: &Params) -> Result<f64, ConfigError> {
     let c = Common::from_params(p)?;
-    let grid = grid_from(&c)?;
-    Ok(kernel_from(&c, &grid)?.stencil_nodes(&grid) / 16.0)
+    let grid = grid_from(&c.numerics.grid)?;
+    Ok(kernel_from(&c.numerics.kernel, &grid)?.stencil_nodes(&grid) / 16.0)
 }
 
 /// Lagrangian points of the named scene's bodies (satellites and wall points included), for
@@ -267,7 +262,7 @@ pub fn kernel_stencil(p: &Params) -> Result<f64, ConfigError> {
 pub fn body_points(scene: &str, p: &Params) -> Result<usize, ConfigError> {
     let entry = super::registry::entry(scene)?;
     let c = Common::from_params(p)?;
-    let grid = grid_from(&c)?;
+    let grid = grid_from(&c.numerics.grid)?;
     let parts = entry.scene.construct(p, &c, &grid)?;
     Ok(parts.bodies.iter().map(|b| b.n_points()).sum())
 }

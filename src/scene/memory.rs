@@ -8,6 +8,7 @@
 //! * the Lagrangian points themselves and a fixed 32 MiB for the program.
 
 use super::Params;
+use super::key;
 use crate::error::ConfigError;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -66,7 +67,7 @@ fn count(p: &Params, key: &str) -> Result<u128, ConfigError> {
 pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     // saturating: N = 2^63 − 1 squared overflows even u128 (an estimate past the limit is
     // all that matters)
-    let cells = count(p, "nx")?.saturating_mul(count(p, "ny")?);
+    let cells = count(p, key::NX)?.saturating_mul(count(p, key::NY)?);
     // a thick filament carries 2m satellite points per centre-line point, m = ⌈a/ds⌉
     // (body/ribbon.rs); the dense matrices are built over all of them
     let n = count(p, "N")?;
@@ -85,7 +86,10 @@ pub fn estimate(scene: &str, p: &Params) -> Result<u128, ConfigError> {
     };
     let fil_points = filaments(scene).saturating_mul(n).saturating_mul(per_point);
     let points = fil_points.saturating_add(count(p, "wall_points")?.saturating_mul(2));
-    let implicit = matches!(p.get("scheme"), Some(super::Value::Str(s)) if s.starts_with("implicit") || s.starts_with("stokes"));
+    let implicit = matches!(
+        p.get(key::SCHEME),
+        Some(super::Value::Str(s)) if s.starts_with("implicit") || s.starts_with("stokes")
+    );
     let dense = if implicit {
         let n2 = fil_points.saturating_mul(2);
         n2.saturating_mul(n2).saturating_mul(24)
@@ -134,8 +138,8 @@ pub fn check(scene: &str, p: &Params) -> Result<u128, ConfigError> {
         } else {
             format!(
                 "mostly the {}×{} grid and N = {} points; use a smaller grid or fewer points",
-                p.usize("nx").unwrap_or(0),
-                p.usize("ny").unwrap_or(0),
+                p.usize(key::NX).unwrap_or(0),
+                p.usize(key::NY).unwrap_or(0),
                 p.usize("N").unwrap_or(0)
             )
         };

@@ -220,7 +220,7 @@ pub const RANGES: &[Range] = &[
               1e5 at 256×64",
     },
     Range {
-        key: "dt",
+        key: super::key::DT,
         min: 1e-9,
         max: 1e3,
         why: "a time step",

@@ -3,6 +3,7 @@
 //! filament ([`Placement`]), and the two driving flows. Each scene file in
 //! [`super::kinds`] combines them with its own keys.
 
+use super::numerics::Numerics;
 use super::params::{Params, non_negative, positive};
 use crate::body::{Contact, Filament, RIBBON_STIFFNESS};
 use crate::error::ConfigError;
@@ -12,19 +13,11 @@ use std::f64::consts::PI;
 
 typed_params! {
     /// Parameters every scene has: the keys of `scenes/common.toml`, and the channel (`Lx`,
-    /// `Ly`, `Re`), which every scene file sets itself.
+    /// `Ly`, `Re`), which every scene file sets itself. The grid, step, scheme and kernel are
+    /// its [`Numerics`].
     pub struct Common {
-        nx: usize = "nx",
-        ny: usize = "ny",
-        lx: f64 = "Lx",
-        ly: f64 = "Ly",
         re: f64 = "Re",
-        dt: f64 = "dt",
         t_end: f64 = "t_end",
-        scheme: String = "scheme",
-        kernel: String = "kernel",
-        /// Absent in case files from before the Gaussian kernel: 0, the 4-point kernels' value.
-        kernel_sigma: Option<f64> = "kernel_sigma",
         advection: bool = "advection",
         start: String = "start",
         sample_dt: f64 = "sample_dt",
@@ -35,6 +28,7 @@ typed_params! {
         /// c of the spacing rule with N = 0 ([`resolve_points`]); absent in older case files.
         point_spacing: Option<f64> = "point_spacing",
         tether_s: f64 = "tether_S",
+        ..numerics: Numerics,
     }
 }
 
@@ -123,11 +117,7 @@ impl ContactParams {
 /// The hydrodynamic radius a of the scene's IB points on `grid` (the Gaussian: 1.4986σ;
 /// the 4-point kernels: ≈ 1.04h; [`crate::ib::Kernel::hydrodynamic_radius`]).
 pub fn hydrodynamic_radius(c: &Common, grid: &crate::grid::Grid) -> Result<f64, ConfigError> {
-    let kernel: crate::ib::Kernel = c
-        .kernel
-        .parse()
-        .map_err(|_| ConfigError::invalid("kernel", format!("`{}` is not a kernel", c.kernel)))?;
-    let kernel = kernel.with_sigma(c.kernel_sigma.unwrap_or(0.0));
+    let kernel = c.numerics.kernel.kernel()?;
     Ok(kernel.hydrodynamic_radius(grid.hx.max(grid.hy)))
 }
 
@@ -235,25 +225,10 @@ pub fn points_for(length: f64, ds_max: f64) -> usize {
     (links as usize + 1).max(3)
 }
 
-/// The kernel width the spacing rule measures ds in: σ with the Gaussian, the grid spacing
-/// max(Lx/nx, Ly/ny) with the 4-point kernels.
-pub fn kernel_width(p: &Params) -> Result<f64, ConfigError> {
-    let gaussian = crate::ib::Kernel::names_gaussian(p.str("kernel")?);
-    let sigma = if p.contains("kernel_sigma") {
-        p.f64("kernel_sigma")?
-    } else {
-        0.0
-    };
-    if gaussian {
-        return positive("kernel_sigma", sigma);
-    }
-    Ok((p.positive("Lx")? / p.usize("nx")? as f64).max(p.positive("Ly")? / p.usize("ny")? as f64))
-}
-
 /// Resolves the spacing rule (issue 33, SPEC §11 "resolution follows the body"): a scene
 /// with `N = 0` gets `N = points_for(L, point_spacing × kernel width)`, so every length of a
 /// campaign is resolved alike. An explicit N > 0 is kept (and `point_spacing` is then not
-/// part of the case id: [`crate::case::id`]). Returns whether N was set.
+/// part of the case id: `case::id`). Returns whether N was set.
 pub fn resolve_points(p: &mut Params) -> Result<bool, ConfigError> {
     if !(p.contains("N") && p.contains("point_spacing") && p.contains("L")) {
         return Ok(false);
@@ -262,7 +237,7 @@ pub fn resolve_points(p: &mut Params) -> Result<bool, ConfigError> {
         return Ok(false);
     }
     let c = p.positive("point_spacing")?;
-    let width = kernel_width(p)?;
+    let width = p.kernel_width()?;
     let n = points_for(p.positive("L")?, c * width);
     p.set("N", n)?;
     Ok(true)
@@ -273,12 +248,11 @@ mod tests {
     use super::*;
 
     /// The spacing rule resolves every filament length to the same ds/σ (within one link's
-    /// rounding), never coarser than point_spacing·σ; an explicit N stays, and its case id
-    /// does not depend on point_spacing.
+    /// rounding), never coarser than point_spacing·σ; an explicit N stays.
     #[test]
     fn the_spacing_rule_gives_one_ds_over_sigma_for_every_length() {
         let base = crate::scene::scene("two_filaments_shear").unwrap().defaults;
-        let sigma = base.f64("kernel_sigma").unwrap();
+        let sigma = base.kernel_spec().unwrap().sigma();
         let c = base.f64("point_spacing").unwrap();
         let mut ratios = Vec::new();
         for l in [0.1, 0.2, 0.3] {
@@ -304,13 +278,10 @@ mod tests {
             .unwrap();
         resolve_points(&mut p).unwrap();
         assert_eq!(p.usize("N").unwrap(), points_for(0.2, c / 128.0));
-        // an explicit N is kept, and point_spacing is not part of its id
+        // an explicit N is kept (and is what its id is made of: case::id's tests)
         let mut q = base.clone();
         assert!(!resolve_points(&mut q).unwrap());
         assert_eq!(q.usize("N").unwrap(), 26);
-        let id = crate::case::id::case_id("two_filaments_shear", &q);
-        q.set("point_spacing", 0.5).unwrap();
-        assert_eq!(id, crate::case::id::case_id("two_filaments_shear", &q));
         assert_eq!(points_for(0.2, 0.01), 21, "an exact ratio gains no point");
     }
 }

@@ -54,15 +54,15 @@ pub trait FromParams: Sized {
     fn from_params(p: &Params) -> Result<Self, ConfigError>;
 }
 
-/// Declare a parameter struct: `field: Type = "Key",` lines, then optional
-/// `..part: Part,` lines for nested [`FromParams`] structs whose keys are read from the
-/// same flat table.
+/// Declare a parameter struct: `field: Type = "Key",` lines (a literal or a constant key),
+/// then optional `..part: Part,` lines for nested [`FromParams`] structs whose keys are read
+/// from the same flat table.
 #[macro_export]
 macro_rules! typed_params {
     (
         $(#[$meta:meta])*
         $vis:vis struct $name:ident {
-            $( $(#[$fmeta:meta])* $field:ident : $ty:ty = $key:literal, )*
+            $( $(#[$fmeta:meta])* $field:ident : $ty:ty = $key:expr, )*
             $( .. $part:ident : $pty:ty, )*
         }
     ) => {

@@ -234,7 +234,7 @@ pub fn jeffery_run(ny: usize, lx: f64, t_end: f64, sets: &[String]) -> JefferyFi
     let key = |s: &str| s.split('=').next().unwrap_or("").trim().to_string();
     all.retain(|a| !sets.iter().any(|s| key(s) == key(a)));
     all.extend(sets.iter().cloned());
-    let dt = scene_value(&all, "dt").unwrap_or(dt);
+    let dt = scene_value(&all, crate::scene::key::DT).unwrap_or(dt);
     let all: Vec<&str> = all.iter().map(|s| s.as_str()).collect();
     let mut b = scene_with("free_filament_shear", &all);
     let every = ((0.01 / dt).round() as u64).max(1);

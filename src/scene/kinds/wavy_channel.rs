@@ -64,9 +64,11 @@ impl Scene for WavyChannel {
         // in kernel widths: hx with the 4-point kernels, σ with the Gaussian (whose width, and
         // so the wall modes it barely spreads, stays put when the grid is refined)
         // (a Gaussian without a valid σ is refused by the scene build)
-        let width = match c.kernel_sigma {
-            Some(sigma) if crate::ib::Kernel::names_gaussian(&c.kernel) => sigma,
-            _ => grid.hx,
+        let kernel = &c.numerics.kernel;
+        let width = if kernel.is_gaussian() {
+            kernel.sigma()
+        } else {
+            grid.hx
         };
         let cutoff = non_negative("wall_filter", self.wall_filter)? * width;
         let (bottom, top) = (
