@@ -1,5 +1,6 @@
-//! Discrete modes that no physics asked for: the point-spacing drift of free filaments, and the
-//! exact point symmetry of the centred scenes that hides the C mode unless a seed is stated.
+//! Discrete modes that no physics asked for: the point-spacing drift of free filaments, the
+//! exact point symmetry of the centred scenes that hides the C mode unless a seed is stated,
+//! and the spacing filter, which removes short link modes but not from the reported stretch.
 
 use ibsweep::body::BodyKind;
 use ibsweep::scene::{Built, build, scene};
@@ -176,4 +177,65 @@ fn free_rod_strain_stays_within_twice_the_rod_estimate_through_a_flip() {
         "ε = {:.3} % < half the estimate",
         100.0 * eps
     );
+}
+
+/// Points on the x axis with link lengths `ds·(1 + a·cos(π·j·(i+½)/m))`.
+fn line_with_mode(m: usize, ds: f64, j: usize, a: f64) -> Vec<[f64; 2]> {
+    let mut x = 0.0;
+    let mut p = vec![[0.0, 0.0]];
+    for i in 0..m {
+        x += ds * (1.0 + a * (std::f64::consts::PI * j as f64 * (i as f64 + 0.5) / m as f64).cos());
+        p.push([x, 0.0]);
+    }
+    p
+}
+
+/// Issue 33: the guard and the reported length error see the state before the filter. An
+/// aligned filament whose links carry a short stretch pattern (±10 %, wavelength ≈ 2.4
+/// links, far below the 4-cell cutoff) is filtered back to even links within the step, yet
+/// the run still reports its stretch, and the body records the energy the filter took.
+#[test]
+fn a_stretched_filament_with_the_filter_on_still_reports_its_stretch() {
+    let mut p = scene("free_filament_shear").unwrap().defaults;
+    p.apply_text(
+        &[
+            "nx=64",
+            "ny=16",
+            "kernel=peskin",
+            "kernel_sigma=0",
+            "L=0.4",
+            "N=21",
+            "spacing_filter=4",
+            "scheme=implicit_cn",
+            "seed_c=0",
+            "angle=0",
+        ]
+        .map(String::from),
+    )
+    .unwrap();
+    let mut built = build("free_filament_shear", &p).unwrap();
+    let sim = &mut built.sim;
+    let m = 20;
+    let ds = 0.4 / m as f64;
+    let stretched = line_with_mode(m, ds, 16, 0.1);
+    let x0 = 1.0 - 0.5 * stretched[m][0];
+    for (q, s) in sim.bodies[0].points.iter_mut().zip(&stretched) {
+        *q = [x0 + s[0], 0.25];
+    }
+    let before = sim.bodies[0]
+        .as_filament()
+        .unwrap()
+        .length_error(&sim.bodies[0].points);
+    assert!(before > 0.19, "{before}");
+    let report = ibsweep::sim::Run::new(1).run(sim, &mut ()).unwrap();
+    let body = &sim.bodies[0];
+    let after = body.as_filament().unwrap().length_error(body.shape());
+    assert!(after < 0.05, "the filter evened the links: {after}");
+    assert!(
+        report.max_length_error > 0.15,
+        "reported {} (the filtered state's is {after})",
+        report.max_length_error
+    );
+    assert!(body.filtered.length_error_before > 0.15);
+    assert!(body.filtered.energy > 0.0 && body.filtered.link_norm > 0.05);
 }
