@@ -65,7 +65,10 @@ fn scene_list() {
             file.display().to_string()
         ));
     }
-    out.push_str("/// Every scene, one per file pair, sorted by file name.\npub static ENTRIES: &[Entry] = &[\n");
+    out.push_str(
+        "/// Every scene, one per file pair, sorted by file name.\n\
+                  pub static ENTRIES: &[Entry] = &[\n",
+    );
     for s in &code {
         let camel: String = s
             .split('_')
@@ -78,7 +81,8 @@ fn scene_list() {
             .collect();
         let toml = root.join("scenes").join(format!("{s}.toml"));
         out.push_str(&format!(
-            "    Entry {{ name: {s:?}, toml: include_str!({:?}), scene: &Registered::<{s}::{camel}>(PhantomData) }},\n",
+            "    Entry {{ name: {s:?}, toml: include_str!({:?}), scene: \
+             &Registered::<{s}::{camel}>(PhantomData) }},\n",
             toml.display().to_string()
         ));
     }

@@ -27,7 +27,8 @@ fn main() {
     let sets = &args[3..];
     println!("# Lx = {lx}, t_end = {t_end}, settings {sets:?}");
     println!(
-        "| ny | h | r | period | rotated (°) | max length error % | max satellite slip / h | wall s |"
+        "| ny | h | r | period | rotated (°) | max length error % \
+         | max satellite slip / h | wall s |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut periods = Vec::new();

@@ -2,10 +2,10 @@
 //!
 //! `cargo run --release --example links -- SCENE [key=value …]` runs the scene's first body
 //! and prints, every 0.1 time units: the orientation θ of the end-to-end vector (degrees), the
-//! mean and largest link strain (and the link where it is) |X_{k+1} − X_k|/Δs − 1, and the amplitude of each cosine
-//! mode j of the link strain along the filament (wavelength 2L/j). Growth confined to the
-//! high modes is the spacing drift that `spacing_filter` removes (compare with
-//! `spacing_filter=0`).
+//! mean and largest link strain (and the link where it is) |X_{k+1} − X_k|/Δs − 1, and the
+//! amplitude of each cosine mode j of the link strain along the filament (wavelength 2L/j).
+//! Growth confined to the high modes is the spacing drift that `spacing_filter` removes
+//! (compare with `spacing_filter=0`).
 
 use ibsweep::body::BodyKind;
 use ibsweep::scene::{build, scene};
@@ -65,11 +65,13 @@ fn report(body: &ibsweep::body::Body, t: f64) {
         .collect();
     let d = [pts[m][0] - pts[0][0], pts[m][1] - pts[0][1]];
     println!(
-        "t={t:.2} theta={:7.2} mean_strain={mean:+.4} max_strain={worst:.4} at_link={worst_at} modes[1..]={}",
+        "t={t:.2} theta={:7.2} mean_strain={mean:+.4} max_strain={worst:.4} at_link={worst_at} \
+         modes[1..]={}",
         d[1].atan2(d[0]).to_degrees(),
         modes.join(" ")
     );
-    // LINKS_PROFILE=1 also prints the strain of every link, to see where along the filament it sits.
+    // LINKS_PROFILE=1 also prints the strain of every link, to see where along the filament
+    // it sits.
     if std::env::var_os("LINKS_PROFILE").is_some() {
         let row: Vec<String> = strain
             .iter()

@@ -767,7 +767,8 @@ padding:0 1em;color:#222}h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;marg
 nav a{margin-right:.8em}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;\
 padding:.25em .6em;text-align:left;vertical-align:top}th{background:#f2f2f2}figure{margin:1em 0}\
 img{max-width:min(100%,1000px);height:auto;border:1px solid #eee}\
-figcaption{color:#555;font-size:.9em}.absent{color:#8a5a00;font-style:italic}.st-done{color:#007a55}.st-unstable{color:#b06e00}\
+figcaption{color:#555;font-size:.9em}.absent{color:#8a5a00;font-style:italic}\
+.st-done{color:#007a55}.st-unstable{color:#b06e00}\
 .st-failed{color:#c04000}footer{margin-top:3em;color:#777;font-size:.85em}";
 
 fn cell_text(v: Value) -> String {

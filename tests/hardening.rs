@@ -201,7 +201,8 @@ fn retry_sweep(dir: &Path, t_end: f64) -> PathBuf {
         dir,
         "retry.toml",
         &format!(
-            "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"explicit\"\n\
+            "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
+             kernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"explicit\"\n\
              Ks = 50000.0\nKb = 1.0\ndt = 5.0e-4\nt_end = {t_end}\nsample_dt = 0.05\n"
         ),
     )

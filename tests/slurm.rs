@@ -114,7 +114,8 @@ fn shard_arguments_of_the_task_command() {
     assert_eq!(
         exec,
         [
-            "exec '/opt/ibsweep/bin/ibsweep' run '/home/me/sweeps/quick.toml' --out '/scratch/runs/c' \
+            "exec '/opt/ibsweep/bin/ibsweep' run '/home/me/sweeps/quick.toml' --out \
+             '/scratch/runs/c' \
              --shard \"${SLURM_ARRAY_TASK_ID}/4\" --jobs 3"
         ],
         "{a}"

@@ -60,11 +60,14 @@ fn run(sweep: &Path, out: &Path, extra: &[&str]) -> Output {
 }
 
 /// Two stable cases of the two-filament scene (tiny grid, short run).
-const STABLE: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\n\
+const STABLE: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
+                      kernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\n\
+                      scheme = \"implicit_cn\"\n\
 dt = 2.0e-4\nt_end = 0.04\nsample_dt = 0.01\n[axes]\nKb = [0.1, 1.0]\n";
 
 /// Explicit forces with Ks = 50000 at dt = 5e-4: unstable at step 36 (t = 0.018).
-const UNSTABLE: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\n\
+const UNSTABLE: &str = "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\n\
+                        kernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\n\
 scheme = \"explicit\"\nKs = 50000.0\nKb = 1.0\ndt = 5.0e-4\nt_end = 0.04\nsample_dt = 0.01\n";
 
 /// The file as polars reads it.
@@ -443,7 +446,8 @@ fn status_sees_a_running_case_from_its_checkpoint_and_estimates_wall_time() {
     let sweep = write(
         &dir,
         "two.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\n\
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\n\
+         kernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\n\
          sample_dt = 0.01\n[axes]\nt_end = [0.04, 400.0]\n",
     );
     let out = dir.join("out");
@@ -531,7 +535,8 @@ fn an_interrupted_run_with_nothing_finished_writes_no_summary() {
     let sweep = write(
         &dir,
         "long.toml",
-        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\nkernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\n\
+        "scene = \"two_filaments_shear\"\n[params]\nnx = 64\nny = 16\nN = 10\nkernel = \"peskin\"\n\
+         kernel_sigma = 0.0\nspacing_filter = 8.0\nscheme = \"implicit_cn\"\ndt = 2.0e-4\n\
          t_end = 400.0\nsample_dt = 0.01\n",
     );
     let out = dir.join("out");

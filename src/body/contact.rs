@@ -107,7 +107,9 @@ impl Contact {
             return Err(ConfigError::invalid(
                 "D",
                 format!(
-                    "the bodies start with centre lines {gap:.4} apart, closer than two hydrodynamic radii (2a = {:.4}, a = {a:.4}): they overlap by {:.4}; place them further apart",
+                    "the bodies start with centre lines {gap:.4} apart, closer than two \
+                     hydrodynamic radii (2a = {:.4}, a = {a:.4}): they overlap by {:.4}; place \
+                     them further apart",
                     2.0 * a,
                     -surface
                 ),
@@ -117,7 +119,10 @@ impl Contact {
             return Err(ConfigError::invalid(
                 "contact_gap",
                 format!(
-                    "the bodies start with surfaces {surface:.4} apart ({:.2} radii, centre lines {gap:.4}), inside the contact range of {:.2} radii ({:.4}): the repulsion would act from t = 0; place them further apart, lower contact_gap below {:.2} or set contact = false",
+                    "the bodies start with surfaces {surface:.4} apart ({:.2} radii, centre lines \
+                     {gap:.4}), inside the contact range of {:.2} radii ({:.4}): the repulsion \
+                     would act from t = 0; place them further apart, lower contact_gap below {:.2} \
+                     or set contact = false",
                     surface / a,
                     self.range / a - 2.0,
                     self.range,

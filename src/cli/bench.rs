@@ -121,7 +121,8 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
     };
     eprintln!(
         "calibrating: {} schemes × {} runs, single thread: explicit ≥ {seconds} s each, the \
-         implicit and Stokes schemes over the scene's whole t_end, then the default cases of {} scenes (about 5 minutes in all)",
+         implicit and Stokes schemes over the scene's whole t_end, then the default cases of {} \
+         scenes (about 5 minutes in all)",
         bench::CALIBRATION_SCHEMES.len(),
         bench::CALIBRATION_RUNS.len(),
         bench::CALIBRATION_SCENES.len()
