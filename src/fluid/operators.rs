@@ -19,15 +19,21 @@ fn wrap_next(i: usize, n: usize) -> usize {
     if i + 1 == n { 0 } else { i + 1 }
 }
 
+/// The y second difference `(1, −2, 1)/hy²` over `m` rows, before its wall rows are set.
+fn second_difference(grid: &Grid, m: usize) -> Tridiag {
+    let r = 1.0 / (grid.hy * grid.hy);
+    Tridiag {
+        lower: vec![r; m],
+        diag: vec![-2.0 * r; m],
+        upper: vec![r; m],
+    }
+}
+
 /// `Ly` for `u` (cell-centred in y, Dirichlet walls through the quadratic ghost).
 pub fn ly_u(grid: &Grid) -> Tridiag {
     let ny = grid.ny;
     let r = 1.0 / (grid.hy * grid.hy);
-    let mut t = Tridiag {
-        lower: vec![r; ny],
-        diag: vec![-2.0 * r; ny],
-        upper: vec![r; ny],
-    };
+    let mut t = second_difference(grid, ny);
     t.diag[0] = -4.0 * r;
     t.upper[0] = 4.0 / 3.0 * r;
     t.diag[ny - 1] = -4.0 * r;
@@ -43,24 +49,14 @@ pub fn ly_u_wall_terms(grid: &Grid, u_bottom: f64, u_top: f64) -> (f64, f64) {
 
 /// `Ly` for the interior rows 1..ny−1 of `v` (Dirichlet v = 0 on the walls).
 pub fn ly_v(grid: &Grid) -> Tridiag {
-    let m = grid.ny - 1;
-    let r = 1.0 / (grid.hy * grid.hy);
-    Tridiag {
-        lower: vec![r; m],
-        diag: vec![-2.0 * r; m],
-        upper: vec![r; m],
-    }
+    second_difference(grid, grid.ny - 1)
 }
 
 /// `Ly` for pressure: `D G` in y, homogeneous Neumann at the walls.
 pub fn ly_p(grid: &Grid) -> Tridiag {
     let ny = grid.ny;
     let r = 1.0 / (grid.hy * grid.hy);
-    let mut t = Tridiag {
-        lower: vec![r; ny],
-        diag: vec![-2.0 * r; ny],
-        upper: vec![r; ny],
-    };
+    let mut t = second_difference(grid, ny);
     t.diag[0] = -r;
     t.diag[ny - 1] = -r;
     t
