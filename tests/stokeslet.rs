@@ -3,9 +3,13 @@
 //! free filament, Jeffery rotation of a rigid rod and of a stiff filament, and agreement with
 //! the IB `stokes` scheme on one case.
 
+use ibsweep::fluid::stokes::StokesSolver;
+use ibsweep::grid::{Grid, MacVector};
+use ibsweep::ib::{Kernel, interpolate, spread};
 use ibsweep::observe::shape::{exterior_angle_mid, orientation};
 use ibsweep::scene::{Built, Params, build, scene};
 use ibsweep::stokeslet::Blob;
+use ibsweep::stokeslet::channel::Channel;
 use ibsweep::stokeslet::rigid::{aspect_from_rates, jeffery_rate, rod, rotation_rate};
 use std::f64::consts::PI;
 
@@ -144,7 +148,13 @@ fn max_bow(pts: &[[f64; 2]]) -> f64 {
 fn straight_filament_stays_straight_at_vff_1000() {
     let mut b = built(
         "free_filament_shear",
-        &["scheme=stokeslet", "seed_c=0", "Kb=1.6e-4", "t_end=0.8"],
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            "seed_c=0",
+            "Kb=1.6e-4",
+            "t_end=0.8",
+        ],
     );
     let mut worst = 0.0f64;
     let every = 20;
@@ -168,7 +178,12 @@ fn straight_filament_stays_straight_at_vff_1000() {
 fn seeded_min_beta(kb: &str) -> f64 {
     let mut b = built(
         "free_filament_shear",
-        &["scheme=stokeslet", &format!("Kb={kb}"), "t_end=0.8"],
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            &format!("Kb={kb}"),
+            "t_end=0.8",
+        ],
     );
     history(&mut b, 0.8)
         .iter()
@@ -236,6 +251,7 @@ fn jeffery_gap(dt: &str) -> f64 {
         "free_filament_shear",
         &[
             "scheme=stokeslet",
+            "stokeslet_walls=false",
             "Kb=1.0",
             "seed_c=0",
             "t_end=1.2",
@@ -315,5 +331,83 @@ fn stokeslet_and_ib_stokes_agree_on_one_case() {
     assert!(
         (b_ib - b_sk).abs() < 5.0,
         "min β {b_ib:.2}° (IB) vs {b_sk:.2}° (stokeslet)"
+    );
+}
+
+/// (max error of the channel tensor, max error of the periodic free-space one, scale) against
+/// spread–solve–interpolate on the MAC grid for a unit force at `src`, over `targets`.
+fn mac_vs_channel(channel: Channel, nx: usize, ny: usize) -> (f64, f64, f64) {
+    let sigma = channel.blob.eps / 2.0;
+    let grid = Grid::new(nx, ny, channel.lx, channel.ly).unwrap();
+    let kernel = Kernel::Gaussian { sigma };
+    let mut solver = StokesSolver::new(grid, 1.0);
+    let src = [0.4, 0.18];
+    let targets = [
+        src,
+        [0.41, 0.18],
+        [0.4, 0.21],
+        [0.45, 0.22],
+        [0.6, 0.4],
+        [0.8, 0.08],
+        [0.95, 0.3],
+    ];
+    let inv = channel.mode_inverses(channel.modes_for(&[src[0], src[1], 0.8, 0.08]).unwrap());
+    let (mut err, mut err_free, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+    for b in 0..2 {
+        let mut f = [0.0; 2];
+        f[b] = 1.0;
+        let mut force = MacVector::zeros(&grid);
+        spread(&grid, kernel, &[src], &[f], &mut force);
+        let mut vel = MacVector::zeros(&grid);
+        solver.solve(&force, 0.0, (0.0, 0.0), &mut vel, None);
+        let mac = interpolate(&grid, kernel, &vel, &targets);
+        for (t, u) in targets.iter().zip(&mac) {
+            let g = channel.tensor(&inv, *t, src);
+            let xi = [channel.wrap(t[0] - src[0]), t[1] - src[1]];
+            let (bl, pd) = (channel.blob.tensor(xi), channel.periodic_difference(xi));
+            for a in 0..2 {
+                err = err.max((u[a] - g[a][b]).abs());
+                err_free = err_free.max((u[a] - bl[a][b] - pd[a][b]).abs());
+                scale = scale.max(g[a][b].abs());
+            }
+        }
+    }
+    (err, err_free, scale)
+}
+
+/// The channel's regularized Stokeslet against an independent solver: a unit force spread
+/// with the Gaussian of σ = 1/64, steady Stokes on the MAC grid (`fluid::stokes`, walls at
+/// rest, h = σ/4) and interpolated with the same Gaussian, which tends to the channel
+/// Green's function with ε = 2σ as h → 0. At the source, beside it, across the channel and
+/// 0.08 from a wall, both force directions: the error is ≤ 2e-3 of the largest velocity
+/// (measured 1.6e-4, falling 3.9× from h = σ/2), against 6e-2 for the periodic free-space
+/// tensor without the walls' part.
+#[test]
+fn channel_stokeslet_matches_the_mac_stokes_solver() {
+    let channel = Channel {
+        blob: Blob { eps: 2.0 / 64.0 },
+        lx: 1.0,
+        ly: 0.5,
+    };
+    let (coarse, _, _) = mac_vs_channel(channel, 128, 64);
+    let (err, err_free, scale) = mac_vs_channel(channel, 256, 128);
+    eprintln!(
+        "MAC vs channel: {:.2e} (h = σ/2), {:.2e} (h = σ/4); free space {:.2e}; scale {scale:.3e}",
+        coarse / scale,
+        err / scale,
+        err_free / scale
+    );
+    assert!(
+        err < 2e-3 * scale,
+        "channel tensor off by {:e} of {scale:e}",
+        err / scale
+    );
+    assert!(
+        err < 0.5 * coarse,
+        "no convergence under h/2: {coarse:e} -> {err:e}"
+    );
+    assert!(
+        err_free > 20.0 * err,
+        "the walls' part is not what matches: {err_free:e}"
     );
 }

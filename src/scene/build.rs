@@ -228,6 +228,7 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     let widths = non_negative("spacing_filter", c.spacing_filter)?;
     sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
     sim.contact = contact;
+    sim.stokeslet_walls = scheme == Scheme::Stokeslet && c.stokeslet_walls.unwrap_or(false);
     Ok(Built { sim, layout })
 }
 

@@ -35,6 +35,8 @@ typed_params! {
         /// c of the spacing rule with N = 0 ([`resolve_points`]); absent in older case files.
         point_spacing: Option<f64> = "point_spacing",
         tether_s: f64 = "tether_S",
+        /// Absent in case files from before the channel's Stokeslet: free space.
+        stokeslet_walls: Option<bool> = "stokeslet_walls",
     }
 }
 

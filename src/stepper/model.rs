@@ -51,6 +51,9 @@ pub struct Simulation {
     pub spacing_cutoff: Option<f64>,
     /// Repulsion between filaments ([`crate::body::contact`]); `None` lets them overlap.
     pub contact: Option<Contact>,
+    /// The `stokeslet` scheme's mobility: the channel's Green's function (periodic x, no-slip
+    /// walls at y = 0 and Ly) if true, free space if false; other schemes ignore it.
+    pub stokeslet_walls: bool,
 }
 
 impl Simulation {
@@ -89,6 +92,7 @@ impl Simulation {
             implicit_stats: ImplicitStats::default(),
             spacing_cutoff: None,
             contact: None,
+            stokeslet_walls: false,
         }
     }
 

@@ -8,7 +8,8 @@
 //! (I − dt·M(Xⁿ) K(Xⁿ) P) ΔX = dt·(U_bg(Xⁿ) + M(Xⁿ) F(Xⁿ)),      X^{n+1} = Xⁿ + ΔX,
 //! ```
 //!
-//! `M` the dense regularized-Stokeslet mobility, `K = ∂F/∂X` the exact Jacobian and `P` the
+//! `M` the dense regularized-Stokeslet mobility (free space, or the channel's Green's function
+//! with `stokeslet_walls`: [`crate::stokeslet::channel`]), `K = ∂F/∂X` the exact Jacobian and `P` the
 //! projection that removes each body's rigid rotation (about its centroid) from ΔX, solved
 //! densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
 //!
@@ -34,6 +35,7 @@ use super::model::Simulation;
 use crate::error::{ConfigError, Instability};
 use crate::fluid::{Driving, exact};
 use crate::ib::Kernel;
+use crate::stokeslet::channel::Channel;
 use crate::stokeslet::{Blob, matrix};
 use nalgebra::DMatrix;
 
@@ -56,7 +58,7 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
     let xn = gather(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
     let fxn = gather(ids.iter().map(|&k| sim.work.forces[k].as_slice()));
     let n2 = xn.len();
-    let m = matrix(blob, mu, &xn);
+    let m = mobility(sim, blob, mu, &xn)?;
     let mut k = dense_jacobian(sim, &ids, &xn);
     project_rotations(sim, &ids, &xn, &mut k);
     let mut rhs = &m * nalgebra::DVector::from_column_slice(&fxn);
@@ -81,6 +83,32 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
     scatter(sim, &ids, &xn, dx.as_slice(), dt);
     sim.fluid_state.time = t + dt;
     Ok(())
+}
+
+/// The dense mobility at the points: the channel's Green's function with
+/// `stokeslet_walls` ([`Channel`]), else free space. A point outside the channel stops the run.
+fn mobility(
+    sim: &Simulation,
+    blob: Blob,
+    mu: f64,
+    xn: &[f64],
+) -> Result<DMatrix<f64>, Instability> {
+    if !sim.stokeslet_walls {
+        return Ok(matrix(blob, mu, xn));
+    }
+    let channel = Channel {
+        blob,
+        lx: sim.grid.lx,
+        ly: sim.grid.ly,
+    };
+    channel
+        .matrix(mu, xn)
+        .map_err(|why| Instability::NonFinite {
+            quantity: format!("stokeslet mobility ({why})"),
+            step: sim.steps + 1,
+            time: sim.fluid_state.time,
+            dt: sim.dt,
+        })
 }
 
 fn gather<'a>(parts: impl Iterator<Item = &'a [[f64; 2]]>) -> Vec<f64> {
@@ -132,7 +160,8 @@ fn scatter(sim: &mut Simulation, ids: &[usize], xn: &[f64], dx: &[f64], dt: f64)
 }
 
 /// The imposed flow at the points: the channel's undisturbed Couette + Poiseuille profile
-/// (linear shear for the shear scenes), added at each point as in free space.
+/// (linear shear for the shear scenes), added at each point; the mobility's disturbance
+/// vanishes on the walls (with `stokeslet_walls`), which move with this profile.
 fn add_background(sim: &Simulation, pts: &[f64], t: f64, out: &mut [f64]) {
     let flow = &sim.fluid.flow;
     let g = match flow.driving {
@@ -203,8 +232,8 @@ fn dense_jacobian(sim: &Simulation, ids: &[usize], xn: &[f64]) -> DMatrix<f64> {
 }
 
 /// What the scheme needs of a scene, checked before the run: the Gaussian kernel (its σ is
-/// the blob's width) and no target-point walls (free space: the walls' penalty points would
-/// need the channel's Green's function).
+/// the blob's width) and no target-point walls (their penalty points are not coupled to the
+/// Green's function; the channel's flat walls are in it).
 pub fn check_scene(kernel: Kernel, bodies: &[crate::body::Body]) -> Result<(), ConfigError> {
     if blob_of(kernel).is_none() {
         return Err(ConfigError::invalid(
@@ -220,8 +249,8 @@ pub fn check_scene(kernel: Kernel, bodies: &[crate::body::Body]) -> Result<(), C
         return Err(ConfigError::invalid(
             "scheme",
             format!(
-                "scheme = \"stokeslet\" is free space and takes filaments only; this scene has \
-                 the wall `{}` (use scheme = \"stokes\")",
+                "scheme = \"stokeslet\" takes filaments only (its walls are the channel's flat \
+                 ones); this scene has the wall `{}` (use scheme = \"stokes\")",
                 w.name
             ),
         ));

@@ -1,12 +1,15 @@
 //! The second method for creeping flow: regularized Stokeslets (Cortez 2001; Cortez, Fauci &
 //! Medovikov 2005). Owns the closed-form Stokeslet of the 2D Gaussian blob ([`blob`]), the
 //! dense free-space mobility of a set of points (this file) and the rigid-body resistance
-//! solve used to read a body's effective Jeffery aspect ratio ([`rigid`]). No grid: a point's
-//! velocity is the background flow at it plus `Σ_j S_ε(X_i − X_j) F_j / μ`. The time step that
+//! solve used to read a body's effective Jeffery aspect ratio ([`rigid`]), and the channel's
+//! Green's function (periodic in x, no-slip walls; [`channel`]). No grid: a point's
+//! velocity is the background flow at it plus `Σ_j S_ε(X_i − X_j) F_j / μ` (or the channel's
+//! `G(X_i, X_j)`). The time step that
 //! uses it (scheme `stokeslet`) is [`crate::stepper::stokeslet`]; docs/stokeslet.md has the
 //! derivation and the comparison with the IB `stokes` scheme.
 
 pub mod blob;
+pub mod channel;
 pub mod rigid;
 
 pub use blob::{Blob, EULER_GAMMA, e1, ein};
