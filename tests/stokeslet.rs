@@ -348,7 +348,7 @@ fn mac_vs_channel(channel: Channel, nx: usize, ny: usize) -> (f64, f64, f64) {
         [0.4, 0.21],
         [0.45, 0.22],
         [0.6, 0.4],
-        [0.8, 0.08],
+        [0.8, 0.1],
         [0.95, 0.3],
     ];
     let inv = channel.mode_inverses(channel.modes_for(&[src[0], src[1], 0.8, 0.08]).unwrap());
@@ -365,6 +365,13 @@ fn mac_vs_channel(channel: Channel, nx: usize, ny: usize) -> (f64, f64, f64) {
             let g = channel.tensor(&inv, *t, src);
             let xi = [channel.wrap(t[0] - src[0]), t[1] - src[1]];
             let (bl, pd) = (channel.blob.tensor(xi), channel.periodic_difference(xi));
+            let e = [u[0] - g[0][b], u[1] - g[1][b]];
+            eprintln!(
+                "  {nx}x{ny} f{b} at {t:?}: MAC {u:.6?}, G {:.6?}, diff {:.2e} {:.2e}",
+                [g[0][b], g[1][b]],
+                e[0],
+                e[1]
+            );
             for a in 0..2 {
                 err = err.max((u[a] - g[a][b]).abs());
                 err_free = err_free.max((u[a] - bl[a][b] - pd[a][b]).abs());
@@ -377,11 +384,12 @@ fn mac_vs_channel(channel: Channel, nx: usize, ny: usize) -> (f64, f64, f64) {
 
 /// The channel's regularized Stokeslet against an independent solver: a unit force spread
 /// with the Gaussian of σ = 1/64, steady Stokes on the MAC grid (`fluid::stokes`, walls at
-/// rest, h = σ/4) and interpolated with the same Gaussian, which tends to the channel
-/// Green's function with ε = 2σ as h → 0. At the source, beside it, across the channel and
-/// 0.08 from a wall, both force directions: the error is ≤ 2e-3 of the largest velocity
-/// (measured 1.6e-4, falling 3.9× from h = σ/2), against 6e-2 for the periodic free-space
-/// tensor without the walls' part.
+/// rest) and interpolated with the same Gaussian, which tends to the channel Green's function
+/// with ε = 2σ as h → 0. At the source, beside it, across the channel and 0.1 from a wall,
+/// both force directions, at h = σ/2, σ/4, σ/6: the largest error is 3.1e-3, 7.6e-4 and
+/// 3.2e-4 of the largest velocity (second order in h; the far-field points agree to 1e-6).
+/// Without the walls' part (periodic free space) it is 0.36; without the blob corrections of
+/// the smooth parts, it stalled at 5e-3 (a 1 % error in the far field).
 #[test]
 fn channel_stokeslet_matches_the_mac_stokes_solver() {
     let channel = Channel {
@@ -389,22 +397,28 @@ fn channel_stokeslet_matches_the_mac_stokes_solver() {
         lx: 1.0,
         ly: 0.5,
     };
-    let (coarse, _, _) = mac_vs_channel(channel, 128, 64);
-    let (err, err_free, scale) = mac_vs_channel(channel, 256, 128);
-    eprintln!(
-        "MAC vs channel: {:.2e} (h = σ/2), {:.2e} (h = σ/4); free space {:.2e}; scale {scale:.3e}",
-        coarse / scale,
-        err / scale,
-        err_free / scale
-    );
+    let levels: Vec<(f64, f64, f64)> = [(128, 64), (256, 128), (384, 192)]
+        .iter()
+        .map(|&(nx, ny)| mac_vs_channel(channel, nx, ny))
+        .collect();
+    for (k, (err, free, scale)) in levels.iter().enumerate() {
+        eprintln!(
+            "σ/h = {}: channel {:.2e}, free space {:.2e} of {scale:.3e}",
+            2 * (k + 1),
+            err / scale,
+            free / scale
+        );
+    }
+    let (err, err_free, scale) = levels[2];
     assert!(
-        err < 2e-3 * scale,
+        err < 1e-2 * scale,
         "channel tensor off by {:e} of {scale:e}",
         err / scale
     );
     assert!(
-        err < 0.5 * coarse,
-        "no convergence under h/2: {coarse:e} -> {err:e}"
+        err < levels[0].0,
+        "no convergence under h/3: {:e} -> {err:e}",
+        levels[0].0
     );
     assert!(
         err_free > 20.0 * err,

@@ -146,12 +146,13 @@ impl Channel {
         ]
     }
 
-    /// The walls' correction `W(x, x₀)` (module docs) with the modes of `inv`.
-    pub fn wall_part(self, inv: &Modes, x: [f64; 2], x0: [f64; 2]) -> Tensor {
+    /// The walls' correction `W(x, x₀)` (module docs) with the modes of `inv`, and its
+    /// Laplacian in `x`: per mode `(D² − k²)ψ_h = −2k²(b e^{−ky} + d e^{−k(H−y)})`.
+    pub fn wall_part(self, inv: &Modes, x: [f64; 2], x0: [f64; 2]) -> (Tensor, Tensor) {
         let (h, l, k1) = (self.ly, self.lx, self.k1());
         let (y, y0) = (x[1], x0[1]);
         // k = 0: the channel's profile (y(H−y0) or y0(H−y))/(LH) less P's mean (1 − k1|η|)/4π
-        let mut t = [[0.0; 2]; 2];
+        let (mut t, mut lap) = ([[0.0; 2]; 2], [[0.0; 2]; 2]);
         t[0][0] = -1.0 / (4.0 * PI) + (y0 * (h - y) + (h - y0) * y) / (2.0 * l * h);
         // e^{−k y}, e^{−k(H−y)}, e^{−k y0}, e^{−k(H−y0)} and e^{ikξ} by recurrence in the mode
         let steps = [y, h - y, y0, h - y0].map(|d| (-k1 * d).exp());
@@ -190,17 +191,63 @@ impl Channel {
             t[1][0] += 2.0 * k * px * sn;
             t[0][1] -= 2.0 * dpy * sn;
             t[1][1] += 2.0 * k * py * cs;
+            // ΔW: Ψ = −2k²(b e^{−ky} + d e^{−k(H−y)}), Ψ' = 2k³(b e^{−ky} − d e^{−k(H−y)})
+            let lx = (
+                -2.0 * k * k * (cx[1] * ey + cx[3] * ehy),
+                2.0 * k.powi(3) * (cx[1] * ey - cx[3] * ehy),
+            );
+            let ly = (
+                -2.0 * k * k * (cy[1] * ey + cy[3] * ehy),
+                2.0 * k.powi(3) * (cy[1] * ey - cy[3] * ehy),
+            );
+            lap[0][0] += 2.0 * lx.1 * cs;
+            lap[1][0] += 2.0 * k * lx.0 * sn;
+            lap[0][1] -= 2.0 * ly.1 * sn;
+            lap[1][1] += 2.0 * k * ly.0 * cs;
         }
-        t
+        (t, lap)
+    }
+
+    /// `μΔ(P − S₀)(ξ)`: with the harmonic D of [`Self::periodic_difference`],
+    /// `4πΔ(P − S₀) = [−2D_yy, 2D_xy; 2D_xy, 2D_yy]`, and `D = ln k − ½ + k²(y² − x²)/24 + O(r⁴)`
+    /// at the source.
+    pub fn periodic_laplacian(self, xi: [f64; 2]) -> Tensor {
+        let k = self.k1();
+        let [x, y] = xi;
+        let r2 = x * x + y * y;
+        let (dyy, dxy) = if k * k * r2 < 1e-8 {
+            (k * k / 12.0, 0.0)
+        } else {
+            let (sh, sn) = ((0.5 * k * y).sinh(), (0.5 * k * x).sin());
+            let c = 2.0 * (sh * sh + sn * sn); // cosh ky − cos kx
+            // 1 − cosh ky cos kx = 2 sin²(kx/2) − 2 cos kx sinh²(ky/2)
+            let num = 2.0 * sn * sn - 2.0 * (k * x).cos() * sh * sh;
+            let ayy = 0.5 * k * k * num / (c * c);
+            let axy = -0.5 * k * k * (k * x).sin() * (k * y).sinh() / (c * c);
+            let r4 = r2 * r2;
+            (ayy - (x * x - y * y) / r4, axy + 2.0 * x * y / r4)
+        };
+        let c = 1.0 / (4.0 * PI);
+        [
+            [-2.0 * c * dyy, 2.0 * c * dxy],
+            [2.0 * c * dxy, 2.0 * c * dyy],
+        ]
     }
 
     /// The regularized channel tensor `μ G(x, x₀)`: velocity at `x` per unit force at `x₀`.
+    /// The smooth parts carry the blob to O(ε⁴): the images' `(ε²/4)Δ(P − S₀)` (exact: a
+    /// Gaussian blob far from its centre is `S₀ + (ε²/4)ΔS₀`) and the walls'
+    /// `(ε²/8)(Δ_x + Δ_x₀)W` (a Gaussian of variance σ² = ε²/4 on each argument, as the IB
+    /// scheme's spread and interpolation; `Δ_x₀W(x, x₀) = [Δ_x W(x₀, x)]ᵀ` by reciprocity).
     pub fn tensor(self, inv: &Modes, x: [f64; 2], x0: [f64; 2]) -> Tensor {
         let xi = [self.wrap(x[0] - x0[0]), x[1] - x0[1]];
-        add(
-            add(self.blob.tensor(xi), self.periodic_difference(xi)),
-            self.wall_part(inv, x, x0),
-        )
+        let e2 = self.blob.eps * self.blob.eps;
+        let (w, lap) = self.wall_part(inv, x, x0);
+        let (_, lap0) = self.wall_part(inv, x0, x);
+        let free = add(self.blob.tensor(xi), self.periodic_difference(xi));
+        let images = scale(self.periodic_laplacian(xi), 0.25 * e2);
+        let walls = add(w, scale(add(lap, transpose(lap0)), 0.125 * e2));
+        add(add(free, images), walls)
     }
 
     /// The singular channel Green's function `μ(P + W)` (the blob replaced by `S₀`), whose
@@ -209,7 +256,7 @@ impl Channel {
         let xi = [self.wrap(x[0] - x0[0]), x[1] - x0[1]];
         add(
             add(singular_stokeslet(xi), self.periodic_difference(xi)),
-            self.wall_part(inv, x, x0),
+            self.wall_part(inv, x, x0).0,
         )
     }
 
@@ -244,6 +291,14 @@ pub fn singular_stokeslet(xi: [f64; 2]) -> Tensor {
         [c * (a + b * xi[0] * xi[0]), c * b * xi[0] * xi[1]],
         [c * b * xi[0] * xi[1], c * (a + b * xi[1] * xi[1])],
     ]
+}
+
+fn scale(a: Tensor, s: f64) -> Tensor {
+    a.map(|r| r.map(|v| v * s))
+}
+
+fn transpose(a: Tensor) -> Tensor {
+    [[a[0][0], a[1][0]], [a[0][1], a[1][1]]]
 }
 
 fn add(a: Tensor, b: Tensor) -> Tensor {
@@ -303,7 +358,7 @@ mod tests {
         let mut worst = 0.0f64;
         for x0 in SOURCES {
             for x in SOURCES {
-                let (a, b) = (c.wall_part(&inv, x, x0), c.wall_part(&inv, x0, x));
+                let (a, b) = (c.wall_part(&inv, x, x0).0, c.wall_part(&inv, x0, x).0);
                 let bt = [[b[0][0], b[1][0]], [b[0][1], b[1][1]]];
                 worst = worst.max(max_abs(sub(a, bt)));
             }
