@@ -288,49 +288,64 @@ fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
     );
 }
 
-/// (max |Δθ| in degrees over t ≤ 0.75, min β of each) between the IB `stokes` scheme and
-/// `stokeslet` for a wide filament (σ = 1/64, σ/h = 1 on 128×64, Ly = 1) at VFF 32.
-fn ib_vs_stokeslet() -> (f64, f64, f64) {
-    let common = [
+/// θ(t), β(t) of a wide filament (σ = 1/64, σ/h = 1 on 128×32, the scene's channel
+/// Ly = 0.5) at VFF 32 to t = 0.75, under `scheme` with the extra `sets`.
+fn channel_case(scheme: &str, sets: &[&str]) -> Vec<(f64, f64, f64)> {
+    let mut all = vec![
         "kernel_sigma=0.015625",
         "nx=128",
-        "ny=64",
-        "Ly=1.0",
+        "ny=32",
         "Kb=0.005",
         "t_end=0.75",
     ];
-    let run = |scheme: &str| {
-        let mut sets = common.to_vec();
-        let s = format!("scheme={scheme}");
-        sets.push(&s);
-        history(&mut built("free_filament_shear", &sets), 0.75)
-    };
-    let (ib, sk) = (run("stokes"), run("stokeslet"));
-    let gap = ib
-        .iter()
-        .zip(&sk)
-        .map(|(a, b)| (a.1 - b.1).abs())
-        .fold(0.0, f64::max);
-    let min_beta = |h: &[(f64, f64, f64)]| h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min);
-    (gap, min_beta(&ib), min_beta(&sk))
+    let s = format!("scheme={scheme}");
+    all.push(&s);
+    all.extend_from_slice(sets);
+    history(&mut built("free_filament_shear", &all), 0.75)
 }
 
-/// The two methods agree on one case, the IB channel at Ly = 1 (walls 5 L from the
-/// filament) against free space: θ(t) within 2° and min β within 5°. Measured 1.22° and
-/// 121.35° (IB) vs 124.87°: the walls' share, which the Ly ladder in results/stokeslet/
-/// measures (min β +12.8° from Ly = 0.5 to 2 at σ = 1/128, +0.5° from 2 to 4).
+fn max_gap(a: &[(f64, f64, f64)], b: &[(f64, f64, f64)]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x.1 - y.1).abs())
+        .fold(0.0, f64::max)
+}
+
+fn min_beta(h: &[(f64, f64, f64)]) -> f64 {
+    h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min)
+}
+
+/// The two methods agree in the same channel (periodic x, no-slip walls at Ly = 0.5, the
+XX
+/// σ/h = 1). Free space (`stokeslet_walls=false`) is > 10° off in min β: the walls are what
+/// brings the two together.
 #[test]
 fn stokeslet_and_ib_stokes_agree_on_one_case() {
-    let (gap, b_ib, b_sk) = ib_vs_stokeslet();
-    eprintln!("IB stokes vs stokeslet: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs {b_sk:.2}°");
+    let ib = channel_case("stokes", &[]);
+    let walls = channel_case("stokeslet", &[]);
+    let free = channel_case("stokeslet", &["stokeslet_walls=false"]);
+    let (gap, b_ib, b_sk, b_free) = (
+        max_gap(&ib, &walls),
+        min_beta(&ib),
+        min_beta(&walls),
+        min_beta(&free),
+    );
+    eprintln!(
+        "IB stokes vs stokeslet with walls: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs \
+         {b_sk:.2}° (free space {b_free:.2}°)"
+    );
     assert!(
         b_sk < 170.0,
         "the case did not buckle (min β {b_sk:.1}°): nothing compared"
     );
-    assert!(gap < 2.0, "max |Δθ| = {gap:.3}°");
+    assert!(gap < 1.0, "max |Δθ| = {gap:.3}°");
     assert!(
-        (b_ib - b_sk).abs() < 5.0,
+        (b_ib - b_sk).abs() < 2.0,
         "min β {b_ib:.2}° (IB) vs {b_sk:.2}° (stokeslet)"
+    );
+    assert!(
+        (b_ib - b_free).abs() > 10.0,
+        "free space is as close: {b_free:.2}°"
     );
 }
 
