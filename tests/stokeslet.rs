@@ -317,8 +317,8 @@ fn min_beta(h: &[(f64, f64, f64)]) -> f64 {
 
 /// The two methods agree in the same channel (periodic x, no-slip walls at Ly = 0.5, the
 /// scene's): θ(t) within 1° and min β within 2° (measured 0.43° and 108.70° (IB) vs 107.71°,
-/// σ/h = 1; 13.6 s here). Free space (`stokeslet_walls=false`, 124.87°) is > 10° off in min β: the walls are what
-/// brings the two together.
+/// σ/h = 1; 13.6 s here). Free space (`stokeslet_walls=false`, 124.87°) is > 10° off in
+/// min β: the walls are what brings the two together.
 #[test]
 fn stokeslet_and_ib_stokes_agree_on_one_case() {
     let ib = channel_case("stokes", &[]);
