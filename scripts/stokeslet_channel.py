@@ -43,7 +43,8 @@ def main(argv):
         out.append(f"| {0.16 / kb:.0f} | {ly} | {b1:.2f} | {b2:.2f} | {2 * b2 - b1:.2f} | "
                    f"{b[5e-4]['orbit_class']} |")
     out += ["", "| VFF | Ly | IB grid (σ/h) | IB min β | class | stokeslet (dt 5e-4) | Δ | "
-            "stokeslet dt → 0 | Δ | class | max abs Δθ(t) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+            "stokeslet dt → 0 | Δ | class | max abs Δθ(t) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(ib.iter_rows(named=True), key=lambda r: (r["Ly"], -r["Kb"], r["nx"])):
         lim, s = limit[(r["Kb"], r["Ly"])]
         dth = max_dtheta(theta(ib_dir, r["case_id"]), theta(sk_dir, s["case_id"]))

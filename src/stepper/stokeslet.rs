@@ -9,9 +9,9 @@
 //! ```
 //!
 //! `M` the dense regularized-Stokeslet mobility (free space, or the channel's Green's function
-//! with `stokeslet_walls`: [`crate::stokeslet::channel`]), `K = ∂F/∂X` the exact Jacobian and `P` the
-//! projection that removes each body's rigid rotation (about its centroid) from ΔX, solved
-//! densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
+//! with `stokeslet_walls`: [`crate::stokeslet::channel`]), `K = ∂F/∂X` the exact Jacobian and
+//! `P` the projection that removes each body's rigid rotation (about its centroid) from ΔX,
+//! solved densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
 //!
 //! Why `P`, the mobility at Xⁿ and a co-rotational update: a straight filament in shear
 //! stays straight (its forces are along it, and so are the velocities they induce), and a
