@@ -15,8 +15,8 @@
 //! both walls, and at `k = 0` the linear profile that turns `P`'s mean `(1 − k₁|η|)/4π` into
 //! the channel's piecewise-linear one (a horizontal force per period drives a net flux, as on
 //! the periodic MAC grid, where no mean pressure gradient is imposed; a vertical one is held
-//! by the pressure). `W` is smooth at the source and is not regularized: its blob correction
-//! `(ε²/8)(Δ_x + Δ_x₀)W` is O(ε²/d²) of `W`, d the distance to a wall.
+//! by the pressure). `W` is smooth at the source; the blob enters it, and the images of `P`,
+//! through their Laplacians to O(ε⁴) ([`Channel::tensor`]).
 
 use super::Blob;
 use nalgebra::{DMatrix, Matrix4, Vector4};
