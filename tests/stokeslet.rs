@@ -3,9 +3,13 @@
 //! free filament, Jeffery rotation of a rigid rod and of a stiff filament, and agreement with
 //! the IB `stokes` scheme on one case.
 
+use ibsweep::fluid::stokes::StokesSolver;
+use ibsweep::grid::{Grid, MacVector};
+use ibsweep::ib::{Kernel, interpolate, spread};
 use ibsweep::observe::shape::{exterior_angle_mid, orientation};
 use ibsweep::scene::{Built, Params, build, scene};
 use ibsweep::stokeslet::Blob;
+use ibsweep::stokeslet::channel::Channel;
 use ibsweep::stokeslet::rigid::{aspect_from_rates, jeffery_rate, rod, rotation_rate};
 use std::f64::consts::PI;
 
@@ -144,7 +148,13 @@ fn max_bow(pts: &[[f64; 2]]) -> f64 {
 fn straight_filament_stays_straight_at_vff_1000() {
     let mut b = built(
         "free_filament_shear",
-        &["scheme=stokeslet", "seed_c=0", "Kb=1.6e-4", "t_end=0.8"],
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            "seed_c=0",
+            "Kb=1.6e-4",
+            "t_end=0.8",
+        ],
     );
     let mut worst = 0.0f64;
     let every = 20;
@@ -168,7 +178,12 @@ fn straight_filament_stays_straight_at_vff_1000() {
 fn seeded_min_beta(kb: &str) -> f64 {
     let mut b = built(
         "free_filament_shear",
-        &["scheme=stokeslet", &format!("Kb={kb}"), "t_end=0.8"],
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            &format!("Kb={kb}"),
+            "t_end=0.8",
+        ],
     );
     history(&mut b, 0.8)
         .iter()
@@ -236,6 +251,7 @@ fn jeffery_gap(dt: &str) -> f64 {
         "free_filament_shear",
         &[
             "scheme=stokeslet",
+            "stokeslet_walls=false",
             "Kb=1.0",
             "seed_c=0",
             "t_end=1.2",
@@ -272,48 +288,155 @@ fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
     );
 }
 
-/// (max |Δθ| in degrees over t ≤ 0.75, min β of each) between the IB `stokes` scheme and
-/// `stokeslet` for a wide filament (σ = 1/64, σ/h = 1 on 128×64, Ly = 1) at VFF 32.
-fn ib_vs_stokeslet() -> (f64, f64, f64) {
-    let common = [
+/// θ(t), β(t) of a wide filament (σ = 1/64, σ/h = 1 on 128×32, the scene's channel
+/// Ly = 0.5) at VFF 32 to t = 0.75, under `scheme` with the extra `sets`.
+fn channel_case(scheme: &str, sets: &[&str]) -> Vec<(f64, f64, f64)> {
+    let mut all = vec![
         "kernel_sigma=0.015625",
         "nx=128",
-        "ny=64",
-        "Ly=1.0",
+        "ny=32",
         "Kb=0.005",
         "t_end=0.75",
     ];
-    let run = |scheme: &str| {
-        let mut sets = common.to_vec();
-        let s = format!("scheme={scheme}");
-        sets.push(&s);
-        history(&mut built("free_filament_shear", &sets), 0.75)
-    };
-    let (ib, sk) = (run("stokes"), run("stokeslet"));
-    let gap = ib
-        .iter()
-        .zip(&sk)
-        .map(|(a, b)| (a.1 - b.1).abs())
-        .fold(0.0, f64::max);
-    let min_beta = |h: &[(f64, f64, f64)]| h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min);
-    (gap, min_beta(&ib), min_beta(&sk))
+    let s = format!("scheme={scheme}");
+    all.push(&s);
+    all.extend_from_slice(sets);
+    history(&mut built("free_filament_shear", &all), 0.75)
 }
 
-/// The two methods agree on one case, the IB channel at Ly = 1 (walls 5 L from the
-/// filament) against free space: θ(t) within 2° and min β within 5°. Measured 1.22° and
-/// 121.35° (IB) vs 124.87°: the walls' share, which the Ly ladder in results/stokeslet/
-/// measures (min β +12.8° from Ly = 0.5 to 2 at σ = 1/128, +0.5° from 2 to 4).
+fn max_gap(a: &[(f64, f64, f64)], b: &[(f64, f64, f64)]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x.1 - y.1).abs())
+        .fold(0.0, f64::max)
+}
+
+fn min_beta(h: &[(f64, f64, f64)]) -> f64 {
+    h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min)
+}
+
+/// The two methods agree in the same channel (periodic x, no-slip walls at Ly = 0.5, the
+/// scene's): θ(t) within 1° and min β within 2° (measured 0.43° and 108.70° (IB) vs 107.71°,
+/// σ/h = 1; 13.6 s here). Free space (`stokeslet_walls=false`, 124.87°) is > 10° off in
+/// min β: the walls are what brings the two together.
 #[test]
 fn stokeslet_and_ib_stokes_agree_on_one_case() {
-    let (gap, b_ib, b_sk) = ib_vs_stokeslet();
-    eprintln!("IB stokes vs stokeslet: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs {b_sk:.2}°");
+    let ib = channel_case("stokes", &[]);
+    let walls = channel_case("stokeslet", &[]);
+    let free = channel_case("stokeslet", &["stokeslet_walls=false"]);
+    let (gap, b_ib, b_sk, b_free) = (
+        max_gap(&ib, &walls),
+        min_beta(&ib),
+        min_beta(&walls),
+        min_beta(&free),
+    );
+    eprintln!(
+        "IB stokes vs stokeslet with walls: max |Δθ| = {gap:.3}°, min β {b_ib:.2}° vs \
+         {b_sk:.2}° (free space {b_free:.2}°)"
+    );
     assert!(
         b_sk < 170.0,
         "the case did not buckle (min β {b_sk:.1}°): nothing compared"
     );
-    assert!(gap < 2.0, "max |Δθ| = {gap:.3}°");
+    assert!(gap < 1.0, "max |Δθ| = {gap:.3}°");
     assert!(
-        (b_ib - b_sk).abs() < 5.0,
+        (b_ib - b_sk).abs() < 2.0,
         "min β {b_ib:.2}° (IB) vs {b_sk:.2}° (stokeslet)"
+    );
+    assert!(
+        (b_ib - b_free).abs() > 10.0,
+        "free space is as close: {b_free:.2}°"
+    );
+}
+
+/// (max error of the channel tensor, max error of the periodic free-space one, scale) against
+/// spread–solve–interpolate on the MAC grid for a unit force at `src`, over `targets`.
+fn mac_vs_channel(channel: Channel, nx: usize, ny: usize) -> (f64, f64, f64) {
+    let sigma = channel.blob.eps / 2.0;
+    let grid = Grid::new(nx, ny, channel.lx, channel.ly).unwrap();
+    let kernel = Kernel::Gaussian { sigma };
+    let mut solver = StokesSolver::new(grid, 1.0);
+    let src = [0.4, 0.18];
+    let targets = [
+        src,
+        [0.41, 0.18],
+        [0.4, 0.21],
+        [0.45, 0.22],
+        [0.6, 0.4],
+        [0.8, 0.1],
+        [0.95, 0.3],
+    ];
+    let inv = channel.mode_inverses(channel.modes_for(&[src[0], src[1], 0.8, 0.08]).unwrap());
+    let (mut err, mut err_free, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+    for b in 0..2 {
+        let mut f = [0.0; 2];
+        f[b] = 1.0;
+        let mut force = MacVector::zeros(&grid);
+        spread(&grid, kernel, &[src], &[f], &mut force);
+        let mut vel = MacVector::zeros(&grid);
+        solver.solve(&force, 0.0, (0.0, 0.0), &mut vel, None);
+        let mac = interpolate(&grid, kernel, &vel, &targets);
+        for (t, u) in targets.iter().zip(&mac) {
+            let g = channel.tensor(&inv, *t, src);
+            let xi = [channel.wrap(t[0] - src[0]), t[1] - src[1]];
+            let (bl, pd) = (channel.blob.tensor(xi), channel.periodic_difference(xi));
+            let e = [u[0] - g[0][b], u[1] - g[1][b]];
+            eprintln!(
+                "  {nx}x{ny} f{b} at {t:?}: MAC {u:.6?}, G {:.6?}, diff {:.2e} {:.2e}",
+                [g[0][b], g[1][b]],
+                e[0],
+                e[1]
+            );
+            for a in 0..2 {
+                err = err.max((u[a] - g[a][b]).abs());
+                err_free = err_free.max((u[a] - bl[a][b] - pd[a][b]).abs());
+                scale = scale.max(g[a][b].abs());
+            }
+        }
+    }
+    (err, err_free, scale)
+}
+
+/// The channel's regularized Stokeslet against an independent solver: a unit force spread
+/// with the Gaussian of σ = 1/64, steady Stokes on the MAC grid (`fluid::stokes`, walls at
+/// rest) and interpolated with the same Gaussian, which tends to the channel Green's function
+/// with ε = 2σ as h → 0. At the source, beside it, across the channel and 0.1 from a wall,
+/// both force directions, at h = σ/2, σ/4, σ/6: the largest error is 3.1e-3, 7.6e-4 and
+/// 3.2e-4 of the largest velocity (second order in h; the far-field points agree to 1e-6).
+/// Without the walls' part (periodic free space) it is 0.36; without the blob corrections of
+/// the smooth parts, it stalled at 5e-3 (a 1 % error in the far field).
+#[test]
+fn channel_stokeslet_matches_the_mac_stokes_solver() {
+    let channel = Channel {
+        blob: Blob { eps: 2.0 / 64.0 },
+        lx: 1.0,
+        ly: 0.5,
+    };
+    let levels: Vec<(f64, f64, f64)> = [(128, 64), (256, 128), (384, 192)]
+        .iter()
+        .map(|&(nx, ny)| mac_vs_channel(channel, nx, ny))
+        .collect();
+    for (k, (err, free, scale)) in levels.iter().enumerate() {
+        eprintln!(
+            "σ/h = {}: channel {:.2e}, free space {:.2e} of {scale:.3e}",
+            2 * (k + 1),
+            err / scale,
+            free / scale
+        );
+    }
+    let (err, err_free, scale) = levels[2];
+    assert!(
+        err < 1e-2 * scale,
+        "channel tensor off by {:e} of {scale:e}",
+        err / scale
+    );
+    assert!(
+        err < levels[0].0,
+        "no convergence under h/3: {:e} -> {err:e}",
+        levels[0].0
+    );
+    assert!(
+        err_free > 20.0 * err,
+        "the walls' part is not what matches: {err_free:e}"
     );
 }
