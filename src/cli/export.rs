@@ -26,14 +26,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let conditions = args
-        .filters
-        .iter()
-        .map(|f| frame::Condition::parse(f).map_err(|e| anyhow::anyhow!("--filter {e}")))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    let conditions = super::filter::parse_all(&args.filters)?;
     let write = match args.out.extension().and_then(|e| e.to_str()) {
-        Some("parquet") => frame::write_parquet_frame,
-        Some("csv") => frame::write_csv_frame,
+        Some("parquet") => frame::write_parquet,
+        Some("csv") => frame::write_csv,
         _ => bail!(
             "--out {}: use a .parquet or .csv file name",
             args.out.display()
@@ -51,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let before = table.height();
-    let table = frame::filter(&table, &conditions)
+    let table = super::filter::filter(&table, &conditions)
         .with_context(|| format!("{}: --filter", args.dir.display()))?;
     if table.height() == 0 {
         bail!(
@@ -90,7 +86,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     if !args.timeseries
-        && let Some(v) = crate::campaign::audit::verdict(&crate::output::Table::from_frame(&table)?)
+        && let Some(v) = crate::campaign::audit::verdict(&table)
     {
         crate::note!("{v}");
     }

@@ -237,7 +237,7 @@ fn check_args(args: &Args) -> anyhow::Result<()> {
 /// The table, its `--filter` rows kept, and its name for messages.
 fn load_table(args: &Args) -> anyhow::Result<(DataFrame, String)> {
     let mut source = args.table.display().to_string();
-    let mut table = frame::read_frame(&args.table)?;
+    let mut table = frame::read_table(&args.table)?;
     if !args.filters.is_empty() {
         let before = table.height();
         table = filter_rows(&table, &source, &args.filters)?;
@@ -282,11 +282,9 @@ fn fit_options(args: &Args) -> anyhow::Result<FitOptions> {
 /// The rows of `table` where every `COLUMN OP VALUE` holds (text compared as text, numbers
 /// numerically, booleans as true/false; a null never passes).
 fn filter_rows(table: &DataFrame, source: &str, filters: &[String]) -> anyhow::Result<DataFrame> {
-    let conditions = filters
-        .iter()
-        .map(|f| frame::Condition::parse(f).map_err(|e| anyhow::anyhow!("--filter {e}")))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let kept = frame::filter(table, &conditions).with_context(|| format!("{source}: --filter"))?;
+    let conditions = super::filter::parse_all(filters)?;
+    let kept =
+        super::filter::filter(table, &conditions).with_context(|| format!("{source}: --filter"))?;
     if kept.height() == 0 {
         bail!(
             "{source}: no row passes --filter {}",

@@ -6,6 +6,7 @@ mod case;
 mod check;
 mod converge;
 mod export;
+mod filter;
 mod fit;
 mod plan;
 mod plot;

@@ -1,12 +1,15 @@
-//! polars DataFrames: every Parquet and CSV file is written and read here, by polars.
-//! Also the frame-level jobs: stacking frames whose columns differ ([`concat_aligned`]),
-//! `--filter` conditions ([`filter`]), column extraction for plots and fits, and the
-//! conversion to and from the recorder's [`Table`].
+//! polars DataFrames on disk and the few rules ibsweep adds to them: every Parquet and CSV
+//! file is written and read here ([`write_parquet`], [`read_table`], ...); [`from_rows`]
+//! turns summary [`Row`]s into a frame; [`concat`] stacks frames whose columns differ
+//! (polars' diagonal concat, after giving each column one type, so that an old file's
+//! all-null column without a type takes the type the other frames give it); and typed
+//! column access for the readers ([`f64_values`], [`str_values`], [`value`]).
 //!
 //! On disk every column is nullable and of one of four types (f64, i64, string, bool);
-//! missing values are real nulls. The Parquet footer's `ARROW:schema` entry is written here
-//! (with `polars-parquet`'s encoder) rather than by polars: polars' own names string columns
-//! `string_view`, which pyarrow then reports, where the files have always held `string`.
+//! missing values are real nulls, a NaN included. The Parquet footer's `ARROW:schema` entry
+//! is written here (with `polars-parquet`'s encoder) rather than by polars: polars' own names
+//! string columns `string_view`, which pyarrow then reports, where the files have always held
+//! `string`.
 
 use std::fs::File;
 use std::path::Path;
@@ -14,7 +17,7 @@ use std::path::Path;
 use polars::prelude::*;
 
 use super::atomic::{atomic_write, temp_path};
-use super::{Column as TableColumn, Entry, OutputError, Result, Table};
+use super::{ColumnType, OutputError, Result, Row, Value};
 
 fn polars_error(path: &Path, e: PolarsError) -> OutputError {
     OutputError::Parquet {
@@ -31,7 +34,7 @@ fn column_error(column: &str, e: impl std::fmt::Display) -> OutputError {
 }
 
 /// Read a Parquet file into a DataFrame.
-pub fn read_parquet_frame(path: &Path) -> Result<DataFrame> {
+pub fn read_parquet(path: &Path) -> Result<DataFrame> {
     let file = File::open(path).map_err(|e| OutputError::io(path, e))?;
     ParquetReader::new(file)
         .read_parallel(ParallelStrategy::None)
@@ -41,7 +44,7 @@ pub fn read_parquet_frame(path: &Path) -> Result<DataFrame> {
 
 /// Write `df` to `path` as Parquet (SNAPPY), atomically. Columns of types other than
 /// f64, i64, string and bool (e.g. f32 or i32 from a foreign file) are cast to those first.
-pub fn write_parquet_frame(df: &DataFrame, path: &Path) -> Result<()> {
+pub fn write_parquet(df: &DataFrame, path: &Path) -> Result<()> {
     let mut df = to_file_types(df).map_err(|e| with_path(e, path))?;
     let tmp = temp_path(path);
     atomic_write(path, |out| {
@@ -123,7 +126,7 @@ fn arrow_schema(df: &DataFrame) -> polars_parquet::write::KeyValue {
 }
 
 /// Write `df` as CSV (header line, RFC 4180 quoting, nulls as empty fields), atomically.
-pub fn write_csv_frame(df: &DataFrame, path: &Path) -> Result<()> {
+pub fn write_csv(df: &DataFrame, path: &Path) -> Result<()> {
     let mut df = to_file_types(df).map_err(|e| with_path(e, path))?;
     let tmp = temp_path(path);
     atomic_write(path, |out| {
@@ -137,7 +140,7 @@ pub fn write_csv_frame(df: &DataFrame, path: &Path) -> Result<()> {
 
 /// Read a CSV file (a header line; each column's type inferred from all its rows; empty
 /// fields are nulls).
-pub fn read_csv_frame(path: &Path) -> Result<DataFrame> {
+pub fn read_csv(path: &Path) -> Result<DataFrame> {
     CsvReadOptions::default()
         .with_has_header(true)
         .with_infer_schema_length(None)
@@ -148,10 +151,10 @@ pub fn read_csv_frame(path: &Path) -> Result<DataFrame> {
 }
 
 /// Read a table file by its name: `.csv` as CSV, anything else as Parquet.
-pub fn read_frame(path: &Path) -> Result<DataFrame> {
+pub fn read_table(path: &Path) -> Result<DataFrame> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("csv") => read_csv_frame(path),
-        _ => read_parquet_frame(path),
+        Some(e) if e.eq_ignore_ascii_case("csv") => read_csv(path),
+        _ => read_parquet(path),
     }
 }
 
@@ -168,30 +171,36 @@ fn with_path(e: OutputError, path: &Path) -> OutputError {
 
 /// The on-disk type of a column of dtype `dt` (`None`: not a table type).
 fn file_type(dt: &DataType) -> Option<DataType> {
-    Some(match dt {
-        DataType::Float64 | DataType::Float32 | DataType::Null => DataType::Float64,
-        dt if dt.is_integer() => DataType::Int64,
-        DataType::String => DataType::String,
-        DataType::Boolean => DataType::Boolean,
-        _ => return None,
-    })
+    ColumnType::of(dt).map(ColumnType::dtype)
 }
 
 /// `df` with every column cast to its on-disk type (an all-null column without a type
-/// becomes f64, as a missing value of unknown type is everywhere else).
+/// becomes f64, as a missing value of unknown type is everywhere else) and every NaN a null.
 fn to_file_types(df: &DataFrame) -> Result<DataFrame> {
     let mut columns = Vec::with_capacity(df.width());
     for c in df.columns() {
         let want = file_type(c.dtype()).ok_or_else(|| {
             column_error(c.name(), format!("type {} has no table type", c.dtype()))
         })?;
-        columns.push(if *c.dtype() == want {
+        let c = if *c.dtype() == want {
             c.clone()
         } else {
             c.cast(&want).map_err(|e| column_error(c.name(), e))?
-        });
+        };
+        columns.push(nan_as_null(c));
     }
     DataFrame::new(df.height(), columns).map_err(|e| column_error("*", e))
+}
+
+/// A float column with each NaN made a null (a NaN is how the recorder marks a missing
+/// value); any other column as it is.
+fn nan_as_null(c: Column) -> Column {
+    let Ok(ca) = c.f64() else { return c };
+    if !ca.iter().any(|x| x.is_some_and(f64::is_nan)) {
+        return c;
+    }
+    let nulled: Float64Chunked = ca.iter().map(|x| x.filter(|v| !v.is_nan())).collect();
+    nulled.with_name(c.name().clone()).into_column()
 }
 
 /// The one dtype that column values of types `a` and `b` share: an all-null (`Null`) column
@@ -206,41 +215,36 @@ fn common_type(a: &DataType, b: &DataType) -> Option<DataType> {
     }
 }
 
-/// Stack frames row-wise with the union of their columns in first-seen order. A column a
-/// frame lacks gets typed nulls there; each column gets one dtype: its type where it has
-/// values (an integer column meeting a float one becomes f64). A column that holds only
-/// nulls in one frame takes the type the others give it. Mismatched types (a string
-/// column against a number column) are refused, naming the column.
-pub fn concat_aligned(frames: &[DataFrame]) -> Result<DataFrame> {
-    // (name, dtype) in first-seen order; a column's type from its non-null frames first
+/// The dtype each column of `frames` gets when they are stacked, in first-seen order: its
+/// type where it has values (an integer column meeting a float one becomes f64); a column
+/// that holds only nulls everywhere keeps its first type, except that an all-null f64 (or
+/// untyped) column may be an untyped null from a file written before nulls were typed, so
+/// another frame's typed null wins. Mismatched types are refused, naming the column.
+fn stacked_types(frames: &[DataFrame]) -> Result<Vec<(PlSmallStr, DataType)>> {
+    // (name, type from the frames where it has values, type from its first frame)
     let mut schema: Vec<(PlSmallStr, Option<DataType>, DataType)> = Vec::new();
-    for df in frames {
-        for c in df.columns() {
-            let has_values = c.null_count() < c.len();
-            let dt = c.dtype().clone();
-            match schema.iter_mut().find(|(n, _, _)| n == c.name()) {
-                None => schema.push((c.name().clone(), has_values.then(|| dt.clone()), dt)),
-                Some((_, valued, first)) => {
-                    if has_values {
-                        *valued = Some(match valued.take() {
-                            None => dt,
-                            Some(v) => common_type(&v, &dt).ok_or_else(|| {
-                                column_error(
-                                    c.name(),
-                                    format!("cannot stack a {dt} column onto a {v} column"),
-                                )
-                            })?,
-                        });
-                    } else if matches!(first, DataType::Null | DataType::Float64) {
-                        // an all-null f64 column may be an untyped null (files written
-                        // before nulls were typed): another frame's typed null wins
-                        *first = dt;
-                    }
-                }
-            }
+    for c in frames.iter().flat_map(|df| df.columns()) {
+        let has_values = c.null_count() < c.len();
+        let dt = c.dtype().clone();
+        let Some((_, valued, first)) = schema.iter_mut().find(|(n, _, _)| n == c.name()) else {
+            schema.push((c.name().clone(), has_values.then(|| dt.clone()), dt));
+            continue;
+        };
+        if has_values {
+            *valued = Some(match valued.take() {
+                None => dt,
+                Some(v) => common_type(&v, &dt).ok_or_else(|| {
+                    column_error(
+                        c.name(),
+                        format!("cannot stack a {dt} column onto a {v} column"),
+                    )
+                })?,
+            });
+        } else if matches!(first, DataType::Null | DataType::Float64) {
+            *first = dt;
         }
     }
-    let types: Vec<(PlSmallStr, DataType)> = schema
+    schema
         .into_iter()
         .map(|(n, valued, first)| {
             let dt = valued.unwrap_or(first);
@@ -248,154 +252,67 @@ pub fn concat_aligned(frames: &[DataFrame]) -> Result<DataFrame> {
                 .ok_or_else(|| column_error(&n, format!("type {dt} has no table type")))?;
             Ok((n, dt))
         })
-        .collect::<Result<_>>()?;
-    let mut out: Option<DataFrame> = None;
+        .collect()
+}
+
+/// Stack frames row-wise with the union of their columns in first-seen order (polars'
+/// diagonal concat): a column a frame lacks gets typed nulls there, and each column gets
+/// the one type [`stacked_types`] gives it.
+pub fn concat(frames: &[DataFrame]) -> Result<DataFrame> {
+    if frames.is_empty() {
+        return Ok(DataFrame::empty());
+    }
+    let types = stacked_types(frames)?;
+    let mut cast = Vec::with_capacity(frames.len());
     for df in frames {
-        let mut columns = Vec::with_capacity(types.len());
+        let mut df = df.clone();
         for (name, dt) in &types {
-            columns.push(match df.column(name) {
-                Ok(c) if c.dtype() == dt => c.clone(),
-                Ok(c) => c.cast(dt).map_err(|e| column_error(name, e))?,
-                Err(_) => Column::full_null(name.clone(), df.height(), dt),
-            });
-        }
-        let aligned = DataFrame::new(df.height(), columns).map_err(|e| column_error("*", e))?;
-        match &mut out {
-            None => out = Some(aligned),
-            Some(acc) => {
-                acc.vstack_mut_owned(aligned)
-                    .map_err(|e| column_error("*", e))?;
+            if let Ok(c) = df.column(name)
+                && c.dtype() != dt
+            {
+                let c = c.cast(dt).map_err(|e| column_error(name, e))?;
+                df.with_column(c).map_err(|e| column_error(name, e))?;
             }
         }
+        cast.push(df);
     }
-    let mut out = out.unwrap_or_default();
+    let mut out = polars::functions::concat_df_diagonal(&cast).map_err(|e| column_error("*", e))?;
     out.rechunk_mut();
     Ok(out)
 }
 
-/// A comparison of one `--filter` condition.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CompareOp {
-    Eq,
-    Ne,
-    Lt,
-    Le,
-    Gt,
-    Ge,
+/// One column of one row: a NaN is a null (as everywhere in the tables), an untyped null
+/// an f64 null, a typed null a null of its type.
+fn value_column(name: &str, value: &Value) -> Column {
+    let name = PlSmallStr::from_str(name);
+    let null = |t: ColumnType| Column::full_null(name.clone(), 1, &t.dtype());
+    match value {
+        Value::F64(x) if x.is_nan() => null(ColumnType::F64),
+        Value::F64(x) => Column::new(name, [*x]),
+        Value::I64(x) => Column::new(name, [*x]),
+        Value::Str(x) => Column::new(name, [x.as_str()]),
+        Value::Bool(x) => Column::new(name, [*x]),
+        Value::Null => null(ColumnType::F64),
+        Value::NullOf(t) => null(*t),
+    }
 }
 
-/// One `--filter` condition: `COLUMN OP VALUE`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Condition {
-    pub column: String,
-    pub op: CompareOp,
-    pub value: String,
-}
-
-impl Condition {
-    /// Parse `COLUMN=VALUE`, `COLUMN!=VALUE`, `COLUMN<VALUE`, `<=`, `>`, `>=`.
-    pub fn parse(text: &str) -> std::result::Result<Condition, String> {
-        // two-character operators first, so that `a<=1` is not `a` < `=1`
-        const OPS: [(&str, CompareOp); 7] = [
-            ("!=", CompareOp::Ne),
-            ("<=", CompareOp::Le),
-            (">=", CompareOp::Ge),
-            ("==", CompareOp::Eq),
-            ("=", CompareOp::Eq),
-            ("<", CompareOp::Lt),
-            (">", CompareOp::Gt),
-        ];
-        let found = OPS
-            .iter()
-            .filter_map(|(s, op)| text.find(s).map(|at| (at, s.len(), *op)))
-            .min_by_key(|(at, len, _)| (*at, std::cmp::Reverse(*len)));
-        let Some((at, len, op)) = found else {
-            return Err(format!(
-                "`{text}`: expected COLUMN=VALUE (or !=, <, <=, >, >=)"
-            ));
-        };
-        let column = text[..at].trim();
-        let value = text[at + len..].trim();
-        if column.is_empty() {
-            return Err(format!("`{text}`: no column name"));
-        }
-        Ok(Condition {
-            column: column.to_string(),
-            op,
-            value: value.to_string(),
+/// A frame of summary rows: the union of their columns in first-seen order, typed as
+/// [`concat`] types them (a column missing in every row is f64 unless a typed null says
+/// otherwise).
+pub fn from_rows(rows: &[Row]) -> Result<DataFrame> {
+    let frames = rows
+        .iter()
+        .map(|row| {
+            let columns = row
+                .entries
+                .iter()
+                .map(|(n, v)| value_column(n, v))
+                .collect();
+            DataFrame::new(1, columns).map_err(|e| column_error("*", e))
         })
-    }
-
-    /// The rows of `df` where this condition holds (null never does). Text columns compare
-    /// as text, number columns numerically, bool columns only with = and !=.
-    pub fn mask(&self, df: &DataFrame) -> Result<BooleanChunked> {
-        let c = df
-            .column(&self.column)
-            .map_err(|_| OutputError::MissingColumn {
-                column: self.column.clone(),
-                available: column_names(df).join(", "),
-            })?;
-        let bad = |why: String| column_error(&self.column, why);
-        let series = c.as_materialized_series();
-        let mask = match series.dtype() {
-            DataType::String => {
-                let ca = series.str().map_err(|e| bad(e.to_string()))?;
-                let v = self.value.as_str();
-                match self.op {
-                    CompareOp::Eq => ca.equal(v),
-                    CompareOp::Ne => ca.not_equal(v),
-                    CompareOp::Lt => ca.lt(v),
-                    CompareOp::Le => ca.lt_eq(v),
-                    CompareOp::Gt => ca.gt(v),
-                    CompareOp::Ge => ca.gt_eq(v),
-                }
-            }
-            DataType::Boolean => {
-                let v: bool = self
-                    .value
-                    .parse()
-                    .map_err(|_| bad(format!("`{}` is not true or false", self.value)))?;
-                let ca = series.bool().map_err(|e| bad(e.to_string()))?;
-                let v = BooleanChunked::full(PlSmallStr::EMPTY, v, ca.len());
-                match self.op {
-                    CompareOp::Eq => ca.equal(&v),
-                    CompareOp::Ne => ca.not_equal(&v),
-                    _ => return Err(bad("a bool column compares only with = or !=".into())),
-                }
-            }
-            dt if dt.is_primitive_numeric() || *dt == DataType::Null => {
-                let v: f64 = self
-                    .value
-                    .parse()
-                    .map_err(|_| bad(format!("`{}` is not a number", self.value)))?;
-                let f = series
-                    .cast(&DataType::Float64)
-                    .map_err(|e| bad(e.to_string()))?;
-                let ca = f.f64().map_err(|e| bad(e.to_string()))?;
-                match self.op {
-                    CompareOp::Eq => ca.equal(v),
-                    CompareOp::Ne => ca.not_equal(v),
-                    CompareOp::Lt => ca.lt(v),
-                    CompareOp::Le => ca.lt_eq(v),
-                    CompareOp::Gt => ca.gt(v),
-                    CompareOp::Ge => ca.gt_eq(v),
-                }
-            }
-            dt => return Err(bad(format!("cannot compare a {dt} column"))),
-        };
-        // a null compares as null; the filter keeps only true
-        mask.fill_null_with_values(false)
-            .map_err(|e| bad(e.to_string()))
-    }
-}
-
-/// The rows of `df` where every condition holds.
-pub fn filter(df: &DataFrame, conditions: &[Condition]) -> Result<DataFrame> {
-    let mut keep = BooleanChunked::full(PlSmallStr::from_static("keep"), true, df.height());
-    for c in conditions {
-        keep = &keep & &c.mask(df)?;
-    }
-    df.filter(&keep).map_err(|e| column_error("*", e))
+        .collect::<Result<Vec<_>>>()?;
+    concat(&frames)
 }
 
 /// The column names of `df`, in order.
@@ -442,127 +359,77 @@ pub fn str_values(df: &DataFrame, name: &str) -> Result<Vec<Option<String>>> {
     Ok(ca.iter().map(|x| x.map(String::from)).collect())
 }
 
+/// Text column `name`, a null as "" (a column of another type is refused).
+pub fn text_values(df: &DataFrame, name: &str) -> Result<Vec<String>> {
+    let ca = require(df, name)?
+        .str()
+        .map_err(|e| column_error(name, e))?;
+    Ok(ca
+        .iter()
+        .map(|x| x.unwrap_or_default().to_string())
+        .collect())
+}
+
 /// Whether column `name` of `df` holds text.
 pub fn is_text(df: &DataFrame, name: &str) -> bool {
     df.column(name)
         .is_ok_and(|c| matches!(c.dtype(), DataType::String))
 }
 
-impl Table {
-    /// This table as a DataFrame: each column nullable, missing entries (NaN for F64)
-    /// as nulls.
-    pub fn to_frame(&self) -> Result<DataFrame> {
-        let mut columns = Vec::with_capacity(self.entries.len());
-        for e in &self.entries {
-            let name = PlSmallStr::from_str(&e.name);
-            let valid = |i: usize| e.valid.as_ref().is_none_or(|m| m[i]);
-            let series = match &e.data {
-                TableColumn::F64(v) => v
-                    .iter()
-                    .map(|&x| (!x.is_nan()).then_some(x))
-                    .collect::<Float64Chunked>()
-                    .with_name(name)
-                    .into_series(),
-                TableColumn::I64(v) => v
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| valid(i).then_some(x))
-                    .collect::<Int64Chunked>()
-                    .with_name(name)
-                    .into_series(),
-                TableColumn::Str(v) => v
-                    .iter()
-                    .enumerate()
-                    .map(|(i, x)| valid(i).then_some(x.as_str()))
-                    .collect::<StringChunked>()
-                    .with_name(name)
-                    .into_series(),
-                TableColumn::Bool(v) => v
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| valid(i).then_some(x))
-                    .collect::<BooleanChunked>()
-                    .with_name(name)
-                    .into_series(),
-            };
-            columns.push(series.into_column());
-        }
-        DataFrame::new(self.rows, columns).map_err(|e| column_error("*", e))
+/// Column `name` as integers (`None` where null); a float column is refused.
+pub fn i64_values(df: &DataFrame, name: &str) -> Result<Vec<Option<i64>>> {
+    let c = require(df, name)?;
+    if !c.dtype().is_integer() {
+        return Err(column_error(
+            name,
+            format!("is {}, not an integer", c.dtype()),
+        ));
     }
-
-    /// A DataFrame as a table: floats as F64 (nulls NaN), integers as I64, strings as Str,
-    /// bools as Bool, a column of only nulls and no type as F64; other types are refused
-    /// with the column named.
-    pub fn from_frame(df: &DataFrame) -> Result<Table> {
-        let mut entries = Vec::with_capacity(df.width());
-        for c in df.columns() {
-            let name = c.name().as_str();
-            let want = file_type(c.dtype())
-                .ok_or_else(|| column_error(name, format!("unsupported type {}", c.dtype())))?;
-            let cast = c.cast(&want).map_err(|e| column_error(name, e))?;
-            let err = |e: PolarsError| column_error(name, e);
-            let (data, valid) = match want {
-                DataType::Float64 => {
-                    let ca = cast.f64().map_err(err)?;
-                    let v = ca.iter().map(|x| x.unwrap_or(f64::NAN)).collect();
-                    (TableColumn::F64(v), None)
-                }
-                DataType::Int64 => {
-                    let ca = cast.i64().map_err(err)?;
-                    let v = ca.iter().map(|x| x.unwrap_or(0)).collect();
-                    (TableColumn::I64(v), mask(ca.iter().map(|x| x.is_some())))
-                }
-                DataType::String => {
-                    let ca = cast.str().map_err(err)?;
-                    let v = ca.iter().map(|x| x.unwrap_or("").to_string()).collect();
-                    (TableColumn::Str(v), mask(ca.iter().map(|x| x.is_some())))
-                }
-                _ => {
-                    let ca = cast.bool().map_err(err)?;
-                    let v = ca.iter().map(|x| x.unwrap_or(false)).collect();
-                    (TableColumn::Bool(v), mask(ca.iter().map(|x| x.is_some())))
-                }
-            };
-            entries.push(Entry {
-                name: name.to_string(),
-                data,
-                valid,
-            });
-        }
-        Ok(Table {
-            entries,
-            rows: df.height(),
-        })
-    }
+    let c = c
+        .cast(&DataType::Int64)
+        .map_err(|e| column_error(name, e))?;
+    let ca = c.i64().map_err(|e| column_error(name, e))?;
+    Ok(ca.iter().collect())
 }
 
-/// A validity mask, `None` when every entry is present.
-fn mask(valid: impl Iterator<Item = bool>) -> Option<Vec<bool>> {
-    let m: Vec<bool> = valid.collect();
-    (!m.iter().all(|&ok| ok)).then_some(m)
+/// Column `name` as bools (`None` where null); any other type is refused.
+pub fn bool_values(df: &DataFrame, name: &str) -> Result<Vec<Option<bool>>> {
+    let ca = require(df, name)?
+        .bool()
+        .map_err(|e| column_error(name, e))?;
+    Ok(ca.iter().collect())
 }
 
-/// Write `table` to `path` as Parquet (SNAPPY), atomically, through polars.
-pub fn write_parquet(table: &Table, path: &Path) -> Result<()> {
-    write_parquet_frame(&table.to_frame().map_err(|e| with_path(e, path))?, path)
+/// Entry `row` of column `name` as a [`Value`]: a missing entry of a float (or untyped)
+/// column is `F64(NaN)`, of any other column `Null`.
+pub fn value(df: &DataFrame, name: &str, row: usize) -> Result<Value> {
+    let c = require(df, name)?;
+    let av = c.get(row).map_err(|e| column_error(name, e))?;
+    let float = matches!(file_type(c.dtype()), Some(DataType::Float64));
+    Ok(match av {
+        AnyValue::Null if float => Value::F64(f64::NAN),
+        AnyValue::Null => Value::Null,
+        AnyValue::Boolean(b) => Value::Bool(b),
+        AnyValue::String(s) => Value::Str(s.to_string()),
+        AnyValue::StringOwned(s) => Value::Str(s.to_string()),
+        av if float => Value::F64(av.extract::<f64>().unwrap_or(f64::NAN)),
+        av if c.dtype().is_integer() => av.extract::<i64>().map_or(Value::Null, Value::I64),
+        av => return Err(column_error(name, format!("unsupported value {av}"))),
+    })
 }
 
-/// Write `table` as CSV to `path`, atomically, through polars.
-pub fn write_csv(table: &Table, path: &Path) -> Result<()> {
-    write_csv_frame(&table.to_frame().map_err(|e| with_path(e, path))?, path)
+/// Whether entry `row` of column `name` is missing (null, or NaN in a float column).
+pub fn is_null(df: &DataFrame, name: &str, row: usize) -> Result<bool> {
+    Ok(match value(df, name, row)? {
+        Value::F64(x) => x.is_nan(),
+        v => v.is_null(),
+    })
 }
 
-/// Read a Parquet file into a [`Table`], through polars.
-pub fn read_parquet(path: &Path) -> Result<Table> {
-    Table::from_frame(&read_parquet_frame(path)?).map_err(|e| with_path(e, path))
-}
-
-/// Read a CSV file into a [`Table`], through polars.
-pub fn read_csv(path: &Path) -> Result<Table> {
-    Table::from_frame(&read_csv_frame(path)?).map_err(|e| with_path(e, path))
-}
-
-/// Read a table file by its name (`.csv` as CSV, anything else as Parquet) into a [`Table`].
-pub fn read_table(path: &Path) -> Result<Table> {
-    Table::from_frame(&read_frame(path)?).map_err(|e| with_path(e, path))
+/// (name, type) of each column of `df`, in order (`None`: not a table type).
+pub fn schema(df: &DataFrame) -> Vec<(String, Option<ColumnType>)> {
+    df.columns()
+        .iter()
+        .map(|c| (c.name().to_string(), ColumnType::of(c.dtype())))
+        .collect()
 }

@@ -1,8 +1,12 @@
-//! Tests of tables, Parquet/CSV files and atomic replacement.
+//! Tests of frames on disk (Parquet, CSV, atomic replacement), of summary rows and of the
+//! diagonal concat with its rule for untyped nulls.
 
 use std::fs;
 use std::path::PathBuf;
 
+use polars::prelude::{Column, DataFrame, DataType};
+
+use super::frame::{self, column_names, concat, is_null, schema, value};
 use super::*;
 
 /// A fresh directory for one test under the system temp dir, removed when dropped.
@@ -28,45 +32,43 @@ fn test_dir(name: &str) -> TestDir {
     TestDir(dir)
 }
 
-fn sample() -> Table {
-    let mut t = Table::new();
-    t.add_column("x", vec![0.5, f64::NAN, -1.25e-300, f64::INFINITY])
-        .unwrap();
-    t.add_nullable_column(
-        "n",
-        vec![1i64, 0, -7, i64::MAX],
-        vec![true, false, true, true],
-    )
-    .unwrap();
-    t.add_nullable_column(
-        "label",
-        vec!["plain", "with, comma", "", "say \"hi\""],
-        vec![true, true, false, true],
-    )
-    .unwrap();
-    t.add_nullable_column(
-        "ok",
-        vec![true, false, false, true],
-        vec![true, true, true, false],
-    )
-    .unwrap();
-    t.add_column("count", vec![3i64, 4, 5, 6]).unwrap();
+fn sample() -> DataFrame {
+    DataFrame::new_infer_height(vec![
+        Column::new("x".into(), [0.5, f64::NAN, -1.25e-300, f64::INFINITY]),
+        Column::new("n".into(), [Some(1i64), None, Some(-7), Some(i64::MAX)]),
+        Column::new(
+            "label".into(),
+            [Some("plain"), Some("with, comma"), None, Some("say \"hi\"")],
+        ),
+        Column::new("ok".into(), [Some(true), Some(false), Some(false), None]),
+        Column::new("count".into(), [3i64, 4, 5, 6]),
+    ])
+    .unwrap()
+}
+
+fn with_multi(mut t: DataFrame, multi: [&str; 4]) -> DataFrame {
+    t.with_column(Column::new("multi".into(), multi)).unwrap();
     t
 }
 
-/// Equality with NaN == NaN for F64 columns.
-fn assert_same(a: &Table, b: &Table) {
-    assert_eq!(a.schema(), b.schema());
-    assert_eq!(a.num_rows(), b.num_rows());
-    for (name, _) in a.schema() {
-        for i in 0..a.num_rows() {
-            let (va, vb) = (a.value(&name, i).unwrap(), b.value(&name, i).unwrap());
+/// Same schema and values, with NaN == NaN (a NaN and a null of a float column both read
+/// as `F64(NaN)`).
+fn assert_same(a: &DataFrame, b: &DataFrame) {
+    assert_eq!(schema(a), schema(b));
+    assert_eq!(a.height(), b.height());
+    for name in column_names(a) {
+        for i in 0..a.height() {
+            let (va, vb) = (value(a, &name, i).unwrap(), value(b, &name, i).unwrap());
             match (&va, &vb) {
                 (Value::F64(x), Value::F64(y)) if x.is_nan() && y.is_nan() => {}
                 _ => assert_eq!(va, vb, "column {name} row {i}"),
             }
         }
     }
+}
+
+fn types(t: &DataFrame) -> Vec<(String, Option<ColumnType>)> {
+    schema(t)
 }
 
 #[test]
@@ -77,25 +79,31 @@ fn parquet_round_trip_all_types_with_nan_and_nulls() {
     write_parquet(&t, &path).unwrap();
     let back = read_parquet(&path).unwrap();
     assert_same(&t, &back);
-    assert_eq!(back.num_rows(), 4);
+    assert_eq!(back.height(), 4);
+    let want = [
+        ("x", ColumnType::F64),
+        ("n", ColumnType::I64),
+        ("label", ColumnType::Str),
+        ("ok", ColumnType::Bool),
+        ("count", ColumnType::I64),
+    ];
+    let want: Vec<_> = want
+        .iter()
+        .map(|(n, t)| (n.to_string(), Some(*t)))
+        .collect();
+    assert_eq!(types(&back), want);
+    assert!(is_null(&back, "n", 1).unwrap());
+    assert!(is_null(&back, "label", 2).unwrap());
+    assert!(!is_null(&back, "label", 1).unwrap());
+    assert!(is_null(&back, "ok", 3).unwrap());
+    // the NaN is a real null in the file
+    assert_eq!(back.column("x").unwrap().null_count(), 1);
     assert_eq!(
-        back.schema(),
-        vec![
-            ("x".to_string(), ColumnType::F64),
-            ("n".to_string(), ColumnType::I64),
-            ("label".to_string(), ColumnType::Str),
-            ("ok".to_string(), ColumnType::Bool),
-            ("count".to_string(), ColumnType::I64),
-        ]
+        value(&back, "label", 3).unwrap(),
+        Value::Str("say \"hi\"".into())
     );
-    assert!(back.is_null("n", 1).unwrap());
-    assert!(back.is_null("label", 2).unwrap());
-    assert!(!back.is_null("label", 1).unwrap());
-    assert!(back.is_null("ok", 3).unwrap());
-    assert!(back.is_null("x", 1).unwrap());
-    assert_eq!(back.get_str("label").unwrap()[3], "say \"hi\"");
-    assert_eq!(back.get_f64("x").unwrap()[2], -1.25e-300);
-    assert_eq!(back.get_i64("n").unwrap()[3], i64::MAX);
+    assert_eq!(frame::f64_values(&back, "x").unwrap()[2], -1.25e-300);
+    assert_eq!(frame::i64_values(&back, "n").unwrap()[3], Some(i64::MAX));
     // No temporary file is left behind.
     let names: Vec<_> = fs::read_dir(&*dir)
         .unwrap()
@@ -108,13 +116,15 @@ fn parquet_round_trip_all_types_with_nan_and_nulls() {
 fn parquet_empty_and_zero_row_tables() {
     let dir = test_dir("empty");
     let path = dir.join("zero.parquet");
-    let mut t = Table::new();
-    t.add_column("a", Vec::<f64>::new()).unwrap();
-    t.add_column("s", Vec::<String>::new()).unwrap();
+    let t = DataFrame::new_infer_height(vec![
+        Column::new("a".into(), Vec::<f64>::new()),
+        Column::new("s".into(), Vec::<String>::new()),
+    ])
+    .unwrap();
     write_parquet(&t, &path).unwrap();
     let back = read_parquet(&path).unwrap();
-    assert_eq!(back.num_rows(), 0);
-    assert_eq!(back.schema(), t.schema());
+    assert_eq!(back.height(), 0);
+    assert_eq!(types(&back), types(&t));
 }
 
 #[test]
@@ -122,16 +132,16 @@ fn parquet_large_table_row_count() {
     let dir = test_dir("large");
     let path = dir.join("big.parquet");
     let n = 200_000;
-    let mut t = Table::new();
-    t.add_column("i", (0..n as i64).collect::<Vec<_>>())
-        .unwrap();
-    t.add_column("v", (0..n).map(|i| (i as f64).sin()).collect::<Vec<_>>())
-        .unwrap();
+    let v: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+    let t = polars::df!("i" => (0..n as i64).collect::<Vec<_>>(), "v" => &v).unwrap();
     write_parquet(&t, &path).unwrap();
     let back = read_parquet(&path).unwrap();
-    assert_eq!(back.num_rows(), n);
-    assert_eq!(back.get_i64("i").unwrap()[n - 1], n as i64 - 1);
-    assert_eq!(back.get_f64("v").unwrap(), t.get_f64("v").unwrap());
+    assert_eq!(back.height(), n);
+    assert_eq!(
+        frame::i64_values(&back, "i").unwrap()[n - 1],
+        Some(n as i64 - 1)
+    );
+    assert_eq!(frame::f64_values(&back, "v").unwrap(), v);
 }
 
 #[test]
@@ -151,27 +161,27 @@ fn from_rows_forms_union_in_first_seen_order() {
             .with("steps", 7i64),
         Row::new().with("note", "late string"),
     ];
-    let t = Table::from_rows(&rows).unwrap();
+    let t = from_rows(&rows).unwrap();
     assert_eq!(
-        t.column_names(),
+        column_names(&t),
         vec!["case", "re", "steps", "stable", "note"]
     );
-    assert_eq!(t.num_rows(), 4);
-    let re = t.get_f64("re").unwrap();
+    assert_eq!(t.height(), 4);
+    let re = frame::f64_values(&t, "re").unwrap();
     assert_eq!(&re[..2], &[10.0, 20.0]);
     assert!(re[2].is_nan() && re[3].is_nan());
-    assert_eq!(t.value("steps", 0).unwrap(), Value::I64(5));
-    assert_eq!(t.value("steps", 1).unwrap(), Value::Null);
-    assert_eq!(t.value("stable", 1).unwrap(), Value::Bool(true));
-    assert_eq!(t.value("stable", 0).unwrap(), Value::Null);
+    assert_eq!(value(&t, "steps", 0).unwrap(), Value::I64(5));
+    assert_eq!(value(&t, "steps", 1).unwrap(), Value::Null);
+    assert_eq!(value(&t, "stable", 1).unwrap(), Value::Bool(true));
+    assert_eq!(value(&t, "stable", 0).unwrap(), Value::Null);
     // A column starting with nulls takes the type of its first value.
-    assert_eq!(t.column("note").unwrap().column_type(), ColumnType::Str);
-    assert_eq!(t.value("note", 2).unwrap(), Value::Null);
+    assert_eq!(t.column("note").unwrap().dtype(), &DataType::String);
+    assert_eq!(value(&t, "note", 2).unwrap(), Value::Null);
     assert_eq!(
-        t.value("note", 3).unwrap(),
+        value(&t, "note", 3).unwrap(),
         Value::Str("late string".into())
     );
-    assert_eq!(t.value("case", 3).unwrap(), Value::Null);
+    assert_eq!(value(&t, "case", 3).unwrap(), Value::Null);
 
     // And it survives Parquet.
     let dir = test_dir("rows");
@@ -183,63 +193,37 @@ fn from_rows_forms_union_in_first_seen_order() {
 #[test]
 fn from_rows_mixes_ints_into_floats_and_refuses_type_clash() {
     let rows = vec![Row::new().with("v", 1i64), Row::new().with("v", 2.5)];
-    let t = Table::from_rows(&rows).unwrap();
-    assert_eq!(t.get_f64("v").unwrap(), &[1.0, 2.5]);
+    let t = from_rows(&rows).unwrap();
+    assert_eq!(t.column("v").unwrap().dtype(), &DataType::Float64);
+    assert_eq!(frame::f64_values(&t, "v").unwrap(), &[1.0, 2.5]);
 
     let rows = vec![Row::new().with("v", 1.0), Row::new().with("v", "text")];
-    let err = Table::from_rows(&rows).unwrap_err().to_string();
+    let err = from_rows(&rows).unwrap_err().to_string();
     assert!(err.contains("`v`"), "{err}");
 
-    let all_null = Table::from_rows(&[Row::new().with("m", Value::Null)]).unwrap();
-    assert_eq!(all_null.column("m").unwrap().column_type(), ColumnType::F64);
+    let all_null = from_rows(&[Row::new().with("m", Value::Null)]).unwrap();
+    assert_eq!(all_null.column("m").unwrap().dtype(), &DataType::Float64);
+    assert_eq!(from_rows(&[]).unwrap().width(), 0);
 }
 
 #[test]
-fn push_row_failure_leaves_table_unchanged() {
-    let mut t = Table::from_rows(&[Row::new().with("a", 1.0).with("b", "x")]).unwrap();
-    let before = t.clone();
-    assert!(
-        t.push_row(&Row::new().with("a", 2.0).with("b", true))
-            .is_err()
-    );
-    assert_eq!(t, before);
+fn column_access_names_the_column() {
+    let t = sample();
+    let err = frame::f64_values(&t, "zz").unwrap_err().to_string();
+    assert!(err.contains("zz") && err.contains("x, n, label"), "{err}");
+    let err = frame::i64_values(&t, "x").unwrap_err().to_string();
+    assert!(err.contains("`x`") && err.contains("f64"), "{err}");
+    let err = frame::bool_values(&t, "n").unwrap_err().to_string();
+    assert!(err.contains("`n`"), "{err}");
+    assert!(value(&t, "x", 4).is_err(), "row out of range");
 }
 
 #[test]
-fn add_column_checks_length_and_duplicates() {
-    let mut t = Table::new();
-    t.add_column("a", vec![1.0, 2.0]).unwrap();
-    let err = t.add_column("b", vec![1i64]).unwrap_err().to_string();
-    assert!(err.contains("`b`") && err.contains("1 rows"), "{err}");
-    let err = t.add_column("a", vec![1.0, 2.0]).unwrap_err().to_string();
-    assert!(err.contains("duplicate"), "{err}");
-    let err = t.get_f64("zz").unwrap_err().to_string();
-    assert!(err.contains("zz") && err.contains("a"), "{err}");
-    let err = t.get_i64("a").unwrap_err().to_string();
-    assert!(err.contains("`a`") && err.contains("f64"), "{err}");
-}
-
-#[test]
-fn concat_aligned_unions_columns_and_fills_typed_nulls() {
-    use polars::prelude::DataType;
-    let a = Table::new()
-        .with_column("t", vec![0.0, 1.0])
-        .unwrap()
-        .with_column("k", vec![1i64, 2])
-        .unwrap()
-        .to_frame()
-        .unwrap();
-    let b = Table::new()
-        .with_column("t", vec![2.0])
-        .unwrap()
-        .with_column("name", vec!["z"])
-        .unwrap()
-        .with_column("k", vec![3.5])
-        .unwrap()
-        .to_frame()
-        .unwrap();
-    let c = frame::concat_aligned(&[a, b]).unwrap();
-    assert_eq!(frame::column_names(&c), vec!["t", "k", "name"]);
+fn concat_unions_columns_and_fills_typed_nulls() {
+    let a = polars::df!("t" => [0.0, 1.0], "k" => [1i64, 2]).unwrap();
+    let b = polars::df!("t" => [2.0], "name" => ["z"], "k" => [3.5]).unwrap();
+    let c = concat(&[a, b]).unwrap();
+    assert_eq!(column_names(&c), vec!["t", "k", "name"]);
     assert_eq!(c.height(), 3);
     // an integer column meeting a float one is f64; a column one frame lacks is a
     // string column with a real null there
@@ -247,74 +231,13 @@ fn concat_aligned_unions_columns_and_fills_typed_nulls() {
     assert_eq!(c.column("name").unwrap().dtype(), &DataType::String);
     assert_eq!(c.column("name").unwrap().null_count(), 2);
     assert_eq!(frame::f64_values(&c, "k").unwrap(), vec![1.0, 2.0, 3.5]);
-    let back = Table::from_frame(&c).unwrap();
-    assert_eq!(back.value("name", 0).unwrap(), Value::Null);
-    assert_eq!(back.value("name", 2).unwrap(), Value::Str("z".into()));
+    assert_eq!(value(&c, "name", 0).unwrap(), Value::Null);
+    assert_eq!(value(&c, "name", 2).unwrap(), Value::Str("z".into()));
 
-    let s = Table::new()
-        .with_column("t", vec!["oops"])
-        .unwrap()
-        .to_frame()
-        .unwrap();
-    let err = frame::concat_aligned(&[c, s]).unwrap_err().to_string();
+    let s = polars::df!("t" => ["oops"]).unwrap();
+    let err = concat(&[c, s]).unwrap_err().to_string();
     assert!(err.contains("`t`"), "{err}");
-}
-
-#[test]
-fn filter_conditions_compare_by_column_type() {
-    let t = Table::from_rows(&[
-        Row::new()
-            .with("id", "a")
-            .with("Kb", 0.1)
-            .with("n", 3i64)
-            .with("ok", true),
-        Row::new()
-            .with("id", "b")
-            .with("Kb", 1.0)
-            .with("n", 5i64)
-            .with("ok", false),
-        Row::new()
-            .with("id", "c")
-            .with("Kb", Option::<f64>::None)
-            .with("n", 7i64)
-            .with("ok", true),
-    ])
-    .unwrap()
-    .to_frame()
-    .unwrap();
-    let ids = |conds: &[&str]| -> Vec<String> {
-        let c: Vec<_> = conds
-            .iter()
-            .map(|s| frame::Condition::parse(s).unwrap())
-            .collect();
-        let df = frame::filter(&t, &c).unwrap();
-        frame::str_values(&df, "id")
-            .unwrap()
-            .into_iter()
-            .flatten()
-            .collect()
-    };
-    assert_eq!(ids(&["Kb>=0.1"]), vec!["a", "b"], "a null Kb never passes");
-    assert_eq!(ids(&["Kb<1"]), vec!["a"]);
-    assert_eq!(ids(&["n!=5", "ok=true"]), vec!["a", "c"]);
-    assert_eq!(ids(&["id=b"]), vec!["b"]);
-    assert_eq!(ids(&["n > 4", "n <= 7"]), vec!["b", "c"]);
-    assert_eq!(ids(&["n=3.0"]), vec!["a"], "integers compare numerically");
-    let parse = frame::Condition::parse;
-    assert_eq!(parse("a<=1").unwrap().op, frame::CompareOp::Le);
-    assert!(parse("no operator").unwrap_err().contains("COLUMN=VALUE"));
-    let bad = |c: &str| {
-        frame::filter(&t, &[parse(c).unwrap()])
-            .unwrap_err()
-            .to_string()
-    };
-    assert!(bad("Kb=soft").contains("`Kb`"), "{}", bad("Kb=soft"));
-    assert!(bad("ok<true").contains("`ok`"));
-    let missing = bad("nope=1");
-    assert!(
-        missing.contains("`nope`") && missing.contains("id, Kb, n, ok"),
-        "{missing}"
-    );
+    assert_eq!(concat(&[]).unwrap().height(), 0);
 }
 
 /// Minimal RFC 4180 parser for checking our CSV output.
@@ -353,9 +276,7 @@ fn parse_csv(text: &str) -> Vec<Vec<String>> {
 fn csv_quotes_strings_and_writes_nan_as_empty() {
     let dir = test_dir("csv");
     let path = dir.join("t.csv");
-    let mut t = sample();
-    t.add_column("multi", vec!["line\nbreak", " pad ", "a", "b"])
-        .unwrap();
+    let t = with_multi(sample(), ["line\nbreak", " pad ", "a", "b"]);
     write_csv(&t, &path).unwrap();
     let text = fs::read_to_string(&path).unwrap();
     let lines: Vec<&str> = text.lines().collect();
@@ -403,7 +324,7 @@ fn stale_temp_file_does_not_corrupt_existing_file() {
     assert_same(&a, &read_parquet(&path).unwrap());
 
     // The next write replaces the file and reuses (so removes) our stale temp file.
-    let b = Table::from_rows(&[Row::new().with("only", 1i64)]).unwrap();
+    let b = from_rows(&[Row::new().with("only", 1i64)]).unwrap();
     write_parquet(&b, &path).unwrap();
     assert_same(&b, &read_parquet(&path).unwrap());
     assert!(!stale.exists());
@@ -447,27 +368,27 @@ fn writes_create_parent_directories() {
     let dir = test_dir("parents");
     let path = dir.join("a/b/t.parquet");
     write_parquet(&sample(), &path).unwrap();
-    assert_eq!(read_parquet(&path).unwrap().num_rows(), 4);
+    assert_eq!(read_parquet(&path).unwrap().height(), 4);
 }
 
 #[test]
-fn to_f64_vec_converts_ints_and_bools() {
+fn f64_values_converts_ints_and_bools() {
     let t = sample();
-    let n = t.to_f64_vec("n").unwrap();
+    let n = frame::f64_values(&t, "n").unwrap();
     assert_eq!(n[0], 1.0);
     assert!(n[1].is_nan());
-    let ok = t.to_f64_vec("ok").unwrap();
+    let ok = frame::f64_values(&t, "ok").unwrap();
     assert_eq!(&ok[..3], &[1.0, 0.0, 0.0]);
     assert!(ok[3].is_nan());
-    assert!(t.to_f64_vec("label").is_err());
-    assert_eq!(t.row(0).unwrap().get("count"), Some(&Value::I64(3)));
+    assert!(frame::f64_values(&t, "label").is_err());
+    assert_eq!(value(&t, "count", 0).unwrap(), Value::I64(3));
 }
 
 #[test]
 fn typed_nulls_keep_the_column_type_and_are_nulls_in_the_file() {
     let dir = test_dir("typed_nulls");
     // `Option::None` of a string is a null string: the column is Str however many rows
-    let t = Table::from_rows(&[
+    let t = from_rows(&[
         Row::new()
             .with("failure", Option::<String>::None)
             .with("x", f64::NAN)
@@ -478,38 +399,28 @@ fn typed_nulls_keep_the_column_type_and_are_nulls_in_the_file() {
             .with("n", Value::I64(2).to_null()),
     ])
     .unwrap();
-    assert_eq!(t.column("failure").unwrap().column_type(), ColumnType::Str);
-    assert_eq!(t.column("n").unwrap().column_type(), ColumnType::I64);
+    assert_eq!(t.column("failure").unwrap().dtype(), &DataType::String);
+    assert_eq!(t.column("n").unwrap().dtype(), &DataType::Int64);
     let path = dir.join("t.parquet");
     write_parquet(&t, &path).unwrap();
     let back = read_parquet(&path).unwrap();
-    assert_eq!(back.schema(), t.schema());
-    assert_eq!(back.value("failure", 1).unwrap(), Value::Null);
+    assert_eq!(types(&back), types(&t));
+    assert_eq!(value(&back, "failure", 1).unwrap(), Value::Null);
     // a NaN is written as a null (what pandas, polars and DuckDB skip), and reads back missing
-    let df = frame::read_parquet_frame(&path).unwrap();
-    assert_eq!(df.column("x").unwrap().null_count(), 1);
-    assert_eq!(df.column("x").unwrap().f64().unwrap().get(1), Some(1.5));
-    assert_eq!(
-        df.column("failure").unwrap().dtype(),
-        &polars::prelude::DataType::String
-    );
-    assert!(back.is_null("x", 0).unwrap());
-    assert_eq!(back.value("x", 1).unwrap(), Value::F64(1.5));
+    assert_eq!(back.column("x").unwrap().null_count(), 1);
+    assert_eq!(back.column("x").unwrap().f64().unwrap().get(1), Some(1.5));
+    assert!(is_null(&back, "x", 0).unwrap());
+    assert_eq!(value(&back, "x", 1).unwrap(), Value::F64(1.5));
     // an all-null typed column meets an all-null one without a type: the typed one wins
-    let untyped = polars::prelude::DataFrame::new(
+    let untyped = DataFrame::new(
         1,
-        vec![polars::prelude::Column::full_null(
-            "failure".into(),
-            1,
-            &polars::prelude::DataType::Null,
-        )],
+        vec![Column::full_null("failure".into(), 1, &DataType::Null)],
     )
     .unwrap();
-    let typed = t.to_frame().unwrap();
-    for pair in [[untyped.clone(), typed.clone()], [typed, untyped]] {
-        let both = frame::concat_aligned(&pair).unwrap();
+    for pair in [[untyped.clone(), t.clone()], [t, untyped]] {
+        let both = concat(&pair).unwrap();
         let failure = both.column("failure").unwrap();
-        assert_eq!(failure.dtype(), &polars::prelude::DataType::String);
+        assert_eq!(failure.dtype(), &DataType::String);
         assert_eq!(failure.null_count(), 3);
     }
 }
@@ -520,53 +431,57 @@ fn all_missing_columns_take_the_type_they_meet() {
     // all-null f64 column; concatenating with one that has failure messages gives a Str
     // column with nulls.
     let dir = test_dir("all_missing");
-    let ok = Table::from_rows(&[Row::new().with("id", "a").with("failure", Value::Null)]).unwrap();
+    let ok = from_rows(&[Row::new().with("id", "a").with("failure", Value::Null)]).unwrap();
     let path = dir.join("ok.parquet");
     write_parquet(&ok, &path).unwrap();
-    let ok = frame::read_parquet_frame(&path).unwrap();
+    let ok = read_parquet(&path).unwrap();
+    assert_eq!(ok.column("failure").unwrap().dtype(), &DataType::Float64);
+    let bad = from_rows(&[Row::new().with("id", "b").with("failure", "CFL 1.3 > 1")]).unwrap();
+    let all = concat(&[ok.clone(), bad.clone()]).unwrap();
+    assert_eq!(all.column("failure").unwrap().dtype(), &DataType::String);
+    assert_eq!(value(&all, "failure", 0).unwrap(), Value::Null);
     assert_eq!(
-        ok.column("failure").unwrap().dtype(),
-        &polars::prelude::DataType::Float64
-    );
-    let bad = Table::from_rows(&[Row::new().with("id", "b").with("failure", "CFL 1.3 > 1")])
-        .unwrap()
-        .to_frame()
-        .unwrap();
-    let all =
-        Table::from_frame(&frame::concat_aligned(&[ok.clone(), bad.clone()]).unwrap()).unwrap();
-    assert_eq!(
-        all.column("failure").unwrap().column_type(),
-        ColumnType::Str
-    );
-    assert_eq!(all.value("failure", 0).unwrap(), Value::Null);
-    assert_eq!(
-        all.value("failure", 1).unwrap(),
+        value(&all, "failure", 1).unwrap(),
         Value::Str("CFL 1.3 > 1".into())
     );
-    let other_way = Table::from_frame(&frame::concat_aligned(&[bad, ok]).unwrap()).unwrap();
-    assert_eq!(other_way.value("failure", 1).unwrap(), Value::Null);
+    let other_way = concat(&[bad, ok.clone()]).unwrap();
+    assert_eq!(
+        other_way.column("failure").unwrap().dtype(),
+        &DataType::String
+    );
+    assert_eq!(value(&other_way, "failure", 1).unwrap(), Value::Null);
+    // an old all-null f64 column meets a typed null of another type: the typed null wins
+    let typed = from_rows(&[Row::new().with("failure", Option::<i64>::None)]).unwrap();
+    for pair in [[ok.clone(), typed.clone()], [typed, ok]] {
+        let both = concat(&pair).unwrap();
+        assert_eq!(both.column("failure").unwrap().dtype(), &DataType::Int64);
+    }
 
-    // Pushing rows: an all-missing column adopts the first typed value's type.
-    let mut t = Table::from_rows(&[Row::new().with("steps", f64::NAN)]).unwrap();
-    t.push_row(&Row::new().with("steps", 12i64)).unwrap();
-    assert_eq!(t.column("steps").unwrap().column_type(), ColumnType::I64);
-    assert_eq!(t.value("steps", 0).unwrap(), Value::Null);
-    assert_eq!(t.value("steps", 1).unwrap(), Value::I64(12));
+    // Rows: an all-missing column adopts the first typed value's type.
+    let t = from_rows(&[
+        Row::new().with("steps", f64::NAN),
+        Row::new().with("steps", 12i64),
+    ])
+    .unwrap();
+    assert_eq!(t.column("steps").unwrap().dtype(), &DataType::Int64);
+    assert_eq!(value(&t, "steps", 0).unwrap(), Value::Null);
+    assert_eq!(value(&t, "steps", 1).unwrap(), Value::I64(12));
 }
 
 #[test]
 fn csv_reads_back_what_it_wrote() {
     let dir = test_dir("csv-read");
     let path = dir.join("t.csv");
-    let mut t = sample();
-    t.add_column("multi", vec!["line\nbreak", " pad ", "", "b"])
-        .unwrap();
+    let t = with_multi(sample(), ["line\nbreak", " pad ", "", "b"]);
     write_csv(&t, &path).unwrap();
     let back = read_table(&path).unwrap();
-    assert_eq!(back.schema(), t.schema());
-    for name in t.column_names() {
-        for i in 0..t.num_rows() {
-            let (a, b) = (t.value(name, i).unwrap(), back.value(name, i).unwrap());
+    assert_eq!(types(&back), types(&t));
+    for name in column_names(&t) {
+        for i in 0..t.height() {
+            let (a, b) = (
+                value(&t, &name, i).unwrap(),
+                value(&back, &name, i).unwrap(),
+            );
             let same = match (&a, &b) {
                 (Value::F64(x), Value::F64(y)) => x == y || (x.is_nan() && y.is_nan()),
                 _ => a == b,
