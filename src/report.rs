@@ -1,7 +1,7 @@
 //! `ibsweep report`: one self-contained HTML page per campaign. Every figure is a PNG
 //! embedded as base64 (the file can be mailed on its own); links to each case's own
 //! figures are relative to the page. The summary is read through
-//! [`audit::campaign_table`], the code `ibsweep export` uses, so the page shows what an
+//! [`audit::campaign_frame`], the code `ibsweep export` uses, so the page shows what an
 //! export would contain.
 //!
 //! Sections (each says "not present" when its data do not exist): the sweep and its axes,
@@ -18,11 +18,12 @@ use anyhow::{Context, Result};
 use crate::campaign::audit;
 use crate::campaign::folder::{self, Manifest};
 use crate::campaign::store::{self, CaseState};
-use crate::output::{Table, Value, read_table};
+use crate::output::{Value, frame, read_table};
 use crate::plot::tables::{
     RegimeSpec, SurfaceSpec, label_column, quantity_label, regime_map, surface,
 };
 use crate::plot::{Series, line_plot};
+use polars::prelude::DataFrame;
 
 /// Section ids of the page, in order (tests and the browser check look for them).
 pub const SECTIONS: [&str; 9] = [
@@ -84,7 +85,7 @@ pub fn write_report(dir: &Path, out: &Path) -> Result<ReportInfo> {
 /// number of cases and of embedded figures.
 pub fn render_report(dir: &Path, link_base: &Path) -> Result<(String, usize, usize)> {
     let manifest = folder::read_manifest(dir)?;
-    let (ids, table) = audit::campaign_table(dir)?;
+    let (ids, table) = audit::campaign_frame(dir)?;
     let scratch = Scratch::new()?;
     let mut page = Page::default();
     let name = manifest.sweep.clone();
@@ -152,8 +153,8 @@ fn main_axes(axes: &[AxisValues]) -> Vec<&AxisValues> {
 }
 
 /// Whether a numeric column should be drawn on a log axis: positive and spanning a decade.
-fn spans_decades(table: &Table, column: &str) -> bool {
-    let Ok(v) = table.to_f64_vec(column) else {
+fn spans_decades(table: &DataFrame, column: &str) -> bool {
+    let Ok(v) = frame::f64_values(table, column) else {
         return false;
     };
     let finite: Vec<f64> = v.into_iter().filter(|x| x.is_finite()).collect();
@@ -345,7 +346,7 @@ impl Page {
         self.close();
     }
 
-    fn status_section(&mut self, states: &[(String, CaseState)], table: &Table) {
+    fn status_section(&mut self, states: &[(String, CaseState)], table: &DataFrame) {
         self.open("status", "Cases by status");
         let mut counts: BTreeMap<&'static str, usize> = BTreeMap::new();
         for (_, s) in states {
@@ -365,17 +366,16 @@ impl Page {
         self.table(&["status", "cases"], &rows);
         self.para(&format!(
             "{} of {} cases have a summary row (the rows `ibsweep export` writes).",
-            table.num_rows(),
+            table.height(),
             states.len()
         ));
         self.close();
     }
 
-    fn time_section(&mut self, manifest: &Manifest, table: &Table) {
+    fn time_section(&mut self, manifest: &Manifest, table: &DataFrame) {
         self.open("time", "Wall and CPU time");
         let col = |name: &str| -> Vec<f64> {
-            table
-                .to_f64_vec(name)
+            frame::f64_values(table, name)
                 .unwrap_or_default()
                 .into_iter()
                 .filter(|v| v.is_finite())
@@ -428,23 +428,18 @@ impl Page {
 
     fn regime_section(
         &mut self,
-        table: &Table,
+        table: &DataFrame,
         axes: &[AxisValues],
         scratch: &Scratch,
     ) -> Result<()> {
         self.open("regime", "Regime maps");
-        let classes: Vec<String> = table
-            .column_names()
+        let classes: Vec<String> = frame::column_names(table)
             .into_iter()
             .filter(|c| c.ends_with("orbit_class"))
-            .map(String::from)
             .collect();
         let main = main_axes(axes);
-        let numeric = |c: &str| {
-            table
-                .to_f64_vec(c)
-                .is_ok_and(|v| v.iter().any(|x| x.is_finite()))
-        };
+        let numeric =
+            |c: &str| frame::f64_values(table, c).is_ok_and(|v| v.iter().any(|x| x.is_finite()));
         let x = if numeric("VFF") {
             Some("VFF".to_string())
         } else {
@@ -476,7 +471,7 @@ impl Page {
                 log_y: false,
                 title: Some(title.clone()),
             };
-            regime_map(&table.to_frame()?, "summary", &spec, &png)?;
+            regime_map(table, "summary", &spec, &png)?;
             self.figure(&png, &title)?;
         }
         self.close();
@@ -485,21 +480,20 @@ impl Page {
 
     fn heatmap_section(
         &mut self,
-        table: &Table,
+        table: &DataFrame,
         axes: &[AxisValues],
         scratch: &Scratch,
     ) -> Result<()> {
         self.open("heatmaps", "Key observables over the main axes");
         let main = main_axes(axes);
-        let observables: Vec<String> = table
-            .column_names()
+        let observables: Vec<String> = frame::column_names(table)
             .into_iter()
             .filter(|c| {
                 let base = strip_body_prefix(c);
                 KEY_OBSERVABLES.contains(&base)
             })
             .filter(|c| {
-                let v = table.to_f64_vec(c).unwrap_or_default();
+                let v = frame::f64_values(table, c).unwrap_or_default();
                 let f: Vec<f64> = v.into_iter().filter(|x| x.is_finite()).collect();
                 f.len() >= 2 && f.iter().any(|x| *x != f[0])
             })
@@ -508,7 +502,7 @@ impl Page {
             .collect();
         let numeric_axes: Vec<&AxisValues> = main
             .into_iter()
-            .filter(|a| table.to_f64_vec(&a.0).is_ok())
+            .filter(|a| frame::f64_values(table, &a.0).is_ok())
             .collect();
         if observables.is_empty() || numeric_axes.is_empty() {
             self.absent(
@@ -530,13 +524,13 @@ impl Page {
                     log_y: spans_decades(table, &b.0),
                     title: Some(title.clone()),
                 };
-                surface(&table.to_frame()?, "summary", &spec, &png)?;
+                surface(table, "summary", &spec, &png)?;
                 self.figure(&png, &title)?;
             } else {
                 let a = &numeric_axes[0].0;
                 let title = format!("{scene}: {z} against {a}");
-                let xs = table.to_f64_vec(a)?;
-                let ys = table.to_f64_vec(z)?;
+                let xs = frame::f64_values(table, a)?;
+                let ys = frame::f64_values(table, z)?;
                 let mut order: Vec<usize> = (0..xs.len()).collect();
                 order.sort_by(|&i, &j| xs[i].total_cmp(&xs[j]));
                 let s = Series::line_points(
@@ -560,7 +554,7 @@ impl Page {
         Ok(())
     }
 
-    fn convergence_section(&mut self, dir: &Path, table: &Table) -> Result<()> {
+    fn convergence_section(&mut self, dir: &Path, table: &DataFrame) -> Result<()> {
         self.open("convergence", "Convergence audit");
         // `run --audit` leaves its verdict in the summary's audit columns
         let verdict = crate::campaign::audit::verdict(table);
@@ -621,7 +615,7 @@ impl Page {
                 "png" => self.figure(f, &name)?,
                 "parquet" | "csv" => match read_table(f) {
                     Ok(t) => {
-                        self.para(&format!("{name} ({} rows):", t.num_rows()));
+                        self.para(&format!("{name} ({} rows):", t.height()));
                         self.data_table(&t, 40);
                     }
                     Err(e) => self.para(&format!("{name}: unreadable ({e})")),
@@ -641,24 +635,25 @@ impl Page {
         Ok(())
     }
 
-    fn data_table(&mut self, t: &Table, max_rows: usize) {
-        let cols: Vec<&str> = t.column_names();
-        let rows: Vec<Vec<String>> = (0..t.num_rows().min(max_rows))
+    fn data_table(&mut self, t: &DataFrame, max_rows: usize) {
+        let names = frame::column_names(t);
+        let cols: Vec<&str> = names.iter().map(String::as_str).collect();
+        let rows: Vec<Vec<String>> = (0..t.height().min(max_rows))
             .map(|i| {
                 cols.iter()
-                    .map(|c| esc(&cell_text(t.value(c, i).unwrap_or(Value::Null))))
+                    .map(|c| esc(&cell_text(frame::value(t, c, i).unwrap_or(Value::Null))))
                     .collect()
             })
             .collect();
         self.table(&cols, &rows);
     }
 
-    fn failures_section(&mut self, states: &[(String, CaseState)], table: &Table) {
+    fn failures_section(&mut self, states: &[(String, CaseState)], table: &DataFrame) {
         self.open("failures", "Failures");
         let failure_of = |id: &str| -> Option<String> {
-            let ids = label_column(&table.to_frame().ok()?, "", "case_id").ok()?;
+            let ids = label_column(table, "", "case_id").ok()?;
             let i = ids.iter().position(|c| c == id)?;
-            match table.value("failure", i).ok()? {
+            match frame::value(table, "failure", i).ok()? {
                 Value::Str(s) => Some(s),
                 _ => None,
             }
@@ -796,11 +791,9 @@ fn strip_body_prefix(c: &str) -> &str {
     }
 }
 
-fn scene_of(table: &Table) -> String {
-    table
-        .to_frame()
+fn scene_of(table: &DataFrame) -> String {
+    label_column(table, "", "scene")
         .ok()
-        .and_then(|df| label_column(&df, "", "scene").ok())
         .and_then(|v| v.into_iter().next())
         .unwrap_or_else(|| "campaign".into())
 }

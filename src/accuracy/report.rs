@@ -5,10 +5,11 @@
 //! parses arguments into a [`Study`] and prints.
 
 use super::{RunResult, Setting, pareto_front, run_all, shape_error};
-use crate::output::{Table, write_parquet};
+use crate::output::write_parquet;
 use crate::plot::{Series, line_plot};
 use crate::scene::Params;
 use anyhow::{Context, bail};
+use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 
 /// `NXxNY` as two counts.
@@ -253,32 +254,32 @@ impl Study {
 
 impl Outcome {
     /// One row per run: the setting, its status, cost and errors, front and reference flags.
-    pub fn table(&self) -> anyhow::Result<Table> {
+    pub fn table(&self) -> anyhow::Result<DataFrame> {
         let rs = &self.results;
-        let mut t = Table::new();
         let col = |f: &dyn Fn(&RunResult) -> f64| -> Vec<f64> { rs.iter().map(f).collect() };
         let labels: Vec<String> = rs.iter().map(|r| r.setting.label()).collect();
-        t.add_column("setting", labels)?;
-        t.add_column("nx", col(&|r| r.setting.nx as f64))?;
-        t.add_column("ny", col(&|r| r.setting.ny as f64))?;
-        t.add_column("N", col(&|r| r.n_points as f64))?;
-        t.add_column("dt", col(&|r| r.setting.dt))?;
-        let schemes: Vec<String> = rs.iter().map(|r| r.setting.scheme.clone()).collect();
-        t.add_column("scheme", schemes)?;
+        let schemes: Vec<&str> = rs.iter().map(|r| r.setting.scheme.as_str()).collect();
         let advection: Vec<bool> = rs.iter().map(|r| r.setting.advection).collect();
-        t.add_column("advection", advection)?;
-        let status: Vec<String> = rs.iter().map(|r| r.status.clone()).collect();
-        t.add_column("status", status)?;
-        t.add_column("cpu_seconds", self.cpu.clone())?;
-        t.add_column("steps", col(&|r| r.steps as f64))?;
-        t.add_column("shape_error", self.errors.clone())?;
-        t.add_column("max_length_error", col(&|r| r.max_length_error))?;
-        t.add_column("gmres_iterations_mean", col(&|r| r.mean_gmres_iterations))?;
+        let status: Vec<&str> = rs.iter().map(|r| r.status.as_str()).collect();
         let pareto: Vec<bool> = (0..rs.len()).map(|i| self.front.contains(&i)).collect();
-        t.add_column("pareto", pareto)?;
         let reference: Vec<bool> = (0..rs.len()).map(|i| i == 0).collect();
-        t.add_column("reference", reference)?;
-        Ok(t)
+        Ok(polars::df!(
+            "setting" => labels,
+            "nx" => col(&|r| r.setting.nx as f64),
+            "ny" => col(&|r| r.setting.ny as f64),
+            "N" => col(&|r| r.n_points as f64),
+            "dt" => col(&|r| r.setting.dt),
+            "scheme" => schemes,
+            "advection" => advection,
+            "status" => status,
+            "cpu_seconds" => &self.cpu,
+            "steps" => col(&|r| r.steps as f64),
+            "shape_error" => &self.errors,
+            "max_length_error" => col(&|r| r.max_length_error),
+            "gmres_iterations_mean" => col(&|r| r.mean_gmres_iterations),
+            "pareto" => pareto,
+            "reference" => reference,
+        )?)
     }
 
     /// Index of the thesis's setting among the runs.

@@ -16,9 +16,9 @@ use super::store::{self, case_dir, case_summary};
 use super::sweep::{ExplicitCase, Sweep};
 use crate::case::CaseSpec;
 use crate::error::ConfigError;
-use crate::output::{Table, Value as Cell};
+use crate::output::{Value as Cell, frame};
 use anyhow::Result;
-use polars::prelude::DataFrame;
+use polars::prelude::{Column, DataFrame};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -137,12 +137,6 @@ pub fn merged_frame(out: &Path, ids: &[String]) -> Result<DataFrame> {
     attach(out, store::merged_summary(out, ids)?)
 }
 
-/// [`campaign_frame`] as a [`Table`] (for the report and the audit verdict).
-pub fn campaign_table(out: &Path) -> Result<(Vec<String>, Table)> {
-    let (ids, df) = campaign_frame(out)?;
-    Ok((ids, Table::from_frame(&df)?))
-}
-
 /// `table` (a campaign's merged summary) with `audited` and the `audit_<observable>` columns
 /// added, if the campaign folder `out` has an audit; unchanged otherwise. A case counts as
 /// audited once its finer run finished (status `done`).
@@ -153,62 +147,84 @@ pub fn attach(out: &Path, df: polars::prelude::DataFrame) -> Result<polars::prel
     if df.height() == 0 || df.column("case_id").is_err() {
         return Ok(df);
     }
-    let mut table = Table::from_frame(&df)?;
-    let ids = table.get_str("case_id")?.to_vec();
+    let ids = frame::text_values(&df, "case_id")?;
     let dir = audit_dir(out);
-    let fine: Vec<Option<Table>> = ids
+    let fine: Vec<Option<DataFrame>> = ids
         .iter()
         .map(|id| {
             map.get(id)
                 .and_then(|f| case_summary(&case_dir(&dir, f)))
-                .filter(|t| {
-                    t.get_str("status")
-                        .ok()
-                        .and_then(|s| s.first().cloned())
-                        .as_deref()
-                        == Some("done")
-                })
+                .filter(|t| first_str(t, "status").as_deref() == Some("done"))
         })
         .collect();
-    let columns = converge::observable_columns(&table);
-    for col in &columns {
-        let mut valid = Vec::with_capacity(ids.len());
-        let mut nums = Vec::with_capacity(ids.len());
-        let mut labels = Vec::with_capacity(ids.len());
-        for (i, f) in fine.iter().enumerate() {
-            let coarse = table.value(col, i)?;
-            let finer = match f {
-                Some(t) if t.has_column(col) => t.value(col, 0)?,
-                _ => Cell::Null,
-            };
-            let ((c, cl), (fv, fl)) = (converge::cell_value(&coarse), converge::cell_value(&finer));
-            let present =
-                f.is_some() && !matches!(finer, Cell::Null) && !matches!(coarse, Cell::Null);
-            valid.push(present);
-            nums.push(if present { fv - c } else { f64::NAN });
-            labels.push(match (present, cl == fl) {
-                (false, _) => String::new(),
-                (true, true) => "same".to_string(),
-                (true, false) => format!("{cl}→{fl}"),
-            });
-        }
-        let name = format!("audit_{col}");
-        if converge::is_categorical(col) {
-            table.add_nullable_column(&name, labels, valid)?;
-        } else {
-            table.add_nullable_column(&name, nums, valid)?;
-        }
+    let mut table = df;
+    for col in converge::observable_columns(&table) {
+        let column = audit_column(&table, &fine, &col)?;
+        table.with_column(column)?;
     }
     let audited: Vec<bool> = fine.iter().map(Option::is_some).collect();
-    table.add_column("audited", audited)?;
-    Ok(table.to_frame()?)
+    table.with_column(Column::new("audited".into(), audited))?;
+    Ok(table)
+}
+
+/// The first entry of text column `name` of `df` (a null as "").
+fn first_str(df: &DataFrame, name: &str) -> Option<String> {
+    frame::text_values(df, name).ok()?.into_iter().next()
+}
+
+/// `audit_<col>`: per case, fine − coarse (for classes `same` or `coarse→fine`), null where
+/// the case has no finished finer run or either value is missing.
+fn audit_column(table: &DataFrame, fine: &[Option<DataFrame>], col: &str) -> Result<Column> {
+    let mut nums = Vec::with_capacity(fine.len());
+    let mut labels = Vec::with_capacity(fine.len());
+    for (i, f) in fine.iter().enumerate() {
+        let coarse = frame::value(table, col, i)?;
+        let finer = match f {
+            Some(t) if t.column(col).is_ok() => frame::value(t, col, 0)?,
+            _ => Cell::Null,
+        };
+        let ((c, cl), (fv, fl)) = (converge::cell_value(&coarse), converge::cell_value(&finer));
+        let present = f.is_some() && !matches!(finer, Cell::Null) && !matches!(coarse, Cell::Null);
+        nums.push(present.then_some(fv - c).filter(|d| !d.is_nan()));
+        labels.push(match (present, cl == fl) {
+            (false, _) => None,
+            (true, true) => Some("same".to_string()),
+            (true, false) => Some(format!("{cl}→{fl}")),
+        });
+    }
+    let name = format!("audit_{col}").into();
+    Ok(if converge::is_categorical(col) {
+        Column::new(name, labels)
+    } else {
+        Column::new(name, nums)
+    })
+}
+
+/// Of the audited rows of class column `name` (`same` or `coarse→fine`), how many kept their
+/// class, and how many there are.
+fn kept_classes(table: &DataFrame, name: &str, audited: &[bool]) -> Option<(usize, usize)> {
+    let v = frame::text_values(table, name).ok()?;
+    let rows: Vec<&String> = v
+        .iter()
+        .zip(audited)
+        .filter(|(_, a)| **a)
+        .map(|(s, _)| s)
+        .collect();
+    Some((
+        rows.iter().filter(|s| s.as_str() == "same").count(),
+        rows.len(),
+    ))
 }
 
 /// One paragraph on a table with audit columns (None without them): how many cases were
 /// audited, per observable the largest and median |fine − coarse| (classes: how many kept),
 /// and whether the observables look resolved.
-pub fn verdict(table: &Table) -> Option<String> {
-    let audited = table.get_bool("audited").ok()?;
+pub fn verdict(table: &DataFrame) -> Option<String> {
+    let audited: Vec<bool> = frame::bool_values(table, "audited")
+        .ok()?
+        .into_iter()
+        .map(|a| a.unwrap_or(false))
+        .collect();
     let n = audited.iter().filter(|&&a| a).count();
     if n == 0 {
         return Some(format!(
@@ -219,30 +235,25 @@ pub fn verdict(table: &Table) -> Option<String> {
     }
     let mut parts = Vec::new();
     let mut unresolved = Vec::new();
-    for name in table.column_names() {
+    for name in frame::column_names(table) {
         let Some(col) = name.strip_prefix("audit_") else {
             continue;
         };
         if converge::is_categorical(col) {
-            let Ok(v) = table.get_str(name) else { continue };
-            let rows: Vec<&String> = v
-                .iter()
-                .zip(audited)
-                .filter(|(_, a)| **a)
-                .map(|(s, _)| s)
-                .collect();
-            let same = rows.iter().filter(|s| s.as_str() == "same").count();
-            parts.push(format!("{col} unchanged in {same} of {}", rows.len()));
-            if same * 10 < rows.len() * 9 {
+            let Some((same, of)) = kept_classes(table, &name, &audited) else {
+                continue;
+            };
+            parts.push(format!("{col} unchanged in {same} of {of}"));
+            if same * 10 < of * 9 {
                 unresolved.push(col.to_string());
             }
         } else {
-            let Ok(v) = table.to_f64_vec(name) else {
+            let Ok(v) = frame::f64_values(table, &name) else {
                 continue;
             };
             let mut d: Vec<f64> = v
                 .iter()
-                .zip(audited)
+                .zip(&audited)
                 .filter(|(x, a)| **a && x.is_finite())
                 .map(|(x, _)| x.abs())
                 .collect();
@@ -252,7 +263,7 @@ pub fn verdict(table: &Table) -> Option<String> {
             d.sort_by(f64::total_cmp);
             let (max, med) = (d[d.len() - 1], d[d.len() / 2]);
             // relative to the observable's spread over the campaign, where it has one
-            let spread = table.to_f64_vec(col).ok().map(|c| {
+            let spread = frame::f64_values(table, col).ok().map(|c| {
                 let f: Vec<f64> = c.into_iter().filter(|x| x.is_finite()).collect();
                 f.iter().copied().fold(f64::NEG_INFINITY, f64::max)
                     - f.iter().copied().fold(f64::INFINITY, f64::min)

@@ -18,8 +18,9 @@
 use super::sweep::{ExplicitCase, Sweep};
 use crate::case::CaseSpec;
 use crate::error::ConfigError;
-use crate::output::{Table, Value as Cell};
+use crate::output::{Value as Cell, frame};
 use crate::scene::Value;
+use polars::prelude::{Column, DataFrame};
 use std::collections::BTreeMap;
 
 /// Campaign observables (summary columns, also with a filament prefix `f1_`, `f2_`, …).
@@ -179,15 +180,15 @@ pub fn spanning_subset(cases: &[CaseSpec], varying: &[String], n: usize) -> Vec<
 }
 
 /// The row of `table` with the varying values of `case` (numbers equal to 1e-9 relative).
-fn table_row(table: &Table, varying: &[String], case: &CaseSpec) -> Option<usize> {
+fn table_row(table: &DataFrame, varying: &[String], case: &CaseSpec) -> Option<usize> {
     let cols: Vec<(Vec<f64>, f64)> = varying
         .iter()
         .map(|k| {
             let want = case.params.f64(k).ok()?;
-            Some((table.to_f64_vec(k).ok()?, want))
+            Some((frame::f64_values(table, k).ok()?, want))
         })
         .collect::<Option<_>>()?;
-    (0..table.num_rows()).find(|&i| {
+    (0..table.height()).find(|&i| {
         cols.iter()
             .all(|(v, want)| (v[i] - want).abs() <= 1e-9 * want.abs().max(1e-300))
     })
@@ -201,14 +202,14 @@ fn table_row(table: &Table, varying: &[String], case: &CaseSpec) -> Option<usize
 pub fn informative_subset(
     cases: &[CaseSpec],
     varying: &[String],
-    table: &Table,
+    table: &DataFrame,
     n: usize,
 ) -> Vec<usize> {
     let rows: Vec<Option<usize>> = cases.iter().map(|c| table_row(table, varying, c)).collect();
     // value of column `col` for case i (NaN where unmatched or not numeric)
     let value = |col: &str, i: usize| -> f64 {
         let Some(r) = rows[i] else { return f64::NAN };
-        table.value(col, r).map_or(f64::NAN, |v| cell_value(&v).0)
+        frame::value(table, col, r).map_or(f64::NAN, |v| cell_value(&v).0)
     };
     let pick_by = |col: &str, score: &dyn Fn(f64) -> f64| -> Option<usize> {
         (0..cases.len())
@@ -217,7 +218,7 @@ pub fn informative_subset(
             .max_by(|a, b| score(a.1).total_cmp(&score(b.1)).then(b.0.cmp(&a.0)))
             .map(|(i, _)| i)
     };
-    let names = table.column_names();
+    let names = frame::column_names(table);
     let cols = |base: &str| -> Vec<String> {
         names
             .iter()
@@ -312,8 +313,8 @@ pub fn level_sweep(sweep: &Sweep, cases: &[&CaseSpec], level: Level) -> Result<S
 }
 
 /// The observable columns of a summary table, in [`OBSERVABLES`] order, per filament prefix.
-pub fn observable_columns(t: &Table) -> Vec<String> {
-    let names = t.column_names();
+pub fn observable_columns(t: &DataFrame) -> Vec<String> {
+    let names = frame::column_names(t);
     let mut out = Vec::new();
     for obs in OBSERVABLES {
         for n in &names {
@@ -580,7 +581,7 @@ pub fn chosen_cases(sweep: &Sweep, subset: usize) -> Result<Vec<(CaseSpec, Strin
 pub fn chosen_cases_from(
     sweep: &Sweep,
     subset: usize,
-    from: Option<&Table>,
+    from: Option<&DataFrame>,
 ) -> Result<Vec<(CaseSpec, String)>, ConfigError> {
     let cases = sweep.expand()?;
     let varying = sweep.varying();
@@ -672,21 +673,19 @@ pub fn measure_level(
             continue;
         };
         // an unstable case's observables cover only part of the run
-        if t.get_str("status")
+        let status = frame::text_values(&t, "status")
             .ok()
-            .and_then(|s| s.first().cloned())
-            .as_deref()
-            != Some("done")
-        {
+            .and_then(|s| s.first().cloned());
+        if status.as_deref() != Some("done") {
             eprintln!("note: {label} at {} did not finish; left out", at.setting);
             continue;
         }
-        if let Ok(w) = t.to_f64_vec("wall_seconds") {
+        if let Ok(w) = frame::f64_values(&t, "wall_seconds") {
             wall.extend(w);
         }
         let h = spacing(&spec.params)?;
         for col in observable_columns(&t) {
-            let (value, class) = cell_value(&t.value(&col, 0)?);
+            let (value, class) = cell_value(&frame::value(&t, &col, 0)?);
             measured.push(Measured {
                 case_id: base.id(),
                 label: label.clone(),
@@ -732,39 +731,30 @@ pub fn write_outputs(
 
 /// The long table: `case_id, label, knob, setting, level, nx, ny, h, step, observable, value,
 /// class`.
-pub fn long_table(m: &[Measured]) -> anyhow::Result<Table> {
-    let mut t = Table::new();
-    t.add_column(
-        "case_id",
-        m.iter().map(|r| r.case_id.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "label",
-        m.iter().map(|r| r.label.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column("knob", m.iter().map(|r| r.knob.clone()).collect::<Vec<_>>())?;
-    t.add_column(
-        "setting",
-        m.iter().map(|r| r.setting.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "level",
-        m.iter().map(|r| r.level as i64).collect::<Vec<_>>(),
-    )?;
-    t.add_column("nx", m.iter().map(|r| r.nx as i64).collect::<Vec<_>>())?;
-    t.add_column("ny", m.iter().map(|r| r.ny as i64).collect::<Vec<_>>())?;
-    t.add_column("h", m.iter().map(|r| r.h).collect::<Vec<_>>())?;
-    t.add_column("step", m.iter().map(|r| r.step).collect::<Vec<_>>())?;
-    t.add_column(
-        "observable",
-        m.iter().map(|r| r.observable.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column("value", m.iter().map(|r| r.value).collect::<Vec<_>>())?;
-    t.add_column(
-        "class",
-        m.iter().map(|r| r.class.clone()).collect::<Vec<_>>(),
-    )?;
-    Ok(t)
+pub fn long_table(m: &[Measured]) -> anyhow::Result<DataFrame> {
+    let text = |name: &str, f: fn(&Measured) -> &str| {
+        Column::new(name.into(), m.iter().map(f).collect::<Vec<_>>())
+    };
+    let num = |name: &str, f: fn(&Measured) -> f64| {
+        Column::new(name.into(), m.iter().map(f).collect::<Vec<_>>())
+    };
+    let int = |name: &str, f: fn(&Measured) -> i64| {
+        Column::new(name.into(), m.iter().map(f).collect::<Vec<_>>())
+    };
+    Ok(DataFrame::new_infer_height(vec![
+        text("case_id", |r| &r.case_id),
+        text("label", |r| &r.label),
+        text("knob", |r| &r.knob),
+        text("setting", |r| &r.setting),
+        int("level", |r| r.level as i64),
+        int("nx", |r| r.nx as i64),
+        int("ny", |r| r.ny as i64),
+        num("h", |r| r.h),
+        num("step", |r| r.step),
+        text("observable", |r| &r.observable),
+        num("value", |r| r.value),
+        text("class", |r| &r.class),
+    ])?)
 }
 
 /// A case's label and its measurements of one observable, by level.
@@ -1265,12 +1255,14 @@ mod tests {
                 1.0
             });
         }
-        let mut t = Table::new();
-        t.add_column("K", k).unwrap();
-        t.add_column("Kb", kb).unwrap();
-        t.add_column("tumbling_half_turns", turns).unwrap();
-        t.add_column("min_beta_deg", beta).unwrap();
-        t.add_column("t_sb", tsb).unwrap();
+        let t = polars::df!(
+            "K" => k,
+            "Kb" => kb,
+            "tumbling_half_turns" => turns,
+            "min_beta_deg" => beta,
+            "t_sb" => tsb,
+        )
+        .unwrap();
         let picks = informative_subset(&cases, &varying, &t, 4);
         assert_eq!(picks, vec![17, 23, 5, 31], "{picks:?}");
         // corners alone would not take the 7-turn case

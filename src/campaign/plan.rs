@@ -72,14 +72,20 @@ pub fn json_case(scene: &str, params: &serde_json::Value, dt: Option<f64>) -> Op
 fn measured_case(measured: &mut Throughput, out: &Path, id: &str, work: &Work) {
     let summary = store::case_summary(&case_dir(out, id));
     let first_f64 = |k: &str| {
-        summary
-            .as_ref()
-            .and_then(|t| t.get_f64(k).ok()?.first().copied())
+        summary.as_ref().and_then(|t| {
+            crate::output::frame::f64_values(t, k)
+                .ok()?
+                .first()
+                .copied()
+        })
     };
     let mut timed = work.clone();
-    let steps = summary
-        .as_ref()
-        .and_then(|t| t.get_i64("steps").ok()?.first().copied());
+    let steps = summary.as_ref().and_then(|t| {
+        crate::output::frame::i64_values(t, "steps")
+            .ok()?
+            .first()
+            .copied()?
+    });
     if let Some(n) = steps.filter(|n| *n > 0) {
         timed.steps = n as f64;
     }

@@ -18,7 +18,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use nalgebra::DMatrix;
 
-use crate::output::{ColumnType, read_parquet};
+use crate::output::{frame, read_parquet};
 use crate::scene::Value;
 use crate::surrogate::ensemble::Ensemble;
 use crate::surrogate::{ScalingKind, TrainConfig};
@@ -612,31 +612,30 @@ pub fn labels(
             path.display()
         )
     })?;
-    let Some(col) = table.column(column) else {
+    if table.column(column).is_err() {
         bail!(
             "{}: no column `{column}` for --target (columns: {})",
             path.display(),
-            table.column_names().join(", ")
+            frame::column_names(&table).join(", ")
         );
-    };
-    let ids = table
-        .get_str("case_id")
+    }
+    let ids = frame::text_values(&table, "case_id")
         .with_context(|| format!("{}: no text column `case_id`", path.display()))?;
-    let status: Option<&[String]> = table.get_str("status").ok();
-    let text = col.column_type() == ColumnType::Str;
+    let status = frame::text_values(&table, "status").ok();
+    let text = frame::is_text(&table, column);
     if text && threshold.is_some() {
         bail!("--threshold: target `{column}` is text, not a number");
     }
     let numbers = if text {
         Vec::new()
     } else {
-        table.to_f64_vec(column)?
+        frame::f64_values(&table, column)?
     };
     let mut by_id: BTreeMap<&str, Label> = BTreeMap::new();
     for (r, id) in ids.iter().enumerate() {
-        let unstable = status.is_some_and(|s| s[r] == "unstable");
+        let unstable = status.as_ref().is_some_and(|s| s[r] == "unstable");
         let label = if text {
-            match table.value(column, r)? {
+            match frame::value(&table, column, r)? {
                 crate::output::Value::Str(s) if !s.is_empty() => Label::Class(s),
                 _ if unstable => Label::Class("unstable".into()),
                 _ => Label::Missing,

@@ -8,6 +8,7 @@ use super::folder::{self, Manifest};
 use super::plan::{Rate, RateSource, Throughput, json_case};
 use super::progress::{self, CaseProgress};
 use super::store::{self, CaseState, case_dir};
+use crate::output::frame;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -76,7 +77,7 @@ fn summary_problem(dir: &Path, finished: &[&str]) -> Option<String> {
             )
         });
     }
-    let df = match crate::output::frame::read_parquet_frame(&path) {
+    let df = match crate::output::frame::read_parquet(&path) {
         Ok(df) => df,
         Err(e) => return Some(format!("{} is unreadable: {e:#}", path.display())),
     };
@@ -142,7 +143,7 @@ impl CampaignStatus {
                 s.wall_seconds_left = Some(rate.wall_seconds(&left_costs, jobs));
             }
         }
-        s.audit_verdict = super::audit::campaign_table(dir)
+        s.audit_verdict = super::audit::campaign_frame(dir)
             .ok()
             .and_then(|(_, t)| super::audit::verdict(&t));
         let finished: Vec<&str> = ids
@@ -192,14 +193,15 @@ impl CampaignStatus {
         match &st {
             CaseState::Done | CaseState::Unstable => {
                 if let Some(t) = store::case_summary(&case) {
-                    let wall = t
-                        .get_f64("wall_seconds")
+                    let wall = frame::f64_values(&t, "wall_seconds")
                         .ok()
                         .and_then(|w| w.first().copied())
                         .unwrap_or(0.0);
                     self.case_seconds_done += wall;
                     // the steps it took (an unstable case stopped early)
-                    let steps = t.get_i64("steps").ok().and_then(|s| s.first().copied());
+                    let steps = frame::i64_values(&t, "steps")
+                        .ok()
+                        .and_then(|s| s.first().copied().flatten());
                     let mut timed = cost;
                     if let Some(n) = steps.filter(|n| *n > 0) {
                         timed.steps = n as f64;
@@ -225,7 +227,7 @@ impl CampaignStatus {
         }
         if st == CaseState::Unstable {
             let reason = store::case_summary(&case)
-                .and_then(|t| t.get_str("failure").ok().and_then(|f| f.first().cloned()))
+                .and_then(|t| frame::text_values(&t, "failure").ok()?.into_iter().next())
                 .unwrap_or_else(|| "unstable (no reason recorded)".into());
             self.failures.push((id.to_string(), "unstable", reason));
         }

@@ -6,8 +6,7 @@
 //! and their merge into one frame.
 
 use super::folder::{self, Outputs};
-use crate::output::frame::{concat_aligned, read_parquet_frame, write_parquet_frame};
-use crate::output::{Table, read_parquet};
+use crate::output::frame::{self, concat, read_parquet, write_parquet};
 use anyhow::{Context, Result};
 use polars::prelude::{DataFrame, IntoColumn, NamedFrom, PlSmallStr, Series};
 use std::fs::{File, OpenOptions};
@@ -82,14 +81,9 @@ pub fn try_lock_patiently(dir: &Path) -> Result<Option<CaseLock>> {
 }
 
 /// Read the summary of a case, if its outputs are verified by the done marker.
-pub fn case_summary(dir: &Path) -> Option<Table> {
-    Table::from_frame(&case_summary_frame(dir)?).ok()
-}
-
-/// [`case_summary`] as a DataFrame.
-pub fn case_summary_frame(dir: &Path) -> Option<DataFrame> {
+pub fn case_summary(dir: &Path) -> Option<DataFrame> {
     match folder::verify_outputs(dir) {
-        Outputs::Verified => read_parquet_frame(&folder::summary_path(dir)).ok(),
+        Outputs::Verified => read_parquet(&folder::summary_path(dir)).ok(),
         _ => None,
     }
 }
@@ -106,10 +100,9 @@ fn finished_state(dir: &Path) -> Option<CaseState> {
         Ok(t) => t,
         Err(e) => return Some(CaseState::Damaged(format!("summary.parquet: {e}"))),
     };
-    let status = t
-        .get_str("status")
+    let status = frame::text_values(&t, "status")
         .ok()
-        .and_then(|s| s.first().cloned())
+        .and_then(|s| s.into_iter().next())
         .unwrap_or_default();
     Some(if status == "unstable" {
         CaseState::Unstable
@@ -187,9 +180,9 @@ pub fn damaged_cases(out: &Path, ids: &[String]) -> Vec<(String, String)> {
 pub fn merged_summary(out: &Path, ids: &[String]) -> Result<DataFrame> {
     let frames: Vec<DataFrame> = ids
         .iter()
-        .filter_map(|id| case_summary_frame(&case_dir(out, id)))
+        .filter_map(|id| case_summary(&case_dir(out, id)))
         .collect();
-    Ok(concat_aligned(&frames)?)
+    Ok(concat(&frames)?)
 }
 
 /// Every finished case's time series (verified ones, in manifest order) stacked into one
@@ -201,10 +194,10 @@ pub fn campaign_timeseries(out: &Path) -> Result<(Vec<String>, DataFrame)> {
     for id in &ids {
         let dir = case_dir(out, id);
         let p = folder::timeseries_path(&dir);
-        if !p.exists() || case_summary_frame(&dir).is_none() {
+        if !p.exists() || case_summary(&dir).is_none() {
             continue;
         }
-        let mut df = read_parquet_frame(&p)?;
+        let mut df = read_parquet(&p)?;
         if df.column("case_id").is_err() {
             let key = Series::new(
                 PlSmallStr::from_static("case_id"),
@@ -215,7 +208,7 @@ pub fn campaign_timeseries(out: &Path) -> Result<(Vec<String>, DataFrame)> {
         }
         frames.push(df);
     }
-    Ok((ids, concat_aligned(&frames)?))
+    Ok((ids, concat(&frames)?))
 }
 
 /// Write `df` as the merged `out/summary.parquet`. With no row there is nothing to write: an
@@ -231,7 +224,7 @@ pub fn write_summary_frame(out: &Path, df: &DataFrame) -> Result<usize> {
         }
         return Ok(0);
     }
-    write_parquet_frame(df, &path)?;
+    write_parquet(df, &path)?;
     Ok(df.height())
 }
 

@@ -16,7 +16,7 @@ pub mod recorder;
 pub mod snapshots;
 
 use crate::error::{ConfigError, Instability};
-use crate::output::{Row, Table, write_parquet};
+use crate::output::{Row, from_rows, write_parquet};
 use crate::scene::{Built, Params, build};
 use crate::sim::snapshot::Snapshot;
 use crate::sim::{End, Run, Schedule, Simulation, steps_to};
@@ -279,7 +279,7 @@ pub fn run_case(
     // Outputs: time series, figure, then the summary (the "done" marker) last.
     write_series_and_figure(dir, &id, spec, &built, &rec, opts)?;
     let row = summary_row(spec, &id, &built, &rec, failure.as_ref(), &cost, opts);
-    let table = Table::from_rows(std::slice::from_ref(&row))?;
+    let table = from_rows(std::slice::from_ref(&row))?;
     write_parquet(&table, &folder::summary_path(dir))?;
     folder::write_done_marker(dir, &id)?;
     let _ = std::fs::remove_dir_all(ckpt_dir(dir));
@@ -304,7 +304,8 @@ fn write_series_and_figure(
 ) -> Result<()> {
     let mut series = rec.table(&built.layout)?;
     // the key to join a case's series with the summary or to stack all cases' series
-    series.insert_column(0, "case_id", vec![id.to_string(); series.num_rows()])?;
+    let key = vec![id; series.height()];
+    series.insert_column(0, polars::prelude::Column::new("case_id".into(), key))?;
     write_parquet(&series, &folder::timeseries_path(dir))?;
     if let Some(t) = rec.angle_distribution()? {
         write_parquet(&t, &folder::angle_distribution_path(dir))?;

@@ -10,10 +10,11 @@ use crate::observe::series::{OscillationCriteria, mean_over_last_fraction, oscil
 use crate::observe::shape::percent_length_change;
 use crate::observe::summary::{ShapeObservations, summarize};
 use crate::observe::{flow, series, shape};
-use crate::output::{Row, Table};
+use crate::output::Row;
 use crate::scene::SceneLayout;
 use crate::sim::Simulation;
 use crate::sim::snapshot::Named;
+use polars::prelude::{Column, DataFrame};
 
 /// Per-instant flow diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -311,94 +312,64 @@ impl Recorder {
     }
 
     /// The time-series table.
-    pub fn table(&self, layout: &SceneLayout) -> anyhow::Result<Table> {
-        let mut t = Table::new();
-        t.add_column("t", self.times.clone())?;
-        t.add_column(
-            "step",
-            self.steps.iter().map(|&s| s as i64).collect::<Vec<i64>>(),
-        )?;
+    pub fn table(&self, layout: &SceneLayout) -> anyhow::Result<DataFrame> {
+        let mut t = vec![
+            Column::new("t".into(), &self.times),
+            Column::new(
+                "step".into(),
+                self.steps.iter().map(|&s| s as i64).collect::<Vec<_>>(),
+            ),
+        ];
+        let mut add = |name: &str, v: Vec<f64>| t.push(Column::new(name.into(), v));
         let n = self.shapes.len();
         for (k, s) in self.shapes.iter().enumerate() {
             let p = Self::prefix(k, n);
-            let theta_unwrapped =
-                series::unwrap_angles(&s.iter().map(|o| o.theta).collect::<Vec<_>>());
-            let col = |f: &dyn Fn(&ShapeObservations) -> f64| s.iter().map(f).collect::<Vec<f64>>();
-            t.add_column(&format!("{p}length_error"), col(&|o| o.length_error))?;
-            t.add_column(&format!("{p}d_ee"), col(&|o| o.d_ee))?;
-            t.add_column(
-                &format!("{p}theta_deg"),
-                theta_unwrapped
+            let theta_deg: Vec<f64> =
+                series::unwrap_angles(&s.iter().map(|o| o.theta).collect::<Vec<_>>())
                     .iter()
                     .map(|x| x.to_degrees())
-                    .collect::<Vec<_>>(),
-            )?;
-            t.add_column(
-                &format!("{p}alpha_deg"),
-                theta_unwrapped
-                    .iter()
-                    .map(|x| 90.0 - x.to_degrees())
-                    .collect::<Vec<_>>(),
-            )?;
-            t.add_column(&format!("{p}beta_deg"), col(&|o| o.beta_deg))?;
-            t.add_column(&format!("{p}beta_mid_deg"), col(&|o| o.beta_mid_deg))?;
-            t.add_column(&format!("{p}beta_at"), col(&|o| o.beta_at))?;
-            t.add_column(&format!("{p}centroid_x"), col(&|o| o.centroid_x))?;
-            t.add_column(&format!("{p}centroid_y"), col(&|o| o.centroid_y))?;
-            t.add_column(&format!("{p}tip_x"), col(&|o| o.tip_x))?;
-            t.add_column(&format!("{p}tip_y"), col(&|o| o.tip_y))?;
+                    .collect();
+            let col = |f: &dyn Fn(&ShapeObservations) -> f64| s.iter().map(f).collect::<Vec<f64>>();
+            add(&format!("{p}length_error"), col(&|o| o.length_error));
+            add(&format!("{p}d_ee"), col(&|o| o.d_ee));
+            let alpha_deg = theta_deg.iter().map(|x| 90.0 - x).collect();
+            add(&format!("{p}theta_deg"), theta_deg);
+            add(&format!("{p}alpha_deg"), alpha_deg);
+            add(&format!("{p}beta_deg"), col(&|o| o.beta_deg));
+            add(&format!("{p}beta_mid_deg"), col(&|o| o.beta_mid_deg));
+            add(&format!("{p}beta_at"), col(&|o| o.beta_at));
+            add(&format!("{p}centroid_x"), col(&|o| o.centroid_x));
+            add(&format!("{p}centroid_y"), col(&|o| o.centroid_y));
+            add(&format!("{p}tip_x"), col(&|o| o.tip_x));
+            add(&format!("{p}tip_y"), col(&|o| o.tip_y));
             if let Some(fs) = self.filter.get(k).filter(|fs| fs.len() == s.len()) {
                 for (j, name) in FILTER_NAMED.iter().enumerate() {
-                    t.add_column(
-                        &format!("{p}{name}"),
-                        fs.iter().map(|x| x[j]).collect::<Vec<_>>(),
-                    )?;
+                    add(&format!("{p}{name}"), fs.iter().map(|x| x[j]).collect());
                 }
             }
         }
         if n == 2 {
-            let sep: Vec<f64> = self.shapes[0]
-                .iter()
-                .zip(&self.shapes[1])
-                .map(|(a, b)| {
-                    ((a.centroid_x - b.centroid_x).powi(2) + (a.centroid_y - b.centroid_y).powi(2))
-                        .sqrt()
-                })
-                .collect();
-            t.add_column("separation", sep)?;
+            let sep = self.shapes[0].iter().zip(&self.shapes[1]);
+            add(
+                "separation",
+                sep.map(|(a, b)| centroid_distance(a, b)).collect(),
+            );
         }
         if n >= 2 {
-            t.add_column(
-                "min_body_gap",
-                self.gaps.iter().map(|g| g[0]).collect::<Vec<_>>(),
-            )?;
+            add("min_body_gap", self.gaps.iter().map(|g| g[0]).collect());
         }
         if n >= 1 {
-            t.add_column(
-                "min_wall_gap",
-                self.gaps.iter().map(|g| g[1]).collect::<Vec<_>>(),
-            )?;
+            add("min_wall_gap", self.gaps.iter().map(|g| g[1]).collect());
         }
-        t.add_column("cfl", self.flow.iter().map(|f| f.cfl).collect::<Vec<_>>())?;
-        t.add_column(
-            "max_u",
-            self.flow.iter().map(|f| f.max_u).collect::<Vec<_>>(),
-        )?;
+        let flow = |f: fn(&FlowSample) -> f64| self.flow.iter().map(f).collect::<Vec<f64>>();
+        add("cfl", flow(|f| f.cfl));
+        add("max_u", flow(|f| f.max_u));
         if layout.membrane_section_x.is_some() {
-            t.add_column(
-                "q_bottom",
-                self.flow.iter().map(|f| f.q_bottom).collect::<Vec<_>>(),
-            )?;
-            t.add_column(
-                "q_top",
-                self.flow.iter().map(|f| f.q_top).collect::<Vec<_>>(),
-            )?;
-            t.add_column(
-                "membrane_y_mid",
-                self.flow.iter().map(|f| f.membrane_y).collect::<Vec<_>>(),
-            )?;
+            add("q_bottom", flow(|f| f.q_bottom));
+            add("q_top", flow(|f| f.q_top));
+            add("membrane_y_mid", flow(|f| f.membrane_y));
         }
-        Ok(t)
+        Ok(DataFrame::new_infer_height(t)?)
     }
 
     /// Scalar observables for the summary row.
@@ -600,7 +571,7 @@ impl Recorder {
 
     /// Time-at-angle distribution φ(θ) of every filament's unwrapped orientation, in 5° bins
     /// spanning the range all filaments visited (fraction of the run's time per bin).
-    pub fn angle_distribution(&self) -> anyhow::Result<Option<Table>> {
+    pub fn angle_distribution(&self) -> anyhow::Result<Option<DataFrame>> {
         if self.shapes.is_empty() || self.times.len() < 2 {
             return Ok(None);
         }
@@ -625,32 +596,39 @@ impl Recorder {
         let start = (lo / width).floor() * width;
         let bins = (((hi - start) / width).floor() as usize + 1).max(1);
         let edges: Vec<f64> = (0..=bins).map(|k| start + k as f64 * width).collect();
-        let mut t = Table::new();
-        t.add_column("theta_lo_deg", edges[..bins].to_vec())?;
-        t.add_column("theta_hi_deg", edges[1..].to_vec())?;
+        let mut t = vec![
+            Column::new("theta_lo_deg".into(), &edges[..bins]),
+            Column::new("theta_hi_deg".into(), &edges[1..]),
+        ];
         let n = thetas.len();
         for (k, th) in thetas.iter().enumerate() {
             let frac = series::time_at_angle_distribution(&self.times, th, &edges);
-            t.add_column(&format!("{}fraction", Self::prefix(k, n)), frac)?;
+            t.push(Column::new(
+                format!("{}fraction", Self::prefix(k, n)).into(),
+                frac,
+            ));
         }
-        Ok(Some(t))
+        Ok(Some(DataFrame::new_infer_height(t)?))
     }
 }
 
 /// Velocity profiles u(y) at the layout's stations (wavy channel), at the current time.
-pub fn profiles(sim: &Simulation, layout: &SceneLayout) -> anyhow::Result<Option<Table>> {
+pub fn profiles(sim: &Simulation, layout: &SceneLayout) -> anyhow::Result<Option<DataFrame>> {
     if layout.profile_stations.is_empty() {
         return Ok(None);
     }
-    let mut t = Table::new();
-    let mut ys_written = false;
+    let mut t = Vec::new();
     for (name, x) in &layout.profile_stations {
         let (ys, u) = u_profile_at_x(&sim.grid, &sim.fluid_state.vel.u, *x);
-        if !ys_written {
-            t.add_column("y", ys)?;
-            ys_written = true;
+        if t.is_empty() {
+            t.push(Column::new("y".into(), ys));
         }
-        t.add_column(&format!("u_{name}"), u)?;
+        t.push(Column::new(format!("u_{name}").into(), u));
     }
-    Ok(Some(t))
+    Ok(Some(DataFrame::new_infer_height(t)?))
+}
+
+/// Distance between the centroids of two shapes.
+fn centroid_distance(a: &ShapeObservations, b: &ShapeObservations) -> f64 {
+    ((a.centroid_x - b.centroid_x).powi(2) + (a.centroid_y - b.centroid_y).powi(2)).sqrt()
 }

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::output::frame::{self, read_frame as read_table};
+use crate::output::frame::{self, read_table};
 use crate::plot::tables::{
     ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
 };

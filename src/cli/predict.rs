@@ -45,7 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// and `extrapolated` / `extrapolated_inputs`, with a warning when any row is outside the
 /// training ranges.
 fn predict_table(model: &SurrogateModel, input: &Path, output: &Path) -> anyhow::Result<()> {
-    let mut table = frame::read_parquet_frame(input)?;
+    let mut table = frame::read_parquet(input)?;
     let source = input.display().to_string();
     let raw = model.raw_table(&table, &source)?;
     let mut columns = prediction_columns(model, &table, &raw, &source)?;
@@ -64,8 +64,8 @@ fn predict_table(model: &SurrogateModel, input: &Path, output: &Path) -> anyhow:
         Series::new("extrapolated_inputs".into(), names),
     )?;
     match output.extension().and_then(|e| e.to_str()) {
-        Some("parquet") => frame::write_parquet_frame(&table, output)?,
-        Some("csv") => frame::write_csv_frame(&table, output)?,
+        Some("parquet") => frame::write_parquet(&table, output)?,
+        Some("csv") => frame::write_csv(&table, output)?,
         _ => bail!(
             "--out {}: use a .parquet or .csv file name",
             output.display()

@@ -144,7 +144,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 a.failed
             );
         }
-        let (_, table) = crate::campaign::audit::campaign_table(&args.out)?;
+        let (_, table) = crate::campaign::audit::campaign_frame(&args.out)?;
         if let Some(v) = crate::campaign::audit::verdict(&table) {
             note!("{v}");
         }

@@ -1,10 +1,11 @@
 //! `ibsweep stability`: map stable/unstable over dt × Ks (× Kb, scheme) for a scene, with the
 //! failure mode of each unstable point; Parquet + one PNG map per Kb and scheme.
 
-use crate::output::{Table, write_parquet};
+use crate::output::write_parquet;
 use crate::scene::scene;
 use crate::stability::{Point, boundary, run_map};
 use anyhow::Context;
+use polars::prelude::DataFrame;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -75,45 +76,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// One row per point: scheme, dt, Ks, Kb, whether stable, the failure mode and when, and
 /// the time-step estimate.
-fn point_table(pts: &[Point]) -> anyhow::Result<Table> {
-    let mut t = Table::new();
-    t.add_column(
-        "scheme",
-        pts.iter().map(|p| p.scheme.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column("dt", pts.iter().map(|p| p.dt).collect::<Vec<_>>())?;
-    t.add_column("Ks", pts.iter().map(|p| p.ks).collect::<Vec<_>>())?;
-    t.add_column("Kb", pts.iter().map(|p| p.kb).collect::<Vec<_>>())?;
-    t.add_column("stable", pts.iter().map(|p| p.stable).collect::<Vec<_>>())?;
-    t.add_column(
-        "mode",
-        pts.iter().map(|p| p.mode.clone()).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "fail_time",
-        pts.iter().map(|p| p.fail_time).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "fail_step",
-        pts.iter().map(|p| p.fail_step as i64).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "steps",
-        pts.iter().map(|p| p.steps as i64).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "max_length_error",
-        pts.iter().map(|p| p.max_length_error).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "wall_seconds",
-        pts.iter().map(|p| p.wall_seconds).collect::<Vec<_>>(),
-    )?;
-    t.add_column(
-        "dt_estimate_c1",
-        pts.iter().map(|p| p.dt_estimate_c1).collect::<Vec<_>>(),
-    )?;
-    Ok(t)
+fn point_table(pts: &[Point]) -> anyhow::Result<DataFrame> {
+    let num = |f: fn(&Point) -> f64| pts.iter().map(f).collect::<Vec<_>>();
+    Ok(polars::df!(
+        "scheme" => pts.iter().map(|p| p.scheme.as_str()).collect::<Vec<_>>(),
+        "dt" => num(|p| p.dt),
+        "Ks" => num(|p| p.ks),
+        "Kb" => num(|p| p.kb),
+        "stable" => pts.iter().map(|p| p.stable).collect::<Vec<_>>(),
+        "mode" => pts.iter().map(|p| p.mode.as_str()).collect::<Vec<_>>(),
+        "fail_time" => num(|p| p.fail_time),
+        "fail_step" => pts.iter().map(|p| p.fail_step as i64).collect::<Vec<_>>(),
+        "steps" => pts.iter().map(|p| p.steps as i64).collect::<Vec<_>>(),
+        "max_length_error" => num(|p| p.max_length_error),
+        "wall_seconds" => num(|p| p.wall_seconds),
+        "dt_estimate_c1" => num(|p| p.dt_estimate_c1),
+    )?)
 }
 
 /// One category map of stable/unstable (with the mode) over dt × Ks per scheme and Kb.

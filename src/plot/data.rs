@@ -8,7 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use crate::output::frame::{self, read_frame as read_table};
+use crate::output::frame::{self, read_table};
 use polars::prelude::DataFrame;
 
 use super::Series;

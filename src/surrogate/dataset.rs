@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::SurrogateError;
-use crate::output::{Table, frame};
+use crate::output::frame;
 use polars::prelude::DataFrame;
 
 /// One model input: a table column, optionally used through its natural logarithm (for
@@ -88,20 +88,6 @@ pub fn numeric_column(
 }
 
 impl Dataset {
-    /// [`Dataset::from_frame`] of an in-memory [`Table`].
-    pub fn from_table(
-        table: &Table,
-        source: &str,
-        inputs: &[InputSpec],
-        targets: &[String],
-        drop_missing: bool,
-    ) -> Result<Dataset, SurrogateError> {
-        let df = table
-            .to_frame()
-            .map_err(|e| SurrogateError::Config(format!("{source}: {e}")))?;
-        Dataset::from_frame(&df, source, inputs, targets, drop_missing)
-    }
-
     /// Take `inputs` and `targets` from `table`. A missing (NaN/null) or infinite target is
     /// an error unless `drop_missing` is set, in which case that row is left out and listed
     /// in `dropped_rows`; a bad input value is always an error.

@@ -6,13 +6,13 @@
 use std::path::Path;
 
 use anyhow::{Context, bail};
-use polars::prelude::DataFrame;
+use polars::prelude::{Column, DataFrame};
 
 use super::model::SurrogateModel;
 use super::pipeline::architecture_label;
 use super::report::{count_notes, cv_table};
 use super::{Dataset, FitOutcome, InputSpec};
-use crate::output::{Table, frame};
+use crate::output::frame;
 
 /// The dataset of `inputs` → `targets` from `table`; `log_targets` are fitted through ln.
 /// A constant input carries no information and scales to nothing, so it is refused by name.
@@ -277,23 +277,22 @@ pub fn write_parity_figures(
 /// The out-of-fold table: one row per data row with its source row, the raw inputs from the
 /// (filtered) table, each target and `<target>_oof` from the network and
 /// `<target>_oof_<baseline>` from every baseline (first repeat).
-pub fn oof_table(table: &DataFrame, ds: &Dataset, outcome: &FitOutcome) -> anyhow::Result<Table> {
+pub fn oof_table(
+    table: &DataFrame,
+    ds: &Dataset,
+    outcome: &FitOutcome,
+) -> anyhow::Result<DataFrame> {
     let rows = &ds.source_rows;
-    let mut out = Table::new();
-    out.add_column(
-        "source_row",
-        rows.iter().map(|&r| r as i64).collect::<Vec<i64>>(),
-    )?;
+    let source: Vec<i64> = rows.iter().map(|&r| r as i64).collect();
+    let mut out = vec![Column::new("source_row".into(), source)];
     for spec in &ds.inputs {
         let col = frame::f64_values(table, &spec.name)?;
-        out.add_column(
-            &spec.name,
-            rows.iter().map(|&r| col[r]).collect::<Vec<f64>>(),
-        )?;
+        let picked: Vec<f64> = rows.iter().map(|&r| col[r]).collect();
+        out.push(Column::new(spec.name.as_str().into(), picked));
     }
     for (j, target) in ds.targets.iter().enumerate() {
         let values: Vec<f64> = ds.y_original.column(j).iter().copied().collect();
-        out.add_column(target, values)?;
+        out.push(Column::new(target.as_str().into(), values));
         let network = std::iter::once((format!("{target}_oof"), &outcome.network_cv));
         let baselines = outcome
             .baselines_cv
@@ -301,10 +300,10 @@ pub fn oof_table(table: &DataFrame, ds: &Dataset, outcome: &FitOutcome) -> anyho
             .map(|m| (format!("{target}_oof_{}", m.model), m));
         for (name, model) in network.chain(baselines) {
             let values: Vec<f64> = model.oof_first_repeat.column(j).iter().copied().collect();
-            out.add_column(&name, values)?;
+            out.push(Column::new(name.into(), values));
         }
     }
-    Ok(out)
+    Ok(DataFrame::new(rows.len(), out)?)
 }
 
 /// Writes [`oof_table`] as Parquet or CSV by the file's extension.
