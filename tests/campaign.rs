@@ -2,7 +2,8 @@
 //! resumed gives results identical to an uninterrupted one, a re-run recomputes nothing,
 //! and two runners on one folder never run a case twice.
 
-use ibsweep::output::{Table, read_parquet};
+use ibsweep::output::{frame, read_parquet};
+use polars::prelude::{DataFrame, IdxCa, IdxSize, NewChunkedArray};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -65,14 +66,17 @@ fn volatile(name: &str) -> bool {
     .contains(&name)
 }
 
-fn assert_same_results(a: &Table, b: &Table, what: &str) {
-    assert_eq!(a.num_rows(), b.num_rows(), "{what}: row counts");
-    for name in a.column_names() {
+fn assert_same_results(a: &DataFrame, b: &DataFrame, what: &str) {
+    assert_eq!(a.height(), b.height(), "{what}: row counts");
+    for name in &frame::column_names(a) {
         if volatile(name) {
             continue;
         }
-        for r in 0..a.num_rows() {
-            let (x, y) = (a.value(name, r).unwrap(), b.value(name, r).unwrap());
+        for r in 0..a.height() {
+            let (x, y) = (
+                frame::value(a, name, r).unwrap(),
+                frame::value(b, name, r).unwrap(),
+            );
             let same = match (&x, &y) {
                 (ibsweep::output::Value::F64(p), ibsweep::output::Value::F64(q)) => {
                     p.to_bits() == q.to_bits()
@@ -107,13 +111,13 @@ fn checkpoint_files(out: &Path) -> Vec<PathBuf> {
     v
 }
 
-fn sorted_summary(out: &Path) -> Table {
+fn sorted_summary(out: &Path) -> DataFrame {
     let t = read_parquet(&out.join("summary.parquet")).unwrap();
-    let ids = t.get_str("case_id").unwrap().to_vec();
+    let ids = frame::text_values(&t, "case_id").unwrap().to_vec();
     let mut order: Vec<usize> = (0..ids.len()).collect();
     order.sort_by_key(|&i| ids[i].clone());
-    let rows: Vec<_> = order.iter().map(|&i| t.row(i).unwrap()).collect();
-    Table::from_rows(&rows).unwrap()
+    let order: Vec<IdxSize> = order.iter().map(|&i| i as IdxSize).collect();
+    t.take(&IdxCa::from_vec("order".into(), order)).unwrap()
 }
 
 #[test]
@@ -170,9 +174,9 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
         String::from_utf8_lossy(&out.stderr)
     );
     let (ta, tb) = (sorted_summary(&a), sorted_summary(&b));
-    assert_eq!(ta.num_rows(), 2, "no case lost");
-    for r in 0..tb.num_rows() {
-        if let Ok(ibsweep::output::Value::I64(s)) = tb.value("resumed_from_step", r) {
+    assert_eq!(ta.height(), 2, "no case lost");
+    for r in 0..tb.height() {
+        if let Ok(ibsweep::output::Value::I64(s)) = frame::value(&tb, "resumed_from_step", r) {
             resumed = resumed.max(s);
         }
     }
@@ -181,7 +185,7 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
         "the kill landed between cases every time; no mid-case resume was exercised"
     );
     assert_same_results(&ta, &tb, "summary");
-    for id in ta.get_str("case_id").unwrap() {
+    for id in &frame::text_values(&ta, "case_id").unwrap() {
         let sa = read_parquet(&a.join("cases").join(id).join("timeseries.parquet")).unwrap();
         let sb = read_parquet(&b.join("cases").join(id).join("timeseries.parquet")).unwrap();
         assert_same_results(&sa, &sb, &format!("time series of {id}"));
@@ -194,7 +198,7 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
     // A re-run recomputes nothing.
     let before = std::fs::metadata(
         a.join("cases")
-            .join(ta.get_str("case_id").unwrap()[0].clone())
+            .join(frame::text_values(&ta, "case_id").unwrap()[0].clone())
             .join("summary.parquet"),
     )
     .unwrap()
@@ -205,7 +209,7 @@ fn killed_and_resumed_campaign_equals_uninterrupted_bitwise() {
     assert!(err.contains("2 already done, 0 finished now"), "{err}");
     let after = std::fs::metadata(
         a.join("cases")
-            .join(ta.get_str("case_id").unwrap()[0].clone())
+            .join(frame::text_values(&ta, "case_id").unwrap()[0].clone())
             .join("summary.parquet"),
     )
     .unwrap()
@@ -262,9 +266,7 @@ fn two_runners_on_one_folder_never_run_a_case_twice() {
         "each case finished exactly once across both runners:\n{text}"
     );
     assert_eq!(
-        read_parquet(&out.join("summary.parquet"))
-            .unwrap()
-            .num_rows(),
+        read_parquet(&out.join("summary.parquet")).unwrap().height(),
         4
     );
     let status = Command::new(BIN)
@@ -387,8 +389,12 @@ fn plan_estimates_at_the_measured_else_calibrated_else_probed_throughput() {
     // One scheme, one grid: the rate is the finished cases' cell·steps over their wall seconds.
     let s = sorted_summary(&out);
     let cells = 64.0 * 16.0;
-    let steps: f64 = s.get_i64("steps").unwrap().iter().map(|&n| n as f64).sum();
-    let wall: f64 = s.get_f64("wall_seconds").unwrap().iter().sum();
+    let steps: f64 = frame::i64_values(&s, "steps")
+        .unwrap()
+        .iter()
+        .map(|n| n.unwrap() as f64)
+        .sum();
+    let wall: f64 = frame::f64_values(&s, "wall_seconds").unwrap().iter().sum();
     let rate = after["rate_cell_steps_per_second"].as_f64().unwrap();
     assert!(
         (rate - cells * steps / wall).abs() <= 1e-9 * rate,

@@ -6,6 +6,7 @@
 //! reading; without it (+5°) they end up stacked closer than the touch threshold and the
 //! summary flags them. A range inside the Gaussian's 5σ reach is refused.
 
+use ibsweep::output::frame;
 use ibsweep::output::read_parquet;
 use std::path::PathBuf;
 use std::process::Command;
@@ -57,13 +58,13 @@ fn gaps(out: &std::path::Path) -> (Vec<f64>, bool) {
     let ts = read_parquet(&out.join("timeseries.parquet")).unwrap();
     let s = read_parquet(&out.join("summary.parquet")).unwrap();
     assert_eq!(
-        s.get_str("status").unwrap()[0],
+        frame::text_values(&s, "status").unwrap()[0],
         "done",
         "stable at the default dt"
     );
     (
-        ts.get_f64("min_body_gap").unwrap().to_vec(),
-        s.get_bool("bodies_touched").unwrap()[0],
+        frame::f64_values(&ts, "min_body_gap").unwrap().to_vec(),
+        frame::bool_values(&s, "bodies_touched").unwrap()[0].unwrap(),
     )
 }
 

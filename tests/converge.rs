@@ -3,7 +3,8 @@
 //! columns of a campaign equal the difference of the fine and coarse runs' own summaries.
 
 use ibsweep::campaign::converge::{OBSERVABLES, base_name, cell_value};
-use ibsweep::output::{Table, read_parquet};
+use ibsweep::output::{frame, read_parquet};
+use polars::prelude::DataFrame;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -44,7 +45,7 @@ fn ibsweep(args: &[&str]) {
     );
 }
 
-fn case_summary(dir: &std::path::Path, id: &str) -> Table {
+fn case_summary(dir: &std::path::Path, id: &str) -> DataFrame {
     read_parquet(&dir.join("cases").join(id).join("summary.parquet")).unwrap()
 }
 
@@ -71,18 +72,22 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     ]);
     let t = read_parquet(&out.join("converge.parquet")).unwrap();
     for c in ["case_id", "level", "nx", "ny", "observable", "value"] {
-        assert!(t.has_column(c), "converge.parquet lacks {c}");
+        assert!(t.column(c).is_ok(), "converge.parquet lacks {c}");
     }
-    let ids = t.get_str("case_id").unwrap();
-    let obs = t.get_str("observable").unwrap();
-    let nx = t.get_i64("nx").unwrap();
-    let value = t.to_f64_vec("value").unwrap();
+    let ids = frame::text_values(&t, "case_id").unwrap();
+    let obs = frame::text_values(&t, "observable").unwrap();
+    let nx = frame::i64_values(&t, "nx")
+        .unwrap()
+        .into_iter()
+        .map(Option::unwrap)
+        .collect::<Vec<_>>();
+    let value = frame::f64_values(&t, "value").unwrap();
     let mut cases: Vec<&String> = ids.iter().collect();
     cases.sort();
     cases.dedup();
     assert_eq!(cases.len(), 2, "two cases");
     // the subset spans the axes: opposite corners (L, Kb) = (0.2, 0.1) and (0.3, 1.0)
-    let labels = t.get_str("label").unwrap();
+    let labels = frame::text_values(&t, "label").unwrap();
     assert!(
         labels.iter().any(|l| l == "Kb=0.1 L=0.2") && labels.iter().any(|l| l == "Kb=1 L=0.3"),
         "{labels:?}"
@@ -96,7 +101,7 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
         .collect();
     for case in &cases {
         for level_nx in [32, 64] {
-            let at: Vec<usize> = (0..t.num_rows())
+            let at: Vec<usize> = (0..t.height())
                 .filter(|&i| ids[i] == **case && nx[i] == level_nx)
                 .collect();
             for w in &wanted {
@@ -122,24 +127,24 @@ fn a_two_case_two_level_ladder_writes_every_observable() {
     let mut checked = 0;
     for fid in &fine_ids {
         let s = case_summary(&level_dir, fid);
-        assert_eq!(s.get_i64("nx").unwrap()[0], 64);
+        assert_eq!(frame::i64_values(&s, "nx").unwrap()[0].unwrap(), 64);
         assert_eq!(
-            s.get_i64("N").unwrap()[0],
+            frame::i64_values(&s, "N").unwrap()[0].unwrap(),
             11,
             "N scales with nx: (6 − 1)·2 + 1"
         );
         assert_eq!(
-            s.to_f64_vec("dt").unwrap()[0],
+            frame::f64_values(&s, "dt").unwrap()[0],
             2.5e-4,
             "dt ∝ h for implicit_cn"
         );
         assert_eq!(
-            s.to_f64_vec("seed_c").unwrap()[0],
+            frame::f64_values(&s, "seed_c").unwrap()[0],
             0.002,
             "--set reaches every level"
         );
-        let (v, _) = cell_value(&s.value("f1_min_beta_deg", 0).unwrap());
-        let hit = (0..t.num_rows()).any(|i| {
+        let (v, _) = cell_value(&frame::value(&s, "f1_min_beta_deg", 0).unwrap());
+        let hit = (0..t.height()).any(|i| {
             nx[i] == 64 && obs[i] == "f1_min_beta_deg" && value[i].to_bits() == v.to_bits()
         });
         assert!(hit, "f1_min_beta_deg {v} of {fid} is in the long table");
@@ -191,7 +196,11 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
         "0.5",
     ]);
     let t = read_parquet(&out.join("summary.parquet")).unwrap();
-    let audited = t.get_bool("audited").unwrap().to_vec();
+    let audited = frame::bool_values(&t, "audited")
+        .unwrap()
+        .into_iter()
+        .map(Option::unwrap)
+        .collect::<Vec<_>>();
     assert_eq!(
         audited.iter().filter(|a| **a).count(),
         2,
@@ -201,17 +210,17 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
         &std::fs::read_to_string(out.join("audit").join("audit.json")).unwrap(),
     )
     .unwrap();
-    let ids = t.get_str("case_id").unwrap();
+    let ids = frame::text_values(&t, "case_id").unwrap();
     let mut compared = 0;
     for (i, id) in ids.iter().enumerate() {
         assert_eq!(audited[i], map.contains_key(id));
         if !audited[i] {
-            assert!(t.is_null("audit_f1_min_beta_deg", i).unwrap());
+            assert!(frame::is_null(&t, "audit_f1_min_beta_deg", i).unwrap());
             continue;
         }
         let coarse = case_summary(&out, id);
         let fine = case_summary(&out.join("audit"), &map[id]);
-        assert_eq!(fine.get_i64("nx").unwrap()[0], 64);
+        assert_eq!(frame::i64_values(&fine, "nx").unwrap()[0].unwrap(), 64);
         for col in [
             "f1_min_beta_deg",
             "f2_contraction",
@@ -219,16 +228,16 @@ fn audit_columns_are_the_difference_of_the_fine_and_coarse_runs() {
             "min_body_gap",
             "f1_tumbling_half_turns",
         ] {
-            let c = cell_value(&coarse.value(col, 0).unwrap()).0;
-            let f = cell_value(&fine.value(col, 0).unwrap()).0;
-            let a = t.to_f64_vec(&format!("audit_{col}")).unwrap()[i];
+            let c = cell_value(&frame::value(&coarse, col, 0).unwrap()).0;
+            let f = cell_value(&frame::value(&fine, col, 0).unwrap()).0;
+            let a = frame::f64_values(&t, &format!("audit_{col}")).unwrap()[i];
             assert_eq!(a.to_bits(), (f - c).to_bits(), "{col}: {a} vs {f} − {c}");
             compared += 1;
         }
-        let class = t.get_str("audit_f1_orbit_class").unwrap()[i].clone();
+        let class = frame::text_values(&t, "audit_f1_orbit_class").unwrap()[i].clone();
         let (cc, fc) = (
-            coarse.get_str("f1_orbit_class").unwrap()[0].clone(),
-            fine.get_str("f1_orbit_class").unwrap()[0].clone(),
+            frame::text_values(&coarse, "f1_orbit_class").unwrap()[0].clone(),
+            frame::text_values(&fine, "f1_orbit_class").unwrap()[0].clone(),
         );
         assert_eq!(
             class,
@@ -281,27 +290,31 @@ fn refine_n_writes_the_knob_column_and_a_budget_row_per_observable() {
         "--no-figures",
     ]);
     let t = read_parquet(&out.join("converge.parquet")).unwrap();
-    let knob = t.get_str("knob").unwrap();
-    let setting = t.get_str("setting").unwrap();
+    let knob = frame::text_values(&t, "knob").unwrap();
+    let setting = frame::text_values(&t, "setting").unwrap();
     assert!(knob.iter().any(|k| k == "h") && knob.iter().any(|k| k == "N"));
     // the N knob's rows ran at the sweep's grid with N as given, both cases at both values
-    let ids = t.get_str("case_id").unwrap();
-    let nx = t.get_i64("nx").unwrap();
+    let ids = frame::text_values(&t, "case_id").unwrap();
+    let nx = frame::i64_values(&t, "nx")
+        .unwrap()
+        .into_iter()
+        .map(Option::unwrap)
+        .collect::<Vec<_>>();
     for (s, n) in [("N=6", 2), ("N=9", 2)] {
-        let mut c: Vec<&String> = (0..t.num_rows())
+        let mut c: Vec<&String> = (0..t.height())
             .filter(|&i| setting[i] == s)
             .map(|i| &ids[i])
             .collect();
         c.sort();
         c.dedup();
         assert_eq!(c.len(), n, "{s}");
-        assert!((0..t.num_rows()).all(|i| setting[i] != s || nx[i] == 32));
+        assert!((0..t.height()).all(|i| setting[i] != s || nx[i] == 32));
     }
     // the N=6 level is the ladder's 32x8 level: copied, not rerun, so the values agree
-    let obs = t.get_str("observable").unwrap();
-    let value = t.to_f64_vec("value").unwrap();
-    for i in (0..t.num_rows()).filter(|&i| setting[i] == "N=6") {
-        let j = (0..t.num_rows())
+    let obs = frame::text_values(&t, "observable").unwrap();
+    let value = frame::f64_values(&t, "value").unwrap();
+    for i in (0..t.height()).filter(|&i| setting[i] == "N=6") {
+        let j = (0..t.height())
             .find(|&j| setting[j] == "32x8" && ids[j] == ids[i] && obs[j] == obs[i])
             .unwrap();
         assert!(value[i].to_bits() == value[j].to_bits() || value[i].is_nan());

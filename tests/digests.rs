@@ -17,8 +17,9 @@ mod common;
 
 use common::ScratchDir;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
-use ibsweep::output::{Column, Table, Value, read_parquet};
+use ibsweep::output::{ColumnType, Value, frame, read_parquet};
 use ibsweep::scene::{scene, scene_names};
+use polars::prelude::DataFrame;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -218,24 +219,31 @@ fn hex(h: Sha256) -> String {
         .collect()
 }
 
-/// One digest per column of `t`: type tag, then per row the null flag and the value's bits.
-fn table_digests(t: &Table, file: &str, out: &mut BTreeMap<String, String>) {
-    for name in t.column_names() {
+/// One digest per column of `t`: type tag, then per row the null flag and the value's bits
+/// (a missing entry hashes as NaN, 0, false or "" by its column's type).
+fn table_digests(t: &DataFrame, file: &str, out: &mut BTreeMap<String, String>) {
+    for name in frame::column_names(t) {
         let mut h = Sha256::new();
-        let col = t.column(name).unwrap();
-        for row in 0..t.num_rows() {
-            h.update([u8::from(t.is_null(name, row).unwrap())]);
-            match col {
-                Column::F64(v) => h.update(v[row].to_bits().to_le_bytes()),
-                Column::I64(v) => h.update(v[row].to_le_bytes()),
-                Column::Bool(v) => h.update([u8::from(v[row])]),
-                Column::Str(v) => {
-                    h.update((v[row].len() as u64).to_le_bytes());
-                    h.update(v[row].as_bytes());
+        let ty = ColumnType::of(t.column(&name).unwrap().dtype()).unwrap();
+        for row in 0..t.height() {
+            h.update([u8::from(frame::is_null(t, &name, row).unwrap())]);
+            match frame::value(t, &name, row).unwrap() {
+                Value::F64(x) => h.update(x.to_bits().to_le_bytes()),
+                Value::I64(x) => h.update(x.to_le_bytes()),
+                Value::Bool(b) => h.update([u8::from(b)]),
+                Value::Str(s) => {
+                    h.update((s.len() as u64).to_le_bytes());
+                    h.update(s.as_bytes());
                 }
+                Value::Null | Value::NullOf(_) => match ty {
+                    ColumnType::F64 => h.update(f64::NAN.to_bits().to_le_bytes()),
+                    ColumnType::I64 => h.update(0i64.to_le_bytes()),
+                    ColumnType::Bool => h.update([0]),
+                    ColumnType::Str => h.update(0u64.to_le_bytes()),
+                },
             }
         }
-        let tag = format!("{:?}/{}", col.column_type(), t.num_rows());
+        let tag = format!("{ty:?}/{}", t.height());
         out.insert(format!("{file} {name}"), format!("{tag} {}", hex(h)));
     }
 }
@@ -268,7 +276,7 @@ fn case_digests(spec: &CaseSpec, dir: &Path, row: &[(String, Value)]) -> BTreeMa
         if path.exists() {
             let mut t = read_parquet(&path).unwrap();
             // the id is a hash of the parameters' text, not a result
-            t.remove_column("case_id");
+            let _ = t.drop_in_place("case_id");
             table_digests(&t, file, &mut out);
         }
     }

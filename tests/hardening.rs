@@ -2,7 +2,8 @@
 //! retried cases, bad numeric options, memory, huge or degenerate sweeps, damaged outputs and
 //! the wording of errors. Each test uses tiny grids and short runs.
 
-use ibsweep::output::{Table, Value, read_parquet};
+use ibsweep::output::{Value, frame, read_parquet};
+use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -90,15 +91,22 @@ fn volatile(name: &str) -> bool {
     .contains(&name)
 }
 
-fn assert_same_results(a: &Table, b: &Table, what: &str) {
-    assert_eq!(a.num_rows(), b.num_rows(), "{what}: row counts");
-    assert_eq!(a.column_names(), b.column_names(), "{what}: columns");
-    for name in a.column_names() {
+fn assert_same_results(a: &DataFrame, b: &DataFrame, what: &str) {
+    assert_eq!(a.height(), b.height(), "{what}: row counts");
+    assert_eq!(
+        frame::column_names(a),
+        frame::column_names(b),
+        "{what}: columns"
+    );
+    for name in &frame::column_names(a) {
         if volatile(name) {
             continue;
         }
-        for r in 0..a.num_rows() {
-            let (x, y) = (a.value(name, r).unwrap(), b.value(name, r).unwrap());
+        for r in 0..a.height() {
+            let (x, y) = (
+                frame::value(a, name, r).unwrap(),
+                frame::value(b, name, r).unwrap(),
+            );
             let same = match (&x, &y) {
                 (Value::F64(p), Value::F64(q)) => p.to_bits() == q.to_bits(),
                 _ => x == y,
@@ -240,11 +248,17 @@ fn a_retried_case_keeps_its_id_and_the_retry_is_logged_and_recorded() {
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["cases"][0]["case_id"], folders[0].as_str());
     let summary = read_parquet(&out.join("summary.parquet")).unwrap();
-    assert_eq!(summary.num_rows(), 1);
-    assert_eq!(summary.get_str("case_id").unwrap()[0], folders[0]);
-    assert_eq!(summary.value("retries", 0).unwrap(), Value::I64(1));
-    assert_eq!(summary.value("dt_used", 0).unwrap(), Value::F64(2.5e-4));
-    assert_eq!(summary.get_str("status").unwrap()[0], "done");
+    assert_eq!(summary.height(), 1);
+    assert_eq!(
+        frame::text_values(&summary, "case_id").unwrap()[0],
+        folders[0]
+    );
+    assert_eq!(frame::value(&summary, "retries", 0).unwrap(), Value::I64(1));
+    assert_eq!(
+        frame::value(&summary, "dt_used", 0).unwrap(),
+        Value::F64(2.5e-4)
+    );
+    assert_eq!(frame::text_values(&summary, "status").unwrap()[0], "done");
     let retry: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("cases").join(&folders[0]).join("retry.json")).unwrap(),
     )
@@ -311,7 +325,7 @@ fn a_retry_killed_midway_resumes_from_its_own_checkpoints_bitwise() {
     assert!(
         !b.join("summary.parquet").exists() || {
             let t = read_parquet(&b.join("summary.parquet")).unwrap();
-            t.num_rows() == 0
+            t.height() == 0
         }
     );
 
@@ -325,7 +339,7 @@ fn a_retry_killed_midway_resumes_from_its_own_checkpoints_bitwise() {
         "the first attempt ran again:\n{t}"
     );
     let resumed = read_parquet(&b.join("summary.parquet")).unwrap();
-    match resumed.value("resumed_from_step", 0).unwrap() {
+    match frame::value(&resumed, "resumed_from_step", 0).unwrap() {
         Value::I64(n) => assert!(n > 0, "not resumed"),
         v => panic!("resumed_from_step {v:?}"),
     }
@@ -339,11 +353,11 @@ fn every_numeric_option_and_env_var_refuses_bad_values_with_exit_2() {
     let dir = tmp("numeric");
     let sweep = write(&dir, "tiny.toml", TINY);
     let table = dir.join("t.parquet");
-    let mut t = Table::new();
-    t.add_column("a", vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
-        .unwrap();
-    t.add_column("y", vec![1.0, 4.0, 9.0, 16.0, 25.0, 36.0])
-        .unwrap();
+    let t = polars::df!(
+        "a" => vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+        "y" => vec![1.0, 4.0, 9.0, 16.0, 25.0, 36.0],
+    )
+    .unwrap();
     ibsweep::output::write_parquet(&t, &table).unwrap();
     let (sw, out, tb) = (s(&sweep), dir.join("o"), s(&table));
     let out = s(&out);
@@ -1023,11 +1037,13 @@ fn surrogate_commands_check_their_inputs_first() {
     let a: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
     let b: Vec<f64> = (0..n).map(|i| ((i * 7) % n) as f64 / n as f64).collect();
     let y: Vec<f64> = a.iter().zip(&b).map(|(a, b)| a * a + b).collect();
-    let mut t = Table::new();
-    t.add_column("a", a.clone()).unwrap();
-    t.add_column("b", b).unwrap();
-    t.add_column("c", vec![0.5; n]).unwrap();
-    t.add_column("y", y).unwrap();
+    let t = polars::df!(
+        "a" => a.clone(),
+        "b" => b,
+        "c" => vec![0.5; n],
+        "y" => y,
+    )
+    .unwrap();
     ibsweep::output::write_parquet(&t, &table).unwrap();
     let model = dir.join("m.json");
     let fit = |extra: &[&str]| {

@@ -5,7 +5,7 @@
 //! never become paths; unwritable stdout/stderr are errors, not panics; a CFL violation
 //! before the first step is retried at half dt. Tiny grids and short runs.
 
-use ibsweep::output::frame::{read_parquet_frame, write_parquet_frame};
+use ibsweep::output::frame::{read_parquet, write_parquet};
 use polars::prelude::{DataFrame, IntoColumn, NamedFrom, PlSmallStr, Series};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -123,7 +123,7 @@ fn a_kill_inside_the_done_marker_window_is_recomputed_never_trusted() {
     let reference = dir.join("ref");
     let o = ibsweep(&run_args(&sweep, &reference), &[]);
     assert!(o.status.success(), "{}", text(&o));
-    let want = sorted(read_parquet_frame(&reference.join("summary.parquet")).unwrap());
+    let want = sorted(read_parquet(&reference.join("summary.parquet")).unwrap());
 
     let out = dir.join("o");
     let o = ibsweep(
@@ -148,10 +148,10 @@ fn a_kill_inside_the_done_marker_window_is_recomputed_never_trusted() {
 
     // edit a physics value of the unverified summary and delete its time series
     let p = case.join("summary.parquet");
-    let mut df = read_parquet_frame(&p).unwrap();
+    let mut df = read_parquet(&p).unwrap();
     let edited = Series::new(PlSmallStr::from_static("max_u"), vec![1234.5f64]);
     df.with_column(edited.into_column()).unwrap();
-    write_parquet_frame(&df, &p).unwrap();
+    write_parquet(&df, &p).unwrap();
     std::fs::remove_file(case.join("timeseries.parquet")).unwrap();
 
     let st = ibsweep(&["status", s(&out)], &[]);
@@ -179,7 +179,7 @@ fn a_kill_inside_the_done_marker_window_is_recomputed_never_trusted() {
     );
     assert!(temp_files(case).is_empty(), "{:?}", temp_files(case));
     assert!(!case.join("checkpoints").exists());
-    let got = sorted(read_parquet_frame(&out.join("summary.parquet")).unwrap());
+    let got = sorted(read_parquet(&out.join("summary.parquet")).unwrap());
     assert_eq!(got.height(), 2);
     for col in ["max_u", "t_reached"] {
         assert_eq!(f64_col(&got, col), f64_col(&want, col), "{col}");

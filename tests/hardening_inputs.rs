@@ -8,9 +8,10 @@
 
 use ibsweep::body::BodyKind;
 use ibsweep::error::Instability;
-use ibsweep::output::{Table, read_parquet, write_parquet};
+use ibsweep::output::{frame, read_parquet, write_parquet};
 use ibsweep::rng::SplitMix64;
 use ibsweep::scene::{Params, Value, build, scene, scene_names};
+use polars::prelude::{Column, DataFrame};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -198,11 +199,12 @@ fn small_model(dir: &Path) -> PathBuf {
             y.push(x1 * x2 + (3.0 * x1).sin());
         }
     }
-    let t = Table::new()
-        .with_column("a", a)
-        .and_then(|t| t.with_column("b", b))
-        .and_then(|t| t.with_column("y", y))
-        .unwrap();
+    let t = polars::df!(
+        "a" => a,
+        "b" => b,
+        "y" => y,
+    )
+    .unwrap();
     let table = dir.join("train.parquet");
     write_parquet(&t, &table).unwrap();
     let model = dir.join("m.json");
@@ -235,10 +237,11 @@ fn small_model(dir: &Path) -> PathBuf {
 fn predict_table_flags_extrapolation_and_bad_intervals_are_refused() {
     let dir = tmp("predict");
     let model = small_model(&dir);
-    let rows = Table::new()
-        .with_column("a", vec![0.2, 5.0, 0.15])
-        .and_then(|t| t.with_column("b", vec![2.0, 100.0, 9.0]))
-        .unwrap();
+    let rows = polars::df!(
+        "a" => vec![0.2, 5.0, 0.15],
+        "b" => vec![2.0, 100.0, 9.0],
+    )
+    .unwrap();
     let input = dir.join("rows.parquet");
     write_parquet(&rows, &input).unwrap();
     let out = dir.join("pred.parquet");
@@ -259,16 +262,16 @@ fn predict_table_flags_extrapolation_and_bad_intervals_are_refused() {
     );
     let pred = read_parquet(&out).unwrap();
     let flags: Vec<_> = (0..3)
-        .map(|r| pred.value("extrapolated", r).unwrap())
+        .map(|r| frame::value(&pred, "extrapolated", r).unwrap())
         .collect();
     use ibsweep::output::Value as V;
     assert_eq!(flags, vec![V::Bool(false), V::Bool(true), V::Bool(true)]);
     assert_eq!(
-        pred.value("extrapolated_inputs", 1).unwrap(),
+        frame::value(&pred, "extrapolated_inputs", 1).unwrap(),
         V::Str("a,b".into())
     );
     assert_eq!(
-        pred.value("extrapolated_inputs", 2).unwrap(),
+        frame::value(&pred, "extrapolated_inputs", 2).unwrap(),
         V::Str("b".into())
     );
 
@@ -313,18 +316,21 @@ fn a_full_disk_names_the_file_and_says_no_space() {
     }
     let mut rng = SplitMix64::new(9);
     let big: Vec<f64> = (0..200_000).map(|_| rng.normal()).collect();
-    let t = Table::new().with_column("x", big).unwrap();
+    let t = polars::df!(
+        "x" => big,
+    )
+    .unwrap();
     let long = write_parquet(&t, &mnt.join("timeseries.parquet"));
     let csv = ibsweep::output::write_csv(&t, &mnt.join("summary.csv"));
     // A wide one-row table on a full disk fails in the footer, which polars reported as
     // "Invalid thrift: transport error" (a case's summary.parquet).
     let filler = std::fs::write(mnt.join("filler"), vec![0u8; 1 << 20]);
-    let mut wide = Table::new();
-    for k in 0..120 {
-        wide = wide
-            .with_column(&format!("column_{k}"), vec![k as f64])
-            .unwrap();
-    }
+    let wide = DataFrame::new_infer_height(
+        (0..120)
+            .map(|k| Column::new(format!("column_{k}").into(), [k as f64]))
+            .collect(),
+    )
+    .unwrap();
     let footer = write_parquet(&wide, &mnt.join("summary.parquet"));
     let _ = Command::new("umount").arg(&mnt).status();
     assert!(filler.is_err(), "1 MiB cannot fit in 64 KiB");
@@ -349,10 +355,11 @@ fn a_full_disk_names_the_file_and_says_no_space() {
 #[test]
 fn fit_refuses_duplicate_inputs_and_targets() {
     let dir = tmp("fitdup");
-    let t = Table::new()
-        .with_column("L", vec![0.1, 0.2, 0.3, 0.4])
-        .and_then(|t| t.with_column("y", vec![1.0, 2.0, 3.0, 4.0]))
-        .unwrap();
+    let t = polars::df!(
+        "L" => vec![0.1, 0.2, 0.3, 0.4],
+        "y" => vec![1.0, 2.0, 3.0, 4.0],
+    )
+    .unwrap();
     let table = dir.join("t.parquet");
     write_parquet(&t, &table).unwrap();
     let out = dir.join("m.json");

@@ -2,6 +2,7 @@
 //! refusal of bad scene input before a run.
 
 mod common;
+use ibsweep::output::frame;
 use ibsweep::scene::{build, scene};
 use ibsweep::verify::ib;
 
@@ -268,8 +269,8 @@ fn fixed_thickness_tumbling_count_does_not_depend_on_the_grid() {
         let dir = root.path().join(format!("{nx}x{ny}"));
         run_case(&spec, "x", &dir, &opts, &never, |_, _| {}).unwrap();
         let s = ibsweep::output::read_parquet(&dir.join("summary.parquet")).unwrap();
-        counts.push(s.get_i64("tumbling_half_turns").unwrap()[0] as f64);
-        rotations.push(s.get_f64("full_rotations").unwrap()[0]);
+        counts.push(frame::i64_values(&s, "tumbling_half_turns").unwrap()[0].unwrap() as f64);
+        rotations.push(frame::f64_values(&s, "full_rotations").unwrap()[0]);
     }
     assert!(
         counts[0] >= 3.0 && counts[0] == counts[1],

@@ -2,6 +2,7 @@
 //! design order in dt, and resumable bit for bit.
 
 use ibsweep::accuracy::{Setting, run_setting, shape_error};
+use ibsweep::output::frame;
 mod common;
 
 use ibsweep::case::CaseSpec;
@@ -127,8 +128,8 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
         "preconditioner_builds",
     ] {
         assert_eq!(
-            sa.value(col, 0).unwrap(),
-            sb.value(col, 0).unwrap(),
+            frame::value(&sa, col, 0).unwrap(),
+            frame::value(&sb, col, 0).unwrap(),
             "{col}"
         );
     }

@@ -2,12 +2,13 @@
 //! file without the ensemble still loads, and count models for mostly-zero targets beat a
 //! constant out of fold.
 
-use ibsweep::output::Table;
+use ibsweep::output::frame;
 use ibsweep::rng::SplitMix64;
 use ibsweep::surrogate::{
     ArchitectureChoice, Dataset, FitOptions, InputSpec, SurrogateModel, TrainConfig,
     fit_and_cross_validate,
 };
+use polars::prelude::DataFrame;
 
 fn inputs() -> Vec<InputSpec> {
     ["a", "b"]
@@ -37,7 +38,7 @@ fn smooth(a: f64, b: f64) -> f64 {
     (2.0 * std::f64::consts::PI * a).sin() * (0.5 + b)
 }
 
-fn noisy_table(n: usize, seed: u64) -> Table {
+fn noisy_table(n: usize, seed: u64) -> DataFrame {
     let mut rng = SplitMix64::new(seed);
     let (mut a, mut b, mut y) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..n {
@@ -46,10 +47,12 @@ fn noisy_table(n: usize, seed: u64) -> Table {
         b.push(x2);
         y.push(smooth(x1, x2) + NOISE * rng.normal());
     }
-    let mut t = Table::new();
-    t.add_column("a", a).unwrap();
-    t.add_column("b", b).unwrap();
-    t.add_column("y", y).unwrap();
+    let t = polars::df!(
+        "a" => a,
+        "b" => b,
+        "y" => y,
+    )
+    .unwrap();
     t
 }
 
@@ -59,7 +62,7 @@ fn noisy_table(n: usize, seed: u64) -> Table {
 #[test]
 fn interval_coverage_on_fresh_noisy_data_is_near_nominal() {
     let table = noisy_table(200, 3);
-    let ds = Dataset::from_table(&table, "noisy", &inputs(), &["y".to_string()], false).unwrap();
+    let ds = Dataset::from_frame(&table, "noisy", &inputs(), &["y".to_string()], false).unwrap();
     let outcome = fit_and_cross_validate(&ds, &opts(&[10])).unwrap();
     let model = &outcome.model;
     let iv = model.interval.as_ref().expect("fit stores an interval");
@@ -68,11 +71,9 @@ fn interval_coverage_on_fresh_noisy_data_is_near_nominal() {
     assert!((oof - 0.9).abs() <= 0.06, "out-of-fold coverage {oof}");
 
     let fresh = noisy_table(1000, 99);
-    let raw = model
-        .raw_table(&fresh.to_frame().unwrap(), "fresh")
-        .unwrap();
+    let raw = model.raw_table(&fresh, "fresh").unwrap();
     let rows = model.predict_interval_raw(&raw, "fresh").unwrap().unwrap();
-    let y = fresh.to_f64_vec("y").unwrap();
+    let y = frame::f64_values(&fresh, "y").unwrap();
     let inside = rows
         .iter()
         .zip(&y)
@@ -140,12 +141,13 @@ fn count_models_beat_a_constant_out_of_fold_on_zero_inflated_counts() {
             poisson(&mut rng, (0.5 + 1.5 * x2).exp())
         });
     }
-    let mut t = Table::new();
-    t.add_column("a", a).unwrap();
-    t.add_column("b", b).unwrap();
-    t.add_column("n", y.iter().map(|v| *v as i64).collect::<Vec<i64>>())
-        .unwrap();
-    let ds = Dataset::from_table(&t, "counts", &inputs(), &["n".to_string()], false).unwrap();
+    let t = polars::df!(
+        "a" => a,
+        "b" => b,
+        "n" => y.iter().map(|v| *v as i64).collect::<Vec<i64>>(),
+    )
+    .unwrap();
+    let ds = Dataset::from_frame(&t, "counts", &inputs(), &["n".to_string()], false).unwrap();
     let outcome = fit_and_cross_validate(&ds, &opts(&[5])).unwrap();
     let mse = |name: &str| {
         outcome
@@ -179,7 +181,7 @@ fn count_models_beat_a_constant_out_of_fold_on_zero_inflated_counts() {
     );
     // a continuous target gets no count models
     let smooth = noisy_table(40, 1);
-    let ds = Dataset::from_table(&smooth, "noisy", &inputs(), &["y".to_string()], false).unwrap();
+    let ds = Dataset::from_frame(&smooth, "noisy", &inputs(), &["y".to_string()], false).unwrap();
     let outcome = fit_and_cross_validate(&ds, &opts(&[3])).unwrap();
     assert!(outcome.count_cv.is_empty() && outcome.count_classifiers.is_empty());
 }

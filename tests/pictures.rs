@@ -4,11 +4,12 @@
 
 use ibsweep::case::snapshots::FieldOptions;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
-use ibsweep::output::{Table, read_parquet, write_csv, write_parquet};
+use ibsweep::output::{frame, read_parquet, write_csv, write_parquet};
 use ibsweep::plot::tables::{
     ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
 };
 use ibsweep::scene::scene;
+use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -212,8 +213,7 @@ fn unknown_field_format_is_named_by_the_cli() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-fn summary_table() -> Table {
-    let mut t = Table::new();
+fn summary_table() -> DataFrame {
     let (mut vff, mut l, mut kb, mut k, mut class, mut tumbles) =
         (vec![], vec![], vec![], vec![], vec![], vec![]);
     for &li in &[0.2, 0.3] {
@@ -229,13 +229,15 @@ fn summary_table() -> Table {
             }
         }
     }
-    t.add_column("VFF", vff).unwrap();
-    t.add_column("L", l).unwrap();
-    t.add_column("Kb", kb).unwrap();
-    t.add_column("K", k).unwrap();
-    t.add_column("orbit_class", class).unwrap();
-    t.add_column("tumbling_half_turns", tumbles).unwrap();
-    t
+    polars::df!(
+        "VFF" => vff,
+        "L" => l,
+        "Kb" => kb,
+        "K" => k,
+        "orbit_class" => class,
+        "tumbling_half_turns" => tumbles,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -244,7 +246,7 @@ fn plot_figures_from_tables_and_missing_columns() {
     let t = summary_table();
     let csv = dir.join("summary.csv");
     write_csv(&t, &csv).unwrap();
-    let table = ibsweep::output::frame::read_frame(&csv).unwrap();
+    let table = ibsweep::output::frame::read_table(&csv).unwrap();
     let src = csv.display().to_string();
 
     let regime = RegimeSpec {
@@ -298,21 +300,13 @@ fn plot_figures_from_tables_and_missing_columns() {
     // a case folder with a two-filament time series
     let case = dir.join("case");
     let tt: Vec<f64> = (0..40).map(|k| k as f64 * 0.05).collect();
-    let ts = Table::new()
-        .with_column("t", tt.clone())
-        .unwrap()
-        .with_column(
-            "f1_theta_deg",
-            tt.iter().map(|x| 10.0 * x).collect::<Vec<_>>(),
-        )
-        .unwrap()
-        .with_column(
-            "f2_theta_deg",
-            tt.iter().map(|x| -5.0 * x).collect::<Vec<_>>(),
-        )
-        .unwrap()
-        .with_column("separation", tt.iter().map(|x| 1.0 + x).collect::<Vec<_>>())
-        .unwrap();
+    let ts = polars::df!(
+        "t" => tt.clone(),
+        "f1_theta_deg" => tt.iter().map(|x| 10.0 * x).collect::<Vec<_>>(),
+        "f2_theta_deg" => tt.iter().map(|x| -5.0 * x).collect::<Vec<_>>(),
+        "separation" => tt.iter().map(|x| 1.0 + x).collect::<Vec<_>>(),
+    )
+    .unwrap();
     write_parquet(&ts, &case.join("timeseries.parquet")).unwrap();
     let out = dir.join("series.png");
     case_series(&case, &["theta".into()], &["separation".into()], &out).unwrap();
@@ -341,13 +335,12 @@ fn profile_plot_draws_columns_against_y_and_names_a_missing_column() {
                 .map(|y| peak * 4.0 * y * (1.0 - y) * c)
                 .collect::<Vec<_>>()
         };
-        let t = Table::new()
-            .with_column("y", ys.clone())
-            .unwrap()
-            .with_column("u_crest", u(1.0))
-            .unwrap()
-            .with_column("u_trough", u(0.5))
-            .unwrap();
+        let t = polars::df!(
+            "y" => ys.clone(),
+            "u_crest" => u(1.0),
+            "u_trough" => u(0.5),
+        )
+        .unwrap();
         let file = dir.join(name).join("profiles.parquet");
         write_parquet(&t, &file).unwrap();
         files.push(file);

@@ -2,6 +2,7 @@
 //! seed, and the cases they add run, resume and merge into the campaign like any others.
 
 use ibsweep::campaign::refine::{Label, Point, RefineOptions, propose};
+use ibsweep::output::frame;
 use ibsweep::output::read_parquet;
 use ibsweep::scene::Value;
 use std::collections::BTreeMap;
@@ -146,11 +147,8 @@ fn ibsweep(args: &[&str]) -> String {
 }
 
 fn ids(out: &Path) -> Vec<String> {
-    let mut v = read_parquet(&out.join("summary.parquet"))
-        .unwrap()
-        .get_str("case_id")
-        .unwrap()
-        .to_vec();
+    let t = read_parquet(&out.join("summary.parquet")).unwrap();
+    let mut v = frame::text_values(&t, "case_id").unwrap();
     v.sort();
     v
 }
@@ -218,8 +216,8 @@ fn added_cases_run_resume_and_merge_like_any_others() {
     assert!(text.contains("2 already done, 1 finished now"), "{text}");
     let summary_after = read_parquet(&new_dir.join("summary.parquet")).unwrap();
     assert_eq!(
-        summary_before.to_f64_vec("final_separation").unwrap(),
-        summary_after.to_f64_vec("final_separation").unwrap(),
+        frame::f64_values(&summary_before, "final_separation").unwrap(),
+        frame::f64_values(&summary_after, "final_separation").unwrap(),
         "the rerun added case gives the same result"
     );
 

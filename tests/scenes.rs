@@ -8,23 +8,24 @@ mod common;
 
 use common::ScratchDir;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
-use ibsweep::output::{Table, read_parquet};
+use ibsweep::output::{frame, read_parquet};
 use ibsweep::scene::scene;
+use polars::prelude::DataFrame;
 use std::sync::atomic::AtomicBool;
 
 /// What a finished run wrote.
 struct Run {
-    summary: Table,
-    series: Table,
-    profiles: Option<Table>,
+    summary: DataFrame,
+    series: DataFrame,
+    profiles: Option<DataFrame>,
 }
 
 impl Run {
     fn col(&self, c: &str) -> Vec<f64> {
-        self.series.get_f64(c).unwrap().to_vec()
+        frame::f64_values(&self.series, c).unwrap().to_vec()
     }
     fn summary(&self, c: &str) -> f64 {
-        self.summary.get_f64(c).unwrap()[0]
+        frame::f64_values(&self.summary, c).unwrap()[0]
     }
 }
 
@@ -51,24 +52,23 @@ fn run_scene(name: &str, sets: &[&str], expect: &[&str], figure: bool) -> Run {
         "{name}: {outcome:?}"
     );
     let summary = read_parquet(&dir.join("summary.parquet")).unwrap();
-    assert_eq!(summary.num_rows(), 1);
+    assert_eq!(summary.height(), 1);
     for c in expect {
         assert!(
-            summary.has_column(c),
+            summary.column(c).is_ok(),
             "{name}: summary lacks {c}; has {:?}",
-            summary.column_names()
+            frame::column_names(&summary)
         );
     }
     let series = read_parquet(&dir.join("timeseries.parquet")).unwrap();
-    assert!(series.num_rows() >= 3, "{name}: time series too short");
+    assert!(series.height() >= 3, "{name}: time series too short");
     assert_eq!(dir.join("evolution.png").exists(), figure, "{name}: figure");
     if let Ok(d) = read_parquet(&dir.join("angle_distribution.parquet")) {
-        for col in d
-            .column_names()
+        for col in frame::column_names(&d)
             .into_iter()
             .filter(|c| c.ends_with("fraction"))
         {
-            let total: f64 = d.get_f64(col).unwrap().iter().sum();
+            let total: f64 = frame::f64_values(&d, &col).unwrap().iter().sum();
             assert!((total - 1.0).abs() < 1e-9, "{name}: φ(θ) sums to {total}");
         }
     }
@@ -356,7 +356,10 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
         true,
     );
     let p = r.profiles.as_ref().expect("profiles.parquet");
-    let (y, u) = (p.get_f64("y").unwrap(), p.get_f64("u_inlet").unwrap());
+    let (y, u) = (
+        frame::f64_values(&p, "y").unwrap(),
+        frame::f64_values(&p, "u_inlet").unwrap(),
+    );
     let peak = |lo: f64, hi: f64| {
         y.iter()
             .zip(u)
@@ -393,7 +396,7 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
     for g in ["geometry=CC", "geometry=CT"] {
         let r = run_scene("wavy_channel", &sets(g), &["max_u_crest"], true);
         let p = r.profiles.as_ref().expect("profiles.parquet");
-        let flux = |c: &str| p.get_f64(c).unwrap().iter().sum::<f64>() / 50.0;
+        let flux = |c: &str| frame::f64_values(&p, c).unwrap().iter().sum::<f64>() / 50.0;
         let (qc, qt) = (flux("u_crest"), flux("u_trough"));
         eprintln!(
             "{g}: flux {qc:.6} at the crest, relative difference {:e}",

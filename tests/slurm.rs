@@ -488,7 +488,7 @@ fn submit_merge_and_status_of_a_partly_run_campaign() {
     assert!(t.contains("shard 1: 1 case: pending 1"), "{t}");
     assert!(t.contains("sbatch --array=1 "), "{t}");
     let merged = ibsweep::output::read_parquet(&out.join("summary.parquet")).unwrap();
-    assert_eq!(merged.num_rows(), 2);
+    assert_eq!(merged.height(), 2);
 
     let r = ibsweep(&["status", o], None);
     let t = text(&r);
@@ -508,6 +508,6 @@ fn submit_merge_and_status_of_a_partly_run_campaign() {
     assert!(r.status.success(), "{}", text(&r));
     assert!(text(&r).contains("merged 3 of 3 cases"), "{}", text(&r));
     let merged = ibsweep::output::read_parquet(&out.join("summary.parquet")).unwrap();
-    assert_eq!(merged.num_rows(), 3);
+    assert_eq!(merged.height(), 3);
     let _ = std::fs::remove_dir_all(&base);
 }

@@ -6,6 +6,7 @@ mod common;
 
 use ibsweep::case::CaseSpec;
 use ibsweep::observe::shape::orientation;
+use ibsweep::output::frame;
 use ibsweep::scene::{Built, Params, build, scene};
 
 fn built(name: &str, sets: &[String]) -> Built {
@@ -151,7 +152,7 @@ fn interrupted_and_resumed_stokes_case_equals_uninterrupted_bitwise() {
         "preconditioner_builds",
         "final_separation",
     ] {
-        if let (Ok(x), Ok(y)) = (sa.value(col, 0), sb.value(col, 0)) {
+        if let (Ok(x), Ok(y)) = (frame::value(&sa, col, 0), frame::value(&sb, col, 0)) {
             assert_eq!(x, y, "{col}");
         }
     }

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
 
-use ibsweep::output::{Table, read_parquet, write_parquet};
+use ibsweep::output::{frame, read_parquet, write_parquet};
 use ibsweep::rng::SplitMix64;
 use ibsweep::surrogate::cv::{kfold, repeated_kfold};
 use ibsweep::surrogate::{
@@ -16,6 +16,7 @@ use ibsweep::surrogate::{
     train,
 };
 use nalgebra::{DMatrix, DVector};
+use polars::prelude::{Column, DataFrame};
 
 const BIN: &str = env!("CARGO_BIN_EXE_ibsweep");
 
@@ -244,7 +245,7 @@ fn unit(values: &[f64]) -> Vec<f64> {
 
 /// A grid table of `a × b × c` with target `y = response` of the grid positions; `noise`
 /// replaces y by standard normal noise.
-fn grid_table(a: &[f64], b: &[f64], c: &[f64], noise: bool) -> Table {
+fn grid_table(a: &[f64], b: &[f64], c: &[f64], noise: bool) -> DataFrame {
     let (mut ca, mut cb, mut cc, mut y) = (vec![], vec![], vec![], vec![]);
     let mut rng = SplitMix64::new(5);
     let (ua, ub, uc) = (unit(a), unit(b), unit(c));
@@ -262,12 +263,13 @@ fn grid_table(a: &[f64], b: &[f64], c: &[f64], noise: bool) -> Table {
             }
         }
     }
-    Table::new()
-        .with_column("a", ca)
-        .and_then(|t| t.with_column("b", cb))
-        .and_then(|t| t.with_column("c", cc))
-        .and_then(|t| t.with_column("y", y))
-        .unwrap()
+    polars::df!(
+        "a" => ca,
+        "b" => cb,
+        "c" => cc,
+        "y" => y,
+    )
+    .unwrap()
 }
 
 fn logspace(e0: f64, e1: f64, n: usize) -> Vec<f64> {
@@ -329,7 +331,7 @@ fn acceptance_out_of_fold_r2_on_81_and_144_rows() {
     ];
     for (table, hidden) in cases {
         let ds =
-            Dataset::from_table(&table, "synthetic", &inputs(true), &["y".into()], false).unwrap();
+            Dataset::from_frame(&table, "synthetic", &inputs(true), &["y".into()], false).unwrap();
         let t0 = std::time::Instant::now();
         let outcome =
             fit_and_cross_validate(&ds, &fixed_opts(&hidden, vec![Baseline::Linear])).unwrap();
@@ -384,7 +386,7 @@ fn noise_target_gets_no_out_of_fold_skill() {
         &logspace(-1.0, 1.0, 9),
         true,
     );
-    let ds = Dataset::from_table(&table, "noise", &inputs(true), &["y".into()], false).unwrap();
+    let ds = Dataset::from_frame(&table, "noise", &inputs(true), &["y".into()], false).unwrap();
     let outcome = fit_and_cross_validate(
         &ds,
         &fixed_opts(&[10], ibsweep::surrogate::ALL_BASELINES.to_vec()),
@@ -411,11 +413,10 @@ fn nested_cv_chooses_among_candidates_and_fits_two_targets() {
         &logspace(-1.0, 1.0, 5),
         false,
     );
-    let y = table.get_f64("y").unwrap().to_vec();
-    table
-        .add_column("y2", y.iter().map(|v| 2.0 - v * v).collect::<Vec<_>>())
-        .unwrap();
-    let ds = Dataset::from_table(
+    let y = frame::f64_values(&table, "y").unwrap().to_vec();
+    let y2: Vec<f64> = y.iter().map(|v| 2.0 - v * v).collect();
+    table.with_column(Column::new("y2".into(), y2)).unwrap();
+    let ds = Dataset::from_frame(
         &table,
         "t",
         &inputs(true),
@@ -471,7 +472,7 @@ fn model_file_round_trip_and_named_prediction() {
         &logspace(-1.0, 1.0, 5),
         false,
     );
-    let ds = Dataset::from_table(&table, "t", &inputs(true), &["y".into()], false).unwrap();
+    let ds = Dataset::from_frame(&table, "t", &inputs(true), &["y".into()], false).unwrap();
     let opts = FitOptions {
         folds: 3,
         scaling: ScalingKind::Standard,
@@ -482,7 +483,7 @@ fn model_file_round_trip_and_named_prediction() {
     let path = dir.join("m.json");
     outcome.model.save(&path).unwrap();
     let loaded = SurrogateModel::load(&path).unwrap();
-    let frame = table.to_frame().unwrap();
+    let frame = table.clone();
     let before = outcome.model.predict_table(&frame, "t").unwrap();
     let after = loaded.predict_table(&frame, "t").unwrap();
     // serde_json without its `float_roundtrip` feature may parse a printed f64 one ulp off,
@@ -502,11 +503,11 @@ fn model_file_round_trip_and_named_prediction() {
     .into();
     let one = loaded.predict_named(&named).unwrap();
     let (a, b, c) = (
-        table.get_f64("a").unwrap(),
-        table.get_f64("b").unwrap(),
-        table.get_f64("c").unwrap(),
+        frame::f64_values(&table, "a").unwrap(),
+        frame::f64_values(&table, "b").unwrap(),
+        frame::f64_values(&table, "c").unwrap(),
     );
-    let row = (0..table.num_rows())
+    let row = (0..table.height())
         .find(|&i| a[i] == 1.0 && b[i] == 0.5 && c[i] == 1.0)
         .unwrap();
     assert!((one[0] - after[(row, 0)]).abs() < 1e-12);
@@ -546,8 +547,8 @@ fn bad_input_errors_name_the_file_and_column() {
         false,
     );
     let target = ["y".to_string()];
-    let err = |t: &Table, specs: &[InputSpec], targets: &[String]| {
-        Dataset::from_table(t, "runs/x/summary.parquet", specs, targets, false)
+    let err = |t: &DataFrame, specs: &[InputSpec], targets: &[String]| {
+        Dataset::from_frame(t, "runs/x/summary.parquet", specs, targets, false)
             .unwrap_err()
             .to_string()
     };
@@ -566,31 +567,32 @@ fn bad_input_errors_name_the_file_and_column() {
         &logspace(-1.0, 1.0, 5),
         false,
     );
-    t.add_column("status", vec!["done"; 45]).unwrap();
+    t.with_column(Column::new("status".into(), vec!["done"; 45]))
+        .unwrap();
     let e = err(&t, &inputs(false), &["status".into()]);
     assert!(e.contains("column `status` is not numeric"), "{e}");
     // NaN target, unless rows with a missing target are dropped.
-    let mut y = base.get_f64("y").unwrap().to_vec();
+    let mut y = frame::f64_values(&base, "y").unwrap().to_vec();
     y[7] = f64::NAN;
     let mut t = base.clone();
-    t.remove_column("y");
-    t.add_column("y", y).unwrap();
+    let _ = t.drop_in_place("y");
+    t.with_column(Column::new("y".into(), y)).unwrap();
     let e = err(&t, &inputs(false), &target);
     assert!(
         e.contains("column `y`, row 7") && e.contains("missing"),
         "{e}"
     );
-    let dropped = Dataset::from_table(&t, "f", &inputs(false), &target, true).unwrap();
+    let dropped = Dataset::from_frame(&t, "f", &inputs(false), &target, true).unwrap();
     assert_eq!(
         (dropped.rows(), dropped.dropped_rows.clone()),
         (44, vec![7])
     );
     // Log of a non-positive input.
-    let mut c = base.get_f64("c").unwrap().to_vec();
+    let mut c = frame::f64_values(&base, "c").unwrap().to_vec();
     c[3] = 0.0;
     let mut t = base.clone();
-    t.remove_column("c");
-    t.add_column("c", c).unwrap();
+    let _ = t.drop_in_place("c");
+    t.with_column(Column::new("c".into(), c)).unwrap();
     let e = err(&t, &inputs(true), &target);
     assert!(
         e.contains("column `c`, row 3") && e.contains("not positive"),
@@ -598,12 +600,13 @@ fn bad_input_errors_name_the_file_and_column() {
     );
     // Constant target (a degenerate campaign result, e.g. no tumbling anywhere).
     let mut t = base.clone();
-    t.add_column("zero", vec![0.0; 45]).unwrap();
+    t.with_column(Column::new("zero".into(), vec![0.0; 45]))
+        .unwrap();
     let e = err(&t, &inputs(false), &["zero".into()]);
     assert!(e.contains("`zero` is 0 in all 45 rows"), "{e}");
     // Too few rows for the folds.
     let small = grid_table(&[0.75, 1.0], &[0.25, 0.5], &[1.0, 2.0], false);
-    let ds = Dataset::from_table(&small, "small.parquet", &inputs(false), &target, false).unwrap();
+    let ds = Dataset::from_frame(&small, "small.parquet", &inputs(false), &target, false).unwrap();
     let e = fit_and_cross_validate(&ds, &fixed_opts(&[3], vec![])).unwrap_err();
     assert!(
         matches!(
@@ -639,7 +642,9 @@ fn fit_and_predict_commands() {
     // One failed case, as in a campaign summary; `--filter status=done` leaves it out.
     let mut status = vec!["done"; 45];
     status[0] = "unstable";
-    table.add_column("status", status).unwrap();
+    table
+        .with_column(Column::new("status".into(), status))
+        .unwrap();
     let table_path = dir.join("summary.parquet");
     write_parquet(&table, &table_path).unwrap();
     let model = dir.join("model.json");
@@ -744,8 +749,11 @@ fn fit_and_predict_commands() {
         String::from_utf8_lossy(&out.stderr)
     );
     let back = read_parquet(&predicted).unwrap();
-    assert_eq!(back.get_f64("y_pred").unwrap().len(), 45);
-    assert_eq!(back.get_f64("a").unwrap(), table.get_f64("a").unwrap());
+    assert_eq!(frame::f64_values(&back, "y_pred").unwrap().len(), 45);
+    assert_eq!(
+        frame::f64_values(&back, "a").unwrap(),
+        frame::f64_values(&table, "a").unwrap()
+    );
 
     let out = Command::new(BIN)
         .args([
@@ -781,10 +789,12 @@ fn log_target_is_fitted_in_log_space_and_reported_in_units() {
         &logspace(-1.0, 1.0, 5),
         false,
     );
-    let y = table.get_f64("y").unwrap().to_vec();
+    let y = frame::f64_values(&table, "y").unwrap().to_vec();
     let wide: Vec<f64> = y.iter().map(|v| (3.0 * v).exp()).collect();
-    table.add_column("wide", wide.clone()).unwrap();
-    let ds = Dataset::from_table(&table, "t", &inputs(true), &["wide".into()], false)
+    table
+        .with_column(Column::new("wide".into(), wide.clone()))
+        .unwrap();
+    let ds = Dataset::from_frame(&table, "t", &inputs(true), &["wide".into()], false)
         .unwrap()
         .with_log_targets(&["wide".into()])
         .unwrap();
@@ -826,8 +836,8 @@ fn log_target_is_fitted_in_log_space_and_reported_in_units() {
 
     let mut bad = wide;
     bad[9] = -1.0;
-    table.add_column("bad", bad).unwrap();
-    let err = Dataset::from_table(&table, "t.parquet", &inputs(true), &["bad".into()], false)
+    table.with_column(Column::new("bad".into(), bad)).unwrap();
+    let err = Dataset::from_frame(&table, "t.parquet", &inputs(true), &["bad".into()], false)
         .unwrap()
         .with_log_targets(&["bad".into()])
         .unwrap_err()

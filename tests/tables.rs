@@ -1,10 +1,10 @@
 //! Tables a user can trust, through the built binary: one schema and real nulls whatever
 //! failed, requested against used dt, exit codes, time series joinable by `case_id`,
 //! provenance and stale folders, `status` on running work, `run --set` and `case --from`.
-//! Files are read back as polars DataFrames (not through ibsweep's own `Table`), so a NaN
+//! Files are read back as polars DataFrames (with polars' own reader, not ibsweep's), so a NaN
 //! written where a null belongs, or a column typed by its values, is seen as a reader sees it.
 
-use ibsweep::output::{Table, Value, read_parquet};
+use ibsweep::output::{Value, frame, read_parquet};
 use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -228,10 +228,10 @@ fn a_campaign_with_an_unstable_case_has_the_schema_of_one_without_and_real_nulls
     assert!(text(&o).contains("`nope`"), "{}", text(&o));
 
     let tb = read_parquet(&pb).unwrap();
-    assert_eq!(tb.get_str("status").unwrap()[0], "unstable");
-    assert!(tb.get_f64("t_reached").unwrap()[0] < 0.04);
-    assert_eq!(tb.value("dt", 0).unwrap(), Value::F64(5e-4));
-    assert_eq!(tb.value("dt_used", 0).unwrap(), Value::F64(5e-4));
+    assert_eq!(frame::text_values(&tb, "status").unwrap()[0], "unstable");
+    assert!(frame::f64_values(&tb, "t_reached").unwrap()[0] < 0.04);
+    assert_eq!(frame::value(&tb, "dt", 0).unwrap(), Value::F64(5e-4));
+    assert_eq!(frame::value(&tb, "dt_used", 0).unwrap(), Value::F64(5e-4));
 
     // status gives the reason, in text and in JSON
     let st = ibsweep(&["status", s(&b), "--format", "json"]);
@@ -259,13 +259,13 @@ fn a_retried_case_reports_the_requested_dt_and_the_dt_it_ran_at() {
     let o = run(&sweep, &out, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let t = read_parquet(&out.join("summary.parquet")).unwrap();
-    assert_eq!(t.get_str("status").unwrap()[0], "done");
-    assert_eq!(t.value("retries", 0).unwrap(), Value::I64(1));
-    assert_eq!(t.value("dt", 0).unwrap(), Value::F64(5e-4));
-    assert_eq!(t.value("dt_used", 0).unwrap(), Value::F64(2.5e-4));
+    assert_eq!(frame::text_values(&t, "status").unwrap()[0], "done");
+    assert_eq!(frame::value(&t, "retries", 0).unwrap(), Value::I64(1));
+    assert_eq!(frame::value(&t, "dt", 0).unwrap(), Value::F64(5e-4));
+    assert_eq!(frame::value(&t, "dt_used", 0).unwrap(), Value::F64(2.5e-4));
     // the id is the requested case's
     let spec_id = case_folders(&out);
-    assert_eq!(t.get_str("case_id").unwrap()[0], spec_id[0]);
+    assert_eq!(frame::text_values(&t, "case_id").unwrap()[0], spec_id[0]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -281,10 +281,15 @@ fn every_time_series_carries_its_case_id_and_export_stacks_them() {
     for id in case_folders(&out) {
         let p = out.join("cases").join(&id).join("timeseries.parquet");
         let t = read_parquet(&p).unwrap();
-        assert_eq!(t.column_names()[0], "case_id");
-        assert!(t.get_str("case_id").unwrap().iter().all(|c| *c == id));
+        assert_eq!(frame::column_names(&t)[0], "case_id");
+        assert!(
+            frame::text_values(&t, "case_id")
+                .unwrap()
+                .iter()
+                .all(|c| *c == id)
+        );
         assert_eq!(nulls_and_nans(&p, "case_id").0, 0);
-        total += t.num_rows();
+        total += t.height();
     }
     assert!(total > 2);
     let long = dir.join("all.parquet");
@@ -292,22 +297,22 @@ fn every_time_series_carries_its_case_id_and_export_stacks_them() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(rows(&long), total);
     let t = read_parquet(&long).unwrap();
-    let ids: std::collections::BTreeSet<&String> = t.get_str("case_id").unwrap().iter().collect();
+    let ids = frame::text_values(&t, "case_id").unwrap();
+    let ids: std::collections::BTreeSet<&String> = ids.iter().collect();
     assert_eq!(ids.len(), 2);
     // each case's rows equal its own file, value for value
     for id in case_folders(&out) {
         let own = read_parquet(&out.join("cases").join(&id).join("timeseries.parquet")).unwrap();
-        let first = t
-            .get_str("case_id")
+        let first = frame::text_values(&t, "case_id")
             .unwrap()
             .iter()
             .position(|c| *c == id)
             .unwrap();
-        for name in own.column_names() {
-            for r in 0..own.num_rows() {
+        for name in &frame::column_names(&own) {
+            for r in 0..own.height() {
                 let (x, y) = (
-                    own.value(name, r).unwrap(),
-                    t.value(name, first + r).unwrap(),
+                    frame::value(&own, name, r).unwrap(),
+                    frame::value(&t, name, first + r).unwrap(),
                 );
                 let same = match (&x, &y) {
                     (Value::F64(p), Value::F64(q)) => p.to_bits() == q.to_bits(),
@@ -352,14 +357,12 @@ fn provenance_is_recorded_and_results_of_other_code_are_recomputed_unless_reused
     assert_eq!(m["code_hash"], c["code_hash"]);
     let summary = read_parquet(&out.join("summary.parquet")).unwrap();
     assert_eq!(
-        summary.get_str("source_hash").unwrap()[0],
+        frame::text_values(&summary, "source_hash").unwrap()[0],
         c["code_hash"].as_str().unwrap()
     );
     let finished = |out: &Path| -> f64 {
-        read_parquet(&out.join("summary.parquet"))
-            .unwrap()
-            .get_f64("finished_unix")
-            .unwrap()[0]
+        let t = read_parquet(&out.join("summary.parquet")).unwrap();
+        frame::f64_values(&t, "finished_unix").unwrap()[0]
     };
     let first = finished(&out);
 
@@ -571,9 +574,14 @@ fn run_set_overrides_every_case_and_changes_the_ids() {
     assert_eq!(ia.len(), 2);
     assert!(ia.iter().all(|i| !ib.contains(i)), "{ia:?} vs {ib:?}");
     let t = read_parquet(&a.join("summary.parquet")).unwrap();
-    assert!(t.get_f64("L").unwrap().iter().all(|&l| l == 0.25));
+    assert!(
+        frame::f64_values(&t, "L")
+            .unwrap()
+            .iter()
+            .all(|&l| l == 0.25)
+    );
     // the axis values are kept
-    let mut kb = t.get_f64("Kb").unwrap().to_vec();
+    let mut kb = frame::f64_values(&t, "Kb").unwrap().to_vec();
     kb.sort_by(f64::total_cmp);
     assert_eq!(kb, vec![0.1, 1.0]);
     // an axis, an unknown key and a bad value are refused, naming the key
@@ -586,7 +594,7 @@ fn run_set_overrides_every_case_and_changes_the_ids() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-fn assert_same_physics(a: &Table, b: &Table) {
+fn assert_same_physics(a: &DataFrame, b: &DataFrame) {
     let volatile = [
         "wall_seconds",
         "cell_steps_per_second",
@@ -595,11 +603,14 @@ fn assert_same_physics(a: &Table, b: &Table) {
         "checkpoint_seconds",
         "finished_unix",
     ];
-    for name in a.column_names() {
-        if volatile.contains(&name) || !b.has_column(name) {
+    for name in &frame::column_names(a) {
+        if volatile.contains(&name.as_str()) || b.column(name).is_err() {
             continue;
         }
-        let (x, y) = (a.value(name, 0).unwrap(), b.value(name, 0).unwrap());
+        let (x, y) = (
+            frame::value(a, name, 0).unwrap(),
+            frame::value(b, name, 0).unwrap(),
+        );
         let same = match (&x, &y) {
             (Value::F64(p), Value::F64(q)) => {
                 p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan())
@@ -633,7 +644,7 @@ fn case_from_a_campaign_folder_reruns_the_case_exactly_with_its_id() {
         read_parquet(&case_dir.join("summary.parquet")).unwrap(),
         read_parquet(&again.join("summary.parquet")).unwrap(),
     );
-    assert_eq!(rerun.get_str("case_id").unwrap()[0], id);
+    assert_eq!(frame::text_values(&rerun, "case_id").unwrap()[0], id);
     assert_same_physics(&orig, &rerun);
     assert!(again.join("fields").join("fields.pvd").exists());
     assert_eq!(json(&again.join("case.json"))["case_id"], id.as_str());
@@ -658,10 +669,11 @@ fn case_from_a_campaign_folder_reruns_the_case_exactly_with_its_id() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     assert_ne!(
-        read_parquet(&fourth.join("summary.parquet"))
-            .unwrap()
-            .get_str("case_id")
-            .unwrap()[0],
+        frame::text_values(
+            &read_parquet(&fourth.join("summary.parquet")).unwrap(),
+            "case_id"
+        )
+        .unwrap()[0],
         id
     );
     // a folder without case.json is refused with its path

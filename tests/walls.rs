@@ -4,6 +4,7 @@
 //! is run both ways so the test also shows it can tell the two apart.
 
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
+use ibsweep::output::frame;
 use ibsweep::output::read_parquet;
 use ibsweep::scene::scene;
 use std::sync::atomic::AtomicBool;
@@ -49,8 +50,8 @@ fn max_u_series(wall_filter: &str, at: &[f64]) -> Vec<f64> {
     .unwrap();
     assert!(matches!(outcome, Outcome::Finished(_)), "{outcome:?}");
     let ts = read_parquet(&dir.join("timeseries.parquet")).unwrap();
-    let t = ts.get_f64("t").unwrap();
-    let u = ts.get_f64("max_u").unwrap();
+    let t = frame::f64_values(&ts, "t").unwrap();
+    let u = frame::f64_values(&ts, "max_u").unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     at.iter()
         .map(|&want| {

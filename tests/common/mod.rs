@@ -3,7 +3,8 @@
 #![allow(dead_code)] // each test binary uses its own part
 
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
-use ibsweep::output::{Table, read_parquet};
+use ibsweep::output::read_parquet;
+use polars::prelude::DataFrame;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -52,7 +53,7 @@ pub fn write_file(dir: &Path, name: &str, body: &str) -> PathBuf {
 /// Runs `spec` once whole and once stopped on request at step `stop_at` and resumed; asserts
 /// the stop, the resume point and bitwise-equal time series; returns both summaries
 /// (whole, resumed) for the caller's own column checks.
-pub fn assert_resume_bitwise(spec: &CaseSpec, tag: &str, stop_at: u64) -> (Table, Table) {
+pub fn assert_resume_bitwise(spec: &CaseSpec, tag: &str, stop_at: u64) -> (DataFrame, DataFrame) {
     let root = ScratchDir::new(tag);
     let opts = RunOptions {
         figures: false,
