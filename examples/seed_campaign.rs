@@ -5,7 +5,7 @@
 //!
 //! cargo run --example seed_campaign -- results/campaigns/orbit_classes.parquet runs/oc
 
-use ibsweep::output::{Table, read_parquet, write_parquet};
+use ibsweep::output::{frame, read_parquet, write_parquet};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -13,14 +13,11 @@ fn main() -> anyhow::Result<()> {
         anyhow::bail!("usage: seed_campaign SUMMARY.parquet CAMPAIGN_DIR");
     };
     let t = read_parquet(std::path::Path::new(table))?;
-    let ids = t.get_str("case_id")?.to_vec();
+    let ids = frame::text_values(&t, "case_id")?;
     for (i, id) in ids.iter().enumerate() {
         let dir = std::path::Path::new(out).join("cases").join(id);
         std::fs::create_dir_all(&dir)?;
-        write_parquet(
-            &Table::from_rows(&[t.row(i)?])?,
-            &dir.join("summary.parquet"),
-        )?;
+        write_parquet(&t.slice(i as i64, 1), &dir.join("summary.parquet"))?;
     }
     println!("{} cases seeded into {out}", ids.len());
     Ok(())

@@ -3,7 +3,7 @@
 //! and two runners on one folder never run a case twice.
 
 use ibsweep::output::{frame, read_parquet};
-use polars::prelude::{DataFrame, IdxCa, IdxSize, NewChunkedArray};
+use polars::prelude::{DataFrame, IdxCa, IdxSize};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;

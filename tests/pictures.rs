@@ -4,7 +4,7 @@
 
 use ibsweep::case::snapshots::FieldOptions;
 use ibsweep::case::{CaseSpec, Outcome, RunOptions, run_case};
-use ibsweep::output::{frame, read_parquet, write_csv, write_parquet};
+use ibsweep::output::{read_parquet, write_csv, write_parquet};
 use ibsweep::plot::tables::{
     ProfileSpec, RegimeSpec, SurfaceSpec, case_series, profile_plot, regime_map, surface,
 };

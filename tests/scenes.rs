@@ -362,7 +362,7 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
     );
     let peak = |lo: f64, hi: f64| {
         y.iter()
-            .zip(u)
+            .zip(&u)
             .filter(|(y, _)| (lo..hi).contains(*y))
             .map(|(_, u)| *u)
             .fold(f64::MIN, f64::max)
