@@ -3,6 +3,7 @@
 
 use crate::common;
 use ibsweep::accuracy::{Setting, run_setting, shape_error};
+use ibsweep::output::frame;
 
 use ibsweep::case::CaseSpec;
 use ibsweep::scene::{Params, build, scene};
@@ -127,8 +128,8 @@ fn interrupted_and_resumed_implicit_case_equals_uninterrupted_bitwise() {
         "preconditioner_builds",
     ] {
         assert_eq!(
-            sa.value(col, 0).unwrap(),
-            sb.value(col, 0).unwrap(),
+            frame::value(&sa, col, 0).unwrap(),
+            frame::value(&sb, col, 0).unwrap(),
             "{col}"
         );
     }
