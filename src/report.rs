@@ -112,7 +112,8 @@ pub fn render_report(dir: &Path, link_base: &Path) -> Result<(String, usize, usi
 /// A sweep axis: its name and values in order.
 type AxisValues = (String, Vec<String>);
 
-/// The varying parameters of the manifest, each with its distinct values (manifest order).
+/// The varying parameters of the manifest, each with its distinct values: ascending when they
+/// are all numbers, else in manifest order (which follows the case ids, not the sweep file).
 fn sweep_axes(manifest: &Manifest) -> Vec<AxisValues> {
     manifest
         .varying
@@ -124,6 +125,12 @@ fn sweep_axes(manifest: &Manifest) -> Vec<AxisValues> {
                 if !values.contains(&v) {
                     values.push(v);
                 }
+            }
+            let numbers: Option<Vec<f64>> = values.iter().map(|v| v.parse().ok()).collect();
+            if let Some(x) = numbers {
+                let mut pairs: Vec<(f64, String)> = x.into_iter().zip(values).collect();
+                pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+                values = pairs.into_iter().map(|p| p.1).collect();
             }
             (n.clone(), values)
         })
@@ -498,7 +505,6 @@ impl Page {
                 f.len() >= 2 && f.iter().any(|x| *x != f[0])
             })
             .take(MAX_HEATMAPS)
-            .map(String::from)
             .collect();
         let numeric_axes: Vec<&AxisValues> = main
             .into_iter()

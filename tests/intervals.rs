@@ -47,13 +47,12 @@ fn noisy_table(n: usize, seed: u64) -> DataFrame {
         b.push(x2);
         y.push(smooth(x1, x2) + NOISE * rng.normal());
     }
-    let t = polars::df!(
+    polars::df!(
         "a" => a,
         "b" => b,
         "y" => y,
     )
-    .unwrap();
-    t
+    .unwrap()
 }
 
 /// Nominal 90 %: the measured out-of-fold coverage and the coverage of 1000 fresh noisy

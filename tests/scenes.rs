@@ -357,8 +357,8 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
     );
     let p = r.profiles.as_ref().expect("profiles.parquet");
     let (y, u) = (
-        frame::f64_values(&p, "y").unwrap(),
-        frame::f64_values(&p, "u_inlet").unwrap(),
+        frame::f64_values(p, "y").unwrap(),
+        frame::f64_values(p, "u_inlet").unwrap(),
     );
     let peak = |lo: f64, hi: f64| {
         y.iter()
@@ -396,7 +396,7 @@ fn wavy_channel_flows_match_poiseuille_and_conserve_flux() {
     for g in ["geometry=CC", "geometry=CT"] {
         let r = run_scene("wavy_channel", &sets(g), &["max_u_crest"], true);
         let p = r.profiles.as_ref().expect("profiles.parquet");
-        let flux = |c: &str| frame::f64_values(&p, c).unwrap().iter().sum::<f64>() / 50.0;
+        let flux = |c: &str| frame::f64_values(p, c).unwrap().iter().sum::<f64>() / 50.0;
         let (qc, qt) = (flux("u_crest"), flux("u_trough"));
         eprintln!(
             "{g}: flux {qc:.6} at the crest, relative difference {:e}",
