@@ -8,7 +8,7 @@
 #   * a sweep file `sweeps/NAME.toml` is a copy with each axis cut to its first two values
 #     (linspace/logspace to their two ends), one `[[cases]]` entry, and t_end cut to 40 steps
 #     of the case's dt (sample_dt to an eighth of that);
-#   * `case` gets that t_end too (a later --set wins), `accuracy` --t-end 0.004 --samples 2,
+#   * `case` gets that t_end too (replacing the README's own --set t_end), `accuracy` --t-end 0.004 --samples 2,
 #     `stability` --steps 20, `bench` one small grid, `bench --calibrate` its --smoke mode (a
 #     few steps per run), into a scratch cache ($IBSWEEP_CALIBRATION), like `plan`'s probe.
 # Exits non-zero at the first command that fails, naming it and showing its output's end.
@@ -143,7 +143,11 @@ for cmd in open(sys.argv[3], encoding="utf-8").read().splitlines():
     sub = words[1] if len(words) > 1 else ""
     if tiny and sub == "case" and len(words) > 2 and words[2] in scenes:
         t = 40 * float(scenes[words[2]]["dt"])
-        cmd += f" --set t_end={t:g} --set sample_dt={t / 8:g}"
+        # `case` refuses a key set twice: replace the README's own t_end/sample_dt
+        for key, val in (("t_end", t), ("sample_dt", t / 8)):
+            own = re.compile(rf"--set {key}=\S+")
+            new = f"--set {key}={val:g}"
+            cmd = own.sub(new, cmd, count=1) if own.search(cmd) else f"{cmd} {new}"
     elif tiny and sub == "accuracy":
         cmd = with_option(with_option(cmd, "--t-end", "0.004"), "--samples", "2")
     elif tiny and sub == "stability":

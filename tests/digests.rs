@@ -10,8 +10,8 @@
 //!
 //! `cargo test` only compares: it never writes the golden file. To re-record after an
 //! intended change of numbers, run the ignored test on its own,
-//! `cargo test --test suite digests::record_digests -- --ignored --exact`, and say in the commit which
-//! numbers changed and why (docs/validation.md, "Bitwise digests").
+//! `cargo test --test suite digests::record_digests -- --ignored --exact`, and say in the
+//! commit which numbers changed and why (docs/validation.md, "Bitwise digests").
 
 use crate::common;
 

@@ -1,6 +1,7 @@
 //! scripts/readme_examples.sh reads its commands from the README's ```sh blocks (every line
 //! starting with `ibsweep` or `cargo run`), runs them on tiny cases, and fails when one fails.
-//! Checked on small READMEs written here (the real one is run by the script itself, in CI).
+//! Checked on small READMEs written here, and on the real README: every command a newcomer
+//! reads there runs (on tiny cases) with the binary under test.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -75,4 +76,29 @@ fn the_readme_commands_are_listed_run_tiny_and_a_failing_one_fails_the_script() 
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_command_of_the_real_readme_runs_on_a_tiny_case() {
+    if !have_tools() {
+        eprintln!("skipped: needs bash and python3");
+        return;
+    }
+    let readme = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("README.md");
+    let listed = script(&readme, &["--list"]);
+    assert!(listed.status.success());
+    let n = String::from_utf8_lossy(&listed.stdout).lines().count();
+    // the two first-run commands and the things to try
+    assert!(n >= 10, "only {n} commands found in README.md");
+    let o = script(&readme, &[]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains(&format!("{n} README commands ran (on tiny cases)")),
+        "{out}"
+    );
 }
