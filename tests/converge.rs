@@ -30,10 +30,7 @@ Kb = [0.1, 1.0]
 "#;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ibsweep-converge-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::fresh_dir("converge", name)
 }
 
 fn ibsweep(args: &[&str]) {

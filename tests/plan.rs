@@ -10,10 +10,7 @@ use std::process::Command;
 const BIN: &str = env!("CARGO_BIN_EXE_ibsweep");
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ibsweep-plan-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::fresh_dir("plan", name)
 }
 
 fn plan_json(args: &[&str], calibration: &std::path::Path) -> serde_json::Value {

@@ -129,10 +129,7 @@ Kb = [0.1, 1.0]
 "#;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ibsweep-refine-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    crate::common::fresh_dir("refine", name)
 }
 
 fn ibsweep(args: &[&str]) -> String {

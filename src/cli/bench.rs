@@ -182,15 +182,23 @@ fn calibrate(args: &Args) -> anyhow::Result<std::process::ExitCode> {
             s.seconds_per_step * 1e3
         );
     }
+    if args.only.is_empty() {
+        time_concurrency(&mut cal, args.smoke)?;
+    }
+    finish(args, &cal, &path, probe)
+}
+
+/// Time the scene cases on every core at once (a whole calibration only; not one part).
+fn time_concurrency(cal: &mut Calibration, smoke: bool) -> anyhow::Result<()> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if workers > 1 && args.only.is_empty() {
-        let c = bench::concurrency(&cal, workers, !args.smoke)?;
+    if workers > 1 {
+        let c = bench::concurrency(cal, workers, !smoke)?;
         for (scene, f) in &c.scenes {
             eprintln!("  {scene:<20} default, {workers} at once: {f:.2}× its time alone");
         }
         cal.concurrency = Some(c);
     }
-    finish(args, &cal, &path, probe)
+    Ok(())
 }
 
 /// Combine the part files of a calibration run in parallel (`--only`).
