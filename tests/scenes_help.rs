@@ -104,3 +104,31 @@ fn every_scene_parameter_has_a_description_and_no_line_stops_mid_phrase() {
         }
     }
 }
+
+/// The body's width is a stated parameter (issue 33 item 7): the list gives each filament
+/// scene's hydrodynamic radius and aspect ratio, from its kernel and length. The free filament
+/// is the Gaussian of σ = 1/128 (a = 1.4986σ) at L = 0.1: L/a = 8.54; `wavy_channel` has no L.
+#[test]
+fn the_scene_list_states_each_default_bodys_aspect_ratio() {
+    let all: serde_json::Value =
+        serde_json::from_str(&stdout(&["scenes", "--format", "json"])).unwrap();
+    let body = |name: &str| {
+        let s = all["scenes"].as_array().unwrap().iter();
+        s.clone().find(|s| s["name"] == name).unwrap()["body"].clone()
+    };
+    let free = body("free_filament_shear");
+    let expected = 0.1 / (1.4986 / 128.0);
+    let got = free["L_over_a"].as_f64().unwrap();
+    assert!(
+        (got / expected - 1.0).abs() < 1e-3,
+        "L/a {got}, expected {expected}"
+    );
+    assert!(body("wavy_channel").is_null());
+    // the 4-point tethered filament: a ≈ 1.043h at its default h
+    let tethered = body("tethered_filament");
+    let a = tethered["hydrodynamic_radius"].as_f64().unwrap();
+    let h = 1.0 / 64.0;
+    assert!((a / (1.043 * h) - 1.0).abs() < 1e-3, "a {a}");
+    let text = stdout(&["scenes"]);
+    assert!(text.contains("so L/a = 8.5 at L = 0.1"), "{text}");
+}

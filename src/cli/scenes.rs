@@ -38,6 +38,9 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
         let s = scene(&n)?;
         out.push_str(&format!("{}  ({})\n", s.name, s.thesis));
         push_wrapped(&mut out, "  ", "  ", &s.summary);
+        if let Some(width) = body_width(&s) {
+            push_wrapped(&mut out, "  body: ", "    ", &width);
+        }
         if args.name.is_some() {
             out.push_str("  parameters (override with --set key=value):\n");
             for (k, v) in s.defaults.iter() {
@@ -64,6 +67,38 @@ pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode> {
     }
     print(out.trim_end_matches('\n'))?;
     Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// The default body's length `L`, hydrodynamic radius `a` and the kernel it comes from, for
+/// scenes whose body has a length on a delta kernel: the width is a stated model parameter
+/// (issue 33), so the list says it. `None` for scenes without `L` (the walls of `wavy_channel`).
+fn body_radius(s: &SceneDef) -> Option<(f64, f64, crate::ib::Kernel, f64)> {
+    let length = s.defaults.f64("L").ok()?;
+    let kernel = s.defaults.kernel_spec().ok()?.kernel().ok()?;
+    let h = s.defaults.grid().ok()?.spacing().ok()?;
+    Some((length, kernel.hydrodynamic_radius(h), kernel, h))
+}
+
+/// [`body_radius`] in words.
+fn body_width(s: &SceneDef) -> Option<String> {
+    let (length, a, kernel, h) = body_radius(s)?;
+    let what = match kernel {
+        crate::ib::Kernel::Gaussian { sigma } => {
+            format!("the Gaussian of σ = 1/{:.0} (a = 1.4986σ)", 1.0 / sigma)
+        }
+        _ => format!("the 4-point kernel at h = 1/{:.0} (a ≈ 1.04h)", 1.0 / h),
+    };
+    let thick = s.defaults.f64("thickness").unwrap_or(0.0);
+    let ribbon = if thick > 0.0 {
+        format!("; thickness = {thick} adds a ribbon of that full width")
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "a = {a:.4} from {what}, so L/a = {:.1} at L = {length}{ribbon}; the width is a \
+         stated parameter (docs/error_budget.md)",
+        length / a
+    ))
 }
 
 /// Write `text` and a newline to stdout: an error (a closed pipe, a full disk), not a panic.
@@ -94,6 +129,11 @@ fn scene_json(s: &SceneDef) -> serde_json::Value {
         "thesis": s.thesis,
         "summary": s.summary,
         "parameters": params,
+        "body": body_radius(s).map(|(length, a, _, _)| serde_json::json!({
+            "L": length,
+            "hydrodynamic_radius": a,
+            "L_over_a": length / a,
+        })),
     })
 }
 
