@@ -2,7 +2,8 @@
 # Regenerates results/ from the committed sweeps and scripts, one topic at a time.
 #
 # Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
-#   TOPIC: campaigns thesis convergence speed surrogates figures verification
+#   TOPIC: campaigns thesis convergence speed surrogates figures verification stokeslet
+#   thickness
 #   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
 # Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
 # recomputes nothing); their tables and figures are written over the files in results/.
@@ -180,9 +181,42 @@ verification() {
   nice -n 10 "$B" verify > results/verification/verify.txt
 }
 
-all=(campaigns thesis convergence speed surrogates figures verification)
+stokeslet() { # the second method and its comparison with IB (issue 34; results/stokeslet/)
+  local r=results/stokeslet
+  campaign orbit_sk sweeps/orbit_classes_stokeslet.toml
+  x cp runs/orbit_sk/summary.parquet $r/orbit_classes_stokeslet.parquet
+  campaign ly_sk $r/ly_ladder_stokeslet.toml
+  x "$B" export runs/ly_sk --out $r/ly_ladder_stokeslet.csv
+  local name
+  for name in regime regime_channel; do
+    campaign "$name" "$r/$name.toml"
+    x cp "runs/$name/summary.parquet" "$r/$name.parquet"
+    x "$B" plot regime "$r/$name.parquet" --x VFF --class orbit_class --by L_over_a --logx \
+      -o "$r/$name.png"
+  done
+  campaign ch_ib $r/channel_ib.toml
+  campaign ch_sk $r/channel_stokeslet.toml
+  campaign ch_lx $r/channel_lx_stokeslet.toml
+  x cp runs/ch_ib/summary.parquet $r/channel_ib.parquet
+  x cp runs/ch_sk/summary.parquet $r/channel_stokeslet.parquet
+  x cp runs/ch_lx/summary.parquet $r/channel_lx_stokeslet.parquet
+  x python3 scripts/stokeslet_channel.py runs/ch_ib runs/ch_sk runs/ch_lx \
+    --md $r/channel_comparison.md
+}
+
+thickness() { # the σ table (issue 33 item 7; results/thickness/): reads results/campaigns too
+  campaign orbit_sigma_sk sweeps/orbit_classes_sigma_stokeslet.toml
+  x cp runs/orbit_sigma_sk/summary.parquet results/stokeslet/orbit_sigma_channel.parquet
+  table orbit_classes_narrow sweeps/orbit_classes_narrow.toml
+  table two_filaments_narrow sweeps/two_filaments_narrow.toml
+  table membrane_sigma sweeps/membrane_sigma.toml
+  x bash results/thickness/tables.sh
+}
+
+all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness)
 case $topic in
   all) for t in "${all[@]}"; do "$t"; done ;;
-  campaigns | thesis | convergence | speed | surrogates | figures | verification) "$topic" ;;
+  campaigns | thesis | convergence | speed | surrogates | figures | verification | stokeslet \
+    | thickness) "$topic" ;;
   *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
 esac
