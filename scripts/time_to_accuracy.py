@@ -3,9 +3,11 @@
 
 usage: time_to_accuracy.py THESIS_SUMMARY DEFAULTS_SUMMARY CONVERGE_PARQUET
 
-THESIS_SUMMARY and DEFAULTS_SUMMARY are campaign summaries (folders or .parquet files) of the
-same cases run at the thesis's settings and at the scene defaults; CONVERGE_PARQUET is
-`ibsweep converge`'s long table for those cases, whose finest level is the reference. Cases
+THESIS_SUMMARY and DEFAULTS_SUMMARY are campaign summaries (folders or .parquet files, each
+optionally `@KEY=VALUE` to keep one setting, e.g. `runs/x@dt=2e-5`) of the same cases run at
+the thesis's settings and at the scene defaults; CONVERGE_PARQUET is
+`ibsweep converge`'s long table for those cases, whose finest level is the reference, or a
+campaign summary that is itself the reference (a converged run of the same cases). Cases
 pair on the swept parameters the reference's labels name (K, Kb; L; Hy), and the observables are those
 the reference has (the orbit map's six, or each filament's, or the membrane's ratio). For every observable it prints each
 run's value, the reference, and each run's error against it (as a Markdown table); then
@@ -22,14 +24,50 @@ OBSERVABLES = ["flow_rate_ratio", "tumbling_half_turns", "orbit_class", "t_sb", 
 
 
 def summary(path):
+    """A campaign folder or summary file; `PATH@KEY=VALUE` keeps the rows where KEY = VALUE
+    (for example one dt of a folder that swept it)."""
+    path, _, filt = path.partition("@")
     p = Path(path)
     if p.is_dir():
         top = p / "summary.parquet"
         if top.exists():
-            return pl.read_parquet(top)
-        return pl.concat([pl.read_parquet(f) for f in sorted(p.glob("cases/*/summary.parquet"))],
-                         how="diagonal_relaxed")
-    return pl.read_parquet(p)
+            d = pl.read_parquet(top)
+        else:
+            d = pl.concat([pl.read_parquet(f) for f in sorted(p.glob("cases/*/summary.parquet"))],
+                          how="diagonal_relaxed")
+    else:
+        d = pl.read_parquet(p)
+    if filt:
+        key, value = filt.split("=")
+        if d.schema[key] == pl.String:
+            d = d.filter(pl.col(key) == value)
+        else:
+            d = d.filter((pl.col(key) - float(value)).abs() <= 1e-12 * max(1.0, abs(float(value))))
+    return d
+
+
+def reference(path):
+    """`ibsweep converge`'s long table, or a campaign summary (`@KEY=VALUE` allowed) taken as
+    the reference itself: one level, its cases labelled by the swept K, Kb (and L, Hy)."""
+    if path.endswith(".parquet") and "@" not in path:
+        d = pl.read_parquet(path)
+        if "observable" in d.columns:
+            return d
+    d = summary(path)
+    keys = [k for k in ("K", "Kb", "L", "Hy") if k in d.columns and d[k].n_unique() > 1]
+    rows = []
+    for r in d.iter_rows(named=True):
+        for obs in OBSERVABLES:
+            if obs in r and r[obs] is not None:
+                cls = isinstance(r[obs], str)
+                rows.append({"case_id": r["case_id"], "label": label(r, keys), "level": 0,
+                             "nx": r["nx"], "ny": r["ny"], "observable": obs,
+                             "value": None if cls else float(r[obs]),
+                             "class": r[obs] if cls else None})
+    return pl.DataFrame(rows, schema={"case_id": pl.String, "label": pl.String,
+                                      "level": pl.Int64, "nx": pl.Int64, "ny": pl.Int64,
+                                      "observable": pl.String, "value": pl.Float64,
+                                      "class": pl.String})
 
 
 def label(row, keys):
@@ -41,7 +79,7 @@ def main():
     if len(args) != 3:
         sys.exit(__doc__)
     thesis, defaults = summary(args[0]), summary(args[1])
-    conv = pl.read_parquet(args[2])
+    conv = reference(args[2])
     finest = conv["level"].max()
     ref = conv.filter(pl.col("level") == finest)
     ref_grid = f"{ref['nx'][0]}x{ref['ny'][0]}"
