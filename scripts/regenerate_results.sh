@@ -3,7 +3,7 @@
 #
 # Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
 #   TOPIC: campaigns thesis convergence speed surrogates figures verification stokeslet
-#   thickness
+#   thickness filter
 #   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
 # Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
 # recomputes nothing); their tables and figures are written over the files in results/.
@@ -213,10 +213,19 @@ thickness() { # the σ table (issue 33 item 7; results/thickness/): reads result
   x bash results/thickness/tables.sh
 }
 
-all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness)
+filter() { # the spacing filter as model or numerics (issue 33 item 3; results/filter/)
+  campaign filter_sk results/filter/filter_stokeslet.toml
+  campaign filter_ib results/filter/filter_ib.toml
+  x cp runs/filter_sk/summary.parquet results/filter/filter_stokeslet.parquet
+  x cp runs/filter_ib/summary.parquet results/filter/filter_ib.parquet
+  x python3 scripts/filter_table.py runs/filter_sk runs/filter_ib --md results/filter/filter.md
+}
+
+all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness
+  filter)
 case $topic in
   all) for t in "${all[@]}"; do "$t"; done ;;
   campaigns | thesis | convergence | speed | surrogates | figures | verification | stokeslet \
-    | thickness) "$topic" ;;
+    | thickness | filter) "$topic" ;;
   *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
 esac
