@@ -11,16 +11,15 @@ from pathlib import Path
 
 import polars as pl
 
+from run_tables import emit, take_md
+
 COLUMNS = ["K", "Kb", "scheme", "nx", "ny", "Ks", "N", "spacing_filter", "min_beta_deg",
            "orbit_class", "tumbling_half_turns", "max_length_error_pct",
            "filter_energy_fraction"]
 
 
 def main(argv):
-    md = None
-    if "--md" in argv:
-        i = argv.index("--md")
-        md, argv = argv[i + 1], argv[:i] + argv[i + 2:]
+    md, argv = take_md(argv)
     if not argv:
         sys.exit(__doc__)
     frames = [pl.read_parquet(Path(a) / "summary.parquet") for a in argv]
@@ -41,10 +40,7 @@ def main(argv):
             f"{r['spacing_filter']:g} | {r['min_beta_deg']:.2f} | {r['orbit_class']} | "
             f"{r['tumbling_half_turns']} | {r['max_length_error_pct']:.2f} | "
             f"{r['filter_energy_fraction']:.3g} |")
-    text = "\n".join(out) + "\n"
-    print(text)
-    if md:
-        Path(md).write_text(text)
+    emit("\n".join(out) + "\n", md)
 
 
 if __name__ == "__main__":

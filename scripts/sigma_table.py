@@ -20,25 +20,17 @@ A RUN may end in `@sigma=S` to keep only the cases of that kernel_sigma (one fol
 """
 import math
 import sys
-from pathlib import Path
 
 import polars as pl
+
+from run_tables import read_summary
 
 THESIS = (16.0, 131.0, 1067.0)
 
 
 def load(spec):
-    path, _, filt = spec.partition("@")
-    p = Path(path)
-    if p.is_dir():
-        d = pl.read_parquet(p / "summary.parquet")
-    else:
-        d = pl.read_parquet(p)
-    d = d.filter(pl.col("status") == "done")
-    if filt:
-        key, value = filt.split("=")
-        d = d.filter((pl.col(key) - float(value)).abs() < 1e-12)
-    return d
+    """The finished cases of `PATH[@KEY=VALUE]`."""
+    return read_summary(spec).filter(pl.col("status") == "done")
 
 
 def thesis_class(vff):

@@ -19,6 +19,8 @@ import sys
 
 import polars as pl
 
+from run_tables import emit, take_md
+
 DTS = (5e-4, 2.5e-4, 1.25e-4)
 
 
@@ -172,10 +174,7 @@ def lx_table(lx_dir):
 
 
 def main(argv):
-    md = None
-    if "--md" in argv:
-        i = argv.index("--md")
-        md, argv = argv[i + 1], argv[:i] + argv[i + 2:]
+    md, argv = take_md(argv)
     if len(argv) < 2:
         sys.exit(__doc__)
     ib_dir, sk_dir = argv[0], argv[1]
@@ -188,11 +187,7 @@ def main(argv):
     if len(argv) > 2:
         out += ["", "### Ly = 4: periodic length Lx against free space (dt = 2.5e-4)", ""]
         out += lx_table(argv[2])
-    text = "\n".join(out) + "\n"
-    print(text)
-    if md:
-        with open(md, "w") as f:
-            f.write(text)
+    emit("\n".join(out) + "\n", md)
 
 
 if __name__ == "__main__":

@@ -15,9 +15,10 @@ the ratio of their CPU seconds (the summaries' wall_seconds of single-thread run
 case missing from the reference is left out (with a note on stderr).
 """
 import sys
-from pathlib import Path
 
 import polars as pl
+
+from run_tables import read_summary
 
 OBSERVABLES = ["flow_rate_ratio", "tumbling_half_turns", "orbit_class", "t_sb", "full_rotations",
                "min_beta_deg", "contraction"]
@@ -26,24 +27,7 @@ OBSERVABLES = ["flow_rate_ratio", "tumbling_half_turns", "orbit_class", "t_sb", 
 def summary(path):
     """A campaign folder or summary file; `PATH@KEY=VALUE` keeps the rows where KEY = VALUE
     (for example one dt of a folder that swept it)."""
-    path, _, filt = path.partition("@")
-    p = Path(path)
-    if p.is_dir():
-        top = p / "summary.parquet"
-        if top.exists():
-            d = pl.read_parquet(top)
-        else:
-            d = pl.concat([pl.read_parquet(f) for f in sorted(p.glob("cases/*/summary.parquet"))],
-                          how="diagonal_relaxed")
-    else:
-        d = pl.read_parquet(p)
-    if filt:
-        key, value = filt.split("=")
-        if d.schema[key] == pl.String:
-            d = d.filter(pl.col(key) == value)
-        else:
-            d = d.filter((pl.col(key) - float(value)).abs() <= 1e-12 * max(1.0, abs(float(value))))
-    return d
+    return read_summary(path)
 
 
 def reference(path):
