@@ -34,6 +34,24 @@ pub enum CompareOp {
     Ge,
 }
 
+impl CompareOp {
+    /// The row mask of `column OP value`, for any column type that compares with `value` (the
+    /// string and the numeric columns share it; a bool column takes only = and !=).
+    fn mask<C, V>(self, column: &C, value: V) -> BooleanChunked
+    where
+        C: ChunkCompareEq<V, Item = BooleanChunked> + ChunkCompareIneq<V, Item = BooleanChunked>,
+    {
+        match self {
+            CompareOp::Eq => column.equal(value),
+            CompareOp::Ne => column.not_equal(value),
+            CompareOp::Lt => column.lt(value),
+            CompareOp::Le => column.lt_eq(value),
+            CompareOp::Gt => column.gt(value),
+            CompareOp::Ge => column.gt_eq(value),
+        }
+    }
+}
+
 /// One `--filter` condition: `COLUMN OP VALUE`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Condition {
@@ -90,15 +108,7 @@ impl Condition {
         let mask = match series.dtype() {
             DataType::String => {
                 let ca = series.str().map_err(|e| bad(e.to_string()))?;
-                let v = self.value.as_str();
-                match self.op {
-                    CompareOp::Eq => ca.equal(v),
-                    CompareOp::Ne => ca.not_equal(v),
-                    CompareOp::Lt => ca.lt(v),
-                    CompareOp::Le => ca.lt_eq(v),
-                    CompareOp::Gt => ca.gt(v),
-                    CompareOp::Ge => ca.gt_eq(v),
-                }
+                self.op.mask(ca, self.value.as_str())
             }
             DataType::Boolean => {
                 let v: bool = self
@@ -121,15 +131,7 @@ impl Condition {
                 let f = series
                     .cast(&DataType::Float64)
                     .map_err(|e| bad(e.to_string()))?;
-                let ca = f.f64().map_err(|e| bad(e.to_string()))?;
-                match self.op {
-                    CompareOp::Eq => ca.equal(v),
-                    CompareOp::Ne => ca.not_equal(v),
-                    CompareOp::Lt => ca.lt(v),
-                    CompareOp::Le => ca.lt_eq(v),
-                    CompareOp::Gt => ca.gt(v),
-                    CompareOp::Ge => ca.gt_eq(v),
-                }
+                self.op.mask(f.f64().map_err(|e| bad(e.to_string()))?, v)
             }
             dt => return Err(bad(format!("cannot compare a {dt} column"))),
         };
