@@ -51,17 +51,7 @@ fn the_readme_commands_are_listed_run_tiny_and_a_failing_one_fails_the_script() 
     let joined: Vec<&str> = lines[2].split_whitespace().collect();
     assert_eq!(joined, ["ibsweep", "scenes", "membrane"]);
     // run tiny: quick.toml cut to 4 cases of 40 steps, then its status
-    let o = script(&readme, &[]);
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        out.contains("3 README commands ran (on tiny cases)"),
-        "{out}"
-    );
+    assert_every_command_ran(&readme, 3);
     // a failing command fails the script and is named
     std::fs::write(
         &readme,
@@ -78,6 +68,21 @@ fn the_readme_commands_are_listed_run_tiny_and_a_failing_one_fails_the_script() 
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The script runs every command of `readme` on tiny cases, succeeds and says it ran `n`.
+fn assert_every_command_ran(readme: &Path, n: usize) {
+    let o = script(readme, &[]);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains(&format!("{n} README commands ran (on tiny cases)")),
+        "{out}"
+    );
+}
+
 #[test]
 fn every_command_of_the_real_readme_runs_on_a_tiny_case() {
     if !have_tools() {
@@ -90,15 +95,5 @@ fn every_command_of_the_real_readme_runs_on_a_tiny_case() {
     let n = String::from_utf8_lossy(&listed.stdout).lines().count();
     // the two first-run commands and the things to try
     assert!(n >= 10, "only {n} commands found in README.md");
-    let o = script(&readme, &[]);
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        out.contains(&format!("{n} README commands ran (on tiny cases)")),
-        "{out}"
-    );
+    assert_every_command_ran(&readme, n);
 }
