@@ -440,3 +440,125 @@ fn channel_stokeslet_matches_the_mac_stokes_solver() {
         "the walls' part is not what matches: {err_free:e}"
     );
 }
+
+/// Largest length error `|l²/ds² − 1|` over the links and the steps of a VFF-32 case
+/// (K = 16, Kb = 0.005, the scene's channel and seed, N = 21, no spacing filter) to t = 0.8,
+/// through its compressional quarter-turn, with or without `inextensible`.
+fn unfiltered_length_error(inextensible: bool) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "Kb=0.005",
+            "N=21",
+            "spacing_filter=0",
+            &format!("inextensible={inextensible}"),
+        ],
+    );
+    let mut worst = 0.0f64;
+    while b.sim.time() < 0.8 - 1e-12 {
+        b.sim.step().expect("stable");
+        let f = b.sim.bodies[0].as_filament().expect("a filament");
+        worst = worst.max(f.length_error(b.sim.bodies[0].shape()));
+    }
+    worst
+}
+
+/// `inextensible = true` holds every link at its rest length by a line tension solved with the
+/// step (src/stepper/stokeslet.rs): the drift `G ΔX = −g(Xⁿ)` pulls each step's
+/// second-order error back, so the lengths stay within 1e-4 (measured 5.6e-5), where the same
+/// filament on its stretching springs (Ks = 2e4, no filter) bunches to 1e-2 and more
+/// (measured 0.040; results/filter/).
+#[test]
+fn inextensible_filament_keeps_its_link_lengths() {
+    let (held, springs) = (
+        unfiltered_length_error(true),
+        unfiltered_length_error(false),
+    );
+    eprintln!("max length error to t = 0.8: inextensible {held:e}, springs {springs:e}");
+    assert!(held < 1e-4, "inextensible: length error {held:e}");
+    assert!(springs > 1e-2, "springs: length error {springs:e}");
+}
+
+/// The tension is along a straight line, so it cannot turn it: an unseeded stiff filament
+/// held inextensible follows the thin-rod Jeffery solution as the spring-held one does
+/// (`jeffery_gap`), within the step's first-order error in the rotation (measured 1.109° at
+/// dt = 5e-4 and N = 21, the filtered springs' 1.109° at N = 26).
+#[test]
+fn inextensible_stiff_filament_turns_like_a_thin_jeffery_rod() {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            "Kb=1.0",
+            "seed_c=0",
+            "N=21",
+            "inextensible=true",
+            "spacing_filter=0",
+        ],
+    );
+    let cot0 = 1.0 / (-5f64).to_radians().tan();
+    let worst = history(&mut b, 1.2)
+        .iter()
+        .map(|(t, th, _)| (th + 90.0 + (cot0 + 16.0 * t).atan().to_degrees()).abs())
+        .fold(0.0, f64::max);
+    eprintln!("inextensible stiff filament vs thin-rod Jeffery: max |Δθ| = {worst:.4}°");
+    assert!(worst < 1.5, "max |θ − θ_Jeffery| = {worst:.3}°");
+}
+
+/// The constraint is a part of the `stokeslet` solve, and needs points no closer than
+/// `INEXTENSIBLE_MIN_SPACING`·σ: asked of another scheme, or with the scene's N = 26 at
+/// L = 0.1 (ds = 0.51σ), the case is refused, naming the field and the fix.
+#[test]
+fn inextensible_is_refused_outside_the_stokeslet_scheme_and_below_its_spacing() {
+    let refusal = |sets: &[&str]| {
+        let mut p: Params = scene("free_filament_shear").unwrap().defaults;
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        p.apply_text(&sets).unwrap();
+        build("free_filament_shear", &p)
+            .err()
+            .map(|e| e.to_string())
+    };
+    let ib = refusal(&["inextensible=true", "N=21"]).expect("IB refused");
+    assert!(
+        ib.contains("inextensible") && ib.contains("stokeslet"),
+        "{ib}"
+    );
+    let close = refusal(&["inextensible=true", "scheme=stokeslet"]).expect("N = 26 refused");
+    assert!(
+        close.contains("`N`") && close.contains("0.51σ") && close.contains("N ≤ 21"),
+        "{close}"
+    );
+    assert!(refusal(&["inextensible=true", "scheme=stokeslet", "N=21"]).is_none());
+}
+
+/// A straight, unseeded stiff rod (K = 32, Kb = 1, free space) held inextensible at the
+/// closest accepted spacing (N = 21, ds = 0.64σ) stays straight and aligns like the line it
+/// is, one half-turn over t = 3; at ds = 0.58σ (N = 23, before the spacing was refused) the
+/// amplified round-off bent it and turned it four times (results/inextensible/).
+#[test]
+fn inextensible_straight_rod_at_the_closest_accepted_spacing_stays_straight() {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            "K=32",
+            "Kb=1.0",
+            "seed_c=0",
+            "N=21",
+            "inextensible=true",
+            "spacing_filter=0",
+        ],
+    );
+    let h = history(&mut b, 3.0);
+    let min_beta = h.iter().map(|x| x.2).fold(f64::INFINITY, f64::min);
+    let last = h.last().unwrap().1;
+    eprintln!("straight rod N = 21: min β {min_beta:.6}°, θ(3) = {last:.3}°");
+    assert!(min_beta > 179.99, "the rod bent: min β = {min_beta}°");
+    assert!(
+        (-181.0..-178.0).contains(&last),
+        "θ(3) = {last}°: not one half-turn into alignment"
+    );
+}

@@ -36,6 +36,10 @@ pub fn case_id(scene: &str, params: &Params) -> String {
     {
         params = params.without("contact_gap");
     }
+    // `inextensible` (after version 3) is off in every case from before it
+    if params.get("inextensible") == Some(&Value::Bool(false)) {
+        params = params.without("inextensible");
+    }
     for (key, neutral) in NEUTRAL_LATER {
         if params.get(key) == Some(&Value::Float(neutral)) {
             params = params.without(key);
@@ -77,6 +81,22 @@ mod tests {
         assert_eq!(id, case_id("two_filaments_shear", &q));
         q.set("N", 0usize).unwrap();
         assert_ne!(id, case_id("two_filaments_shear", &q));
+    }
+
+    /// `inextensible = false` (every case before the constraint) keeps the old id; true is a
+    /// different case.
+    #[test]
+    fn inextensible_off_keeps_the_old_id() {
+        let p = scene("free_filament_shear").unwrap().defaults;
+        assert_eq!(p.get("inextensible"), Some(&Value::Bool(false)));
+        let id = case_id("free_filament_shear", &p);
+        assert_eq!(
+            id,
+            case_id("free_filament_shear", &p.without("inextensible"))
+        );
+        let mut on = p.clone();
+        on.set("inextensible", true).unwrap();
+        assert_ne!(id, case_id("free_filament_shear", &on));
     }
 
     /// `thickness = 0` hashes as if the key did not exist (ids from before it stay valid);

@@ -224,7 +224,76 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
     sim.contact = contact;
     sim.stokeslet_walls = scheme == Scheme::Stokeslet && c.stokeslet_walls.unwrap_or(false);
+    sim.inextensible = c.inextensible.unwrap_or(false);
+    if sim.inextensible {
+        check_inextensible(scheme, kernel, &sim.bodies)?;
+    }
     Ok(Built { sim, layout })
+}
+
+/// The closest point spacing, in Gaussian σ, at which the line tension of `inextensible` is
+/// still determined: the smoothed flow moves a tension pattern of wavelength 2ds by a factor
+/// of about exp(−(πσ/ds)²), so the saddle solve amplifies round-off as ds shrinks. Measured on
+/// a straight stiff rod in shear (K = 32, Kb = 1, t = 3, results/inextensible/): it stays
+/// straight and turns once at ds = 0.64σ and 0.85σ, bends by 0.05° at 0.61σ, and at 0.58σ
+/// and closer turns four or five times, which a straight line of blobs cannot.
+pub const INEXTENSIBLE_MIN_SPACING: f64 = 0.62;
+
+/// `inextensible = true` is a constraint of the `stokeslet` solve on plain filaments (a thick
+/// filament's satellites have no rest links to hold) whose points are at least
+/// [`INEXTENSIBLE_MIN_SPACING`]·σ apart.
+fn check_inextensible(
+    scheme: Scheme,
+    kernel: Kernel,
+    bodies: &[crate::body::Body],
+) -> Result<(), ConfigError> {
+    if scheme != Scheme::Stokeslet {
+        return Err(ConfigError::invalid(
+            "inextensible",
+            format!(
+                "inextensible = true is solved by scheme = \"stokeslet\" only; this case has \
+                 scheme = \"{}\" (set scheme = \"stokeslet\", or inextensible = false)",
+                scheme.name()
+            ),
+        ));
+    }
+    if let Some(b) = bodies
+        .iter()
+        .find(|b| b.as_filament().is_some_and(|f| f.ribbon.is_some()))
+    {
+        return Err(ConfigError::invalid(
+            "inextensible",
+            format!(
+                "inextensible = true holds the links of a line of points; the filament `{}` has \
+                 a thickness (set thickness = 0)",
+                b.name
+            ),
+        ));
+    }
+    let Kernel::Gaussian { sigma } = kernel else {
+        return Ok(()); // the stokeslet scheme refuses the 4-point kernels itself
+    };
+    for b in bodies {
+        let Some(f) = b.as_filament() else { continue };
+        if f.ds < INEXTENSIBLE_MIN_SPACING * sigma {
+            return Err(ConfigError::invalid(
+                "N",
+                format!(
+                    "inextensible = true needs points at least {INEXTENSIBLE_MIN_SPACING}σ apart; \
+                     the filament `{}` has ds = {:.4} = {:.2}σ (σ = {sigma}), where the line \
+                     tension is not determined by the smoothed flow (results/inextensible/). \
+                     Use N ≤ {} for this length",
+                    b.name,
+                    f.ds,
+                    f.ds / sigma,
+                    ((f.ds * (f.n_points - 1) as f64) / (INEXTENSIBLE_MIN_SPACING * sigma)).floor()
+                        as usize
+                        + 1
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The contact range must exceed the kernel's reach, or the repulsion between two points

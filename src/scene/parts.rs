@@ -30,6 +30,8 @@ typed_params! {
         tether_s: f64 = "tether_S",
         /// Absent in case files from before the channel's Stokeslet: free space.
         stokeslet_walls: Option<bool> = "stokeslet_walls",
+        /// Scheme stokeslet: link lengths held by line tension (absent in older case files: off).
+        inextensible: Option<bool> = "inextensible",
         ..numerics: Numerics,
     }
 }

@@ -54,6 +54,9 @@ pub struct Simulation {
     /// The `stokeslet` scheme's mobility: the channel's Green's function (periodic x, no-slip
     /// walls at y = 0 and Ly) if true, free space if false; other schemes ignore it.
     pub stokeslet_walls: bool,
+    /// The `stokeslet` scheme holds every filament link at its rest length with a line tension
+    /// solved with the step ([`crate::stepper::stokeslet`]); other schemes refuse it.
+    pub inextensible: bool,
 }
 
 impl Simulation {
@@ -93,6 +96,7 @@ impl Simulation {
             spacing_cutoff: None,
             contact: None,
             stokeslet_walls: false,
+            inextensible: false,
         }
     }
 

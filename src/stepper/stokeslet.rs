@@ -67,11 +67,20 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
     for (r, b) in rhs.iter_mut().zip(&bg) {
         *r = dt * (*r + b);
     }
-    let mut a = m * k;
+    let links = if sim.inextensible {
+        Some(link_constraints(sim, &ids, &xn))
+    } else {
+        None
+    };
+    let mut a = &m * k;
     a *= -dt;
     for i in 0..n2 {
         a[(i, i)] += 1.0;
     }
+    let (a, rhs) = match links {
+        Some((g, residual)) => saddle(a, &m, &g, &residual, rhs, dt),
+        None => (a, rhs),
+    };
     let dx = a.lu().solve(&rhs).ok_or(Instability::LinearSolve {
         iterations: 0,
         residual: f64::INFINITY,
@@ -80,9 +89,66 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
         dt,
     })?;
     sim.implicit_stats.solves += 1;
-    scatter(sim, &ids, &xn, dx.as_slice(), dt);
+    scatter(sim, &ids, &xn, &dx.as_slice()[..n2], dt);
     sim.fluid_state.time = t + dt;
     Ok(())
+}
+
+/// With `inextensible`: the links' constraint rows `G` (one per link, `∂g/∂X` with
+/// `g = (|X_{i+1} − X_i|² − ds²)/(2ds)`, the rest spacing ds) and the residuals `g(Xⁿ)`.
+/// Solving `G ΔX = −g(Xⁿ)` holds the links to second order in ΔX and pulls back the drift
+/// of the last step, so the lengths do not wander (the penalty of Tornberg & Shelley 2004,
+/// taken at full strength).
+fn link_constraints(sim: &Simulation, ids: &[usize], xn: &[f64]) -> (DMatrix<f64>, Vec<f64>) {
+    let n2 = xn.len();
+    let rows: usize = ids
+        .iter()
+        .map(|&k| sim.bodies[k].n_points().saturating_sub(1))
+        .sum();
+    let mut g = DMatrix::<f64>::zeros(rows, n2);
+    let mut residual = Vec::with_capacity(rows);
+    let (mut off, mut row) = (0, 0);
+    for &k in ids {
+        let body = &sim.bodies[k];
+        let n = body.n_points();
+        let ds = body.as_filament().map_or(0.0, |f| f.ds);
+        for i in 0..n.saturating_sub(1) {
+            let (a, b) = (2 * (off + i), 2 * (off + i + 1));
+            let e = [(xn[b] - xn[a]) / ds, (xn[b + 1] - xn[a + 1]) / ds];
+            for d in 0..2 {
+                g[(row, b + d)] = e[d];
+                g[(row, a + d)] = -e[d];
+            }
+            residual.push(0.5 * ds * (e[0] * e[0] + e[1] * e[1] - 1.0));
+            row += 1;
+        }
+        off += n;
+    }
+    (g, residual)
+}
+
+/// The step with the link constraints: `[A, −dt·M Gᵀ; G, 0] [ΔX; T] = [rhs; −g]`, the
+/// tensions `T` the Lagrange multipliers whose force `Gᵀ T` moves the points with the rest.
+fn saddle(
+    a: DMatrix<f64>,
+    m: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    residual: &[f64],
+    rhs: nalgebra::DVector<f64>,
+    dt: f64,
+) -> (DMatrix<f64>, nalgebra::DVector<f64>) {
+    let (n2, nc) = (a.nrows(), g.nrows());
+    let mut s = DMatrix::<f64>::zeros(n2 + nc, n2 + nc);
+    s.view_mut((0, 0), (n2, n2)).copy_from(&a);
+    s.view_mut((0, n2), (n2, nc))
+        .copy_from(&(m * g.transpose() * (-dt)));
+    s.view_mut((n2, 0), (nc, n2)).copy_from(g);
+    let mut r = nalgebra::DVector::<f64>::zeros(n2 + nc);
+    r.rows_mut(0, n2).copy_from(&rhs);
+    for (i, g) in residual.iter().enumerate() {
+        r[n2 + i] = -g;
+    }
+    (s, r)
 }
 
 /// The dense mobility at the points: the channel's Green's function with
