@@ -3,7 +3,7 @@
 #
 # Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
 #   TOPIC: campaigns thesis convergence speed surrogates figures verification stokeslet
-#   thickness filter
+#   thickness filter inextensible
 #   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
 # Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
 # recomputes nothing); their tables and figures are written over the files in results/.
@@ -221,11 +221,23 @@ filter() { # the spacing filter as model or numerics (issue 33 item 3; results/f
   x python3 scripts/filter_table.py runs/filter_sk runs/filter_ib --md results/filter/filter.md
 }
 
+inextensible() { # the filter replaced by a line tension, and both N ladders (results/inextensible/)
+  local r=results/inextensible
+  for s in orbit_inextensible orbit_filtered_n checks_inextensible ib_stiff; do
+    campaign "inext_$s" "$r/$s.toml"
+    x cp "runs/inext_$s/summary.parquet" "$r/$s.parquet"
+  done
+  # the N = 26, 31 rows below the constraint's spacing are committed, not rerun (now refused)
+  x python3 scripts/inextensible_table.py "$r/orbit_filtered_n.parquet" \
+    "$r/orbit_inextensible.parquet" "$r/orbit_inextensible_below_guard.parquet" \
+    --md "$r/orbit_n_ladders.md"
+}
+
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness
-  filter)
+  filter inextensible)
 case $topic in
   all) for t in "${all[@]}"; do "$t"; done ;;
   campaigns | thesis | convergence | speed | surrogates | figures | verification | stokeslet \
-    | thickness | filter) "$topic" ;;
+    | thickness | filter | inextensible) "$topic" ;;
   *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
 esac
