@@ -135,6 +135,14 @@ convergence() {
   ladder orbit_classes_thick_gaussian sweeps/orbit_classes_thick.toml 128x32,256x64 3 \
     --set scheme=stokes "${G64[@]}"
   ladder two_filaments_thick sweeps/two_filaments_thick.toml 128x32,256x64 8
+  # the whole orbit map under the grid-free method, refined in dt (three levels)
+  x "$B" converge sweeps/orbit_classes.toml --set scheme=stokeslet \
+    --refine dt=5e-4,2.5e-4,1.25e-4 --subset 42 --jobs "$J" \
+    --out runs/converge_orbit_classes_stokeslet_dt
+  x mkdir -p results/convergence/orbit_classes_stokeslet_dt
+  x cp -r runs/converge_orbit_classes_stokeslet_dt/converge.md \
+    runs/converge_orbit_classes_stokeslet_dt/converge.parquet \
+    runs/converge_orbit_classes_stokeslet_dt/charts results/convergence/orbit_classes_stokeslet_dt/
 }
 
 speed() {
@@ -228,6 +236,9 @@ inextensible() { # the filter replaced by a line tension, and both N ladders (re
     x cp "runs/inext_$s/summary.parquet" "$r/$s.parquet"
   done
   # the N = 26, 31 rows below the constraint's spacing are committed, not rerun (now refused)
+  campaign inext_relaxation_n "$r/relaxation_n.toml"
+  x cp runs/inext_relaxation_n/summary.parquet "$r/relaxation_n.parquet"
+  x python3 scripts/chain_order.py
   x python3 scripts/inextensible_table.py "$r/orbit_filtered_n.parquet" \
     "$r/orbit_inextensible.parquet" "$r/orbit_inextensible_below_guard.parquet" \
     --md "$r/orbit_n_ladders.md"

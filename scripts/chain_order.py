@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Issue 33: why the filament's point spacing converges at first order. A stand-alone model,
+sharing no code with ibsweep: a seeded free filament (the scene's seed, tangent angles at the
+link midpoints) relaxes in still fluid under the same discrete bending energy
+Kb/2 Σ|X_{i+1} − 2X_i + X_{i−1}|²/ds³, by linearised backward Euler, moved either by a chain
+of 2D regularized Stokeslets (Cortez 2001's blob, ε = 2/128) or by a local drag ζ per unit
+length (end points carrying half a cell). Prints β at the mid-point and its change per halving
+of ds, and the observed order. Needs numpy.
+
+usage: scripts/chain_order.py
+"""
+import numpy as np
+
+L, KB, A = 0.1, 0.005, 0.05
+
+
+def seed(n):
+    ds = L / (n - 1)
+    xi = (np.arange(1, n) - 0.5) / (n - 1) - 0.5
+    phi = np.arctan(-np.pi * A * np.sin(np.pi * xi))
+    x = np.zeros((n, 2))
+    x[1:, 0] = np.cumsum(ds * np.cos(phi))
+    x[1:, 1] = np.cumsum(ds * np.sin(phi))
+    return x
+
+
+def blob_mobility(x, eps, mu=1.0):
+    n = len(x)
+    d = x[:, None, :] - x[None, :, :]
+    r = np.sqrt((d ** 2).sum(-1) + eps ** 2)
+    a = -(np.log(r + eps) - eps * (r + 2 * eps) / ((r + eps) * r))
+    b = (r + 2 * eps) / ((r + eps) ** 2 * r)
+    m = np.zeros((2 * n, 2 * n))
+    for p in range(2):
+        for q in range(2):
+            m[p::2, q::2] = (a * (p == q) + b * d[:, :, p] * d[:, :, q]) / (4 * np.pi * mu)
+    return m
+
+
+def local_mobility(n, zeta):
+    w = np.full(n, L / (n - 1))
+    w[0] = w[-1] = 0.5 * w[0]
+    return np.kron(np.diag(1.0 / (zeta * w)), np.eye(2))
+
+
+def beta(x):
+    n = len(x)
+    mid = x[(n - 1) // 2]
+    a, b = x[0] - mid, x[-1] - mid
+    return np.degrees(np.arctan2(abs(a[0] * b[1] - a[1] * b[0]), a @ b))
+
+
+def relax(n, mobility, t_end, dt=1e-4):
+    ds = L / (n - 1)
+    x = seed(n)
+    d2 = np.zeros((n - 2, n))
+    for i in range(n - 2):
+        d2[i, i:i + 3] = [1.0, -2.0, 1.0]
+    k = np.kron(-KB / ds ** 3 * (d2.T @ d2), np.eye(2))
+    step = np.linalg.inv(np.eye(2 * n) - dt * mobility(x) @ k)
+    v = x.reshape(-1)
+    for _ in range(int(round(t_end / dt))):
+        v = step @ v
+    return beta(v.reshape(n, 2))
+
+
+def ladder(label, mobility, t_end):
+    ns = [21, 41, 81, 161]
+    b = [relax(n, mobility, t_end) for n in ns]
+    d = [b[i] - b[i + 1] for i in range(len(b) - 1)]
+    orders = [np.log2(d[i] / d[i + 1]) for i in range(len(d) - 1)]
+    print(f"{label}: β = " + ", ".join(f"{v:.5f}" for v in b) + " (N = 21, 41, 81, 161); "
+          "changes " + ", ".join(f"{v:.5f}" for v in d) + "; observed order "
+          + ", ".join(f"{v:.2f}" for v in orders))
+
+
+if __name__ == "__main__":
+    ladder("regularized-Stokeslet chain, t = 0.05", lambda x: blob_mobility(x, 2.0 / 128.0), 0.05)
+    ladder("local drag ζ = 2e4, t = 0.05", lambda x: local_mobility(len(x), 2e4), 0.05)
