@@ -26,6 +26,12 @@
 //! buckling instability (tests/stokeslet.rs). Ks and Kb still do not limit dt: the stiff
 //! modes are deformations, which `P` leaves implicit.
 //!
+//! With `inextensible` every filament link is held at its rest length: the step becomes the
+//! saddle system `[A, −dt·M Gᵀ; G, 0][ΔX; T] = [rhs; −g(Xⁿ)]` ([`link_constraints`],
+//! [`saddle`]), the link tensions `T` its Lagrange multipliers (Tornberg & Shelley 2004).
+//! The build refuses it for points closer than 0.62σ, where the smoothed flow leaves the
+//! tension undetermined (docs/stokeslet.md, "Inextensible filaments").
+//!
 //! The fluid state is not touched (only its clock advances): the scheme has no grid, and the
 //! scene's grid only fixes the guard's cell size. Contact forces, if on, are explicit (at
 //! Xⁿ), as in `stokes`.
