@@ -244,20 +244,21 @@ fn rigid_rods_rotate_at_the_jeffery_rate_of_their_aspect_ratio() {
     }
 }
 
-/// max |θ − θ_Jeffery| (degrees) of a stiff free filament (Kb = 1, VFF 0.16, unseeded)
-/// against the thin-rod solution `cot θ = cot θ₀ + K t` from θ₀ = −5° to t = 1.2.
-fn jeffery_gap(dt: &str) -> f64 {
-    let mut b = built(
-        "free_filament_shear",
-        &[
-            "scheme=stokeslet",
-            "stokeslet_walls=false",
-            "Kb=1.0",
-            "seed_c=0",
-            "t_end=1.2",
-            &format!("dt={dt}"),
-        ],
-    );
+/// max |θ − θ_Jeffery| (degrees) of a stiff free filament (Kb = 1, VFF 0.16, unseeded, with
+/// the `extra` settings) against the thin-rod solution `cot θ = cot θ₀ + K t` from θ₀ = −5°
+/// to t = 1.2.
+fn jeffery_gap(dt: &str, extra: &[&str]) -> f64 {
+    let dt = format!("dt={dt}");
+    let mut sets = vec![
+        "scheme=stokeslet",
+        "stokeslet_walls=false",
+        "Kb=1.0",
+        "seed_c=0",
+        "t_end=1.2",
+        &dt,
+    ];
+    sets.extend_from_slice(extra);
+    let mut b = built("free_filament_shear", &sets);
     let k = 16.0;
     let cot0 = 1.0 / (-5f64).to_radians().tan();
     let mut worst = 0.0f64;
@@ -275,7 +276,7 @@ fn jeffery_gap(dt: &str) -> f64 {
 /// rotation: measured 1.11° at dt = 5e-4 and 0.56° at 2.5e-4 (ratio 2.0).
 #[test]
 fn stiff_free_filament_turns_like_a_thin_jeffery_rod() {
-    let (coarse, fine) = (jeffery_gap("5e-4"), jeffery_gap("2.5e-4"));
+    let (coarse, fine) = (jeffery_gap("5e-4", &[]), jeffery_gap("2.5e-4", &[]));
     eprintln!("stiff filament vs thin-rod Jeffery: max |Δθ| = {coarse:.4}°, {fine:.4}° at dt/2");
     assert!(
         coarse < 1.5,
@@ -468,7 +469,7 @@ fn unfiltered_length_error(inextensible: bool) -> f64 {
 /// step (src/stepper/stokeslet.rs): the drift `G ΔX = −g(Xⁿ)` pulls each step's
 /// second-order error back, so the lengths stay within 1e-4 (measured 5.6e-5), where the same
 /// filament on its stretching springs (Ks = 2e4, no filter) bunches to 1e-2 and more
-/// (measured 0.040; results/filter/).
+/// (measured 0.040; over whole runs results/filter/ has 7.5–12 %).
 #[test]
 fn inextensible_filament_keeps_its_link_lengths() {
     let (held, springs) = (
@@ -486,23 +487,8 @@ fn inextensible_filament_keeps_its_link_lengths() {
 /// dt = 5e-4 and N = 21, the filtered springs' 1.109° at N = 26).
 #[test]
 fn inextensible_stiff_filament_turns_like_a_thin_jeffery_rod() {
-    let mut b = built(
-        "free_filament_shear",
-        &[
-            "scheme=stokeslet",
-            "stokeslet_walls=false",
-            "Kb=1.0",
-            "seed_c=0",
-            "N=21",
-            "inextensible=true",
-            "spacing_filter=0",
-        ],
-    );
-    let cot0 = 1.0 / (-5f64).to_radians().tan();
-    let worst = history(&mut b, 1.2)
-        .iter()
-        .map(|(t, th, _)| (th + 90.0 + (cot0 + 16.0 * t).atan().to_degrees()).abs())
-        .fold(0.0, f64::max);
+    let extra = ["N=21", "inextensible=true", "spacing_filter=0"];
+    let worst = jeffery_gap("5e-4", &extra);
     eprintln!("inextensible stiff filament vs thin-rod Jeffery: max |Δθ| = {worst:.4}°");
     assert!(worst < 1.5, "max |θ − θ_Jeffery| = {worst:.3}°");
 }
@@ -536,7 +522,8 @@ fn inextensible_is_refused_outside_the_stokeslet_scheme_and_below_its_spacing() 
 /// A straight, unseeded stiff rod (K = 32, Kb = 1, free space) held inextensible at the
 /// closest accepted spacing (N = 21, ds = 0.64σ) stays straight and aligns like the line it
 /// is, one half-turn over t = 3; at ds = 0.58σ (N = 23, before the spacing was refused) the
-/// amplified round-off bent it and turned it four times (results/inextensible/).
+/// amplified round-off bent it and turned it four times
+/// (results/inextensible/straight_rod_spacing.parquet).
 #[test]
 fn inextensible_straight_rod_at_the_closest_accepted_spacing_stays_straight() {
     let mut b = built(
