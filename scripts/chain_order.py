@@ -50,18 +50,30 @@ def beta(x):
     return np.degrees(np.arctan2(abs(a[0] * b[1] - a[1] * b[0]), a @ b))
 
 
-def relax(n, mobility, t_end, dt=1e-4):
+def with_local(m_blob, n, m):
+    w = np.full(n, L / (n - 1))
+    w[0] = w[-1] = 0.5 * w[0]
+    return m_blob + np.kron(np.diag(m / w), np.eye(2))
+
+
+def relax_state(n, mobility, t_end, dt=1e-4):
+    """Positions and bending forces (n × 2) at t_end."""
     ds = L / (n - 1)
     x = seed(n)
     d2 = np.zeros((n - 2, n))
     for i in range(n - 2):
         d2[i, i:i + 3] = [1.0, -2.0, 1.0]
-    k = np.kron(-KB / ds ** 3 * (d2.T @ d2), np.eye(2))
-    step = np.linalg.inv(np.eye(2 * n) - dt * mobility(x) @ k)
+    k1 = -KB / ds ** 3 * (d2.T @ d2)
+    step = np.linalg.inv(np.eye(2 * n) - dt * mobility(x) @ np.kron(k1, np.eye(2)))
     v = x.reshape(-1)
     for _ in range(int(round(t_end / dt))):
         v = step @ v
-    return beta(v.reshape(n, 2))
+    x = v.reshape(n, 2)
+    return x, k1 @ x
+
+
+def relax(n, mobility, t_end, dt=1e-4):
+    return beta(relax_state(n, mobility, t_end, dt)[0])
 
 
 def ladder(label, mobility, t_end):
@@ -75,5 +87,12 @@ def ladder(label, mobility, t_end):
 
 
 if __name__ == "__main__":
-    ladder("regularized-Stokeslet chain, t = 0.05", lambda x: blob_mobility(x, 2.0 / 128.0), 0.05)
+    eps = 2.0 / 128.0
+    ladder("regularized-Stokeslet chain, t = 0.05", lambda x: blob_mobility(x, eps), 0.05)
     ladder("local drag ζ = 2e4, t = 0.05", lambda x: local_mobility(len(x), 2e4), 0.05)
+    for m in (1e-4, 1e-3):
+        ladder(f"chain + local mobility {m:g}, t = 0.05",
+               lambda x, m=m: with_local(blob_mobility(x, eps), len(x), m), 0.05)
+    ends = [relax_state(n, lambda x: blob_mobility(x, eps), 0.05)[1][0, 1] for n in (21, 41, 81, 161)]
+    print("chain: normal force on the end point at t = 0.05, N = 21, 41, 81, 161: "
+          + ", ".join(f"{f:.3f}" for f in ends))
