@@ -135,14 +135,19 @@ convergence() {
   ladder orbit_classes_thick_gaussian sweeps/orbit_classes_thick.toml 128x32,256x64 3 \
     --set scheme=stokes "${G64[@]}"
   ladder two_filaments_thick sweeps/two_filaments_thick.toml 128x32,256x64 8
-  # the whole orbit map under the grid-free method, refined in dt (three levels)
+  # the whole orbit map under the grid-free method, refined in dt (three levels), and the
+  # two-filament N ladder under it on the cases that can fail
   x "$B" converge sweeps/orbit_classes.toml --set scheme=stokeslet \
     --refine dt=5e-4,2.5e-4,1.25e-4 --subset 42 --jobs "$J" \
     --out runs/converge_orbit_classes_stokeslet_dt
-  x mkdir -p results/convergence/orbit_classes_stokeslet_dt
-  x cp -r runs/converge_orbit_classes_stokeslet_dt/converge.md \
-    runs/converge_orbit_classes_stokeslet_dt/converge.parquet \
-    runs/converge_orbit_classes_stokeslet_dt/charts results/convergence/orbit_classes_stokeslet_dt/
+  x "$B" converge sweeps/two_filaments.toml --set scheme=stokeslet --refine N=26,39,52 \
+    --from results/campaigns/two_filaments.parquet --subset 8 --jobs "$J" \
+    --out runs/converge_two_filaments_stokeslet_n
+  for l in orbit_classes_stokeslet_dt two_filaments_stokeslet_n; do
+    x mkdir -p "results/convergence/$l"
+    x cp -r "runs/converge_$l/converge.md" "runs/converge_$l/converge.parquet" \
+      "runs/converge_$l/charts" "results/convergence/$l/"
+  done
 }
 
 speed() {
