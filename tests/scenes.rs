@@ -281,6 +281,37 @@ fn membrane_splits_the_flow_by_its_gaps() {
     );
 }
 
+/// The grid-free `stokeslet` scheme has no fluid state to cut (its velocity field is the
+/// initial flow), so the membrane's flow rates come from its blobs' velocity across the
+/// section: at Hy = 0.25 they split the flow as IB `stokes` does on the same grid's heights,
+/// within 5 % at t = 0.5 (measured 3.5 %; before, it reported the initial flow's ratio).
+/// Earlier the grid-free step lags: its pinned membrane takes up the load over ≈ 0.2 at
+/// dt = 1e-3 where IB does in one sample (docs/stokeslet.md, Limits).
+#[test]
+fn grid_free_membrane_splits_the_flow_like_ib() {
+    let ratio = |scheme: &str| {
+        let sets = [
+            "nx=128",
+            "ny=32",
+            "N=26",
+            "t_end=0.5",
+            "sample_dt=0.05",
+            "Hy=0.25",
+            scheme,
+        ];
+        let r = run_scene("membrane", &sets, &["flow_rate_ratio"], false);
+        let (qb, qt) = (r.col("q_bottom"), r.col("q_top"));
+        qb[qb.len() - 1] / qt[qt.len() - 1]
+    };
+    let (grid_free, ib) = (ratio("scheme=stokeslet"), ratio("scheme=stokes"));
+    eprintln!("membrane Hy = 0.25, Q_b/Q_t: stokeslet {grid_free:.5}, IB stokes {ib:.5}");
+    assert!(
+        ((grid_free - ib) / ib).abs() < 0.05,
+        "stokeslet {grid_free:.5} against IB stokes {ib:.5}"
+    );
+    assert!(grid_free < 2.0 / 27.0, "stokeslet ratio {grid_free:.5}");
+}
+
 /// From rest, g(t) = (12/Re)·sin(π·St·t) accelerates the core of the channel as
 /// u(t) = (12/Re)(1 − cos π St t)/(π St) while viscosity has not reached it (Re = 50,
 /// (Ly/2)²/ν = 50 ≫ t). At mid-height half a channel from the filament (x = 0) the speed

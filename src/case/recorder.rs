@@ -163,7 +163,7 @@ impl Recorder {
         if let (Some(x), Some(&b)) = (layout.membrane_section_x, layout.filaments.first()) {
             let pts = sim.bodies[b].shape();
             let y = membrane_height_at(pts, x);
-            let (ys, u) = u_profile_at_x(grid, &sim.fluid_state.vel.u, x);
+            let (ys, u) = section_profile(sim, x);
             let (qb, qt) = flow_rate_split(&ys, &u, y, 0.0, grid.ly);
             f.q_bottom = qb;
             f.q_top = qt;
@@ -501,6 +501,24 @@ pub fn gaps(sim: &Simulation, layout: &SceneLayout) -> [f64; 2] {
         }
     }
     [body, wall]
+}
+
+/// The x-velocity profile across the channel at `x`, at the grid's cell-centre heights: the
+/// fluid's, or with the grid-free `stokeslet` scheme (whose fluid state is the initial flow)
+/// the blobs' velocity there ([`crate::stepper::stokeslet::velocity_at`]; NaN if it cannot
+/// be evaluated, so the flow rates say so rather than report the initial flow's).
+pub fn section_profile(sim: &Simulation, x: f64) -> (Vec<f64>, Vec<f64>) {
+    let grid = &sim.grid;
+    if sim.scheme != crate::stepper::Scheme::Stokeslet {
+        return u_profile_at_x(grid, &sim.fluid_state.vel.u, x);
+    }
+    let ys: Vec<f64> = (0..grid.ny).map(|j| (j as f64 + 0.5) * grid.hy).collect();
+    let field: Vec<f64> = ys.iter().flat_map(|&y| [x, y]).collect();
+    let u = match crate::stepper::stokeslet::velocity_at(sim, &field) {
+        Ok(v) => v.iter().step_by(2).copied().collect(),
+        Err(_) => vec![f64::NAN; ys.len()],
+    };
+    (ys, u)
 }
 
 /// Height of a membrane polyline at abscissa `x` (linear between the points that bracket

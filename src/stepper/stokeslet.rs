@@ -231,6 +231,68 @@ fn scatter(sim: &mut Simulation, ids: &[usize], xn: &[f64], dx: &[f64], dt: f64)
     }
 }
 
+/// The scheme's velocity at `field` points (flattened `[x0, y0, …]`), which no grid holds:
+/// the imposed flow plus the blobs' flow of every filament point's current force (elastic and
+/// tethers; contact is left out), through the channel's Green's function with
+/// `stokeslet_walls`, else free space. The flow rates of the membrane's section are taken
+/// from it (the fluid state of this scheme is the initial flow, unchanged). A field point on
+/// or outside a wall is an error.
+pub fn velocity_at(sim: &Simulation, field: &[f64]) -> Result<Vec<f64>, String> {
+    let blob = blob_of(sim.kernel).ok_or("scheme stokeslet needs the Gaussian kernel")?;
+    let mu = sim.fluid.flow.nu();
+    let ids = implicit_bodies(sim);
+    let xs = gather(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
+    let fs: Vec<f64> = ids
+        .iter()
+        .flat_map(|&k| sim.bodies[k].current_forces())
+        .flatten()
+        .collect();
+    let mut out = vec![0.0; field.len()];
+    add_background(sim, field, sim.fluid_state.time, &mut out);
+    let add = |out: &mut [f64], t: [[f64; 2]; 2], i: usize, j: usize| {
+        out[2 * i] += (t[0][0] * fs[2 * j] + t[0][1] * fs[2 * j + 1]) / mu;
+        out[2 * i + 1] += (t[1][0] * fs[2 * j] + t[1][1] * fs[2 * j + 1]) / mu;
+    };
+    let at = |v: &[f64], i: usize| [v[2 * i], v[2 * i + 1]];
+    if sim.stokeslet_walls {
+        let channel = Channel {
+            blob,
+            lx: sim.grid.lx,
+            ly: sim.grid.ly,
+        };
+        let mut all = xs.clone();
+        all.extend_from_slice(field);
+        channel.modes_for(&all)?;
+        // a field–source pair's gap is at least the sources' own wall distance, half of what
+        // `modes_for(&xs)` assumes for two sources
+        let d = xs
+            .iter()
+            .skip(1)
+            .step_by(2)
+            .map(|&y| y.min(sim.grid.ly - y))
+            .fold(f64::INFINITY, f64::min);
+        let inv = channel.mode_inverses(channel.modes_for_gap(d.max(blob.eps)));
+        for i in 0..field.len() / 2 {
+            for j in 0..xs.len() / 2 {
+                add(
+                    &mut out,
+                    channel.tensor(&inv, at(field, i), at(&xs, j)),
+                    i,
+                    j,
+                );
+            }
+        }
+    } else {
+        for i in 0..field.len() / 2 {
+            for j in 0..xs.len() / 2 {
+                let (p, q) = (at(field, i), at(&xs, j));
+                add(&mut out, blob.tensor([p[0] - q[0], p[1] - q[1]]), i, j);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// The imposed flow at the points: the channel's undisturbed Couette + Poiseuille profile
 /// (linear shear for the shear scenes), added at each point; the mobility's disturbance
 /// vanishes on the walls (with `stokeslet_walls`), which move with this profile.
