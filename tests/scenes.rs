@@ -284,9 +284,9 @@ fn membrane_splits_the_flow_by_its_gaps() {
 /// The grid-free `stokeslet` scheme has no fluid state to cut (its velocity field is the
 /// initial flow), so the membrane's flow rates come from its blobs' velocity across the
 /// section: at Hy = 0.25 they split the flow as IB `stokes` does on the same grid's heights,
-/// within 5 % at t = 0.5 (measured 3.5 %; before, it reported the initial flow's ratio).
-/// Earlier the grid-free step lags: its pinned membrane takes up the load over ≈ 0.2 at
-/// dt = 1e-3 where IB does in one sample (docs/stokeslet.md, Limits).
+/// within 5 % at t = 0.2 (measured 2.8 %). Before, it reported the initial flow's ratio,
+/// and with the rotation projection on the pinned membrane it took the load up over ≈ 0.2
+/// (0.0703 against 0.0236 at t = 0.2).
 #[test]
 fn grid_free_membrane_splits_the_flow_like_ib() {
     let ratio = |scheme: &str| {
@@ -294,8 +294,8 @@ fn grid_free_membrane_splits_the_flow_like_ib() {
             "nx=128",
             "ny=32",
             "N=26",
-            "t_end=0.5",
-            "sample_dt=0.05",
+            "t_end=0.2",
+            "sample_dt=0.02",
             "Hy=0.25",
             scheme,
         ];

@@ -10,7 +10,7 @@
 //!
 //! `M` the dense regularized-Stokeslet mobility (free space, or the channel's Green's function
 //! with `stokeslet_walls`: [`crate::stokeslet::channel`]), `K = ∂F/∂X` the exact Jacobian and
-//! `P` the projection that removes each body's rigid rotation (about its centroid) from ΔX,
+//! `P` the projection that removes each free body's rigid rotation (about its centroid) from ΔX,
 //! solved densely (LU); the rotation part of ΔX is then applied as a finite rotation ([`scatter`]).
 //!
 //! Why `P`, the mobility at Xⁿ and a co-rotational update: a straight filament in shear
@@ -310,13 +310,24 @@ fn add_background(sim: &Simulation, pts: &[f64], t: f64, out: &mut [f64]) {
     }
 }
 
-/// `K ← K P`: each body's rigid rotation about its centroid, `R_k = ẑ×(X_k − c)`, removed
-/// from the displacement before `K` acts, `P = I − R Rᵀ/(RᵀR)` per body (module docs).
+/// `K ← K P`: each free body's rigid rotation about its centroid, `R_k = ẑ×(X_k − c)`,
+/// removed from the displacement before `K` acts, `P = I − R Rᵀ/(RᵀR)` per body (module
+/// docs). A tethered body (pinned or clamped) is left whole: its tethers resist turning, and
+/// without their stiffness in the implicit part a pinned membrane took up its load over
+/// ≈ 0.2 time units at dt = 1e-3 instead of within a step (q_bottom at t = 0.04: 0.133
+/// against IB `stokes`'s 0.0076; 0.0079 with the body left whole).
 fn project_rotations(sim: &Simulation, ids: &[usize], xn: &[f64], k: &mut DMatrix<f64>) {
     let n2 = xn.len();
     let mut off = 0;
     for &b in ids {
         let n = sim.bodies[b].n_points();
+        if sim.bodies[b]
+            .as_filament()
+            .is_some_and(|f| f.first_end.tethered_points() + f.last_end.tethered_points() > 0)
+        {
+            off += n;
+            continue;
+        }
         let block = &xn[2 * off..2 * (off + n)];
         let c = [
             block.iter().step_by(2).sum::<f64>() / n as f64,
