@@ -3,6 +3,7 @@
 //! free filament, Jeffery rotation of a rigid rod and of a stiff filament, and agreement with
 //! the IB `stokes` scheme on one case.
 
+use ibsweep::fluid::exact;
 use ibsweep::fluid::stokes::StokesSolver;
 use ibsweep::grid::{Grid, MacVector};
 use ibsweep::ib::{Kernel, interpolate, spread};
@@ -548,4 +549,72 @@ fn inextensible_straight_rod_at_the_closest_accepted_spacing_stays_straight() {
         (-181.0..-178.0).contains(&last),
         "θ(3) = {last}°: not one half-turn into alignment"
     );
+}
+
+/// `velocity_at` (the grid-free velocity at field points, which the membrane's flow rates are
+/// cut from) evaluated at the body's own points is the step's explicit velocity, the imposed
+/// flow plus `M F` with the mobility the step uses, in the channel and in free space: to
+/// 1e-10 of the largest velocity (the channel's mode counts differ by design, each within
+/// its 1e-13 truncation), on a membrane loaded by 50 steps of its Poiseuille flow.
+#[test]
+fn grid_free_field_velocity_at_the_points_is_the_steps() {
+    for walls in ["stokeslet_walls=true", "stokeslet_walls=false"] {
+        let mut b = built(
+            "membrane",
+            &[
+                "scheme=stokeslet",
+                walls,
+                "Hy=0.25",
+                "nx=128",
+                "ny=32",
+                "N=26",
+            ],
+        );
+        // 50 steps load the membrane, so its forces are not zero
+        for _ in 0..50 {
+            b.sim.step().expect("stable");
+        }
+        let sim = &b.sim;
+        let pts: Vec<f64> = sim.bodies[0].points.iter().flat_map(|p| *p).collect();
+        let forces: Vec<f64> = sim.bodies[0]
+            .current_forces()
+            .into_iter()
+            .flatten()
+            .collect();
+        let Kernel::Gaussian { sigma } = sim.kernel else {
+            panic!("the membrane's default kernel is the Gaussian")
+        };
+        let blob = Blob::from_kernel_sigma(sigma);
+        let mu = sim.fluid.flow.nu();
+        let m = if walls.ends_with("true") {
+            let ch = Channel {
+                blob,
+                lx: sim.grid.lx,
+                ly: sim.grid.ly,
+            };
+            ch.matrix(mu, &pts).unwrap()
+        } else {
+            ibsweep::stokeslet::matrix(blob, mu, &pts)
+        };
+        let mf = &m * nalgebra::DVector::from_column_slice(&forces);
+        let got = ibsweep::stepper::stokeslet::velocity_at(sim, &pts).unwrap();
+        let flow = &sim.fluid.flow;
+        let g = flow.driving.at(sim.time());
+        let scale = got.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for i in 0..pts.len() / 2 {
+            let y = pts[2 * i + 1];
+            let ly = sim.grid.ly;
+            let bg = exact::couette(y, ly, flow.wall_bottom, flow.wall_top)
+                + exact::poiseuille(y, ly, g, flow.nu());
+            let want = [bg + mf[2 * i], mf[2 * i + 1]];
+            for d in 0..2 {
+                let err = (got[2 * i + d] - want[d]).abs();
+                assert!(
+                    err < 1e-10 * scale,
+                    "{walls}: point {i}, component {d}: {err:e}"
+                );
+            }
+        }
+        assert!(mf.norm() > 1e-6 * scale, "{walls}: the forces move nothing");
+    }
 }
