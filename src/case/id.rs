@@ -7,11 +7,12 @@ use crate::scene::{Params, Value, key};
 /// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
 /// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
 /// 0.25, the satellite springs' factor before it was a parameter; `kernel_sigma = 0`, the
-/// 4-point kernels' value).
-const NEUTRAL_LATER: [(&str, f64); 3] = [
-    ("thickness", 0.0),
-    ("thickness_stiffness", 0.25),
-    (key::KERNEL_SIGMA, SIGMA_ABSENT),
+/// 4-point kernels' value; `inextensible = false`, the links on their springs).
+const NEUTRAL_LATER: [(&str, Value); 4] = [
+    ("thickness", Value::Float(0.0)),
+    ("thickness_stiffness", Value::Float(0.25)),
+    (key::KERNEL_SIGMA, Value::Float(SIGMA_ABSENT)),
+    ("inextensible", Value::Bool(false)),
 ];
 use sha2::{Digest, Sha256};
 
@@ -36,12 +37,8 @@ pub fn case_id(scene: &str, params: &Params) -> String {
     {
         params = params.without("contact_gap");
     }
-    // `inextensible` (after version 3) is off in every case from before it
-    if params.get("inextensible") == Some(&Value::Bool(false)) {
-        params = params.without("inextensible");
-    }
     for (key, neutral) in NEUTRAL_LATER {
-        if params.get(key) == Some(&Value::Float(neutral)) {
+        if params.get(key) == Some(&neutral) {
             params = params.without(key);
         }
     }
