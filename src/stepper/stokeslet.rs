@@ -168,12 +168,7 @@ fn mobility(
     if !sim.stokeslet_walls {
         return Ok(matrix(blob, mu, xn));
     }
-    let channel = Channel {
-        blob,
-        lx: sim.grid.lx,
-        ly: sim.grid.ly,
-    };
-    channel
+    channel_of(sim, blob)
         .matrix(mu, xn)
         .map_err(|why| Instability::NonFinite {
             quantity: format!("stokeslet mobility ({why})"),
@@ -249,48 +244,48 @@ pub fn velocity_at(sim: &Simulation, field: &[f64]) -> Result<Vec<f64>, String> 
         .collect();
     let mut out = vec![0.0; field.len()];
     add_background(sim, field, sim.fluid_state.time, &mut out);
-    let add = |out: &mut [f64], t: [[f64; 2]; 2], i: usize, j: usize| {
-        out[2 * i] += (t[0][0] * fs[2 * j] + t[0][1] * fs[2 * j + 1]) / mu;
-        out[2 * i + 1] += (t[1][0] * fs[2 * j] + t[1][1] * fs[2 * j + 1]) / mu;
-    };
-    let at = |v: &[f64], i: usize| [v[2 * i], v[2 * i + 1]];
-    if sim.stokeslet_walls {
-        let channel = Channel {
-            blob,
-            lx: sim.grid.lx,
-            ly: sim.grid.ly,
-        };
+    // with walls, the channel and its modes: a field–source pair's gap is at least the
+    // sources' own wall distance, half of what `modes_for(&xs)` assumes for two sources
+    let walls = if sim.stokeslet_walls {
+        let channel = channel_of(sim, blob);
         let mut all = xs.clone();
         all.extend_from_slice(field);
-        channel.modes_for(&all)?;
-        // a field–source pair's gap is at least the sources' own wall distance, half of what
-        // `modes_for(&xs)` assumes for two sources
+        channel.modes_for(&all)?; // every point inside the channel
         let d = xs
             .iter()
             .skip(1)
             .step_by(2)
             .map(|&y| y.min(sim.grid.ly - y))
             .fold(f64::INFINITY, f64::min);
-        let inv = channel.mode_inverses(channel.modes_for_gap(d.max(blob.eps)));
-        for i in 0..field.len() / 2 {
-            for j in 0..xs.len() / 2 {
-                add(
-                    &mut out,
-                    channel.tensor(&inv, at(field, i), at(&xs, j)),
-                    i,
-                    j,
-                );
-            }
-        }
+        Some((
+            channel,
+            channel.mode_inverses(channel.modes_for_gap(d.max(blob.eps))),
+        ))
     } else {
-        for i in 0..field.len() / 2 {
-            for j in 0..xs.len() / 2 {
-                let (p, q) = (at(field, i), at(&xs, j));
-                add(&mut out, blob.tensor([p[0] - q[0], p[1] - q[1]]), i, j);
-            }
+        None
+    };
+    let at = |v: &[f64], i: usize| [v[2 * i], v[2 * i + 1]];
+    for i in 0..field.len() / 2 {
+        for j in 0..xs.len() / 2 {
+            let (p, q) = (at(field, i), at(&xs, j));
+            let t = match &walls {
+                Some((channel, inv)) => channel.tensor(inv, p, q),
+                None => blob.tensor([p[0] - q[0], p[1] - q[1]]),
+            };
+            out[2 * i] += (t[0][0] * fs[2 * j] + t[0][1] * fs[2 * j + 1]) / mu;
+            out[2 * i + 1] += (t[1][0] * fs[2 * j] + t[1][1] * fs[2 * j + 1]) / mu;
         }
     }
     Ok(out)
+}
+
+/// The channel of the scene's grid for the blob (`stokeslet_walls`).
+fn channel_of(sim: &Simulation, blob: Blob) -> Channel {
+    Channel {
+        blob,
+        lx: sim.grid.lx,
+        ly: sim.grid.ly,
+    }
 }
 
 /// The imposed flow at the points: the channel's undisturbed Couette + Poiseuille profile
