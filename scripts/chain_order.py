@@ -37,10 +37,15 @@ def blob_mobility(x, eps, mu=1.0):
     return m
 
 
-def local_mobility(n, zeta):
+def cells(n):
+    """The length each point stands for: ds, half of it at the two ends."""
     w = np.full(n, L / (n - 1))
     w[0] = w[-1] = 0.5 * w[0]
-    return np.kron(np.diag(1.0 / (zeta * w)), np.eye(2))
+    return w
+
+
+def local_mobility(n, zeta):
+    return np.kron(np.diag(1.0 / (zeta * cells(n))), np.eye(2))
 
 
 def beta(x):
@@ -51,9 +56,7 @@ def beta(x):
 
 
 def with_local(m_blob, n, m):
-    w = np.full(n, L / (n - 1))
-    w[0] = w[-1] = 0.5 * w[0]
-    return m_blob + np.kron(np.diag(m / w), np.eye(2))
+    return m_blob + np.kron(np.diag(m / cells(n)), np.eye(2))
 
 
 def relax_state(n, mobility, t_end, dt=1e-4):

@@ -15,10 +15,15 @@ use ibsweep::stokeslet::rigid::{aspect_from_rates, jeffery_rate, rod, rotation_r
 use std::f64::consts::PI;
 
 fn built(name: &str, sets: &[&str]) -> Built {
+    try_built(name, sets).unwrap()
+}
+
+/// `name` with `sets` built, or the build's refusal as text.
+fn try_built(name: &str, sets: &[&str]) -> Result<Built, String> {
     let mut p: Params = scene(name).unwrap().defaults;
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     p.apply_text(&sets).unwrap();
-    build(name, &p).unwrap()
+    build(name, &p).map_err(|e| e.to_string())
 }
 
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guess).
@@ -499,14 +504,7 @@ fn inextensible_stiff_filament_turns_like_a_thin_jeffery_rod() {
 /// L = 0.1 (ds = 0.51σ), the case is refused, naming the field and the fix.
 #[test]
 fn inextensible_is_refused_outside_the_stokeslet_scheme_and_below_its_spacing() {
-    let refusal = |sets: &[&str]| {
-        let mut p: Params = scene("free_filament_shear").unwrap().defaults;
-        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        p.apply_text(&sets).unwrap();
-        build("free_filament_shear", &p)
-            .err()
-            .map(|e| e.to_string())
-    };
+    let refusal = |sets: &[&str]| try_built("free_filament_shear", sets).err();
     let ib = refusal(&["inextensible=true", "N=21"]).expect("IB refused");
     assert!(
         ib.contains("inextensible") && ib.contains("stokeslet"),
