@@ -5,7 +5,9 @@ link midpoints) relaxes in still fluid under the same discrete bending energy
 Kb/2 Σ|X_{i+1} − 2X_i + X_{i−1}|²/ds³, by linearised backward Euler, moved either by a chain
 of 2D regularized Stokeslets (Cortez 2001's blob, ε = 2/128) or by a local drag ζ per unit
 length (end points carrying half a cell). Prints β at the mid-point and its change per halving
-of ds, and the observed order. Needs numpy.
+of ds, and the observed order. The last ladders add ibsweep's `bending_trapezoid` end terms
+½|2X_0 − 5X_1 + 4X_2 − X_3|²/ds³ (the trapezoid rule over the whole length), written here
+anew from that formula. Needs numpy.
 
 usage: scripts/chain_order.py
 """
@@ -59,7 +61,7 @@ def with_local(m_blob, n, m):
     return m_blob + np.kron(np.diag(m / cells(n)), np.eye(2))
 
 
-def relax_state(n, mobility, t_end, dt=1e-4):
+def relax_state(n, mobility, t_end, dt=1e-4, trapezoid=False):
     """Positions and bending forces (n × 2) at t_end."""
     ds = L / (n - 1)
     x = seed(n)
@@ -67,6 +69,12 @@ def relax_state(n, mobility, t_end, dt=1e-4):
     for i in range(n - 2):
         d2[i, i:i + 3] = [1.0, -2.0, 1.0]
     k1 = -KB / ds ** 3 * (d2.T @ d2)
+    if trapezoid:
+        # half-weight one-sided curvature at both end points
+        e = np.zeros(n)
+        e[:4] = [2.0, -5.0, 4.0, -1.0]
+        for end in (e, e[::-1]):
+            k1 -= 0.5 * KB / ds ** 3 * np.outer(end, end)
     step = np.linalg.inv(np.eye(2 * n) - dt * mobility(x) @ np.kron(k1, np.eye(2)))
     v = x.reshape(-1)
     for _ in range(int(round(t_end / dt))):
@@ -75,17 +83,17 @@ def relax_state(n, mobility, t_end, dt=1e-4):
     return x, k1 @ x
 
 
-def relax(n, mobility, t_end, dt=1e-4):
-    return beta(relax_state(n, mobility, t_end, dt)[0])
+def relax(n, mobility, t_end, dt=1e-4, trapezoid=False):
+    return beta(relax_state(n, mobility, t_end, dt, trapezoid)[0])
 
 
-def ladder(label, mobility, t_end):
-    ns = [21, 41, 81, 161]
-    b = [relax(n, mobility, t_end) for n in ns]
+def ladder(label, mobility, t_end, trapezoid=False, ns=(21, 41, 81, 161)):
+    b = [relax(n, mobility, t_end, trapezoid=trapezoid) for n in ns]
     d = [b[i] - b[i + 1] for i in range(len(b) - 1)]
-    orders = [np.log2(d[i] / d[i + 1]) for i in range(len(d) - 1)]
-    print(f"{label}: β = " + ", ".join(f"{v:.5f}" for v in b) + " (N = 21, 41, 81, 161); "
-          "changes " + ", ".join(f"{v:.5f}" for v in d) + "; observed order "
+    orders = [np.log2(abs(d[i] / d[i + 1])) for i in range(len(d) - 1)]
+    print(f"{label}: β = " + ", ".join(f"{v:.5f}" for v in b) + " "
+          f"(N = {', '.join(map(str, ns))}); changes " + ", ".join(f"{v:.5f}" for v in d)
+          + "; observed order "
           + ", ".join(f"{v:.2f}" for v in orders))
 
 
@@ -99,3 +107,8 @@ if __name__ == "__main__":
     ends = [relax_state(n, lambda x: blob_mobility(x, eps), 0.05)[1][0, 1] for n in (21, 41, 81, 161)]
     print("chain: normal force on the end point at t = 0.05, N = 21, 41, 81, 161: "
           + ", ".join(f"{f:.3f}" for f in ends))
+    long = (21, 41, 81, 161, 321, 641)
+    ladder("chain, interior bending (thesis), t = 0.05", lambda x: blob_mobility(x, eps), 0.05,
+           ns=long)
+    ladder("chain, trapezoid end terms, t = 0.05", lambda x: blob_mobility(x, eps), 0.05,
+           trapezoid=True, ns=long)

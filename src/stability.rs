@@ -39,7 +39,8 @@ pub struct Point {
     pub dt_estimate_c1: f64,
 }
 
-/// The estimate `μ/(4Ks/ds + 16Kb/ds³)` (C = 1) for the smallest filament spacing of the case.
+/// The estimate `μ/(4Ks/ds + 16Kb/ds³)` (C = 1) for the smallest filament spacing of the case
+/// (34.05Kb/ds³ with the trapezoid end terms, [`crate::body::Filament::bending_eigenvalue_factor`]).
 pub fn dt_estimate_c1(spec: &CaseSpec) -> f64 {
     let Ok(b) = spec.build() else { return f64::NAN };
     let re = spec.params.f64("Re").unwrap_or(f64::NAN);
@@ -47,7 +48,9 @@ pub fn dt_estimate_c1(spec: &CaseSpec) -> f64 {
         .bodies
         .iter()
         .filter_map(|body| body.as_filament())
-        .map(|f| (1.0 / re) / (4.0 * f.ks / f.ds + 16.0 * f.kb / f.ds.powi(3)))
+        .map(|f| {
+            (1.0 / re) / (4.0 * f.ks / f.ds + f.bending_eigenvalue_factor() * f.kb / f.ds.powi(3))
+        })
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -616,3 +616,52 @@ fn grid_free_field_velocity_at_the_points_is_the_steps() {
         assert!(mf.norm() > 1e-6 * scale, "{walls}: the forces move nothing");
     }
 }
+
+/// β at the mid-point at t = 0.2 of a seeded filament relaxing in still fluid (grid-free, free
+/// space, no filter, dt = 1e-4) with `n` points and either bending sum.
+fn relaxed_beta(n: usize, trapezoid: bool) -> f64 {
+    let mut b = built(
+        "free_filament_shear",
+        &[
+            "scheme=stokeslet",
+            "stokeslet_walls=false",
+            "K=0",
+            "Kb=0.005",
+            "seed_c=0.05",
+            "spacing_filter=0",
+            "dt=1e-4",
+            &format!("N={n}"),
+            &format!("bending_trapezoid={trapezoid}"),
+        ],
+    );
+    while b.sim.time() < 0.2 - 1e-12 {
+        b.sim.step().expect("stable");
+    }
+    exterior_angle_mid(b.sim.bodies[0].shape())
+}
+
+/// The thesis's interior bending sum makes a regularized filament first order in ds: its
+/// free ends carry curvature the smoothed flow cannot relax, and the sum leaves out half a
+/// cell of it at each end. The trapezoid end terms remove that error. Both sums share one
+/// limit (N = 81: 173.94° and 173.88°, measured), and at N = 21 the interior sum is 0.25° off
+/// it, the end terms 0.06° (results/ends/ has the orbit map: +4.2° and +1.3° at N = 26).
+#[test]
+fn trapezoid_ends_bring_a_coarse_filament_nearer_its_fine_limit() {
+    let limit = relaxed_beta(81, true);
+    let interior_fine = relaxed_beta(81, false) - limit;
+    let interior = relaxed_beta(21, false) - limit;
+    let trapezoid = relaxed_beta(21, true) - limit;
+    eprintln!(
+        "β(t = 0.2) − β(N = 81, trapezoid): N = 81 interior {interior_fine:.4}°, N = 21 \
+         interior {interior:.4}°, N = 21 trapezoid {trapezoid:.4}°"
+    );
+    assert!(
+        interior_fine.abs() < 0.1,
+        "the two sums' limits differ: {interior_fine}°"
+    );
+    assert!(interior.abs() > 0.15, "interior sum at N = 21: {interior}°");
+    assert!(
+        trapezoid.abs() < interior.abs() / 2.5,
+        "trapezoid {trapezoid}° vs {interior}°"
+    );
+}

@@ -9,6 +9,13 @@
 //!   + ½S |X_end − anchor|² per tethered point                   end conditions
 //! ```
 //!
+//! With [`Filament::trapezoid_ends`] the bending sum gains half-weight end terms
+//! `½·|2X_0 − 5X_1 + 4X_2 − X_3|²` (and the mirror at N−1), the one-sided second difference at
+//! each end point: the trapezoid rule over the whole length instead of the thesis's interior
+//! points only. Why: the interior sum leaves out `½ds·κ(0)²` per end, an O(ds) error in the
+//! energy wherever the end curvature is not zero — which a regularized flow cannot relax, so
+//! the filament converges at first order in ds (results/inextensible/relaxation_n).
+//!
 //! [`Filament::forces`] returns `−∂E/∂X_k`, the force on point k — exactly the `F_k` that
 //! [`crate::ib::spread`] expects (the thesis's force density × Δs).
 
@@ -95,6 +102,9 @@ pub struct Filament {
     /// Satellite rows of a filament of finite thickness ([`super::ribbon`]); `None` is the
     /// thesis's line of points.
     pub ribbon: Option<Ribbon>,
+    /// Bending energy by the trapezoid rule over the whole length (end curvature extrapolated)
+    /// instead of the thesis's interior points; see the module doc. Ignored below 4 points.
+    pub trapezoid_ends: bool,
 }
 
 impl Filament {
@@ -117,6 +127,7 @@ impl Filament {
             first_end: EndCondition::Free,
             last_end: EndCondition::Free,
             ribbon: None,
+            trapezoid_ends: false,
         })
     }
 
@@ -199,6 +210,13 @@ impl Filament {
         self.ks / self.ds + self.kb / self.ds.powi(3)
     }
 
+    /// Largest eigenvalue of the bending stencil `Σ DᵀD` per `Kb/ds³` on a long filament: 16
+    /// for the interior sum, 34.05 with the trapezoid end terms (whose one-sided stencil
+    /// `(2, −5, 4, −1)` is stiffer than an interior one); the explicit step's bending limit.
+    pub fn bending_eigenvalue_factor(&self) -> f64 {
+        if self.trapezoid_ends { 34.05 } else { 16.0 }
+    }
+
     /// Sets the condition at one end.
     pub fn with_end(mut self, end: End, condition: EndCondition) -> Self {
         match end {
@@ -262,7 +280,14 @@ impl Filament {
                 c[0] * c[0] + c[1] * c[1]
             })
             .sum();
-        0.5 * self.kb * sum / self.ds.powi(3)
+        let ends: f64 = self
+            .end_stencils(points.len())
+            .map(|idx| {
+                let e = one_sided_second_difference(points, idx);
+                0.5 * (e[0] * e[0] + e[1] * e[1])
+            })
+            .sum();
+        0.5 * self.kb * (sum + ends) / self.ds.powi(3)
     }
 
     /// Energy stored in the tether springs of both ends.
@@ -377,6 +402,24 @@ impl Filament {
             out[k + 1][0] -= f[0];
             out[k + 1][1] -= f[1];
         }
+        // the half-weight end terms: E = (c/2)·½|e|², e = Σ w_j x_j, force −(c/2)·w_j·e
+        for idx in self.end_stencils(x.len()) {
+            let e = one_sided_second_difference(x, idx);
+            for (j, w) in idx.into_iter().zip(ONE_SIDED_WEIGHTS) {
+                out[j][0] -= 0.5 * c * w * e[0];
+                out[j][1] -= 0.5 * c * w * e[1];
+            }
+        }
+    }
+
+    /// The point indices of the two one-sided end stencils, end point first; none unless
+    /// [`Self::trapezoid_ends`] is set and N ≥ 4 (a shorter line has no one-sided stencil).
+    fn end_stencils(&self, n: usize) -> impl Iterator<Item = [usize; 4]> {
+        let on = self.trapezoid_ends && n >= 4;
+        let m = n.max(4); // only read when on; keeps the unused stencil in range
+        [[0, 1, 2, 3], [m - 1, m - 2, m - 3, m - 4]]
+            .into_iter()
+            .filter(move |_| on)
     }
 
     /// Tension `Ks·(|X_{k+1}−X_k|/ds − 1)` of each of the N−1 links.
@@ -476,6 +519,19 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = sub(b, a);
     (d[0] * d[0] + d[1] * d[1]).sqrt()
+}
+
+/// Weights of the one-sided second difference at an end point, `2x_0 − 5x_1 + 4x_2 − x_3`
+/// (the curvature there times ds², second order).
+const ONE_SIDED_WEIGHTS: [f64; 4] = [2.0, -5.0, 4.0, -1.0];
+
+fn one_sided_second_difference(x: &[[f64; 2]], idx: [usize; 4]) -> [f64; 2] {
+    let mut e = [0.0; 2];
+    for (j, w) in idx.into_iter().zip(ONE_SIDED_WEIGHTS) {
+        e[0] += w * x[j][0];
+        e[1] += w * x[j][1];
+    }
+    e
 }
 
 #[inline]

@@ -77,6 +77,88 @@ fn bending_force_is_minus_gradient_of_energy() {
     assert_forces_are_minus_gradient(&filament, &wobbly_shape(&mut rng, 20, 0.01));
 }
 
+/// With the trapezoid end terms the bending force is still `−∂E/∂X` (the one-sided stencils
+/// reach four points in from each end), on springs and bending together.
+#[test]
+fn trapezoid_end_bending_force_is_minus_gradient_of_energy() {
+    let mut rng = SplitMix64::new(21);
+    for n in [4, 5, 30] {
+        let mut filament = Filament::new(n, 0.008, 5e3, 0.1).unwrap();
+        filament.trapezoid_ends = true;
+        assert_forces_are_minus_gradient(&filament, &wobbly_shape(&mut rng, n, 0.008));
+    }
+}
+
+/// The explicit step's bending limit: the largest eigenvalue of the bending Jacobian is
+/// `bending_eigenvalue_factor()·Kb/ds³` (16 interior, 34.05 with the end terms), from power
+/// iteration on the force of a long free filament.
+#[test]
+fn bending_eigenvalue_factor_is_the_jacobians_largest() {
+    let n = 60;
+    for trapezoid in [false, true] {
+        let mut f = Filament::new(n, 0.01, 0.0, 1e-2).unwrap();
+        f.trapezoid_ends = trapezoid;
+        let points: Vec<[f64; 2]> = (0..n).map(|k| [k as f64 * 0.01, 0.0]).collect();
+        let mut v: Vec<[f64; 2]> = (0..n)
+            .map(|k| [0.0, ((k * 7919) % 13) as f64 - 6.0])
+            .collect();
+        let mut kv = vec![[0.0; 2]; n];
+        let mut lambda = 0.0;
+        for _ in 0..3000 {
+            f.force_jacobian_times(&points, &v, &mut kv);
+            let norm = kv
+                .iter()
+                .map(|p| p[0] * p[0] + p[1] * p[1])
+                .sum::<f64>()
+                .sqrt();
+            lambda = norm
+                / v.iter()
+                    .map(|p| p[0] * p[0] + p[1] * p[1])
+                    .sum::<f64>()
+                    .sqrt();
+            v = kv.iter().map(|p| [p[0] / norm, p[1] / norm]).collect();
+        }
+        let factor = lambda * f.ds.powi(3) / f.kb;
+        let expected = f.bending_eigenvalue_factor();
+        assert!(
+            (factor - expected).abs() < 0.01 * expected,
+            "trapezoid {trapezoid}: largest eigenvalue {factor}·Kb/ds³, stated {expected}"
+        );
+    }
+}
+
+/// The bending energy of a circular arc of curvature κ and length ℓ is ½Kb κ² ℓ. The thesis's
+/// interior sum leaves out half a cell at each end, so its error falls like ds (halving ds
+/// halves it); with the trapezoid ends it falls at least like ds² (on an arc, whose interior
+/// differences are exact, only the one-sided end stencils err: like ds³).
+#[test]
+fn trapezoid_ends_make_the_arc_energy_second_order_in_ds() {
+    let (kb, kappa, length) = (0.01, 8.0, 0.1);
+    let exact = 0.5 * kb * kappa * kappa * length;
+    let error = |n: usize, trapezoid: bool| {
+        let ds = length / (n - 1) as f64;
+        // points on the arc with chord ds, so every link is at rest
+        let dphi = 2.0 * (0.5 * ds * kappa).asin();
+        let points: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let phi = k as f64 * dphi;
+                [phi.sin() / kappa, (1.0 - phi.cos()) / kappa]
+            })
+            .collect();
+        let mut f = Filament::new(n, ds, 0.0, kb).unwrap();
+        f.trapezoid_ends = trapezoid;
+        (f.bending_energy(&points) - exact).abs() / exact
+    };
+    let ratio = |trapezoid: bool| error(21, trapezoid) / error(41, trapezoid);
+    assert!(
+        (1.8..2.2).contains(&ratio(false)),
+        "interior: ratio {}",
+        ratio(false)
+    );
+    assert!(ratio(true) > 3.6, "trapezoid: ratio {}", ratio(true));
+    assert!(error(41, true) < 0.01 * error(41, false));
+}
+
 #[test]
 fn stretching_plus_bending_force_is_minus_gradient_of_energy() {
     let mut rng = SplitMix64::new(3);

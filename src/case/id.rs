@@ -7,12 +7,14 @@ use crate::scene::{Params, Value, key};
 /// Parameters newer than [`RESULT_VERSION`] 3, with the value that reproduces the results
 /// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
 /// 0.25, the satellite springs' factor before it was a parameter; `kernel_sigma = 0`, the
-/// 4-point kernels' value; `inextensible = false`, the links on their springs).
-const NEUTRAL_LATER: [(&str, Value); 4] = [
+/// 4-point kernels' value; `inextensible = false`, the links on their springs;
+/// `bending_trapezoid = false`, the thesis's interior bending sum).
+const NEUTRAL_LATER: [(&str, Value); 5] = [
     ("thickness", Value::Float(0.0)),
     ("thickness_stiffness", Value::Float(0.25)),
     (key::KERNEL_SIGMA, Value::Float(SIGMA_ABSENT)),
     ("inextensible", Value::Bool(false)),
+    ("bending_trapezoid", Value::Bool(false)),
 ];
 use sha2::{Digest, Sha256};
 
@@ -80,20 +82,19 @@ mod tests {
         assert_ne!(id, case_id("two_filaments_shear", &q));
     }
 
-    /// `inextensible = false` (every case before the constraint) keeps the old id; true is a
-    /// different case.
+    /// `inextensible = false` (every case before the constraint) and `bending_trapezoid =
+    /// false` (every case before the end terms) keep the old id; true is a different case.
     #[test]
-    fn inextensible_off_keeps_the_old_id() {
+    fn later_switches_off_keep_the_old_id() {
         let p = scene("free_filament_shear").unwrap().defaults;
-        assert_eq!(p.get("inextensible"), Some(&Value::Bool(false)));
         let id = case_id("free_filament_shear", &p);
-        assert_eq!(
-            id,
-            case_id("free_filament_shear", &p.without("inextensible"))
-        );
-        let mut on = p.clone();
-        on.set("inextensible", true).unwrap();
-        assert_ne!(id, case_id("free_filament_shear", &on));
+        for key in ["inextensible", "bending_trapezoid"] {
+            assert_eq!(p.get(key), Some(&Value::Bool(false)), "{key}");
+            assert_eq!(id, case_id("free_filament_shear", &p.without(key)), "{key}");
+            let mut on = p.clone();
+            on.set(key, true).unwrap();
+            assert_ne!(id, case_id("free_filament_shear", &on), "{key}");
+        }
     }
 
     /// `thickness = 0` hashes as if the key did not exist (ids from before it stay valid);

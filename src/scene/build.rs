@@ -181,7 +181,14 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
             format!("dt = {dt} is larger than t_end = {t_end}"),
         ));
     }
-    let parts = entry.scene.construct(p, &c, &grid)?;
+    let mut parts = entry.scene.construct(p, &c, &grid)?;
+    if c.bending_trapezoid.unwrap_or(false) {
+        for b in &mut parts.bodies {
+            if let crate::body::BodyKind::Filament(f) = &mut b.kind {
+                f.trapezoid_ends = true;
+            }
+        }
+    }
     for b in &parts.bodies {
         b.validate(&grid, kernel)?;
     }
@@ -333,6 +340,13 @@ pub fn body_points(scene: &str, p: &Params) -> Result<usize, ConfigError> {
     let entry = super::registry::entry(scene)?;
     let c = Common::from_params(p)?;
     let grid = grid_from(&c.numerics.grid)?;
-    let parts = entry.scene.construct(p, &c, &grid)?;
+    let mut parts = entry.scene.construct(p, &c, &grid)?;
+    if c.bending_trapezoid.unwrap_or(false) {
+        for b in &mut parts.bodies {
+            if let crate::body::BodyKind::Filament(f) = &mut b.kind {
+                f.trapezoid_ends = true;
+            }
+        }
+    }
     Ok(parts.bodies.iter().map(|b| b.n_points()).sum())
 }

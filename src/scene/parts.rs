@@ -32,6 +32,8 @@ typed_params! {
         stokeslet_walls: Option<bool> = "stokeslet_walls",
         /// Scheme stokeslet: link lengths held by line tension (absent in older case files: off).
         inextensible: Option<bool> = "inextensible",
+        /// Bending by the trapezoid rule with the end terms (absent in older case files: off).
+        bending_trapezoid: Option<bool> = "bending_trapezoid",
         ..numerics: Numerics,
     }
 }
