@@ -14,7 +14,8 @@
 //! each end point: the trapezoid rule over the whole length instead of the thesis's interior
 //! points only. Why: the interior sum leaves out `½ds·κ(0)²` per end, an O(ds) error in the
 //! energy wherever the end curvature is not zero — which a regularized flow cannot relax, so
-//! the filament converges at first order in ds (results/inextensible/relaxation_n).
+//! with the interior sum the filament converges at first order in ds, and with the end terms
+//! at order 2.1–3.8 where the orbit map moves most (results/ends/).
 //!
 //! [`Filament::forces`] returns `−∂E/∂X_k`, the force on point k — exactly the `F_k` that
 //! [`crate::ib::spread`] expects (the thesis's force density × Δs).

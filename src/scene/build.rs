@@ -182,6 +182,8 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
         ));
     }
     let mut parts = entry.scene.construct(p, &c, &grid)?;
+    // a statement of the energy for every filament and membrane of the scene (the walls'
+    // energy has no bending)
     if c.bending_trapezoid.unwrap_or(false) {
         for b in &mut parts.bodies {
             if let crate::body::BodyKind::Filament(f) = &mut b.kind {
@@ -340,13 +342,6 @@ pub fn body_points(scene: &str, p: &Params) -> Result<usize, ConfigError> {
     let entry = super::registry::entry(scene)?;
     let c = Common::from_params(p)?;
     let grid = grid_from(&c.numerics.grid)?;
-    let mut parts = entry.scene.construct(p, &c, &grid)?;
-    if c.bending_trapezoid.unwrap_or(false) {
-        for b in &mut parts.bodies {
-            if let crate::body::BodyKind::Filament(f) = &mut b.kind {
-                f.trapezoid_ends = true;
-            }
-        }
-    }
+    let parts = entry.scene.construct(p, &c, &grid)?;
     Ok(parts.bodies.iter().map(|b| b.n_points()).sum())
 }
