@@ -9,14 +9,16 @@ free_filament_shear cases that differ in N and `bending_trapezoid` (absent: fals
 are merged. Per scheme, the limit of a case is its min β at the largest N with the end terms
 (both sums share the limit; the interior sum's first-order Richardson value is printed beside
 it as a check). Prints Markdown: per scheme, sum and N, the largest and median |min β − limit|
-over the cases, how many exceed 0.5° and how many classes differ from the limit's; then per
-case, min β at each N for both sums.
+over the cases, how many exceed 0.5° and how many classes differ from the limit's; per
+scheme, sum and N, the class counts and the agreement with Fig. 4.10 (thesis boundaries ×100,
+C, S and complex counted as bent); then per case, min β at each N for both sums.
 """
 import sys
 
 import polars as pl
 
 from run_tables import emit, read_summary, take_md
+from sigma_table import bent, thesis_class
 
 KEYS = ["K", "Kb"]
 TOL = 0.5
@@ -62,6 +64,21 @@ def tables(d):
                 changed = (j["orbit_class"] != j["limit_class"]).sum()
                 out.append(f"| {name} | {n} | {len(j)} | {e.max():.2f} | {e.median():.2f} | "
                            f"{(e > TOL).sum()} | {changed} |")
+        out.append("")
+        out.append("| sum | N | rigid / springy / C / S+complex | agree with Fig. 4.10 (×100) |")
+        out.append("|---|---|---|---|")
+        for rule, name in ((False, "interior (thesis)"), (True, "trapezoid ends")):
+            r = s.filter(pl.col("bending_trapezoid") == rule)
+            for n in sorted(set(r["N"])):
+                c = r.filter(pl.col("N") == n)
+                if c.height < 10:  # a ladder of a few cases says nothing about the map
+                    continue
+                classes = list(c["orbit_class"])
+                counts = [classes.count("rigid"), classes.count("springy"), classes.count("C"),
+                          sum(k in ("S", "complex") for k in classes)]
+                agree = sum(bent(k) == bent(thesis_class(v)) for k, v in zip(classes, c["VFF"]))
+                out.append(f"| {name} | {n} | {' / '.join(map(str, counts))} | "
+                           f"{agree} of {c.height} |")
         out.append("")
         ns = sorted(set(s["N"]))
         out.append("| K | Kb | sum | " + " | ".join(f"N = {n}" for n in ns)

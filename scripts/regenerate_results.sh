@@ -3,7 +3,7 @@
 #
 # Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
 #   TOPIC: campaigns thesis convergence speed surrogates figures verification stokeslet
-#   thickness filter inextensible
+#   thickness filter inextensible ends
 #   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
 # Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
 # recomputes nothing); their tables and figures are written over the files in results/.
@@ -249,11 +249,48 @@ inextensible() { # the filter replaced by a line tension, and both N ladders (re
     --md "$r/orbit_n_ladders.md"
 }
 
+ends() { # the bending sum's end terms and the N ladders they converge (results/ends/)
+  local r=results/ends
+  for s in ends_ib ends_stokeslet ends_membrane orbit_trapezoid_stokeslet; do
+    local name=ends_${s#ends_} # runs/ends_ib, …, runs/ends_orbit_trapezoid_stokeslet
+    campaign "$name" "$r/$s.toml"
+    x cp "runs/$name/summary.parquet" "$r/$s.parquet"
+  done
+  x "$B" converge sweeps/orbit_classes.toml --set bending_trapezoid=true --refine N=26,36,51,76 \
+    --subset 42 --jobs "$J" --no-figures --out runs/ends_orbit_ib
+  x mkdir -p "$r/orbit_trapezoid_ib"
+  x cp -r runs/ends_orbit_ib/converge.md runs/ends_orbit_ib/converge.parquet \
+    runs/ends_orbit_ib/charts "$r/orbit_trapezoid_ib/"
+  for t in trapezoid interior; do
+    local sets=()
+    [[ $t == trapezoid ]] && sets=(--set bending_trapezoid=true)
+    x "$B" converge sweeps/two_filaments.toml "${sets[@]}" --refine N=26,39,52 \
+      --from results/campaigns/two_filaments.parquet --subset 8 --jobs "$J" --no-figures \
+      --out "runs/ends_two_ib_$t"
+    x mkdir -p "$r/two_filaments_$t"
+    x cp -r "runs/ends_two_ib_$t/converge.md" "runs/ends_two_ib_$t/converge.parquet" \
+      "$r/two_filaments_$t/"
+  done
+  # the points following the body: ds = c·σ for every L, with the end terms
+  x "$B" converge sweeps/two_filaments.toml --set bending_trapezoid=true --set N=0 \
+    --refine point_spacing=0.51,0.38,0.26 --from results/campaigns/two_filaments.parquet \
+    --subset 8 --jobs "$J" --no-figures --out runs/ends_two_ib_spacing
+  x mkdir -p "$r/two_filaments_spacing"
+  x cp runs/ends_two_ib_spacing/converge.md runs/ends_two_ib_spacing/converge.parquet \
+    "$r/two_filaments_spacing/"
+  x python3 scripts/chain_order.py
+  x python3 scripts/ends_table.py "$r/ends_ib.parquet" "$r/ends_stokeslet.parquet" --md "$r/ends.md"
+  x python3 scripts/ends_table.py results/campaigns/orbit_classes.parquet \
+    runs/ends_orbit_ib/N=26 runs/ends_orbit_ib/N=36 runs/ends_orbit_ib/N=51 \
+    runs/ends_orbit_ib/N=76 results/inextensible/orbit_filtered_n.parquet \
+    "$r/orbit_trapezoid_stokeslet.parquet" --md "$r/orbit_map.md"
+}
+
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness
-  filter inextensible)
+  filter inextensible ends)
 case $topic in
   all) for t in "${all[@]}"; do "$t"; done ;;
   campaigns | thesis | convergence | speed | surrogates | figures | verification | stokeslet \
-    | thickness | filter | inextensible) "$topic" ;;
+    | thickness | filter | inextensible | ends) "$topic" ;;
   *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
 esac
