@@ -40,7 +40,8 @@ pub struct Point {
 }
 
 /// The estimate `μ/(4Ks/ds + 16Kb/ds³)` (C = 1) for the smallest filament spacing of the case
-/// (34.05Kb/ds³ with the trapezoid end terms, [`crate::body::Filament::bending_eigenvalue_factor`]).
+/// (34.05Kb/ds³ with the trapezoid end terms,
+/// [`crate::body::Filament::bending_eigenvalue_factor`]).
 pub fn dt_estimate_c1(spec: &CaseSpec) -> f64 {
     let Ok(b) = spec.build() else { return f64::NAN };
     let re = spec.params.f64("Re").unwrap_or(f64::NAN);
