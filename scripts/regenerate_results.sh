@@ -278,6 +278,12 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
   x mkdir -p "$r/two_filaments_spacing"
   x cp runs/ends_two_ib_spacing/converge.md runs/ends_two_ib_spacing/converge.parquet \
     "$r/two_filaments_spacing/"
+  # the grid column at the N-converged setting (the 1024×256 level ≈ 20 min per case)
+  x "$B" converge "$r/orbit_h_trapezoid.toml" --ladder 256x64,512x128,1024x256 --subset 4 \
+    --jobs "$J" --no-figures --out runs/ends_orbit_h
+  x mkdir -p "$r/orbit_h_trapezoid"
+  x cp -r runs/ends_orbit_h/converge.md runs/ends_orbit_h/converge.parquet \
+    runs/ends_orbit_h/charts "$r/orbit_h_trapezoid/"
   x python3 scripts/chain_order.py
   x python3 scripts/ends_table.py "$r/ends_ib.parquet" "$r/ends_stokeslet.parquet" --md "$r/ends.md"
   x python3 scripts/ends_table.py results/campaigns/orbit_classes.parquet \
