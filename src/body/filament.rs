@@ -416,11 +416,10 @@ impl Filament {
     /// The point indices of the two one-sided end stencils, end point first; none unless
     /// [`Self::trapezoid_ends`] is set and N ≥ 4 (a shorter line has no one-sided stencil).
     fn end_stencils(&self, n: usize) -> impl Iterator<Item = [usize; 4]> {
-        let on = self.trapezoid_ends && n >= 4;
-        let m = n.max(4); // only read when on; keeps the unused stencil in range
-        [[0, 1, 2, 3], [m - 1, m - 2, m - 3, m - 4]]
+        (self.trapezoid_ends && n >= 4)
+            .then(|| [[0, 1, 2, 3], [n - 1, n - 2, n - 3, n - 4]])
             .into_iter()
-            .filter(move |_| on)
+            .flatten()
     }
 
     /// Tension `Ks·(|X_{k+1}−X_k|/ds − 1)` of each of the N−1 links.
