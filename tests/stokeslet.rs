@@ -634,10 +634,7 @@ fn relaxed_beta(n: usize, trapezoid: bool) -> f64 {
             &format!("bending_trapezoid={trapezoid}"),
         ],
     );
-    while b.sim.time() < 0.2 - 1e-12 {
-        b.sim.step().expect("stable");
-    }
-    exterior_angle_mid(b.sim.bodies[0].shape())
+    history(&mut b, 0.2).last().expect("sampled").2
 }
 
 /// The thesis's interior bending sum makes a regularized filament first order in ds: its
