@@ -18,7 +18,7 @@ import sys
 import polars as pl
 
 from run_tables import emit, read_summary, take_md
-from sigma_table import bent, thesis_class
+from sigma_table import class_counts
 
 KEYS = ["K", "Kb"]
 TOL = 0.5
@@ -73,10 +73,7 @@ def tables(d):
                 c = r.filter(pl.col("N") == n)
                 if c.height < 10:  # a ladder of a few cases says nothing about the map
                     continue
-                classes = list(c["orbit_class"])
-                counts = [classes.count("rigid"), classes.count("springy"), classes.count("C"),
-                          sum(k in ("S", "complex") for k in classes)]
-                agree = sum(bent(k) == bent(thesis_class(v)) for k, v in zip(classes, c["VFF"]))
+                counts, agree = class_counts(c)
                 out.append(f"| {name} | {n} | {' / '.join(map(str, counts))} | "
                            f"{agree} of {c.height} |")
         out.append("")

@@ -17,7 +17,7 @@ import sys
 import polars as pl
 
 from run_tables import emit, read_summary, take_md
-from sigma_table import bent, thesis_class
+from sigma_table import class_counts
 
 KEYS = ["K", "Kb"]
 SIGMA = 1.0 / 128.0
@@ -47,9 +47,7 @@ def steps(name, lv):
 
 
 def summary_row(label, d):
-    counts = [d.filter(pl.col("orbit_class") == c).height for c in ("rigid", "springy", "C")]
-    counts.append(d.filter(pl.col("orbit_class").is_in(["S", "complex"])).height)
-    agree = sum(bent(c) == bent(thesis_class(v)) for c, v in zip(d["orbit_class"], d["VFF"]))
+    counts, agree = class_counts(d)
     t = d["tumbling_half_turns"]
     return (f"| {label} | {' / '.join(map(str, counts))} | {agree} of {d.height} | "
             f"{t.max()}, {(t > 1).sum()} |")

@@ -42,6 +42,16 @@ def bent(c):
     return "C" if c in ("C", "S", "complex") else c
 
 
+def class_counts(d):
+    """(rigid, springy, C, S + complex) counts of `d`'s orbit classes, and how many agree with
+    Fig. 4.10's boundaries at their VFF (C, S and complex counted as bent)."""
+    classes = list(d["orbit_class"])
+    counts = [classes.count("rigid"), classes.count("springy"), classes.count("C"),
+              sum(c in ("S", "complex") for c in classes)]
+    agree = sum(bent(c) == bent(thesis_class(v)) for c, v in zip(classes, d["VFF"]))
+    return counts, agree
+
+
 def crossing(rows, level):
     """VFF where min β first drops below `level` (rows sorted by VFF), log-linear."""
     for (v0, b0), (v1, b1) in zip(rows, rows[1:]):
