@@ -156,3 +156,52 @@ fn filaments_starting_inside_the_contact_range_are_refused() {
     .unwrap();
     build("two_filaments_shear", &p).unwrap();
 }
+
+/// The campaign converged in every knob (sweeps/two_filaments_every_knob.toml) builds all of its
+/// 144 cases: none starts inside the one-radius contact range, every filament has ds ≤ 0.26σ
+/// (the same resolution at every L), and with the thesis's D = 0.3 its L = 0.3 cases would be
+/// refused, which is why that file moves them to D = 0.33.
+#[test]
+fn the_every_knob_two_filament_campaign_starts_outside_contact_at_one_resolution() {
+    use ibsweep::campaign::sweep::Sweep;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sweeps")
+        .join("two_filaments_every_knob.toml");
+    let sweep = Sweep::load(&path).unwrap();
+    let cases = sweep.expand().unwrap();
+    assert_eq!(cases.len(), 144);
+    let sigma = 1.0 / 128.0;
+    let mut ratios = Vec::new();
+    for case in &cases {
+        let built = case
+            .build()
+            .unwrap_or_else(|e| panic!("{}: {e}", case.id()));
+        for body in &built.sim.bodies {
+            let ds_over_sigma = body.spacing() / sigma;
+            assert!(
+                ds_over_sigma <= 0.26 + 1e-12,
+                "{}: ds = {ds_over_sigma}σ",
+                case.id()
+            );
+            ratios.push(ds_over_sigma);
+        }
+    }
+    let (lo, hi) = ratios
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &r| (a.min(r), b.max(r)));
+    assert!(
+        hi - lo < 0.01,
+        "ds/σ spans {lo:.4}–{hi:.4} over the lengths"
+    );
+    let at_thesis_d = cases
+        .iter()
+        .find(|c| c.params.f64("L").ok() == Some(0.3))
+        .map(|c| {
+            let mut p = c.params.clone();
+            p.set("D", 0.3).unwrap();
+            ibsweep::scene::build(&c.scene, &p).map(|_| ())
+        })
+        .unwrap();
+    let e = at_thesis_d.unwrap_err();
+    assert_eq!(e.field, "contact_gap", "{e}");
+}

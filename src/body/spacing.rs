@@ -25,7 +25,10 @@
 //! (Hou, Lowengrub & Shelley 1994); the energy it removes is the measure of how far that is
 //! from true here.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::f64::consts::PI;
+use std::rc::Rc;
 
 /// A case whose spacing filter removes, over the run, more than this fraction of the
 /// largest elastic energy its filaments reach is flagged (`filter_flagged`).
@@ -75,19 +78,14 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
     if keep == m - 1 {
         return;
     }
-    let basis = |j: usize, i: usize| (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos();
+    let basis = cosine_basis(m);
     // Removed part of each link: the modes above `keep` (orthogonal, so project directly).
     let mut removed = vec![0.0; m];
     for j in keep + 1..m {
-        let coeff: f64 = links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| l * basis(j, i))
-            .sum::<f64>()
-            * 2.0
-            / m as f64;
-        for (i, r) in removed.iter_mut().enumerate() {
-            *r += coeff * basis(j, i);
+        let row = &basis[j * m..(j + 1) * m];
+        let coeff: f64 = links.iter().zip(row).map(|(l, b)| l * b).sum::<f64>() * 2.0 / m as f64;
+        for (r, b) in removed.iter_mut().zip(row) {
+            *r += coeff * b;
         }
     }
     // Arc-length shift of each interior point: the cumulative removed length before it.
@@ -109,6 +107,30 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
         pts[k][0] += shift * t[0];
         pts[k][1] += shift * t[1];
     }
+}
+
+thread_local! {
+    /// The DCT-II basis of each link count met so far on this thread.
+    static BASES: RefCell<HashMap<usize, Rc<[f64]>>> = RefCell::new(HashMap::new());
+}
+
+/// `cos(π j (i + ½)/m)` for j, i in 0..m, row j at `j·m`: kept per link count and thread,
+/// because evaluating it afresh was 8 % of a two-filament step at N = 149 (perf, one thread).
+/// The same expression as before, so the filter is bitwise unchanged. Past 1024 links (8 MB)
+/// it is made for each call instead of kept.
+fn cosine_basis(m: usize) -> Rc<[f64]> {
+    let make = || -> Rc<[f64]> {
+        (0..m * m)
+            .map(|k| {
+                let (j, i) = (k / m, k % m);
+                (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos()
+            })
+            .collect()
+    };
+    if m > 1024 {
+        return make();
+    }
+    BASES.with(|bases| bases.borrow_mut().entry(m).or_insert_with(make).clone())
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
