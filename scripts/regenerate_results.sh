@@ -3,7 +3,7 @@
 #
 # Usage: scripts/regenerate_results.sh TOPIC|all [--dry-run]
 #   TOPIC: campaigns thesis convergence speed surrogates figures verification stokeslet
-#   thickness filter inextensible ends
+#   thickness filter inextensible ends every_knob
 #   IBSWEEP=path/to/ibsweep (default target/release/ibsweep, built if missing), JOBS=2.
 # Campaigns and ladders run into runs/<name> (resumed, and cached by case id, so a second call
 # recomputes nothing); their tables and figures are written over the files in results/.
@@ -292,11 +292,29 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
     "$r/orbit_trapezoid_stokeslet.parquet" --md "$r/orbit_map.md"
 }
 
+every_knob() { # the campaigns at settings converged in every knob (results/every_knob/)
+  local r=results/every_knob
+  x mkdir -p "$r"
+  table two_filaments_every_knob sweeps/two_filaments_every_knob.toml
+  table orbit_classes_every_knob sweeps/orbit_classes_every_knob.toml
+  # the contact law's range and strength on the 8 cases that can fail
+  x "$B" converge sweeps/two_filaments_every_knob.toml --refine contact_gap=1,0.5,0.25 \
+    --refine contact_strength=3e5,1e6,3e6 --from runs/two_filaments_every_knob/summary.parquet \
+    --subset 8 --jobs "$J" --no-figures --out runs/two_every_knob_contact
+  x mkdir -p "$r/contact"
+  x cp runs/two_every_knob_contact/converge.md runs/two_every_knob_contact/converge.parquet \
+    "$r/contact/"
+  x python3 scripts/every_knob_table.py two results/campaigns/two_filaments.parquet \
+    results/campaigns/two_filaments_every_knob.parquet --md "$r/two_filaments.md"
+  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
+    results/campaigns/orbit_classes_every_knob.parquet --md "$r/orbit_map.md"
+}
+
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness
-  filter inextensible ends)
+  filter inextensible ends every_knob)
 case $topic in
   all) for t in "${all[@]}"; do "$t"; done ;;
   campaigns | thesis | convergence | speed | surrogates | figures | verification | stokeslet \
-    | thickness | filter | inextensible | ends) "$topic" ;;
+    | thickness | filter | inextensible | ends | every_knob) "$topic" ;;
   *) echo "unknown topic '$topic'; one of: ${all[*]} all" >&2; exit 2 ;;
 esac
