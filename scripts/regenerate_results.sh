@@ -304,6 +304,12 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   x mkdir -p "$r/contact"
   x cp runs/two_every_knob_contact/converge.md runs/two_every_knob_contact/converge.parquet \
     "$r/contact/"
+  # the N column at L = 0.3 in this set-up
+  x "$B" converge "$r/two_filaments_l03_n.toml" --refine point_spacing=0.51,0.38,0.26 --subset 4 \
+    --jobs "$J" --no-figures --out runs/two_every_knob_l03_n
+  x mkdir -p "$r/two_filaments_l03_n"
+  x cp runs/two_every_knob_l03_n/converge.md runs/two_every_knob_l03_n/converge.parquet \
+    "$r/two_filaments_l03_n/"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments.parquet \
     results/campaigns/two_filaments_every_knob.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
