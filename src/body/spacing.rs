@@ -78,11 +78,11 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
     if keep == m - 1 {
         return;
     }
-    let basis = cosine_basis(m);
+    let (basis, first_row) = cosine_basis(m, keep + 1);
     // Removed part of each link: the modes above `keep` (orthogonal, so project directly).
     let mut removed = vec![0.0; m];
     for j in keep + 1..m {
-        let row = &basis[j * m..(j + 1) * m];
+        let row = &basis[(j - first_row) * m..(j - first_row + 1) * m];
         let coeff: f64 = links.iter().zip(row).map(|(l, b)| l * b).sum::<f64>() * 2.0 / m as f64;
         for (r, b) in removed.iter_mut().zip(row) {
             *r += coeff * b;
@@ -114,23 +114,31 @@ thread_local! {
     static BASES: RefCell<HashMap<usize, Rc<[f64]>>> = RefCell::new(HashMap::new());
 }
 
-/// `cos(π j (i + ½)/m)` for j, i in 0..m, row j at `j·m`: kept per link count and thread,
-/// because evaluating it afresh was 8 % of a two-filament step at N = 149 (perf, one thread).
-/// The same expression as before, so the filter is bitwise unchanged. Past 1024 links (8 MB)
-/// it is made for each call instead of kept.
-fn cosine_basis(m: usize) -> Rc<[f64]> {
-    let make = || -> Rc<[f64]> {
-        (0..m * m)
-            .map(|k| {
-                let (j, i) = (k / m, k % m);
-                (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos()
-            })
-            .collect()
-    };
+/// Rows `from..m` of `cos(π j (i + ½)/m)`, i in 0..m, row j at `(j − from)·m`.
+fn cosine_rows(m: usize, from: usize) -> Rc<[f64]> {
+    (from * m..m * m)
+        .map(|k| {
+            let (j, i) = (k / m, k % m);
+            (PI * j as f64 * (i as f64 + 0.5) / m as f64).cos()
+        })
+        .collect()
+}
+
+/// The filter's cosine basis from row `needed` on, and the index of its first row: the whole
+/// table, kept per link count and thread, because evaluating it afresh was 8 % of a
+/// two-filament step at N = 149 (perf, one thread); past 1024 links (8 MB) only the rows the
+/// call needs, made for it. The same expression either way, so the filter is bitwise unchanged.
+fn cosine_basis(m: usize, needed: usize) -> (Rc<[f64]>, usize) {
     if m > 1024 {
-        return make();
+        return (cosine_rows(m, needed), needed);
     }
-    BASES.with(|bases| bases.borrow_mut().entry(m).or_insert_with(make).clone())
+    let table = BASES.with(|b| {
+        b.borrow_mut()
+            .entry(m)
+            .or_insert_with(|| cosine_rows(m, 0))
+            .clone()
+    });
+    (table, 0)
 }
 
 fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -190,6 +198,22 @@ mod tests {
         );
         let worst = l.iter().map(|x| (x / mean - 1.0).abs()).fold(0.0, f64::max);
         assert!(worst < 1e-12, "short mode left: {worst}");
+    }
+
+    /// Past 1024 links the filter makes only the rows it needs instead of keeping the table:
+    /// the same numbers, bitwise, and a short mode is still removed.
+    #[test]
+    fn a_long_line_uses_the_needed_rows_and_gets_the_same_basis() {
+        let m = 1100;
+        let (rows, first) = cosine_basis(m, 900);
+        assert_eq!(first, 900);
+        assert_eq!(rows[..], cosine_rows(m, 0)[900 * m..]);
+        let mut short = line_with_mode(m, 1e-4, 1000, 0.2);
+        filter_spacing(&mut short, 0, m, 4.0 * 1e-4); // keeps j ≤ 550
+        let l = links(&short);
+        let mean = l.iter().sum::<f64>() / m as f64;
+        let worst = l.iter().map(|x| (x / mean - 1.0).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-10, "short mode left: {worst}");
     }
 
     #[test]
