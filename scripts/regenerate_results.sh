@@ -40,6 +40,13 @@ ladder() { # NAME SWEEP LADDER SUBSET [--set …]: a converge ladder into result
   x cp -r "runs/converge_$name/converge.md" "runs/converge_$name/converge.parquet" \
     "runs/converge_$name/charts" "results/convergence/$name/"
 }
+refined() { # RUN DEST SWEEP ARGS…: a `converge --refine` into runs/RUN, its tables copied to DEST
+  local run=$1 dest=$2 sweep=$3
+  shift 3
+  x "$B" converge "$sweep" "$@" --jobs "$J" --no-figures --out "runs/$run"
+  x mkdir -p "$dest"
+  x cp "runs/$run/converge.md" "runs/$run/converge.parquet" "$dest/"
+}
 # The 4-point line of points that the free scenes defaulted to before the fixed width.
 LINE=(--set kernel=peskin --set kernel_sigma=0 --set spacing_filter=8)
 G64=(--set kernel=gaussian --set kernel_sigma=0.015625)
@@ -298,18 +305,12 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   table two_filaments_every_knob sweeps/two_filaments_every_knob.toml
   table orbit_classes_every_knob sweeps/orbit_classes_every_knob.toml
   # the contact law's range and strength on the 8 cases that can fail
-  x "$B" converge sweeps/two_filaments_every_knob.toml --refine contact_gap=1,0.5,0.25 \
-    --refine contact_strength=3e5,1e6,3e6 --from runs/two_filaments_every_knob/summary.parquet \
-    --subset 8 --jobs "$J" --no-figures --out runs/two_every_knob_contact
-  x mkdir -p "$r/contact"
-  x cp runs/two_every_knob_contact/converge.md runs/two_every_knob_contact/converge.parquet \
-    "$r/contact/"
+  refined two_every_knob_contact "$r/contact" sweeps/two_filaments_every_knob.toml \
+    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
+    --from runs/two_filaments_every_knob/summary.parquet --subset 8
   # the N column at L = 0.3 in this set-up
-  x "$B" converge "$r/two_filaments_l03_n.toml" --refine point_spacing=0.51,0.38,0.26 --subset 4 \
-    --jobs "$J" --no-figures --out runs/two_every_knob_l03_n
-  x mkdir -p "$r/two_filaments_l03_n"
-  x cp runs/two_every_knob_l03_n/converge.md runs/two_every_knob_l03_n/converge.parquet \
-    "$r/two_filaments_l03_n/"
+  refined two_every_knob_l03_n "$r/two_filaments_l03_n" "$r/two_filaments_l03_n.toml" \
+    --refine point_spacing=0.51,0.38,0.26 --subset 4
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments.parquet \
     results/campaigns/two_filaments_every_knob.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
