@@ -405,6 +405,70 @@ fn provenance_is_recorded_and_results_of_other_code_are_recomputed_unless_reused
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A run that is to recompute the results of other code and is stopped part-way loses only
+/// the case it had started: the others keep their old results (and stay out of the merged
+/// summary, which holds this code's results only) until a run reaches them.
+#[test]
+fn a_stopped_recompute_keeps_the_old_results_it_did_not_reach() {
+    let dir = tmp("stale_stop");
+    // two cases of ≈ 1 s each at 64×16 (5000 steps)
+    let sweep = write(
+        &dir,
+        "two.toml",
+        &STABLE.replace("t_end = 0.04", "t_end = 1.0"),
+    );
+    let out = dir.join("out");
+    assert!(run(&sweep, &out, &[]).status.success());
+    let ids = case_folders(&out);
+    assert_eq!(ids.len(), 2);
+    let done = |id: &str| out.join("cases").join(id).join("done.json").exists();
+    for id in &ids {
+        let p = out.join("cases").join(id).join("case.json");
+        let mut c = json(&p);
+        c["code_hash"] = "src:0123456789abcdef".into();
+        std::fs::write(&p, c.to_string()).unwrap();
+    }
+    let child = spawn_run(&sweep, &out, &["--jobs", "1"]);
+    // stop while the first case is being recomputed (its old result already cleared)
+    wait_for("the first case started", Duration::from_secs(60), || {
+        ids.iter().any(|id| !done(id))
+    });
+    // SAFETY: signalling a child process we started
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    let kept: Vec<&String> = ids.iter().filter(|id| done(id)).collect();
+    assert_eq!(
+        kept.len(),
+        1,
+        "the case the run never started lost its result"
+    );
+    assert!(
+        out.join("cases")
+            .join(kept[0])
+            .join("summary.parquet")
+            .exists(),
+        "{}",
+        kept[0]
+    );
+    // the old result is not merged as if it were this code's
+    assert!(
+        !out.join("summary.parquet").exists()
+            || read_parquet(&out.join("summary.parquet")).unwrap().height() == 0,
+        "{}",
+        text(&o)
+    );
+    // --reuse-stale takes it as it is; the stopped one resumes
+    let o = run(&sweep, &out, &["--reuse-stale"]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("1 already done"), "{}", text(&o));
+    assert_eq!(
+        read_parquet(&out.join("summary.parquet")).unwrap().height(),
+        2
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 // ---- status on running work, progress lines, no empty summary ---------------------------
 
 fn wait_for(what: &str, limit: Duration, mut f: impl FnMut() -> bool) {

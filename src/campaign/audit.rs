@@ -114,7 +114,7 @@ pub fn run_audited(
         None => None,
     };
     if !report.ids.is_empty() {
-        report.summary_rows = write_summary(out, &report.ids)?;
+        report.summary_rows = write_summary(out, &report.summary_ids(out, cfg.reuse_stale))?;
     }
     Ok((report, audited))
 }

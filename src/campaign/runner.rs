@@ -70,6 +70,17 @@ pub struct Report {
 }
 
 impl Report {
+    /// The case ids whose results the merged summary of `out` holds: every case of the
+    /// sweep, less those still holding another code's results when the run was to recompute
+    /// them (`reuse_stale` off) and was stopped first. Their folders keep the old results.
+    pub fn summary_ids(&self, out: &Path, reuse_stale: bool) -> Vec<String> {
+        self.ids
+            .iter()
+            .filter(|id| reuse_stale || !store::made_by_other_code(&case_dir(out, id)))
+            .cloned()
+            .collect()
+    }
+
     /// Whether every case of the run is done (none unstable, failed, elsewhere or left).
     pub fn all_done(&self) -> bool {
         self.already_done + self.finished == self.total && !self.interrupted
@@ -268,7 +279,9 @@ impl Progress {
 }
 
 /// The cases of `cases` left to run, longest expected first; counts the finished ones into
-/// `report` and clears folders made by other code. `None` if `stop` was set meanwhile.
+/// `report`. A folder made by other code is left to run (unless `reuse_stale`) but not
+/// cleared here: [`work_case`] clears it when it starts it, so a run stopped before then
+/// keeps the old result. `None` if `stop` was set meanwhile.
 fn scan<'a>(
     out: &Path,
     cases: Vec<&'a (String, CaseSpec)>,
@@ -284,11 +297,9 @@ fn scan<'a>(
         let dir = case_dir(out, &c.0);
         if store::made_by_other_code(&dir) {
             report.other_code.push(c.0.clone());
-            // under the case's lock, so a runner elsewhere is never cleared under its feet
-            if !cfg.reuse_stale
-                && let Ok(Some(_lock)) = store::try_lock_patiently(&dir)
-            {
-                folder::clear_case(&dir);
+            if !cfg.reuse_stale {
+                pending.push(c);
+                continue;
             }
         }
         match store::case_state(&dir) {
@@ -332,8 +343,12 @@ fn work_case(
             return progress.ended(bar, id, "", &state, 0.0);
         }
     };
-    // another process may have finished it between the scan and the lock
-    if matches!(
+    if !cfg.reuse_stale && store::made_by_other_code(&dir) {
+        // recomputed from here, under the case's lock (a runner elsewhere is never cleared
+        // under its feet); until now the old result stayed, in case the run was stopped
+        folder::clear_case(&dir);
+    } else if matches!(
+        // another process may have finished it between the scan and the lock
         store::case_state_locked(&dir),
         CaseState::Done | CaseState::Unstable
     ) {
@@ -601,7 +616,7 @@ pub fn run_campaign(
 ) -> Result<Report> {
     let mut report = run_cases(sweep, out, cfg, stop)?;
     if !report.ids.is_empty() {
-        let df = store::merged_summary(out, &report.ids)?;
+        let df = store::merged_summary(out, &report.summary_ids(out, cfg.reuse_stale))?;
         report.summary_rows = store::write_summary_frame(out, &df)?;
     }
     Ok(report)

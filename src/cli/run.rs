@@ -168,7 +168,7 @@ fn print_report(args: &Args, r: &Report) {
             if args.reuse_stale {
                 "their results are kept (--reuse-stale)"
             } else {
-                "recomputed"
+                "recomputed (each keeps its old result until this run starts it)"
             }
         );
     }
