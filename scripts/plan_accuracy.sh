@@ -5,7 +5,7 @@
 cd "$(dirname "$0")/.."; mkdir -p "${OUT:-/tmp/plan_accuracy}"
 B=${B:-./target/release/ibsweep}
 SWEEPS=("$@")
-[ ${#SWEEPS[@]} -gt 0 ] || SWEEPS=(sweeps/quick.toml sweeps/membrane.toml sweeps/two_filaments.toml)
+[ ${#SWEEPS[@]} -gt 0 ] || SWEEPS=(sweeps/quick.toml sweeps/membrane.toml sweeps/two_filaments_n26.toml)
 # Prints one Markdown row per sweep (results/speed/plan_accuracy.md).
 for s in "${SWEEPS[@]}"; do
   n=$(basename $s .toml)

@@ -58,6 +58,7 @@ campaigns() {
   table orbit_classes_cosine sweeps/orbit_classes_cosine.toml
   table orbit_classes_fine sweeps/orbit_classes_fine.toml
   table two_filaments sweeps/two_filaments.toml
+  table two_filaments_n26 sweeps/two_filaments_n26.toml
   table two_filaments_thin sweeps/two_filaments_thin.toml
   table two_filaments_converged sweeps/two_filaments_converged.toml
   table two_filaments_coarse sweeps/two_filaments_coarse.toml
@@ -116,10 +117,10 @@ convergence() {
     --set spacing_filter=4
   ladder orbit_classes_gaussian sweeps/orbit_classes.toml 128x32,256x64,512x128 10 "${G64[@]}" \
     --set spacing_filter=4
-  ladder two_filaments_ns_default sweeps/two_filaments.toml 256x64,512x128 8
-  ladder two_filaments_gaussian_thin sweeps/two_filaments.toml 256x64,512x128 8 \
+  ladder two_filaments_ns_default sweeps/two_filaments_n26.toml 256x64,512x128 8
+  ladder two_filaments_gaussian_thin sweeps/two_filaments_n26.toml 256x64,512x128 8 \
     --set scheme=stokes "${G128[@]}" --set spacing_filter=4
-  ladder two_filaments_gaussian sweeps/two_filaments.toml 128x32,256x64,512x128 8 \
+  ladder two_filaments_gaussian sweeps/two_filaments_n26.toml 128x32,256x64,512x128 8 \
     --set scheme=stokes "${G64[@]}" --set spacing_filter=4
   ladder membrane_gaussian sweeps/membrane.toml 128x32,256x64,512x128 6 \
     --set kernel=gaussian --set kernel_sigma=0.03125
@@ -130,8 +131,8 @@ convergence() {
   ladder orbit_classes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}" \
     --set scheme=implicit_cn
   ladder orbit_classes_stokes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}"
-  ladder two_filaments sweeps/two_filaments.toml 128x32,256x64,512x128 8 "${LINE[@]}"
-  ladder two_filaments_4level sweeps/two_filaments.toml 128x32,256x64,512x128,1024x256 2 \
+  ladder two_filaments sweeps/two_filaments_n26.toml 128x32,256x64,512x128 8 "${LINE[@]}"
+  ladder two_filaments_4level sweeps/two_filaments_n26.toml 128x32,256x64,512x128,1024x256 2 \
     "${LINE[@]}"
   ladder two_filaments_tumbler sweeps/two_filaments_tumbler.toml 128x32,256x64,512x128 1
   ladder membrane sweeps/membrane.toml 128x32,256x64,512x128 6 --set kernel=peskin \
@@ -147,8 +148,8 @@ convergence() {
   x "$B" converge sweeps/orbit_classes.toml --set scheme=stokeslet \
     --refine dt=5e-4,2.5e-4,1.25e-4 --subset 42 --jobs "$J" \
     --out runs/converge_orbit_classes_stokeslet_dt
-  x "$B" converge sweeps/two_filaments.toml --set scheme=stokeslet --refine N=26,39,52 \
-    --from results/campaigns/two_filaments.parquet --subset 8 --jobs "$J" \
+  x "$B" converge sweeps/two_filaments_n26.toml --set scheme=stokeslet --refine N=26,39,52 \
+    --from results/campaigns/two_filaments_n26.parquet --subset 8 --jobs "$J" \
     --out runs/converge_two_filaments_stokeslet_n
   for l in orbit_classes_stokeslet_dt two_filaments_stokeslet_n; do
     x mkdir -p "results/convergence/$l"
@@ -271,16 +272,16 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
   for t in trapezoid interior; do
     local sets=()
     [[ $t == trapezoid ]] && sets=(--set bending_trapezoid=true)
-    x "$B" converge sweeps/two_filaments.toml "${sets[@]}" --refine N=26,39,52 \
-      --from results/campaigns/two_filaments.parquet --subset 8 --jobs "$J" --no-figures \
+    x "$B" converge sweeps/two_filaments_n26.toml "${sets[@]}" --refine N=26,39,52 \
+      --from results/campaigns/two_filaments_n26.parquet --subset 8 --jobs "$J" --no-figures \
       --out "runs/ends_two_ib_$t"
     x mkdir -p "$r/two_filaments_$t"
     x cp -r "runs/ends_two_ib_$t/converge.md" "runs/ends_two_ib_$t/converge.parquet" \
       "$r/two_filaments_$t/"
   done
   # the points following the body: ds = c·σ for every L, with the end terms
-  x "$B" converge sweeps/two_filaments.toml --set bending_trapezoid=true --set N=0 \
-    --refine point_spacing=0.51,0.38,0.26 --from results/campaigns/two_filaments.parquet \
+  x "$B" converge sweeps/two_filaments_n26.toml --set bending_trapezoid=true --set N=0 \
+    --refine point_spacing=0.51,0.38,0.26 --from results/campaigns/two_filaments_n26.parquet \
     --subset 8 --jobs "$J" --no-figures --out runs/ends_two_ib_spacing
   x mkdir -p "$r/two_filaments_spacing"
   x cp runs/ends_two_ib_spacing/converge.md runs/ends_two_ib_spacing/converge.parquet \
@@ -302,17 +303,17 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
 every_knob() { # the campaigns at settings converged in every knob (results/every_knob/)
   local r=results/every_knob
   x mkdir -p "$r"
-  table two_filaments_every_knob sweeps/two_filaments_every_knob.toml
+  table two_filaments sweeps/two_filaments.toml
   table orbit_classes_every_knob sweeps/orbit_classes_every_knob.toml
   # the contact law's range and strength on the 8 cases that can fail
-  refined two_every_knob_contact "$r/contact" sweeps/two_filaments_every_knob.toml \
+  refined two_every_knob_contact "$r/contact" sweeps/two_filaments.toml \
     --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
-    --from runs/two_filaments_every_knob/summary.parquet --subset 8
+    --from runs/two_filaments/summary.parquet --subset 8
   # the N column at L = 0.3 in this set-up
   refined two_every_knob_l03_n "$r/two_filaments_l03_n" "$r/two_filaments_l03_n.toml" \
     --refine point_spacing=0.51,0.38,0.26 --subset 4
-  x python3 scripts/every_knob_table.py two results/campaigns/two_filaments.parquet \
-    results/campaigns/two_filaments_every_knob.parquet --md "$r/two_filaments.md"
+  x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
+    results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
     results/campaigns/orbit_classes_every_knob.parquet --md "$r/orbit_map.md"
 }

@@ -422,3 +422,41 @@ fn plan_estimates_at_the_measured_else_calibrated_else_probed_throughput() {
     assert!((given["cpu_seconds_left_estimate"].as_f64().unwrap() - one_case / 1e6).abs() < 1e-6);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The committed campaign tables made by the current case-id rule hold exactly the cases
+/// their sweep expands to, so rerunning the sweep finds them by id (and a sweep file edited
+/// away from its table fails here). Tables made before `stokeslet_walls` joined every case's
+/// parameters (issue 34) carry the ids of that time and are not listed.
+#[test]
+fn committed_campaign_tables_hold_their_sweeps_cases() {
+    use ibsweep::campaign::sweep::Sweep;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for stem in [
+        "two_filaments",
+        "two_filaments_narrow",
+        "orbit_classes_every_knob",
+        "orbit_classes_narrow",
+        "membrane_sigma",
+    ] {
+        let sweep = root.join("sweeps").join(format!("{stem}.toml"));
+        let mut want: Vec<String> = Sweep::load(&sweep)
+            .unwrap()
+            .expand()
+            .unwrap()
+            .iter()
+            .map(|c| c.id())
+            .collect();
+        let table = read_parquet(&root.join(format!("results/campaigns/{stem}.parquet"))).unwrap();
+        let mut have: Vec<String> = frame::text_values(&table, "case_id")
+            .unwrap()
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        want.sort();
+        have.sort();
+        assert_eq!(
+            have, want,
+            "results/campaigns/{stem}.parquet against sweeps/{stem}.toml"
+        );
+    }
+}

@@ -157,16 +157,16 @@ fn filaments_starting_inside_the_contact_range_are_refused() {
     build("two_filaments_shear", &p).unwrap();
 }
 
-/// The campaign converged in every knob (sweeps/two_filaments_every_knob.toml) builds all of its
+/// The ch. 7 campaign, converged in every knob (sweeps/two_filaments.toml), builds all of its
 /// 144 cases: none starts inside the one-radius contact range, every filament has ds ≤ 0.26σ
 /// (the same resolution at every L), and with the thesis's D = 0.3 its L = 0.3 cases would be
 /// refused, which is why that file moves them to D = 0.33.
 #[test]
-fn the_every_knob_two_filament_campaign_starts_outside_contact_at_one_resolution() {
+fn the_two_filament_campaign_starts_outside_contact_at_one_resolution() {
     use ibsweep::campaign::sweep::Sweep;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("sweeps")
-        .join("two_filaments_every_knob.toml");
+        .join("two_filaments.toml");
     let sweep = Sweep::load(&path).unwrap();
     let cases = sweep.expand().unwrap();
     assert_eq!(cases.len(), 144);
