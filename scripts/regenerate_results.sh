@@ -312,6 +312,16 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   # the N column at L = 0.3 in this set-up
   refined two_every_knob_l03_n "$r/two_filaments_l03_n" "$r/two_filaments_l03_n.toml" \
     --refine point_spacing=0.51,0.38,0.26 --subset 4
+  # the grid (dt ∝ h) and dt alone on the 6 cases that can fail, and h on two more at L = 0.3
+  refined two_every_knob_h "$r/two_filaments_h" sweeps/two_filaments.toml \
+    --ladder 256x64,384x96,512x128 --from runs/two_filaments/summary.parquet --subset 6
+  refined two_every_knob_dt "$r/two_filaments_dt" sweeps/two_filaments.toml \
+    --refine dt=5e-4,2.5e-4,1.25e-4 --from runs/two_filaments/summary.parquet --subset 6
+  refined two_every_knob_l03_h "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
+    --ladder 256x64,384x96,512x128 --subset 2
+  # how far a 1 % and a 0.1 % change of the initial C seed move the same 6 cases
+  refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments.toml \
+    --refine seed_c=1.01e-3,1.001e-3,1e-3 --from runs/two_filaments/summary.parquet --subset 6
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
