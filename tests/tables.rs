@@ -451,6 +451,13 @@ fn a_stopped_recompute_keeps_the_old_results_it_did_not_reach() {
         "{}",
         kept[0]
     );
+    // status counts it apart, as work left
+    let st = ibsweep(&["status", s(&out), "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert_eq!(v["counts"]["other_code"], 1, "{v}");
+    assert!(v["counts"]["done"].is_null(), "{v}");
+    let st = ibsweep(&["status", s(&out)]);
+    assert!(text(&st).contains("another build"), "{}", text(&st));
     // the old result is not merged as if it were this code's
     assert!(
         !out.join("summary.parquet").exists()

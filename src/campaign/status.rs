@@ -97,6 +97,10 @@ fn summary_problem(dir: &Path, finished: &[&str]) -> Option<String> {
     })
 }
 
+/// The state name of a finished case whose result another build made (its case.json's code
+/// hash differs from this binary's).
+pub const OTHER_CODE: &str = "other_code";
+
 impl CampaignStatus {
     /// Read the campaign folder `dir`; the time left is for `jobs` workers.
     pub fn read(dir: &Path, jobs: usize) -> anyhow::Result<CampaignStatus> {
@@ -169,8 +173,13 @@ impl CampaignStatus {
     ) {
         let case = case_dir(dir, id);
         let st = store::case_state(&case);
-        *self.counts.entry(st.name()).or_default() += 1;
-        self.states.push(st.name());
+        // a result of other code is recomputed by the next `run` (unless --reuse-stale) and
+        // left out of its merged summary: counted apart, as work left
+        let other_code =
+            matches!(st, CaseState::Done | CaseState::Unstable) && store::made_by_other_code(&case);
+        let name = if other_code { OTHER_CODE } else { st.name() };
+        *self.counts.entry(name).or_default() += 1;
+        self.states.push(name);
         let params = case_params(&self.manifest, &case, id);
         let t_end = params
             .as_ref()
@@ -191,6 +200,7 @@ impl CampaignStatus {
             .and_then(|p| json_case(scene, p, retry_dt))
             .map_or(nan, |c| work_of(&c));
         match &st {
+            _ if other_code => left_costs.push(cost),
             CaseState::Done | CaseState::Unstable => {
                 if let Some(t) = store::case_summary(&case) {
                     let wall = frame::f64_values(&t, "wall_seconds")
@@ -225,7 +235,7 @@ impl CampaignStatus {
             }
             CaseState::Pending => left_costs.push(cost),
         }
-        if st == CaseState::Unstable {
+        if st == CaseState::Unstable && !other_code {
             let reason = store::case_summary(&case)
                 .and_then(|t| frame::text_values(&t, "failure").ok()?.into_iter().next())
                 .unwrap_or_else(|| "unstable (no reason recorded)".into());

@@ -86,6 +86,13 @@ fn write_text(o: &mut String, dir: &Path, s: &CampaignStatus) -> std::fmt::Resul
     for (k, n) in &s.counts {
         writeln!(o, "  {k:<9} {n}")?;
     }
+    if let Some(n) = s.counts.get(crate::campaign::status::OTHER_CODE) {
+        writeln!(
+            o,
+            "  ({n} finished by another build of ibsweep: `ibsweep run` recomputes them, \
+             `--reuse-stale` keeps them)"
+        )?;
+    }
     for line in crate::campaign::slurm::status_lines(dir, &s.ids, &s.states) {
         writeln!(o, "  {line}")?;
     }
