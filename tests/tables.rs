@@ -473,6 +473,10 @@ fn a_stopped_recompute_keeps_the_old_results_it_did_not_reach() {
         read_parquet(&out.join("summary.parquet")).unwrap().height(),
         2
     );
+    // a summary that holds the kept (other code's) result is not out of date
+    let st = ibsweep(&["status", s(&out), "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert!(v["summary_problem"].is_null(), "{v}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -64,8 +64,10 @@ fn manifest_params(manifest: &Manifest, id: &str) -> Option<serde_json::Value> {
     Some(p)
 }
 
-/// What is wrong with the merged summary of `dir`, given the ids of its finished cases.
-fn summary_problem(dir: &Path, finished: &[&str]) -> Option<String> {
+/// What is wrong with the merged summary of `dir`, given the ids of its finished cases and of
+/// those finished by other code (which a `run --reuse-stale` merges and a plain `run` leaves
+/// out, so either is up to date).
+fn summary_problem(dir: &Path, finished: &[&str], other_code: &[&str]) -> Option<String> {
     let path = folder::merged_summary_path(dir);
     if !path.exists() {
         return (!finished.is_empty()).then(|| {
@@ -85,7 +87,8 @@ fn summary_problem(dir: &Path, finished: &[&str]) -> Option<String> {
         .map(|v| v.into_iter().flatten().collect())
         .unwrap_or_default();
     let want: std::collections::BTreeSet<String> = finished.iter().map(|s| s.to_string()).collect();
-    (ids != want || df.height() != want.len()).then(|| {
+    let may = |id: &String| want.contains(id) || other_code.contains(&id.as_str());
+    (!ids.is_superset(&want) || !ids.iter().all(may) || df.height() != ids.len()).then(|| {
         format!(
             "{} has {} row(s) but {} case(s) are finished: it is out of date (`ibsweep merge {}` \
              rewrites it)",
@@ -150,13 +153,16 @@ impl CampaignStatus {
         s.audit_verdict = super::audit::campaign_frame(dir)
             .ok()
             .and_then(|(_, t)| super::audit::verdict(&t));
-        let finished: Vec<&str> = ids
-            .iter()
-            .zip(&s.states)
-            .filter(|(_, st)| matches!(**st, "done" | "unstable"))
-            .map(|(id, _)| id.as_str())
-            .collect();
-        s.summary_problem = summary_problem(dir, &finished);
+        let with_state = |want: &dyn Fn(&str) -> bool| -> Vec<&str> {
+            ids.iter()
+                .zip(&s.states)
+                .filter(|(_, st)| want(st))
+                .map(|(id, _)| id.as_str())
+                .collect()
+        };
+        let finished = with_state(&|st| matches!(st, "done" | "unstable"));
+        let other_code = with_state(&|st| st == OTHER_CODE);
+        s.summary_problem = summary_problem(dir, &finished, &other_code);
         s.ids = ids;
         Ok(s)
     }
