@@ -338,6 +338,13 @@ fn every_time_series_carries_its_case_id_and_export_stacks_them() {
 
 // ---- provenance --------------------------------------------------------------------------
 
+/// Rewrite a case's `case.json` as if another build of ibsweep had made the case.
+fn mark_made_by_other_code(case_json: &Path) {
+    let mut c = json(case_json);
+    c["code_hash"] = "src:0123456789abcdef".into();
+    std::fs::write(case_json, c.to_string()).unwrap();
+}
+
 #[test]
 fn provenance_is_recorded_and_results_of_other_code_are_recomputed_unless_reused() {
     let dir = tmp("stale");
@@ -375,11 +382,7 @@ fn provenance_is_recorded_and_results_of_other_code_are_recomputed_unless_reused
     assert_eq!(finished(&out), first);
 
     // pretend another build made the folder
-    let mark_other = || {
-        let mut c = json(&case_json);
-        c["code_hash"] = "src:0123456789abcdef".into();
-        std::fs::write(&case_json, c.to_string()).unwrap();
-    };
+    let mark_other = || mark_made_by_other_code(&case_json);
     mark_other();
     let o = run(&sweep, &out, &["--reuse-stale"]);
     assert!(o.status.success(), "{}", text(&o));
@@ -423,10 +426,7 @@ fn a_stopped_recompute_keeps_the_old_results_it_did_not_reach() {
     assert_eq!(ids.len(), 2);
     let done = |id: &str| out.join("cases").join(id).join("done.json").exists();
     for id in &ids {
-        let p = out.join("cases").join(id).join("case.json");
-        let mut c = json(&p);
-        c["code_hash"] = "src:0123456789abcdef".into();
-        std::fs::write(&p, c.to_string()).unwrap();
+        mark_made_by_other_code(&out.join("cases").join(id).join("case.json"));
     }
     let child = spawn_run(&sweep, &out, &["--jobs", "1"]);
     // stop while the first case is being recomputed (its old result already cleared)
