@@ -137,6 +137,12 @@ impl Contact {
     /// `bodies[i]` is (points, rest spacing, force accumulator) of filament i; `lx` the
     /// period in x.
     pub fn add_forces(&self, bodies: &mut [ContactBody<'_>], lx: f64) {
+        self.add_forces_with(bodies, lx, true);
+    }
+
+    /// [`Self::add_forces`]; `boxes`: skip the segment runs whose box is out of range of a
+    /// point (off only to test that skipping them changes nothing).
+    fn add_forces_with(&self, bodies: &mut [ContactBody<'_>], lx: f64, boxes: bool) {
         let n = bodies.len();
         for a in 0..n {
             for b in 0..n {
@@ -149,13 +155,18 @@ impl Contact {
                 let na = pa.len();
                 let mut fa = vec![[0.0; 2]; na];
                 let mut fb = vec![[0.0; 2]; pb.len()];
+                let chunks = segment_chunks(pb);
                 for (k, p) in pa.iter().enumerate() {
                     let wk = if k == 0 || k + 1 == na {
                         0.5 * dsa
                     } else {
                         dsa
                     };
-                    for j in 0..pb.len().saturating_sub(1) {
+                    let near = chunks
+                        .iter()
+                        .filter(|c| !boxes || c.gap_to(*p, lx) < self.range * (1.0 + 1e-9) + 1e-12)
+                        .flat_map(|c| c.segments.clone());
+                    for j in near {
                         let (s0, s1) = image_segment(*p, pb[j], pb[j + 1], lx);
                         if point_segment(*p, s0, s1).0 >= self.range {
                             continue;
@@ -193,6 +204,63 @@ impl Contact {
             }
         }
     }
+}
+
+/// Segments per [`SegmentChunk`]: the contact loop tests a point against a chunk's box
+/// before its segments.
+const CHUNK_SEGMENTS: usize = 8;
+
+/// A run of consecutive segments of a polyline and the box that holds them.
+struct SegmentChunk {
+    segments: std::ops::Range<usize>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl SegmentChunk {
+    /// A lower bound on the distance from `p` to any image (period `lx` in x) of the chunk's
+    /// segments: the distance to the nearest image of its box. A point at least the range
+    /// from it feels none of its segments, so skipping them changes no force by a bit.
+    fn gap_to(&self, p: [f64; 2], lx: f64) -> f64 {
+        let (cx, wx) = (
+            0.5 * (self.lo[0] + self.hi[0]),
+            0.5 * (self.hi[0] - self.lo[0]),
+        );
+        let (cy, wy) = (
+            0.5 * (self.lo[1] + self.hi[1]),
+            0.5 * (self.hi[1] - self.lo[1]),
+        );
+        let px = if lx.is_finite() {
+            p[0] - lx * ((p[0] - cx) / lx).round()
+        } else {
+            p[0]
+        };
+        let dx = ((px - cx).abs() - wx).max(0.0);
+        let dy = ((p[1] - cy).abs() - wy).max(0.0);
+        dx.hypot(dy)
+    }
+}
+
+/// The polyline `pb`'s segments in runs of [`CHUNK_SEGMENTS`], each with its box.
+fn segment_chunks(pb: &[[f64; 2]]) -> Vec<SegmentChunk> {
+    let n_seg = pb.len().saturating_sub(1);
+    (0..n_seg)
+        .step_by(CHUNK_SEGMENTS)
+        .map(|j0| {
+            let j1 = (j0 + CHUNK_SEGMENTS).min(n_seg);
+            let mut lo = pb[j0];
+            let mut hi = pb[j0];
+            for q in &pb[j0..=j1] {
+                lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+                hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+            }
+            SegmentChunk {
+                segments: j0..j1,
+                lo,
+                hi,
+            }
+        })
+        .collect()
 }
 
 /// The segment `s0 s1` shifted by a whole period in x so that it lies nearest to `p`.
@@ -418,5 +486,50 @@ mod tests {
         // the length law (round 5) acts at 0.05 = 4.3a
         let old = Contact::new(0.05, 1.0e6).unwrap();
         assert!(old.range > 4.0 * a && old.radius.is_none());
+    }
+
+    /// Skipping the segment runs whose box is out of range changes no force by a bit: wavy
+    /// filament pairs from touching to apart, some across the periodic seam, give forces
+    /// equal to the loop over every segment, and the pairs closest in do feel a force.
+    #[test]
+    fn skipping_far_segment_runs_changes_no_force() {
+        let mut rng = crate::rng::SplitMix64::new(33);
+        let c = Contact::new(0.02, 1.0e6).unwrap();
+        let (lx, n) = (1.0, 60);
+        let mut touched = 0;
+        for trial in 0..200 {
+            let wavy = |rng: &mut crate::rng::SplitMix64, x0: f64, y0: f64| -> Vec<[f64; 2]> {
+                let (amp, angle) = (rng.range(0.0, 0.05), rng.range(0.0, 6.3));
+                (0..n)
+                    .map(|i| {
+                        let s = 0.3 * i as f64 / (n - 1) as f64 - 0.15;
+                        let w = amp * (20.0 * s).sin();
+                        let (sn, cs) = angle.sin_cos();
+                        [x0 + s * cs - w * sn, y0 + s * sn + w * cs]
+                    })
+                    .collect()
+            };
+            // the second filament's centre 0 to 0.1 from the first's, in x across the seam
+            let x0 = if trial % 2 == 0 { 0.5 } else { 0.98 };
+            let a = wavy(&mut rng, x0, 0.2);
+            let d = rng.range(0.0, 0.1);
+            let (bx, by) = (x0 + d + rng.range(0.0, 0.2), 0.2 + rng.range(-d, d));
+            let b = wavy(&mut rng, bx, by);
+            let run = |boxes: bool| {
+                let (mut fa, mut fb) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+                let mut bodies: [ContactBody<'_>; 2] = [
+                    (&a[..], 0.3 / 59.0, &mut fa[..]),
+                    (&b[..], 0.3 / 59.0, &mut fb[..]),
+                ];
+                c.add_forces_with(&mut bodies, lx, boxes);
+                (fa, fb)
+            };
+            let (with, without) = (run(true), run(false));
+            assert_eq!(with, without, "trial {trial}");
+            if with.0.iter().any(|f| f[0] != 0.0 || f[1] != 0.0) {
+                touched += 1;
+            }
+        }
+        assert!(touched > 20, "only {touched} of 200 pairs in contact");
     }
 }

@@ -230,5 +230,101 @@ pub fn interpolate_into(
     }
 }
 
+/// The stencils of one fixed set of points, computed once: the `(node, weight)` pairs of each
+/// point's `u` and `v` families, in the order [`spread`] and [`interpolate_into`] visit them.
+///
+/// The implicit schemes spread and interpolate at the same `X^{n+½}` in every GMRES iteration
+/// and in every column of the preconditioner; recomputing the Gaussian's weights (its `exp`)
+/// each time was a quarter of a two-filament case's run time. Transfers through a
+/// `PointStencils` do the same multiplications and additions in the same order as the plain
+/// functions, so their results are bitwise equal.
+pub struct PointStencils {
+    /// Per point, the end of its `u` pairs and then of its `v` pairs in `nodes`/`weights`.
+    ends: Vec<(usize, usize)>,
+    nodes: Vec<usize>,
+    weights: Vec<f64>,
+}
+
+impl PointStencils {
+    /// The stencils of `points` on `grid` with `kernel`.
+    pub fn new(grid: &Grid, kernel: Kernel, points: &[[f64; 2]]) -> Self {
+        let mut ends = Vec::with_capacity(points.len());
+        let mut nodes = Vec::new();
+        let mut weights = Vec::new();
+        for p in points {
+            for_each_node(grid, kernel, *p, U_NODES, u_rows(grid), |idx, w| {
+                nodes.push(idx);
+                weights.push(w);
+            });
+            let u_end = nodes.len();
+            for_each_node(grid, kernel, *p, V_NODES, v_rows(grid), |idx, w| {
+                nodes.push(idx);
+                weights.push(w);
+            });
+            ends.push((u_end, nodes.len()));
+        }
+        PointStencils {
+            ends,
+            nodes,
+            weights,
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    /// The `(u, v)` pair ranges of point `k`.
+    fn ranges(&self, k: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let start = if k == 0 { 0 } else { self.ends[k - 1].1 };
+        let (u_end, v_end) = self.ends[k];
+        (start..u_end, u_end..v_end)
+    }
+
+    /// [`spread`] at these points: adds the force density of `forces` to `out`.
+    pub fn spread(&self, grid: &Grid, forces: &[[f64; 2]], out: &mut MacVector) {
+        assert_eq!(forces.len(), self.len(), "spread: one force per point");
+        let inv_area = 1.0 / (grid.hx * grid.hy);
+        for (k, force) in forces.iter().enumerate() {
+            let (u, v) = self.ranges(k);
+            let fu = force[0] * inv_area;
+            if fu != 0.0 {
+                for (&idx, &w) in self.nodes[u.clone()].iter().zip(&self.weights[u]) {
+                    out.u[idx] += fu * w;
+                }
+            }
+            let fv = force[1] * inv_area;
+            if fv != 0.0 {
+                for (&idx, &w) in self.nodes[v.clone()].iter().zip(&self.weights[v]) {
+                    out.v[idx] += fv * w;
+                }
+            }
+        }
+    }
+
+    /// [`interpolate_into`] at these points: the velocities of `vel`, written into `out`.
+    pub fn interpolate_into(&self, vel: &MacVector, out: &mut [[f64; 2]]) {
+        assert_eq!(out.len(), self.len(), "interpolate: one output per point");
+        for (k, o) in out.iter_mut().enumerate() {
+            let (u, v) = self.ranges(k);
+            let mut uk = 0.0;
+            for (&idx, &w) in self.nodes[u.clone()].iter().zip(&self.weights[u]) {
+                uk += vel.u[idx] * w;
+            }
+            let mut vk = 0.0;
+            for (&idx, &w) in self.nodes[v.clone()].iter().zip(&self.weights[v]) {
+                vk += vel.v[idx] * w;
+            }
+            *o = [uk, vk];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -463,3 +463,46 @@ fn gaussian_wider_than_its_stencil_is_refused() {
     let mut f = MacVector::zeros(&grid);
     spread(&grid, kernel, &[[1.0, 0.5]], &[[1.0, 0.0]], &mut f);
 }
+
+/// Transfers through [`PointStencils`] are bitwise those of [`spread`] and [`interpolate_into`]
+/// (the implicit schemes rely on it: a cached stencil must not move a committed result), for
+/// every kernel, with points near the walls and across the periodic seam, and with some zero
+/// force components (which spreading skips).
+#[test]
+fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
+    let grid = Grid::new(48, 40, 2.0, 1.0).unwrap();
+    let mut rng = SplitMix64::new(7);
+    for kernel in [
+        Kernel::Cosine4,
+        Kernel::Peskin4,
+        Kernel::Gaussian { sigma: 1.5 / 24.0 },
+    ] {
+        let mut points = random_points(&mut rng, 40, (-0.1, 2.1), (0.0, 1.0));
+        points.extend(random_points(&mut rng, 10, (1.9, 2.0), (0.0, 0.05)));
+        let forces: Vec<[f64; 2]> = (0..points.len())
+            .map(|k| match k % 3 {
+                0 => [0.0, rng.range(-1.0, 1.0)],
+                1 => [rng.range(-1.0, 1.0), 0.0],
+                _ => [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)],
+            })
+            .collect();
+        let stencils = PointStencils::new(&grid, kernel, &points);
+        assert_eq!(stencils.len(), points.len());
+        let (mut plain, mut cached) = (MacVector::zeros(&grid), MacVector::zeros(&grid));
+        spread(&grid, kernel, &points, &forces, &mut plain);
+        stencils.spread(&grid, &forces, &mut cached);
+        assert!(
+            plain.u == cached.u && plain.v == cached.v,
+            "{kernel}: spread differs"
+        );
+        assert!(plain.u.iter().any(|&x| x != 0.0));
+        let vel = random_velocity(&grid, &mut rng);
+        let mut out = vec![[0.0; 2]; points.len()];
+        stencils.interpolate_into(&vel, &mut out);
+        assert_eq!(
+            out,
+            interpolate(&grid, kernel, &vel, &points),
+            "{kernel}: interpolation"
+        );
+    }
+}

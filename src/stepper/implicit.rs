@@ -38,7 +38,7 @@ use super::gmres;
 use super::model::Simulation;
 use crate::error::Instability;
 use crate::fluid::FluidState;
-use crate::ib::{interpolate_into, spread};
+use crate::ib::{PointStencils, interpolate_into, spread};
 use crate::stepper::Scheme;
 use nalgebra::{DMatrix, DVector, Dyn, LU};
 
@@ -128,13 +128,12 @@ fn coupling(sim: &Simulation, theta: f64) -> f64 {
     }
 }
 
-/// `W F`: spread point forces `f` at `mid`, the fluid's response over `dt`, interpolated back.
-/// `pressure`: also the response's pressure (the Stokes solve skips it when only the
-/// velocity is needed, inside GMRES).
+/// `W F`: spread point forces `f` at the points of `stencils` (the filaments' `X^{n+½}`), the
+/// fluid's response over `dt`, interpolated back. `pressure`: also the response's pressure
+/// (the Stokes solve skips it when only the velocity is needed, inside GMRES).
 fn mobility_times(
     sim: &mut Simulation,
-    ids: &[usize],
-    mid: &[[f64; 2]],
+    stencils: &PointStencils,
     f: &[f64],
     response: &mut FluidState,
     out: &mut [f64],
@@ -142,18 +141,7 @@ fn mobility_times(
 ) {
     let field = &mut sim.work.force_field;
     field.fill_zero();
-    let mut off = 0;
-    for &k in ids {
-        let n = sim.bodies[k].n_points();
-        spread(
-            &sim.grid,
-            sim.kernel,
-            &mid[off..off + n],
-            &as_points(&f[2 * off..2 * (off + n)]),
-            field,
-        );
-        off += n;
-    }
+    stencils.spread(&sim.grid, &as_points(f), field);
     if sim.scheme == Scheme::Stokes {
         sim.fluid
             .stokes_response(&sim.work.force_field, response, pressure);
@@ -161,8 +149,8 @@ fn mobility_times(
         sim.fluid
             .response(&sim.work.force_field, sim.dt, 0.5, response);
     }
-    let mut vel = vec![[0.0; 2]; mid.len()];
-    interpolate_into(&sim.grid, sim.kernel, &response.vel, mid, &mut vel);
+    let mut vel = vec![[0.0; 2]; stencils.len()];
+    stencils.interpolate_into(&response.vel, &mut vel);
     for (o, v) in out.chunks_exact_mut(2).zip(&vel) {
         o[0] = v[0];
         o[1] = v[1];
@@ -178,7 +166,7 @@ fn build(
     mid: &[f64],
 ) -> ImplicitCache {
     let n2 = xn.len();
-    let mid_pts = as_points(mid);
+    let stencils = PointStencils::new(&sim.grid, sim.kernel, &as_points(mid));
     let mut response = FluidState::at_rest(&sim.grid);
     // W column by column.
     let mut w = DMatrix::<f64>::zeros(n2, n2);
@@ -186,7 +174,7 @@ fn build(
     let mut col = vec![0.0; n2];
     for c in 0..n2 {
         e[c] = 1.0;
-        mobility_times(sim, ids, &mid_pts, &e, &mut response, &mut col, false);
+        mobility_times(sim, &stencils, &e, &mut response, &mut col, false);
         e[c] = 0.0;
         w.column_mut(c).copy_from_slice(&col);
     }
@@ -372,18 +360,20 @@ pub(crate) fn force_solve(
             c
         }
     };
+    // Every transfer of this step's solve is at X^{n+½}: its stencils once.
+    let stencils = PointStencils::new(&sim.grid, sim.kernel, mid_pts);
     let mut dx = if cache.last_dx.len() == b.len() {
         cache.last_dx.clone()
     } else {
         b.to_vec()
     };
-    let mut outcome = solve(sim, ids, theta, xn, mid_pts, b, &mut dx, &mut cache);
+    let mut outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
         sim.implicit_stats.builds += 1;
         cache = build(sim, ids, theta, xn, mid);
         dx.copy_from_slice(b);
-        outcome = solve(sim, ids, theta, xn, mid_pts, b, &mut dx, &mut cache);
+        outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
         if !outcome.converged {
             return Err(Instability::LinearSolve {
                 iterations: outcome.iterations,
@@ -406,7 +396,7 @@ pub(crate) fn force_solve(
         > build_cost + cache.iterations_since_build as f64;
     cache.last_dx.clone_from(&dx);
 
-    add_implicit_response(sim, ids, theta, xn, mid_pts, &dx, &mut cache);
+    add_implicit_response(sim, ids, theta, xn, &stencils, &dx, &mut cache);
     sim.work.implicit = Some(cache);
     Ok(())
 }
@@ -417,7 +407,7 @@ fn add_implicit_response(
     ids: &[usize],
     theta: f64,
     xn: &[f64],
-    mid_pts: &[[f64; 2]],
+    stencils: &PointStencils,
     dx: &[f64],
     cache: &mut ImplicitCache,
 ) {
@@ -427,15 +417,7 @@ fn add_implicit_response(
         *v *= theta;
     }
     let mut scratch = vec![0.0; dx.len()];
-    mobility_times(
-        sim,
-        ids,
-        mid_pts,
-        &kdx,
-        &mut cache.response,
-        &mut scratch,
-        true,
-    );
+    mobility_times(sim, stencils, &kdx, &mut cache.response, &mut scratch, true);
     let r = &cache.response;
     for (a, d) in sim.fluid_state.vel.u.iter_mut().zip(&r.vel.u) {
         *a += d;
@@ -477,7 +459,7 @@ fn solve(
     ids: &[usize],
     theta: f64,
     xn: &[f64],
-    mid_pts: &[[f64; 2]],
+    stencils: &PointStencils,
     b: &[f64],
     dx: &mut [f64],
     cache: &mut ImplicitCache,
@@ -491,7 +473,7 @@ fn solve(
     gmres::solve(
         |v, out| {
             jacobian_times(sim, ids, xn, v, &mut kv);
-            mobility_times(sim, ids, mid_pts, &kv, response, &mut wkv, false);
+            mobility_times(sim, stencils, &kv, response, &mut wkv, false);
             for i in 0..n2 {
                 out[i] = v[i] + scale * wkv[i];
             }
