@@ -34,13 +34,14 @@
 //!
 //! [`FluidSolver::response`]: crate::fluid::FluidSolver::response
 
+use super::dense_lu::DenseLu;
 use super::gmres;
 use super::model::Simulation;
 use crate::error::Instability;
 use crate::fluid::FluidState;
 use crate::ib::{PointStencils, interpolate_into, spread};
 use crate::stepper::Scheme;
-use nalgebra::{DMatrix, DVector, Dyn, LU};
+use nalgebra::DMatrix;
 
 /// Relative residual of the force solve. Its error is a force perturbation `θK·r` for one
 /// step; on the tethered filament 1e-6 moves θ(t) by < 1e-7° against 1e-10.
@@ -71,7 +72,7 @@ pub struct ImplicitCache {
     /// Linearisation and spreading points it was built at (all filaments, flattened).
     xn: Vec<f64>,
     mid: Vec<f64>,
-    lu: LU<f64, Dyn, Dyn>,
+    lu: DenseLu,
     /// Rebuild before the next step (the last solve was slow).
     stale: bool,
     /// Solves and GMRES iterations since the build.
@@ -196,7 +197,7 @@ fn build(
         theta,
         xn: xn.to_vec(),
         mid: mid.to_vec(),
-        lu: a.lu(),
+        lu: DenseLu::new(a),
         stale: false,
         age: 0,
         iterations_since_build: 0,
@@ -478,10 +479,7 @@ fn solve(
                 out[i] = v[i] + scale * wkv[i];
             }
         },
-        |v, out| match lu.solve(&DVector::from_column_slice(v)) {
-            Some(s) => out.copy_from_slice(s.as_slice()),
-            None => out.copy_from_slice(v),
-        },
+        |v, out| lu.solve_into(v, out),
         b,
         dx,
         TOLERANCE,

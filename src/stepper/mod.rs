@@ -23,6 +23,7 @@
 //! the Gaussian blob the `stokes` scheme converges to, with the same implicit step
 //! ([`stokeslet`], [`crate::stokeslet`]).
 
+mod dense_lu;
 pub mod gmres;
 pub mod implicit;
 pub mod model;
