@@ -243,6 +243,9 @@ pub struct PointStencils {
     ends: Vec<(usize, usize)>,
     nodes: Vec<usize>,
     weights: Vec<f64>,
+    /// `1/(hx·hy)` and the `u`, `v` lengths of the grid the stencils were made on.
+    inv_area: f64,
+    field_lens: (usize, usize),
 }
 
 impl PointStencils {
@@ -267,7 +270,18 @@ impl PointStencils {
             ends,
             nodes,
             weights,
+            inv_area: 1.0 / (grid.hx * grid.hy),
+            field_lens: (grid.cells(), grid.v_len()),
         }
+    }
+
+    /// Panics unless `field` is a MAC vector of the stencils' grid.
+    fn check_field(&self, field: &MacVector, what: &str) {
+        assert_eq!(
+            (field.u.len(), field.v.len()),
+            self.field_lens,
+            "{what}: the field is not on the stencils' grid"
+        );
     }
 
     /// Number of points.
@@ -288,9 +302,10 @@ impl PointStencils {
     }
 
     /// [`spread`] at these points: adds the force density of `forces` to `out`.
-    pub fn spread(&self, grid: &Grid, forces: &[[f64; 2]], out: &mut MacVector) {
+    pub fn spread(&self, forces: &[[f64; 2]], out: &mut MacVector) {
         assert_eq!(forces.len(), self.len(), "spread: one force per point");
-        let inv_area = 1.0 / (grid.hx * grid.hy);
+        self.check_field(out, "spread");
+        let inv_area = self.inv_area;
         for (k, force) in forces.iter().enumerate() {
             let (u, v) = self.ranges(k);
             let fu = force[0] * inv_area;
@@ -311,6 +326,7 @@ impl PointStencils {
     /// [`interpolate_into`] at these points: the velocities of `vel`, written into `out`.
     pub fn interpolate_into(&self, vel: &MacVector, out: &mut [[f64; 2]]) {
         assert_eq!(out.len(), self.len(), "interpolate: one output per point");
+        self.check_field(vel, "interpolate");
         for (k, o) in out.iter_mut().enumerate() {
             let (u, v) = self.ranges(k);
             let mut uk = 0.0;

@@ -490,19 +490,16 @@ fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
         assert_eq!(stencils.len(), points.len());
         let (mut plain, mut cached) = (MacVector::zeros(&grid), MacVector::zeros(&grid));
         spread(&grid, kernel, &points, &forces, &mut plain);
-        stencils.spread(&grid, &forces, &mut cached);
-        assert!(
-            plain.u == cached.u && plain.v == cached.v,
-            "{kernel}: spread differs"
-        );
+        stencils.spread(&forces, &mut cached);
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&plain.u), bits(&cached.u), "{kernel}: spread u");
+        assert_eq!(bits(&plain.v), bits(&cached.v), "{kernel}: spread v");
         assert!(plain.u.iter().any(|&x| x != 0.0));
         let vel = random_velocity(&grid, &mut rng);
         let mut out = vec![[0.0; 2]; points.len()];
         stencils.interpolate_into(&vel, &mut out);
-        assert_eq!(
-            out,
-            interpolate(&grid, kernel, &vel, &points),
-            "{kernel}: interpolation"
-        );
+        let want = interpolate(&grid, kernel, &vel, &points);
+        let (got, want) = (bits(out.as_flattened()), bits(want.as_flattened()));
+        assert_eq!(got, want, "{kernel}: interpolation");
     }
 }

@@ -4,8 +4,9 @@
 //! nalgebra's `LU::solve` runs each column update through a strided `axpy` that also
 //! multiplies by a unit `c` and `beta` (three products per entry, not vectorised). On the
 //! two-filament campaign's 600 × 600 factors that was a fifth of a case's time. These sweeps
-//! form the same product and the same sum per entry in the same order (`(−b_i)·l_ri + y_r`;
-//! the multiplications by one are exact), so the solution is bitwise nalgebra's.
+//! form the same product and the same sum per entry, entries in the same order: nalgebra's
+//! `((−b_i)·l_ri)·1 + 1·y_r` is `y_r + (−b_i)·l_ri` here (the products by one are exact and
+//! IEEE addition commutes), so the solution is bitwise nalgebra's for finite data.
 
 use nalgebra::{DMatrix, DVector, Dyn, PermutationSequence};
 
@@ -93,7 +94,8 @@ mod tests {
                 let mut out = vec![0.0; n];
                 lu.solve_into(&v, &mut out);
                 let want = reference.solve(&DVector::from_column_slice(&v)).unwrap();
-                assert_eq!(out.as_slice(), want.as_slice(), "n = {n}");
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&out), bits(want.as_slice()), "n = {n}");
             }
         }
         let mut a = DMatrix::from_fn(4, 4, |r, c| (r + c) as f64);

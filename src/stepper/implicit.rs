@@ -142,7 +142,7 @@ fn mobility_times(
 ) {
     let field = &mut sim.work.force_field;
     field.fill_zero();
-    stencils.spread(&sim.grid, &as_points(f), field);
+    stencils.spread(&as_points(f), field);
     if sim.scheme == Scheme::Stokes {
         sim.fluid
             .stokes_response(&sim.work.force_field, response, pressure);
