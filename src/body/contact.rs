@@ -164,7 +164,7 @@ impl Contact {
                     };
                     let near = chunks
                         .iter()
-                        .filter(|c| !boxes || c.gap_to(*p, lx) < self.range * (1.0 + 1e-9) + 1e-12)
+                        .filter(|c| !boxes || c.may_reach(*p, lx, self.range))
                         .flat_map(|c| c.segments.clone());
                     for j in near {
                         let (s0, s1) = image_segment(*p, pb[j], pb[j + 1], lx);
@@ -215,9 +215,19 @@ struct SegmentChunk {
     segments: std::ops::Range<usize>,
     lo: [f64; 2],
     hi: [f64; 2],
+    /// Every point of the run is finite (`min`/`max` would leave a NaN out of the box).
+    finite: bool,
 }
 
 impl SegmentChunk {
+    /// Whether `p` may be within `range` of one of the chunk's segments: false only when the
+    /// gap to its box is at least the range beyond rounding. A non-finite point or run is
+    /// never skipped, so its forces come out as without the boxes.
+    fn may_reach(&self, p: [f64; 2], lx: f64, range: f64) -> bool {
+        let finite = self.finite && p[0].is_finite() && p[1].is_finite();
+        !(finite && self.gap_to(p, lx) >= range * (1.0 + 1e-9) + 1e-12)
+    }
+
     /// A lower bound on the distance from `p` to any image (period `lx` in x) of the chunk's
     /// segments: the distance to the nearest image of its box. A point at least the range
     /// from it feels none of its segments, so skipping them changes no force by a bit.
@@ -258,6 +268,7 @@ fn segment_chunks(pb: &[[f64; 2]]) -> Vec<SegmentChunk> {
                 segments: j0..j1,
                 lo,
                 hi,
+                finite: pb[j0..=j1].iter().flatten().all(|x| x.is_finite()),
             }
         })
         .collect()
@@ -489,15 +500,16 @@ mod tests {
     }
 
     /// Skipping the segment runs whose box is out of range changes no force by a bit: wavy
-    /// filament pairs from touching to apart, some across the periodic seam, give forces
-    /// equal to the loop over every segment, and the pairs closest in do feel a force.
+    /// filament pairs from touching to apart, some through the periodic seam and some without
+    /// a period, give the forces of the loop over every segment, and in each kind some pairs
+    /// feel a force; a NaN point still gets NaN forces.
     #[test]
     fn skipping_far_segment_runs_changes_no_force() {
         let mut rng = crate::rng::SplitMix64::new(33);
         let c = Contact::new(0.02, 1.0e6).unwrap();
         let (lx, n) = (1.0, 60);
-        let mut touched = 0;
-        for trial in 0..200 {
+        let mut touched = [0; 3];
+        for trial in 0..300 {
             let wavy = |rng: &mut crate::rng::SplitMix64, x0: f64, y0: f64| -> Vec<[f64; 2]> {
                 let (amp, angle) = (rng.range(0.0, 0.05), rng.range(0.0, 6.3));
                 (0..n)
@@ -509,12 +521,25 @@ mod tests {
                     })
                     .collect()
             };
-            // the second filament's centre 0 to 0.1 from the first's, in x across the seam
-            let x0 = if trial % 2 == 0 { 0.5 } else { 0.98 };
+            // the second filament's centre 0 to 0.3 from the first's; every third pair in
+            // wrapped coordinates (one by x = 0.02, the other by 0.98, near through the seam)
+            let x0 = if trial % 3 == 2 { 0.02 } else { 0.5 };
             let a = wavy(&mut rng, x0, 0.2);
             let d = rng.range(0.0, 0.1);
-            let (bx, by) = (x0 + d + rng.range(0.0, 0.2), 0.2 + rng.range(-d, d));
+            let gap = d + rng.range(0.0, 0.2);
+            let bx = if trial % 3 == 2 {
+                x0 - gap + lx
+            } else {
+                x0 + gap
+            };
+            let by = 0.2 + rng.range(-d, d);
             let b = wavy(&mut rng, bx, by);
+            // a quarter of the plain pairs without a period
+            let lx = if trial % 3 == 0 && trial % 4 == 0 {
+                f64::INFINITY
+            } else {
+                lx
+            };
             let run = |boxes: bool| {
                 let (mut fa, mut fb) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
                 let mut bodies: [ContactBody<'_>; 2] = [
@@ -525,11 +550,34 @@ mod tests {
                 (fa, fb)
             };
             let (with, without) = (run(true), run(false));
-            assert_eq!(with, without, "trial {trial}");
+            let bits = |f: &[[f64; 2]]| f.as_flattened().iter().map(|x| x.to_bits()).collect();
+            let (w, o): (Vec<u64>, Vec<u64>) = (bits(&with.0), bits(&without.0));
+            assert_eq!(w, o, "trial {trial}: filament 1");
+            let (w, o): (Vec<u64>, Vec<u64>) = (bits(&with.1), bits(&without.1));
+            assert_eq!(w, o, "trial {trial}: filament 2");
             if with.0.iter().any(|f| f[0] != 0.0 || f[1] != 0.0) {
-                touched += 1;
+                touched[trial % 3] += 1;
             }
         }
-        assert!(touched > 20, "only {touched} of 200 pairs in contact");
+        // contact in each kind of pair, through the seam included
+        assert!(
+            touched.iter().all(|&t| t > 5),
+            "pairs in contact: {touched:?}"
+        );
+        // a NaN point gets NaN forces as without the boxes, however far the other body is
+        let far: Vec<[f64; 2]> = (0..n).map(|i| [0.5 + 0.005 * i as f64, 0.9]).collect();
+        let mut near: Vec<[f64; 2]> = far.iter().map(|p| [p[0], 0.2]).collect();
+        near[3][0] = f64::NAN;
+        let (mut fa, mut fb) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+        let mut bodies: [ContactBody<'_>; 2] = [
+            (&near[..], 0.005, &mut fa[..]),
+            (&far[..], 0.005, &mut fb[..]),
+        ];
+        c.add_forces(&mut bodies, lx);
+        assert!(
+            fa[3][0].is_nan() && fb.iter().any(|f| f[0].is_nan()),
+            "{:?}",
+            fa[3]
+        );
     }
 }
