@@ -230,49 +230,105 @@ pub fn interpolate_into(
     }
 }
 
-/// The stencils of one fixed set of points, computed once: the `(node, weight)` pairs of each
-/// point's `u` and `v` families, in the order [`spread`] and [`interpolate_into`] visit them.
+/// The stencils of one fixed set of points, computed once: for each point and staggered
+/// family, the rows it touches (their start index and `y` weight, wall rows left out) and its
+/// columns (wrapped index and `x` weight), in the order [`spread`] and [`interpolate_into`]
+/// visit them. Kept separable, so the memory is `O(rows + columns)` per point, not their
+/// product (a Gaussian of σ = 4h touches 41 × 41 nodes).
 ///
 /// The implicit schemes spread and interpolate at the same `X^{n+½}` in every GMRES iteration
 /// and in every column of the preconditioner; recomputing the Gaussian's weights (its `exp`)
 /// each time was a quarter of a two-filament case's run time. Transfers through a
-/// `PointStencils` do the same multiplications and additions in the same order as the plain
-/// functions, so their results are bitwise equal.
+/// `PointStencils` form the same products `wx·wy`, multiply and add them in the same order as
+/// the plain functions, so their results are bitwise equal.
 pub struct PointStencils {
-    /// Per point, the end of its `u` pairs and then of its `v` pairs in `nodes`/`weights`.
-    ends: Vec<(usize, usize)>,
-    nodes: Vec<usize>,
-    weights: Vec<f64>,
+    /// Per point and family (`u` then `v`): its range in `rows` and in `cols`.
+    spans: Vec<[(usize, usize); 2]>,
+    /// `(j·nx, wy)` of each touched row.
+    rows: Vec<Weighted>,
+    /// `(i, wx)` of each touched column.
+    cols: Vec<Weighted>,
     /// `1/(hx·hy)` and the `u`, `v` lengths of the grid the stencils were made on.
     inv_area: f64,
     field_lens: (usize, usize),
 }
 
+/// A row's start index or a column's index, with its one-axis weight.
+type Weighted = (usize, f64);
+
+impl<const M: usize> Stencil<M> {
+    /// Appends the rows in `rows_lo..rows_hi` with a non-zero weight and every column to
+    /// `st` (the nodes [`Stencil::for_each`] visits), and returns their spans.
+    fn append_to(
+        &self,
+        nx: usize,
+        (rows_lo, rows_hi): (i64, i64),
+        st: &mut PointStencils,
+    ) -> (usize, usize) {
+        let (r0, c0) = (st.rows.len(), st.cols.len());
+        for (b, &wy) in self.wy.iter().take(self.nrows).enumerate() {
+            let j = self.row0 + b as i64;
+            if j >= rows_lo && j < rows_hi && wy != 0.0 {
+                st.rows.push((j as usize * nx, wy));
+            }
+        }
+        let cols = self.cols.iter().zip(&self.wx).take(self.ncols);
+        st.cols.extend(cols.map(|(&i, &wx)| (i, wx)));
+        (r0, c0)
+    }
+}
+
 impl PointStencils {
     /// The stencils of `points` on `grid` with `kernel`.
     pub fn new(grid: &Grid, kernel: Kernel, points: &[[f64; 2]]) -> Self {
-        let mut ends = Vec::with_capacity(points.len());
-        let mut nodes = Vec::new();
-        let mut weights = Vec::new();
-        for p in points {
-            for_each_node(grid, kernel, *p, U_NODES, u_rows(grid), |idx, w| {
-                nodes.push(idx);
-                weights.push(w);
-            });
-            let u_end = nodes.len();
-            for_each_node(grid, kernel, *p, V_NODES, v_rows(grid), |idx, w| {
-                nodes.push(idx);
-                weights.push(w);
-            });
-            ends.push((u_end, nodes.len()));
-        }
-        PointStencils {
-            ends,
-            nodes,
-            weights,
+        let mut st = PointStencils {
+            spans: Vec::with_capacity(points.len()),
+            rows: Vec::new(),
+            cols: Vec::new(),
             inv_area: 1.0 / (grid.hx * grid.hy),
             field_lens: (grid.cells(), grid.v_len()),
+        };
+        for p in points {
+            let mut spans = [(0, 0); 2];
+            for (span, (family, rows)) in spans
+                .iter_mut()
+                .zip([(U_NODES, u_rows(grid)), (V_NODES, v_rows(grid))])
+            {
+                let (ox, oy) = family;
+                *span = match kernel {
+                    Kernel::Gaussian { sigma } => {
+                        Stencil::gaussian(grid, sigma, p[0], p[1], ox, oy)
+                            .append_to(grid.nx, rows, &mut st)
+                    }
+                    k => Stencil::four_point(grid, k, p[0], p[1], ox, oy)
+                        .append_to(grid.nx, rows, &mut st),
+                };
+            }
+            st.spans.push(spans);
         }
+        st
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.spans.is_empty()
+    }
+
+    /// The rows and columns of point `k`'s family `f` (0: `u`, 1: `v`).
+    fn nodes(&self, k: usize, f: usize) -> (&[Weighted], &[Weighted]) {
+        let (r0, c0) = self.spans[k][f];
+        // the next family's (or point's) start ends this one
+        let (r1, c1) = match (f, self.spans.get(k + 1)) {
+            (0, _) => self.spans[k][1],
+            (_, Some(next)) => next[0],
+            (_, None) => (self.rows.len(), self.cols.len()),
+        };
+        (&self.rows[r0..r1], &self.cols[c0..c1])
     }
 
     /// Panics unless `field` is a MAC vector of the stencils' grid.
@@ -284,40 +340,21 @@ impl PointStencils {
         );
     }
 
-    /// Number of points.
-    pub fn len(&self) -> usize {
-        self.ends.len()
-    }
-
-    /// Whether there are no points.
-    pub fn is_empty(&self) -> bool {
-        self.ends.is_empty()
-    }
-
-    /// The `(u, v)` pair ranges of point `k`.
-    fn ranges(&self, k: usize) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
-        let start = if k == 0 { 0 } else { self.ends[k - 1].1 };
-        let (u_end, v_end) = self.ends[k];
-        (start..u_end, u_end..v_end)
-    }
-
     /// [`spread`] at these points: adds the force density of `forces` to `out`.
     pub fn spread(&self, forces: &[[f64; 2]], out: &mut MacVector) {
         assert_eq!(forces.len(), self.len(), "spread: one force per point");
         self.check_field(out, "spread");
-        let inv_area = self.inv_area;
         for (k, force) in forces.iter().enumerate() {
-            let (u, v) = self.ranges(k);
-            let fu = force[0] * inv_area;
-            if fu != 0.0 {
-                for (&idx, &w) in self.nodes[u.clone()].iter().zip(&self.weights[u]) {
-                    out.u[idx] += fu * w;
+            for (f, field) in [&mut out.u, &mut out.v].into_iter().enumerate() {
+                let fk = force[f] * self.inv_area;
+                if fk == 0.0 {
+                    continue;
                 }
-            }
-            let fv = force[1] * inv_area;
-            if fv != 0.0 {
-                for (&idx, &w) in self.nodes[v.clone()].iter().zip(&self.weights[v]) {
-                    out.v[idx] += fv * w;
+                let (rows, cols) = self.nodes(k, f);
+                for &(row_start, wy) in rows {
+                    for &(i, wx) in cols {
+                        field[row_start + i] += fk * (wx * wy);
+                    }
                 }
             }
         }
@@ -328,16 +365,16 @@ impl PointStencils {
         assert_eq!(out.len(), self.len(), "interpolate: one output per point");
         self.check_field(vel, "interpolate");
         for (k, o) in out.iter_mut().enumerate() {
-            let (u, v) = self.ranges(k);
-            let mut uk = 0.0;
-            for (&idx, &w) in self.nodes[u.clone()].iter().zip(&self.weights[u]) {
-                uk += vel.u[idx] * w;
+            for (f, field) in [&vel.u, &vel.v].into_iter().enumerate() {
+                let (rows, cols) = self.nodes(k, f);
+                let mut sum = 0.0;
+                for &(row_start, wy) in rows {
+                    for &(i, wx) in cols {
+                        sum += field[row_start + i] * (wx * wy);
+                    }
+                }
+                o[f] = sum;
             }
-            let mut vk = 0.0;
-            for (&idx, &w) in self.nodes[v.clone()].iter().zip(&self.weights[v]) {
-                vk += vel.v[idx] * w;
-            }
-            *o = [uk, vk];
         }
     }
 }
