@@ -73,8 +73,8 @@ def main(argv):
         sys.exit(__doc__)
     base, new = argv
     names = labels if labels and len(labels) == 2 else [base, new]
-    lines = [f"A/B of {names[0]} (base) and {names[1]} (new): {len(CASES)} two-filament cases at "
-             f"the ch. 7 campaign's settings, t_end = {t_end}, one thread, the binaries "
+    lines = [f"A/B of {names[0]} (base) and {names[1]} (new): {len(CASES)} two-filament cases",
+             f"at the ch. 7 campaign's settings, t_end = {t_end}, one thread, the binaries",
              f"alternated {repeats}×; median elapsed seconds (`scripts/bench_ab.py`).", "",
              "| L | K | Kb | base s | new s | base/new | bitwise equal |",
              "|---|---|---|---|---|---|---|"]
