@@ -466,8 +466,8 @@ fn gaussian_wider_than_its_stencil_is_refused() {
 
 /// Transfers through [`PointStencils`] are bitwise those of [`spread`] and [`interpolate_into`]
 /// (the implicit schemes rely on it: a cached stencil must not move a committed result), for
-/// every kernel, with points near the walls and across the periodic seam, and with some zero
-/// force components (which spreading skips).
+/// every kernel, with points near, on and beyond the walls, on node rows and across the
+/// periodic seam, some zero force components (which spreading skips) and a NaN one.
 #[test]
 fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
     let grid = Grid::new(48, 40, 2.0, 1.0).unwrap();
@@ -476,9 +476,13 @@ fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
         Kernel::Cosine4,
         Kernel::Peskin4,
         Kernel::Gaussian { sigma: 1.5 / 24.0 },
+        // the widest the scenes accept along y: 5.6 hy
+        Kernel::Gaussian { sigma: 0.14 },
     ] {
         let mut points = random_points(&mut rng, 40, (-0.1, 2.1), (0.0, 1.0));
         points.extend(random_points(&mut rng, 10, (1.9, 2.0), (0.0, 0.05)));
+        // beyond a wall, and on a u row and a v row (zero-weight rows of the 4-point kernels)
+        points.extend([[0.7, -0.01], [0.9, 1.01], [1.1, 10.5 / 40.0], [0.3, 0.25]]);
         let forces: Vec<[f64; 2]> = (0..points.len())
             .map(|k| match k % 3 {
                 0 => [0.0, rng.range(-1.0, 1.0)],
@@ -486,6 +490,9 @@ fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
                 _ => [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)],
             })
             .collect();
+        // a NaN force spreads NaN, as on the plain path
+        let mut forces = forces;
+        forces[7] = [f64::NAN, 0.3];
         let stencils = PointStencils::new(&grid, kernel, &points);
         assert_eq!(stencils.len(), points.len());
         let (mut plain, mut cached) = (MacVector::zeros(&grid), MacVector::zeros(&grid));
@@ -494,7 +501,7 @@ fn cached_stencils_transfer_bitwise_like_the_plain_functions() {
         let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&plain.u), bits(&cached.u), "{kernel}: spread u");
         assert_eq!(bits(&plain.v), bits(&cached.v), "{kernel}: spread v");
-        assert!(plain.u.iter().any(|&x| x != 0.0));
+        assert!(plain.u.iter().any(|&x| x != 0.0) && plain.u.iter().any(|x| x.is_nan()));
         let vel = random_velocity(&grid, &mut rng);
         let mut out = vec![[0.0; 2]; points.len()];
         stencils.interpolate_into(&vel, &mut out);
