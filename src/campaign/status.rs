@@ -87,7 +87,8 @@ fn summary_problem(dir: &Path, finished: &[&str], other_code: &[&str]) -> Option
         .map(|v| v.into_iter().flatten().collect())
         .unwrap_or_default();
     let want: std::collections::BTreeSet<String> = finished.iter().map(|s| s.to_string()).collect();
-    let may = |id: &String| want.contains(id) || other_code.contains(&id.as_str());
+    let other: std::collections::BTreeSet<&str> = other_code.iter().copied().collect();
+    let may = |id: &String| want.contains(id) || other.contains(id.as_str());
     (!ids.is_superset(&want) || !ids.iter().all(may) || df.height() != ids.len()).then(|| {
         format!(
             "{} has {} row(s) but {} case(s) are finished: it is out of date (`ibsweep merge {}` \

@@ -8,7 +8,7 @@
 //! `((−b_i)·l_ri)·1 + 1·y_r` is `y_r + (−b_i)·l_ri` here (the products by one are exact and
 //! IEEE addition commutes), so the solution is bitwise nalgebra's for finite data.
 
-use nalgebra::{DMatrix, DVector, Dyn, PermutationSequence};
+use nalgebra::{DMatrix, DVectorViewMut, Dyn, PermutationSequence};
 
 /// `P A = L U` with unit-diagonal `L`, stored as nalgebra stores it: one column-major
 /// matrix holding `L` below the diagonal and `U` on and above it.
@@ -50,9 +50,10 @@ impl DenseLu {
             out.copy_from_slice(v);
             return;
         }
-        let mut b = DVector::from_column_slice(v);
-        self.perm.permute_rows(&mut b);
-        let b = b.as_mut_slice();
+        out.copy_from_slice(v);
+        self.perm
+            .permute_rows(&mut DVectorViewMut::from_slice(out, n));
+        let b = out;
         // L y = P v, column by column (nalgebra divides by the unit diagonal: exact)
         for i in 0..n.saturating_sub(1) {
             let coeff = b[i];
@@ -70,7 +71,6 @@ impl DenseLu {
                 *y += -coeff * u;
             }
         }
-        out.copy_from_slice(b);
     }
 }
 
@@ -78,6 +78,7 @@ impl DenseLu {
 mod tests {
     use super::*;
     use crate::rng::SplitMix64;
+    use nalgebra::DVector;
 
     /// Bitwise nalgebra's `LU::solve` on random systems that pivot, of the sizes the
     /// two-filament cases use, and the identity where nalgebra's solve fails.

@@ -158,16 +158,16 @@ fn mobility_times(
     }
 }
 
-/// Dense `I − ½θ dt·W K` at (`xn`, `mid`), LU-factorised.
+/// Dense `I − ½θ dt·W K` at (`xn`, `mid`), LU-factorised; `stencils` are those of `mid`.
 fn build(
     sim: &mut Simulation,
     ids: &[usize],
     theta: f64,
     xn: &[f64],
     mid: &[f64],
+    stencils: &PointStencils,
 ) -> ImplicitCache {
     let n2 = xn.len();
-    let stencils = PointStencils::new(&sim.grid, sim.kernel, &as_points(mid));
     let mut response = FluidState::at_rest(&sim.grid);
     // W column by column.
     let mut w = DMatrix::<f64>::zeros(n2, n2);
@@ -175,7 +175,7 @@ fn build(
     let mut col = vec![0.0; n2];
     for c in 0..n2 {
         e[c] = 1.0;
-        mobility_times(sim, &stencils, &e, &mut response, &mut col, false);
+        mobility_times(sim, stencils, &e, &mut response, &mut col, false);
         e[c] = 0.0;
         w.column_mut(c).copy_from_slice(&col);
     }
@@ -263,7 +263,8 @@ pub fn cache_fits(sim: &Simulation, snap: &CacheSnapshot) -> Result<(), String> 
 pub fn restore_cache(sim: &mut Simulation, snap: &CacheSnapshot) -> Result<(), String> {
     cache_fits(sim, snap)?;
     let ids = implicit_bodies(sim);
-    let mut cache = build(sim, &ids, snap.theta, &snap.xn, &snap.mid);
+    let stencils = PointStencils::new(&sim.grid, sim.kernel, &as_points(&snap.mid));
+    let mut cache = build(sim, &ids, snap.theta, &snap.xn, &snap.mid, &stencils);
     cache.stale = snap.stale;
     cache.age = snap.age;
     cache.iterations_since_build = snap.iterations_since_build;
@@ -351,18 +352,18 @@ pub(crate) fn force_solve(
 ) -> Result<(), Instability> {
     // The fluid state already carries the step's end time.
     let (dt, time) = (sim.dt, sim.fluid_state.time);
+    // Every transfer of this step's solve is at X^{n+½}: its stencils once.
+    let stencils = PointStencils::new(&sim.grid, sim.kernel, mid_pts);
     let old = sim.work.implicit.take();
     let mut cache = match old {
         Some(c) if !c.stale && c.dt == dt && c.theta == theta && c.xn.len() == xn.len() => c,
         other => {
             sim.implicit_stats.builds += 1;
-            let mut c = build(sim, ids, theta, xn, mid);
+            let mut c = build(sim, ids, theta, xn, mid, &stencils);
             c.last_dx = other.map(|o| o.last_dx).unwrap_or_default();
             c
         }
     };
-    // Every transfer of this step's solve is at X^{n+½}: its stencils once.
-    let stencils = PointStencils::new(&sim.grid, sim.kernel, mid_pts);
     let mut dx = if cache.last_dx.len() == b.len() {
         cache.last_dx.clone()
     } else {
@@ -372,7 +373,7 @@ pub(crate) fn force_solve(
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
         sim.implicit_stats.builds += 1;
-        cache = build(sim, ids, theta, xn, mid);
+        cache = build(sim, ids, theta, xn, mid, &stencils);
         dx.copy_from_slice(b);
         outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
         if !outcome.converged {
