@@ -10,8 +10,13 @@
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
+/// Runs git read-only. `--no-optional-locks` stops `git status` from refreshing `.git/index`
+/// (it does so whenever the files' stat data differ from the index's, as in a copied checkout):
+/// the index is one of this script's rerun triggers, so a refresh made the next cargo command
+/// rebuild the crate, and on CI that second build filled the disk.
 fn git(args: &[&str]) -> Option<String> {
     std::process::Command::new("git")
+        .arg("--no-optional-locks")
         .args(args)
         .output()
         .ok()
