@@ -24,6 +24,9 @@ fn norm(a: &[f64]) -> f64 {
 /// Solve `A x = b` to `‖b − A x‖ ≤ tol·‖b‖`, starting from `x` (overwritten with the answer).
 /// `apply(v, out)` writes `A v`; `precondition(v, out)` writes `M⁻¹ v`. Restarts every
 /// `restart` iterations and stops after `max_iter` operator applications.
+///
+/// Unless `b = 0`, the last call of `apply` is at the returned `x` (the true residual's
+/// check), so a caller whose operator keeps intermediate results may reuse those of `A x`.
 pub fn solve(
     mut apply: impl FnMut(&[f64], &mut [f64]),
     mut precondition: impl FnMut(&[f64], &mut [f64]),
@@ -132,6 +135,29 @@ pub fn solve(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The last product is at the answer, converged or not (the implicit stepper reuses it).
+    #[test]
+    fn the_last_product_is_at_the_returned_x() {
+        let n = 30;
+        for (tol, max_iter) in [(1e-10, 500), (1e-14, 3)] {
+            let mut last = vec![f64::NAN; n];
+            let apply = |v: &[f64], out: &mut [f64]| {
+                last.copy_from_slice(v);
+                for i in 0..n {
+                    let next = if i + 1 < n { v[i + 1] } else { 0.0 };
+                    out[i] = (2.0 + i as f64) * v[i] - next;
+                }
+            };
+            let b: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64).cos()).collect();
+            let mut x = vec![0.0; n];
+            let out = solve(apply, |v, o| o.copy_from_slice(v), &b, &mut x, tol, 5, max_iter);
+            assert_eq!(out.converged, max_iter == 500, "{out:?}");
+            assert!(out.iterations > 0);
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&last), bits(&x));
+        }
+    }
 
     /// A nonsymmetric, poorly conditioned tridiagonal system is solved to the asked tolerance,
     /// and an exact preconditioner solves it in one iteration.

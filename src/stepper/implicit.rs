@@ -398,13 +398,29 @@ pub(crate) fn force_solve(
         > build_cost + cache.iterations_since_build as f64;
     cache.last_dx.clone_from(&dx);
 
-    add_implicit_response(sim, ids, theta, xn, &stencils, &dx, &mut cache);
+    // GMRES's last product was at the returned ΔX (b ≠ 0), so `cache.response` already holds
+    // the fluid's response to K ΔX. θ is 1 or ½, a power of two: scaling the response by θ is
+    // bitwise the response to θ K ΔX (every operation of the linear solve is exact under it),
+    // and one fluid solve per step is saved. The Stokes solve skips the pressure inside
+    // GMRES, so it solves again.
+    let reuse = sim.scheme != Scheme::Stokes && (theta == 1.0 || theta == 0.5) && l2(b) > 0.0;
+    if reuse {
+        if theta != 1.0 {
+            let r = &mut cache.response;
+            for a in r.vel.u.iter_mut().chain(r.vel.v.iter_mut()).chain(r.p.iter_mut()) {
+                *a *= theta;
+            }
+        }
+    } else {
+        implicit_response(sim, ids, theta, xn, &stencils, &dx, &mut cache);
+    }
+    add_response(sim, &cache.response);
     sim.work.implicit = Some(cache);
     Ok(())
 }
 
-/// Advance the fluid by the response to the implicit part of the force, θ K ΔX.
-fn add_implicit_response(
+/// The fluid's response to the implicit part of the force, θ K ΔX, into `cache.response`.
+fn implicit_response(
     sim: &mut Simulation,
     ids: &[usize],
     theta: f64,
@@ -420,7 +436,10 @@ fn add_implicit_response(
     }
     let mut scratch = vec![0.0; dx.len()];
     mobility_times(sim, stencils, &kdx, &mut cache.response, &mut scratch, true);
-    let r = &cache.response;
+}
+
+/// Advance the fluid by a response `r` (velocity and pressure).
+fn add_response(sim: &mut Simulation, r: &FluidState) {
     for (a, d) in sim.fluid_state.vel.u.iter_mut().zip(&r.vel.u) {
         *a += d;
     }
