@@ -88,6 +88,24 @@ fn flat(points: &[[f64; 2]]) -> Vec<f64> {
     points.iter().flat_map(|p| [p[0], p[1]]).collect()
 }
 
+/// The implicit solve's past ΔX (newest first), stored end to end; a checkpoint written before
+/// the history existed holds the last ΔX alone as `last_dx`.
+fn past_dx(a: &Named, n2: usize) -> Result<Vec<Vec<f64>>, String> {
+    let (flat, name) = match a.get("sim.implicit.cache.past_dx") {
+        Some(f) => (f, "past_dx"),
+        None => match a.get("sim.implicit.cache.last_dx") {
+            Some(f) => (f, "last_dx"),
+            None => return Err("it has no field sim.implicit.cache.past_dx".into()),
+        },
+    };
+    if !flat.is_empty() && (n2 == 0 || flat.len() % n2 != 0) {
+        return Err(format!(
+            "its field sim.implicit.cache.{name} does not fit sim.implicit.cache.xn"
+        ));
+    }
+    Ok(flat.chunks_exact(n2).map(<[f64]>::to_vec).collect())
+}
+
 impl Snapshot {
     /// The snapshot as named arrays (`sim.` prefix; counters travel as exact f64).
     pub fn to_named(&self, out: &mut Named) {
@@ -119,7 +137,7 @@ impl Snapshot {
             );
             put("implicit.cache.xn", c.xn.clone());
             put("implicit.cache.mid", c.mid.clone());
-            put("implicit.cache.last_dx", c.last_dx.clone());
+            put("implicit.cache.past_dx", c.past_dx.concat());
         }
     }
 
@@ -155,7 +173,7 @@ impl Snapshot {
                 iterations_since_build: count("implicit.cache.iterations_since_build")?,
                 xn: get("implicit.cache.xn")?.clone(),
                 mid: get("implicit.cache.mid")?.clone(),
-                last_dx: get("implicit.cache.last_dx")?.clone(),
+                past_dx: past_dx(a, get("implicit.cache.xn")?.len())?,
             })
         } else {
             None

@@ -151,7 +151,15 @@ mod tests {
             };
             let b: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64).cos()).collect();
             let mut x = vec![0.0; n];
-            let out = solve(apply, |v, o| o.copy_from_slice(v), &b, &mut x, tol, 5, max_iter);
+            let out = solve(
+                apply,
+                |v, o| o.copy_from_slice(v),
+                &b,
+                &mut x,
+                tol,
+                5,
+                max_iter,
+            );
             assert_eq!(out.converged, max_iter == 500, "{out:?}");
             assert!(out.iterations > 0);
             let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();

@@ -16,7 +16,9 @@
 //! and LU-factorised. It ages as the bodies move, and is rebuilt when the GMRES iterations
 //! of a step exceed the average cost per step since the last build (build cost = `2N`
 //! responses, plus the iterations so far) — the rule that minimises the long-run average.
-//! The previous step's `ΔX` is GMRES's first guess. The fluid is then advanced with the
+//! GMRES's first guess is the cubic through the last four steps' `ΔX`
+//! ([`HISTORY`]): it starts the solve within about its own tolerance, and a step takes 2–3
+//! iterations instead of 5–7 with the last `ΔX` alone. The fluid is then advanced with the
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
@@ -49,6 +51,33 @@ pub const TOLERANCE: f64 = 1e-6;
 const RESTART: usize = 40;
 const MAX_ITER: usize = 200;
 
+/// How many past solutions the first guess extrapolates from (a cubic). On the two-filament
+/// L = 0.3, K = 32, Kb = 0.001 case to t = 1 the mean GMRES iterations per step were 7.45 with
+/// the last ΔX alone, 4.34, 3.16 and 2.45 with two, three and four, and 3.06 and 3.36 with
+/// five and six: beyond a cubic the extrapolation amplifies the solves' own error
+/// (`TOLERANCE`) more than it gains in order.
+pub const HISTORY: usize = 4;
+
+/// GMRES's first guess: the polynomial through the last solutions `past` (newest first, at
+/// equal steps) evaluated one step on, `Σₖ (−1)^{k+1} C(m,k) ΔX_{n−k}`; `b` (no implicit
+/// force) before the first solve.
+fn first_guess(past: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    if past.is_empty() {
+        return b.to_vec();
+    }
+    let m = past.len();
+    let mut guess = vec![0.0; b.len()];
+    let mut binom = 1.0; // C(m, k)
+    for (k, d) in past.iter().enumerate() {
+        binom = binom * (m - k) as f64 / (k + 1) as f64;
+        let c = if k % 2 == 0 { binom } else { -binom };
+        for (g, x) in guess.iter_mut().zip(d) {
+            *g += c * x;
+        }
+    }
+    guess
+}
+
 /// A solved displacement `|ΔX|` below this fraction of the explicit one `|b|` is within the
 /// solve's own tolerance of zero: the filaments do not move although the flow asks them to.
 /// Stiff moduli (Kb = 3e5 at 128×32, 1e6 at 256×64, `stokes`) reach 1e-8 there, their
@@ -78,8 +107,8 @@ pub struct ImplicitCache {
     /// Solves and GMRES iterations since the build.
     age: u64,
     iterations_since_build: u64,
-    /// The last step's ΔX (first guess of the next solve; empty before the first).
-    last_dx: Vec<f64>,
+    /// The last steps' ΔX, newest first (at most [`HISTORY`]; empty before the first solve).
+    past_dx: Vec<Vec<f64>>,
     response: FluidState,
 }
 
@@ -201,7 +230,7 @@ fn build(
         stale: false,
         age: 0,
         iterations_since_build: 0,
-        last_dx: Vec::new(),
+        past_dx: Vec::new(),
         response,
     }
 }
@@ -219,8 +248,8 @@ pub struct CacheSnapshot {
     /// Linearisation and spreading points of the build (all filaments, flattened).
     pub xn: Vec<f64>,
     pub mid: Vec<f64>,
-    /// Empty before the first solve.
-    pub last_dx: Vec<f64>,
+    /// The last steps' ΔX, newest first (empty before the first solve).
+    pub past_dx: Vec<Vec<f64>>,
 }
 
 impl ImplicitCache {
@@ -233,7 +262,7 @@ impl ImplicitCache {
             iterations_since_build: self.iterations_since_build,
             xn: self.xn.clone(),
             mid: self.mid.clone(),
-            last_dx: self.last_dx.clone(),
+            past_dx: self.past_dx.clone(),
         }
     }
 }
@@ -252,7 +281,8 @@ pub fn cache_fits(sim: &Simulation, snap: &CacheSnapshot) -> Result<(), String> 
     }
     if snap.xn.len() != n2
         || snap.mid.len() != n2
-        || !(snap.last_dx.is_empty() || snap.last_dx.len() == n2)
+        || snap.past_dx.len() > HISTORY
+        || snap.past_dx.iter().any(|d| d.len() != n2)
     {
         return Err("its preconditioner does not fit this case's filaments".into());
     }
@@ -268,7 +298,7 @@ pub fn restore_cache(sim: &mut Simulation, snap: &CacheSnapshot) -> Result<(), S
     cache.stale = snap.stale;
     cache.age = snap.age;
     cache.iterations_since_build = snap.iterations_since_build;
-    cache.last_dx = snap.last_dx.clone();
+    cache.past_dx = snap.past_dx.clone();
     sim.work.implicit = Some(cache);
     Ok(())
 }
@@ -360,15 +390,15 @@ pub(crate) fn force_solve(
         other => {
             sim.implicit_stats.builds += 1;
             let mut c = build(sim, ids, theta, xn, mid, &stencils);
-            c.last_dx = other.map(|o| o.last_dx).unwrap_or_default();
+            // The history extrapolates at a fixed step; a new dt starts it again.
+            c.past_dx = other
+                .filter(|o| o.dt == dt)
+                .map(|o| o.past_dx)
+                .unwrap_or_default();
             c
         }
     };
-    let mut dx = if cache.last_dx.len() == b.len() {
-        cache.last_dx.clone()
-    } else {
-        b.to_vec()
-    };
+    let mut dx = first_guess(&cache.past_dx, b);
     let mut outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
@@ -396,7 +426,14 @@ pub(crate) fn force_solve(
     let build_cost = dx.len() as f64;
     cache.stale = (outcome.iterations as f64) * (cache.age as f64)
         > build_cost + cache.iterations_since_build as f64;
-    cache.last_dx.clone_from(&dx);
+    let oldest = if cache.past_dx.len() == HISTORY {
+        cache.past_dx.pop()
+    } else {
+        None
+    };
+    let mut newest = oldest.unwrap_or_default();
+    newest.clone_from(&dx);
+    cache.past_dx.insert(0, newest);
 
     // GMRES's last product was at the returned ΔX (b ≠ 0), so `cache.response` already holds
     // the fluid's response to K ΔX. θ is 1 or ½, a power of two: scaling the response by θ is
@@ -407,7 +444,13 @@ pub(crate) fn force_solve(
     if reuse {
         if theta != 1.0 {
             let r = &mut cache.response;
-            for a in r.vel.u.iter_mut().chain(r.vel.v.iter_mut()).chain(r.p.iter_mut()) {
+            for a in r
+                .vel
+                .u
+                .iter_mut()
+                .chain(r.vel.v.iter_mut())
+                .chain(r.p.iter_mut())
+            {
                 *a *= theta;
             }
         }
@@ -510,9 +553,36 @@ fn solve(
 
 #[cfg(test)]
 mod tests {
+    use super::{HISTORY, first_guess};
     use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
     use crate::grid::{Grid, MacVector};
     use crate::rng::SplitMix64;
+
+    /// The first guess is `b` with no history, the last ΔX with one, and the polynomial through
+    /// the history one step on: exact for a cubic in the step number, and off by the fourth
+    /// difference for a quartic.
+    #[test]
+    fn first_guess_extrapolates_the_past_solutions_exactly_for_a_cubic() {
+        let b = [0.5, -0.25];
+        assert_eq!(first_guess(&[], &b), b.to_vec());
+        assert_eq!(first_guess(&[vec![3.0, 4.0]], &b), vec![3.0, 4.0]);
+        let cubic = |n: f64| [1.0 + 2.0 * n - 0.5 * n * n + 0.125 * n * n * n, 7.0 - n * n];
+        let quartic = |n: f64| [n.powi(4), 0.0];
+        // newest first: steps 9, 8, 7, 6; the guess is for step 10
+        let past = |f: &dyn Fn(f64) -> [f64; 2]| -> Vec<Vec<f64>> {
+            (0..HISTORY).map(|k| f(9.0 - k as f64).to_vec()).collect()
+        };
+        let g = first_guess(&past(&cubic), &b);
+        for (a, e) in g.iter().zip(cubic(10.0)) {
+            assert!((a - e).abs() < 1e-12 * e.abs().max(1.0), "{a} against {e}");
+        }
+        // the error of a cubic extrapolation of n⁴ is the fourth difference, 4! = 24
+        let g = first_guess(&past(&quartic), &b);
+        assert!((quartic(10.0)[0] - g[0] - 24.0).abs() < 1e-9, "{}", g[0]);
+        // two points: a line
+        let g = first_guess(&[vec![5.0, 0.0], vec![3.0, 1.0]], &b);
+        assert_eq!(g, vec![7.0, -1.0]);
+    }
 
     /// A stage is affine in the force: `stage(f) − stage(0) = response(f)` for velocity and
     /// pressure, to round-off, with advection, driving and moving walls all switched on.
