@@ -7,8 +7,9 @@ usage: scripts/bench_ab.py BASE_BIN NEW_BIN [--t-end T] [--repeats R] [--labels 
 Runs each case of CASES with `ibsweep case … --threads 1` (sweeps/two_filaments.toml's
 [params], its D per L), the two binaries alternated R times, one run at a time, and prints
 Markdown: per case the median wall seconds of each binary (the process's elapsed time), the
-ratio base/new, and whether the two runs' time series and result columns are bitwise equal
-(everything but timing and provenance). `--labels` names the binaries in the table (default:
+ratio base/new, whether the two runs' time series and result columns are bitwise equal
+(everything but timing and provenance), and the largest difference of the filaments' β over
+the time series. `--labels` names the binaries in the table (default:
 their paths). Both binaries run in the same session on the same
 machine, so the ratio is what holds when the machine is noisy; the seconds are not.
 """
@@ -47,10 +48,14 @@ def run(binary, case, t_end, out):
 
 
 def same_results(a, b):
+    """Whether the two runs' results are bitwise equal, and the largest difference of the
+    filaments' β (degrees) over the time series."""
     ta, tb = pl.read_parquet(a / "timeseries.parquet"), pl.read_parquet(b / "timeseries.parquet")
     sa, sb = pl.read_parquet(a / "summary.parquet"), pl.read_parquet(b / "summary.parquet")
     cols = [c for c in sa.columns if c not in VOLATILE]
-    return ta.equals(tb) and sa.select(cols).equals(sb.select(cols))
+    beta = [c for c in ta.columns if c.endswith("_beta_deg")]
+    dbeta = max((ta[c] - tb[c]).abs().max() for c in beta) if ta.height == tb.height else None
+    return ta.equals(tb) and sa.select(cols).equals(sb.select(cols)), dbeta
 
 
 def main(argv):
@@ -76,8 +81,8 @@ def main(argv):
     lines = [f"A/B of {names[0]} (base) and {names[1]} (new): {len(CASES)} two-filament cases",
              f"at the ch. 7 campaign's settings, t_end = {t_end}, one thread, the binaries",
              f"alternated {repeats}×; median elapsed seconds (`scripts/bench_ab.py`).", "",
-             "| L | K | Kb | base s | new s | base/new | bitwise equal |",
-             "|---|---|---|---|---|---|---|"]
+             "| L | K | Kb | base s | new s | base/new | bitwise equal | max Δβ (°) |",
+             "|---|---|---|---|---|---|---|---|"]
     totals = [0.0, 0.0]
     with tempfile.TemporaryDirectory() as tmp:
         for case in CASES:
@@ -85,13 +90,14 @@ def main(argv):
             for r in range(repeats):
                 for k, binary in enumerate((base, new)):
                     times[k].append(run(binary, case, t_end, Path(tmp) / f"{k}"))
-            equal = same_results(Path(tmp) / "0", Path(tmp) / "1")
+            equal, dbeta = same_results(Path(tmp) / "0", Path(tmp) / "1")
             tb, tn = statistics.median(times[0]), statistics.median(times[1])
             totals[0] += tb
             totals[1] += tn
             L, _, K, Kb = case
             lines.append(f"| {L} | {K:g} | {Kb:g} | {tb:.2f} | {tn:.2f} | {tb / tn:.2f} | "
-                         f"{'yes' if equal else 'NO'} |")
+                         f"{'yes' if equal else 'no'} | "
+                         f"{'–' if dbeta is None else f'{dbeta:.1e}'} |")
             print(lines[-1], file=sys.stderr)
     lines += ["", f"Sum of medians: {totals[0]:.1f} s against {totals[1]:.1f} s, "
               f"base/new = {totals[0] / totals[1]:.2f}."]

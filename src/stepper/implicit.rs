@@ -41,7 +41,7 @@ use super::gmres;
 use super::model::Simulation;
 use crate::error::Instability;
 use crate::fluid::FluidState;
-use crate::ib::{PointStencils, interpolate_into, spread};
+use crate::ib::{PointStencils, spread};
 use crate::stepper::Scheme;
 use nalgebra::DMatrix;
 
@@ -303,10 +303,32 @@ pub fn restore_cache(sim: &mut Simulation, snap: &CacheSnapshot) -> Result<(), S
     Ok(())
 }
 
+/// The stencils at the filaments' `X^{n+½}` (the predictor's `work.mid_points`), concatenated
+/// in body order: every transfer of the step at those points uses them.
+pub(crate) fn mid_stencils(sim: &Simulation, ids: &[usize]) -> PointStencils {
+    let mid_pts: Vec<[f64; 2]> = ids
+        .iter()
+        .flat_map(|&k| sim.work.mid_points[k].iter().copied())
+        .collect();
+    PointStencils::new(&sim.grid, sim.kernel, &mid_pts)
+}
+
+/// Whether `stencils` hold every body's points (no walls), so the stage's spreading and the
+/// final move can use them too; with walls those keep the per-body path.
+fn covers_all(sim: &Simulation, ids: &[usize]) -> bool {
+    ids.len() == sim.bodies.len()
+}
+
 /// Spread the step's force at `X^{n+½}`: the filaments' `F(Xⁿ)` (already in `work.forces`)
-/// and the walls' explicit force at `X^{n+½}`.
-pub(crate) fn spread_stage_forces(sim: &mut Simulation) {
+/// and the walls' explicit force at `X^{n+½}`. `stencils`: the [`mid_stencils`] of the
+/// filaments, used when there are no walls (bitwise the per-body spreading).
+pub(crate) fn spread_stage_forces(sim: &mut Simulation, ids: &[usize], stencils: &PointStencils) {
     sim.work.force_field.fill_zero();
+    if covers_all(sim, ids) {
+        let forces: Vec<[f64; 2]> = sim.work.forces.concat();
+        stencils.spread(&forces, &mut sim.work.force_field);
+        return;
+    }
     for k in 0..sim.bodies.len() {
         let b = &sim.bodies[k];
         if b.is_wall() {
@@ -322,29 +344,43 @@ pub(crate) fn spread_stage_forces(sim: &mut Simulation) {
     }
 }
 
-/// The filaments' `Xⁿ`, `X^{n+½}` (flattened and as points) and the explicit displacement
-/// `dt·J(X^{n+½}) work.half.vel`.
+/// Move every body from `X^{n+½}` by `dt` times the velocity `work.half.vel` interpolated
+/// there: with `stencils` when they hold every body ([`covers_all`]), else per body.
+pub(crate) fn move_points_from_mid(sim: &mut Simulation, ids: &[usize], stencils: &PointStencils) {
+    let dt = sim.dt;
+    if !covers_all(sim, ids) {
+        sim.move_points_from_mid_with_half_velocity(dt);
+        return;
+    }
+    let mut vel = vec![[0.0; 2]; stencils.len()];
+    stencils.interpolate_into(&sim.work.half.vel, &mut vel);
+    // the velocities stay in `work.velocities`, where the guard reads the points' CFL number
+    let mut from = 0;
+    for (b, v) in sim.bodies.iter_mut().zip(sim.work.velocities.iter_mut()) {
+        let n = b.points.len();
+        v.copy_from_slice(&vel[from..from + n]);
+        for (p, u) in b.points.iter_mut().zip(v.iter()) {
+            p[0] += dt * u[0];
+            p[1] += dt * u[1];
+        }
+        from += n;
+    }
+}
+
+/// The filaments' `Xⁿ` and `X^{n+½}` (flattened) and the explicit displacement
+/// `dt·J(X^{n+½}) work.half.vel`, interpolated with the [`mid_stencils`].
 pub(crate) fn displacement_rhs(
     sim: &Simulation,
     ids: &[usize],
-) -> (Vec<f64>, Vec<f64>, Vec<[f64; 2]>, Vec<f64>) {
+    stencils: &PointStencils,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let dt = sim.dt;
     let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
-    let mid_pts: Vec<[f64; 2]> = ids
-        .iter()
-        .flat_map(|&k| sim.work.mid_points[k].iter().copied())
-        .collect();
-    let mid = flatten(std::iter::once(mid_pts.as_slice()));
-    let mut vel = vec![[0.0; 2]; mid_pts.len()];
-    interpolate_into(
-        &sim.grid,
-        sim.kernel,
-        &sim.work.half.vel,
-        &mid_pts,
-        &mut vel,
-    );
+    let mid = flatten(ids.iter().map(|&k| sim.work.mid_points[k].as_slice()));
+    let mut vel = vec![[0.0; 2]; stencils.len()];
+    stencils.interpolate_into(&sim.work.half.vel, &mut vel);
     let b: Vec<f64> = vel.iter().flat_map(|v| [dt * v[0], dt * v[1]]).collect();
-    (xn, mid, mid_pts, b)
+    (xn, mid, b)
 }
 
 /// One step with implicit filament forces at level `theta` (1 or ½).
@@ -352,8 +388,9 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     let ids = implicit_bodies(sim);
     // Predictor, as in the explicit scheme: forces at Xⁿ, half stage → u^{n+½}, X^{n+½}.
     super::predictor(sim);
+    let stencils = mid_stencils(sim, &ids);
     // Stage with F(Xⁿ) on the filaments (walls: their force at X^{n+½}), spread at X^{n+½}.
-    spread_stage_forces(sim);
+    spread_stage_forces(sim, &ids, &stencils);
     super::full_stage(sim);
     if ids.is_empty() {
         super::finish(sim);
@@ -361,9 +398,10 @@ pub fn step(sim: &mut Simulation, theta: f64) -> Result<(), Instability> {
     }
     // Right-hand side: the explicit displacement dt·J·½(uⁿ + u₁) of the filament points.
     super::average_velocity(sim);
-    let (xn, mid, mid_pts, b) = displacement_rhs(sim, &ids);
-    force_solve(sim, &ids, theta, &xn, &mid, &mid_pts, &b)?;
-    super::finish(sim);
+    let (xn, mid, b) = displacement_rhs(sim, &ids, &stencils);
+    force_solve(sim, &ids, theta, &xn, &mid, &stencils, &b)?;
+    super::average_velocity(sim);
+    move_points_from_mid(sim, &ids, &stencils);
     Ok(())
 }
 
@@ -377,19 +415,17 @@ pub(crate) fn force_solve(
     theta: f64,
     xn: &[f64],
     mid: &[f64],
-    mid_pts: &[[f64; 2]],
+    stencils: &PointStencils,
     b: &[f64],
 ) -> Result<(), Instability> {
     // The fluid state already carries the step's end time.
     let (dt, time) = (sim.dt, sim.fluid_state.time);
-    // Every transfer of this step's solve is at X^{n+½}: its stencils once.
-    let stencils = PointStencils::new(&sim.grid, sim.kernel, mid_pts);
     let old = sim.work.implicit.take();
     let mut cache = match old {
         Some(c) if !c.stale && c.dt == dt && c.theta == theta && c.xn.len() == xn.len() => c,
         other => {
             sim.implicit_stats.builds += 1;
-            let mut c = build(sim, ids, theta, xn, mid, &stencils);
+            let mut c = build(sim, ids, theta, xn, mid, stencils);
             // The history extrapolates at a fixed step; a new dt starts it again.
             c.past_dx = other
                 .filter(|o| o.dt == dt)
@@ -399,13 +435,13 @@ pub(crate) fn force_solve(
         }
     };
     let mut dx = first_guess(&cache.past_dx, b);
-    let mut outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
+    let mut outcome = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
         sim.implicit_stats.builds += 1;
-        cache = build(sim, ids, theta, xn, mid, &stencils);
+        cache = build(sim, ids, theta, xn, mid, stencils);
         dx.copy_from_slice(b);
-        outcome = solve(sim, ids, theta, xn, &stencils, b, &mut dx, &mut cache);
+        outcome = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
         if !outcome.converged {
             return Err(Instability::LinearSolve {
                 iterations: outcome.iterations,
@@ -455,7 +491,7 @@ pub(crate) fn force_solve(
             }
         }
     } else {
-        implicit_response(sim, ids, theta, xn, &stencils, &dx, &mut cache);
+        implicit_response(sim, ids, theta, xn, stencils, &dx, &mut cache);
     }
     add_response(sim, &cache.response);
     sim.work.implicit = Some(cache);

@@ -17,7 +17,10 @@
 //!
 //! [`FluidSolver::stokes`]: crate::fluid::FluidSolver::stokes
 
-use super::implicit::{displacement_rhs, force_solve, implicit_bodies, spread_stage_forces};
+use super::implicit::{
+    displacement_rhs, force_solve, implicit_bodies, mid_stencils, move_points_from_mid,
+    spread_stage_forces,
+};
 use super::model::Simulation;
 use crate::error::Instability;
 
@@ -29,17 +32,18 @@ pub fn step(sim: &mut Simulation) -> Result<(), Instability> {
     sim.fluid
         .stokes(&sim.work.force_field, t, &mut sim.work.half);
     sim.move_points_into_mid(0.5 * dt);
-    spread_stage_forces(sim);
+    let stencils = mid_stencils(sim, &ids);
+    spread_stage_forces(sim, &ids, &stencils);
     sim.fluid
         .stokes(&sim.work.force_field, t + 0.5 * dt, &mut sim.fluid_state);
     sim.fluid_state.time = t + dt;
     copy_velocity(sim);
     if !ids.is_empty() {
-        let (xn, mid, mid_pts, b) = displacement_rhs(sim, &ids);
-        force_solve(sim, &ids, 1.0, &xn, &mid, &mid_pts, &b)?;
+        let (xn, mid, b) = displacement_rhs(sim, &ids, &stencils);
+        force_solve(sim, &ids, 1.0, &xn, &mid, &stencils, &b)?;
         copy_velocity(sim);
     }
-    sim.move_points_from_mid_with_half_velocity(dt);
+    move_points_from_mid(sim, &ids, &stencils);
     Ok(())
 }
 
