@@ -434,7 +434,7 @@ fn committed_campaign_tables_hold_their_sweeps_cases() {
     for stem in [
         "two_filaments",
         "two_filaments_narrow",
-        "orbit_classes_every_knob",
+        "orbit_classes",
         "orbit_classes_narrow",
         "membrane_sigma",
     ] {

@@ -1227,7 +1227,9 @@ mod tests {
 
     #[test]
     fn the_informative_subset_takes_the_largest_count_and_the_boundary_cases() {
-        let sweep = Sweep::load(std::path::Path::new("sweeps/orbit_classes.toml")).unwrap();
+        // the orbit map's 42 cases (K × Kb) from the 256×64 sweep: `expand` builds every
+        // case, and the converged orbit_classes.toml (the same axes) builds them at 512×128
+        let sweep = Sweep::load(std::path::Path::new("sweeps/orbit_classes_256.toml")).unwrap();
         let cases = sweep.expand().unwrap();
         let varying = sweep.varying();
         // a made-up summary: one soft case tumbles 7 times, one sits at β = 91° (1° from the
