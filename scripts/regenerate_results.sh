@@ -54,6 +54,7 @@ G128=(--set kernel=gaussian --set kernel_sigma=0.0078125)
 
 campaigns() {
   table orbit_classes sweeps/orbit_classes.toml
+  table orbit_classes_256 sweeps/orbit_classes_256.toml
   table orbit_classes_wide sweeps/orbit_classes_wide.toml
   table orbit_classes_cosine sweeps/orbit_classes_cosine.toml
   table orbit_classes_fine sweeps/orbit_classes_fine.toml
@@ -77,14 +78,14 @@ campaigns() {
 }
 
 thesis() {
-  for c in two_filaments membrane two_filaments_coarse membrane_coarse jeffery orbit_classes \
+  for c in two_filaments membrane two_filaments_coarse membrane_coarse jeffery orbit_classes_256 \
     orbit_classes_cosine diatoms diatoms_fine oscillatory membrane_fine two_filaments_fine \
     orbit_classes_fine jeffery_fine; do
     campaign "$c" "sweeps/$c.toml"
   done
   campaign oscillatory_checks sweeps/oscillatory_checks.toml
   campaign diatoms_neg10 sweeps/diatoms.toml "${G64[@]}" --set angle=-10
-  campaign orbit_line sweeps/orbit_classes.toml "${LINE[@]}"
+  campaign orbit_line sweeps/orbit_classes_256.toml "${LINE[@]}"
   for L in 0.75 1.0 1.25; do
     x "$B" case membrane --set L=$L --set Hy=0.5 --set Kb=0.1 --set bump=0.01 \
       --out runs/membrane_osc/L$L
@@ -104,19 +105,19 @@ thesis() {
   # written by hand, so the table goes to runs/ to be compared and copied)
   campaign orbit_classes_wide sweeps/orbit_classes_wide.toml
   if [[ -n $dry ]]; then
-    echo "python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes" \
+    echo "python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes_256" \
       "sigma64=runs/orbit_classes_wide > runs/orbit_map.md"
   else
-    python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes \
+    python3 scripts/orbit_readings.py line=runs/orbit_line sigma128=runs/orbit_classes_256 \
       sigma64=runs/orbit_classes_wide > runs/orbit_map.md
   fi
 }
 
 convergence() {
-  ladder orbit_classes_gaussian_thin sweeps/orbit_classes.toml 256x64,512x128 6 "${G128[@]}" \
+  ladder orbit_classes_gaussian_thin sweeps/orbit_classes_256.toml 256x64,512x128 6 "${G128[@]}" \
     --set spacing_filter=4
-  ladder orbit_classes_gaussian sweeps/orbit_classes.toml 128x32,256x64,512x128 10 "${G64[@]}" \
-    --set spacing_filter=4
+  ladder orbit_classes_gaussian sweeps/orbit_classes_256.toml 128x32,256x64,512x128 10 \
+    "${G64[@]}" --set spacing_filter=4
   ladder two_filaments_ns_default sweeps/two_filaments_n26.toml 256x64,512x128 8
   ladder two_filaments_gaussian_thin sweeps/two_filaments_n26.toml 256x64,512x128 8 \
     --set scheme=stokes "${G128[@]}" --set spacing_filter=4
@@ -128,9 +129,9 @@ convergence() {
   ladder diatoms_gaussian_seeded sweeps/diatoms.toml 128x64,256x128 3 "${G64[@]}" \
     --set seed_c=1e-3
   # the line of points, as it was the default when these ladders ran
-  ladder orbit_classes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}" \
+  ladder orbit_classes sweeps/orbit_classes_256.toml 128x32,256x64,512x128 8 "${LINE[@]}" \
     --set scheme=implicit_cn
-  ladder orbit_classes_stokes sweeps/orbit_classes.toml 128x32,256x64,512x128 8 "${LINE[@]}"
+  ladder orbit_classes_stokes sweeps/orbit_classes_256.toml 128x32,256x64,512x128 8 "${LINE[@]}"
   ladder two_filaments sweeps/two_filaments_n26.toml 128x32,256x64,512x128 8 "${LINE[@]}"
   ladder two_filaments_4level sweeps/two_filaments_n26.toml 128x32,256x64,512x128,1024x256 2 \
     "${LINE[@]}"
@@ -145,7 +146,7 @@ convergence() {
   ladder two_filaments_thick sweeps/two_filaments_thick.toml 128x32,256x64 8
   # the whole orbit map under the grid-free method, refined in dt (three levels), and the
   # two-filament N ladder under it on the cases that can fail
-  x "$B" converge sweeps/orbit_classes.toml --set scheme=stokeslet \
+  x "$B" converge sweeps/orbit_classes_256.toml --set scheme=stokeslet \
     --refine dt=5e-4,2.5e-4,1.25e-4 --subset 42 --jobs "$J" \
     --out runs/converge_orbit_classes_stokeslet_dt
   x "$B" converge sweeps/two_filaments_n26.toml --set scheme=stokeslet --refine N=26,39,52 \
@@ -172,7 +173,7 @@ speed() {
   fi
   local t=results/speed/time_to_accuracy c=results/convergence
   x python3 scripts/time_to_accuracy.py $t/thesis_settings_summary.parquet \
-    results/campaigns/orbit_classes.parquet $c/orbit_classes_gaussian_thin/converge.parquet
+    results/campaigns/orbit_classes_256.parquet $c/orbit_classes_gaussian_thin/converge.parquet
   x python3 scripts/time_to_accuracy.py $t/two_filaments_thesis_settings_summary.parquet \
     $t/two_filaments_defaults_idle_summary.parquet $c/two_filaments_ns_default/converge.parquet
   x python3 scripts/time_to_accuracy.py $t/membrane_thesis_settings_summary.parquet \
@@ -264,7 +265,8 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
     campaign "$name" "$r/$s.toml"
     x cp "runs/$name/summary.parquet" "$r/$s.parquet"
   done
-  x "$B" converge sweeps/orbit_classes.toml --set bending_trapezoid=true --refine N=26,36,51,76 \
+  x "$B" converge sweeps/orbit_classes_256.toml --set bending_trapezoid=true \
+    --refine N=26,36,51,76 \
     --subset 42 --jobs "$J" --no-figures --out runs/ends_orbit_ib
   x mkdir -p "$r/orbit_trapezoid_ib"
   x cp -r runs/ends_orbit_ib/converge.md runs/ends_orbit_ib/converge.parquet \
@@ -294,7 +296,7 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
     runs/ends_orbit_h/charts "$r/orbit_h_trapezoid/"
   x python3 scripts/chain_order.py
   x python3 scripts/ends_table.py "$r/ends_ib.parquet" "$r/ends_stokeslet.parquet" --md "$r/ends.md"
-  x python3 scripts/ends_table.py results/campaigns/orbit_classes.parquet \
+  x python3 scripts/ends_table.py results/campaigns/orbit_classes_256.parquet \
     runs/ends_orbit_ib/N=26 runs/ends_orbit_ib/N=36 runs/ends_orbit_ib/N=51 \
     runs/ends_orbit_ib/N=76 results/inextensible/orbit_filtered_n.parquet \
     "$r/orbit_trapezoid_stokeslet.parquet" --md "$r/orbit_map.md"
@@ -304,7 +306,7 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   local r=results/every_knob
   x mkdir -p "$r"
   table two_filaments sweeps/two_filaments.toml
-  table orbit_classes_every_knob sweeps/orbit_classes_every_knob.toml
+  table orbit_classes sweeps/orbit_classes.toml
   # the contact law's range and strength on the 8 cases that can fail
   refined two_every_knob_contact "$r/contact" sweeps/two_filaments.toml \
     --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
@@ -324,8 +326,8 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --refine seed_c=1.01e-3,1.001e-3,1e-3 --from runs/two_filaments/summary.parquet --subset 6
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
-  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
-    results/campaigns/orbit_classes_every_knob.parquet --md "$r/orbit_map.md"
+  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_256.parquet \
+    results/campaigns/orbit_classes.parquet --md "$r/orbit_map.md"
 }
 
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness

@@ -6,7 +6,8 @@
 #   TF=runs/two_filaments  MB=runs/membrane  OUT=DIR (default: filed by chapter under
 #   results/thesis/ch4, ch6, ch7 by scripts/thesis_place.py)
 #   Single-resolution extras (section 3), each skipped if its folder is missing or set empty:
-#   JF=runs/jeffery  OC=runs/orbit_classes  OCC=runs/orbit_classes_cosine  MO=runs/membrane_osc
+#   JF=runs/jeffery  OC=runs/orbit_classes_256  OCC=runs/orbit_classes_cosine  MO=runs/membrane_osc
+#   (OC: the orbit map at the scene defaults, sweeps/orbit_classes_256.toml)
 # Writes $OUT/{*.png,*.svg,*.md,data/*.csv}.
 #
 # The two report folders are made by
@@ -24,7 +25,7 @@ mb=${MB:-runs/membrane}
 # Without OUT the files are written to a scratch folder, then filed by chapter.
 if [[ -n ${OUT:-} ]]; then out=$OUT; place=; else out=$(mktemp -d); place=1; fi
 jf=${JF-runs/jeffery}
-oc=${OC-runs/orbit_classes}
+oc=${OC-runs/orbit_classes_256}
 occ=${OCC-runs/orbit_classes_cosine}
 mo=${MO-runs/membrane_osc}
 mkdir -p "$out/data"

@@ -6,7 +6,7 @@
 # Usage: scripts/validation_fine.sh
 #   MBF=runs/membrane_fine MB=runs/membrane MBC=runs/membrane_coarse
 #   TFF=runs/two_filaments_fine TF=runs/two_filaments TFC=runs/two_filaments_coarse
-#   OCF=runs/orbit_classes_fine OC=runs/orbit_classes JFF=runs/jeffery_fine JF=runs/jeffery
+#   OCF=runs/orbit_classes_fine OC=runs/orbit_classes_256 JFF=runs/jeffery_fine JF=runs/jeffery
 #   OUT=DIR (default: filed by chapter under results/thesis/ch4, ch6, ch7)
 # The subsets are made by
 #   ibsweep run sweeps/membrane_fine.toml --out runs/membrane_fine
@@ -20,7 +20,7 @@ if [[ -n ${OUT:-} ]]; then out=$OUT; place=; else out=$(mktemp -d); place=1; fi
 mkdir -p "$out"
 python3 - "${MBF:-runs/membrane_fine}" "${MB:-runs/membrane}" "${MBC:-runs/membrane_coarse}" \
   "${TFF:-runs/two_filaments_fine}" "${TF:-runs/two_filaments}" "${TFC:-runs/two_filaments_coarse}" \
-  "${OCF:-runs/orbit_classes_fine}" "${OC:-runs/orbit_classes}" "${JFF:-runs/jeffery_fine}" "${JF:-runs/jeffery}" \
+  "${OCF:-runs/orbit_classes_fine}" "${OC:-runs/orbit_classes_256}" "${JFF:-runs/jeffery_fine}" "${JF:-runs/jeffery}" \
   "$out" <<'PY'
 import math, os, sys
 import pyarrow.parquet as pq

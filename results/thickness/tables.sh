@@ -10,7 +10,7 @@ python3 scripts/sigma_table.py orbit \
   "stokeslet σ = 1/128::$s@kernel_sigma=0.0078125" \
   "stokeslet σ = 1/256::$s@kernel_sigma=0.00390625" \
   "IB σ = 1/64 (128×32)::$c/orbit_classes_wide.parquet" \
-  "IB σ = 1/128 (256×64)::$c/orbit_classes.parquet" \
+  "IB σ = 1/128 (256×64)::$c/orbit_classes_256.parquet" \
   "IB σ = 1/256 (512×128)::$c/orbit_classes_narrow.parquet" > $o/orbit_map.md
 python3 scripts/sigma_table.py two \
   "σ = 1/256 (512×128)::$c/two_filaments_narrow.parquet" \
