@@ -3,7 +3,7 @@
 //! valid when the table's case ids are those of the current result version (`run` would
 //! otherwise just run every case). Used for results/surrogates/refine/ at result_version 2.
 //!
-//! cargo run --example seed_campaign -- results/campaigns/orbit_classes.parquet runs/oc
+//! cargo run --example seed_campaign -- results/campaigns/orbit_classes_256.parquet runs/oc
 
 use ibsweep::output::{frame, read_parquet, write_parquet};
 
