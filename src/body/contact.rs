@@ -228,6 +228,21 @@ impl SegmentChunk {
         !(finite && self.gap_to(p, lx) >= range * (1.0 + 1e-9) + 1e-12)
     }
 
+    /// A lower bound on the distance between any image (period `lx` in x) of the chunk's
+    /// segments and `other`'s: the gap between their boxes, nearest image.
+    fn gap_to_chunk(&self, other: &SegmentChunk, lx: f64) -> f64 {
+        let centre = |c: &SegmentChunk, d: usize| 0.5 * (c.lo[d] + c.hi[d]);
+        let half = |c: &SegmentChunk, d: usize| 0.5 * (c.hi[d] - c.lo[d]);
+        let mut dx = centre(self, 0) - centre(other, 0);
+        if lx.is_finite() {
+            dx -= lx * (dx / lx).round();
+        }
+        let dy = centre(self, 1) - centre(other, 1);
+        let gx = (dx.abs() - half(self, 0) - half(other, 0)).max(0.0);
+        let gy = (dy.abs() - half(self, 1) - half(other, 1)).max(0.0);
+        gx.hypot(gy)
+    }
+
     /// A lower bound on the distance from `p` to any image (period `lx` in x) of the chunk's
     /// segments: the distance to the nearest image of its box. A point at least the range
     /// from it feels none of its segments, so skipping them changes no force by a bit.
@@ -321,19 +336,68 @@ pub fn segment_segment(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -
 
 /// Smallest segment-to-segment distance between the polylines `a` and `b` (minimum image in
 /// x with period `lx`; `lx = ∞` for none). Polylines of one point are treated as points.
+///
+/// Runs of [`CHUNK_SEGMENTS`] segments are paired nearest box first, and a pair of runs whose
+/// boxes are at least the best gap so far apart is skipped: the minimum is that of every
+/// segment pair, as without the boxes (a run holding a non-finite point is never skipped).
 pub fn polyline_gap(a: &[[f64; 2]], b: &[[f64; 2]], lx: f64) -> f64 {
-    let segs = |p: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> {
-        if p.len() == 1 {
-            vec![(p[0], p[0])]
-        } else {
-            p.windows(2).map(|w| (w[0], w[1])).collect()
+    if a.len() < 2 || b.len() < 2 {
+        let one = |p: &[[f64; 2]]| {
+            if p.len() == 1 {
+                0..1
+            } else {
+                0..p.len().saturating_sub(1)
+            }
+        };
+        return run_gap(a, one(a), b, one(b), lx, f64::INFINITY);
+    }
+    let (ca, cb) = (segment_chunks(a), segment_chunks(b));
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(ca.len() * cb.len());
+    for (i, x) in ca.iter().enumerate() {
+        for (j, y) in cb.iter().enumerate() {
+            // deflated past rounding, so a pair is skipped only when it cannot win
+            let bound = if x.finite && y.finite {
+                x.gap_to_chunk(y, lx) * (1.0 - 1e-9) - 1e-12
+            } else {
+                f64::NEG_INFINITY
+            };
+            pairs.push((bound, i, j));
         }
-    };
-    let (sa, sb) = (segs(a), segs(b));
+    }
+    pairs.sort_by(|p, q| p.0.total_cmp(&q.0));
     let mut best = f64::INFINITY;
-    for &(a0, a1) in &sa {
+    for (bound, i, j) in pairs {
+        if bound >= best {
+            break;
+        }
+        best = run_gap(
+            a,
+            ca[i].segments.clone(),
+            b,
+            cb[j].segments.clone(),
+            lx,
+            best,
+        );
+    }
+    best
+}
+
+/// `best` lowered to the smallest distance between segments `ra` of `a` and `rb` of `b`
+/// (segment `k` joins points `k` and `k + 1`; of a one-point polyline, the point itself).
+fn run_gap(
+    a: &[[f64; 2]],
+    ra: std::ops::Range<usize>,
+    b: &[[f64; 2]],
+    rb: std::ops::Range<usize>,
+    lx: f64,
+    mut best: f64,
+) -> f64 {
+    let seg = |p: &[[f64; 2]], k: usize| (p[k], p[(k + 1).min(p.len() - 1)]);
+    for ka in ra {
+        let (a0, a1) = seg(a, ka);
         let mid = [0.5 * (a0[0] + a1[0]), 0.5 * (a0[1] + a1[1])];
-        for &(b0, b1) in &sb {
+        for kb in rb.clone() {
+            let (b0, b1) = seg(b, kb);
             // cheap reject: the segments' mid-points further apart than the best plus both
             // half-lengths cannot beat it
             let (b0, b1) = image_segment(mid, b0, b1, lx);
@@ -497,6 +561,71 @@ mod tests {
         // the length law (round 5) acts at 0.05 = 4.3a
         let old = Contact::new(0.05, 1.0e6).unwrap();
         assert!(old.range > 4.0 * a && old.radius.is_none());
+    }
+
+    /// The gap with runs paired by their boxes is bitwise the minimum over every segment pair
+    /// (each under its nearest image), for wavy pairs near, far and through the periodic seam,
+    /// without a period, with one-point polylines, and with a NaN point (ignored, as `min` does).
+    #[test]
+    fn polyline_gap_by_runs_is_the_minimum_over_every_segment_pair() {
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let all_pairs = |a: &[[f64; 2]], b: &[[f64; 2]], lx: f64| {
+            let segs = |p: &[[f64; 2]]| -> Vec<([f64; 2], [f64; 2])> {
+                if p.len() == 1 {
+                    vec![(p[0], p[0])]
+                } else {
+                    p.windows(2).map(|w| (w[0], w[1])).collect()
+                }
+            };
+            let mut best = f64::INFINITY;
+            for (a0, a1) in segs(a) {
+                let mid = [0.5 * (a0[0] + a1[0]), 0.5 * (a0[1] + a1[1])];
+                for (b0, b1) in segs(b) {
+                    let (b0, b1) = image_segment(mid, b0, b1, lx);
+                    best = best.min(segment_segment(a0, a1, b0, b1));
+                }
+            }
+            best
+        };
+        let mut pruned_some = false;
+        for trial in 0..400 {
+            let n = [1, 2, 9, 17, 60][trial % 5];
+            let m = [60, 33, 1, 8, 149][trial % 5];
+            let wavy = |rng: &mut crate::rng::SplitMix64, n: usize, x0: f64, y0: f64| {
+                let (amp, angle) = (rng.range(0.0, 0.05), rng.range(0.0, 6.3));
+                (0..n)
+                    .map(|i| {
+                        let s = 0.3 * i as f64 / (n.max(2) - 1) as f64 - 0.15;
+                        let w = amp * (20.0 * s).sin();
+                        let (sn, cs) = angle.sin_cos();
+                        [x0 + s * cs - w * sn, y0 + s * sn + w * cs]
+                    })
+                    .collect::<Vec<[f64; 2]>>()
+            };
+            let seam = trial % 3 == 2;
+            let x0 = if seam { 0.02 } else { 0.5 };
+            let a = wavy(&mut rng, n, x0, 0.2);
+            let gap = rng.range(0.0, 0.6);
+            let bx = if seam { x0 - gap + 1.0 } else { x0 + gap };
+            let by = 0.2 + rng.range(-0.1, 0.1);
+            let mut b = wavy(&mut rng, m, bx, by);
+            if trial % 7 == 0 {
+                b[m / 2] = [f64::NAN, 0.3];
+            }
+            let lx = if trial % 4 == 0 && !seam {
+                f64::INFINITY
+            } else {
+                1.0
+            };
+            let (fast, slow) = (polyline_gap(&a, &b, lx), all_pairs(&a, &b, lx));
+            assert_eq!(
+                fast.to_bits(),
+                slow.to_bits(),
+                "trial {trial}: {fast} against {slow}"
+            );
+            pruned_some |= n > 8 && m > 8 && slow > 0.05;
+        }
+        assert!(pruned_some);
     }
 
     /// Skipping the segment runs whose box is out of range changes no force by a bit: wavy
