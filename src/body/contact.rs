@@ -370,6 +370,8 @@ pub fn polyline_gap(a: &[[f64; 2]], b: &[[f64; 2]], lx: f64) -> f64 {
         if bound >= best {
             break;
         }
+        #[cfg(test)]
+        RUNS_VISITED.with(|c| c.set(c.get() + 1));
         best = run_gap(
             a,
             ca[i].segments.clone(),
@@ -380,6 +382,12 @@ pub fn polyline_gap(a: &[[f64; 2]], b: &[[f64; 2]], lx: f64) -> f64 {
         );
     }
     best
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Pairs of runs [`polyline_gap`] compared segment by segment (the test sees skips).
+    static RUNS_VISITED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// `best` lowered to the smallest distance between segments `ra` of `a` and `rb` of `b`
@@ -403,7 +411,9 @@ fn run_gap(
             let (b0, b1) = image_segment(mid, b0, b1, lx);
             let bm = [0.5 * (b0[0] + b1[0]), 0.5 * (b0[1] + b1[1])];
             let reach = 0.5 * (dist(a0, a1) + dist(b0, b1));
-            if dist(mid, bm) - reach >= best {
+            // deflated past rounding like the boxes' bound: the result is then the minimum
+            // over every pair whatever order the runs come in
+            if (dist(mid, bm) - reach) * (1.0 - 1e-9) - 1e-12 >= best {
                 continue;
             }
             best = best.min(segment_segment(a0, a1, b0, b1));
@@ -617,15 +627,17 @@ mod tests {
             } else {
                 1.0
             };
+            RUNS_VISITED.with(|c| c.set(0));
             let (fast, slow) = (polyline_gap(&a, &b, lx), all_pairs(&a, &b, lx));
             assert_eq!(
                 fast.to_bits(),
                 slow.to_bits(),
                 "trial {trial}: {fast} against {slow}"
             );
-            pruned_some |= n > 8 && m > 8 && slow > 0.05;
+            let runs = |k: usize| k.saturating_sub(1).div_ceil(8);
+            pruned_some |= RUNS_VISITED.with(|c| c.get()) < runs(n) * runs(m);
         }
-        assert!(pruned_some);
+        assert!(pruned_some, "no pair of runs was ever skipped");
     }
 
     /// Skipping the segment runs whose box is out of range changes no force by a bit: wavy

@@ -98,7 +98,10 @@ fn past_dx(a: &Named, n2: usize) -> Result<Vec<Vec<f64>>, String> {
             None => return Err("it has no field sim.implicit.cache.past_dx".into()),
         },
     };
-    if !flat.is_empty() && (n2 == 0 || flat.len() % n2 != 0) {
+    if flat.is_empty() {
+        return Ok(Vec::new());
+    }
+    if n2 == 0 || flat.len() % n2 != 0 {
         return Err(format!(
             "its field sim.implicit.cache.{name} does not fit sim.implicit.cache.xn"
         ));

@@ -17,8 +17,8 @@
 //! of a step exceed the average cost per step since the last build (build cost = `2N`
 //! responses, plus the iterations so far) — the rule that minimises the long-run average.
 //! GMRES's first guess is the cubic through the last four steps' `ΔX`
-//! ([`HISTORY`]): it starts the solve within about its own tolerance, and a step takes 2–3
-//! iterations instead of 5–7 with the last `ΔX` alone. The fluid is then advanced with the
+//! ([`HISTORY`]): on the two-filament L = 0.3, K = 32 case a step takes 2.45 iterations
+//! instead of 7.45 with the last `ΔX` alone. The fluid is then advanced with the
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
@@ -29,10 +29,9 @@
 //!
 //! Only filaments are implicit, a thick filament's satellite springs included
 //! ([`crate::body::ribbon`]; its satellites are unknowns of the solve); target walls keep
-//! their explicit penalty force. For
-//! bitwise-identical resumes the points the preconditioner was built at are part of the
-//! checkpoint ([`CacheSnapshot`], [`restore_cache`]), as named fields of the simulation's
-//! snapshot ([`crate::sim::snapshot`]).
+//! their explicit penalty force. For bitwise-identical resumes the points the preconditioner
+//! was built at and the past `ΔX` are part of the checkpoint ([`CacheSnapshot`],
+//! [`restore_cache`]), as named fields of the simulation's snapshot ([`crate::sim::snapshot`]).
 //!
 //! [`FluidSolver::response`]: crate::fluid::FluidSolver::response
 
@@ -172,6 +171,8 @@ fn mobility_times(
     let field = &mut sim.work.force_field;
     field.fill_zero();
     stencils.spread(&as_points(f), field);
+    // The NS response always has its pressure, whatever `pressure` says: `force_solve` adds
+    // the last GMRES product's response, pressure included, for every scheme but `stokes`.
     if sim.scheme == Scheme::Stokes {
         sim.fluid
             .stokes_response(&sim.work.force_field, response, pressure);
@@ -236,7 +237,7 @@ fn build(
 }
 
 /// What a checkpoint must carry of the preconditioner (named fields): where it was built,
-/// its age and the last ΔX, so a resumed run rebuilds the same matrix and takes the same
+/// its age and the last steps' ΔX, so a resumed run rebuilds the same matrix and takes the same
 /// GMRES path as an uninterrupted one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CacheSnapshot {
@@ -428,7 +429,7 @@ pub(crate) fn force_solve(
             let mut c = build(sim, ids, theta, xn, mid, stencils);
             // The history extrapolates at a fixed step; a new dt starts it again.
             c.past_dx = other
-                .filter(|o| o.dt == dt)
+                .filter(|o| o.dt == dt && o.xn.len() == xn.len())
                 .map(|o| o.past_dx)
                 .unwrap_or_default();
             c
@@ -618,6 +619,39 @@ mod tests {
         // two points: a line
         let g = first_guess(&[vec![5.0, 0.0], vec![3.0, 1.0]], &b);
         assert_eq!(g, vec![7.0, -1.0]);
+    }
+
+    /// What `force_solve`'s reuse of GMRES's last product rests on: the response to ½f is
+    /// bitwise ½ the response to f (velocity and pressure), halving being exact.
+    #[test]
+    fn the_response_to_half_a_force_is_bitwise_half_the_response() {
+        let grid = Grid::new(64, 16, 2.0, 0.5).unwrap();
+        let flow = FlowParams {
+            re: 0.1,
+            driving: Driving::Constant(0.0),
+            wall_bottom: -1.0,
+            wall_top: 1.0,
+            advection: true,
+        };
+        let mut solver = FluidSolver::new(grid, flow);
+        let mut rng = SplitMix64::new(11);
+        let mut force = MacVector::zeros(&grid);
+        force.u.iter_mut().for_each(|x| *x = rng.normal());
+        force.v.iter_mut().for_each(|x| *x = rng.normal());
+        let mut half = force.clone();
+        half.u
+            .iter_mut()
+            .chain(half.v.iter_mut())
+            .for_each(|x| *x *= 0.5);
+        let (mut whole, mut of_half) = (FluidState::at_rest(&grid), FluidState::at_rest(&grid));
+        solver.response(&force, 5e-4, 0.5, &mut whole);
+        solver.response(&half, 5e-4, 0.5, &mut of_half);
+        let bits =
+            |v: &[f64], scale: f64| v.iter().map(|x| (scale * x).to_bits()).collect::<Vec<_>>();
+        assert!(whole.vel.max_abs() > 0.0);
+        assert_eq!(bits(&of_half.vel.u, 1.0), bits(&whole.vel.u, 0.5));
+        assert_eq!(bits(&of_half.vel.v, 1.0), bits(&whole.vel.v, 0.5));
+        assert_eq!(bits(&of_half.p, 1.0), bits(&whole.p, 0.5));
     }
 
     /// A stage is affine in the force: `stage(f) − stage(0) = response(f)` for velocity and
