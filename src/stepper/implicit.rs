@@ -355,17 +355,14 @@ pub(crate) fn move_points_from_mid(sim: &mut Simulation, ids: &[usize], stencils
     }
     let mut vel = vec![[0.0; 2]; stencils.len()];
     stencils.interpolate_into(&sim.work.half.vel, &mut vel);
-    // the velocities stay in `work.velocities`, where the guard reads the points' CFL number
+    // into `work.velocities`, where the guard reads the points' CFL number
     let mut from = 0;
-    for (b, v) in sim.bodies.iter_mut().zip(sim.work.velocities.iter_mut()) {
-        let n = b.points.len();
+    for v in sim.work.velocities.iter_mut() {
+        let n = v.len();
         v.copy_from_slice(&vel[from..from + n]);
-        for (p, u) in b.points.iter_mut().zip(v.iter()) {
-            p[0] += dt * u[0];
-            p[1] += dt * u[1];
-        }
         from += n;
     }
+    sim.move_points_by_velocities(dt);
 }
 
 /// The filaments' `Xⁿ` and `X^{n+½}` (flattened) and the explicit displacement

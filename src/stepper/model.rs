@@ -281,7 +281,7 @@ impl Simulation {
 
     /// `X ← X + dt·U(work.half.vel; mid)`.
     pub fn move_points_from_mid_with_half_velocity(&mut self, dt: f64) {
-        for (k, b) in self.bodies.iter_mut().enumerate() {
+        for k in 0..self.bodies.len() {
             interpolate_into(
                 &self.grid,
                 self.kernel,
@@ -289,7 +289,14 @@ impl Simulation {
                 &self.work.mid_points[k],
                 &mut self.work.velocities[k],
             );
-            for (p, u) in b.points.iter_mut().zip(&self.work.velocities[k]) {
+        }
+        self.move_points_by_velocities(dt);
+    }
+
+    /// `X += dt·work.velocities` for every body (the velocities stay, for the guard).
+    pub fn move_points_by_velocities(&mut self, dt: f64) {
+        for (b, vel) in self.bodies.iter_mut().zip(&self.work.velocities) {
+            for (p, u) in b.points.iter_mut().zip(vel) {
                 p[0] += dt * u[0];
                 p[1] += dt * u[1];
             }
