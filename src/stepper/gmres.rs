@@ -1,16 +1,26 @@
 //! Restarted GMRES with right preconditioning, for the implicit-force steppers' small
 //! Lagrangian systems (a few hundred unknowns, each product one fluid solve).
 //!
-//! Right preconditioning keeps the residual that is tested the true one, `‖b − A x‖`.
+//! Right preconditioning makes the residual GMRES minimises the true one, `‖b − A x‖`. The
+//! preconditioned directions `M⁻¹ vₖ` are kept (as in flexible GMRES), so the update needs no
+//! further preconditioner application, and a cycle whose residual estimate meets the
+//! tolerance returns without one more product to check it: the caller gets the answer as a
+//! combination of the products' arguments ([`GmresOutcome::combination`]).
 
 /// How a solve ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GmresOutcome {
-    /// Operator applications used.
+    /// Operator applications used, besides each cycle's residual at its start.
     pub iterations: usize,
-    /// Final true residual ‖b − A x‖ over ‖b‖ (0 when b = 0).
+    /// Final residual ‖b − A x‖ over ‖b‖ (0 when b = 0): GMRES's estimate when the last cycle
+    /// met the tolerance (the true residual to round-off), else the true residual.
     pub relative_residual: f64,
     pub converged: bool,
+    /// The returned `x` as `Σⱼ cⱼ aⱼ` over the arguments `aⱼ` of the last
+    /// `combination.len()` calls of `apply`, oldest first, and computed in that order (so
+    /// `A x = Σⱼ cⱼ A aⱼ` to round-off, for a caller whose products are worth keeping).
+    /// Empty when `b = 0` (`x = 0`, no call).
+    pub combination: Vec<f64>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -25,8 +35,9 @@ fn norm(a: &[f64]) -> f64 {
 /// `apply(v, out)` writes `A v`; `precondition(v, out)` writes `M⁻¹ v`. Restarts every
 /// `restart` iterations and stops after `max_iter` operator applications.
 ///
-/// Unless `b = 0`, the last call of `apply` is at the returned `x` (the true residual's
-/// check), so a caller whose operator keeps intermediate results may reuse those of `A x`.
+/// A cycle ends when GMRES's residual estimate meets `tol`; it is the true residual in exact
+/// arithmetic, and with modified Gram–Schmidt and at most `restart` directions it stays within
+/// round-off of it. Only a cycle that ends short of `tol` is followed by the true residual.
 pub fn solve(
     mut apply: impl FnMut(&[f64], &mut [f64]),
     mut precondition: impl FnMut(&[f64], &mut [f64]),
@@ -44,14 +55,16 @@ pub fn solve(
             iterations: 0,
             relative_residual: 0.0,
             converged: true,
+            combination: Vec::new(),
         };
     }
     let m = restart.max(1);
     let mut iterations = 0;
     let mut r = vec![0.0; n];
     let mut w = vec![0.0; n];
-    let mut z = vec![0.0; n];
     let mut basis: Vec<Vec<f64>> = Vec::with_capacity(m + 1);
+    // The preconditioned directions M⁻¹ vₖ of the cycle (kept between cycles for their storage).
+    let mut directions: Vec<Vec<f64>> = Vec::with_capacity(m);
     // Hessenberg columns, Givens rotations and the rotated residual vector.
     let mut h = vec![vec![0.0; m + 1]; m];
     let mut cs = vec![0.0; m];
@@ -69,6 +82,7 @@ pub fn solve(
                 iterations,
                 relative_residual: rel,
                 converged: rel <= tol,
+                combination: vec![1.0],
             };
         }
         basis.clear();
@@ -76,9 +90,13 @@ pub fn solve(
         g.fill(0.0);
         g[0] = beta;
         let mut k_done = 0;
+        let mut estimate = rel;
         for k in 0..m {
-            precondition(&basis[k], &mut z);
-            apply(&z, &mut w);
+            if directions.len() == k {
+                directions.push(vec![0.0; n]);
+            }
+            precondition(&basis[k], &mut directions[k]);
+            apply(&directions[k], &mut w);
             iterations += 1;
             // Modified Gram–Schmidt.
             for (i, q) in basis.iter().enumerate() {
@@ -104,13 +122,13 @@ pub fn solve(
             g[k + 1] = -sn[k] * g[k];
             g[k] *= cs[k];
             k_done = k + 1;
-            let estimate = g[k + 1].abs() / b_norm;
+            estimate = g[k + 1].abs() / b_norm;
             if estimate <= tol || iterations >= max_iter || h_next == 0.0 {
                 break;
             }
             basis.push(w.iter().map(|v| v / h_next).collect());
         }
-        // Back-substitute y from the triangular system and update x += M⁻¹ (V y).
+        // Back-substitute y from the triangular system and update x += Σ yₖ M⁻¹ vₖ.
         let mut y = vec![0.0; k_done];
         for i in (0..k_done).rev() {
             let mut s = g[i];
@@ -119,15 +137,21 @@ pub fn solve(
             }
             y[i] = s / h[i][i];
         }
-        let mut v = vec![0.0; n];
-        for (q, yj) in basis.iter().zip(&y) {
-            for (vi, qi) in v.iter_mut().zip(q) {
-                *vi += yj * qi;
+        for (d, yj) in directions.iter().zip(&y) {
+            for (xi, di) in x.iter_mut().zip(d) {
+                *xi += yj * di;
             }
         }
-        precondition(&v, &mut z);
-        for (xi, zi) in x.iter_mut().zip(&z) {
-            *xi += zi;
+        if estimate <= tol {
+            let mut combination = Vec::with_capacity(k_done + 1);
+            combination.push(1.0);
+            combination.extend_from_slice(&y);
+            return GmresOutcome {
+                iterations,
+                relative_residual: estimate,
+                converged: true,
+                combination,
+            };
         }
     }
 }
@@ -136,20 +160,27 @@ pub fn solve(
 mod tests {
     use super::*;
 
-    /// The last product is at the answer, converged or not (the implicit stepper reuses it).
+    /// The answer is the reported combination of the last products' arguments, bitwise (the
+    /// implicit stepper combines their fluid responses the same way); a converged answer's
+    /// true residual meets the tolerance although no product checked it; a cycle that falls
+    /// short is followed by the true residual at its answer.
     #[test]
-    fn the_last_product_is_at_the_returned_x() {
+    fn the_answer_is_the_reported_combination_of_the_products() {
         let n = 30;
+        let restart = 5;
+        let matrix = |v: &[f64], out: &mut [f64]| {
+            for i in 0..n {
+                let next = if i + 1 < n { v[i + 1] } else { 0.0 };
+                out[i] = (2.0 + i as f64) * v[i] - next;
+            }
+        };
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64).cos()).collect();
         for (tol, max_iter) in [(1e-10, 500), (1e-14, 3)] {
-            let mut last = vec![f64::NAN; n];
+            let mut args: Vec<Vec<f64>> = Vec::new();
             let apply = |v: &[f64], out: &mut [f64]| {
-                last.copy_from_slice(v);
-                for i in 0..n {
-                    let next = if i + 1 < n { v[i + 1] } else { 0.0 };
-                    out[i] = (2.0 + i as f64) * v[i] - next;
-                }
+                args.push(v.to_vec());
+                matrix(v, out);
             };
-            let b: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64).cos()).collect();
             let mut x = vec![0.0; n];
             let out = solve(
                 apply,
@@ -157,13 +188,42 @@ mod tests {
                 &b,
                 &mut x,
                 tol,
-                5,
+                restart,
                 max_iter,
             );
-            assert_eq!(out.converged, max_iter == 500, "{out:?}");
-            assert!(out.iterations > 0);
+            let converged = max_iter == 500;
+            assert_eq!(out.converged, converged, "{out:?}");
+            let c = &out.combination;
+            let last = &args[args.len() - c.len()..];
+            let mut sum = vec![0.0; n];
+            for (cj, a) in c.iter().zip(last) {
+                for (s, ai) in sum.iter_mut().zip(a) {
+                    *s += cj * ai;
+                }
+            }
             let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&last), bits(&x));
+            assert_eq!(bits(&sum), bits(&x));
+            let mut ax = vec![0.0; n];
+            matrix(&x, &mut ax);
+            let r: f64 = ax
+                .iter()
+                .zip(&b)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let rel = r / norm(&b);
+            if converged {
+                // one residual per cycle and no check after the last
+                assert!(out.iterations > restart, "{out:?}");
+                let cycles = out.iterations.div_ceil(restart);
+                assert_eq!(args.len(), out.iterations + cycles);
+                assert!(c.len() > 1);
+                assert!(rel <= 2.0 * tol, "true residual {rel:e}");
+                assert!((out.relative_residual - rel).abs() <= 1e-3 * tol + 1e-15);
+            } else {
+                assert_eq!(c, &vec![1.0]);
+                assert_eq!(out.relative_residual, rel);
+            }
         }
     }
 

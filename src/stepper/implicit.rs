@@ -18,7 +18,11 @@
 //! responses, plus the iterations so far) — the rule that minimises the long-run average.
 //! GMRES's first guess is the cubic through the last four steps' `ΔX`
 //! ([`HISTORY`]): on the two-filament L = 0.3, K = 32 case a step takes 2.45 iterations
-//! instead of 7.45 with the last `ΔX` alone. The fluid is then advanced with the
+//! instead of 7.45 with the last `ΔX` alone. GMRES returns `ΔX` as a combination of its
+//! products' arguments ([`gmres::GmresOutcome::combination`]) without a last product to check
+//! it, and the same combination of those products' fluid responses is the response to the
+//! solved force (the response is linear): a step makes one product per iteration plus one for
+//! its residual, and no other force solve. The fluid is then advanced with the
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
@@ -108,8 +112,15 @@ pub struct ImplicitCache {
     iterations_since_build: u64,
     /// The last steps' ΔX, newest first (at most [`HISTORY`]; empty before the first solve).
     past_dx: Vec<Vec<f64>>,
+    /// The fluid's responses of the last solve's GMRES products, a ring of [`PRODUCTS`] (only
+    /// the slots used so far are allocated), and the response the step adds.
+    products: Vec<FluidState>,
     response: FluidState,
 }
+
+/// Slots of [`ImplicitCache::products`]: a GMRES cycle makes at most `RESTART + 1` products
+/// (its residual and one per iteration), and the answer combines the last cycle's.
+const PRODUCTS: usize = RESTART + 1;
 
 /// Indices of the implicit bodies (the filaments).
 pub(crate) fn implicit_bodies(sim: &Simulation) -> Vec<usize> {
@@ -172,7 +183,8 @@ fn mobility_times(
     field.fill_zero();
     stencils.spread(&as_points(f), field);
     // The NS response always has its pressure, whatever `pressure` says: `force_solve` adds
-    // the last GMRES product's response, pressure included, for every scheme but `stokes`.
+    // a combination of GMRES's products' responses, pressure included, for every scheme but
+    // `stokes`.
     if sim.scheme == Scheme::Stokes {
         sim.fluid
             .stokes_response(&sim.work.force_field, response, pressure);
@@ -232,6 +244,7 @@ fn build(
         age: 0,
         iterations_since_build: 0,
         past_dx: Vec::new(),
+        products: Vec::new(),
         response,
     }
 }
@@ -433,13 +446,13 @@ pub(crate) fn force_solve(
         }
     };
     let mut dx = first_guess(&cache.past_dx, b);
-    let mut outcome = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
+    let (mut outcome, mut calls) = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
     if !outcome.converged {
         // The preconditioner may be too old: rebuild here and try once more.
         sim.implicit_stats.builds += 1;
         cache = build(sim, ids, theta, xn, mid, stencils);
         dx.copy_from_slice(b);
-        outcome = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
+        (outcome, calls) = solve(sim, ids, theta, xn, stencils, b, &mut dx, &mut cache);
         if !outcome.converged {
             return Err(Instability::LinearSolve {
                 iterations: outcome.iterations,
@@ -469,25 +482,12 @@ pub(crate) fn force_solve(
     newest.clone_from(&dx);
     cache.past_dx.insert(0, newest);
 
-    // GMRES's last product was at the returned ΔX (b ≠ 0), so `cache.response` already holds
-    // the fluid's response to K ΔX. θ is 1 or ½, a power of two: scaling the response by θ is
-    // bitwise the response to θ K ΔX (every operation of the linear solve is exact under it),
-    // and one fluid solve per step is saved. The Stokes solve skips the pressure inside
-    // GMRES, so it solves again.
-    let reuse = sim.scheme != Scheme::Stokes && (theta == 1.0 || theta == 0.5) && l2(b) > 0.0;
-    if reuse {
-        if theta != 1.0 {
-            let r = &mut cache.response;
-            for a in r
-                .vel
-                .u
-                .iter_mut()
-                .chain(r.vel.v.iter_mut())
-                .chain(r.p.iter_mut())
-            {
-                *a *= theta;
-            }
-        }
+    // The answer is a combination of GMRES's products' arguments, and the fluid's response
+    // is linear in the force, so the same combination of the products' responses (kept by
+    // `solve`), times θ, is the response to θ K ΔX to round-off: no fluid solve of its own.
+    // The Stokes solve skips the pressure inside GMRES, so it solves again.
+    if sim.scheme != Scheme::Stokes && !outcome.combination.is_empty() {
+        combine_products(&mut cache, &outcome.combination, calls, theta);
     } else {
         implicit_response(sim, ids, theta, xn, stencils, &dx, &mut cache);
     }
@@ -513,6 +513,26 @@ fn implicit_response(
     }
     let mut scratch = vec![0.0; dx.len()];
     mobility_times(sim, stencils, &kdx, &mut cache.response, &mut scratch, true);
+}
+
+/// `cache.response = θ Σⱼ cⱼ Rⱼ` over the responses `Rⱼ` of the last `c.len()` of the
+/// `calls` products `solve` made (ring slots of [`ImplicitCache::products`]), oldest first.
+fn combine_products(cache: &mut ImplicitCache, c: &[f64], calls: usize, theta: f64) {
+    assert!(
+        c.len() <= PRODUCTS && c.len() <= calls,
+        "GMRES combined an unkept product"
+    );
+    let r = &mut cache.response;
+    for (j, cj) in c.iter().enumerate() {
+        let p = &cache.products[(calls - c.len() + j) % PRODUCTS];
+        let a = theta * cj;
+        let pairs = r.vel.u.iter_mut().zip(&p.vel.u);
+        let pairs = pairs.chain(r.vel.v.iter_mut().zip(&p.vel.v));
+        for (ri, pi) in pairs.chain(r.p.iter_mut().zip(&p.p)) {
+            *ri = if j == 0 { a * pi } else { *ri + a * pi };
+        }
+    }
+    r.time = 0.0;
 }
 
 /// Advance the fluid by a response `r` (velocity and pressure).
@@ -561,17 +581,23 @@ fn solve(
     b: &[f64],
     dx: &mut [f64],
     cache: &mut ImplicitCache,
-) -> gmres::GmresOutcome {
+) -> (gmres::GmresOutcome, usize) {
     let scale = -coupling(sim, theta);
     let n2 = b.len();
     let mut kv = vec![0.0; n2];
     let mut wkv = vec![0.0; n2];
     let lu = &cache.lu;
-    let response = &mut cache.response;
-    gmres::solve(
+    let products = &mut cache.products;
+    let mut calls = 0;
+    let outcome = gmres::solve(
         |v, out| {
+            let slot = calls % PRODUCTS;
+            calls += 1;
+            if products.len() == slot {
+                products.push(FluidState::at_rest(&sim.grid));
+            }
             jacobian_times(sim, ids, xn, v, &mut kv);
-            mobility_times(sim, stencils, &kv, response, &mut wkv, false);
+            mobility_times(sim, stencils, &kv, &mut products[slot], &mut wkv, false);
             for i in 0..n2 {
                 out[i] = v[i] + scale * wkv[i];
             }
@@ -582,15 +608,17 @@ fn solve(
         TOLERANCE,
         RESTART,
         MAX_ITER,
-    )
+    );
+    (outcome, calls)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{HISTORY, first_guess};
+    use super::{HISTORY, first_guess, flatten, implicit_bodies, implicit_response, mid_stencils};
     use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
     use crate::grid::{Grid, MacVector};
     use crate::rng::SplitMix64;
+    use crate::scene::{build, scene};
 
     /// The first guess is `b` with no history, the last ΔX with one, and the polynomial through
     /// the history one step on: exact for a cubic in the step number, and off by the fourth
@@ -618,37 +646,72 @@ mod tests {
         assert_eq!(g, vec![7.0, -1.0]);
     }
 
-    /// What `force_solve`'s reuse of GMRES's last product rests on: the response to ½f is
-    /// bitwise ½ the response to f (velocity and pressure), halving being exact.
+    /// The response the step adds, combined from GMRES's products, is the fluid's response to
+    /// θ K ΔX at the solved ΔX to round-off: on a bending filament (both NS schemes, steps
+    /// that take several iterations and a restart-free solve) it matches a direct solve.
     #[test]
-    fn the_response_to_half_a_force_is_bitwise_half_the_response() {
-        let grid = Grid::new(64, 16, 2.0, 0.5).unwrap();
-        let flow = FlowParams {
-            re: 0.1,
-            driving: Driving::Constant(0.0),
-            wall_bottom: -1.0,
-            wall_top: 1.0,
-            advection: true,
-        };
-        let mut solver = FluidSolver::new(grid, flow);
-        let mut rng = SplitMix64::new(11);
-        let mut force = MacVector::zeros(&grid);
-        force.u.iter_mut().for_each(|x| *x = rng.normal());
-        force.v.iter_mut().for_each(|x| *x = rng.normal());
-        let mut half = force.clone();
-        half.u
-            .iter_mut()
-            .chain(half.v.iter_mut())
-            .for_each(|x| *x *= 0.5);
-        let (mut whole, mut of_half) = (FluidState::at_rest(&grid), FluidState::at_rest(&grid));
-        solver.response(&force, 5e-4, 0.5, &mut whole);
-        solver.response(&half, 5e-4, 0.5, &mut of_half);
-        let bits =
-            |v: &[f64], scale: f64| v.iter().map(|x| (scale * x).to_bits()).collect::<Vec<_>>();
-        assert!(whole.vel.max_abs() > 0.0);
-        assert_eq!(bits(&of_half.vel.u, 1.0), bits(&whole.vel.u, 0.5));
-        assert_eq!(bits(&of_half.vel.v, 1.0), bits(&whole.vel.v, 0.5));
-        assert_eq!(bits(&of_half.p, 1.0), bits(&whole.p, 0.5));
+    fn the_combined_response_is_the_response_to_the_solved_force() {
+        for (scheme, theta) in [("implicit", 1.0), ("implicit_cn", 0.5)] {
+            let mut p = scene("free_filament_shear").unwrap().defaults;
+            let sets = [
+                "nx=64",
+                "ny=16",
+                "N=13",
+                "kernel=peskin",
+                "kernel_sigma=0",
+                "dt=1e-3",
+            ];
+            let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            sets.extend([
+                "Kb=5e-4".into(),
+                "spacing_filter=8".into(),
+                format!("scheme={scheme}"),
+            ]);
+            p.apply_text(&sets).unwrap();
+            let mut sim = build("free_filament_shear", &p).unwrap().sim;
+            let ids = implicit_bodies(&sim);
+            let mut checked = 0;
+            for _ in 0..60 {
+                let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
+                let before = sim.implicit_stats.iterations;
+                sim.step().unwrap();
+                if sim.implicit_stats.iterations - before < 2 {
+                    continue;
+                }
+                let mut cache = sim.work.implicit.take().unwrap();
+                let combined = cache.response.clone();
+                let dx = cache.past_dx[0].clone();
+                let stencils = mid_stencils(&sim, &ids);
+                implicit_response(&mut sim, &ids, theta, &xn, &stencils, &dx, &mut cache);
+                let direct = &cache.response;
+                let scale = direct.vel.max_abs();
+                assert!(scale > 0.0);
+                let diff = combined
+                    .vel
+                    .u
+                    .iter()
+                    .zip(&direct.vel.u)
+                    .chain(combined.vel.v.iter().zip(&direct.vel.v))
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                let dp = combined.p.iter().zip(&direct.p).map(|(a, b)| (a - b).abs());
+                let p_scale = direct.p.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "{scheme}: {diff:e} against {scale:e}"
+                );
+                assert!(
+                    dp.fold(0.0, f64::max) <= 1e-12 * p_scale,
+                    "{scheme}: pressure"
+                );
+                sim.work.implicit = Some(cache);
+                checked += 1;
+            }
+            assert!(
+                checked >= 10,
+                "{scheme}: only {checked} steps took two iterations"
+            );
+        }
     }
 
     /// A stage is affine in the force: `stage(f) − stage(0) = response(f)` for velocity and
