@@ -35,9 +35,10 @@ fn norm(a: &[f64]) -> f64 {
 /// `apply(v, out)` writes `A v`; `precondition(v, out)` writes `M⁻¹ v`. Restarts every
 /// `restart` iterations and stops after `max_iter` operator applications.
 ///
-/// A cycle ends when GMRES's residual estimate meets `tol`; it is the true residual in exact
-/// arithmetic, and with modified Gram–Schmidt and at most `restart` directions it stays within
-/// round-off of it. Only a cycle that ends short of `tol` is followed by the true residual.
+/// A cycle ends when GMRES's residual estimate meets `tol`. It is the true residual in exact
+/// arithmetic; in floating point the two differ by about ε·κ(A M⁻¹)·‖A‖‖x‖/‖b‖ (modified
+/// Gram–Schmidt, at most `restart` directions), far below the implicit steppers' 1e-6. A cycle
+/// that ends short of `tol`, or whose answer is not finite, is followed by the true residual.
 pub fn solve(
     mut apply: impl FnMut(&[f64], &mut [f64]),
     mut precondition: impl FnMut(&[f64], &mut [f64]),
@@ -142,7 +143,9 @@ pub fn solve(
                 *xi += yj * di;
             }
         }
-        if estimate <= tol {
+        // A singular Hessenberg (h_kk = h_k+1,k = 0) has estimate 0 and a non-finite y: the
+        // true residual below then reports it.
+        if estimate <= tol && y.iter().all(|v| v.is_finite()) {
             let mut combination = Vec::with_capacity(k_done + 1);
             combination.push(1.0);
             combination.extend_from_slice(&y);
@@ -182,15 +185,13 @@ mod tests {
                 matrix(v, out);
             };
             let mut x = vec![0.0; n];
-            let out = solve(
-                apply,
-                |v, o| o.copy_from_slice(v),
-                &b,
-                &mut x,
-                tol,
-                restart,
-                max_iter,
-            );
+            // a weak diagonal preconditioner: restarts still happen, and M⁻¹ vₖ is not vₖ
+            let precondition = |v: &[f64], o: &mut [f64]| {
+                for (i, (oi, vi)) in o.iter_mut().zip(v).enumerate() {
+                    *oi = vi / (1.0 + 0.1 * i as f64);
+                }
+            };
+            let out = solve(apply, precondition, &b, &mut x, tol, restart, max_iter);
             let converged = max_iter == 500;
             assert_eq!(out.converged, converged, "{out:?}");
             let c = &out.combination;
@@ -225,6 +226,25 @@ mod tests {
                 assert_eq!(out.relative_residual, rel);
             }
         }
+    }
+
+    /// An operator that annihilates everything makes the Hessenberg singular (estimate 0, `y`
+    /// infinite): the answer is not reported converged.
+    #[test]
+    fn a_singular_operator_is_not_reported_converged() {
+        let b = [1.0, -2.0, 0.5];
+        let mut x = [0.0; 3];
+        let out = solve(
+            |_, o: &mut [f64]| o.fill(0.0),
+            |v, o| o.copy_from_slice(v),
+            &b,
+            &mut x,
+            1e-6,
+            5,
+            20,
+        );
+        assert!(!out.converged, "{out:?}");
+        assert_eq!(out.combination, vec![1.0]);
     }
 
     /// A nonsymmetric, poorly conditioned tridiagonal system is solved to the asked tolerance,

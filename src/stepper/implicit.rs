@@ -21,8 +21,10 @@
 //! instead of 7.45 with the last `ΔX` alone. GMRES returns `ΔX` as a combination of its
 //! products' arguments ([`gmres::GmresOutcome::combination`]) without a last product to check
 //! it, and the same combination of those products' fluid responses is the response to the
-//! solved force (the response is linear): a step makes one product per iteration plus one for
-//! its residual, and no other force solve. The fluid is then advanced with the
+//! solved force (the response is linear): a step makes one product per iteration and one per
+//! GMRES cycle for its residual (plus the true residual after a cycle that ends short of the
+//! tolerance), and no other fluid solve for the force (the `stokes` scheme and a zero
+//! right-hand side still solve their response once). The fluid is then advanced with the
 //! solved force and the points are moved by the interpolated velocity exactly as in the
 //! explicit scheme, so `X` always follows the fluid.
 //!
@@ -112,8 +114,10 @@ pub struct ImplicitCache {
     iterations_since_build: u64,
     /// The last steps' ΔX, newest first (at most [`HISTORY`]; empty before the first solve).
     past_dx: Vec<Vec<f64>>,
-    /// The fluid's responses of the last solve's GMRES products, a ring of [`PRODUCTS`] (only
-    /// the slots used so far are allocated), and the response the step adds.
+    /// The fluid's responses of the last solve's GMRES products, a ring of [`PRODUCTS`], and
+    /// the response the step adds. A slot is allocated when a solve first needs it: a cycle
+    /// of k iterations uses k + 1 (3–6 in the campaigns), a 40-iteration one all 41 (64 MB at
+    /// 512×128), kept until the next rebuild.
     products: Vec<FluidState>,
     response: FluidState,
 }
@@ -487,7 +491,8 @@ pub(crate) fn force_solve(
     // `solve`), times θ, is the response to θ K ΔX to round-off: no fluid solve of its own.
     // The Stokes solve skips the pressure inside GMRES, so it solves again.
     if sim.scheme != Scheme::Stokes && !outcome.combination.is_empty() {
-        combine_products(&mut cache, &outcome.combination, calls, theta);
+        let c = &outcome.combination;
+        combine_products(&cache.products, c, calls, theta, &mut cache.response);
     } else {
         implicit_response(sim, ids, theta, xn, stencils, &dx, &mut cache);
     }
@@ -515,24 +520,29 @@ fn implicit_response(
     mobility_times(sim, stencils, &kdx, &mut cache.response, &mut scratch, true);
 }
 
-/// `cache.response = θ Σⱼ cⱼ Rⱼ` over the responses `Rⱼ` of the last `c.len()` of the
-/// `calls` products `solve` made (ring slots of [`ImplicitCache::products`]), oldest first.
-fn combine_products(cache: &mut ImplicitCache, c: &[f64], calls: usize, theta: f64) {
+/// `out = θ Σⱼ cⱼ Rⱼ` over the responses `Rⱼ` of the last `c.len()` of the `calls` products
+/// `solve` made, oldest first: ring slots of `products` ([`ImplicitCache::products`]).
+fn combine_products(
+    products: &[FluidState],
+    c: &[f64],
+    calls: usize,
+    theta: f64,
+    out: &mut FluidState,
+) {
     assert!(
         c.len() <= PRODUCTS && c.len() <= calls,
         "GMRES combined an unkept product"
     );
-    let r = &mut cache.response;
     for (j, cj) in c.iter().enumerate() {
-        let p = &cache.products[(calls - c.len() + j) % PRODUCTS];
+        let p = &products[(calls - c.len() + j) % PRODUCTS];
         let a = theta * cj;
-        let pairs = r.vel.u.iter_mut().zip(&p.vel.u);
-        let pairs = pairs.chain(r.vel.v.iter_mut().zip(&p.vel.v));
-        for (ri, pi) in pairs.chain(r.p.iter_mut().zip(&p.p)) {
+        let pairs = out.vel.u.iter_mut().zip(&p.vel.u);
+        let pairs = pairs.chain(out.vel.v.iter_mut().zip(&p.vel.v));
+        for (ri, pi) in pairs.chain(out.p.iter_mut().zip(&p.p)) {
             *ri = if j == 0 { a * pi } else { *ri + a * pi };
         }
     }
-    r.time = 0.0;
+    out.time = 0.0;
 }
 
 /// Advance the fluid by a response `r` (velocity and pressure).
@@ -614,7 +624,8 @@ fn solve(
 
 #[cfg(test)]
 mod tests {
-    use super::{HISTORY, first_guess, flatten, implicit_bodies, implicit_response, mid_stencils};
+    use super::{HISTORY, PRODUCTS, combine_products, first_guess, flatten, implicit_bodies};
+    use super::{implicit_response, mid_stencils};
     use crate::fluid::{Driving, FlowParams, FluidSolver, FluidState};
     use crate::grid::{Grid, MacVector};
     use crate::rng::SplitMix64;
@@ -670,7 +681,7 @@ mod tests {
             p.apply_text(&sets).unwrap();
             let mut sim = build("free_filament_shear", &p).unwrap().sim;
             let ids = implicit_bodies(&sim);
-            let mut checked = 0;
+            let (mut checked, mut differs) = (0, false);
             for _ in 0..60 {
                 let xn = flatten(ids.iter().map(|&k| sim.bodies[k].points.as_slice()));
                 let before = sim.implicit_stats.iterations;
@@ -704,6 +715,8 @@ mod tests {
                     dp.fold(0.0, f64::max) <= 1e-12 * p_scale,
                     "{scheme}: pressure"
                 );
+                // a combination, not the direct solve the step would make without it
+                differs |= combined.vel.u != direct.vel.u;
                 sim.work.implicit = Some(cache);
                 checked += 1;
             }
@@ -711,7 +724,51 @@ mod tests {
                 checked >= 10,
                 "{scheme}: only {checked} steps took two iterations"
             );
+            assert!(
+                differs,
+                "{scheme}: every combined response is bitwise a direct solve"
+            );
         }
+    }
+
+    /// The combination reads the last `c.len()` products through the ring's wrap, oldest first,
+    /// and scales by θ: slot k of 41 holds the constant k, 100 products were made, so the last
+    /// three are slots 15, 16, 17 (calls 97–99).
+    #[test]
+    fn the_combination_takes_the_last_products_through_the_ring() {
+        let grid = Grid::new(8, 4, 1.0, 0.5).unwrap();
+        let products: Vec<FluidState> = (0..PRODUCTS)
+            .map(|k| {
+                let mut s = FluidState::at_rest(&grid);
+                for a in s
+                    .vel
+                    .u
+                    .iter_mut()
+                    .chain(s.vel.v.iter_mut())
+                    .chain(s.p.iter_mut())
+                {
+                    *a = k as f64;
+                }
+                s
+            })
+            .collect();
+        let mut out = FluidState::at_rest(&grid);
+        out.p.fill(7.0); // overwritten, not added to
+        combine_products(&products, &[1.0, 2.0, 4.0], 100, 0.5, &mut out);
+        let want = 0.5 * (15.0 + 2.0 * 16.0 + 4.0 * 17.0);
+        assert!(
+            out.vel
+                .u
+                .iter()
+                .chain(&out.vel.v)
+                .chain(&out.p)
+                .all(|&a| a == want)
+        );
+        // all 41 slots, the oldest being the slot after the newest
+        combine_products(&products, &[1.0; PRODUCTS], 50, 1.0, &mut out);
+        assert_eq!(out.p[0], (0..PRODUCTS).sum::<usize>() as f64);
+        combine_products(&products, &[0.0, 0.0, 1.0], 43, 1.0, &mut out);
+        assert_eq!(out.vel.v[3], 1.0);
     }
 
     /// A stage is affine in the force: `stage(f) − stage(0) = response(f)` for velocity and
