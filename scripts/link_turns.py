@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Point-scale kinks of the two-filament campaign's soft L = 0.3 pairs.
+
+usage: scripts/link_turns.py IBSWEEP_BIN [--md OUT.md]
+
+Runs four K = 32, L = 0.3 cases at sweeps/two_filaments.toml's settings (Kb = 2.5e-4 at the
+campaign's c = 0.26 and at c = 0.38, where it is unstable; Kb = 1e-3 and 1e-2 at c = 0.26) to
+t = 2 with `--fields vtk` every 0.25, and reads each snapshot's body points
+(fields/bodies_t*.vtp). For each filament it prints the largest turn between two adjacent
+links (degrees; 0 on a straight line, 180 where a link folds back onto its neighbour) and how
+many vertices turn by more than 30°. A turn that large between links 0.26σ long is a kink far
+below the Gaussian's width σ, where the fluid cannot move neighbouring points apart.
+"""
+import math
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from run_tables import emit, take_md
+
+SETTINGS = ["bending_trapezoid=true", "N=0", "contact_range=0", "contact_gap=1", "L=0.3",
+            "D=0.33", "K=32", "t_end=2"]
+# (Kb, c): the campaign's most-tumbling case at its c and at c = 0.38, two stiffer ones
+CASES = [(2.5e-4, 0.26), (2.5e-4, 0.38), (1e-3, 0.26), (1e-2, 0.26)]
+BIG = 30.0
+
+
+def turns(points):
+    """The turn between each pair of adjacent links of a polyline, degrees."""
+    links = [(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:])]
+    out = []
+    for (ax, ay), (bx, by) in zip(links, links[1:]):
+        c = (ax * bx + ay * by) / (math.hypot(ax, ay) * math.hypot(bx, by))
+        out.append(math.degrees(math.acos(max(-1.0, min(1.0, c)))))
+    return out
+
+
+def snapshots(folder):
+    """(t, [points of filament 1, points of filament 2]) for each bodies snapshot."""
+    for f in sorted((folder / "fields").glob("bodies_t*.vtp")):
+        text = f.read_text()
+        t = float(re.search(r'Name="TimeValue"[^>]*>([^<]+)<', text).group(1))
+        raw = re.search(r"<Points>\s*<DataArray[^>]*>([^<]+)</DataArray>", text).group(1)
+        v = [float(x) for x in raw.split()]
+        pts = [(v[i], v[i + 1]) for i in range(0, len(v), 3)]
+        n = len(pts) // 2
+        yield t, [pts[:n], pts[n:]]
+
+
+def main():
+    args = sys.argv[1:]
+    md, args = take_md(args)
+    if len(args) != 1:
+        sys.exit(__doc__)
+    binary = args[0]
+    lines = ["| Kb | c | t | f1 largest turn (°) | f1 vertices > 30° | "
+             "f2 largest turn (°) | f2 vertices > 30° |", "|---|---|---|---|---|---|---|"]
+    notes = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for kb, c in CASES:
+            out = Path(tmp) / f"kb{kb}_c{c}"
+            cmd = [binary, "case", "two_filaments_shear", "--threads", "2", "--out", str(out),
+                   "--fields", "vtk", "--field-interval", "0.25"]
+            for s in SETTINGS + [f"Kb={kb}", f"point_spacing={c}"]:
+                cmd += ["--set", s]
+            run = subprocess.run(cmd, capture_output=True, text=True)
+            if run.returncode != 0:
+                said = (run.stdout + run.stderr).splitlines()
+                last = [x for x in said if "unstable" in x] or said[-1:]
+                notes.append(f"Kb = {kb}, c = {c}: {last[0] if last else run.returncode}")
+            for t, bodies in snapshots(out):
+                if t < 0.99:
+                    continue
+                cells = []
+                for pts in bodies:
+                    tu = turns(pts)
+                    cells += [f"{max(tu):.0f}", str(sum(a > BIG for a in tu))]
+                lines.append(f"| {kb:g} | {c} | {t:.2f} | " + " | ".join(cells) + " |")
+    text = "\n".join(lines) + "\n"
+    if notes:
+        text += "\n" + "\n".join(f"* {n}" for n in notes) + "\n"
+    emit(text, md)
+
+
+if __name__ == "__main__":
+    main()
