@@ -231,39 +231,34 @@ impl SegmentChunk {
     /// A lower bound on the distance between any image (period `lx` in x) of the chunk's
     /// segments and `other`'s: the gap between their boxes, nearest image.
     fn gap_to_chunk(&self, other: &SegmentChunk, lx: f64) -> f64 {
-        let centre = |c: &SegmentChunk, d: usize| 0.5 * (c.lo[d] + c.hi[d]);
-        let half = |c: &SegmentChunk, d: usize| 0.5 * (c.hi[d] - c.lo[d]);
-        let mut dx = centre(self, 0) - centre(other, 0);
-        if lx.is_finite() {
-            dx -= lx * (dx / lx).round();
-        }
-        let dy = centre(self, 1) - centre(other, 1);
-        let gx = (dx.abs() - half(self, 0) - half(other, 0)).max(0.0);
-        let gy = (dy.abs() - half(self, 1) - half(other, 1)).max(0.0);
-        gx.hypot(gy)
+        box_gap(self.centre_half(), other.centre_half(), lx)
+    }
+
+    /// The box's centre and half-widths.
+    fn centre_half(&self) -> ([f64; 2], [f64; 2]) {
+        let c = |d: usize| 0.5 * (self.lo[d] + self.hi[d]);
+        let w = |d: usize| 0.5 * (self.hi[d] - self.lo[d]);
+        ([c(0), c(1)], [w(0), w(1)])
     }
 
     /// A lower bound on the distance from `p` to any image (period `lx` in x) of the chunk's
     /// segments: the distance to the nearest image of its box. A point at least the range
     /// from it feels none of its segments, so skipping them changes no force by a bit.
     fn gap_to(&self, p: [f64; 2], lx: f64) -> f64 {
-        let (cx, wx) = (
-            0.5 * (self.lo[0] + self.hi[0]),
-            0.5 * (self.hi[0] - self.lo[0]),
-        );
-        let (cy, wy) = (
-            0.5 * (self.lo[1] + self.hi[1]),
-            0.5 * (self.hi[1] - self.lo[1]),
-        );
-        let px = if lx.is_finite() {
-            p[0] - lx * ((p[0] - cx) / lx).round()
-        } else {
-            p[0]
-        };
-        let dx = ((px - cx).abs() - wx).max(0.0);
-        let dy = ((p[1] - cy).abs() - wy).max(0.0);
-        dx.hypot(dy)
+        box_gap(self.centre_half(), (p, [0.0, 0.0]), lx)
     }
+}
+
+/// The distance between two axis-aligned boxes (centre, half-widths), the first's nearest
+/// image in x with period `lx` (`∞` for none); 0 when they overlap.
+fn box_gap((ca, wa): ([f64; 2], [f64; 2]), (cb, wb): ([f64; 2], [f64; 2]), lx: f64) -> f64 {
+    let mut dx = ca[0] - cb[0];
+    if lx.is_finite() {
+        dx -= lx * (dx / lx).round();
+    }
+    let gx = (dx.abs() - wa[0] - wb[0]).max(0.0);
+    let gy = ((ca[1] - cb[1]).abs() - wa[1] - wb[1]).max(0.0);
+    gx.hypot(gy)
 }
 
 /// The polyline `pb`'s segments in runs of [`CHUNK_SEGMENTS`], each with its box.

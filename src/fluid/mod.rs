@@ -88,6 +88,30 @@ impl FluidState {
             time: 0.0,
         }
     }
+
+    /// Velocity and pressure `= a·other` (the time stays).
+    pub fn set_scaled(&mut self, a: f64, other: &FluidState) {
+        for (x, y) in self.values_mut().zip(other.values()) {
+            *x = a * y;
+        }
+    }
+
+    /// Velocity and pressure `+= a·other` (the time stays).
+    pub fn add_scaled(&mut self, a: f64, other: &FluidState) {
+        for (x, y) in self.values_mut().zip(other.values()) {
+            *x += a * y;
+        }
+    }
+
+    /// u, v and p, in that order.
+    fn values(&self) -> impl Iterator<Item = &f64> {
+        self.vel.u.iter().chain(&self.vel.v).chain(&self.p)
+    }
+
+    fn values_mut(&mut self) -> impl Iterator<Item = &mut f64> {
+        let FluidState { vel, p, .. } = self;
+        vel.u.iter_mut().chain(vel.v.iter_mut()).chain(p.iter_mut())
+    }
 }
 
 struct HelmholtzPair {

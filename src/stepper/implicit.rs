@@ -535,11 +535,10 @@ fn combine_products(
     );
     for (j, cj) in c.iter().enumerate() {
         let p = &products[(calls - c.len() + j) % PRODUCTS];
-        let a = theta * cj;
-        let pairs = out.vel.u.iter_mut().zip(&p.vel.u);
-        let pairs = pairs.chain(out.vel.v.iter_mut().zip(&p.vel.v));
-        for (ri, pi) in pairs.chain(out.p.iter_mut().zip(&p.p)) {
-            *ri = if j == 0 { a * pi } else { *ri + a * pi };
+        if j == 0 {
+            out.set_scaled(theta * cj, p);
+        } else {
+            out.add_scaled(theta * cj, p);
         }
     }
     out.time = 0.0;
@@ -547,15 +546,8 @@ fn combine_products(
 
 /// Advance the fluid by a response `r` (velocity and pressure).
 fn add_response(sim: &mut Simulation, r: &FluidState) {
-    for (a, d) in sim.fluid_state.vel.u.iter_mut().zip(&r.vel.u) {
-        *a += d;
-    }
-    for (a, d) in sim.fluid_state.vel.v.iter_mut().zip(&r.vel.v) {
-        *a += d;
-    }
-    for (a, d) in sim.fluid_state.p.iter_mut().zip(&r.p) {
-        *a += d;
-    }
+    // `+= 1·d` is bitwise `+= d`
+    sim.fluid_state.add_scaled(1.0, r);
 }
 
 /// [`FROZEN_RATIO`]: an error when the solved displacement `dx` is within the solve's
