@@ -106,15 +106,16 @@ impl Body {
     }
 
     /// Removes the point modes the kernel cannot see, after a step: a filament's link-length
-    /// modes shorter than `filament_cutoff` ([`spacing`]; `None` leaves filaments material; free
-    /// ends and tethered points stay), a wall's short displacement modes (its own
-    /// [`TargetWall::with_filter`] setting).
-    pub fn filter_unresolved(&mut self, filament_cutoff: Option<f64>) {
+    /// modes shorter than `spacing_cutoff` and then its bend modes shorter than `bend_cutoff`
+    /// ([`spacing`]; `None` leaves that part material; free ends and tethered points stay), a
+    /// wall's short displacement modes (its own [`TargetWall::with_filter`] setting).
+    pub fn filter_unresolved(&mut self, spacing_cutoff: Option<f64>, bend_cutoff: Option<f64>) {
         self.filtered = Default::default();
+        let filters = spacing_cutoff.is_some() || bend_cutoff.is_some();
         // measured before the filter acts (issue 33): the guard and the reported length
         // error see this state, and what the filter removes is on record
-        let before = match (&self.kind, filament_cutoff) {
-            (BodyKind::Filament(f), Some(_)) => {
+        let before = match &self.kind {
+            BodyKind::Filament(f) if filters => {
                 let shape = self.points[..f.n_points].to_vec();
                 Some((f.length_error(&shape), self.current_energy(), shape))
             }
@@ -123,7 +124,7 @@ impl Body {
         let Body { kind, points, .. } = self;
         match kind {
             BodyKind::Filament(f) => {
-                if let Some(cutoff) = filament_cutoff {
+                if filters {
                     // The filtered range starts and ends at the first point no tether holds,
                     // which stays put: sliding the neighbour of a tether-held point fed a
                     // growing stretch at the clamp of the stiff ch. 5 filament (Kb = 1,
@@ -133,7 +134,12 @@ impl Body {
                     let first = f.first_end.tethered_points();
                     let last = n - 1 - f.last_end.tethered_points();
                     let before = f.ribbon.as_ref().map(|_| points[..n].to_vec());
-                    spacing::filter_spacing(&mut points[..n], first, last, cutoff);
+                    if let Some(cutoff) = spacing_cutoff {
+                        spacing::filter_spacing(&mut points[..n], first, last, cutoff);
+                    }
+                    if let Some(cutoff) = bend_cutoff {
+                        spacing::filter_bends(&mut points[..n], first, last, cutoff);
+                    }
                     if let (Some(r), Some(before)) = (&f.ribbon, before) {
                         r.follow(n, &before, points);
                     }

@@ -109,6 +109,81 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
     }
 }
 
+/// Removes the bend modes of wavelength below `cutoff` (length units) from the points
+/// `first..=last`, keeping `points[first]` and `points[last]` where they are.
+///
+/// Why: with points much closer than the kernel's width (ds = 0.26σ in the two-filament
+/// campaign) a bend a link or two long spreads to almost no force, so the fluid never undoes
+/// it, and once the spacing filter holds the links even, a compressed soft filament takes up
+/// its compression in such kinks (results/every_knob/link_turns.md). The turn angles at the interior
+/// points are split into a cosine series (DCT-II) and the modes shorter than `cutoff` dropped;
+/// the points are rebuilt from `points[first]` with the same link lengths, turned about it so
+/// the chord keeps its direction, and the chord's remaining length change is taken out along it
+/// in proportion to arc length. A uniform bend (a circular arc) is one mode and is untouched.
+/// Does nothing with fewer than three links in the range.
+pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: f64) {
+    if last <= first + 2 || cutoff.is_nan() || cutoff <= 0.0 {
+        return;
+    }
+    let pts = &mut points[first..=last];
+    let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
+    let m = links.len();
+    let length: f64 = links.iter().sum();
+    if length.is_nan() || length <= 0.0 || links.iter().any(|&l| l <= 0.0) {
+        return;
+    }
+    // m − 1 turns over the interior points; mode j has wavelength 2·length/j
+    let turns_count = m - 1;
+    let keep = ((2.0 * length / cutoff).floor() as usize).min(turns_count - 1);
+    if keep == turns_count - 1 {
+        return;
+    }
+    let direction = |w: &[[f64; 2]]| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]);
+    let dirs: Vec<f64> = pts.windows(2).map(direction).collect();
+    let turns: Vec<f64> = dirs
+        .windows(2)
+        .map(|d| (d[1] - d[0] + PI).rem_euclid(2.0 * PI) - PI)
+        .collect();
+    let (basis, first_row) = cosine_basis(turns_count, keep + 1);
+    let mut kept = turns.clone();
+    for j in keep + 1..turns_count {
+        let row = &basis[(j - first_row) * turns_count..(j - first_row + 1) * turns_count];
+        let coeff =
+            turns.iter().zip(row).map(|(t, b)| t * b).sum::<f64>() * 2.0 / turns_count as f64;
+        for (k, b) in kept.iter_mut().zip(row) {
+            *k -= coeff * b;
+        }
+    }
+    // rebuild from the first point with the first link's direction and the kept turns
+    let mut rebuilt = vec![pts[0]];
+    let mut angle = dirs[0];
+    for (i, l) in links.iter().enumerate() {
+        if i > 0 {
+            angle += kept[i - 1];
+        }
+        let q = rebuilt[i];
+        rebuilt.push([q[0] + l * angle.cos(), q[1] + l * angle.sin()]);
+    }
+    // turn about the first point so the chord keeps its direction
+    let (chord, new_chord) = (sub(pts[m], pts[0]), sub(rebuilt[m], pts[0]));
+    let rot = chord[1].atan2(chord[0]) - new_chord[1].atan2(new_chord[0]);
+    let (c, s) = (rot.cos(), rot.sin());
+    for q in rebuilt.iter_mut() {
+        let d = sub(*q, pts[0]);
+        *q = [
+            pts[0][0] + c * d[0] - s * d[1],
+            pts[0][1] + s * d[0] + c * d[1],
+        ];
+    }
+    let miss = sub(rebuilt[m], pts[m]);
+    let mut arc = 0.0;
+    for k in 1..m {
+        arc += links[k - 1];
+        let f = arc / length;
+        pts[k] = [rebuilt[k][0] - f * miss[0], rebuilt[k][1] - f * miss[1]];
+    }
+}
+
 thread_local! {
     /// The DCT-II basis of each link count met so far on this thread.
     static BASES: RefCell<HashMap<usize, Rc<[f64]>>> = RefCell::new(HashMap::new());
@@ -260,6 +335,65 @@ mod tests {
         let spread_after =
             l.iter().cloned().fold(0.0, f64::max) / l.iter().cloned().fold(1.0, f64::min);
         assert!(spread_after < 1.0 + 0.2 * (spread_before - 1.0));
+    }
+
+    fn max_turn(p: &[[f64; 2]]) -> f64 {
+        let d: Vec<f64> = p
+            .windows(2)
+            .map(|w| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
+            .collect();
+        d.windows(2)
+            .map(|a| ((a[1] - a[0] + PI).rem_euclid(2.0 * PI) - PI).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// A circular arc bends uniformly, one cosine mode: the bend filter leaves it as it is.
+    #[test]
+    fn a_circular_arc_keeps_its_shape_under_the_bend_filter() {
+        let (m, r) = (60, 0.05);
+        let arc: Vec<[f64; 2]> = (0..=m)
+            .map(|i| {
+                let a = 2.0 * i as f64 / m as f64;
+                [r * a.cos(), r * a.sin()]
+            })
+            .collect();
+        let mut p = arc.clone();
+        filter_bends(&mut p, 0, m, 0.02);
+        let off = p
+            .iter()
+            .zip(&arc)
+            .map(|(a, b)| dist(*a, *b))
+            .fold(0.0, f64::max);
+        assert!(off < 1e-12, "the arc moved by {off}");
+    }
+
+    /// A single-link kink on a straight filament (a 60° step over one link of 150) is a bend
+    /// far shorter than the cutoff: the filter takes it out and the held ends stay. The
+    /// straightened filament spans the kink's chord deficit ds(1 − cos 60°) = L/300 more
+    /// between the same ends, so its links shorten evenly by at most that, 0.33 %.
+    #[test]
+    fn a_single_link_kink_is_taken_out_and_the_ends_stay() {
+        let (m, ds) = (150, 0.002);
+        let mut p: Vec<[f64; 2]> = (0..=m).map(|i| [i as f64 * ds, 0.0]).collect();
+        for q in p.iter_mut().skip(76) {
+            q[1] += ds * (PI / 3.0).sin();
+            q[0] -= ds * (1.0 - (PI / 3.0).cos());
+        }
+        let before = links(&p);
+        let (a0, an) = (p[0], p[m]);
+        assert!(max_turn(&p) > 1.0, "the kink is there: {}", max_turn(&p));
+        filter_bends(&mut p, 0, m, 4.0 * 0.0078125);
+        assert_eq!((p[0], p[m]), (a0, an), "the held ends moved");
+        assert!(max_turn(&p) < 0.1, "kink left: {} rad", max_turn(&p));
+        let after = links(&p);
+        let worst = before
+            .iter()
+            .zip(&after)
+            .map(|(b, a)| (a / b - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1.0 / 300.0, "links changed by {worst}");
+        let total = |l: &[f64]| l.iter().sum::<f64>();
+        assert!((total(&after) / total(&before) - 1.0).abs() < 1.0 / 300.0);
     }
 
     #[test]

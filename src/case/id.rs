@@ -8,13 +8,15 @@ use crate::scene::{Params, Value, key};
 /// from before they existed (`thickness = 0`: a line of IB points; `thickness_stiffness`
 /// 0.25, the satellite springs' factor before it was a parameter; `kernel_sigma = 0`, the
 /// 4-point kernels' value; `inextensible = false`, the links on their springs;
-/// `bending_trapezoid = false`, the thesis's interior bending sum).
-const NEUTRAL_LATER: [(&str, Value); 5] = [
+/// `bending_trapezoid = false`, the thesis's interior bending sum; `bend_filter = 0`, the
+/// links' directions left as they are).
+const NEUTRAL_LATER: [(&str, Value); 6] = [
     ("thickness", Value::Float(0.0)),
     ("thickness_stiffness", Value::Float(0.25)),
     (key::KERNEL_SIGMA, Value::Float(SIGMA_ABSENT)),
     ("inextensible", Value::Bool(false)),
     ("bending_trapezoid", Value::Bool(false)),
+    ("bend_filter", Value::Float(0.0)),
 ];
 use sha2::{Digest, Sha256};
 
@@ -95,6 +97,19 @@ mod tests {
             on.set(key, true).unwrap();
             assert_ne!(id, case_id("free_filament_shear", &on), "{key}");
         }
+    }
+
+    /// `bend_filter = 0` (every case before the bend filter) keeps the old id; 4 is a
+    /// different case.
+    #[test]
+    fn bend_filter_off_keeps_the_old_id() {
+        let p = scene("two_filaments_shear").unwrap().defaults;
+        assert_eq!(p.get("bend_filter"), Some(&Value::Float(0.0)));
+        let id = case_id("two_filaments_shear", &p);
+        assert_eq!(id, case_id("two_filaments_shear", &p.without("bend_filter")));
+        let mut on = p.clone();
+        on.set("bend_filter", 4.0).unwrap();
+        assert_ne!(id, case_id("two_filaments_shear", &on));
     }
 
     /// `thickness = 0` hashes as if the key did not exist (ids from before it stay valid);

@@ -231,6 +231,8 @@ pub fn build(scene: &str, p: &Params) -> Result<Built, ConfigError> {
     );
     let widths = non_negative("spacing_filter", c.spacing_filter)?;
     sim.spacing_cutoff = (widths > 0.0).then(|| widths * kernel.width(&grid));
+    let bends = non_negative("bend_filter", c.bend_filter.unwrap_or(0.0))?;
+    sim.bend_cutoff = (bends > 0.0).then(|| bends * kernel.width(&grid));
     sim.contact = contact;
     sim.stokeslet_walls = scheme == Scheme::Stokeslet && c.stokeslet_walls.unwrap_or(false);
     sim.inextensible = c.inextensible.unwrap_or(false);

@@ -25,6 +25,8 @@ typed_params! {
         cfl_max: f64 = "cfl_max",
         length_error_max: f64 = "length_error_max",
         spacing_filter: f64 = "spacing_filter",
+        /// Bend modes removed below this many kernel widths (absent in older case files: off).
+        bend_filter: Option<f64> = "bend_filter",
         /// c of the spacing rule with N = 0 ([`resolve_points`]); absent in older case files.
         point_spacing: Option<f64> = "point_spacing",
         tether_s: f64 = "tether_S",

@@ -49,6 +49,9 @@ pub struct Simulation {
     /// Link-length modes shorter than this (length units) are removed from every filament after
     /// each step ([`crate::body::spacing`]); `None` keeps the points material (the thesis).
     pub spacing_cutoff: Option<f64>,
+    /// Bend modes (of the links' directions) shorter than this are removed from every
+    /// filament after each step, after the spacing filter ([`crate::body::spacing`]).
+    pub bend_cutoff: Option<f64>,
     /// Repulsion between filaments ([`crate::body::contact`]); `None` lets them overlap.
     pub contact: Option<Contact>,
     /// The `stokeslet` scheme's mobility: the channel's Green's function (periodic x, no-slip
@@ -94,6 +97,7 @@ impl Simulation {
             work,
             implicit_stats: ImplicitStats::default(),
             spacing_cutoff: None,
+            bend_cutoff: None,
             contact: None,
             stokeslet_walls: false,
             inextensible: false,
@@ -115,10 +119,10 @@ impl Simulation {
     pub fn step_unchecked(&mut self) -> Result<(), Instability> {
         advance(self)?;
         // Both filters follow the whole step, whatever the scheme (see body::filter_unresolved).
-        let cutoff = self.spacing_cutoff;
+        let (spacing, bends) = (self.spacing_cutoff, self.bend_cutoff);
         self.bodies
             .iter_mut()
-            .for_each(|b| b.filter_unresolved(cutoff));
+            .for_each(|b| b.filter_unresolved(spacing, bends));
         self.steps += 1;
         Ok(())
     }
