@@ -16,6 +16,7 @@ mod hardening_inputs;
 mod ib;
 mod implicit;
 mod intervals;
+mod kinks;
 mod line_width;
 mod pictures;
 mod plan;

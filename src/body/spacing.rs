@@ -115,12 +115,12 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
 /// Why: with points much closer than the kernel's width (ds = 0.26σ in the two-filament
 /// campaign) a bend a link or two long spreads to almost no force, so the fluid never undoes
 /// it, and once the spacing filter holds the links even, a compressed soft filament takes up
-/// its compression in such kinks (results/every_knob/link_turns.md). The turn angles at the interior
-/// points are split into a cosine series (DCT-II) and the modes shorter than `cutoff` dropped;
-/// the points are rebuilt from `points[first]` with the same link lengths, turned about it so
-/// the chord keeps its direction, and the chord's remaining length change is taken out along it
-/// in proportion to arc length. A uniform bend (a circular arc) is one mode and is untouched.
-/// Does nothing with fewer than three links in the range.
+/// its compression in such kinks (results/every_knob/link_turns.md). The turn angles at the
+/// interior points are split into a cosine series (DCT-II) and the modes shorter than `cutoff`
+/// dropped; the points are rebuilt from `points[first]` with the same link lengths, turned
+/// about it so the chord keeps its direction, and the chord's remaining length change is taken
+/// out along it in proportion to arc length. A uniform bend (a circular arc) is one mode and is
+/// untouched. Does nothing with fewer than three links in the range.
 pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: f64) {
     if last <= first + 2 || cutoff.is_nan() || cutoff <= 0.0 {
         return;
