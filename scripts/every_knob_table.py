@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """The campaigns converged in every knob (issue 33) against the committed defaults.
 
-usage: scripts/every_knob_table.py two   BASE NEW [--md OUT.md]
-       scripts/every_knob_table.py orbit BASE NEW [--md OUT.md]
+usage: scripts/every_knob_table.py two   BASE NEW [--labels B,N] [--md OUT.md]
+       scripts/every_knob_table.py orbit BASE NEW [--labels B,N] [--md OUT.md]
+
+--labels names BASE and NEW in the headers (default "committed,every knob").
 
 BASE and NEW are `ibsweep run` folders or summary .parquet files (as scripts/run_tables.py
 reads them); cases are matched on their swept parameters (L, K, Kb), not their ids, since the
@@ -22,6 +24,7 @@ import polars as pl
 from run_tables import emit, read_summary, take_md
 from sigma_table import class_counts
 
+B, N = "committed", "every knob"  # the tables' names for BASE and NEW (--labels)
 CLASSES = ("rigid", "springy", "C", "S", "complex")
 
 
@@ -53,8 +56,8 @@ def top(v):
 
 def two(base, new):
     b, n, j = matched(base, new, ["L", "K", "Kb"])
-    rows = ["| L | filament | classes rigid / springy / C / S / complex: committed → every knob "
-            "| same class | half-turns max, cases > 1: committed → every knob "
+    rows = [f"| L | filament | classes rigid / springy / C / S / complex: {B} → {N} "
+            f"| same class | half-turns max, cases > 1: {B} → {N} "
             "| |Δ min β| median, max (°) | |Δ t_sb|/t_sb median | touched | wall s, summed |",
             "|---|---|---|---|---|---|---|---|---|"]
     for length in sorted(j["L"].unique()):
@@ -74,7 +77,7 @@ def two(base, new):
                 f"{h0.max()}, {(h0 > 1).sum()} → {h1.max()}, {(h1 > 1).sum()} | "
                 f"{med(beta)}, {top(beta)} | {med(tsb)} | {touched} | {wall} |")
     rows.append("")
-    rows.append(f"Cases matched: {j.height} (committed {b.height} done, every knob {n.height} "
+    rows.append(f"Cases matched: {j.height} ({B} {b.height} done, {N} {n.height} "
                 f"done). Wall seconds are each case's own (`wall_seconds`), summed.")
     return "\n".join(rows) + "\n"
 
@@ -87,15 +90,15 @@ def orbit(base, new):
     tsb = rel(j["t_sb"], j["t_sb_new"])
     rows = ["| campaign | rigid / springy / C / S + complex | agree with Fig. 4.10 | "
             "wall s, summed |", "|---|---|---|---|",
-            f"| committed | {' / '.join(map(str, c0))} | {a0} / {b.height} | "
+            f"| {B} | {' / '.join(map(str, c0))} | {a0} / {b.height} | "
             f"{b['wall_seconds'].sum():.0f} |",
-            f"| every knob | {' / '.join(map(str, c1))} | {a1} / {n.height} | "
+            f"| {N} | {' / '.join(map(str, c1))} | {a1} / {n.height} | "
             f"{n['wall_seconds'].sum():.0f} |", "",
             f"Same class in {same} of {j.height} cases; |Δ min β| median {med(beta)}°, largest "
             f"{top(beta)}°; |Δ t_sb|/t_sb median {med(tsb)}, largest {top(tsb)}.", ""]
     changed = j.filter(pl.col("orbit_class") != pl.col("orbit_class_new"))
     if changed.height:
-        rows.append("| K | Kb | VFF | committed: class, min β | every knob: class, min β |")
+        rows.append(f"| K | Kb | VFF | {B}: class, min β | {N}: class, min β |")
         rows.append("|---|---|---|---|---|")
         for r in changed.sort("VFF").iter_rows(named=True):
             rows.append(f"| {r['K']:g} | {r['Kb']:g} | {r['VFF']:.4g} | {r['orbit_class']}, "
@@ -106,6 +109,11 @@ def orbit(base, new):
 
 def main(argv):
     md, argv = take_md(argv)
+    global B, N
+    if "--labels" in argv:
+        i = argv.index("--labels")
+        B, N = argv[i + 1].split(",")
+        argv = argv[:i] + argv[i + 2:]
     if len(argv) != 3 or argv[0] not in ("two", "orbit"):
         sys.exit(__doc__)
     emit((two if argv[0] == "two" else orbit)(argv[1], argv[2]), md)

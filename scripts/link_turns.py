@@ -5,7 +5,7 @@ usage: scripts/link_turns.py IBSWEEP_BIN [--md OUT.md]
 
 Runs K = 32, L = 0.3 cases at sweeps/two_filaments.toml's settings (Kb = 2.5e-4 at the
 campaign's c = 0.26 and at c = 0.38, where it is unstable; Kb = 1e-3 and 1e-2 at c = 0.26),
-and the softest one with the spacing filter off, at 2σ, and with the bend filter at 4σ, to
+and the softest one with the spacing filter off, at 2σ and 8σ, and with the bend filter at 4σ, to
 t = 2 with `--fields vtk` every 0.25, and reads each snapshot's body points
 (fields/bodies_t*.vtp). For each filament it prints the largest turn between two adjacent
 links (degrees; 0 on a straight line, 180 where a link folds back onto its neighbour) and how
@@ -26,9 +26,10 @@ from run_tables import emit, take_md
 SETTINGS = ["bending_trapezoid=true", "N=0", "contact_range=0", "contact_gap=1", "L=0.3",
             "D=0.33", "K=32", "t_end=2"]
 # (Kb, c, extra settings): the campaign's most-tumbling case at its c and at c = 0.38, two
-# stiffer ones, then the softest with the spacing filter off and at 2σ, and the bend filter
+# stiffer ones, then the softest with the spacing filter off, at 2σ and 8σ, and the bend filter
 CASES = [(2.5e-4, 0.26, []), (2.5e-4, 0.38, []), (1e-3, 0.26, []), (1e-2, 0.26, []),
          (2.5e-4, 0.26, ["spacing_filter=0"]), (2.5e-4, 0.26, ["spacing_filter=2"]),
+         (2.5e-4, 0.26, ["spacing_filter=8"]),
          (2.5e-4, 0.26, ["bend_filter=4"]), (2.5e-4, 0.38, ["bend_filter=4"]),
          (1e-3, 0.26, ["bend_filter=4"])]
 BIG = 30.0
@@ -82,7 +83,8 @@ def main():
                 notes.append(f"Kb = {kb}, c = {c}, {label}: "
                              f"{last[0] if last else run.returncode}")
             row = pl.read_parquet(out / "summary.parquet").row(0, named=True)
-            both = lambda k, f: "/".join(f.format(row[f"f{j}_{k}"]) for j in (1, 2))
+            both = lambda k, f: "/".join("–" if row[f"f{j}_{k}"] is None
+                                         else f.format(row[f"f{j}_{k}"]) for j in (1, 2))
             runs.append(f"| {kb:g} | {c} | {label} | {row['status']} | "
                         f"{both('tumbling_half_turns', '{}')} | {both('min_beta_deg', '{:.1f}')}"
                         f" | {both('max_length_error_pct', '{:.2f}')} |")

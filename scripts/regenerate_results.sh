@@ -306,28 +306,43 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   local r=results/every_knob
   x mkdir -p "$r"
   table two_filaments sweeps/two_filaments.toml
+  table two_filaments_no_bend_filter sweeps/two_filaments_no_bend_filter.toml
   table orbit_classes sweeps/orbit_classes.toml
-  # the contact law's range and strength on the 8 cases that can fail
-  refined two_every_knob_contact "$r/contact" sweeps/two_filaments.toml \
-    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
-    --from runs/two_filaments/summary.parquet --subset 8
-  # the N column at L = 0.3 in this set-up
+  # with the bend filter: the grid (dt ∝ h), the bend filter's cutoff and dt alone on the 6
+  # cases that can fail, the grid on the 6 that tumbled most without it, and N at L = 0.3
+  refined two_every_knob_budget "$r/two_filaments_budget" sweeps/two_filaments.toml \
+    --ladder 256x64,384x96,512x128 --refine bend_filter=8,4,2 --refine dt=5e-4,2.5e-4,1.25e-4 \
+    --from runs/two_filaments/summary.parquet --subset 6
+  refined two_every_knob_h_former "$r/two_filaments_h_former_tumblers" sweeps/two_filaments.toml \
+    --ladder 256x64,384x96,512x128 --from runs/two_filaments_no_bend_filter/summary.parquet \
+    --subset 6
+  refined two_every_knob_n "$r/two_filaments_n" sweeps/two_filaments.toml \
+    --refine point_spacing=0.51,0.38,0.26 --refine bend_filter=4,2,1 \
+    --from runs/two_filaments/summary.parquet --subset 6
   refined two_every_knob_l03_n "$r/two_filaments_l03_n" "$r/two_filaments_l03_n.toml" \
     --refine point_spacing=0.51,0.38,0.26 --subset 4
-  # the grid (dt ∝ h) and dt alone on the 6 cases that can fail, and h on two more at L = 0.3
-  refined two_every_knob_h "$r/two_filaments_h" sweeps/two_filaments.toml \
-    --ladder 256x64,384x96,512x128 --from runs/two_filaments/summary.parquet --subset 6
-  refined two_every_knob_dt "$r/two_filaments_dt" sweeps/two_filaments.toml \
-    --refine dt=5e-4,2.5e-4,1.25e-4 --from runs/two_filaments/summary.parquet --subset 6
+  # stop 47's settings (no bend filter): the spacing filter's cutoff down to 1σ, the contact
+  # law's range and strength, h on two L = 0.3 cases, the initial C seed
+  refined two_every_knob_cutoff "$r/two_filaments_cutoff" sweeps/two_filaments_no_bend_filter.toml \
+    --refine spacing_filter=4,2,1 --from runs/two_filaments_no_bend_filter/summary.parquet \
+    --subset 6
+  refined two_every_knob_contact "$r/contact" sweeps/two_filaments_no_bend_filter.toml \
+    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
+    --from runs/two_filaments_no_bend_filter/summary.parquet --subset 8
   refined two_every_knob_l03_h "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
     --ladder 256x64,384x96,512x128 --subset 2
-  # how far a 1 % and a 0.1 % change of the initial C seed move the same 6 cases
-  refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments.toml \
-    --refine seed_c=1.01e-3,1.001e-3,1e-3 --from runs/two_filaments/summary.parquet --subset 6
+  refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments_no_bend_filter.toml \
+    --refine seed_c=1.01e-3,1.001e-3,1e-3 \
+    --from runs/two_filaments_no_bend_filter/summary.parquet --subset 6
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
+  x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_no_bend_filter.parquet \
+    results/campaigns/two_filaments.parquet --labels "no bend filter,bend filter" \
+    --md "$r/bend_filter.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_256.parquet \
     results/campaigns/orbit_classes.parquet --md "$r/orbit_map.md"
+  # the table only; the text of link_turns.md around it is by hand
+  x python3 scripts/link_turns.py "$B"
 }
 
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness

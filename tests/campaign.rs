@@ -433,6 +433,7 @@ fn committed_campaign_tables_hold_their_sweeps_cases() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     for stem in [
         "two_filaments",
+        "two_filaments_no_bend_filter",
         "two_filaments_narrow",
         "orbit_classes",
         "orbit_classes_narrow",
