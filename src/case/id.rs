@@ -106,7 +106,10 @@ mod tests {
         let p = scene("two_filaments_shear").unwrap().defaults;
         assert_eq!(p.get("bend_filter"), Some(&Value::Float(0.0)));
         let id = case_id("two_filaments_shear", &p);
-        assert_eq!(id, case_id("two_filaments_shear", &p.without("bend_filter")));
+        assert_eq!(
+            id,
+            case_id("two_filaments_shear", &p.without("bend_filter"))
+        );
         let mut on = p.clone();
         on.set("bend_filter", 4.0).unwrap();
         assert_ne!(id, case_id("two_filaments_shear", &on));
