@@ -5,6 +5,7 @@
 //! by 89–95° there (results/every_knob/link_turns.md); with the bend filter at 4σ, the
 //! campaign's setting, no two adjacent links turn by more than a few degrees.
 
+use ibsweep::body::spacing::turn_angles;
 use ibsweep::scene::{build, scene};
 
 /// The largest turn between two adjacent links of either filament at t = 1, degrees.
@@ -32,20 +33,11 @@ fn largest_turn_at_t1(extra: &[&str]) -> f64 {
     for _ in 0..steps {
         sim.step().expect("stable to t = 1");
     }
-    let mut largest: f64 = 0.0;
-    for body in &sim.bodies {
-        let pts = &body.points[..body.n_points()];
-        let dirs: Vec<f64> = pts
-            .windows(2)
-            .map(|w| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
-            .collect();
-        for d in dirs.windows(2) {
-            let turn = (d[1] - d[0] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            largest = largest.max(turn.abs().to_degrees());
-        }
-    }
-    largest
+    sim.bodies
+        .iter()
+        .flat_map(|body| turn_angles(&body.points[..body.n_points()]))
+        .map(|turn| turn.abs().to_degrees())
+        .fold(0.0, f64::max)
 }
 
 #[test]

@@ -30,11 +30,11 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::rc::Rc;
 
-/// A case whose spacing filter removes, over the run, more than this fraction of the
-/// largest elastic energy its filaments reach is flagged (`filter_flagged`).
+/// A case whose filters (spacing and bend) remove, over the run, more than this fraction of
+/// the largest elastic energy its filaments reach is flagged (`filter_flagged`).
 pub const FLAG_ENERGY_FRACTION: f64 = 0.1;
 
-/// What the spacing filter did to one body at one step.
+/// What the filters (spacing, then bend) did to one body at one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Filtered {
     /// Length error ε (largest |l²/ds² − 1| over the links) before the filter.
@@ -132,18 +132,15 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
     if length.is_nan() || length <= 0.0 || links.iter().any(|&l| l <= 0.0) {
         return;
     }
-    // m − 1 turns over the interior points; mode j has wavelength 2·length/j
+    // m − 1 turns over the interior points; mode j is taken to have wavelength 2·length/j (as
+    // the spacing filter's; the turns span (m − 1)/m of the length, so this keeps modes down to
+    // (m − 1)/m of the cutoff, 0.7 % finer at m = 148)
     let turns_count = m - 1;
     let keep = ((2.0 * length / cutoff).floor() as usize).min(turns_count - 1);
     if keep == turns_count - 1 {
         return;
     }
-    let direction = |w: &[[f64; 2]]| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]);
-    let dirs: Vec<f64> = pts.windows(2).map(direction).collect();
-    let turns: Vec<f64> = dirs
-        .windows(2)
-        .map(|d| (d[1] - d[0] + PI).rem_euclid(2.0 * PI) - PI)
-        .collect();
+    let turns = turn_angles(pts);
     let (basis, first_row) = cosine_basis(turns_count, keep + 1);
     let mut kept = turns.clone();
     for j in keep + 1..turns_count {
@@ -156,7 +153,7 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
     }
     // rebuild from the first point with the first link's direction and the kept turns
     let mut rebuilt = vec![pts[0]];
-    let mut angle = dirs[0];
+    let mut angle = direction(pts[0], pts[1]);
     for (i, l) in links.iter().enumerate() {
         if i > 0 {
             angle += kept[i - 1];
@@ -164,16 +161,19 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
         let q = rebuilt[i];
         rebuilt.push([q[0] + l * angle.cos(), q[1] + l * angle.sin()]);
     }
-    // turn about the first point so the chord keeps its direction
+    // turn about the first point so the chord keeps its direction; a chord much shorter than
+    // the filament (ends nearly meeting) leaves that direction ill-defined, so it is not turned
     let (chord, new_chord) = (sub(pts[m], pts[0]), sub(rebuilt[m], pts[0]));
-    let rot = chord[1].atan2(chord[0]) - new_chord[1].atan2(new_chord[0]);
-    let (c, s) = (rot.cos(), rot.sin());
-    for q in rebuilt.iter_mut() {
-        let d = sub(*q, pts[0]);
-        *q = [
-            pts[0][0] + c * d[0] - s * d[1],
-            pts[0][1] + s * d[0] + c * d[1],
-        ];
+    if norm(chord) > 0.1 * length {
+        let rot = chord[1].atan2(chord[0]) - new_chord[1].atan2(new_chord[0]);
+        let (c, s) = (rot.cos(), rot.sin());
+        for q in rebuilt.iter_mut() {
+            let d = sub(*q, pts[0]);
+            *q = [
+                pts[0][0] + c * d[0] - s * d[1],
+                pts[0][1] + s * d[0] + c * d[1],
+            ];
+        }
     }
     let miss = sub(rebuilt[m], pts[m]);
     let mut arc = 0.0;
@@ -182,6 +182,20 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
         let f = arc / length;
         pts[k] = [rebuilt[k][0] - f * miss[0], rebuilt[k][1] - f * miss[1]];
     }
+}
+
+/// Direction of the link from `a` to `b`, radians.
+fn direction(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (b[1] - a[1]).atan2(b[0] - a[0])
+}
+
+/// The turn between each pair of adjacent links of a polyline (radians in [−π, π); 0 on a
+/// straight line, ±π where a link folds back onto its neighbour).
+pub fn turn_angles(points: &[[f64; 2]]) -> Vec<f64> {
+    let dirs: Vec<f64> = points.windows(2).map(|w| direction(w[0], w[1])).collect();
+    dirs.windows(2)
+        .map(|d| (d[1] - d[0] + PI).rem_euclid(2.0 * PI) - PI)
+        .collect()
 }
 
 thread_local! {
@@ -338,13 +352,7 @@ mod tests {
     }
 
     fn max_turn(p: &[[f64; 2]]) -> f64 {
-        let d: Vec<f64> = p
-            .windows(2)
-            .map(|w| (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
-            .collect();
-        d.windows(2)
-            .map(|a| ((a[1] - a[0] + PI).rem_euclid(2.0 * PI) - PI).abs())
-            .fold(0.0, f64::max)
+        turn_angles(p).iter().map(|t| t.abs()).fold(0.0, f64::max)
     }
 
     /// A circular arc bends uniformly, one cosine mode: the bend filter leaves it as it is.
@@ -394,6 +402,27 @@ mod tests {
         assert!(worst < 1.0 / 300.0, "links changed by {worst}");
         let total = |l: &[f64]| l.iter().sum::<f64>();
         assert!((total(&after) / total(&before) - 1.0).abs() < 1.0 / 300.0);
+    }
+
+    /// With held points at both ends (a range starting at point 3 and ending 3 before the
+    /// last), the bend filter leaves them bitwise where they were and still takes the kink out.
+    #[test]
+    fn the_bend_filter_leaves_held_points_alone() {
+        let (m, ds) = (150, 0.002);
+        let mut p: Vec<[f64; 2]> = (0..=m).map(|i| [i as f64 * ds, 0.0]).collect();
+        for q in p.iter_mut().skip(76) {
+            q[1] += ds * (PI / 3.0).sin();
+            q[0] -= ds * (1.0 - (PI / 3.0).cos());
+        }
+        let before = p.clone();
+        filter_bends(&mut p, 3, m - 3, 4.0 * 0.0078125);
+        assert_eq!(p[..=3], before[..=3]);
+        assert_eq!(p[m - 3..], before[m - 3..]);
+        assert!(
+            max_turn(&p[3..=m - 3]) < 0.1,
+            "kink left: {}",
+            max_turn(&p[3..=m - 3])
+        );
     }
 
     #[test]
