@@ -3,7 +3,7 @@
 
 usage: scripts/link_turns.py IBSWEEP_BIN [--md OUT.md]
 
-Runs K = 32, L = 0.3 cases at sweeps/two_filaments.toml's settings (Kb = 2.5e-4 at the
+Runs K = 32, L = 0.3 cases at sweeps/two_filaments_no_bend_filter.toml's settings (Kb = 2.5e-4 at the
 campaign's c = 0.26 and at c = 0.38, where it is unstable; Kb = 1e-3 and 1e-2 at c = 0.26),
 and the softest one with the spacing filter off, at 2σ and 8σ, and with the bend filter at 4σ, to
 t = 2 with `--fields vtk` every 0.25, and reads each snapshot's body points

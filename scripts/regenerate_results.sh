@@ -321,19 +321,21 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --from runs/two_filaments/summary.parquet --subset 6
   refined two_every_knob_l03_n "$r/two_filaments_l03_n" "$r/two_filaments_l03_n.toml" \
     --refine point_spacing=0.51,0.38,0.26 --subset 4
-  # stop 47's settings (no bend filter): the spacing filter's cutoff down to 1σ, the contact
-  # law's range and strength, h on two L = 0.3 cases, the initial C seed
+  # the contact law's range and strength on the 8 cases that can fail, and the initial C seed
+  refined two_every_knob_contact "$r/contact" sweeps/two_filaments.toml \
+    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
+    --from runs/two_filaments/summary.parquet --subset 8
+  refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments.toml \
+    --refine seed_c=1.01e-3,1.001e-3,1e-3 --from runs/two_filaments/summary.parquet --subset 6
+  # stop 47's settings (no bend filter): the spacing filter's cutoff down to 1σ, h on two
+  # L = 0.3 cases
   refined two_every_knob_cutoff "$r/two_filaments_cutoff" sweeps/two_filaments_no_bend_filter.toml \
     --refine spacing_filter=4,2,1 --from runs/two_filaments_no_bend_filter/summary.parquet \
     --subset 6
-  refined two_every_knob_contact "$r/contact" sweeps/two_filaments_no_bend_filter.toml \
-    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 \
-    --from runs/two_filaments_no_bend_filter/summary.parquet --subset 8
+  x python3 scripts/converge_stretch.py runs/two_every_knob_cutoff \
+    --md "$r/two_filaments_cutoff/stretch.md"
   refined two_every_knob_l03_h "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
     --ladder 256x64,384x96,512x128 --subset 2
-  refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments_no_bend_filter.toml \
-    --refine seed_c=1.01e-3,1.001e-3,1e-3 \
-    --from runs/two_filaments_no_bend_filter/summary.parquet --subset 6
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_no_bend_filter.parquet \
@@ -342,7 +344,7 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_256.parquet \
     results/campaigns/orbit_classes.parquet --md "$r/orbit_map.md"
   # the table only; the text of link_turns.md around it is by hand
-  x python3 scripts/link_turns.py "$B"
+  x python3 scripts/link_turns.py "$B" --md runs/link_turns_tables.md
 }
 
 all=(campaigns thesis convergence speed surrogates figures verification stokeslet thickness
