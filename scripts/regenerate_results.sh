@@ -54,6 +54,7 @@ G128=(--set kernel=gaussian --set kernel_sigma=0.0078125)
 
 campaigns() {
   table orbit_classes sweeps/orbit_classes.toml
+  table orbit_classes_bend sweeps/orbit_classes_bend.toml
   table orbit_classes_256 sweeps/orbit_classes_256.toml
   table orbit_classes_wide sweeps/orbit_classes_wide.toml
   table orbit_classes_cosine sweeps/orbit_classes_cosine.toml
@@ -308,6 +309,7 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   table two_filaments sweeps/two_filaments.toml
   table two_filaments_no_bend_filter sweeps/two_filaments_no_bend_filter.toml
   table orbit_classes sweeps/orbit_classes.toml
+  table orbit_classes_bend sweeps/orbit_classes_bend.toml
   # with the bend filter: the grid (dt ∝ h), the bend filter's cutoff and dt alone on the 6
   # cases that can fail, the grid on the 6 that tumbled most without it, and N at L = 0.3
   refined two_every_knob_budget "$r/two_filaments_budget" sweeps/two_filaments.toml \
@@ -343,6 +345,9 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --md "$r/bend_filter.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_256.parquet \
     results/campaigns/orbit_classes.parquet --md "$r/orbit_map.md"
+  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
+    results/campaigns/orbit_classes_bend.parquet --labels "no bend filter,bend filter" \
+    --md "$r/orbit_bend.md"
   # the table only; the text of link_turns.md around it is by hand
   x python3 scripts/link_turns.py "$B" --md runs/link_turns_tables.md
 }
