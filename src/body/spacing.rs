@@ -67,27 +67,22 @@ pub fn filter_spacing(points: &mut [[f64; 2]], first: usize, last: usize, cutoff
         return;
     }
     let pts = &mut points[first..=last];
-    let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
-    let m = links.len();
-    let length: f64 = links.iter().sum();
-    if length.is_nan() || length <= 0.0 {
+    let Some((links, length)) = links_and_length(pts) else {
         return;
-    }
+    };
+    let m = links.len();
     // Cosine mode j (DCT-II) has wavelength 2·length/j; keep j ≤ 2·length/cutoff.
     let keep = ((2.0 * length / cutoff).floor() as usize).min(m - 1);
     if keep == m - 1 {
         return;
     }
-    let (basis, first_row) = cosine_basis(m, keep + 1);
     // Removed part of each link: the modes above `keep` (orthogonal, so project directly).
     let mut removed = vec![0.0; m];
-    for j in keep + 1..m {
-        let row = &basis[(j - first_row) * m..(j - first_row + 1) * m];
-        let coeff: f64 = links.iter().zip(row).map(|(l, b)| l * b).sum::<f64>() * 2.0 / m as f64;
+    for_each_short_mode(&links, keep, |coeff, row| {
         for (r, b) in removed.iter_mut().zip(row) {
             *r += coeff * b;
         }
-    }
+    });
     // Arc-length shift of each interior point: the cumulative removed length before it.
     let tangents: Vec<[f64; 2]> = (1..m)
         .map(|k| {
@@ -126,12 +121,13 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
         return;
     }
     let pts = &mut points[first..=last];
-    let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
-    let m = links.len();
-    let length: f64 = links.iter().sum();
-    if length.is_nan() || length <= 0.0 || links.iter().any(|&l| l <= 0.0) {
+    let Some((links, length)) = links_and_length(pts) else {
+        return;
+    };
+    if links.iter().any(|&l| l <= 0.0) {
         return;
     }
+    let m = links.len();
     // m − 1 turns over the interior points; mode j is taken to have wavelength 2·length/j (as
     // the spacing filter's; the turns span (m − 1)/m of the length, so this keeps modes down to
     // (m − 1)/m of the cutoff, 0.7 % finer at m = 148)
@@ -141,16 +137,12 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
         return;
     }
     let turns = turn_angles(pts);
-    let (basis, first_row) = cosine_basis(turns_count, keep + 1);
     let mut kept = turns.clone();
-    for j in keep + 1..turns_count {
-        let row = &basis[(j - first_row) * turns_count..(j - first_row + 1) * turns_count];
-        let coeff =
-            turns.iter().zip(row).map(|(t, b)| t * b).sum::<f64>() * 2.0 / turns_count as f64;
+    for_each_short_mode(&turns, keep, |coeff, row| {
         for (k, b) in kept.iter_mut().zip(row) {
             *k -= coeff * b;
         }
-    }
+    });
     // rebuild from the first point with the first link's direction and the kept turns
     let mut rebuilt = vec![pts[0]];
     let mut angle = direction(pts[0], pts[1]);
@@ -181,6 +173,25 @@ pub fn filter_bends(points: &mut [[f64; 2]], first: usize, last: usize, cutoff: 
         arc += links[k - 1];
         let f = arc / length;
         pts[k] = [rebuilt[k][0] - f * miss[0], rebuilt[k][1] - f * miss[1]];
+    }
+}
+
+/// The links of a polyline and their summed length; `None` if that length is not positive.
+fn links_and_length(pts: &[[f64; 2]]) -> Option<(Vec<f64>, f64)> {
+    let links: Vec<f64> = pts.windows(2).map(|w| dist(w[0], w[1])).collect();
+    let length: f64 = links.iter().sum();
+    (!length.is_nan() && length > 0.0).then_some((links, length))
+}
+
+/// Calls `f(coefficient, row)` for each cosine mode (DCT-II) of `values` above `keep`, with
+/// the mode's basis row and its coefficient (orthogonal modes, so a direct projection).
+fn for_each_short_mode(values: &[f64], keep: usize, mut f: impl FnMut(f64, &[f64])) {
+    let n = values.len();
+    let (basis, first_row) = cosine_basis(n, keep + 1);
+    for j in keep + 1..n {
+        let row = &basis[(j - first_row) * n..(j - first_row + 1) * n];
+        let coeff: f64 = values.iter().zip(row).map(|(v, b)| v * b).sum::<f64>() * 2.0 / n as f64;
+        f(coeff, row);
     }
 }
 
