@@ -436,7 +436,7 @@ fn committed_campaign_tables_hold_their_sweeps_cases() {
         "two_filaments_no_bend_filter",
         "two_filaments_narrow",
         "orbit_classes",
-        "orbit_classes_bend",
+        "orbit_classes_no_bend_filter",
         "orbit_classes_narrow",
         "membrane_sigma",
     ] {
