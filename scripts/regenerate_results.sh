@@ -54,7 +54,7 @@ G128=(--set kernel=gaussian --set kernel_sigma=0.0078125)
 
 campaigns() {
   table orbit_classes sweeps/orbit_classes.toml
-  table orbit_classes_bend sweeps/orbit_classes_bend.toml
+  table orbit_classes_no_bend_filter sweeps/orbit_classes_no_bend_filter.toml
   table orbit_classes_256 sweeps/orbit_classes_256.toml
   table orbit_classes_wide sweeps/orbit_classes_wide.toml
   table orbit_classes_cosine sweeps/orbit_classes_cosine.toml
@@ -309,7 +309,7 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   table two_filaments sweeps/two_filaments.toml
   table two_filaments_no_bend_filter sweeps/two_filaments_no_bend_filter.toml
   table orbit_classes sweeps/orbit_classes.toml
-  table orbit_classes_bend sweeps/orbit_classes_bend.toml
+  table orbit_classes_no_bend_filter sweeps/orbit_classes_no_bend_filter.toml
   # with the bend filter: the grid (dt ∝ h), the bend filter's cutoff and dt alone on the 6
   # cases that can fail, the grid on the 6 that tumbled most without it, and N at L = 0.3
   refined two_every_knob_budget "$r/two_filaments_budget" sweeps/two_filaments.toml \
@@ -338,6 +338,23 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --md "$r/two_filaments_cutoff/stretch.md"
   refined two_every_knob_l03_h "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
     --ladder 256x64,384x96,512x128 --subset 2
+  # the contact law on 8 pairs that come within its range, and its strength on one of them
+  refined two_in_contact "$r/two_filaments_in_contact" "$r/two_filaments_in_contact.toml" \
+    --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 --subset 8
+  campaign contact_strength "$r/contact_strength.toml"
+  x cp runs/contact_strength/summary.parquet "$r/contact_strength.parquet"
+  x python3 scripts/contact_strength_table.py "$r/contact_strength.parquet" \
+    --md "$r/contact_strength.md"
+  # the orbit map: the grid (dt ∝ h), N, the bend cutoff and dt on the 6 cases that can fail,
+  # and its softest corner under the grid-free method
+  refined orbit_map_budget "$r/orbit_map_budget" sweeps/orbit_classes.toml \
+    --ladder 384x96,512x128,768x192 --refine N=51,76,101 --refine bend_filter=8,4,2 \
+    --refine dt=5e-4,2.5e-4,1.25e-4 --from results/campaigns/orbit_classes.parquet --subset 6
+  campaign orbit_corner_stokeslet "$r/orbit_corner_stokeslet.toml"
+  x cp runs/orbit_corner_stokeslet/summary.parquet "$r/orbit_corner_stokeslet.parquet"
+  x python3 scripts/columns_table.py "$r/orbit_corner_stokeslet.parquet" \
+    bend_filter,N,orbit_class,min_beta_deg,tumbling_half_turns,t_sb,max_length_error_pct \
+    --md "$r/orbit_corner_stokeslet.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_no_bend_filter.parquet \
@@ -345,8 +362,8 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --md "$r/bend_filter.md"
   x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_256.parquet \
     results/campaigns/orbit_classes.parquet --md "$r/orbit_map.md"
-  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes.parquet \
-    results/campaigns/orbit_classes_bend.parquet --labels "no bend filter,bend filter" \
+  x python3 scripts/every_knob_table.py orbit results/campaigns/orbit_classes_no_bend_filter.parquet \
+    results/campaigns/orbit_classes.parquet --labels "no bend filter,bend filter" \
     --md "$r/orbit_bend.md"
   # the table only; the text of link_turns.md around it is by hand
   x python3 scripts/link_turns.py "$B" --md runs/link_turns_tables.md
