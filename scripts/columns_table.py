@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Chosen columns of a campaign's summary as a Markdown table, sorted by the first ones.
+"""Chosen columns of a campaign's summary as a Markdown table, rows sorted by the columns in
+the order given.
 
 usage: scripts/columns_table.py SUMMARY[@KEY=VALUE] COL[,COL…] [--md OUT.md]
 

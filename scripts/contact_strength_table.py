@@ -4,14 +4,17 @@ per case the closest approach of the centre lines in hydrodynamic radii a, each 
 min β and class, and t_sb; then the closest approach's distance from the law's range (3a with
 contact_gap = 1) against the strength, and the power it falls with.
 
-usage: scripts/contact_strength_table.py SUMMARY.parquet [--md OUT.md]
+usage: scripts/contact_strength_table.py SUMMARY [--md OUT.md]
+
+SUMMARY is an `ibsweep run` folder or a summary .parquet (scripts/run_tables.py) of cases with
+the Gaussian kernel, one σ and one contact_gap (the radius and the reach are theirs).
 """
 import math
 import sys
 
 import polars as pl
 
-from run_tables import emit, take_md
+from run_tables import emit, read_summary, take_md
 
 EULER_GAMMA = 0.5772156649015329
 
@@ -21,8 +24,14 @@ def main():
     md, args = take_md(args)
     if len(args) != 1:
         sys.exit(__doc__)
-    d = pl.read_parquet(args[0]).sort(["dt", "contact_strength"], descending=[True, False])
-    # the Gaussian's hydrodynamic radius (src/ib/kernel.rs, gaussian_radius_in_sigma)
+    d = read_summary(args[0]).sort(["dt", "contact_strength"], descending=[True, False])
+    for col in ("kernel", "kernel_sigma", "contact_gap"):
+        if d[col].n_unique() != 1:
+            sys.exit(f"{args[0]}: `{col}` differs between cases; one table per body and law")
+    if d["kernel"][0] != "gaussian":
+        sys.exit(f"{args[0]}: kernel `{d['kernel'][0]}`; this table knows the Gaussian's radius")
+    # the Gaussian's hydrodynamic radius (src/ib/kernel.rs, gaussian_radius_in_sigma) and the
+    # law's reach (src/body/contact.rs, Contact::in_radii)
     a = 2.0 * math.exp(-0.5 * EULER_GAMMA) * d["kernel_sigma"][0]
     reach = (2.0 + d["contact_gap"][0]) * a
     lines = [f"a = {a:.5f}; the repulsion acts below centre lines {reach:.5f} apart "

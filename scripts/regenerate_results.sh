@@ -303,6 +303,25 @@ ends() { # the bending sum's end terms and the N ladders they converge (results/
     "$r/orbit_trapezoid_stokeslet.parquet" --md "$r/orbit_map.md"
 }
 
+contact_in_range() { # OUT.md: the 38 pairs within the contact range at 3e5 and 3e6 against 1e6
+  local r=results/every_knob
+  if [[ -n $dry ]]; then echo "(contact_in_range: two every_knob_table.py two tables) > $1"; return; fi
+  {
+    echo "# The contact strength on the 38 pairs of the ch. 7 campaign that come within its range"
+    echo
+    echo "Made by \`scripts/regenerate_results.sh every_knob\` (\`scripts/every_knob_table.py two\`)"
+    echo "from results/campaigns/two_filaments.parquet (strength 1e6) and"
+    echo "$r/two_filaments_in_range.parquet ($r/two_filaments_in_range.toml); the other 106 pairs"
+    echo "never come within the range and are unchanged at any strength. Wall seconds are each"
+    echo "case's own; the stop 49 runs at 3e5 and 3e6 shared the two cores with other runs."
+    for s in 3e5 3e6; do
+      echo; echo "## Strength $s"; echo
+      python3 scripts/every_knob_table.py two results/campaigns/two_filaments.parquet \
+        "$r/two_filaments_in_range.parquet@contact_strength=$s" --labels "1e6,$s"
+    done
+  } > "$1"
+}
+
 every_knob() { # the campaigns at settings converged in every knob (results/every_knob/)
   local r=results/every_knob
   x mkdir -p "$r"
@@ -341,6 +360,9 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   # the contact law on 8 pairs that come within its range, and its strength on one of them
   refined two_in_contact "$r/two_filaments_in_contact" "$r/two_filaments_in_contact.toml" \
     --refine contact_gap=1,0.5,0.25 --refine contact_strength=3e5,1e6,3e6 --subset 8
+  campaign two_in_range "$r/two_filaments_in_range.toml"
+  x cp runs/two_in_range/summary.parquet "$r/two_filaments_in_range.parquet"
+  contact_in_range "$r/contact_in_range.md"
   campaign contact_strength "$r/contact_strength.toml"
   x cp runs/contact_strength/summary.parquet "$r/contact_strength.parquet"
   x python3 scripts/contact_strength_table.py "$r/contact_strength.parquet" \
