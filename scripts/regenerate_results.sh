@@ -348,14 +348,14 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --from runs/two_filaments/summary.parquet --subset 8
   refined two_every_knob_seed "$r/two_filaments_seed" sweeps/two_filaments.toml \
     --refine seed_c=1.01e-3,1.001e-3,1e-3 --from runs/two_filaments/summary.parquet --subset 6
-  # stop 47's settings (no bend filter): the spacing filter's cutoff down to 1σ, h on two
-  # L = 0.3 cases
+  # stop 47's settings (no bend filter): the spacing filter's cutoff down to 1σ
   refined two_every_knob_cutoff "$r/two_filaments_cutoff" sweeps/two_filaments_no_bend_filter.toml \
     --refine spacing_filter=4,2,1 --from runs/two_filaments_no_bend_filter/summary.parquet \
     --subset 6
   x python3 scripts/converge_stretch.py runs/two_every_knob_cutoff \
     --md "$r/two_filaments_cutoff/stretch.md"
-  refined two_every_knob_l03_h "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
+  # with the bend filter (stop 49): h on two more L = 0.3 cases
+  refined two_every_knob_l03_h_bend "$r/two_filaments_l03_h" "$r/two_filaments_l03_h.toml" \
     --ladder 256x64,384x96,512x128 --subset 2
   # the contact law on 8 pairs that come within its range, and its strength on one of them
   refined two_in_contact "$r/two_filaments_in_contact" "$r/two_filaments_in_contact.toml" \
