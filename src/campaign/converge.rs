@@ -32,6 +32,7 @@ pub const OBSERVABLES: &[&str] = &[
     "min_beta_deg",
     "contraction",
     "flow_rate_ratio",
+    "length_change_pct",
     "t_sb",
     "x_displacement",
     "final_separation",
