@@ -377,6 +377,25 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   x python3 scripts/columns_table.py "$r/orbit_corner_stokeslet.parquet" \
     bend_filter,N,orbit_class,min_beta_deg,tumbling_half_turns,t_sb,max_length_error_pct \
     --md "$r/orbit_corner_stokeslet.md"
+  # the membrane (stop 50): the grid (dt ∝ h), dt, N and the spacing cutoff on the 6 cases
+  # `--from` picks, the cutoff down to off, the membrane without the filter on the grid and N,
+  # the averaging window t_end, and the filter under both methods
+  refined membrane_budget "$r/membrane_budget" sweeps/membrane.toml \
+    --ladder 128x32,256x64,512x128 --refine dt=1e-3,5e-4,2.5e-4 --refine N=51,76,101 \
+    --refine spacing_filter=8,4,2 --from results/campaigns/membrane.parquet --subset 6
+  refined membrane_cutoff "$r/membrane_cutoff" sweeps/membrane.toml \
+    --refine spacing_filter=6,3,1,0 --from results/campaigns/membrane.parquet --subset 6
+  refined membrane_nofilter "$r/membrane_no_filter" sweeps/membrane.toml --set spacing_filter=0 \
+    --ladder 128x32,256x64,512x128 --refine N=51,76,101 \
+    --from results/campaigns/membrane.parquet --subset 6
+  refined membrane_tend "$r/membrane_t_end" sweeps/membrane.toml --refine t_end=4,8,16 \
+    --from results/campaigns/membrane.parquet --subset 6
+  campaign membrane_methods "$r/membrane_methods.toml"
+  x cp runs/membrane_methods/summary.parquet "$r/membrane_methods.parquet"
+  x python3 scripts/columns_table.py "$r/membrane_methods.parquet" \
+    Hy,Kb,spacing_filter,scheme,flow_rate_ratio,q_top,q_bottom,max_length_error_pct \
+    --md "$r/membrane_methods.md"
+  x python3 scripts/membrane_ripple.py "$B" --md "$r/membrane_ripple.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_no_bend_filter.parquet \
