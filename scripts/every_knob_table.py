@@ -3,6 +3,7 @@
 
 usage: scripts/every_knob_table.py two   BASE NEW [--labels B,N] [--md OUT.md]
        scripts/every_knob_table.py orbit BASE NEW [--labels B,N] [--md OUT.md]
+       scripts/every_knob_table.py membrane BASE NEW [--labels B,N] [--md OUT.md]
 
 --labels names BASE and NEW in the headers (default "committed,every knob").
 
@@ -14,7 +15,11 @@ Markdown:
   the half-turns (largest, cases above one), the median and largest |Δ min β| and the median
   |Δ t_sb|/t_sb, the pairs flagged `bodies_touched`, and the summed wall seconds;
 - orbit: the class counts and the agreement with Fig. 4.10 (scripts/sigma_table.py), how many
-  cases keep their class, |Δ min β| and |Δ t_sb|/t_sb, and the summed wall seconds.
+  cases keep their class, |Δ min β| and |Δ t_sb|/t_sb, and the summed wall seconds;
+- membrane (matched on L, Hy, Kb): per Hy and Kb, the factor by which NEW's narrow gap carries
+  more of the flow than BASE's (the flow-rate ratio Q_bottom/Q_top of NEW over BASE's below
+  Hy = 0.5, BASE's over NEW's above, NEW over BASE at Hy = 0.5) at each L, and the % length
+  change of both (median over L).
 """
 import statistics
 import sys
@@ -107,6 +112,32 @@ def orbit(base, new):
     return "\n".join(rows) + "\n"
 
 
+def membrane(base, new):
+    b, n, j = matched(base, new, ["L", "Hy", "Kb"])
+    lengths = sorted(j["L"].unique())
+    rows = ["| Hy | Kb | " + " | ".join(f"factor, L = {x:g}" for x in lengths)
+            + f" | % length change, median over L: {B} → {N} |",
+            "|---|---|" + "---|" * len(lengths) + "---|"]
+    for hy in sorted(j["Hy"].unique()):
+        for kb in sorted(j["Kb"].unique()):
+            s = j.filter((pl.col("Hy") == hy) & (pl.col("Kb") == kb)).sort("L")
+            cells = []
+            for r in s.iter_rows(named=True):
+                q0, q1 = r["flow_rate_ratio"], r["flow_rate_ratio_new"]
+                cells.append(f"{(q0 / q1 if hy > 0.5 else q1 / q0):.3f}")
+            rows.append(f"| {hy:g} | {kb:g} | " + " | ".join(cells) + " | "
+                        f"{med(list(s['length_change_pct']))} → "
+                        f"{med(list(s['length_change_pct_new']))} |")
+    factors = [(r["flow_rate_ratio"] / r["flow_rate_ratio_new"]) if r["Hy"] > 0.5 else
+               (r["flow_rate_ratio_new"] / r["flow_rate_ratio"])
+               for r in j.filter(pl.col("Hy") != 0.5).iter_rows(named=True)]
+    rows += ["", f"Cases matched: {j.height} ({B} {b.height} done, {N} {n.height} done). Away "
+             f"from Hy = 0.5 the factor runs from {min(factors):.3f} to {max(factors):.3f}, "
+             f"median {statistics.median(factors):.3f}. Wall seconds summed: "
+             f"{b['wall_seconds'].sum():.0f} → {n['wall_seconds'].sum():.0f}."]
+    return "\n".join(rows) + "\n"
+
+
 def main(argv):
     md, argv = take_md(argv)
     global B, N
@@ -114,9 +145,10 @@ def main(argv):
         i = argv.index("--labels")
         B, N = argv[i + 1].split(",")
         argv = argv[:i] + argv[i + 2:]
-    if len(argv) != 3 or argv[0] not in ("two", "orbit"):
+    modes = {"two": two, "orbit": orbit, "membrane": membrane}
+    if len(argv) != 3 or argv[0] not in modes:
         sys.exit(__doc__)
-    emit((two if argv[0] == "two" else orbit)(argv[1], argv[2]), md)
+    emit(modes[argv[0]](argv[1], argv[2]), md)
 
 
 if __name__ == "__main__":

@@ -7,9 +7,11 @@ Runs the membrane at Hy = 0.75, Kb = 0.1, L = 1 (sweeps/membrane.toml's settings
 the spacing filter at 4σ (the default), 2σ and off, to t = 4 with `--fields vtk` at the end, and
 reads the final body points (fields/bodies_t*.vtp). For each run it prints the flow-rate ratio,
 the elastic energy at t = 4, and the link lengths' relative deviation from their mean split by
-wavelength (a cosine series over the links, mode j of wavelength 2L/j) into bands in units of σ:
-the filter at wσ removes the modes shorter than wσ, the Gaussian of width σ hides from the
-fluid what is shorter than about 2σ. Two more columns rule out position and leakage: the
+wavelength into bands in units of σ. The series is the filter's own: a cosine series over the
+links between the first and last points the pins do not hold (points 1 … N − 2), mode j of
+wavelength 2ℓ/j for that range's length ℓ, so the filter at wσ removes the modes shorter than
+wσ there (what the step adds after the filter remains); the Gaussian of width σ hides from the
+fluid what is shorter than about 2σ. Two more columns measure position and leakage: the
 membrane's mid-point height, and the flux between it and the top wall, ψ(top) − ψ(membrane),
 from the stream function of the final fields/flow_t*.vtr at each point (smallest and largest
 along the membrane; an impermeable membrane keeps it the same at every x).
@@ -96,7 +98,7 @@ def main():
             ratio = pl.read_parquet(out / "summary.parquet")["flow_rate_ratio"][0]
             energy = pl.read_parquet(out / "timeseries.parquet")["elastic_energy"][-1]
             points = final_points(out)
-            rms, bands = band_amplitudes(points)
+            rms, bands = band_amplitudes(points[1:-1])  # the range the filter acts on
             low, high = gap_flux(out, points)
             label = f"{w:g}σ" if w > 0 else "off"
             mid = points[len(points) // 2][1]
