@@ -396,6 +396,11 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     Hy,Kb,spacing_filter,scheme,flow_rate_ratio,q_top,q_bottom,max_length_error_pct \
     --md "$r/membrane_methods.md"
   x python3 scripts/membrane_ripple.py "$B" --md "$r/membrane_ripple.md"
+  campaign membrane_no_filter_all sweeps/membrane.toml --set spacing_filter=0
+  x cp runs/membrane_no_filter_all/summary.parquet "$r/membrane_no_filter.parquet"
+  x python3 scripts/every_knob_table.py membrane results/campaigns/membrane.parquet \
+    "$r/membrane_no_filter.parquet" --labels "spacing filter 4σ,no filter" \
+    --md "$r/membrane_no_filter.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_n26.parquet \
     results/campaigns/two_filaments.parquet --md "$r/two_filaments.md"
   x python3 scripts/every_knob_table.py two results/campaigns/two_filaments_no_bend_filter.parquet \
