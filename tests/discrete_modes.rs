@@ -190,38 +190,34 @@ fn line_with_mode(m: usize, ds: f64, j: usize, a: f64) -> Vec<[f64; 2]> {
     p
 }
 
-/// Issue 33: the guard and the reported length error see the state before the filter. An
-/// aligned filament whose links carry a short stretch pattern (±10 %, wavelength ≈ 2.4
-/// links, far below the 4-cell cutoff) is filtered back to even links within the step, yet
-/// the run still reports its stretch, and the body records the energy the filter took.
-#[test]
-fn a_stretched_filament_with_the_filter_on_still_reports_its_stretch() {
+/// An aligned filament whose links carry a short stretch pattern (±10 %, wavelength ≈ 2.4
+/// links, far below the 4-cell cutoff), with the spacing filter at `filter` cells.
+fn stretched_filament(filter: &str) -> Built {
     let mut p = scene("free_filament_shear").unwrap().defaults;
-    p.apply_text(
-        &[
-            "nx=64",
-            "ny=16",
-            "kernel=peskin",
-            "kernel_sigma=0",
-            "L=0.4",
-            "N=21",
-            "spacing_filter=4",
-            "scheme=implicit_cn",
-            "seed_c=0",
-            "angle=0",
-        ]
-        .map(String::from),
-    )
-    .unwrap();
+    let mut sets: Vec<String> = ["nx=64", "ny=16", "kernel=peskin", "kernel_sigma=0", "L=0.4"]
+        .map(String::from)
+        .to_vec();
+    sets.extend(["N=21", "scheme=implicit_cn", "seed_c=0", "angle=0"].map(String::from));
+    sets.push(format!("spacing_filter={filter}"));
+    p.apply_text(&sets).unwrap();
     let mut built = build("free_filament_shear", &p).unwrap();
-    let sim = &mut built.sim;
     let m = 20;
     let ds = 0.4 / m as f64;
     let stretched = line_with_mode(m, ds, 16, 0.1);
     let x0 = 1.0 - 0.5 * stretched[m][0];
-    for (q, s) in sim.bodies[0].points.iter_mut().zip(&stretched) {
+    for (q, s) in built.sim.bodies[0].points.iter_mut().zip(&stretched) {
         *q = [x0 + s[0], 0.25];
     }
+    built
+}
+
+/// Issue 33: the guard and the reported length error see the state before the filter. The
+/// stretched filament is filtered back to even links within the step, yet the run still
+/// reports its stretch, and the body records the energy the filter took.
+#[test]
+fn a_stretched_filament_with_the_filter_on_still_reports_its_stretch() {
+    let mut built = stretched_filament("4");
+    let sim = &mut built.sim;
     let before = sim.bodies[0]
         .as_filament()
         .unwrap()
@@ -238,4 +234,19 @@ fn a_stretched_filament_with_the_filter_on_still_reports_its_stretch() {
     );
     assert!(body.filtered.length_error_before > 0.15);
     assert!(body.filtered.energy > 0.0 && body.filtered.link_norm > 0.05);
+}
+
+/// Without a filter the state "before the filter" is the state itself: the time series'
+/// `length_error_before_filter` is its length error (it read 0 before stop 50), and nothing is
+/// removed.
+#[test]
+fn without_the_filter_the_error_before_it_is_the_states_own() {
+    let mut built = stretched_filament("0");
+    let sim = &mut built.sim;
+    ibsweep::sim::Run::new(1).run(sim, &mut ()).unwrap();
+    let body = &sim.bodies[0];
+    let now = body.as_filament().unwrap().length_error(body.shape());
+    assert!(now > 0.15, "unfiltered, the stretch stays: {now}");
+    assert_eq!(body.filtered.length_error_before, now);
+    assert_eq!((body.filtered.energy, body.filtered.link_norm), (0.0, 0.0));
 }

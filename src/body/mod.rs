@@ -147,11 +147,19 @@ impl Body {
             }
             BodyKind::Wall(w) => w.filter_displacement(points),
         }
-        if let (Some((length_error, energy, shape)), BodyKind::Filament(f)) = (before, &self.kind) {
-            self.filtered = spacing::Filtered {
-                length_error_before: length_error,
-                link_norm: spacing::link_change_norm(&shape, &self.points[..f.n_points], f.ds),
-                energy: energy - self.current_energy(),
+        if let BodyKind::Filament(f) = &self.kind {
+            self.filtered = match before {
+                Some((length_error, energy, shape)) => spacing::Filtered {
+                    length_error_before: length_error,
+                    link_norm: spacing::link_change_norm(&shape, &self.points[..f.n_points], f.ds),
+                    energy: energy - self.current_energy(),
+                },
+                // no filter: the state before it is the state (the same measure the guard
+                // takes), so its time-series column is not a misleading 0
+                None => spacing::Filtered {
+                    length_error_before: f.length_error(&self.points[..f.n_points]),
+                    ..Default::default()
+                },
             };
         }
     }
