@@ -14,7 +14,8 @@ wσ there (what the step adds after the filter remains); the Gaussian of width �
 fluid what is shorter than about 2σ. Two more columns measure position and leakage: the
 membrane's mid-point height, and the flux between it and the top wall, ψ(top) − ψ(membrane),
 from the stream function of the final fields/flow_t*.vtr at each point (smallest and largest
-along the membrane; an impermeable membrane keeps it the same at every x).
+along the membrane; an impermeable membrane keeps it the same at every x), and two more split
+the ripple's rms between the outer quarters of the links (next to the pins) and the middle half.
 """
 import math
 import re
@@ -76,13 +77,24 @@ def band_amplitudes(points):
     return rms, [math.sqrt(x) for x in out]
 
 
+def ripple_by_region(points):
+    """RMS relative link-length deviation (from the mean) over the outer quarters of the links
+    and over the middle half: where along the membrane the ripple sits."""
+    ds = [math.dist(a, b) for a, b in zip(points, points[1:])]
+    mean = sum(ds) / len(ds)
+    dev = [d / mean - 1.0 for d in ds]
+    q = len(dev) // 4
+    outer, middle = dev[:q] + dev[-q:], dev[q:-q]
+    return tuple(math.sqrt(sum(d * d for d in v) / len(v)) for v in (outer, middle))
+
+
 def main():
     args = sys.argv[1:]
     md, args = take_md(args)
     if len(args) != 1:
         sys.exit(__doc__)
     head = ["spacing filter", "flow-rate ratio", "elastic energy (t = 4)", "mid-point y",
-            "gap flux along it", "ripple rms"]
+            "gap flux along it", "ripple rms", "outer quarters", "middle half"]
     head += [f"{lo:g}–{hi:g}σ" if hi < math.inf else f"> {lo:g}σ" for lo, hi in BANDS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     with tempfile.TemporaryDirectory() as tmp:
@@ -102,8 +114,9 @@ def main():
             low, high = gap_flux(out, points)
             label = f"{w:g}σ" if w > 0 else "off"
             mid = points[len(points) // 2][1]
+            outer, middle = ripple_by_region(points[1:-1])
             cells = [label, f"{ratio:.4g}", f"{energy:.3g}", f"{mid:.4f}",
-                     f"{low:.4f}–{high:.4f}", f"{rms:.2e}"]
+                     f"{low:.4f}–{high:.4f}", f"{rms:.2e}", f"{outer:.2e}", f"{middle:.2e}"]
             lines.append("| " + " | ".join(cells + [f"{b:.2e}" for b in bands]) + " |")
     emit("\n".join(lines) + "\n", md)
 
