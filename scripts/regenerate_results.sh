@@ -396,6 +396,11 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     Hy,Kb,spacing_filter,scheme,flow_rate_ratio,q_top,q_bottom,max_length_error_pct \
     --md "$r/membrane_methods.md"
   x python3 scripts/membrane_ripple.py "$B" --md "$r/membrane_ripple.md"
+  campaign membrane_ks "$r/membrane_ks.toml"
+  x cp runs/membrane_ks/summary.parquet "$r/membrane_ks.parquet"
+  x python3 scripts/columns_table.py "$r/membrane_ks.parquet" \
+    Ks,spacing_filter,flow_rate_ratio,max_length_error_pct,length_change_pct,filter_energy_fraction \
+    --md "$r/membrane_ks.md"
   campaign membrane_no_filter_all sweeps/membrane.toml --set spacing_filter=0
   x cp runs/membrane_no_filter_all/summary.parquet "$r/membrane_no_filter.parquet"
   x python3 scripts/every_knob_table.py membrane results/campaigns/membrane.parquet \
