@@ -112,6 +112,12 @@ def orbit(base, new):
     return "\n".join(rows) + "\n"
 
 
+def narrow_factor(hy, base_ratio, new_ratio):
+    """By how much NEW's narrow gap carries more of the flow than BASE's: the flow-rate ratio
+    Q_bottom/Q_top of NEW over BASE's below Hy = 0.5, BASE's over NEW's above."""
+    return base_ratio / new_ratio if hy > 0.5 else new_ratio / base_ratio
+
+
 def membrane(base, new):
     b, n, j = matched(base, new, ["L", "Hy", "Kb"])
     lengths = sorted(j["L"].unique())
@@ -121,15 +127,12 @@ def membrane(base, new):
     for hy in sorted(j["Hy"].unique()):
         for kb in sorted(j["Kb"].unique()):
             s = j.filter((pl.col("Hy") == hy) & (pl.col("Kb") == kb)).sort("L")
-            cells = []
-            for r in s.iter_rows(named=True):
-                q0, q1 = r["flow_rate_ratio"], r["flow_rate_ratio_new"]
-                cells.append(f"{(q0 / q1 if hy > 0.5 else q1 / q0):.3f}")
+            cells = [f"{narrow_factor(hy, r['flow_rate_ratio'], r['flow_rate_ratio_new']):.3f}"
+                     for r in s.iter_rows(named=True)]
             rows.append(f"| {hy:g} | {kb:g} | " + " | ".join(cells) + " | "
                         f"{med(list(s['length_change_pct']))} → "
                         f"{med(list(s['length_change_pct_new']))} |")
-    factors = [(r["flow_rate_ratio"] / r["flow_rate_ratio_new"]) if r["Hy"] > 0.5 else
-               (r["flow_rate_ratio_new"] / r["flow_rate_ratio"])
+    factors = [narrow_factor(r["Hy"], r["flow_rate_ratio"], r["flow_rate_ratio_new"])
                for r in j.filter(pl.col("Hy") != 0.5).iter_rows(named=True)]
     rows += ["", f"Cases matched: {j.height} ({B} {b.height} done, {N} {n.height} done). Away "
              f"from Hy = 0.5 the factor runs from {min(factors):.3f} to {max(factors):.3f}, "

@@ -14,14 +14,13 @@ max length error. A turn that large between links 0.26σ long is a kink far belo
 Gaussian's width σ, where the fluid cannot move neighbouring points apart.
 """
 import math
-import re
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import polars as pl
-from run_tables import emit, take_md
+from run_tables import body_snapshots, emit, take_md
 
 SETTINGS = ["bending_trapezoid=true", "N=0", "contact_range=0", "contact_gap=1", "L=0.3",
             "D=0.33", "K=32", "t_end=2"]
@@ -47,12 +46,7 @@ def turns(points):
 
 def snapshots(folder):
     """(t, [points of filament 1, points of filament 2]) for each bodies snapshot."""
-    for f in sorted((folder / "fields").glob("bodies_t*.vtp")):
-        text = f.read_text()
-        t = float(re.search(r'Name="TimeValue"[^>]*>([^<]+)<', text).group(1))
-        raw = re.search(r"<Points>\s*<DataArray[^>]*>([^<]+)</DataArray>", text).group(1)
-        v = [float(x) for x in raw.split()]
-        pts = [(v[i], v[i + 1]) for i in range(0, len(v), 3)]
+    for t, pts in body_snapshots(folder):
         n = len(pts) // 2
         yield t, [pts[:n], pts[n:]]
 

@@ -25,20 +25,12 @@ import tempfile
 from pathlib import Path
 
 import polars as pl
-from run_tables import emit, take_md
+from run_tables import body_snapshots, emit, take_md
 
 SIGMA = 1.0 / 32.0  # the membrane scene's kernel_sigma
 SETTINGS = ["Hy=0.75", "Kb=0.1", "L=1"]
 FILTERS = [4.0, 2.0, 0.0]
 BANDS = [(8.0, math.inf), (4.0, 8.0), (2.0, 4.0), (0.0, 2.0)]
-
-
-def final_points(folder):
-    """The body points of the last bodies snapshot."""
-    last = sorted((folder / "fields").glob("bodies_t*.vtp"))[-1]
-    raw = re.search(r"<Points>\s*<DataArray[^>]*>([^<]+)</DataArray>", last.read_text()).group(1)
-    v = [float(x) for x in raw.split()]
-    return [(v[i], v[i + 1]) for i in range(0, len(v), 3)]
 
 
 def gap_flux(folder, points, lx=4.0, ly=1.0):
@@ -60,12 +52,17 @@ def gap_flux(folder, points, lx=4.0, ly=1.0):
     return min(flux), max(flux)
 
 
-def band_amplitudes(points):
-    """RMS relative link-length deviation in each wavelength band of BANDS (units of σ)."""
+def link_deviations(points):
+    """Each link's length relative to the mean link, minus one, and the summed length."""
     ds = [math.dist(a, b) for a, b in zip(points, points[1:])]
-    m, total = len(ds), sum(ds)
-    mean = total / m
-    dev = [d / mean - 1.0 for d in ds]
+    mean = sum(ds) / len(ds)
+    return [d / mean - 1.0 for d in ds], sum(ds)
+
+
+def band_amplitudes(dev, total):
+    """RMS of the deviations `dev` (links of summed length `total`) in each wavelength band of
+    BANDS (units of σ), and over all of them."""
+    m = len(dev)
     out = [0.0] * len(BANDS)
     for j in range(1, m):
         c = 2.0 / m * sum(d * math.cos(math.pi * j * (k + 0.5) / m) for k, d in enumerate(dev))
@@ -77,12 +74,9 @@ def band_amplitudes(points):
     return rms, [math.sqrt(x) for x in out]
 
 
-def ripple_by_region(points):
-    """RMS relative link-length deviation (from the mean) over the outer quarters of the links
-    and over the middle half: where along the membrane the ripple sits."""
-    ds = [math.dist(a, b) for a, b in zip(points, points[1:])]
-    mean = sum(ds) / len(ds)
-    dev = [d / mean - 1.0 for d in ds]
+def ripple_by_region(dev):
+    """RMS of the deviations `dev` over the outer quarters of the links and over the middle
+    half: where along the membrane the ripple sits."""
     q = len(dev) // 4
     outer, middle = dev[:q] + dev[-q:], dev[q:-q]
     return tuple(math.sqrt(sum(d * d for d in v) / len(v)) for v in (outer, middle))
@@ -109,12 +103,13 @@ def main():
                 sys.exit(f"{' '.join(cmd)} failed:\n{run.stderr}")
             ratio = pl.read_parquet(out / "summary.parquet")["flow_rate_ratio"][0]
             energy = pl.read_parquet(out / "timeseries.parquet")["elastic_energy"][-1]
-            points = final_points(out)
-            rms, bands = band_amplitudes(points[1:-1])  # the range the filter acts on
+            points = list(body_snapshots(out))[-1][1]
+            dev, total = link_deviations(points[1:-1])  # the range the filter acts on
+            rms, bands = band_amplitudes(dev, total)
             low, high = gap_flux(out, points)
             label = f"{w:g}σ" if w > 0 else "off"
             mid = points[len(points) // 2][1]
-            outer, middle = ripple_by_region(points[1:-1])
+            outer, middle = ripple_by_region(dev)
             cells = [label, f"{ratio:.4g}", f"{energy:.3g}", f"{mid:.4f}",
                      f"{low:.4f}–{high:.4f}", f"{rms:.2e}", f"{outer:.2e}", f"{middle:.2e}"]
             lines.append("| " + " | ".join(cells + [f"{b:.2e}" for b in bands]) + " |")

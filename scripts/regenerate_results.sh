@@ -47,6 +47,13 @@ refined() { # RUN DEST SWEEP ARGS…: a `converge --refine` into runs/RUN, its t
   x mkdir -p "$dest"
   x cp "runs/$run/converge.md" "runs/$run/converge.parquet" "$dest/"
 }
+columns() { # DIR STEM COLS: the campaign DIR/STEM.toml into runs/STEM, its summary copied to
+  # DIR/STEM.parquet and the columns COLS of it as DIR/STEM.md (scripts/columns_table.py)
+  local dir=$1 stem=$2 cols=$3
+  campaign "$stem" "$dir/$stem.toml"
+  x cp "runs/$stem/summary.parquet" "$dir/$stem.parquet"
+  x python3 scripts/columns_table.py "$dir/$stem.parquet" "$cols" --md "$dir/$stem.md"
+}
 # The 4-point line of points that the free scenes defaulted to before the fixed width.
 LINE=(--set kernel=peskin --set kernel_sigma=0 --set spacing_filter=8)
 G64=(--set kernel=gaussian --set kernel_sigma=0.015625)
@@ -372,11 +379,8 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
   refined orbit_map_budget "$r/orbit_map_budget" sweeps/orbit_classes.toml \
     --ladder 384x96,512x128,768x192 --refine N=51,76,101 --refine bend_filter=8,4,2 \
     --refine dt=5e-4,2.5e-4,1.25e-4 --from results/campaigns/orbit_classes.parquet --subset 6
-  campaign orbit_corner_stokeslet "$r/orbit_corner_stokeslet.toml"
-  x cp runs/orbit_corner_stokeslet/summary.parquet "$r/orbit_corner_stokeslet.parquet"
-  x python3 scripts/columns_table.py "$r/orbit_corner_stokeslet.parquet" \
-    bend_filter,N,orbit_class,min_beta_deg,tumbling_half_turns,t_sb,max_length_error_pct \
-    --md "$r/orbit_corner_stokeslet.md"
+  columns "$r" orbit_corner_stokeslet \
+    bend_filter,N,orbit_class,min_beta_deg,tumbling_half_turns,t_sb,max_length_error_pct
   # the membrane (stop 50): the grid (dt ∝ h), dt, N and the spacing cutoff on the 6 cases
   # `--from` picks, the cutoff down to off, the membrane without the filter on the grid and N,
   # the averaging window t_end, and the filter under both methods
@@ -390,17 +394,11 @@ every_knob() { # the campaigns at settings converged in every knob (results/ever
     --from results/campaigns/membrane.parquet --subset 6
   refined membrane_tend "$r/membrane_t_end" sweeps/membrane.toml --refine t_end=4,8,16 \
     --from results/campaigns/membrane.parquet --subset 6
-  campaign membrane_methods "$r/membrane_methods.toml"
-  x cp runs/membrane_methods/summary.parquet "$r/membrane_methods.parquet"
-  x python3 scripts/columns_table.py "$r/membrane_methods.parquet" \
-    Hy,Kb,spacing_filter,scheme,flow_rate_ratio,q_top,q_bottom,max_length_error_pct \
-    --md "$r/membrane_methods.md"
+  columns "$r" membrane_methods \
+    Hy,Kb,spacing_filter,scheme,flow_rate_ratio,q_top,q_bottom,max_length_error_pct
   x python3 scripts/membrane_ripple.py "$B" --md "$r/membrane_ripple.md"
-  campaign membrane_ks "$r/membrane_ks.toml"
-  x cp runs/membrane_ks/summary.parquet "$r/membrane_ks.parquet"
-  x python3 scripts/columns_table.py "$r/membrane_ks.parquet" \
-    Ks,spacing_filter,flow_rate_ratio,max_length_error_pct,length_change_pct,filter_energy_fraction \
-    --md "$r/membrane_ks.md"
+  columns "$r" membrane_ks \
+    Ks,spacing_filter,flow_rate_ratio,max_length_error_pct,length_change_pct,filter_energy_fraction
   campaign membrane_no_filter_all sweeps/membrane.toml --set spacing_filter=0
   x cp runs/membrane_no_filter_all/summary.parquet "$r/membrane_no_filter.parquet"
   x python3 scripts/every_knob_table.py membrane results/campaigns/membrane.parquet \

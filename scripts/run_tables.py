@@ -1,5 +1,7 @@
 """Shared by the table scripts: read a campaign's summary (a folder or a .parquet, optionally
-`@KEY=VALUE` to keep one setting of a swept key), and the `--md OUT.md` option."""
+`@KEY=VALUE` to keep one setting of a swept key), the `--md OUT.md` option, and the body
+points of a case's vtk snapshots."""
+import re
 from pathlib import Path
 
 import polars as pl
@@ -42,3 +44,14 @@ def emit(text, md):
     print(text)
     if md:
         Path(md).write_text(text)
+
+
+def body_snapshots(folder):
+    """(t, points) for each body snapshot `fields/bodies_t*.vtp` of an `ibsweep case --fields
+    vtk` folder, in time order; points are (x, y) of every body, concatenated."""
+    for f in sorted((Path(folder) / "fields").glob("bodies_t*.vtp")):
+        text = f.read_text()
+        t = float(re.search(r'Name="TimeValue"[^>]*>([^<]+)<', text).group(1))
+        raw = re.search(r"<Points>\s*<DataArray[^>]*>([^<]+)</DataArray>", text).group(1)
+        v = [float(x) for x in raw.split()]
+        yield t, [(v[i], v[i + 1]) for i in range(0, len(v), 3)]

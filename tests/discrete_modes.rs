@@ -8,7 +8,8 @@ use ibsweep::scene::{Built, build, scene};
 /// The scene at its round-4 defaults with `sets`: the 4-point line of points, the 8-cell
 /// spacing filter and the Navier–Stokes step (`implicit_cn`). The modes here are the line's,
 /// and the figures quoted below were measured with those settings, the scenes' defaults until
-/// round 5 made the free filaments a Gaussian of fixed width and `stokes`.
+/// round 5 made the free filaments a Gaussian of fixed width and `stokes`. A key given in
+/// `sets` replaces its round-4 value.
 fn built(name: &str, sets: &[&str]) -> Built {
     let mut p = scene(name).unwrap().defaults;
     let round4 = [
@@ -17,8 +18,11 @@ fn built(name: &str, sets: &[&str]) -> Built {
         "kernel_sigma=0",
         "spacing_filter=8",
     ];
+    let key = |s: &str| s.split('=').next().unwrap_or("").to_string();
+    let given: Vec<String> = sets.iter().map(|s| key(s)).collect();
     let sets: Vec<String> = round4
         .into_iter()
+        .filter(|r| !given.contains(&key(r)))
         .chain(sets.iter().copied())
         .map(|s| s.to_string())
         .collect();
@@ -191,16 +195,14 @@ fn line_with_mode(m: usize, ds: f64, j: usize, a: f64) -> Vec<[f64; 2]> {
 }
 
 /// An aligned filament whose links carry a short stretch pattern (±10 %, wavelength ≈ 2.4
-/// links, far below the 4-cell cutoff), with the spacing filter at `filter` cells.
+/// links, far below the 4-cell cutoff), on the round-4 line with the spacing filter at
+/// `filter` cells.
 fn stretched_filament(filter: &str) -> Built {
-    let mut p = scene("free_filament_shear").unwrap().defaults;
-    let mut sets: Vec<String> = ["nx=64", "ny=16", "kernel=peskin", "kernel_sigma=0", "L=0.4"]
-        .map(String::from)
-        .to_vec();
-    sets.extend(["N=21", "scheme=implicit_cn", "seed_c=0", "angle=0"].map(String::from));
-    sets.push(format!("spacing_filter={filter}"));
-    p.apply_text(&sets).unwrap();
-    let mut built = build("free_filament_shear", &p).unwrap();
+    let filter = format!("spacing_filter={filter}");
+    let sets = [
+        "nx=64", "ny=16", "L=0.4", "N=21", "seed_c=0", "angle=0", &filter,
+    ];
+    let mut built = built("free_filament_shear", &sets);
     let m = 20;
     let ds = 0.4 / m as f64;
     let stretched = line_with_mode(m, ds, 16, 0.1);

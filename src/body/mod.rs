@@ -113,11 +113,15 @@ impl Body {
         self.filtered = Default::default();
         let filters = spacing_cutoff.is_some() || bend_cutoff.is_some();
         // measured before the filter acts (issue 33): the guard and the reported length
-        // error see this state, and what the filter removes is on record
+        // error see this state (with no filter it is the state), and what the filter removes
+        // is on record
+        let length_error_before = match &self.kind {
+            BodyKind::Filament(f) => f.length_error(&self.points[..f.n_points]),
+            BodyKind::Wall(_) => 0.0,
+        };
         let before = match &self.kind {
             BodyKind::Filament(f) if filters => {
-                let shape = self.points[..f.n_points].to_vec();
-                Some((f.length_error(&shape), self.current_energy(), shape))
+                Some((self.current_energy(), self.points[..f.n_points].to_vec()))
             }
             _ => None,
         };
@@ -148,19 +152,12 @@ impl Body {
             BodyKind::Wall(w) => w.filter_displacement(points),
         }
         if let BodyKind::Filament(f) = &self.kind {
-            self.filtered = match before {
-                Some((length_error, energy, shape)) => spacing::Filtered {
-                    length_error_before: length_error,
-                    link_norm: spacing::link_change_norm(&shape, &self.points[..f.n_points], f.ds),
-                    energy: energy - self.current_energy(),
-                },
-                // no filter: the state before it is the state (the same measure the guard
-                // takes), so its time-series column is not a misleading 0
-                None => spacing::Filtered {
-                    length_error_before: f.length_error(&self.points[..f.n_points]),
-                    ..Default::default()
-                },
-            };
+            self.filtered.length_error_before = length_error_before;
+            if let Some((energy, shape)) = before {
+                self.filtered.link_norm =
+                    spacing::link_change_norm(&shape, &self.points[..f.n_points], f.ds);
+                self.filtered.energy = energy - self.current_energy();
+            }
         }
     }
 
